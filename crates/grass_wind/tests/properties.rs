@@ -1,0 +1,143 @@
+//! Property tests: the invariants of the model hold for any valid input.
+
+use glam::{DVec2, Quat, Vec3};
+use grass_wind::{BladeShape, Influence, NoiseLayer, WindNoise, WindTable, noise, wind_value};
+use proptest::prelude::*;
+
+fn influence() -> impl Strategy<Value = Influence> {
+    prop_oneof![
+        Just(Influence::Linear),
+        (0.1f32..6.0).prop_map(Influence::Power),
+        (0.1f32..6.0).prop_map(Influence::PowerPlusLinear),
+    ]
+}
+
+fn blade() -> impl Strategy<Value = BladeShape> {
+    (0.01f32..50.0, 1u32..=64, influence(), 0.05f32..=1.0).prop_map(|(h, n, i, k)| {
+        BladeShape::from_parts(h, n, i, k).expect("strategy gives valid blades")
+    })
+}
+
+fn time() -> impl Strategy<Value = f64> {
+    prop_oneof![-1e4f64..1e4, -1e4f64..1e7]
+}
+
+fn bend_at(t: f64, strength: f64) -> f64 {
+    wind_value(WindNoise::default().omega(t), 0.0, strength)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(512))]
+
+    #[test]
+    fn root_is_fixed_and_segments_keep_their_length(b in blade(), t in time(), s in 0.0f64..=1.0) {
+        let joints = b.reference_joints(bend_at(t, s));
+        prop_assert_eq!(joints.len(), b.segments() as usize + 1);
+        prop_assert_eq!(joints[0], DVec2::ZERO);
+        let length = f64::from(b.height()) / f64::from(b.segments());
+        for w in joints.windows(2) {
+            let seg = (w[1] - w[0]).length();
+            prop_assert!((seg - length).abs() <= 1e-9 * length, "segment {} vs L {}", seg, length);
+        }
+    }
+
+    #[test]
+    fn no_part_of_a_blade_goes_below_its_root(b in blade(), t in time(), s in 0.0f64..=1.0) {
+        let joints = b.reference_joints(bend_at(t, s));
+        for w in joints.windows(2) {
+            prop_assert!(w[1].y >= w[0].y, "{} then {}", w[0], w[1]);
+        }
+    }
+
+    #[test]
+    fn no_wind_is_a_vertical_line(b in blade()) {
+        let joints = b.reference_joints(0.0);
+        let h = f64::from(b.height());
+        for (i, j) in joints.iter().enumerate() {
+            prop_assert_eq!(j.x, 0.0);
+            let want = h * i as f64 / f64::from(b.segments());
+            prop_assert!((j.y - want).abs() <= 1e-9 * h);
+        }
+    }
+
+    #[test]
+    fn angles_depend_only_on_their_inputs(b in blade(), t in time(), other in time(), s in 0.0f64..=1.0) {
+        let first = b.reference_joints(bend_at(t, s));
+        let _ = b.reference_joints(bend_at(other, s));
+        let again = b.reference_joints(bend_at(t, s));
+        prop_assert_eq!(first, again);
+        for i in 1..=b.segments() {
+            let a = b.angle(i, bend_at(t, s));
+            prop_assert!(a.abs() <= core::f64::consts::FRAC_PI_2);
+        }
+    }
+
+    #[test]
+    fn omega_stays_in_range_for_any_layers(
+        layers in prop::collection::vec((-2.0f64..2.0, 0.01f64..10.0), 0..6),
+        t in time(),
+    ) {
+        let wind = WindNoise {
+            layers: layers.iter().map(|&(w, s)| NoiseLayer::new(w, s).expect("valid")).collect(),
+        };
+        let w = wind.omega(t);
+        prop_assert!((-1.0..=1.0).contains(&w), "ω = {}", w);
+    }
+
+    #[test]
+    fn weights_within_one_need_no_clamp(
+        a in -1.0f64..1.0, t in time(), s1 in 0.05f64..3.0, s2 in 0.05f64..3.0,
+    ) {
+        let b = (1.0 - a.abs()) * 0.999;
+        let sum = a * noise(t, s1) + b * noise(t, s2);
+        prop_assert!(sum.abs() <= 1.0);
+    }
+
+    #[test]
+    fn noise_is_continuous_and_flat_at_step_boundaries(j in -100_000i64..10_000_000, step in 0.05f64..5.0) {
+        let t = j as f64 * step;
+        let eps = 1e-7 * step.max(1.0);
+        let before = noise(t - eps, step);
+        let at = noise(t, step);
+        let after = noise(t + eps, step);
+        // A jump would show as a difference of order 1; a slope as one of order eps.
+        prop_assert!((at - before).abs() < 1e-6, "left jump {} → {}", before, at);
+        prop_assert!((after - at).abs() < 1e-6, "right jump {} → {}", at, after);
+        // Zero slope: the difference quotient on both sides is small compared with the
+        // largest slope the noise can have, 1.5 · 2 / step.
+        let slope_limit = 1e-3 * 3.0 / step;
+        prop_assert!(((after - at) / eps).abs() < slope_limit);
+        prop_assert!(((at - before) / eps).abs() < slope_limit);
+    }
+
+    #[test]
+    fn table_gives_the_direct_values(t0 in time(), span in 0.0f64..30.0, k in 0.0f64..1.0) {
+        let wind = WindNoise::default();
+        let mut table = WindTable::default();
+        table.rebuild(&wind, t0, t0 + span);
+        let t = t0 + k * span;
+        prop_assert_eq!(table.omega(t), wind.omega(t));
+        prop_assert_eq!(table.omega(t + 100.0), wind.omega(t + 100.0));
+    }
+
+    #[test]
+    fn world_pose_keeps_root_lengths_and_stays_above_the_root(
+        b in blade(), t in time(), yaw in -3.2f32..3.2, tilt in -1.0f32..1.0,
+        dx in -1.0f32..1.0, dz in -1.0f32..1.0, x in -100.0f32..100.0, z in -100.0f32..100.0,
+    ) {
+        let rotation = Quat::from_rotation_y(yaw) * Quat::from_rotation_x(tilt);
+        let wind = grass_wind::combine([Vec3::new(dx, 0.0, dz) * bend_at(t, 1.0) as f32]);
+        let n = b.segments() as usize;
+        let (mut joints, mut rotations) = (vec![Vec3::ZERO; n + 1], vec![Quat::IDENTITY; n]);
+        let root = Vec3::new(x, 0.5, z);
+        b.reference_world_pose(root, rotation, wind, &mut joints, &mut rotations);
+        prop_assert_eq!(joints[0], root);
+        let up = rotation * Vec3::Y;
+        let l = b.segment_length();
+        for w in joints.windows(2) {
+            let seg = w[1] - w[0];
+            prop_assert!((seg.length() - l).abs() <= 1e-4 * l.max(1.0));
+            prop_assert!(seg.dot(up) >= -1e-5 * l.max(1.0));
+        }
+    }
+}
