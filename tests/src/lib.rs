@@ -1,1 +1,48 @@
-//! Shared helpers for the integration tests.
+//! An independent implementation of the model, written from MODEL.md's formulas, for the
+//! integration tests to hold the crates to; and helpers to build headless apps.
+
+use std::time::Duration;
+
+use bevy::prelude::*;
+use bevy::time::TimeUpdateStrategy;
+
+pub mod oracle;
+pub use oracle::*;
+
+/// World joints of an upright blade at `root` bent by `b` along the unit horizontal `d`.
+pub fn joints_world(root: Vec3, d: Vec3, up: Vec3, joints: &[(f64, f64)]) -> Vec<Vec3> {
+    joints
+        .iter()
+        .map(|&(x, y)| root + d * x as f32 + up * y as f32)
+        .collect()
+}
+
+/// Asserts two joint lists agree to `tol` per coordinate.
+pub fn assert_joints(got: &[Vec3], want: &[Vec3], tol: f32, what: &str) {
+    assert_eq!(got.len(), want.len(), "{what}: joint count");
+    for (i, (g, w)) in got.iter().zip(want).enumerate() {
+        assert!(
+            (*g - *w).abs().max_element() <= tol,
+            "{what}: joint {i}: got {g}, want {w}"
+        );
+    }
+}
+
+/// A headless app: `MinimalPlugins`, `TransformPlugin` and `plugins`, time stepped by
+/// `step` seconds per update.
+pub fn headless_app<M>(step: f64, plugins: impl bevy::app::Plugins<M>) -> App {
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, TransformPlugin))
+        .add_plugins(plugins)
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
+            step,
+        )));
+    app.finish();
+    app.cleanup();
+    app
+}
+
+/// The default `Time`'s elapsed seconds after the last update.
+pub fn elapsed(app: &App) -> f64 {
+    app.world().resource::<Time>().elapsed_secs_f64()
+}

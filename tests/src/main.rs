@@ -1,1 +1,3 @@
-//! integration tests
+//! Integration tests across the crates, in one binary: headless apps of the plugin.
+
+mod plugin;

@@ -1,1 +1,72 @@
-//! placeholder
+//! Grass that bends in the wind, for Bevy.
+//!
+//! Add [`GrassWindPlugin`], spawn a [`Wind`] and some [`Blade`]s: every tick each blade
+//! gets a [`BladePose`], its joints and segment transforms in world space, computed from
+//! the blade-and-wind model of the [`grass_wind`] crate.
+//!
+//! # Getting started
+//!
+//! ```
+//! use bevy::prelude::*;
+//! use bevy_grass_wind::prelude::*;
+//!
+//! let mut app = App::new();
+//! app.add_plugins((MinimalPlugins, TransformPlugin, GrassWindPlugin::default()));
+//!
+//! app.world_mut().spawn(Wind::default()); // the model's wind, exactly
+//! let blade = app
+//!     .world_mut()
+//!     .spawn((Blade::new(1.0, 8), Transform::from_xyz(2.0, 0.0, 3.0)))
+//!     .id();
+//! app.world_mut().spawn((
+//!     Blade::new(0.6, 5).with_influence(Influence::Power(2.0)),
+//!     Transform::default(),
+//! ));
+//!
+//! app.update();
+//! let pose = app.world().get::<BladePose>(blade).unwrap();
+//! assert_eq!(pose.joints().len(), 9);
+//! assert_eq!(pose.joints()[0], Vec3::new(2.0, 0.0, 3.0));
+//! assert_eq!(pose.segments().len(), 8);
+//! ```
+//!
+//! # What the plugin does
+//!
+//! | set ([`GrassWindSystems`]) | work |
+//! |---|---|
+//! | `Winds` | reads the clock ([`GrassClock`]) and every [`Wind`]; tabulates each wind's hashes for the tick in [`WindFrame`] |
+//! | `Poses` | writes every [`BladePose`], in parallel, in place |
+//! | `Attachments` | moves every [`BladeAttachment`] to its point on its blade |
+//!
+//! The sets run in `PostUpdate` by default (or the schedule given to
+//! [`GrassWindPlugin::new`]), after `TransformSystems::Propagate`.
+//!
+//! - Winds add as horizontal vectors (the sum's length clamped to 1). A [`Wind`] with a
+//!   region ([`WindRegion`]) is local to its entity's position, with a falloff, and may
+//!   blow radially. A wind with a wave speed sends its gusts across the field.
+//! - [`GrassClock`] takes the time from `Time` (virtual: pause and speed apply) or from
+//!   the game, such as a server's clock.
+//! - [`WindFrame`] answers gameplay's questions: [`WindFrame::wind_at`],
+//!   [`WindFrame::pose_at`].
+//! - A blade or wind with a value out of range is reported once with `warn!`, and the
+//!   blade is left standing straight; nothing panics and no NaN reaches a transform.
+
+mod components;
+mod systems;
+
+pub use components::{Blade, BladeAttachment, BladePose, Wind};
+pub use grass_wind::{self, Influence, NoiseLayer, RegionShape, WindModel, WindNoise, WindRegion};
+pub use systems::{GrassClock, GrassWindPlugin, GrassWindSystems, WindFrame};
+
+/// The types a game uses: `use bevy_grass_wind::prelude::*;`.
+pub mod prelude {
+    pub use crate::{
+        Blade, BladeAttachment, BladePose, GrassClock, GrassWindPlugin, GrassWindSystems,
+        Influence, NoiseLayer, Wind, WindFrame, WindModel, WindNoise, WindRegion,
+    };
+}
+
+/// The README's code, compiled and run as a doctest so it cannot rot.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+struct ReadmeDoctests;

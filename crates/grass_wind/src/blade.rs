@@ -15,23 +15,18 @@ pub const MAX_SEGMENTS: u32 = 1024;
 
 /// How strongly the wind bends a blade at relative height `S` ∈ [0, 1] (0 the root,
 /// 1 the tip).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[cfg_attr(feature = "bevy_reflect", derive(bevy_reflect::Reflect))]
 #[cfg_attr(feature = "bevy_reflect", reflect(Debug, PartialEq, Default))]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Influence {
-    /// `S`: the influence grows evenly from root to tip.
+    /// `S`: the influence grows evenly from root to tip (the default).
+    #[default]
     Linear,
     /// `S^p`: the tip bends much more than the root (`p > 0`).
     Power(f32),
     /// `S^p + S`: stronger still (`p > 0`).
     PowerPlusLinear(f32),
-}
-
-impl Default for Influence {
-    fn default() -> Self {
-        Self::Linear
-    }
 }
 
 impl Influence {

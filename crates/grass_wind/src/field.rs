@@ -321,11 +321,7 @@ impl ResolvedWind {
                 (direction, weight)
             }
         };
-        let value = wind_value(
-            omega(self.felt_time(position, t)),
-            self.mean,
-            self.strength,
-        );
+        let value = wind_value(omega(self.felt_time(position, t)), self.mean, self.strength);
         direction * (value as f32 * weight)
     }
 

@@ -44,9 +44,7 @@ pub mod wind;
 
 pub use blade::{BladeShape, Influence, MAX_SEGMENTS, check_segments, check_stiffness};
 pub use error::ModelError;
-pub use field::{
-    RegionShape, ResolvedWind, WindModel, WindRegion, WindSet, combine, horizontal,
-};
+pub use field::{RegionShape, ResolvedWind, WindModel, WindRegion, WindSet, combine, horizontal};
 pub use pose::BendPlane;
 pub use wind::{
     MIN_STEP, NoiseLayer, WindNoise, WindTable, fract, hash, lerp, noise, smooth, wind_value,

@@ -88,17 +88,37 @@ impl BladeShape {
         joints: &mut [Vec3],
         rotations: &mut [Quat],
     ) {
+        joints[0] = root;
+        self.reference_world_pose_with(root, rotation, wind, |i, end, segment| {
+            joints[i + 1] = end;
+            rotations[i] = segment;
+        });
+    }
+
+    /// The reference world pose, handed out one segment at a time: `emit(i, end, rotation)`
+    /// for segment `i` (0 at the root) gets the segment's end joint and its rotation.
+    /// Returns the bending plane used.
+    pub fn reference_world_pose_with(
+        &self,
+        root: Vec3,
+        rotation: Quat,
+        wind: Vec3,
+        mut emit: impl FnMut(usize, Vec3, Quat),
+    ) -> BendPlane {
         let plane = BendPlane::new(rotation, wind);
         let length = f64::from(self.height()) / f64::from(self.segments());
         let mut p = DVec2::ZERO;
-        joints[0] = root;
         for i in 1..=self.segments() {
             let angle = self.angle(i, plane.bend);
             let (sin, cos) = angle.sin_cos();
             p += DVec2::new(sin, cos) * length;
-            joints[i as usize] = plane.to_world(root, p);
-            rotations[i as usize - 1] = plane.segment_rotation(rotation, angle as f32);
+            emit(
+                i as usize - 1,
+                plane.to_world(root, p),
+                plane.segment_rotation(rotation, angle as f32),
+            );
         }
+        plane
     }
 }
 

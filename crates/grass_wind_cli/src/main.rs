@@ -26,7 +26,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Print a blade's joints at one or more times, one JSON object per line:
-    /// {"time":T,"omega":W,"joints":[[x0,y0],…]} in the model's 2-D coordinates
+    /// `{"time":T,"omega":W,"joints":[[x0,y0],…]}` in the model's 2-D coordinates
     /// (x along the wind, y up; N+1 joints, root first). `omega` is ω(t) before the
     /// strength scales it.
     Pose(PoseArgs),
@@ -180,7 +180,7 @@ fn wind(args: &WindArgs, out: &mut impl Write) -> Result<(), Fault> {
     // Rows are A + k·D, so no error builds up over many steps; B counts when within
     // a millionth of a step of the last row.
     let steps = ((args.to - args.from) / args.step + 1e-6).floor();
-    if !(steps < MAX_ROWS as f64) {
+    if steps.is_nan() || steps >= MAX_ROWS as f64 {
         return Err(Fault(format!(
             "step = {} is invalid: gives more than {MAX_ROWS} rows from {} to {}",
             args.step, args.from, args.to

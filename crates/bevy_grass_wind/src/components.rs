@@ -1,0 +1,229 @@
+//! The components a game spawns ([`Blade`], [`Wind`], [`BladeAttachment`]) and the one
+//! the plugin writes ([`BladePose`]).
+
+use bevy::prelude::*;
+use grass_wind::{BladeShape, Influence, ModelError, WindModel};
+
+/// A blade of grass rooted at its entity's position, standing along its entity's up axis
+/// (the `GlobalTransform`'s Y).
+///
+/// Its fields may be changed at any time; the pose follows on the next tick. A blade
+/// whose values are out of range is reported once with `warn!` and left standing
+/// straight (see [`Blade::shape`] for the limits).
+///
+/// Height is in world units: the entity's scale does not stretch the blade.
+#[derive(Component, Reflect, Clone, Debug, PartialEq)]
+#[reflect(Component, Default, Debug, PartialEq)]
+#[require(BladePose, Transform)]
+pub struct Blade {
+    /// H: the blade's height, finite and > 0.
+    pub height: f32,
+    /// N: its number of segments, from 1 to [`grass_wind::MAX_SEGMENTS`].
+    pub segments: u32,
+    /// How strongly the wind bends it at each height.
+    pub influence: Influence,
+    /// k ∈ (0, 1]: scales every angle (1 bends as the model does; lower is stiffer).
+    pub stiffness: f32,
+}
+
+impl Default for Blade {
+    fn default() -> Self {
+        Self::new(1.0, 8)
+    }
+}
+
+impl Blade {
+    /// A blade of `height` in `segments`, with linear influence and stiffness 1.
+    pub fn new(height: f32, segments: u32) -> Self {
+        Self {
+            height,
+            segments,
+            influence: Influence::Linear,
+            stiffness: 1.0,
+        }
+    }
+
+    /// The same blade with another influence curve.
+    pub fn with_influence(mut self, influence: Influence) -> Self {
+        self.influence = influence;
+        self
+    }
+
+    /// The same blade with stiffness `k`.
+    pub fn with_stiffness(mut self, stiffness: f32) -> Self {
+        self.stiffness = stiffness;
+        self
+    }
+
+    /// The blade's values, checked: the error names the field, the value and the limit.
+    pub fn shape(&self) -> Result<BladeShape, ModelError> {
+        BladeShape::from_parts(self.height, self.segments, self.influence, self.stiffness)
+    }
+}
+
+/// A wind: the model's ω(t) placed in the world ([`WindModel`], whose fields it derefs
+/// to). `Wind::default()` is the model exactly: direction +X, strength 1, the seed's two
+/// layers, no spatial wave, blowing everywhere.
+///
+/// With a [`region`](WindModel::region) it is a local wind centred on its entity's
+/// position (a fan, a blast, a rotor's downwash); without one its position is unused.
+/// Several winds add as vectors. With no `Wind` at all, blades stand straight.
+///
+/// ```
+/// use bevy::prelude::*;
+/// use bevy_grass_wind::{Wind, WindRegion};
+///
+/// let mut gust = Wind::default();
+/// gust.direction = Vec3::Z;
+/// gust.strength = 0.5;
+/// gust.wave_speed = 6.0;
+/// let fan = Wind::steady(0.8).with_region(WindRegion::sphere(3.0, 1.0));
+/// assert!(fan.region.is_some());
+/// ```
+#[derive(Component, Reflect, Clone, Debug, Default, PartialEq, Deref, DerefMut)]
+#[reflect(Component, Default, Debug, PartialEq)]
+#[require(Transform)]
+pub struct Wind(pub WindModel);
+
+impl Wind {
+    /// A wind of these settings.
+    pub fn new(model: WindModel) -> Self {
+        Self(model)
+    }
+
+    /// A steady wind of `mean` ∈ [−1, 1] with no gusts: a fan, a blast.
+    pub fn steady(mean: f64) -> Self {
+        Self(
+            WindModel::default()
+                .with_noise(grass_wind::WindNoise::none())
+                .with_mean(mean),
+        )
+    }
+
+    /// The same wind confined to `region` (around the entity's position).
+    pub fn with_region(self, region: grass_wind::WindRegion) -> Self {
+        Self(self.0.with_region(region))
+    }
+
+    /// The same wind blowing toward `direction` (horizontal).
+    pub fn with_direction(self, direction: Vec3) -> Self {
+        Self(self.0.with_direction(direction))
+    }
+
+    /// The same wind with strength `s` ∈ [0, 1].
+    pub fn with_strength(self, strength: f64) -> Self {
+        Self(self.0.with_strength(strength))
+    }
+
+    /// The same wind with spatial waves of speed `c` (world units per second).
+    pub fn with_wave_speed(self, wave_speed: f64) -> Self {
+        Self(self.0.with_wave_speed(wave_speed))
+    }
+}
+
+impl From<WindModel> for Wind {
+    fn from(model: WindModel) -> Self {
+        Self(model)
+    }
+}
+
+/// A blade's pose, written by the plugin every tick: its joints and segments in world
+/// space. Spawned with every [`Blade`], empty until the first tick.
+#[derive(Component, Reflect, Clone, Debug, Default, PartialEq)]
+#[reflect(Component, Default, Debug)]
+pub struct BladePose {
+    pub(crate) joints: Vec<Vec3>,
+    pub(crate) segments: Vec<Transform>,
+    pub(crate) bend: Vec3,
+    pub(crate) time: f64,
+    pub(crate) fault: Option<String>,
+}
+
+impl BladePose {
+    /// The N + 1 joints in world space; `joints()[0]` is the root.
+    pub fn joints(&self) -> &[Vec3] {
+        &self.joints
+    }
+
+    /// One transform per segment, in world space: at the segment's start joint, its
+    /// local +Y along the segment (the blade's own rotation turned in the bending
+    /// plane), scale 1.
+    pub fn segments(&self) -> &[Transform] {
+        &self.segments
+    }
+
+    /// The tip, the last joint (`None` before the first tick).
+    pub fn tip(&self) -> Option<Vec3> {
+        self.joints.last().copied()
+    }
+
+    /// The wind vector the blade felt (horizontal, length ≤ 1).
+    pub fn bend(&self) -> Vec3 {
+        self.bend
+    }
+
+    /// The time the pose was computed for.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Why the blade is left straight, when its values are out of range.
+    pub fn fault(&self) -> Option<&str> {
+        self.fault.as_deref()
+    }
+}
+
+/// Makes its entity follow a point on a blade's segment every tick: a flower on the tip,
+/// a butterfly, a dew-drop emitter.
+///
+/// The plugin writes the entity's `Transform` and `GlobalTransform` in world space, so
+/// the entity should have no parent. `offset` is applied in the segment's frame (its
+/// local +Y along the segment).
+#[derive(Component, Reflect, Clone, Debug, PartialEq)]
+#[reflect(Component, Debug)]
+#[require(Transform)]
+pub struct BladeAttachment {
+    /// The blade entity to follow.
+    pub blade: Entity,
+    /// The segment index, 0 for the one at the root; indices past the last segment mean
+    /// the last.
+    pub segment: u32,
+    /// Where along the segment, 0 at its start joint, 1 at its end.
+    pub along: f32,
+    /// A transform relative to that point, in the segment's frame.
+    pub offset: Transform,
+}
+
+impl BladeAttachment {
+    /// Follow the tip of `blade`.
+    pub fn tip(blade: Entity) -> Self {
+        Self {
+            blade,
+            segment: u32::MAX,
+            along: 1.0,
+            offset: Transform::IDENTITY,
+        }
+    }
+
+    /// Follow the start of segment `segment` of `blade`.
+    pub fn segment(blade: Entity, segment: u32) -> Self {
+        Self {
+            blade,
+            segment,
+            along: 0.0,
+            offset: Transform::IDENTITY,
+        }
+    }
+
+    /// The same attachment, `along` the segment (0 start, 1 end).
+    pub fn along(mut self, along: f32) -> Self {
+        self.along = along;
+        self
+    }
+
+    /// The same attachment with an offset in the segment's frame.
+    pub fn with_offset(mut self, offset: Transform) -> Self {
+        self.offset = offset;
+        self
+    }
+}

@@ -1,0 +1,226 @@
+//! The `grass-wind` command, run as a user runs it, held to an independent
+//! implementation of MODEL.md.
+
+#[path = "../../../tests/src/oracle.rs"]
+mod oracle;
+
+use std::process::{Command, Output};
+
+use oracle::{Rng, joints_2d, omega};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_grass-wind"))
+        .args(args)
+        .output()
+        .expect("grass-wind runs")
+}
+
+fn stdout(out: &Output) -> String {
+    assert!(
+        out.status.success(),
+        "status {:?}: {}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout.clone()).expect("utf-8")
+}
+
+#[test]
+fn pose_agrees_with_the_formulas_on_random_inputs() {
+    let mut rng = Rng(2024);
+    for _ in 0..60 {
+        let times: Vec<f64> = (0..3).map(|_| rng.range(-1e4, 1e7)).collect();
+        let h = rng.range(0.05, 20.0);
+        let n = rng.range(1.0, 65.0) as u32;
+        let p = rng.range(0.2, 5.0);
+        let s = rng.unit();
+        let (curve, inf): (String, Box<dyn Fn(f64) -> f64>) = match (rng.unit() * 3.0) as u32 {
+            0 => ("linear".into(), Box::new(|x| x)),
+            1 => (format!("power:{p}"), Box::new(move |x: f64| x.powf(p))),
+            _ => (
+                format!("power-linear:{p}"),
+                Box::new(move |x: f64| x.powf(p) + x),
+            ),
+        };
+        let time_arg = times
+            .iter()
+            .map(|t| t.to_string())
+            .collect::<Vec<_>>()
+            .join(",");
+        let out = run(&[
+            "pose",
+            "--time",
+            &time_arg,
+            "--height",
+            &h.to_string(),
+            "--segments",
+            &n.to_string(),
+            "--influence",
+            &curve,
+            "--strength",
+            &s.to_string(),
+        ]);
+        let text = stdout(&out);
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), times.len());
+        for (line, &t) in lines.iter().zip(&times) {
+            let v: serde_json::Value = serde_json::from_str(line).expect("JSON");
+            assert_eq!(v["time"].as_f64(), Some(t), "time round-trips");
+            let w = v["omega"].as_f64().expect("omega");
+            assert!(
+                (w - omega(t)).abs() < 1e-9,
+                "ω({t}) = {w}, want {}",
+                omega(t)
+            );
+            let want = joints_2d(h, n, &*inf, 1.0, s * omega(t));
+            let got = v["joints"].as_array().expect("joints");
+            assert_eq!(got.len(), n as usize + 1);
+            for (g, &(x, y)) in got.iter().zip(&want) {
+                let (gx, gy) = (g[0].as_f64().expect("x"), g[1].as_f64().expect("y"));
+                assert!(
+                    (gx - x).abs() <= 1e-5 * h && (gy - y).abs() <= 1e-5 * h,
+                    "{curve} t={t}: ({gx}, {gy}) vs ({x}, {y})"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn pose_defaults_and_model_vectors() {
+    let text = stdout(&run(&["pose", "--time", "1.25"]));
+    let v: serde_json::Value = serde_json::from_str(text.trim()).expect("JSON");
+    let joints = v["joints"].as_array().expect("joints");
+    assert_eq!(joints.len(), 9, "N = 8 by default");
+    let tip = &joints[8];
+    assert!((tip[0].as_f64().expect("x") - 0.127395817).abs() < 1e-9);
+    assert!((tip[1].as_f64().expect("y") - 0.989711413).abs() < 1e-9);
+    assert!((v["omega"].as_f64().expect("ω") - 0.144884739272).abs() < 1e-12);
+}
+
+#[test]
+fn negative_times_are_values_not_flags() {
+    let text = stdout(&run(&["pose", "--time", "-2.5,3", "--segments", "3"]));
+    assert_eq!(text.lines().count(), 2);
+    let text = stdout(&run(&[
+        "wind", "--from", "-3", "--to", "-2", "--step", "0.5",
+    ]));
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "t,omega");
+    assert_eq!(lines.len(), 4);
+}
+
+#[test]
+fn wind_csv_agrees_with_the_formulas() {
+    let text = stdout(&run(&[
+        "wind", "--from", "-10", "--to", "86400.5", "--step", "617.3",
+    ]));
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("t,omega"));
+    let mut rows = 0;
+    for line in lines {
+        let (t, w) = line.split_once(',').expect("two columns");
+        let (t, w): (f64, f64) = (t.parse().expect("t"), w.parse().expect("ω"));
+        assert!((t - (-10.0 + rows as f64 * 617.3)).abs() < 1e-6);
+        assert!((w - omega(t)).abs() < 1e-9, "ω({t})");
+        rows += 1;
+    }
+    assert_eq!(rows, 140);
+}
+
+#[test]
+fn bad_values_exit_2_with_one_line_naming_value_and_limit() {
+    let cases: &[(&[&str], &[&str])] = &[
+        (
+            &["pose", "--time", "1", "--segments", "0"],
+            &["segments", "0", "1..=1024"],
+        ),
+        (
+            &["pose", "--time", "1", "--segments", "1025"],
+            &["segments", "1025", "1..=1024"],
+        ),
+        (
+            &["pose", "--time", "1", "--height", "0"],
+            &["height", "0", "> 0"],
+        ),
+        (
+            &["pose", "--time", "1", "--height", "-2"],
+            &["height", "-2", "> 0"],
+        ),
+        (
+            &["pose", "--time", "1", "--height", "inf"],
+            &["height", "inf", "finite"],
+        ),
+        (&["pose", "--time", "nan"], &["time", "nan", "finite"]),
+        (&["pose", "--time", "1,inf"], &["time", "inf", "finite"]),
+        (
+            &["pose", "--time", "1", "--strength", "1.5"],
+            &["strength", "1.5", "[0, 1]"],
+        ),
+        (
+            &["pose", "--time", "1", "--strength", "-0.1"],
+            &["strength", "-0.1", "[0, 1]"],
+        ),
+        (
+            &["pose", "--time", "1", "--strength", "nan"],
+            &["strength", "nan", "[0, 1]"],
+        ),
+        (
+            &["pose", "--time", "1", "--influence", "cubic"],
+            &["influence", "cubic", "linear"],
+        ),
+        (
+            &["pose", "--time", "1", "--influence", "power:-1"],
+            &["-1", "> 0"],
+        ),
+        (
+            &["pose", "--time", "1", "--influence", "power:nan"],
+            &["nan", "> 0"],
+        ),
+        (
+            &["wind", "--from", "0", "--to", "1", "--step", "0"],
+            &["step", "0", "> 0"],
+        ),
+        (
+            &["wind", "--from", "0", "--to", "1", "--step", "-1"],
+            &["step", "-1", "> 0"],
+        ),
+        (
+            &["wind", "--from", "nan", "--to", "1", "--step", "1"],
+            &["nan", "finite"],
+        ),
+        (
+            &["wind", "--from", "0", "--to", "inf", "--step", "1"],
+            &["inf", "finite"],
+        ),
+    ];
+    for (args, words) in cases {
+        let out = run(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        for w in *words {
+            assert!(err.contains(w), "{args:?}: {err:?} should name {w:?}");
+        }
+        assert!(!err.contains("panicked") && !err.contains("backtrace"));
+        assert!(out.stdout.is_empty(), "{args:?}");
+    }
+}
+
+#[test]
+fn help_documents_every_flag() {
+    let text = stdout(&run(&["pose", "--help"]));
+    for flag in [
+        "--time",
+        "--height",
+        "--segments",
+        "--influence",
+        "--strength",
+    ] {
+        assert!(text.contains(flag), "{flag}");
+    }
+    let text = stdout(&run(&["wind", "--help"]));
+    for flag in ["--from", "--to", "--step"] {
+        assert!(text.contains(flag), "{flag}");
+    }
+}
