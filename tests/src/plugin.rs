@@ -397,8 +397,10 @@ fn stiffness_scales_the_angles() {
 fn invalid_blades_and_winds_are_reported_and_stay_finite() {
     let mut app = app();
     app.world_mut().spawn(Wind::default());
-    app.world_mut().spawn(Wind::default().with_direction(Vec3::ZERO));
-    app.world_mut().spawn(Wind::default().with_strength(f64::NAN));
+    app.world_mut()
+        .spawn(Wind::default().with_direction(Vec3::ZERO));
+    app.world_mut()
+        .spawn(Wind::default().with_strength(f64::NAN));
     let bad = [
         Blade::new(f32::NAN, 8),
         Blade::new(1.0, 0),
