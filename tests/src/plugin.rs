@@ -540,3 +540,131 @@ fn wind_at_and_pose_at_give_the_systems_numbers() {
         );
     }
 }
+
+#[test]
+fn fast_and_reference_solvers_agree_within_the_bound() {
+    let run = |solver: Solver| {
+        let mut app = app();
+        app.insert_resource(GrassWindSettings { solver });
+        app.world_mut().spawn(Wind::default().with_wave_speed(4.0));
+        app.world_mut()
+            .spawn(Wind::steady(0.3).with_direction(Vec3::Z));
+        let mut rng = Rng(5);
+        let blades: Vec<(Entity, f32)> = (0..300)
+            .map(|_| {
+                let h = rng.range(0.1, 4.0) as f32;
+                let n = rng.range(1.0, 40.0) as u32;
+                let inf = match (rng.unit() * 3.0) as u32 {
+                    0 => Influence::Linear,
+                    1 => Influence::Power(rng.range(0.5, 3.0) as f32),
+                    _ => Influence::PowerPlusLinear(rng.range(0.5, 3.0) as f32),
+                };
+                let root = Vec3::new(
+                    rng.range(-20.0, 20.0) as f32,
+                    0.0,
+                    rng.range(-20.0, 20.0) as f32,
+                );
+                let tilt = Quat::from_rotation_x(rng.range(-0.5, 0.5) as f32);
+                let blade = Blade::new(h, n)
+                    .with_influence(inf)
+                    .with_stiffness(rng.range(0.2, 1.0) as f32);
+                let e = app
+                    .world_mut()
+                    .spawn((blade, Transform::from_translation(root).with_rotation(tilt)))
+                    .id();
+                (e, h)
+            })
+            .collect();
+        let mut out = Vec::new();
+        for _ in 0..30 {
+            app.update();
+            out.push(
+                blades
+                    .iter()
+                    .map(|&(e, h)| (pose(&app, e).joints().to_vec(), h))
+                    .collect::<Vec<_>>(),
+            );
+        }
+        out
+    };
+    let (fast, reference) = (run(Solver::Fast), run(Solver::Reference));
+    for (f_tick, r_tick) in fast.iter().zip(&reference) {
+        for ((f, h), (r, _)) in f_tick.iter().zip(r_tick) {
+            // The bound per unit length, summed over the blade, plus f32 rounding of
+            // positions some tens of units from the origin.
+            assert_joints(
+                f,
+                r,
+                grass_wind::batch::SEGMENT_ERROR_BOUND * h + 2e-5,
+                "fast vs reference",
+            );
+        }
+    }
+}
+
+/// Counts the poses rewritten (marked changed) in the last update.
+#[derive(Resource, Default)]
+struct Rewritten(usize);
+
+fn count_rewritten(q: Query<(), Changed<BladePose>>, mut n: ResMut<Rewritten>) {
+    n.0 = q.iter().count();
+}
+
+#[test]
+fn no_work_while_paused_or_calm() {
+    let mut app = app();
+    app.init_resource::<Rewritten>();
+    app.add_systems(Last, count_rewritten);
+    app.world_mut().spawn(Wind::default());
+    for i in 0..50 {
+        app.world_mut()
+            .spawn((Blade::new(1.0, 8), Transform::from_xyz(i as f32, 0.0, 0.0)));
+    }
+    app.update();
+    app.update();
+    assert_eq!(
+        app.world().resource::<Rewritten>().0,
+        50,
+        "the wind moves every blade"
+    );
+    app.world_mut().resource_mut::<Time<Virtual>>().pause();
+    app.update();
+    app.update();
+    assert_eq!(
+        app.world().resource::<Rewritten>().0,
+        0,
+        "paused: no pose rewritten"
+    );
+    // One blade moved while paused: only it is posed again.
+    let mut q = app
+        .world_mut()
+        .query_filtered::<&mut Transform, With<Blade>>();
+    if let Some(mut t) = q.iter_mut(app.world_mut()).next() {
+        t.translation.z = 5.0;
+    }
+    app.update();
+    assert_eq!(
+        app.world().resource::<Rewritten>().0,
+        1,
+        "only the moved blade"
+    );
+    app.world_mut().resource_mut::<Time<Virtual>>().unpause();
+
+    // A steady wind (no layers) needs no work while time runs, once it is applied.
+    let mut winds = app.world_mut().query_filtered::<Entity, With<Wind>>();
+    let wind = winds.iter(app.world()).next().expect("a wind");
+    app.world_mut().entity_mut(wind).insert(Wind::steady(0.5));
+    app.update();
+    assert_eq!(
+        app.world().resource::<Rewritten>().0,
+        50,
+        "the new wind applies"
+    );
+    app.update();
+    app.update();
+    assert_eq!(
+        app.world().resource::<Rewritten>().0,
+        0,
+        "a steady wind: nothing to do"
+    );
+}

@@ -137,6 +137,23 @@ pub struct BladePose {
     pub(crate) bend: Vec3,
     pub(crate) time: f64,
     pub(crate) fault: Option<String>,
+    /// What the solvers need of the blade, cached when it changes.
+    #[reflect(ignore)]
+    pub(crate) cache: Option<PoseCache>,
+    /// The `WindFrame` generation this pose was computed for (0: never).
+    #[reflect(ignore)]
+    pub(crate) generation: u64,
+}
+
+/// A blade's constants, computed when the blade or its transform changes.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct PoseCache {
+    pub(crate) shape: grass_wind::BladeShape,
+    pub(crate) fast: grass_wind::batch::FastBlade,
+    /// A faulty blade stands straight whatever the wind.
+    pub(crate) straight: bool,
+    pub(crate) rotation: Quat,
+    pub(crate) root: Vec3,
 }
 
 impl BladePose {

@@ -56,13 +56,16 @@ mod systems;
 
 pub use components::{Blade, BladeAttachment, BladePose, Wind};
 pub use grass_wind::{self, Influence, NoiseLayer, RegionShape, WindModel, WindNoise, WindRegion};
-pub use systems::{GrassClock, GrassWindPlugin, GrassWindSystems, WindFrame};
+pub use systems::{
+    GrassClock, GrassWindPlugin, GrassWindSettings, GrassWindSystems, Solver, WindFrame,
+};
 
 /// The types a game uses: `use bevy_grass_wind::prelude::*;`.
 pub mod prelude {
     pub use crate::{
-        Blade, BladeAttachment, BladePose, GrassClock, GrassWindPlugin, GrassWindSystems,
-        Influence, NoiseLayer, Wind, WindFrame, WindModel, WindNoise, WindRegion,
+        Blade, BladeAttachment, BladePose, GrassClock, GrassWindPlugin, GrassWindSettings,
+        GrassWindSystems, Influence, NoiseLayer, Solver, Wind, WindFrame, WindModel, WindNoise,
+        WindRegion,
     };
 }
 

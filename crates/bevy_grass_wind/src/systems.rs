@@ -2,11 +2,14 @@
 //! every blade's pose (in parallel), then attachments.
 
 use bevy::ecs::schedule::{InternedScheduleLabel, ScheduleLabel};
+use std::sync::Arc;
+
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
-use grass_wind::{BladeShape, WindSet, check_segments};
+use grass_wind::batch::{FastBlade, influence_coefficients};
+use grass_wind::{BendPlane, BladeShape, Influence, WindSet, check_segments};
 
-use crate::components::{Blade, BladeAttachment, BladePose, Wind};
+use crate::components::{Blade, BladeAttachment, BladePose, PoseCache, Wind};
 
 /// Adds grass that bends in the wind: [`Blade`]s get a [`BladePose`] every tick from the
 /// [`Wind`]s in the world.
@@ -54,7 +57,10 @@ impl Plugin for GrassWindPlugin {
             .register_type::<grass_wind::Influence>()
             .register_type::<grass_wind::WindRegion>()
             .register_type::<grass_wind::RegionShape>()
+            .register_type::<GrassWindSettings>()
+            .register_type::<Solver>()
             .init_resource::<GrassClock>()
+            .init_resource::<GrassWindSettings>()
             .init_resource::<WindFrame>()
             .configure_sets(
                 self.schedule,
@@ -70,7 +76,9 @@ impl Plugin for GrassWindPlugin {
                 self.schedule,
                 (
                     update_wind_frame.in_set(GrassWindSystems::Winds),
-                    update_poses.in_set(GrassWindSystems::Poses),
+                    (prepare_blades, update_poses)
+                        .chain()
+                        .in_set(GrassWindSystems::Poses),
                     follow_blades.in_set(GrassWindSystems::Attachments),
                 ),
             );
@@ -84,7 +92,8 @@ pub enum GrassWindSystems {
     /// Reads the clock and every [`Wind`], and tabulates each wind's hashes for the tick
     /// into [`WindFrame`].
     Winds,
-    /// Writes every [`BladePose`], in parallel over blades.
+    /// Takes in changed [`Blade`]s (checks them, reports faults, caches their
+    /// constants), then writes every [`BladePose`] that needs it, in parallel.
     Poses,
     /// Moves every [`BladeAttachment`] to its point on its blade.
     Attachments,
@@ -106,6 +115,28 @@ pub enum GrassClock {
     Manual(f64),
 }
 
+/// Settings a game may change while it runs. Insert your own before adding the plugin
+/// to start with other values.
+#[derive(Resource, Reflect, Clone, Debug, Default, PartialEq)]
+#[reflect(Resource, Default, Debug)]
+pub struct GrassWindSettings {
+    /// Which solver computes the poses.
+    pub solver: Solver,
+}
+
+/// The solver that turns a blade and its wind into a pose.
+#[derive(Reflect, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[reflect(Default, Debug)]
+pub enum Solver {
+    /// `f32` with a polynomial sine and cosine, within
+    /// [`SEGMENT_ERROR_BOUND`](grass_wind::batch::SEGMENT_ERROR_BOUND) of the reference
+    /// per unit of segment length.
+    #[default]
+    Fast,
+    /// The model's formulas, plainly, in `f64`: the oracle.
+    Reference,
+}
+
 /// The winds of the current tick and its time: what every pose was computed from, and
 /// the way for gameplay to ask the wind without a blade.
 ///
@@ -125,6 +156,11 @@ pub enum GrassClock {
 pub struct WindFrame {
     winds: WindSet,
     time: f64,
+    solver: Solver,
+    /// The wind every blade feels, when it is the same everywhere.
+    uniform: Option<Vec3>,
+    /// Bumped whenever anything a pose depends on, other than the blade itself, changes.
+    generation: u64,
 }
 
 impl WindFrame {
@@ -147,16 +183,27 @@ impl WindFrame {
     /// The pose `blade` at `transform` would have at `time`, as the systems compute it.
     pub fn pose_at(&self, blade: &Blade, transform: &GlobalTransform, time: f64) -> BladePose {
         let mut pose = BladePose::default();
-        pose_blade(blade, transform, &self.winds, time, &mut pose);
+        prepare(blade, &mut pose, |i, n| influence_coefficients(i, n).into());
+        let (_, rotation, root) = transform.to_scale_rotation_translation();
+        let wind = self.winds.vector_at(root, time);
+        pose_blade(&mut pose, root, rotation, wind, self.solver, time);
         pose
+    }
+
+    /// The solver the poses of this tick use.
+    pub fn solver(&self) -> Solver {
+        self.solver
     }
 }
 
 /// Reads the clock and resolves every wind for this tick.
+#[allow(clippy::too_many_arguments)]
 fn update_wind_frame(
     clock: Res<GrassClock>,
+    settings: Res<GrassWindSettings>,
     time: Res<Time>,
-    winds: Query<(Entity, &Wind, &GlobalTransform)>,
+    winds: Query<(Entity, Ref<Wind>, Ref<GlobalTransform>)>,
+    mut removed: RemovedComponents<Wind>,
     blades: Query<&GlobalTransform, With<Blade>>,
     mut frame: ResMut<WindFrame>,
     mut reported: Local<HashMap<Entity, String>>,
@@ -173,7 +220,20 @@ fn update_wind_frame(
             frame.time
         }
     };
+    let winds_changed = removed.read().count() > 0
+        || settings.is_changed()
+        || winds
+            .iter()
+            .any(|(_, w, t)| w.is_changed() || t.is_changed());
+    let time_changed = now != frame.time;
+    if !(winds_changed || time_changed && frame.winds.depends_on_time()) && frame.generation > 0 {
+        // Nothing a pose depends on moved: the poses stay as they are.
+        frame.time = now;
+        return;
+    }
     frame.time = now;
+    frame.solver = settings.solver;
+    frame.generation += 1;
 
     // Spatial waves shift each blade's time by its position: the tables cover the
     // field's bounds (any time outside is still right, only slower).
@@ -201,7 +261,7 @@ fn update_wind_frame(
             }
             _ => (now, now),
         };
-        match set.push(wind, origin, times) {
+        match set.push(&wind, origin, times) {
             Ok(()) => {
                 reported.remove(&entity);
             }
@@ -210,6 +270,10 @@ fn update_wind_frame(
             }),
         }
     }
+    frame.uniform = frame
+        .winds
+        .is_uniform()
+        .then(|| frame.winds.vector_at(Vec3::ZERO, now));
 }
 
 fn warn_once_per_value(
@@ -224,86 +288,174 @@ fn warn_once_per_value(
     }
 }
 
-/// Writes every blade's pose, in parallel, in place.
-fn update_poses(
-    frame: Res<WindFrame>,
-    mut blades: Query<(Entity, &Blade, &GlobalTransform, &mut BladePose)>,
-) {
-    let winds = &frame.winds;
-    let now = frame.time;
-    blades
-        .par_iter_mut()
-        .for_each(|(entity, blade, transform, mut pose)| {
-            let before = pose.fault.is_some();
-            pose_blade(blade, transform, winds, now, &mut pose);
-            if let Some(fault) = &pose.fault
-                && !before
-            {
-                warn!("Blade on {entity}: {fault}");
-            }
-        });
+/// A key for the influence coefficients shared by blades of the same curve and N.
+#[derive(PartialEq, Eq, Hash, Clone, Copy)]
+struct CurveKey(u8, u32, u32);
+
+fn curve_key(influence: Influence, segments: u32) -> CurveKey {
+    match influence {
+        Influence::Linear => CurveKey(0, 0, segments),
+        Influence::Power(p) => CurveKey(1, p.to_bits(), segments),
+        Influence::PowerPlusLinear(p) => CurveKey(2, p.to_bits(), segments),
+    }
 }
 
-/// One blade's pose, written into `pose` (its vectors reused).
-pub(crate) fn pose_blade(
-    blade: &Blade,
-    transform: &GlobalTransform,
-    winds: &WindSet,
-    time: f64,
-    pose: &mut BladePose,
+/// Checks every new or changed blade once, reports a fault once, and caches what the
+/// solvers need of it (the influence coefficients shared by blades of a curve and N).
+fn prepare_blades(
+    mut blades: Query<(Entity, &Blade, &mut BladePose), Changed<Blade>>,
+    mut coefficients: Local<HashMap<CurveKey, Arc<[f32]>>>,
 ) {
-    pose.time = time;
-    let (_, rotation, root) = transform.to_scale_rotation_translation();
-    if !(root.is_finite() && rotation.is_finite()) {
-        set_fault(
-            pose,
-            format!("its GlobalTransform is not finite ({transform:?}); it has no pose"),
-        );
-        pose.joints.clear();
-        pose.segments.clear();
-        pose.bend = Vec3::ZERO;
-        return;
+    for (entity, blade, mut pose) in &mut blades {
+        let before = pose.fault.clone();
+        prepare(blade, &mut pose, |influence, n| {
+            coefficients
+                .entry(curve_key(influence, n))
+                .or_insert_with(|| influence_coefficients(influence, n).into())
+                .clone()
+        });
+        if let Some(fault) = &pose.fault
+            && before.as_ref() != Some(fault)
+        {
+            warn!("Blade on {entity}: {fault}");
+        }
     }
-    let (shape, wind) = match blade.shape() {
+}
+
+/// Checks `blade` and fills the pose's cache: its shape (the straight one a faulty blade
+/// keeps, if its height and segments allow one) and its fast-solver constants.
+fn prepare(
+    blade: &Blade,
+    pose: &mut BladePose,
+    coefficients: impl FnOnce(Influence, u32) -> Arc<[f32]>,
+) {
+    let (shape, straight) = match blade.shape() {
         Ok(shape) => {
             pose.fault = None;
-            (shape, winds.vector_at(root, time))
+            (Some(shape), false)
         }
         Err(e) => {
-            set_fault(pose, format!("{e}; it is left standing straight"));
-            match straight_shape(blade) {
-                Some(shape) => (shape, Vec3::ZERO),
-                None => {
+            let shape = straight_shape(blade);
+            pose.fault = Some(if shape.is_some() {
+                format!("{e}; it is left standing straight")
+            } else {
+                format!("{e}; it has no pose but its root")
+            });
+            (shape, true)
+        }
+    };
+    pose.cache = shape.map(|shape| PoseCache {
+        fast: FastBlade::with_coefficients(
+            &shape,
+            coefficients(shape.influence(), shape.segments()),
+        ),
+        shape,
+        straight,
+        rotation: Quat::IDENTITY,
+        root: Vec3::ZERO,
+    });
+    pose.generation = 0;
+}
+
+/// Writes every blade's pose that needs it, in parallel, in place.
+fn update_poses(
+    frame: Res<WindFrame>,
+    mut blades: Query<(Entity, Ref<GlobalTransform>, &mut BladePose), With<Blade>>,
+) {
+    let frame = &*frame;
+    blades
+        .par_iter_mut()
+        .for_each(|(entity, transform, mut pose)| {
+            let moved = transform.is_changed() || pose.generation == 0;
+            // Nothing changed, or the transform is still not finite (marked u64::MAX).
+            if !moved && (pose.generation == frame.generation || pose.generation == u64::MAX) {
+                return;
+            }
+            let pose = &mut *pose;
+            if moved {
+                let (_, rotation, root) = transform.to_scale_rotation_translation();
+                if !(root.is_finite() && rotation.is_finite()) {
+                    if pose.generation != u64::MAX {
+                        warn!(
+                            "Blade on {entity}: its GlobalTransform is not finite; it has no pose"
+                        );
+                    }
+                    pose.joints.clear();
+                    pose.segments.clear();
+                    pose.bend = Vec3::ZERO;
+                    pose.generation = u64::MAX;
+                    return;
+                }
+                if let Some(cache) = &mut pose.cache {
+                    cache.rotation = rotation;
+                    cache.root = root;
+                } else {
                     pose.joints.clear();
                     pose.joints.push(root);
                     pose.segments.clear();
-                    pose.bend = Vec3::ZERO;
-                    return;
                 }
             }
-        }
-    };
-    let n = shape.segments() as usize;
-    pose.bend = wind;
-    pose.joints.resize(n + 1, Vec3::ZERO);
-    pose.segments.resize(n, Transform::IDENTITY);
-    pose.joints[0] = root;
-    let BladePose {
-        joints, segments, ..
-    } = pose;
-    shape.reference_world_pose_with(root, rotation, wind, |i, end, segment| {
-        joints[i + 1] = end;
-        segments[i] = Transform {
-            translation: joints[i],
-            rotation: segment,
-            scale: Vec3::ONE,
-        };
-    });
+            let Some(cache) = &pose.cache else {
+                pose.generation = frame.generation;
+                return;
+            };
+            let (root, rotation) = (cache.root, cache.rotation);
+            let wind = frame
+                .uniform
+                .unwrap_or_else(|| frame.winds.vector_at(root, frame.time));
+            pose_blade(pose, root, rotation, wind, frame.solver, frame.time);
+            pose.generation = frame.generation;
+        });
 }
 
-fn set_fault(pose: &mut BladePose, fault: String) {
-    if pose.fault.as_deref() != Some(fault.as_str()) {
-        pose.fault = Some(fault);
+/// One blade's pose from its cache, written into `pose` (its vectors reused).
+pub(crate) fn pose_blade(
+    pose: &mut BladePose,
+    root: Vec3,
+    rotation: Quat,
+    wind: Vec3,
+    solver: Solver,
+    time: f64,
+) {
+    pose.time = time;
+    let BladePose {
+        joints,
+        segments,
+        bend,
+        cache,
+        ..
+    } = pose;
+    let Some(cache) = cache else {
+        joints.clear();
+        joints.push(root);
+        segments.clear();
+        *bend = Vec3::ZERO;
+        return;
+    };
+    let wind = if cache.straight { Vec3::ZERO } else { wind };
+    *bend = wind;
+    let n = cache.shape.segments() as usize;
+    joints.resize(n + 1, Vec3::ZERO);
+    segments.resize(n, Transform::IDENTITY);
+    joints[0] = root;
+    let mut emit = |i: usize, end: Vec3, rotation: Quat| {
+        segments[i] = Transform {
+            translation: joints[i],
+            rotation,
+            scale: Vec3::ONE,
+        };
+        joints[i + 1] = end;
+    };
+    match solver {
+        Solver::Fast => {
+            let plane = BendPlane::new(rotation, wind);
+            cache.fast.world_pose_with(root, rotation, &plane, emit);
+        }
+        Solver::Reference => {
+            cache
+                .shape
+                .reference_world_pose_with(root, rotation, wind, &mut emit);
+        }
     }
 }
 

@@ -416,6 +416,20 @@ impl WindSet {
         self.len == 0
     }
 
+    /// Whether every wind blows the same everywhere (no region, no spatial wave), so one
+    /// [`vector_at`](Self::vector_at) serves every blade.
+    pub fn is_uniform(&self) -> bool {
+        self.iter()
+            .all(|(w, _)| w.region.is_none() && w.wave_speed <= 0.0)
+    }
+
+    /// Whether the winds change with time (some wind has layers and a strength above 0);
+    /// when not, poses need no update while nothing else changes.
+    pub fn depends_on_time(&self) -> bool {
+        self.iter()
+            .any(|(w, table)| w.strength > 0.0 && table.layer_count() > 0)
+    }
+
     /// The bend a blade at `position` feels at time `t`: every wind's vector added, the
     /// sum's length clamped to 1 ([`combine`]).
     #[inline]

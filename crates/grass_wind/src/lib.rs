@@ -8,6 +8,8 @@
 //! - [`field`]: winds placed in a 3-D world ([`WindModel`]): direction, strength, mean,
 //!   spatial waves, local regions; several winds add ([`combine`]).
 //! - [`pose`]: a blade's joints and segment rotations in the world.
+//! - [`batch`]: the fast solver (`f32`, a polynomial sine and cosine with a stated
+//!   error bound), held to the reference by tests.
 //!
 //! The model has no state between frames: a blade's pose is a pure function of the
 //! time, its shape and the winds.
@@ -36,6 +38,7 @@
 //! | `serde` | `Serialize`/`Deserialize` on the settings types; layers are checked as they load |
 //! | `bevy_reflect` | `Reflect` on the settings types, for Bevy's editors and inspectors |
 
+pub mod batch;
 pub mod blade;
 pub mod error;
 pub mod field;

@@ -351,6 +351,11 @@ impl WindTable {
         self.layers.iter().map(move |l| l.weight * l.noise(t))
     }
 
+    /// How many layers the table was built from.
+    pub fn layer_count(&self) -> usize {
+        self.layers.len()
+    }
+
     /// How many hash values the table holds over all layers.
     pub fn len(&self) -> usize {
         self.layers.iter().map(|l| l.hashes.len()).sum()

@@ -141,3 +141,71 @@ proptest! {
         }
     }
 }
+
+mod fast {
+    use super::*;
+    use grass_wind::BendPlane;
+    use grass_wind::batch::{FastBlade, SEGMENT_ERROR_BOUND, influence_coefficients, solve_lanes};
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(512))]
+
+        #[test]
+        fn fast_world_pose_is_held_to_the_reference(
+            b in blade(), t in time(), yaw in -3.2f32..3.2, tilt in -0.8f32..0.8,
+            dx in -1.0f32..1.0, dz in -1.0f32..1.0, x in -100.0f32..100.0, z in -100.0f32..100.0,
+        ) {
+            let rotation = Quat::from_rotation_y(yaw) * Quat::from_rotation_x(tilt);
+            let wind = grass_wind::combine([Vec3::new(dx, 0.0, dz) * bend_at(t, 1.0) as f32]);
+            let n = b.segments() as usize;
+            let root = Vec3::new(x, 0.0, z);
+            let (mut joints, mut rotations) = (vec![Vec3::ZERO; n + 1], vec![Quat::IDENTITY; n]);
+            b.reference_world_pose(root, rotation, wind, &mut joints, &mut rotations);
+            let fast = FastBlade::new(&b);
+            let plane = BendPlane::new(rotation, wind);
+            let l = b.segment_length();
+            // Segment steps within the bound each; f32 positions add their own rounding
+            // of the root's magnitude.
+            let tol = |i: usize| SEGMENT_ERROR_BOUND * l * i as f32 + 2e-7 * (root.length() + b.height()) * 4.0;
+            let mut count = 0;
+            fast.world_pose_with(root, rotation, &plane, |i, end, rot| {
+                let d = (end - joints[i + 1]).abs().max_element();
+                assert!(d <= tol(i + 1), "joint {}: {} vs {} ({d})", i + 1, end, joints[i + 1]);
+                for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
+                    let (got, want) = (rot * axis, rotations[i] * axis);
+                    assert!((got - want).length() < 4e-6, "segment {i}: {axis} → {got} vs {want}");
+                }
+                count += 1;
+            });
+            prop_assert_eq!(count, n);
+        }
+
+        #[test]
+        fn lanes_are_held_to_the_reference(
+            shapes in prop::collection::vec((0.01f32..10.0, 0.05f32..=1.0), 1..20),
+            n in 1u32..=64, curve in influence(), t in time(),
+        ) {
+            let w = bend_at(t, 1.0);
+            let c = influence_coefficients(curve, n);
+            let blades: Vec<BladeShape> = shapes
+                .iter()
+                .map(|&(h, k)| BladeShape::from_parts(h, n, curve, k).expect("valid"))
+                .collect();
+            let bends: Vec<f32> = blades.iter().map(|b| b.stiffness() * w as f32).collect();
+            let lengths: Vec<f32> = blades.iter().map(BladeShape::segment_length).collect();
+            let mut xs = vec![0.0; n as usize * blades.len()];
+            let mut ys = xs.clone();
+            solve_lanes(&c, &bends, &lengths, &mut xs, &mut ys);
+            for (bi, b) in blades.iter().enumerate() {
+                let want = b.reference_joints(w);
+                let l = f64::from(b.segment_length());
+                for i in 1..=n as usize {
+                    let k = (i - 1) * blades.len() + bi;
+                    let tol = f64::from(SEGMENT_ERROR_BOUND) * l * i as f64 + 1e-7 * f64::from(b.height());
+                    prop_assert!((f64::from(xs[k]) - want[i].x).abs() <= tol, "x of joint {}", i);
+                    prop_assert!((f64::from(ys[k]) - want[i].y).abs() <= tol, "y of joint {}", i);
+                }
+            }
+        }
+    }
+}

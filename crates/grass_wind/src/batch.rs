@@ -1,0 +1,223 @@
+//! The fast solver: `f32`, a short polynomial for sine and cosine, and the work that
+//! does not depend on the blade done once.
+//!
+//! Angles are clamped to [−π/2, π/2], so the half angle θ = α/2 lies in [−π/4, π/4]
+//! and needs no range reduction: [`sin_cos_half`] evaluates Taylor polynomials of
+//! degree 9 (sine) and 8 (cosine) there, whose truncation error is below 2·10⁻⁹, and
+//! sin α = 2·sin θ·cos θ, cos α = 1 − 2·sin²θ follow from them. The rotation of a
+//! segment needs the half angle itself, so one polynomial serves both.
+//!
+//! **Error bound**: each segment's step (sin α·L, cos α·L) is within
+//! [`SEGMENT_ERROR_BOUND`]` · L` of the exact one (f32 rounding included; measured
+//! against `f64` over the whole range by this module's tests), and a joint's error is at
+//! most the sum of its segments' errors. The reference solver in [`crate::blade`] is the
+//! oracle these tests hold the fast one to.
+//!
+//! Two layouts share the kernel:
+//! - [`solve_lanes`]: structure of arrays, blades in lanes, the same segment of many
+//!   blades computed together (for arrays a game keeps itself, and the `model` bench);
+//! - [`FastBlade`]: one blade at a time, its segments in lanes (what the plugin runs per
+//!   entity, in parallel over entities).
+
+use core::f32::consts::FRAC_PI_2;
+
+use glam::{Quat, Vec3};
+
+use crate::blade::{BladeShape, Influence};
+use crate::pose::BendPlane;
+
+/// The most a segment's step (sin α·L, cos α·L) is off, per unit of segment length.
+pub const SEGMENT_ERROR_BOUND: f32 = 1e-6;
+
+/// sin θ and cos θ for θ ∈ [−π/4, π/4] (the half of a clamped angle), by polynomial.
+#[inline(always)]
+pub fn sin_cos_half(theta: f32) -> (f32, f32) {
+    let x2 = theta * theta;
+    // Horner forms of the Taylor series, to θ⁹ and θ⁸.
+    let sin = theta
+        * (1.0
+            + x2 * (-1.0 / 6.0
+                + x2 * (1.0 / 120.0 + x2 * (-1.0 / 5040.0 + x2 * (1.0 / 362_880.0)))));
+    let cos = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24.0 + x2 * (-1.0 / 720.0 + x2 * (1.0 / 40_320.0))));
+    (sin, cos)
+}
+
+/// sin α and cos α for α ∈ [−π/2, π/2], from the half angle's polynomial; cos α ≥ 0.
+#[inline(always)]
+pub fn sin_cos_clamped(alpha: f32) -> (f32, f32) {
+    let (s, c) = sin_cos_half(0.5 * alpha);
+    (2.0 * s * c, (1.0 - 2.0 * s * s).max(0.0))
+}
+
+/// `(π/2) · Influence(i/N)` for i = 1 … N: the part of every angle that depends only on
+/// the curve and N, computed once (in `f64`, then rounded).
+pub fn influence_coefficients(influence: Influence, segments: u32) -> Vec<f32> {
+    (1..=segments)
+        .map(|i| {
+            let s = f64::from(i) / f64::from(segments);
+            (core::f64::consts::FRAC_PI_2 * influence.eval(s)) as f32
+        })
+        .collect()
+}
+
+/// The joints of many blades of the same N and curve, blades in lanes.
+///
+/// - `coefficients`: [`influence_coefficients`] for the curve and N (its length is N);
+/// - `bends[b]`: blade b's k · b (stiffness times bend);
+/// - `lengths[b]`: blade b's segment length L;
+/// - `xs`, `ys`: N · blades values each, joint i (1 … N) of blade b at
+///   `(i − 1) · blades + b`, in the bending plane (joint 0 is the root, (0, 0)).
+///
+/// # Panics
+/// If the slices' lengths do not fit together as above.
+///
+/// ```
+/// use grass_wind::batch::{influence_coefficients, solve_lanes};
+/// use grass_wind::{BladeShape, Influence};
+/// let c = influence_coefficients(Influence::Linear, 4);
+/// let (bends, lengths) = ([0.5, -0.25], [0.25, 0.5]);
+/// let (mut xs, mut ys) = (vec![0.0; 8], vec![0.0; 8]);
+/// solve_lanes(&c, &bends, &lengths, &mut xs, &mut ys);
+/// let want = BladeShape::new(1.0, 4)?.reference_joints(0.5);
+/// assert!((xs[3 * 2] - want[4].x as f32).abs() < 1e-6); // tip of blade 0
+/// # Ok::<(), grass_wind::ModelError>(())
+/// ```
+pub fn solve_lanes(
+    coefficients: &[f32],
+    bends: &[f32],
+    lengths: &[f32],
+    xs: &mut [f32],
+    ys: &mut [f32],
+) {
+    let blades = bends.len();
+    assert_eq!(lengths.len(), blades, "one length per blade");
+    assert_eq!(xs.len(), coefficients.len() * blades, "N · blades x values");
+    assert_eq!(ys.len(), xs.len(), "as many y values as x values");
+    if blades == 0 {
+        return;
+    }
+    let mut prev_x: &[f32] = &[];
+    let mut prev_y: &[f32] = &[];
+    for (i, (row_x, row_y)) in xs
+        .chunks_exact_mut(blades)
+        .zip(ys.chunks_exact_mut(blades))
+        .enumerate()
+    {
+        let c = coefficients[i];
+        for b in 0..blades {
+            let alpha = (c * bends[b]).clamp(-FRAC_PI_2, FRAC_PI_2);
+            let (sin, cos) = sin_cos_clamped(alpha);
+            let (x0, y0) = if i == 0 {
+                (0.0, 0.0)
+            } else {
+                (prev_x[b], prev_y[b])
+            };
+            row_x[b] = x0 + sin * lengths[b];
+            row_y[b] = y0 + cos * lengths[b];
+        }
+        prev_x = row_x;
+        prev_y = row_y;
+    }
+}
+
+/// A blade ready for the fast solver: its shape's per-blade constants, computed once
+/// when the blade changes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FastBlade {
+    /// `(π/2) · Influence(i/N)`, i = 1 … N (shared by blades of the same curve and N).
+    pub coefficients: std::sync::Arc<[f32]>,
+    /// L.
+    pub length: f32,
+    /// k.
+    pub stiffness: f32,
+}
+
+impl FastBlade {
+    /// The constants of `shape`, with its coefficients computed here.
+    pub fn new(shape: &BladeShape) -> Self {
+        Self::with_coefficients(
+            shape,
+            influence_coefficients(shape.influence(), shape.segments()).into(),
+        )
+    }
+
+    /// The constants of `shape`, with coefficients already computed for its curve and N
+    /// (see [`influence_coefficients`]).
+    pub fn with_coefficients(shape: &BladeShape, coefficients: std::sync::Arc<[f32]>) -> Self {
+        debug_assert_eq!(coefficients.len(), shape.segments() as usize);
+        Self {
+            coefficients,
+            length: shape.segment_length(),
+            stiffness: shape.stiffness(),
+        }
+    }
+
+    /// N.
+    pub fn segments(&self) -> usize {
+        self.coefficients.len()
+    }
+
+    /// The world pose, as [`BladeShape::reference_world_pose_with`] gives it but by the
+    /// fast solver: `emit(i, end, rotation)` for each segment i (0 at the root).
+    #[inline]
+    pub fn world_pose_with(
+        &self,
+        root: Vec3,
+        rotation: Quat,
+        plane: &BendPlane,
+        mut emit: impl FnMut(usize, Vec3, Quat),
+    ) {
+        const LANES: usize = 8;
+        let kb = self.stiffness * plane.bend as f32;
+        let axis = plane.axis();
+        let (mut x, mut y) = (0.0f32, 0.0f32);
+        for (chunk_index, chunk) in self.coefficients.chunks(LANES).enumerate() {
+            // The angles' half sines and cosines, a chunk of segments at a time (lanes).
+            let mut s = [0.0f32; LANES];
+            let mut c = [0.0f32; LANES];
+            for k in 0..chunk.len() {
+                let alpha = (chunk[k] * kb).clamp(-FRAC_PI_2, FRAC_PI_2);
+                (s[k], c[k]) = sin_cos_half(0.5 * alpha);
+            }
+            for k in 0..chunk.len() {
+                let (sin, cos) = (2.0 * s[k] * c[k], (1.0 - 2.0 * s[k] * s[k]).max(0.0));
+                x += sin * self.length;
+                y += cos * self.length;
+                let end = root + plane.across * x + plane.up * y;
+                let turn = Quat::from_xyzw(axis.x * s[k], axis.y * s[k], axis.z * s[k], c[k]);
+                emit(chunk_index * LANES + k, end, turn * rotation);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn polynomial_is_within_the_bound_over_the_whole_range() {
+        let steps = 200_000;
+        let mut worst = 0.0f64;
+        for k in 0..=steps {
+            let alpha = -FRAC_PI_2 + core::f32::consts::PI * k as f32 / steps as f32;
+            let (s, c) = sin_cos_clamped(alpha);
+            let exact = f64::from(alpha).sin_cos();
+            worst = worst
+                .max((f64::from(s) - exact.0).abs())
+                .max((f64::from(c) - exact.1).abs());
+            assert!(c >= 0.0);
+        }
+        assert!(worst <= f64::from(SEGMENT_ERROR_BOUND), "worst {worst}");
+    }
+
+    #[test]
+    fn half_angle_rotation_is_a_unit_quaternion() {
+        for k in 0..=100 {
+            let theta =
+                -core::f32::consts::FRAC_PI_4 + core::f32::consts::FRAC_PI_2 * k as f32 / 100.0;
+            let (s, c) = sin_cos_half(theta);
+            assert!((s * s + c * c - 1.0).abs() < 1e-6);
+        }
+    }
+}
