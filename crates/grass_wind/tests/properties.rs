@@ -199,11 +199,11 @@ mod fast {
             for (bi, b) in blades.iter().enumerate() {
                 let want = b.reference_joints(w);
                 let l = f64::from(b.segment_length());
-                for i in 1..=n as usize {
+                for (i, joint) in want.iter().enumerate().skip(1) {
                     let k = (i - 1) * blades.len() + bi;
                     let tol = f64::from(SEGMENT_ERROR_BOUND) * l * i as f64 + 1e-7 * f64::from(b.height());
-                    prop_assert!((f64::from(xs[k]) - want[i].x).abs() <= tol, "x of joint {}", i);
-                    prop_assert!((f64::from(ys[k]) - want[i].y).abs() <= tol, "y of joint {}", i);
+                    prop_assert!((f64::from(xs[k]) - joint.x).abs() <= tol, "x of joint {}", i);
+                    prop_assert!((f64::from(ys[k]) - joint.y).abs() <= tol, "y of joint {}", i);
                 }
             }
         }
