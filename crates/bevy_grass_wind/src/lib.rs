@@ -52,6 +52,7 @@
 //!   blade is left standing straight; nothing panics and no NaN reaches a transform.
 
 mod components;
+pub mod headless;
 mod systems;
 
 pub use components::{Blade, BladeAttachment, BladePose, Wind};

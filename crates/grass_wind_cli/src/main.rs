@@ -3,12 +3,16 @@
 //!
 //! - `grass-wind pose --time 0,1.25 --segments 8` prints one JSON object per time.
 //! - `grass-wind wind --from 0 --to 10 --step 0.1` prints `t,omega` as CSV.
+//! - `grass-wind bench --blades 100000 --json` times the plugin in a headless app.
 //!
 //! A bad value exits with status 2 and one line on stderr that names it and its limit.
 
 use std::io::{self, BufWriter, Write};
 use std::process::ExitCode;
+use std::time::Instant;
 
+use bevy_grass_wind::Solver;
+use bevy_grass_wind::headless::{GridOptions, grid_app};
 use clap::{Args, Parser, Subcommand};
 use grass_wind::{BladeShape, Influence, MAX_SEGMENTS, WindNoise, wind_value};
 
@@ -32,6 +36,35 @@ enum Command {
     Pose(PoseArgs),
     /// Print ω(t) as CSV (`t,omega`) for t = from, from + step, … up to `to`.
     Wind(WindArgs),
+    /// Time the plugin in a headless app: N blades of height 1 in a grid, the default
+    /// wind, 1/60 s per tick, one warm-up tick not counted. With `--json` it prints one
+    /// line: {"blades","segments","ticks","threads","solver","seconds","segments_per_second"},
+    /// where segments_per_second = blades × segments × ticks / seconds.
+    Bench(BenchArgs),
+}
+
+#[derive(Debug, Args)]
+struct BenchArgs {
+    /// Number of blades N, from 1 to 10,000,000.
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = parse_blades)]
+    blades: usize,
+    /// Segments per blade, from 1 to 1024.
+    #[arg(long, value_name = "S", default_value = "8", allow_hyphen_values = true,
+          value_parser = parse_segments)]
+    segments: u32,
+    /// Ticks to time, from 1 to 1,000,000 (after one warm-up tick).
+    #[arg(long, value_name = "K", default_value = "100", allow_hyphen_values = true,
+          value_parser = parse_ticks)]
+    ticks: u32,
+    /// Worker threads, from 1 to 1024 (default: as many as the machine has).
+    #[arg(long, value_name = "T", allow_hyphen_values = true, value_parser = parse_threads)]
+    threads: Option<usize>,
+    /// The solver: `fast` (polynomial, f32) or `reference` (the formulas in f64).
+    #[arg(long, value_name = "SOLVER", default_value = "fast", value_parser = parse_solver)]
+    solver: Solver,
+    /// Print one JSON line instead of a sentence.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Debug, Args)]
@@ -141,6 +174,37 @@ fn parse_influence(s: &str) -> Result<Influence, String> {
     }
 }
 
+fn parse_count(name: &str, s: &str, max: u64) -> Result<u64, String> {
+    let limit = || format!("{name} = {s} is invalid: must be an integer in 1..={max}");
+    let n: i64 = s.trim().parse().map_err(|_| limit())?;
+    u64::try_from(n)
+        .ok()
+        .filter(|n| (1..=max).contains(n))
+        .ok_or_else(limit)
+}
+
+fn parse_blades(s: &str) -> Result<usize, String> {
+    parse_count("blades", s, 10_000_000).map(|n| n as usize)
+}
+
+fn parse_ticks(s: &str) -> Result<u32, String> {
+    parse_count("ticks", s, 1_000_000).map(|n| n as u32)
+}
+
+fn parse_threads(s: &str) -> Result<usize, String> {
+    parse_count("threads", s, 1024).map(|n| n as usize)
+}
+
+fn parse_solver(s: &str) -> Result<Solver, String> {
+    match s {
+        "fast" => Ok(Solver::Fast),
+        "reference" => Ok(Solver::Reference),
+        _ => Err(format!(
+            "solver = {s} is unknown: must be fast or reference"
+        )),
+    }
+}
+
 /// A fault to report: one line on stderr, exit status 2.
 struct Fault(String);
 
@@ -195,6 +259,97 @@ fn wind(args: &WindArgs, out: &mut impl Write) -> Result<(), Fault> {
     Ok(())
 }
 
+fn bench(args: &BenchArgs, out: &mut impl Write) -> Result<(), Fault> {
+    let threads = args.threads.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+    });
+    let mut app = grid_app(&GridOptions {
+        blades: args.blades,
+        segments: args.segments,
+        threads: Some(threads),
+        solver: args.solver,
+        ..GridOptions::default()
+    });
+    app.update(); // warm-up: the blades' constants are prepared here
+    let mut progress = Progress::new(args.ticks);
+    let start = Instant::now();
+    for tick in 1..=args.ticks {
+        app.update();
+        progress.show(tick, start);
+    }
+    let seconds = start.elapsed().as_secs_f64();
+    progress.finish();
+    let updates = args.blades as f64 * f64::from(args.segments) * f64::from(args.ticks);
+    let per_second = updates / seconds;
+    let solver = match args.solver {
+        Solver::Fast => "fast",
+        Solver::Reference => "reference",
+    };
+    let line = if args.json {
+        format!(
+            "{{\"blades\":{},\"segments\":{},\"ticks\":{},\"threads\":{},\"solver\":\"{}\",\"seconds\":{},\"segments_per_second\":{}}}",
+            args.blades,
+            args.segments,
+            args.ticks,
+            threads,
+            solver,
+            json(seconds),
+            json(per_second)
+        )
+    } else {
+        format!(
+            "{} blades × {} segments, {} ticks on {} threads ({} solver): {:.3} s, {:.1} M segments/s, {:.3} ms per tick",
+            args.blades,
+            args.segments,
+            args.ticks,
+            threads,
+            solver,
+            seconds,
+            per_second / 1e6,
+            seconds * 1e3 / f64::from(args.ticks)
+        )
+    };
+    writeln!(out, "{line}").map_err(io_fault)
+}
+
+/// A progress bar on stderr, shown once a run has taken over a second.
+struct Progress {
+    total: u32,
+    shown: bool,
+}
+
+impl Progress {
+    fn new(total: u32) -> Self {
+        Self {
+            total,
+            shown: false,
+        }
+    }
+
+    fn show(&mut self, done: u32, start: Instant) {
+        let elapsed = start.elapsed().as_secs_f64();
+        if elapsed < 1.0 || (done % 4 != 0 && done != self.total) {
+            return;
+        }
+        let width = 30;
+        let filled = (u64::from(done) * width / u64::from(self.total)) as usize;
+        eprint!(
+            "\r[{}{}] {done}/{} ticks, {:.1} s",
+            "#".repeat(filled),
+            " ".repeat(width as usize - filled),
+            self.total,
+            elapsed
+        );
+        self.shown = true;
+    }
+
+    fn finish(&self) {
+        if self.shown {
+            eprintln!();
+        }
+    }
+}
+
 /// A finite f64 as the shortest text that reads back to the same value.
 fn json(v: f64) -> String {
     format!("{v:?}")
@@ -230,6 +385,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Pose(args) => pose(args, &mut out),
         Command::Wind(args) => wind(args, &mut out),
+        Command::Bench(args) => bench(args, &mut out),
     }
     .and_then(|()| out.flush().map_err(io_fault));
     match result {
