@@ -57,14 +57,9 @@ fn model(c: &mut Criterion) {
             |b, ()| {
                 b.iter(|| {
                     for blade in &fast {
-                        blade.world_pose_with(
-                            Vec3::ZERO,
-                            Quat::IDENTITY,
-                            black_box(&plane),
-                            |i, end, _| {
-                                world[i + 1] = end;
-                            },
-                        );
+                        blade.world_pose_with(Vec3::ZERO, black_box(&plane), |i, end, _| {
+                            world[i + 1] = end;
+                        });
                         black_box(&world);
                     }
                 });

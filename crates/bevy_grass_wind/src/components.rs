@@ -1,8 +1,11 @@
 //! The components a game spawns ([`Blade`], [`Wind`], [`BladeAttachment`]) and the one
 //! the plugin writes ([`BladePose`]).
 
+use std::fmt;
+use std::sync::{Mutex, OnceLock, PoisonError};
+
 use bevy::prelude::*;
-use grass_wind::{BladeShape, Influence, ModelError, WindModel};
+use grass_wind::{BendPlane, BladeShape, Influence, ModelError, WindModel};
 
 /// A blade of grass rooted at its entity's position, standing along its entity's up axis
 /// (the `GlobalTransform`'s Y).
@@ -129,14 +132,22 @@ impl From<WindModel> for Wind {
 
 /// A blade's pose, written by the plugin every tick: its joints and segments in world
 /// space. Spawned with every [`Blade`], empty until the first tick.
+///
+/// The joints are written every tick; the segments' transforms are derived from them
+/// the first time [`segments`](Self::segments) is called after a tick (and kept until
+/// the next), so a game that reads only joints does not pay for them.
 #[derive(Component, Reflect, Clone, Debug, Default, PartialEq)]
 #[reflect(Component, Default, Debug)]
 pub struct BladePose {
     pub(crate) joints: Vec<Vec3>,
-    pub(crate) segments: Vec<Transform>,
+    /// Each segment's (sin α, cos α).
+    #[reflect(ignore)]
+    pub(crate) steps: Vec<Vec2>,
     pub(crate) bend: Vec3,
     pub(crate) time: f64,
     pub(crate) fault: Option<String>,
+    #[reflect(ignore)]
+    pub(crate) segments: LazySegments,
     /// What the solvers need of the blade, cached when it changes.
     #[reflect(ignore)]
     pub(crate) cache: Option<PoseCache>,
@@ -145,15 +156,51 @@ pub struct BladePose {
     pub(crate) generation: u64,
 }
 
-/// A blade's constants, computed when the blade or its transform changes.
-#[derive(Clone, Debug, PartialEq)]
-pub(crate) struct PoseCache {
-    pub(crate) shape: grass_wind::BladeShape,
-    pub(crate) fast: grass_wind::batch::FastBlade,
-    /// A faulty blade stands straight whatever the wind.
-    pub(crate) straight: bool,
-    pub(crate) rotation: Quat,
-    pub(crate) root: Vec3,
+/// Segment transforms made on first use after a tick; the buffer is kept for reuse, so
+/// steady state allocates nothing.
+#[derive(Default)]
+pub(crate) struct LazySegments {
+    made: OnceLock<Vec<Transform>>,
+    spare: Mutex<Vec<Transform>>,
+}
+
+impl LazySegments {
+    /// Forgets the transforms made for the last tick (keeping their buffer).
+    pub(crate) fn reset(&mut self) {
+        if let Some(made) = self.made.take() {
+            *self.spare.get_mut().unwrap_or_else(PoisonError::into_inner) = made;
+        }
+    }
+
+    fn get_or_make(&self, make: impl FnOnce(&mut Vec<Transform>)) -> &[Transform] {
+        self.made.get_or_init(|| {
+            let mut buffer =
+                std::mem::take(&mut *self.spare.lock().unwrap_or_else(PoisonError::into_inner));
+            buffer.clear();
+            make(&mut buffer);
+            buffer
+        })
+    }
+}
+
+impl Clone for LazySegments {
+    fn clone(&self) -> Self {
+        // Derived data: a clone makes its own on first use.
+        Self::default()
+    }
+}
+
+impl PartialEq for LazySegments {
+    fn eq(&self, _: &Self) -> bool {
+        // Derived from the joints and steps, which the pose compares.
+        true
+    }
+}
+
+impl fmt::Debug for LazySegments {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("LazySegments")
+    }
 }
 
 impl BladePose {
@@ -166,7 +213,34 @@ impl BladePose {
     /// local +Y along the segment (the blade's own rotation turned in the bending
     /// plane), scale 1.
     pub fn segments(&self) -> &[Transform] {
-        &self.segments
+        self.segments.get_or_make(|out| {
+            if let Some(cache) = &self.cache {
+                let plane = cache.plane(self.bend);
+                out.extend(
+                    self.steps.iter().zip(&self.joints).map(|(&step, &start)| {
+                        segment_transform(&plane, cache.rotation, start, step)
+                    }),
+                );
+            }
+        })
+    }
+
+    /// Segment `i`'s transform (0 at the root), as in [`segments`](Self::segments),
+    /// without making the others.
+    pub fn segment(&self, i: usize) -> Option<Transform> {
+        let cache = self.cache.as_ref()?;
+        let (start, step) = (*self.joints.get(i)?, *self.steps.get(i)?);
+        Some(segment_transform(
+            &cache.plane(self.bend),
+            cache.rotation,
+            start,
+            step,
+        ))
+    }
+
+    /// The number of segments posed.
+    pub fn segment_count(&self) -> usize {
+        self.steps.len()
     }
 
     /// The tip, the last joint (`None` before the first tick).
@@ -187,6 +261,35 @@ impl BladePose {
     /// Why the blade is left straight, when its values are out of range.
     pub fn fault(&self) -> Option<&str> {
         self.fault.as_deref()
+    }
+}
+
+fn segment_transform(plane: &BendPlane, rotation: Quat, start: Vec3, step: Vec2) -> Transform {
+    Transform {
+        translation: start,
+        rotation: plane.segment_rotation(rotation, step),
+        scale: Vec3::ONE,
+    }
+}
+
+/// A blade's constants, computed when the blade or its transform changes.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct PoseCache {
+    pub(crate) shape: grass_wind::BladeShape,
+    pub(crate) fast: grass_wind::batch::FastBlade,
+    /// A faulty blade stands straight whatever the wind.
+    pub(crate) straight: bool,
+    pub(crate) rotation: Quat,
+    pub(crate) root: Vec3,
+    pub(crate) up: Vec3,
+    pub(crate) x_axis: Vec3,
+}
+
+impl PoseCache {
+    /// The bending plane under the wind vector `wind`.
+    #[inline]
+    pub(crate) fn plane(&self, wind: Vec3) -> BendPlane {
+        BendPlane::from_axes(self.up, self.x_axis, wind)
     }
 }
 

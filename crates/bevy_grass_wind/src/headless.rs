@@ -16,7 +16,9 @@ pub struct GridOptions {
     pub blades: usize,
     /// Segments per blade.
     pub segments: u32,
-    /// Worker threads (`None`: as many as the machine has).
+    /// Threads of the compute pool, which runs the parallel pose updates (`None`:
+    /// Bevy's default share of the machine's cores). With 1, poses are updated on the
+    /// calling thread alone.
     pub threads: Option<usize>,
     /// The solver.
     pub solver: Solver,
@@ -41,9 +43,16 @@ impl Default for GridOptions {
 /// The app is finished and ready for `update()`.
 pub fn grid_app(options: &GridOptions) -> App {
     let pool = match options.threads {
-        Some(n) => TaskPoolPlugin {
-            task_pool_options: TaskPoolOptions::with_num_threads(n.max(1)),
-        },
+        Some(n) => {
+            let mut options = TaskPoolOptions::default();
+            options.compute.min_threads = n.max(1);
+            options.compute.max_threads = n.max(1);
+            options.min_total_threads = n.max(1) + 2;
+            options.max_total_threads = n.max(1) + 2;
+            TaskPoolPlugin {
+                task_pool_options: options,
+            }
+        }
         None => TaskPoolPlugin::default(),
     };
     let mut app = App::new();

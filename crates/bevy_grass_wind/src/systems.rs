@@ -185,8 +185,17 @@ impl WindFrame {
         let mut pose = BladePose::default();
         prepare(blade, &mut pose, |i, n| influence_coefficients(i, n).into());
         let (_, rotation, root) = transform.to_scale_rotation_translation();
+        if !(root.is_finite() && rotation.is_finite()) {
+            return pose;
+        }
+        if let Some(cache) = &mut pose.cache {
+            cache.root = root;
+            cache.rotation = rotation;
+            (cache.up, cache.x_axis) = BendPlane::axes(rotation);
+        }
+        pose.joints = vec![root];
         let wind = self.winds.vector_at(root, time);
-        pose_blade(&mut pose, root, rotation, wind, self.solver, time);
+        pose_blade(&mut pose, wind, self.solver, time);
         pose
     }
 
@@ -353,6 +362,8 @@ fn prepare(
         straight,
         rotation: Quat::IDENTITY,
         root: Vec3::ZERO,
+        up: Vec3::Y,
+        x_axis: Vec3::X,
     });
     pose.generation = 0;
 }
@@ -381,7 +392,8 @@ fn update_poses(
                         );
                     }
                     pose.joints.clear();
-                    pose.segments.clear();
+                    pose.steps.clear();
+                    pose.segments.reset();
                     pose.bend = Vec3::ZERO;
                     pose.generation = u64::MAX;
                     return;
@@ -389,72 +401,61 @@ fn update_poses(
                 if let Some(cache) = &mut pose.cache {
                     cache.rotation = rotation;
                     cache.root = root;
+                    (cache.up, cache.x_axis) = BendPlane::axes(rotation);
                 } else {
                     pose.joints.clear();
                     pose.joints.push(root);
-                    pose.segments.clear();
+                    pose.steps.clear();
+                    pose.segments.reset();
                 }
             }
             let Some(cache) = &pose.cache else {
                 pose.generation = frame.generation;
                 return;
             };
-            let (root, rotation) = (cache.root, cache.rotation);
+            let root = cache.root;
             let wind = frame
                 .uniform
                 .unwrap_or_else(|| frame.winds.vector_at(root, frame.time));
-            pose_blade(pose, root, rotation, wind, frame.solver, frame.time);
+            pose_blade(pose, wind, frame.solver, frame.time);
             pose.generation = frame.generation;
         });
 }
 
-/// One blade's pose from its cache, written into `pose` (its vectors reused).
-pub(crate) fn pose_blade(
-    pose: &mut BladePose,
-    root: Vec3,
-    rotation: Quat,
-    wind: Vec3,
-    solver: Solver,
-    time: f64,
-) {
+/// One blade's pose from its cache (root, axes, constants), written into `pose` (its
+/// vectors reused).
+pub(crate) fn pose_blade(pose: &mut BladePose, wind: Vec3, solver: Solver, time: f64) {
     pose.time = time;
+    pose.segments.reset();
     let BladePose {
         joints,
-        segments,
+        steps,
         bend,
         cache,
         ..
     } = pose;
     let Some(cache) = cache else {
-        joints.clear();
-        joints.push(root);
-        segments.clear();
+        steps.clear();
         *bend = Vec3::ZERO;
         return;
     };
     let wind = if cache.straight { Vec3::ZERO } else { wind };
     *bend = wind;
+    let plane = cache.plane(wind);
     let n = cache.shape.segments() as usize;
     joints.resize(n + 1, Vec3::ZERO);
-    segments.resize(n, Transform::IDENTITY);
-    joints[0] = root;
-    let mut emit = |i: usize, end: Vec3, rotation: Quat| {
-        segments[i] = Transform {
-            translation: joints[i],
-            rotation,
-            scale: Vec3::ONE,
-        };
+    steps.resize(n, Vec2::ZERO);
+    joints[0] = cache.root;
+    let mut emit = |i: usize, end: Vec3, step: Vec2| {
         joints[i + 1] = end;
+        steps[i] = step;
     };
     match solver {
-        Solver::Fast => {
-            let plane = BendPlane::new(rotation, wind);
-            cache.fast.world_pose_with(root, rotation, &plane, emit);
-        }
+        Solver::Fast => cache.fast.world_pose_with(cache.root, &plane, emit),
         Solver::Reference => {
             cache
                 .shape
-                .reference_world_pose_with(root, rotation, wind, &mut emit);
+                .reference_world_pose_with(cache.root, &plane, &mut emit);
         }
     }
 }
@@ -476,11 +477,13 @@ fn follow_blades(
             let Ok(pose) = blades.get(attachment.blade) else {
                 return;
             };
-            let Some(last) = pose.segments.len().checked_sub(1) else {
+            let Some(last) = pose.segment_count().checked_sub(1) else {
                 return;
             };
             let i = (attachment.segment as usize).min(last);
-            let segment = pose.segments[i];
+            let Some(segment) = pose.segment(i) else {
+                return;
+            };
             let along = if attachment.along.is_finite() {
                 attachment.along
             } else {

@@ -21,7 +21,7 @@
 
 use core::f32::consts::FRAC_PI_2;
 
-use glam::{Quat, Vec3};
+use glam::{Vec2, Vec3};
 
 use crate::blade::{BladeShape, Influence};
 use crate::pose::BendPlane;
@@ -158,34 +158,37 @@ impl FastBlade {
     }
 
     /// The world pose, as [`BladeShape::reference_world_pose_with`] gives it but by the
-    /// fast solver: `emit(i, end, rotation)` for each segment i (0 at the root).
+    /// fast solver: `emit(i, end, step)` for each segment i (0 at the root), with its end
+    /// joint and its step `(sin α, cos α)`.
     #[inline]
     pub fn world_pose_with(
         &self,
         root: Vec3,
-        rotation: Quat,
         plane: &BendPlane,
-        mut emit: impl FnMut(usize, Vec3, Quat),
+        mut emit: impl FnMut(usize, Vec3, Vec2),
     ) {
         const LANES: usize = 8;
         let kb = self.stiffness * plane.bend as f32;
-        let axis = plane.axis();
-        let (mut x, mut y) = (0.0f32, 0.0f32);
+        let across = plane.across * self.length;
+        let up = plane.up * self.length;
+        // Summed from the root, then placed: f32 rounding then grows with the blade's
+        // size, not with its distance from the origin.
+        let mut local = Vec3::ZERO;
         for (chunk_index, chunk) in self.coefficients.chunks(LANES).enumerate() {
-            // The angles' half sines and cosines, a chunk of segments at a time (lanes).
-            let mut s = [0.0f32; LANES];
-            let mut c = [0.0f32; LANES];
+            // The angles' sines and cosines, a chunk of segments at a time (lanes).
+            let mut sin = [0.0f32; LANES];
+            let mut cos = [0.0f32; LANES];
             for k in 0..chunk.len() {
                 let alpha = (chunk[k] * kb).clamp(-FRAC_PI_2, FRAC_PI_2);
-                (s[k], c[k]) = sin_cos_half(0.5 * alpha);
+                (sin[k], cos[k]) = sin_cos_clamped(alpha);
             }
             for k in 0..chunk.len() {
-                let (sin, cos) = (2.0 * s[k] * c[k], (1.0 - 2.0 * s[k] * s[k]).max(0.0));
-                x += sin * self.length;
-                y += cos * self.length;
-                let end = root + plane.across * x + plane.up * y;
-                let turn = Quat::from_xyzw(axis.x * s[k], axis.y * s[k], axis.z * s[k], c[k]);
-                emit(chunk_index * LANES + k, end, turn * rotation);
+                local += across * sin[k] + up * cos[k];
+                emit(
+                    chunk_index * LANES + k,
+                    root + local,
+                    Vec2::new(sin[k], cos[k]),
+                );
             }
         }
     }

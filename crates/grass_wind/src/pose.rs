@@ -5,7 +5,7 @@
 //! plane across the blade's up axis, so a blade on a slope bends in its own frame) and
 //! model y along the blade's up axis, from its root.
 
-use glam::{DVec2, Quat, Vec3};
+use glam::{DVec2, Quat, Vec2, Vec3};
 
 use crate::blade::BladeShape;
 
@@ -27,10 +27,28 @@ impl BendPlane {
     /// The part of `wind` along the blade's up axis is dropped; with no wind left the
     /// blade stands straight and `across` is its own X axis.
     pub fn new(rotation: Quat, wind: Vec3) -> Self {
-        let up = (rotation * Vec3::Y).normalize();
+        let (up, x_axis) = Self::axes(rotation);
+        Self::from_axes(up, x_axis, wind)
+    }
+
+    /// A blade's unit up axis and X axis from its rotation: what [`from_axes`](Self::from_axes)
+    /// takes, worth keeping while the blade does not turn.
+    #[inline]
+    pub fn axes(rotation: Quat) -> (Vec3, Vec3) {
+        (
+            (rotation * Vec3::Y).normalize(),
+            (rotation * Vec3::X).normalize(),
+        )
+    }
+
+    /// [`new`](Self::new) from the blade's unit up axis and unit X axis (see
+    /// [`axes`](Self::axes)).
+    #[inline]
+    pub fn from_axes(up: Vec3, x_axis: Vec3, wind: Vec3) -> Self {
         let across_wind = wind - up * wind.dot(up);
-        let length = across_wind.length();
-        if length > 1e-9 && length.is_finite() {
+        let length_squared = across_wind.length_squared();
+        if length_squared > 1e-18 && length_squared.is_finite() {
+            let length = length_squared.sqrt();
             Self {
                 up,
                 across: across_wind / length,
@@ -39,7 +57,7 @@ impl BendPlane {
         } else {
             Self {
                 up,
-                across: (rotation * Vec3::X).normalize(),
+                across: x_axis,
                 bend: 0.0,
             }
         }
@@ -57,11 +75,23 @@ impl BendPlane {
         self.up.cross(self.across)
     }
 
-    /// The world rotation of a segment tilted by `angle` from a blade turned by
-    /// `rotation`: the segment's local +Y lies along the segment.
+    /// The world direction of a segment whose step is `(sin α, cos α)`.
     #[inline]
-    pub fn segment_rotation(&self, rotation: Quat, angle: f32) -> Quat {
-        Quat::from_axis_angle(self.axis(), angle) * rotation
+    pub fn direction(&self, step: Vec2) -> Vec3 {
+        self.across * step.x + self.up * step.y
+    }
+
+    /// The world rotation of a segment whose step is `(sin α, cos α)` (α ∈ [−π/2, π/2]),
+    /// on a blade turned by `rotation`: the segment's local +Y lies along the segment.
+    ///
+    /// The half angle comes from the step itself (cos α ≥ 0, so cos(α/2) ≥ √½), so no
+    /// further sine is needed.
+    #[inline]
+    pub fn segment_rotation(&self, rotation: Quat, step: Vec2) -> Quat {
+        let half_cos = ((1.0 + step.y.max(0.0)) * 0.5).sqrt();
+        let half_sin = step.x / (2.0 * half_cos);
+        let axis = self.axis() * half_sin;
+        Quat::from_xyzw(axis.x, axis.y, axis.z, half_cos).normalize() * rotation
     }
 }
 
@@ -89,36 +119,34 @@ impl BladeShape {
         rotations: &mut [Quat],
     ) {
         joints[0] = root;
-        self.reference_world_pose_with(root, rotation, wind, |i, end, segment| {
+        let plane = BendPlane::new(rotation, wind);
+        self.reference_world_pose_with(root, &plane, |i, end, step| {
             joints[i + 1] = end;
-            rotations[i] = segment;
+            rotations[i] = plane.segment_rotation(rotation, step);
         });
     }
 
-    /// The reference world pose, handed out one segment at a time: `emit(i, end, rotation)`
-    /// for segment `i` (0 at the root) gets the segment's end joint and its rotation.
-    /// Returns the bending plane used.
+    /// The reference world pose in `plane` (see [`BendPlane::new`]), handed out one
+    /// segment at a time: `emit(i, end, step)` for segment `i` (0 at the root) gets the
+    /// segment's end joint and its step `(sin α, cos α)` (for
+    /// [`BendPlane::segment_rotation`]). Angles, sines and the chain are `f64`.
     pub fn reference_world_pose_with(
         &self,
         root: Vec3,
-        rotation: Quat,
-        wind: Vec3,
-        mut emit: impl FnMut(usize, Vec3, Quat),
-    ) -> BendPlane {
-        let plane = BendPlane::new(rotation, wind);
+        plane: &BendPlane,
+        mut emit: impl FnMut(usize, Vec3, Vec2),
+    ) {
         let length = f64::from(self.height()) / f64::from(self.segments());
         let mut p = DVec2::ZERO;
         for i in 1..=self.segments() {
-            let angle = self.angle(i, plane.bend);
-            let (sin, cos) = angle.sin_cos();
+            let (sin, cos) = self.angle(i, plane.bend).sin_cos();
             p += DVec2::new(sin, cos) * length;
             emit(
                 i as usize - 1,
                 plane.to_world(root, p),
-                plane.segment_rotation(rotation, angle as f32),
+                Vec2::new(sin as f32, cos as f32),
             );
         }
-        plane
     }
 }
 

@@ -168,7 +168,8 @@ mod fast {
             // of the root's magnitude.
             let tol = |i: usize| SEGMENT_ERROR_BOUND * l * i as f32 + 2e-7 * (root.length() + b.height()) * 4.0;
             let mut count = 0;
-            fast.world_pose_with(root, rotation, &plane, |i, end, rot| {
+            fast.world_pose_with(root, &plane, |i, end, step| {
+                let rot = plane.segment_rotation(rotation, step);
                 let d = (end - joints[i + 1]).abs().max_element();
                 assert!(d <= tol(i + 1), "joint {}: {} vs {} ({d})", i + 1, end, joints[i + 1]);
                 for axis in [Vec3::X, Vec3::Y, Vec3::Z] {

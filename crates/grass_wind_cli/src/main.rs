@@ -328,7 +328,7 @@ impl Progress {
 
     fn show(&mut self, done: u32, start: Instant) {
         let elapsed = start.elapsed().as_secs_f64();
-        if elapsed < 1.0 || (done % 4 != 0 && done != self.total) {
+        if elapsed < 1.0 || (!done.is_multiple_of(4) && done != self.total) {
             return;
         }
         let width = 30;
