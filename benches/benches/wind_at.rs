@@ -14,7 +14,7 @@ fn wind_at(c: &mut Criterion) {
     let mut group = c.benchmark_group("wind_at");
     group.throughput(Throughput::Elements(QUERIES as u64));
     let points: Vec<Vec3> = (0..QUERIES)
-        .map(|i| Vec3::new((i % 100) as f32 * 0.3, 0.0, (i / 100) as f32 * 0.3))
+        .map(|i| Vec3::new((i % 100) as f32 * 0.1, 0.0, (i / 100) as f32 * 0.1))
         .collect();
     let cases: [(&str, Vec<Wind>); 3] = [
         ("global", vec![]),
@@ -28,8 +28,9 @@ fn wind_at(c: &mut Criterion) {
         ),
     ];
     for (name, extra) in cases {
+        // A field over the queried points: the wind tables cover the field.
         let mut app = grid_app(&GridOptions {
-            blades: 1,
+            blades: QUERIES,
             ..GridOptions::default()
         });
         for wind in extra {

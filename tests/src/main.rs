@@ -1,3 +1,5 @@
 //! Integration tests across the crates, in one binary: headless apps of the plugin.
 
+mod inspector;
 mod plugin;
+mod presets;

@@ -53,6 +53,10 @@
 
 mod components;
 pub mod headless;
+#[cfg(feature = "presets")]
+pub mod presets;
+#[cfg(feature = "render")]
+pub mod render;
 mod systems;
 
 pub use components::{Blade, BladeAttachment, BladePose, Wind};

@@ -111,6 +111,9 @@ pub enum GrassClock {
     /// `Time::elapsed_secs_f64()` of the default `Time`.
     #[default]
     Game,
+    /// The default `Time` plus this many seconds: a game that starts its wind at another
+    /// time, or a slider that scrubs through it while pause and speed still apply.
+    Offset(f64),
     /// This many seconds.
     Manual(f64),
 }
@@ -219,12 +222,11 @@ fn update_wind_frame(
 ) {
     let now = match *clock {
         GrassClock::Game => time.elapsed_secs_f64(),
+        GrassClock::Offset(o) if o.is_finite() => time.elapsed_secs_f64() + o,
         GrassClock::Manual(t) if t.is_finite() => t,
-        GrassClock::Manual(t) => {
+        GrassClock::Offset(t) | GrassClock::Manual(t) => {
             warn_once_per_value(&mut reported, Entity::PLACEHOLDER, || {
-                format!(
-                    "GrassClock::Manual({t}) is invalid: must be finite; the wind keeps its last time"
-                )
+                format!("GrassClock {t} s is invalid: must be finite; the wind keeps its last time")
             });
             frame.time
         }

@@ -96,27 +96,35 @@ pub fn solve_lanes(
     if blades == 0 {
         return;
     }
-    let mut prev_x: &[f32] = &[];
-    let mut prev_y: &[f32] = &[];
-    for (i, (row_x, row_y)) in xs
-        .chunks_exact_mut(blades)
-        .zip(ys.chunks_exact_mut(blades))
-        .enumerate()
-    {
-        let c = coefficients[i];
-        for b in 0..blades {
-            let alpha = (c * bends[b]).clamp(-FRAC_PI_2, FRAC_PI_2);
-            let (sin, cos) = sin_cos_clamped(alpha);
-            let (x0, y0) = if i == 0 {
-                (0.0, 0.0)
-            } else {
-                (prev_x[b], prev_y[b])
-            };
-            row_x[b] = x0 + sin * lengths[b];
-            row_y[b] = y0 + cos * lengths[b];
+    // Row 0 starts at the root; row i from row i − 1. Zipped slices of equal length let
+    // the compiler drop bounds checks and run the lanes in SIMD registers.
+    let row = |c: f32, prev: Option<(&[f32], &[f32])>, xs: &mut [f32], ys: &mut [f32]| {
+        let lanes = xs
+            .iter_mut()
+            .zip(ys.iter_mut())
+            .zip(bends.iter().zip(lengths));
+        match prev {
+            None => {
+                for ((x, y), (&kb, &l)) in lanes {
+                    let (sin, cos) = sin_cos_clamped((c * kb).clamp(-FRAC_PI_2, FRAC_PI_2));
+                    *x = sin * l;
+                    *y = cos * l;
+                }
+            }
+            Some((px, py)) => {
+                for (((x, y), (&kb, &l)), (&x0, &y0)) in lanes.zip(px.iter().zip(py)) {
+                    let (sin, cos) = sin_cos_clamped((c * kb).clamp(-FRAC_PI_2, FRAC_PI_2));
+                    *x = x0 + sin * l;
+                    *y = y0 + cos * l;
+                }
+            }
         }
-        prev_x = row_x;
-        prev_y = row_y;
+    };
+    for (i, &c) in coefficients.iter().enumerate() {
+        let (done_x, rest_x) = xs.split_at_mut(i * blades);
+        let (done_y, rest_y) = ys.split_at_mut(i * blades);
+        let prev = (i > 0).then(|| (&done_x[(i - 1) * blades..], &done_y[(i - 1) * blades..]));
+        row(c, prev, &mut rest_x[..blades], &mut rest_y[..blades]);
     }
 }
 

@@ -24,9 +24,21 @@ pub enum Influence {
     #[default]
     Linear,
     /// `S^p`: the tip bends much more than the root (`p > 0`).
-    Power(f32),
+    Power(
+        #[cfg_attr(
+            feature = "serde",
+            serde(deserialize_with = "crate::checked::exponent")
+        )]
+        f32,
+    ),
     /// `S^p + S`: stronger still (`p > 0`).
-    PowerPlusLinear(f32),
+    PowerPlusLinear(
+        #[cfg_attr(
+            feature = "serde",
+            serde(deserialize_with = "crate::checked::exponent")
+        )]
+        f32,
+    ),
 }
 
 impl Influence {

@@ -21,11 +21,16 @@ pub enum RegionShape {
     /// A ball of this radius.
     Sphere {
         /// Radius, > 0.
+        #[cfg_attr(feature = "serde", serde(deserialize_with = "crate::checked::radius"))]
         radius: f32,
     },
     /// An axis-aligned box of these half extents.
     Box {
         /// Half the size along each axis, each > 0.
+        #[cfg_attr(
+            feature = "serde",
+            serde(deserialize_with = "crate::checked::half_extents")
+        )]
         half_extents: Vec3,
     },
 }
@@ -42,9 +47,14 @@ pub struct WindRegion {
     /// The region's shape.
     pub shape: RegionShape,
     /// The width of the band, inside the surface, over which the wind fades to 0 (≥ 0).
+    #[cfg_attr(
+        feature = "serde",
+        serde(default, deserialize_with = "crate::checked::falloff")
+    )]
     pub falloff: f32,
     /// Blow away from the centre (a blast, a rotor's downwash, a walker parting the
     /// grass) instead of along the wind's direction.
+    #[cfg_attr(feature = "serde", serde(default))]
     pub radial: bool,
 }
 
@@ -132,15 +142,28 @@ impl WindRegion {
 pub struct WindModel {
     /// The direction the wind blows toward, in the ground plane: its Y is ignored and the
     /// rest normalised. Must not be zero (unless the region is radial).
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::checked::direction")
+    )]
     pub direction: Vec3,
     /// s ∈ [0, 1], which scales the wind's value.
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::checked::strength")
+    )]
     pub strength: f64,
     /// The steady part m ∈ [−1, 1] added to ω before the clamp; 0 is the seed.
+    #[cfg_attr(feature = "serde", serde(deserialize_with = "crate::checked::mean"))]
     pub mean: f64,
     /// The gusts: ω(t) as layers of noise.
     pub noise: WindNoise,
     /// c ≥ 0 (world units per second): with c > 0 a blade at ground position r feels
     /// ω(t − (r·d)/c), so gusts travel across the field. 0 turns waves off.
+    #[cfg_attr(
+        feature = "serde",
+        serde(deserialize_with = "crate::checked::wave_speed")
+    )]
     pub wave_speed: f64,
     /// A local wind's region; `None` for a global wind that blows everywhere.
     pub region: Option<WindRegion>,

@@ -40,6 +40,8 @@
 
 pub mod batch;
 pub mod blade;
+#[cfg(feature = "serde")]
+mod checked;
 pub mod error;
 pub mod field;
 pub mod pose;

@@ -8,11 +8,13 @@
 //! A bad value exits with status 2 and one line on stderr that names it and its limit.
 
 use std::io::{self, BufWriter, Write};
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use bevy_grass_wind::Solver;
 use bevy_grass_wind::headless::{GridOptions, grid_app};
+use bevy_grass_wind::presets::GrassPreset;
+use bevy_grass_wind::{Solver, WindModel};
 use clap::{Args, Parser, Subcommand};
 use grass_wind::{BladeShape, Influence, MAX_SEGMENTS, WindNoise, wind_value};
 
@@ -73,21 +75,24 @@ struct PoseArgs {
     #[arg(long = "time", value_name = "T[,T…]", required = true, value_delimiter = ',',
           allow_hyphen_values = true, value_parser = parse_time)]
     times: Vec<f64>,
-    /// Blade height H: finite and > 0.
-    #[arg(long, value_name = "H", default_value = "1", allow_hyphen_values = true,
-          value_parser = parse_height)]
-    height: f32,
-    /// Number of segments N, from 1 to 1024.
-    #[arg(long, value_name = "N", default_value = "8", allow_hyphen_values = true,
-          value_parser = parse_segments)]
-    segments: u32,
-    /// Influence curve: `linear` (S), `power:P` (S^P) or `power-linear:P` (S^P + S), with P finite and > 0.
-    #[arg(long, value_name = "CURVE", default_value = "linear", value_parser = parse_influence)]
-    influence: Influence,
-    /// Wind strength s in [0, 1]: the blade bends under s·ω(t).
-    #[arg(long, value_name = "S", default_value = "1", allow_hyphen_values = true,
-          value_parser = parse_strength)]
-    strength: f64,
+    /// Blade height H: finite and > 0 [default: 1, or the preset's].
+    #[arg(long, value_name = "H", allow_hyphen_values = true, value_parser = parse_height)]
+    height: Option<f32>,
+    /// Number of segments N, from 1 to 1024 [default: 8, or the preset's].
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = parse_segments)]
+    segments: Option<u32>,
+    /// Influence curve: `linear` (S), `power:P` (S^P) or `power-linear:P` (S^P + S), with
+    /// P finite and > 0 [default: linear, or the preset's].
+    #[arg(long, value_name = "CURVE", value_parser = parse_influence)]
+    influence: Option<Influence>,
+    /// Wind strength s in [0, 1]: the blade bends under s·ω(t) [default: 1, or the
+    /// preset's first wind's].
+    #[arg(long, value_name = "S", allow_hyphen_values = true, value_parser = parse_strength)]
+    strength: Option<f64>,
+    /// A preset file (RON, as in `assets/presets/`): its first global wind (layers,
+    /// strength, steady part) and its blade settings; the flags above override it.
+    #[arg(long, value_name = "FILE")]
+    preset: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]
@@ -101,6 +106,9 @@ struct WindArgs {
     /// Time between rows, in seconds: finite and > 0 (at most 10,000,000 rows in all).
     #[arg(long, value_name = "D", allow_hyphen_values = true, value_parser = parse_step)]
     step: f64,
+    /// A preset file (RON): ω of its first global wind's layers instead of the seed's.
+    #[arg(long, value_name = "FILE")]
+    preset: Option<PathBuf>,
 }
 
 fn parse_f64(name: &str, s: &str) -> Result<f64, String> {
@@ -208,15 +216,46 @@ fn parse_solver(s: &str) -> Result<Solver, String> {
 /// A fault to report: one line on stderr, exit status 2.
 struct Fault(String);
 
+/// The preset named by `--preset`, if any; a missing or broken file is a fault naming
+/// the file, the line and what was wrong.
+fn read_preset(path: Option<&PathBuf>) -> Result<Option<GrassPreset>, Fault> {
+    path.map(|p| GrassPreset::load_file(p).map_err(|e| Fault(e.to_string().replace('\n', " "))))
+        .transpose()
+}
+
+/// The wind of a preset's first global wind, or the seed's.
+fn preset_wind(preset: Option<&GrassPreset>) -> WindModel {
+    match preset {
+        Some(p) => p.winds.first().cloned().unwrap_or_else(|| {
+            WindModel::default()
+                .with_noise(WindNoise::none())
+                .with_strength(0.0)
+        }),
+        None => WindModel::default(),
+    }
+}
+
 fn pose(args: &PoseArgs, out: &mut impl Write) -> Result<(), Fault> {
-    let blade = BladeShape::new(args.height, args.segments)
-        .and_then(|b| b.with_influence(args.influence))
-        .map_err(|e| Fault(e.to_string()))?;
-    let wind = WindNoise::default();
+    let preset = read_preset(args.preset.as_ref())?;
+    let wind = preset_wind(preset.as_ref());
+    let settings = preset
+        .as_ref()
+        .map(|p| p.blades.clone())
+        .unwrap_or_default();
+    let blade = BladeShape::from_parts(
+        args.height.or(settings.height).unwrap_or(1.0),
+        args.segments.or(settings.segments).unwrap_or(8),
+        args.influence
+            .or(settings.influence)
+            .unwrap_or(Influence::Linear),
+        settings.stiffness.unwrap_or(1.0),
+    )
+    .map_err(|e| Fault(e.to_string()))?;
+    let strength = args.strength.unwrap_or(wind.strength);
     let mut joints = vec![glam::DVec2::ZERO; blade.segments() as usize + 1];
     for &t in &args.times {
-        let omega = wind.omega(t);
-        blade.reference_joints_into(wind_value(omega, 0.0, args.strength), &mut joints);
+        let omega = wind.noise.omega(t);
+        blade.reference_joints_into(wind_value(omega, wind.mean, strength), &mut joints);
         let mut line = format!(
             "{{\"time\":{},\"omega\":{},\"joints\":[",
             json(t),
@@ -250,7 +289,8 @@ fn wind(args: &WindArgs, out: &mut impl Write) -> Result<(), Fault> {
             args.step, args.from, args.to
         )));
     }
-    let wind = WindNoise::default();
+    let preset = read_preset(args.preset.as_ref())?;
+    let wind = preset_wind(preset.as_ref()).noise;
     writeln!(out, "t,omega").map_err(io_fault)?;
     for k in 0..=steps as u64 {
         let t = args.from + k as f64 * args.step;

@@ -224,3 +224,125 @@ fn help_documents_every_flag() {
         assert!(text.contains(flag), "{flag}");
     }
 }
+
+fn preset(name: &str) -> String {
+    format!(
+        "{}/../../assets/presets/{name}.ron",
+        env!("CARGO_MANIFEST_DIR")
+    )
+}
+
+#[test]
+fn the_breeze_preset_is_the_seed() {
+    let plain = stdout(&run(&["pose", "--time", "-2.3,1.25,86400.5"]));
+    let breeze = stdout(&run(&[
+        "pose",
+        "--time",
+        "-2.3,1.25,86400.5",
+        "--preset",
+        &preset("breeze"),
+    ]));
+    assert_eq!(plain, breeze);
+    let plain = stdout(&run(&[
+        "wind", "--from", "0", "--to", "5", "--step", "0.25",
+    ]));
+    let breeze = stdout(&run(&[
+        "wind",
+        "--from",
+        "0",
+        "--to",
+        "5",
+        "--step",
+        "0.25",
+        "--preset",
+        &preset("breeze"),
+    ]));
+    assert_eq!(plain, breeze);
+}
+
+#[test]
+fn flags_override_the_preset() {
+    let calm = stdout(&run(&["pose", "--time", "2", "--preset", &preset("calm")]));
+    let v: serde_json::Value = serde_json::from_str(calm.trim()).expect("JSON");
+    assert_eq!(v["joints"].as_array().map(Vec::len), Some(9));
+    let overridden = stdout(&run(&[
+        "pose",
+        "--time",
+        "2",
+        "--preset",
+        &preset("calm"),
+        "--segments",
+        "3",
+        "--strength",
+        "0",
+    ]));
+    let v: serde_json::Value = serde_json::from_str(overridden.trim()).expect("JSON");
+    let joints = v["joints"].as_array().expect("joints");
+    assert_eq!(joints.len(), 4);
+    for j in joints {
+        assert_eq!(j[0].as_f64(), Some(0.0), "strength 0 stands straight");
+    }
+    // The calm wind's own ω differs from the seed's.
+    let seed = stdout(&run(&["wind", "--from", "0", "--to", "3", "--step", "0.5"]));
+    let calm = stdout(&run(&[
+        "wind",
+        "--from",
+        "0",
+        "--to",
+        "3",
+        "--step",
+        "0.5",
+        "--preset",
+        &preset("calm"),
+    ]));
+    assert_ne!(seed, calm);
+}
+
+#[test]
+fn a_broken_or_missing_preset_exits_2_naming_file_and_line() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let bad = dir.join("broken-preset.ron");
+    std::fs::write(
+        &bad,
+        "(\n    winds: [\n        (strength: 3.0),\n    ],\n)\n",
+    )
+    .expect("write");
+    let bad = bad.to_str().expect("utf-8").to_owned();
+    let missing = dir
+        .join("no-such-preset.ron")
+        .to_str()
+        .expect("utf-8")
+        .to_owned();
+    for (args, words) in [
+        (
+            vec!["pose", "--time", "1", "--preset", bad.as_str()],
+            vec!["broken-preset.ron", ":3:", "strength"],
+        ),
+        (
+            vec![
+                "wind",
+                "--from",
+                "0",
+                "--to",
+                "1",
+                "--step",
+                "1",
+                "--preset",
+                bad.as_str(),
+            ],
+            vec!["broken-preset.ron", ":3:"],
+        ),
+        (
+            vec!["pose", "--time", "1", "--preset", missing.as_str()],
+            vec!["no-such-preset.ron"],
+        ),
+    ] {
+        let out = run(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        for w in words {
+            assert!(err.contains(w), "{err:?} should name {w:?}");
+        }
+    }
+}

@@ -1,0 +1,326 @@
+//! Presets (feature `presets`): the winds and blade settings of a look, in a RON file
+//! that is a Bevy asset.
+//!
+//! ```ron
+//! (
+//!     winds: [(direction: (1.0, 0.0, 0.3), strength: 0.8, noise: (layers: [(weight: 0.9, step: 0.8)]))],
+//!     blades: (stiffness: Some(0.8)),
+//! )
+//! ```
+//!
+//! A value out of range fails the load at that value, with its line; the settings in
+//! use stay as they were.
+
+use std::path::Path;
+
+use bevy::asset::{AssetLoadFailedEvent, AssetLoader, LoadContext, io::Reader};
+use bevy::ecs::message::MessageCursor;
+use bevy::prelude::*;
+use grass_wind::{Influence, ModelError, WindModel};
+use serde::{Deserialize, Deserializer, Serialize, de::Error as _};
+
+use crate::{Blade, Wind};
+
+/// A look for the grass: the global winds and the blades' settings.
+#[derive(Asset, TypePath, Serialize, Deserialize, Clone, Debug, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct GrassPreset {
+    /// The global winds (those without a region), in order. Applying a preset makes the
+    /// world's global winds these; local winds (fans, blasts) are left alone.
+    pub winds: Vec<WindModel>,
+    /// Settings given to every blade; `None` leaves a blade's own value.
+    pub blades: BladeSettings,
+}
+
+impl Default for GrassPreset {
+    fn default() -> Self {
+        Self {
+            winds: vec![WindModel::default()],
+            blades: BladeSettings::default(),
+        }
+    }
+}
+
+/// Blade settings of a preset; each `None` leaves the blades' own values.
+#[derive(Serialize, Deserialize, Reflect, Clone, Debug, Default, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct BladeSettings {
+    /// H, finite and > 0.
+    #[serde(deserialize_with = "height", skip_serializing_if = "Option::is_none")]
+    pub height: Option<f32>,
+    /// N, from 1 to [`grass_wind::MAX_SEGMENTS`].
+    #[serde(deserialize_with = "segments", skip_serializing_if = "Option::is_none")]
+    pub segments: Option<u32>,
+    /// The influence curve.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub influence: Option<Influence>,
+    /// k ∈ (0, 1].
+    #[serde(
+        deserialize_with = "stiffness",
+        skip_serializing_if = "Option::is_none"
+    )]
+    pub stiffness: Option<f32>,
+}
+
+fn checked<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
+    d: D,
+    check: impl FnOnce(&T) -> Result<(), ModelError>,
+) -> Result<Option<T>, D::Error> {
+    let value = Option::<T>::deserialize(d)?;
+    if let Some(v) = &value {
+        check(v).map_err(D::Error::custom)?;
+    }
+    Ok(value)
+}
+
+fn height<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f32>, D::Error> {
+    checked(d, |&h: &f32| grass_wind::BladeShape::new(h, 1).map(|_| ()))
+}
+
+fn segments<'de, D: Deserializer<'de>>(d: D) -> Result<Option<u32>, D::Error> {
+    checked(d, |&n: &u32| grass_wind::check_segments(n).map(|_| ()))
+}
+
+fn stiffness<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f32>, D::Error> {
+    checked(d, |&k: &f32| grass_wind::check_stiffness(k).map(|_| ()))
+}
+
+/// Why a preset could not be read or written. It names the file, and the line and
+/// column where the text was wrong.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PresetError {
+    /// The text is not a valid preset at this place.
+    #[error("{file}:{line}:{column}: {message}")]
+    Parse {
+        /// The file.
+        file: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What was wrong.
+        message: String,
+    },
+    /// The file could not be read or written.
+    #[error("{file}: {message}")]
+    Io {
+        /// The file.
+        file: String,
+        /// What went wrong.
+        message: String,
+    },
+    /// The preset reads, but a setting breaks a rule that spans fields.
+    #[error("{file}: {message}")]
+    Invalid {
+        /// The file.
+        file: String,
+        /// What was wrong.
+        message: String,
+    },
+}
+
+impl GrassPreset {
+    /// The seed's settings: the model's wind, blades left as they are.
+    pub fn breeze() -> Self {
+        Self::default()
+    }
+
+    /// Reads a preset from RON text; `file` names it in errors.
+    pub fn from_ron(text: &str, file: &str) -> Result<Self, PresetError> {
+        let preset: GrassPreset = ron::from_str(text).map_err(|e| PresetError::Parse {
+            file: file.to_owned(),
+            line: e.span.start.line,
+            column: e.span.start.col,
+            message: e.code.to_string(),
+        })?;
+        preset.validate().map_err(|e| PresetError::Invalid {
+            file: file.to_owned(),
+            message: e.to_string(),
+        })?;
+        Ok(preset)
+    }
+
+    /// Reads a preset file.
+    pub fn load_file(path: impl AsRef<Path>) -> Result<Self, PresetError> {
+        let path = path.as_ref();
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| PresetError::Io {
+            file: file.clone(),
+            message: e.to_string(),
+        })?;
+        Self::from_ron(&text, &file)
+    }
+
+    /// The preset as pretty RON, which [`from_ron`](Self::from_ron) reads back to the
+    /// same settings.
+    pub fn to_ron(&self) -> String {
+        ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
+            .unwrap_or_else(|e| format!("// cannot write this preset: {e}\n"))
+    }
+
+    /// Writes the preset to `path`.
+    pub fn save_file(&self, path: impl AsRef<Path>) -> Result<(), PresetError> {
+        let path = path.as_ref();
+        std::fs::write(path, self.to_ron()).map_err(|e| PresetError::Io {
+            file: path.display().to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Checks what the field-by-field checks while reading cannot: each wind as a whole
+    /// (a direction with a horizontal part, unless radial).
+    pub fn validate(&self) -> Result<(), ModelError> {
+        for (i, wind) in self.winds.iter().enumerate() {
+            wind.validate()
+                .map_err(|e| e.within(&format!("winds[{i}]")))?;
+        }
+        Ok(())
+    }
+
+    /// The preset taken from a world: its global winds, and the blade settings given.
+    pub fn capture(world: &mut World, blades: BladeSettings) -> Self {
+        let mut q = world.query::<&Wind>();
+        let winds = q
+            .iter(world)
+            .filter(|w| w.region.is_none())
+            .map(|w| w.0.clone())
+            .collect();
+        Self { winds, blades }
+    }
+
+    /// Applies the preset: the world's global winds become the preset's (reused in
+    /// order, spawned or despawned to match), and every blade takes the settings given.
+    pub fn apply(&self, world: &mut World) {
+        let mut q = world.query::<(Entity, &Wind)>();
+        let globals: Vec<Entity> = q
+            .iter(world)
+            .filter(|(_, w)| w.region.is_none())
+            .map(|(e, _)| e)
+            .collect();
+        for (i, model) in self.winds.iter().enumerate() {
+            match globals.get(i) {
+                Some(&e) => {
+                    if let Some(mut wind) = world.get_mut::<Wind>(e) {
+                        wind.0 = model.clone();
+                    }
+                }
+                None => {
+                    world.spawn(Wind(model.clone()));
+                }
+            }
+        }
+        for &e in globals.iter().skip(self.winds.len()) {
+            world.despawn(e);
+        }
+        let s = &self.blades;
+        if s.height.is_none()
+            && s.segments.is_none()
+            && s.influence.is_none()
+            && s.stiffness.is_none()
+        {
+            return;
+        }
+        let mut blades = world.query::<&mut Blade>();
+        for mut blade in blades.iter_mut(world) {
+            if let Some(h) = s.height {
+                blade.height = h;
+            }
+            if let Some(n) = s.segments {
+                blade.segments = n;
+            }
+            if let Some(i) = s.influence {
+                blade.influence = i;
+            }
+            if let Some(k) = s.stiffness {
+                blade.stiffness = k;
+            }
+        }
+    }
+}
+
+/// Loads `.ron` presets as [`GrassPreset`] assets.
+#[derive(Default, TypePath)]
+pub struct GrassPresetLoader;
+
+impl AssetLoader for GrassPresetLoader {
+    type Asset = GrassPreset;
+    type Settings = ();
+    type Error = PresetError;
+
+    async fn load(
+        &self,
+        reader: &mut dyn Reader,
+        _settings: &(),
+        load_context: &mut LoadContext<'_>,
+    ) -> Result<GrassPreset, PresetError> {
+        let file = load_context.path().to_string();
+        let mut bytes = Vec::new();
+        reader
+            .read_to_end(&mut bytes)
+            .await
+            .map_err(|e| PresetError::Io {
+                file: file.clone(),
+                message: e.to_string(),
+            })?;
+        let text = String::from_utf8(bytes).map_err(|e| PresetError::Io {
+            file: file.clone(),
+            message: format!("not UTF-8 text: {e}"),
+        })?;
+        GrassPreset::from_ron(&text, &file)
+    }
+
+    fn extensions(&self) -> &[&str] {
+        &["ron"]
+    }
+}
+
+/// The preset a game wants applied: set it to a handle (`asset_server.load(...)`), and
+/// the preset is applied once it loads, and again whenever it changes (hot reload with
+/// Bevy's `file_watcher`). A preset that fails to load is reported and changes nothing.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct ActivePreset {
+    /// The preset to apply.
+    pub handle: Option<Handle<GrassPreset>>,
+    /// The last load error, for a panel to show (the log has it too).
+    pub error: Option<String>,
+}
+
+/// Registers the preset asset and its loader, and applies [`ActivePreset`].
+pub struct GrassPresetPlugin;
+
+impl Plugin for GrassPresetPlugin {
+    fn build(&self, app: &mut App) {
+        app.init_asset::<GrassPreset>()
+            .init_asset_loader::<GrassPresetLoader>()
+            .init_resource::<ActivePreset>()
+            .add_systems(Update, apply_active_preset);
+    }
+}
+
+fn apply_active_preset(
+    world: &mut World,
+    mut loaded: Local<MessageCursor<AssetEvent<GrassPreset>>>,
+    mut failed: Local<MessageCursor<AssetLoadFailedEvent<GrassPreset>>>,
+) {
+    let handle = world.resource::<ActivePreset>().handle.clone();
+    let id = handle.as_ref().map(Handle::id);
+    let apply = loaded
+        .read(world.resource::<Messages<AssetEvent<GrassPreset>>>())
+        .any(|e| id.is_some_and(|id| e.is_loaded_with_dependencies(id) || e.is_modified(id)));
+    let error = failed
+        .read(world.resource::<Messages<AssetLoadFailedEvent<GrassPreset>>>())
+        .filter(|f| Some(f.id) == id)
+        .map(|f| f.error.to_string())
+        .last();
+    if let Some(error) = error {
+        warn!("preset not applied, settings kept: {error}");
+        world.resource_mut::<ActivePreset>().error = Some(error);
+    }
+    let Some(id) = id else {
+        return;
+    };
+    if apply && let Some(preset) = world.resource::<Assets<GrassPreset>>().get(id).cloned() {
+        preset.apply(world);
+        world.resource_mut::<ActivePreset>().error = None;
+    }
+}

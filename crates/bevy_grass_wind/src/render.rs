@@ -1,0 +1,395 @@
+//! Drawing blades (feature `render`): each [`GrassPatch`] is one mesh of tapered
+//! ribbons, one per member blade, rewritten in place from the blades' poses every tick.
+//!
+//! ```no_run
+//! use bevy::prelude::*;
+//! use bevy_grass_wind::prelude::*;
+//! use bevy_grass_wind::render::{GrassPatch, GrassRenderPlugin, Scatter};
+//!
+//! fn setup(mut commands: Commands) {
+//!     commands.spawn(Wind::default());
+//!     let patch = commands.spawn(GrassPatch::default()).id();
+//!     Scatter { count: 5_000, ..Scatter::default() }.spawn(&mut commands, patch, Vec3::ZERO);
+//! }
+//!
+//! App::new()
+//!     .add_plugins((DefaultPlugins, GrassWindPlugin::default(), GrassRenderPlugin))
+//!     .add_systems(Startup, setup)
+//!     .run();
+//! ```
+
+use std::ops::{Range, RangeInclusive};
+
+use bevy::asset::RenderAssetUsages;
+use bevy::camera::visibility::NoFrustumCulling;
+use bevy::mesh::{Indices, PrimitiveTopology, VertexAttributeValues};
+use bevy::prelude::*;
+
+use crate::{Blade, BladePose, GrassWindSystems, Influence};
+
+/// Draws every [`GrassPatch`]'s blades. Needs [`GrassWindPlugin`](crate::GrassWindPlugin)
+/// and Bevy's PBR rendering.
+pub struct GrassRenderPlugin;
+
+impl Plugin for GrassRenderPlugin {
+    fn build(&self, app: &mut App) {
+        app.register_type::<GrassPatch>()
+            .register_type::<BladeLook>()
+            .register_type::<InPatch>()
+            .configure_sets(
+                PostUpdate,
+                GrassRenderSystems.after(GrassWindSystems::Attachments),
+            )
+            .add_systems(
+                PostUpdate,
+                (create_patch_meshes, write_patch_meshes)
+                    .chain()
+                    .in_set(GrassRenderSystems),
+            );
+    }
+}
+
+/// The render systems: after the poses and attachments of the tick.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct GrassRenderSystems;
+
+/// A patch of grass drawn as one mesh: every blade with [`InPatch`] naming it.
+///
+/// The plugin gives the patch a `Mesh3d` and, unless it has one, a double-sided
+/// `StandardMaterial` that takes the blades' vertex colours, lit by Bevy's lights and
+/// casting and receiving shadows.
+#[derive(Component, Reflect, Clone, Debug, PartialEq)]
+#[reflect(Component, Default, Debug)]
+#[require(Transform, Visibility)]
+pub struct GrassPatch {
+    /// Roughness of the default material.
+    pub roughness: f32,
+}
+
+impl Default for GrassPatch {
+    fn default() -> Self {
+        Self { roughness: 0.8 }
+    }
+}
+
+/// Which patch draws a blade.
+#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Component, Debug)]
+#[require(BladeLook)]
+pub struct InPatch(pub Entity);
+
+/// How a blade is drawn: its width at the root (it narrows to the tip) and its colours
+/// from root to tip.
+#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Component, Default, Debug)]
+pub struct BladeLook {
+    /// Width at the root, in world units.
+    pub width: f32,
+    /// How much of the width is left at the tip (0 a point, 1 no taper).
+    pub tip_width: f32,
+    /// Colour at the root.
+    pub root_color: Color,
+    /// Colour at the tip.
+    pub tip_color: Color,
+}
+
+impl Default for BladeLook {
+    fn default() -> Self {
+        Self {
+            width: 0.05,
+            tip_width: 0.1,
+            root_color: Color::srgb(0.12, 0.28, 0.06),
+            tip_color: Color::srgb(0.55, 0.75, 0.25),
+        }
+    }
+}
+
+/// The mesh a patch is drawn with and the blades it holds, in mesh order.
+#[derive(Component)]
+struct PatchMesh {
+    mesh: Handle<Mesh>,
+    members: Vec<Entity>,
+    /// (members, segments) the indices were built for.
+    layout: Vec<u32>,
+}
+
+fn create_patch_meshes(
+    mut commands: Commands,
+    patches: Query<(Entity, &GrassPatch, Has<MeshMaterial3d<StandardMaterial>>), Added<GrassPatch>>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<StandardMaterial>>,
+) {
+    for (entity, patch, has_material) in &patches {
+        let mut mesh = Mesh::new(
+            PrimitiveTopology::TriangleList,
+            RenderAssetUsages::default(),
+        );
+        mesh.insert_attribute(Mesh::ATTRIBUTE_POSITION, Vec::<[f32; 3]>::new());
+        mesh.insert_attribute(Mesh::ATTRIBUTE_NORMAL, Vec::<[f32; 3]>::new());
+        mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, Vec::<[f32; 4]>::new());
+        mesh.insert_indices(Indices::U32(Vec::new()));
+        let handle = meshes.add(mesh);
+        let mut e = commands.entity(entity);
+        e.insert((
+            Mesh3d(handle.clone()),
+            NoFrustumCulling,
+            PatchMesh {
+                mesh: handle,
+                members: Vec::new(),
+                layout: Vec::new(),
+            },
+        ));
+        if !has_material {
+            e.insert(MeshMaterial3d(materials.add(StandardMaterial {
+                base_color: Color::WHITE,
+                perceptual_roughness: patch.roughness,
+                double_sided: true,
+                cull_mode: None,
+                ..default()
+            })));
+        }
+    }
+}
+
+/// Rewrites each patch's mesh from its blades' poses, in place, when any pose changed.
+#[allow(clippy::type_complexity)]
+fn write_patch_meshes(
+    mut patches: Query<(Entity, &GlobalTransform, &mut PatchMesh)>,
+    members: Query<(Entity, &InPatch)>,
+    changed_members: Query<(), Or<(Changed<InPatch>, Added<InPatch>)>>,
+    removed: RemovedComponents<InPatch>,
+    blades: Query<(Ref<BladePose>, Ref<BladeLook>), With<Blade>>,
+    mut meshes: ResMut<Assets<Mesh>>,
+) {
+    let membership_changed = !changed_members.is_empty() || !removed.is_empty();
+    if membership_changed {
+        for (_, _, mut patch) in &mut patches {
+            patch.members.clear();
+        }
+        for (blade, in_patch) in &members {
+            if let Ok((_, _, mut patch)) = patches.get_mut(in_patch.0) {
+                patch.members.push(blade);
+            }
+        }
+    }
+    for (_, patch_transform, mut patch) in &mut patches {
+        let any_changed = patch.members.iter().any(|&e| {
+            blades
+                .get(e)
+                .is_ok_and(|(pose, look)| pose.is_changed() || look.is_changed())
+        });
+        let layout: Vec<u32> = patch
+            .members
+            .iter()
+            .map(|&e| blades.get(e).map_or(0, |(p, _)| p.segment_count() as u32))
+            .collect();
+        if !any_changed && !membership_changed && layout == patch.layout {
+            continue;
+        }
+        let Some(mut mesh) = meshes.get_mut(&patch.mesh) else {
+            continue;
+        };
+        // The mesh is in the patch's frame.
+        let to_local = patch_transform.affine().inverse();
+        let vertex_count: usize = layout.iter().map(|&n| 2 * (n as usize + 1)).sum();
+        let mut positions = take_f32x3(&mut mesh, Mesh::ATTRIBUTE_POSITION);
+        let mut normals = take_f32x3(&mut mesh, Mesh::ATTRIBUTE_NORMAL);
+        let mut colors = take_f32x4(&mut mesh, Mesh::ATTRIBUTE_COLOR);
+        positions.clear();
+        normals.clear();
+        colors.clear();
+        positions.reserve(vertex_count);
+        for &e in &patch.members {
+            let Ok((pose, look)) = blades.get(e) else {
+                continue;
+            };
+            ribbon(
+                &pose,
+                &look,
+                &to_local,
+                &mut positions,
+                &mut normals,
+                &mut colors,
+            );
+        }
+        if layout != patch.layout || membership_changed {
+            let mut indices = Vec::with_capacity(vertex_count * 3);
+            let mut base = 0u32;
+            for &n in &layout {
+                for j in 0..n {
+                    let v = base + 2 * j;
+                    indices.extend_from_slice(&[v, v + 1, v + 2, v + 1, v + 3, v + 2]);
+                }
+                base += if n > 0 { 2 * (n + 1) } else { 0 };
+            }
+            mesh.insert_indices(Indices::U32(indices));
+            patch.layout = layout;
+        }
+        mesh.insert_attribute(Mesh::ATTRIBUTE_POSITION, positions);
+        mesh.insert_attribute(Mesh::ATTRIBUTE_NORMAL, normals);
+        mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, colors);
+    }
+}
+
+fn take_f32x3(mesh: &mut Mesh, attribute: bevy::mesh::MeshVertexAttribute) -> Vec<[f32; 3]> {
+    match mesh.attribute_mut(attribute) {
+        Some(VertexAttributeValues::Float32x3(v)) => std::mem::take(v),
+        _ => Vec::new(),
+    }
+}
+
+fn take_f32x4(mesh: &mut Mesh, attribute: bevy::mesh::MeshVertexAttribute) -> Vec<[f32; 4]> {
+    match mesh.attribute_mut(attribute) {
+        Some(VertexAttributeValues::Float32x4(v)) => std::mem::take(v),
+        _ => Vec::new(),
+    }
+}
+
+/// One blade's ribbon: two vertices per joint, narrowing to the tip, its width across
+/// the blade's own X axis (so blades turned differently show different faces).
+fn ribbon(
+    pose: &BladePose,
+    look: &BladeLook,
+    to_local: &bevy::math::Affine3A,
+    positions: &mut Vec<[f32; 3]>,
+    normals: &mut Vec<[f32; 3]>,
+    colors: &mut Vec<[f32; 4]>,
+) {
+    let joints = pose.joints();
+    let n = joints.len().saturating_sub(1);
+    if n == 0 {
+        return;
+    }
+    let side_axis = pose.cache.as_ref().map_or(Vec3::X, |c| c.x_axis);
+    let (root_color, tip_color) = (
+        look.root_color.to_linear().to_f32_array(),
+        look.tip_color.to_linear().to_f32_array(),
+    );
+    for (j, &p) in joints.iter().enumerate() {
+        let along = if j == 0 {
+            joints[1] - joints[0]
+        } else if j == n {
+            joints[n] - joints[n - 1]
+        } else {
+            joints[j + 1] - joints[j - 1]
+        }
+        .normalize_or(Vec3::Y);
+        let side = (side_axis - along * side_axis.dot(along)).normalize_or(Vec3::Z);
+        let s = j as f32 / n as f32;
+        let half = 0.5 * look.width * (1.0 - s * (1.0 - look.tip_width));
+        let normal = side.cross(along);
+        let local = |v: Vec3| to_local.transform_point3(v).to_array();
+        positions.push(local(p - side * half));
+        positions.push(local(p + side * half));
+        let nl = to_local
+            .transform_vector3(normal)
+            .normalize_or(Vec3::Y)
+            .to_array();
+        normals.push(nl);
+        normals.push(nl);
+        let c: [f32; 4] =
+            std::array::from_fn(|k| root_color[k] + (tip_color[k] - root_color[k]) * s);
+        colors.push(c);
+        colors.push(c);
+    }
+}
+
+/// Fills an area with blades, deterministically from a seed: a patch of grass in a line.
+///
+/// Blades stand at random points of a rectangle (in the X–Z plane, around a centre),
+/// turned by a random yaw, with height, segments, stiffness and colour drawn from the
+/// given ranges.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scatter {
+    /// How many blades.
+    pub count: usize,
+    /// Half the rectangle's size along X and Z.
+    pub half_extents: Vec2,
+    /// The seed: the same seed gives the same blades.
+    pub seed: u64,
+    /// Heights.
+    pub height: Range<f32>,
+    /// Segment counts.
+    pub segments: RangeInclusive<u32>,
+    /// Stiffnesses, within (0, 1].
+    pub stiffness: Range<f32>,
+    /// The influence curve of every blade.
+    pub influence: Influence,
+    /// The look every blade starts from.
+    pub look: BladeLook,
+    /// How far colours vary from blade to blade (0 none, 1 a lot).
+    pub color_variation: f32,
+}
+
+impl Default for Scatter {
+    fn default() -> Self {
+        Self {
+            count: 1000,
+            half_extents: Vec2::splat(5.0),
+            seed: 1,
+            height: 0.4..0.9,
+            segments: 5..=8,
+            stiffness: 0.6..1.0,
+            influence: Influence::Linear,
+            look: BladeLook::default(),
+            color_variation: 0.3,
+        }
+    }
+}
+
+impl Scatter {
+    /// The blades, as (blade, transform, look), around `center`.
+    pub fn blades(&self, center: Vec3) -> impl Iterator<Item = (Blade, Transform, BladeLook)> + '_ {
+        let mut state = self.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
+        let mut next = move || {
+            state ^= state >> 12;
+            state ^= state << 25;
+            state ^= state >> 27;
+            (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 40) as f32 / (1u64 << 24) as f32
+        };
+        (0..self.count).map(move |_| {
+            let mut pick = |r: &Range<f32>| r.start + (r.end - r.start) * next();
+            let x = pick(&(-self.half_extents.x..self.half_extents.x));
+            let z = pick(&(-self.half_extents.y..self.half_extents.y));
+            let yaw = pick(&(0.0..std::f32::consts::TAU));
+            let height = pick(&self.height);
+            let stiffness = pick(&self.stiffness).clamp(0.01, 1.0);
+            let (lo, hi) = (*self.segments.start(), *self.segments.end());
+            let segments = lo + ((hi.saturating_sub(lo) + 1) as f32 * next()) as u32;
+            let shade = 1.0 + self.color_variation * (next() - 0.5);
+            let warm = self.color_variation * (next() - 0.5) * 0.5;
+            let tint = |c: Color| {
+                let c = c.to_linear();
+                Color::linear_rgb(
+                    c.red * shade * (1.0 + warm),
+                    c.green * shade,
+                    c.blue * shade * (1.0 - warm),
+                )
+            };
+            let look = BladeLook {
+                root_color: tint(self.look.root_color),
+                tip_color: tint(self.look.tip_color),
+                ..self.look
+            };
+            (
+                Blade::new(height, segments.min(hi.max(lo)))
+                    .with_influence(self.influence)
+                    .with_stiffness(stiffness),
+                Transform::from_translation(center + Vec3::new(x, 0.0, z))
+                    .with_rotation(Quat::from_rotation_y(yaw)),
+                look,
+            )
+        })
+    }
+
+    /// Spawns the blades around `center` into `patch`, returning them.
+    pub fn spawn(&self, commands: &mut Commands, patch: Entity, center: Vec3) -> Vec<Entity> {
+        self.blades(center)
+            .map(|(blade, transform, look)| {
+                commands
+                    .spawn((blade, transform, look, InPatch(patch)))
+                    .id()
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,259 @@
+//! The sandbox rendered for real, on whatever Vulkan driver the machine has (in CI, the
+//! software one, lavapipe): offscreen with no display, and in a window under Xvfb.
+//!
+//! On a machine without a driver (or without `xvfb-run` for the window test) these
+//! tests say they did not run and what to install; with `GRASS_WIND_REQUIRE_RENDER=1`
+//! (which `.ci/run` sets) that is a failure instead.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const EXE: &str = env!("CARGO_BIN_EXE_grass-sandbox");
+
+fn required() -> bool {
+    std::env::var("GRASS_WIND_REQUIRE_RENDER").is_ok_and(|v| v == "1")
+}
+
+/// Reports a test that cannot run here; fails instead where rendering is required.
+fn not_run(test: &str, why: &str) {
+    assert!(
+        !required(),
+        "{test} must run (GRASS_WIND_REQUIRE_RENDER=1) but {why}"
+    );
+    eprintln!("{test} did not run: {why}");
+}
+
+fn vulkan_driver() -> bool {
+    [
+        "/usr/share/vulkan/icd.d",
+        "/etc/vulkan/icd.d",
+        "/usr/local/share/vulkan/icd.d",
+    ]
+    .iter()
+    .filter_map(|d| std::fs::read_dir(d).ok())
+    .flatten()
+    .flatten()
+    .any(|e| e.path().extension().is_some_and(|x| x == "json"))
+}
+
+fn on_path(program: &str) -> bool {
+    std::env::var_os("PATH")
+        .is_some_and(|paths| std::env::split_paths(&paths).any(|p| p.join(program).is_file()))
+}
+
+fn out_dir() -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("render");
+    std::fs::create_dir_all(&dir).expect("a folder for the screenshots");
+    dir
+}
+
+/// Runs the sandbox to a screenshot; `window` runs it under `xvfb-run`.
+fn screenshot(name: &str, start_time: &str, window: bool) -> (PathBuf, Output) {
+    let path = out_dir().join(name);
+    let _ = std::fs::remove_file(&path);
+    let args = [
+        "--screenshot",
+        path.to_str().expect("a UTF-8 path"),
+        "--start-time",
+        start_time,
+        "--frames",
+        "6",
+        "--blades",
+        "4000",
+    ];
+    let mut command = if window {
+        let mut c = Command::new("xvfb-run");
+        c.args(["-a", "-s", "-screen 0 1280x720x24", EXE])
+            .args(args);
+        c
+    } else {
+        let mut c = Command::new(EXE);
+        c.args(args)
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY");
+        c
+    };
+    let output = command.output().expect("the sandbox runs");
+    (path, output)
+}
+
+struct Picture {
+    width: usize,
+    height: usize,
+    rgb: Vec<[u8; 3]>,
+}
+
+fn load(path: &Path) -> Picture {
+    let file = std::fs::File::open(path).expect("the screenshot exists");
+    let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+    decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
+    let mut reader = decoder.read_info().expect("a PNG");
+    let mut buf = vec![0; reader.output_buffer_size().expect("a size")];
+    let info = reader.next_frame(&mut buf).expect("a frame");
+    let channels = info.color_type.samples();
+    let rgb = buf[..info.buffer_size()]
+        .chunks_exact(channels)
+        .map(|p| [p[0], p[1], p[2]])
+        .collect();
+    Picture {
+        width: info.width as usize,
+        height: info.height as usize,
+        rgb,
+    }
+}
+
+fn is_sky(p: [u8; 3]) -> bool {
+    let [r, g, b] = p.map(i32::from);
+    b > r + 20 && b > g && b > 120
+}
+
+fn is_green(p: [u8; 3]) -> bool {
+    let [r, g, b] = p.map(i32::from);
+    g > r && g > b + 10
+}
+
+/// Not blank, and mostly ground and grass (not sky, some of it green).
+fn check_scene(pic: &Picture, what: &str) {
+    assert!(
+        pic.width >= 640 && pic.height >= 360,
+        "{what}: {}x{}",
+        pic.width,
+        pic.height
+    );
+    let n = pic.rgb.len() as f64;
+    let luma: Vec<f64> = pic
+        .rgb
+        .iter()
+        .map(|p| 0.299 * f64::from(p[0]) + 0.587 * f64::from(p[1]) + 0.114 * f64::from(p[2]))
+        .collect();
+    let mean = luma.iter().sum::<f64>() / n;
+    let sd = (luma.iter().map(|l| (l - mean).powi(2)).sum::<f64>() / n).sqrt();
+    assert!(sd > 8.0, "{what} looks blank: luminance sd {sd:.1}");
+    let sky = pic.rgb.iter().filter(|p| is_sky(**p)).count() as f64 / n;
+    let green = pic.rgb.iter().filter(|p| is_green(**p)).count() as f64 / n;
+    assert!(
+        sky < 0.5,
+        "{what}: {:.0}% sky, expected mostly ground and grass",
+        sky * 100.0
+    );
+    assert!(
+        green > 0.15,
+        "{what}: only {:.1}% green (grass)",
+        green * 100.0
+    );
+}
+
+/// The two pictures differ, and where they differ is grass and ground, not sky.
+fn check_moved(a: &Picture, b: &Picture, what: &str) {
+    assert_eq!((a.width, a.height), (b.width, b.height));
+    let changed: Vec<usize> = (0..a.rgb.len())
+        .filter(|&i| (0..3).any(|c| (i32::from(a.rgb[i][c]) - i32::from(b.rgb[i][c])).abs() > 24))
+        .collect();
+    let frac = changed.len() as f64 / a.rgb.len() as f64;
+    assert!(
+        frac > 0.005,
+        "{what}: only {:.2}% of pixels changed",
+        frac * 100.0
+    );
+    let in_field = changed
+        .iter()
+        .filter(|&&i| !is_sky(a.rgb[i]) || !is_sky(b.rgb[i]))
+        .count() as f64
+        / changed.len() as f64;
+    assert!(
+        in_field > 0.9,
+        "{what}: changes outside the field ({:.0}% inside)",
+        in_field * 100.0
+    );
+}
+
+fn assert_ran(output: &Output, path: &Path, what: &str) {
+    assert!(
+        output.status.success(),
+        "{what}: status {:?}\n{}",
+        output.status,
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(
+        path.is_file(),
+        "{what}: no screenshot at {}",
+        path.display()
+    );
+}
+
+#[test]
+fn offscreen_screenshots_show_grass_that_moves() {
+    if !vulkan_driver() {
+        return not_run(
+            "offscreen render test",
+            "no Vulkan driver is installed (Debian: apt-get install mesa-vulkan-drivers libvulkan1)",
+        );
+    }
+    let (pa, oa) = screenshot("offscreen-0.png", "0", false);
+    assert_ran(&oa, &pa, "offscreen at t = 0");
+    let (pb, ob) = screenshot("offscreen-3.7.png", "3.7", false);
+    assert_ran(&ob, &pb, "offscreen at t = 3.7");
+    let (a, b) = (load(&pa), load(&pb));
+    check_scene(&a, "offscreen at t = 0");
+    check_scene(&b, "offscreen at t = 3.7");
+    check_moved(&a, &b, "offscreen");
+}
+
+#[test]
+fn window_screenshots_under_xvfb_show_grass_that_moves() {
+    if !vulkan_driver() {
+        return not_run(
+            "window render test",
+            "no Vulkan driver is installed (Debian: apt-get install mesa-vulkan-drivers libvulkan1)",
+        );
+    }
+    if !on_path("xvfb-run") {
+        return not_run(
+            "window render test",
+            "xvfb-run is not installed (Debian: apt-get install xvfb xauth)",
+        );
+    }
+    let (pa, oa) = screenshot("window-0.png", "0", true);
+    assert_ran(&oa, &pa, "window at t = 0");
+    let (pb, ob) = screenshot("window-3.7.png", "3.7", true);
+    assert_ran(&ob, &pb, "window at t = 3.7");
+    let (a, b) = (load(&pa), load(&pb));
+    check_scene(&a, "window at t = 0");
+    check_scene(&b, "window at t = 3.7");
+    check_moved(&a, &b, "window");
+}
+
+#[test]
+fn no_display_without_screenshot_says_what_to_do() {
+    let output = Command::new(EXE)
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("the sandbox runs");
+    assert_eq!(output.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    if vulkan_driver() {
+        assert!(err.contains("--screenshot"), "{err}");
+    } else {
+        assert!(err.contains("mesa-vulkan-drivers"), "{err}");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn bad_flags_exit_2_with_one_line() {
+    for args in [
+        &["--blades", "-1"][..],
+        &["--frames", "0"],
+        &["--start-time", "nan"],
+    ] {
+        let output = Command::new(EXE)
+            .args(args)
+            .output()
+            .expect("the sandbox runs");
+        assert_eq!(output.status.code(), Some(2), "{args:?}");
+        let err = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    }
+}

@@ -1,0 +1,185 @@
+//! The panel's apply functions, as plain calls on a headless app's world.
+
+use std::path::PathBuf;
+
+use bevy::prelude::*;
+use bevy_grass_wind::prelude::*;
+use bevy_grass_wind::presets::{BladeSettings, GrassPreset};
+use bevy_grass_wind::render::InPatch;
+use bevy_grass_wind_inspector::{
+    BladeTarget, GrassWindInspectorPlugin, apply_blade_settings, direction_degrees, load_preset,
+    save_preset, scrub_to, set_direction_degrees, step_time, wind_time,
+};
+use grass_wind_tests::headless_app;
+
+fn app() -> App {
+    headless_app(1.0 / 60.0, GrassWindPlugin::default())
+}
+
+#[test]
+fn blade_settings_reach_all_a_field_or_the_picked_blade() {
+    let mut app = app();
+    let (field_a, field_b) = (
+        app.world_mut().spawn_empty().id(),
+        app.world_mut().spawn_empty().id(),
+    );
+    let a: Vec<Entity> = (0..3)
+        .map(|_| {
+            app.world_mut()
+                .spawn((Blade::new(1.0, 8), InPatch(field_a)))
+                .id()
+        })
+        .collect();
+    let b: Vec<Entity> = (0..2)
+        .map(|_| {
+            app.world_mut()
+                .spawn((Blade::new(1.0, 8), InPatch(field_b)))
+                .id()
+        })
+        .collect();
+    let settings = Blade::new(0.5, 4)
+        .with_influence(Influence::Power(2.0))
+        .with_stiffness(0.7);
+
+    assert_eq!(
+        apply_blade_settings(app.world_mut(), BladeTarget::Picked, Some(a[1]), &settings),
+        1
+    );
+    assert_eq!(app.world().get::<Blade>(a[1]), Some(&settings));
+    assert_eq!(app.world().get::<Blade>(a[0]).map(|b| b.segments), Some(8));
+
+    let other = Blade::new(2.0, 3);
+    assert_eq!(
+        apply_blade_settings(app.world_mut(), BladeTarget::Field, Some(b[0]), &other),
+        2
+    );
+    for &e in &b {
+        assert_eq!(app.world().get::<Blade>(e), Some(&other));
+    }
+    assert_ne!(app.world().get::<Blade>(a[0]), Some(&other));
+
+    assert_eq!(
+        apply_blade_settings(app.world_mut(), BladeTarget::All, None, &other),
+        3,
+        "the two of field b already match"
+    );
+    app.update();
+    // The poses follow the same tick.
+    for e in a.iter().chain(&b) {
+        assert_eq!(
+            app.world()
+                .get::<BladePose>(*e)
+                .map(BladePose::segment_count),
+            Some(3)
+        );
+    }
+}
+
+#[test]
+fn direction_is_a_compass_angle() {
+    let mut wind = WindModel::default();
+    assert!(direction_degrees(&wind).abs() < 1e-9);
+    set_direction_degrees(&mut wind, 90.0);
+    assert!((wind.direction - Vec3::Z).length() < 1e-6);
+    set_direction_degrees(&mut wind, -135.0);
+    assert!((direction_degrees(&wind) + 135.0).abs() < 1e-4);
+    assert_eq!(wind.direction.y, 0.0);
+}
+
+#[test]
+fn scrubbing_and_stepping_move_the_wind_time() {
+    let mut app = app();
+    app.world_mut().spawn(Wind::default());
+    let blade = app.world_mut().spawn(Blade::new(1.0, 8)).id();
+    app.update();
+    scrub_to(app.world_mut(), 1000.0);
+    assert!((wind_time(app.world()) - 1000.0).abs() < 1e-9);
+    app.world_mut().resource_mut::<Time<Virtual>>().pause();
+    app.update();
+    let t = app.world().resource::<WindFrame>().time();
+    assert!((t - 1000.0).abs() < 1e-6, "{t}");
+    assert!(
+        (app.world()
+            .get::<BladePose>(blade)
+            .map(BladePose::time)
+            .unwrap_or_default()
+            - t)
+            .abs()
+            < 1e-12
+    );
+    step_time(app.world_mut(), 0.5);
+    app.update();
+    let t2 = app.world().resource::<WindFrame>().time();
+    assert!((t2 - (t + 0.5)).abs() < 1e-6, "{t2}");
+}
+
+#[test]
+fn presets_load_save_and_revert_and_broken_files_change_nothing() {
+    let mut app = app();
+    app.world_mut().spawn(Wind::default());
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("inspector-presets");
+    std::fs::create_dir_all(&dir).expect("a folder");
+    let shipped = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/presets");
+
+    let before = load_preset(app.world_mut(), &shipped.join("gusty.ron")).expect("gusty loads");
+    assert_eq!(before.winds, vec![WindModel::default()]);
+    let gusty = GrassPreset::load_file(shipped.join("gusty.ron")).expect("gusty");
+    let mut q = app.world_mut().query::<&Wind>();
+    assert_eq!(
+        q.iter(app.world()).map(|w| w.0.clone()).collect::<Vec<_>>(),
+        gusty.winds
+    );
+
+    let broken = dir.join("broken.ron");
+    std::fs::write(&broken, "(winds: [(wave_speed: -3.0)])").expect("write");
+    let err = load_preset(app.world_mut(), &broken).expect_err("a broken preset fails");
+    assert!(err.to_string().contains("broken.ron:1:"), "{err}");
+    let mut q = app.world_mut().query::<&Wind>();
+    assert_eq!(
+        q.iter(app.world()).map(|w| w.0.clone()).collect::<Vec<_>>(),
+        gusty.winds,
+        "settings kept"
+    );
+
+    let saved = dir.join("saved.ron");
+    save_preset(
+        app.world_mut(),
+        &saved,
+        BladeSettings {
+            stiffness: Some(0.5),
+            ..default()
+        },
+    )
+    .expect("saves");
+    let back = GrassPreset::load_file(&saved).expect("loads back");
+    assert_eq!(back.winds, gusty.winds);
+    assert_eq!(back.blades.stiffness, Some(0.5));
+
+    before.apply(app.world_mut());
+    let mut q = app.world_mut().query::<&Wind>();
+    assert_eq!(
+        q.iter(app.world()).map(|w| w.0.clone()).collect::<Vec<_>>(),
+        vec![WindModel::default()],
+        "reverted"
+    );
+}
+
+#[test]
+fn a_missing_egui_plugin_is_named_at_start_up() {
+    let result = std::panic::catch_unwind(|| {
+        let mut app = App::new();
+        app.add_plugins((
+            MinimalPlugins,
+            GrassWindPlugin::default(),
+            GrassWindInspectorPlugin::default(),
+        ));
+        app.finish();
+    });
+    let err = result.expect_err("start-up fails without EguiPlugin");
+    let text = err
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| err.downcast_ref::<&str>().map(|s| (*s).to_owned()))
+        .unwrap_or_default();
+    assert!(text.contains("EguiPlugin::default()"), "{text}");
+}
