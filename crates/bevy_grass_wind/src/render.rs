@@ -113,9 +113,21 @@ struct PatchMesh {
     layout: Vec<u32>,
 }
 
+/// New patches, whether each has a material of its own.
+type NewPatches<'w, 's> = Query<
+    'w,
+    's,
+    (
+        Entity,
+        &'static GrassPatch,
+        Has<MeshMaterial3d<StandardMaterial>>,
+    ),
+    Added<GrassPatch>,
+>;
+
 fn create_patch_meshes(
     mut commands: Commands,
-    patches: Query<(Entity, &GrassPatch, Has<MeshMaterial3d<StandardMaterial>>), Added<GrassPatch>>,
+    patches: NewPatches,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
 ) {

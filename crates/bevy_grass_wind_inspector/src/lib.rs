@@ -652,7 +652,10 @@ fn presets_section(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorSt
                     state.baseline = Some(before);
                     state.status = Some(format!("loaded {}", path.display()));
                 }
-                Err(e) => state.status = Some(format!("not loaded, settings kept: {e}")),
+                Err(e) => {
+                    warn!("preset not loaded, settings kept: {e}");
+                    state.status = Some(format!("not loaded, settings kept: {e}"));
+                }
             }
         }
     }

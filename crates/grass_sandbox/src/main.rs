@@ -504,7 +504,7 @@ fn orbit_camera(
     }
     orbit.distance = (orbit.distance * (1.0 - scroll.delta.y * 0.1)).clamp(1.5, 80.0);
     let forward = Vec3::new(-orbit.yaw.sin(), 0.0, -orbit.yaw.cos());
-    let right = Vec3::new(forward.z * -1.0, 0.0, forward.x);
+    let right = Vec3::new(-forward.z, 0.0, forward.x);
     let mut step = Vec3::ZERO;
     for (key, dir) in [
         (KeyCode::KeyW, forward),
