@@ -190,20 +190,31 @@ fn write_patch_meshes(
                 .get(e)
                 .is_ok_and(|(pose, look)| pose.is_changed() || look.is_changed())
         });
-        let layout: Vec<u32> = patch
-            .members
-            .iter()
-            .map(|&e| blades.get(e).map_or(0, |(p, _)| p.segment_count() as u32))
-            .collect();
-        if !any_changed && !membership_changed && layout == patch.layout {
+        let segments_of = |e: Entity| blades.get(e).map_or(0, |(p, _)| p.segment_count() as u32);
+        // Compared in place: the layout (and the indices) are rebuilt only when it changed.
+        let same_layout = !membership_changed
+            && patch.layout.len() == patch.members.len()
+            && patch
+                .members
+                .iter()
+                .zip(&patch.layout)
+                .all(|(&e, &n)| segments_of(e) == n);
+        if !any_changed && same_layout {
             continue;
         }
         let Some(mut mesh) = meshes.get_mut(&patch.mesh) else {
             continue;
         };
+        if !same_layout {
+            let PatchMesh {
+                members, layout, ..
+            } = &mut *patch;
+            layout.clear();
+            layout.extend(members.iter().map(|&e| segments_of(e)));
+        }
         // The mesh is in the patch's frame.
         let to_local = patch_transform.affine().inverse();
-        let vertex_count: usize = layout.iter().map(|&n| 2 * (n as usize + 1)).sum();
+        let vertex_count: usize = patch.layout.iter().map(|&n| 2 * (n as usize + 1)).sum();
         let mut positions = take_f32x3(&mut mesh, Mesh::ATTRIBUTE_POSITION);
         let mut normals = take_f32x3(&mut mesh, Mesh::ATTRIBUTE_NORMAL);
         let mut colors = take_f32x4(&mut mesh, Mesh::ATTRIBUTE_COLOR);
@@ -224,10 +235,10 @@ fn write_patch_meshes(
                 &mut colors,
             );
         }
-        if layout != patch.layout || membership_changed {
+        if !same_layout {
             let mut indices = Vec::with_capacity(vertex_count * 3);
             let mut base = 0u32;
-            for &n in &layout {
+            for &n in &patch.layout {
                 for j in 0..n {
                     let v = base + 2 * j;
                     indices.extend_from_slice(&[v, v + 1, v + 2, v + 1, v + 3, v + 2]);
@@ -235,7 +246,6 @@ fn write_patch_meshes(
                 base += if n > 0 { 2 * (n + 1) } else { 0 };
             }
             mesh.insert_indices(Indices::U32(indices));
-            patch.layout = layout;
         }
         mesh.insert_attribute(Mesh::ATTRIBUTE_POSITION, positions);
         mesh.insert_attribute(Mesh::ATTRIBUTE_NORMAL, normals);

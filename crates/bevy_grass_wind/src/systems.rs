@@ -7,7 +7,7 @@ use std::sync::Arc;
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 use grass_wind::batch::{FastBlade, influence_coefficients};
-use grass_wind::{BendPlane, BladeShape, Influence, WindSet, check_segments};
+use grass_wind::{BendPlane, BladeShape, Influence, WindSet};
 
 use crate::components::{Blade, BladeAttachment, BladePose, PoseCache, Wind};
 
@@ -464,7 +464,6 @@ pub(crate) fn pose_blade(pose: &mut BladePose, wind: Vec3, solver: Solver, time:
 
 /// The blade's height and segments alone, if those are usable, for standing straight.
 fn straight_shape(blade: &Blade) -> Option<BladeShape> {
-    check_segments(blade.segments).ok()?;
     BladeShape::new(blade.height, blade.segments).ok()
 }
 

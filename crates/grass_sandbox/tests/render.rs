@@ -181,31 +181,34 @@ fn assert_ran(output: &Output, path: &Path, what: &str) {
     );
 }
 
+/// Renders at t = 0 and t = 3.7 (`window`: under Xvfb, else offscreen) and checks both
+/// pictures and the change between them.
+fn two_times_show_grass_that_moves(what: &str, window: bool) {
+    let (pa, oa) = screenshot(&format!("{what}-0.png"), "0", window);
+    assert_ran(&oa, &pa, &format!("{what} at t = 0"));
+    let (pb, ob) = screenshot(&format!("{what}-3.7.png"), "3.7", window);
+    assert_ran(&ob, &pb, &format!("{what} at t = 3.7"));
+    let (a, b) = (load(&pa), load(&pb));
+    check_scene(&a, &format!("{what} at t = 0"));
+    check_scene(&b, &format!("{what} at t = 3.7"));
+    check_moved(&a, &b, what);
+}
+
+const NO_DRIVER: &str =
+    "no Vulkan driver is installed (Debian: apt-get install mesa-vulkan-drivers libvulkan1)";
+
 #[test]
 fn offscreen_screenshots_show_grass_that_moves() {
     if !vulkan_driver() {
-        return not_run(
-            "offscreen render test",
-            "no Vulkan driver is installed (Debian: apt-get install mesa-vulkan-drivers libvulkan1)",
-        );
+        return not_run("offscreen render test", NO_DRIVER);
     }
-    let (pa, oa) = screenshot("offscreen-0.png", "0", false);
-    assert_ran(&oa, &pa, "offscreen at t = 0");
-    let (pb, ob) = screenshot("offscreen-3.7.png", "3.7", false);
-    assert_ran(&ob, &pb, "offscreen at t = 3.7");
-    let (a, b) = (load(&pa), load(&pb));
-    check_scene(&a, "offscreen at t = 0");
-    check_scene(&b, "offscreen at t = 3.7");
-    check_moved(&a, &b, "offscreen");
+    two_times_show_grass_that_moves("offscreen", false);
 }
 
 #[test]
 fn window_screenshots_under_xvfb_show_grass_that_moves() {
     if !vulkan_driver() {
-        return not_run(
-            "window render test",
-            "no Vulkan driver is installed (Debian: apt-get install mesa-vulkan-drivers libvulkan1)",
-        );
+        return not_run("window render test", NO_DRIVER);
     }
     if !on_path("xvfb-run") {
         return not_run(
@@ -213,14 +216,7 @@ fn window_screenshots_under_xvfb_show_grass_that_moves() {
             "xvfb-run is not installed (Debian: apt-get install xvfb xauth)",
         );
     }
-    let (pa, oa) = screenshot("window-0.png", "0", true);
-    assert_ran(&oa, &pa, "window at t = 0");
-    let (pb, ob) = screenshot("window-3.7.png", "3.7", true);
-    assert_ran(&ob, &pb, "window at t = 3.7");
-    let (a, b) = (load(&pa), load(&pb));
-    check_scene(&a, "window at t = 0");
-    check_scene(&b, "window at t = 3.7");
-    check_moved(&a, &b, "window");
+    two_times_show_grass_that_moves("window", true);
 }
 
 #[test]

@@ -9,7 +9,7 @@
 use bevy_reflect::std_traits::ReflectDefault;
 use glam::Vec3;
 
-use crate::error::{ModelError, in_range};
+use crate::error::ModelError;
 use crate::wind::{WindNoise, WindTable, validate_mean_strength, wind_value};
 
 /// The shape of a local wind's region, centred on the wind's position.
@@ -483,11 +483,6 @@ pub fn combine(vectors: impl IntoIterator<Item = Vec3>) -> Vec3 {
         .into_iter()
         .fold(Vec3::ZERO, |a, b| a + b)
         .clamp_length_max(1.0)
-}
-
-/// Checks that a value lies in [−1, 1] (the range of ω and of a bend).
-pub fn check_unit(field: &str, value: f64) -> Result<f64, ModelError> {
-    in_range(field, value, -1.0, 1.0)
 }
 
 #[cfg(test)]
