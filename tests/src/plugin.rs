@@ -668,3 +668,70 @@ fn no_work_while_paused_or_calm() {
         "a steady wind: nothing to do"
     );
 }
+
+#[test]
+fn thousands_of_mixed_blades_in_parallel_chunks_match_the_model() {
+    // More blades than one task takes, in runs and interleavings of two curves and N,
+    // with faulty blades among them: every lane group and chunk boundary is crossed.
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins.set(TaskPoolPlugin {
+            task_pool_options: TaskPoolOptions::with_num_threads(4),
+        }),
+        TransformPlugin,
+        GrassWindPlugin::default(),
+    ))
+    .insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
+        std::time::Duration::from_secs_f64(STEP),
+    ));
+    app.world_mut().spawn(Wind::default());
+    let mut rng = Rng(2024);
+    let mut blades = Vec::new();
+    for i in 0..5000u32 {
+        // Runs of 13 of one kind, then single blades of alternating kinds.
+        let kind = if i < 2600 { (i / 13) % 2 } else { i % 2 };
+        let faulty = i % 97 == 0;
+        let h = rng.range(0.2, 2.0) as f32;
+        let k = rng.range(0.3, 1.0) as f32;
+        let blade = match kind {
+            0 => Blade::new(h, 8),
+            _ => Blade::new(h, 5).with_influence(Influence::Power(2.0)),
+        }
+        .with_stiffness(if faulty { -1.0 } else { k });
+        let root = Vec3::new(
+            rng.range(-80.0, 80.0) as f32,
+            0.0,
+            rng.range(-80.0, 80.0) as f32,
+        );
+        let e = app
+            .world_mut()
+            .spawn((blade, Transform::from_translation(root)))
+            .id();
+        blades.push((e, h, kind, if faulty { 0.0 } else { k }, root));
+    }
+    for tick in 0..6 {
+        app.update();
+        let w = omega(elapsed(&app));
+        for &(e, h, kind, k, root) in &blades {
+            let (n, inf): (u32, &dyn Fn(f64) -> f64) = match kind {
+                0 => (8, &linear),
+                _ => (5, &|s: f64| s.powf(2.0)),
+            };
+            let want = joints_world(
+                root,
+                Vec3::X,
+                Vec3::Y,
+                &joints_2d(f64::from(h), n, inf, f64::from(k), w),
+            );
+            let got = pose(&app, e);
+            assert_joints(
+                got.joints(),
+                &want,
+                1e-5 * h.max(1.0),
+                &format!("tick {tick}, {e}"),
+            );
+            assert_eq!(got.fault().is_some(), k == 0.0);
+            assert_eq!(got.segments().len(), n as usize);
+        }
+    }
+}

@@ -2,10 +2,13 @@
 //! the plugin writes ([`BladePose`]).
 
 use std::fmt;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Mutex, OnceLock, PoisonError};
 
 use bevy::prelude::*;
 use grass_wind::{BendPlane, BladeShape, Influence, ModelError, WindModel};
+
+use crate::systems::Solver;
 
 /// A blade of grass rooted at its entity's position, standing along its entity's up axis
 /// (the `GlobalTransform`'s Y).
@@ -140,20 +143,61 @@ impl From<WindModel> for Wind {
 #[reflect(Component, Default, Debug)]
 pub struct BladePose {
     pub(crate) joints: Vec<Vec3>,
-    /// Each segment's (sin α, cos α).
+    /// The solver the joints came from: the segments' steps (sin α, cos α) are made
+    /// again from it when asked for, not stored.
     #[reflect(ignore)]
-    pub(crate) steps: Vec<Vec2>,
+    pub(crate) solver: Solver,
     pub(crate) bend: Vec3,
     pub(crate) time: f64,
-    pub(crate) fault: Option<String>,
-    #[reflect(ignore)]
-    pub(crate) segments: LazySegments,
     /// What the solvers need of the blade, cached when it changes.
     #[reflect(ignore)]
     pub(crate) cache: Option<PoseCache>,
     /// The `WindFrame` generation this pose was computed for (0: never).
     #[reflect(ignore)]
     pub(crate) generation: u64,
+    /// Whether `cold.segments` holds transforms made since the last tick: the one thing
+    /// of `cold` a tick looks at, kept here so the tick does not read the box.
+    #[reflect(ignore)]
+    pub(crate) segments_made: SegmentsMade,
+    /// What a tick does not touch, out of the component so a tick streams fewer bytes
+    /// per blade.
+    #[reflect(ignore)]
+    pub(crate) cold: Box<ColdPose>,
+}
+
+/// The parts of a [`BladePose`] a tick does not touch.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct ColdPose {
+    /// Why the blade is left straight.
+    pub(crate) fault: Option<String>,
+    pub(crate) segments: LazySegments,
+    /// The blade's shape (the straight one a faulty blade keeps), with the cache.
+    pub(crate) shape: Option<BladeShape>,
+    /// The blade's rotation, set with the cache's axes.
+    pub(crate) rotation: Quat,
+}
+
+/// Set when segment transforms are made (through `&self`), cleared by the next tick.
+#[derive(Default)]
+pub(crate) struct SegmentsMade(AtomicBool);
+
+impl Clone for SegmentsMade {
+    fn clone(&self) -> Self {
+        // A clone's segments are made again (see `LazySegments`).
+        Self::default()
+    }
+}
+
+impl PartialEq for SegmentsMade {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl fmt::Debug for SegmentsMade {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("SegmentsMade")
+    }
 }
 
 /// Segment transforms made on first use after a tick; the buffer is kept for reuse, so
@@ -192,7 +236,7 @@ impl Clone for LazySegments {
 
 impl PartialEq for LazySegments {
     fn eq(&self, _: &Self) -> bool {
-        // Derived from the joints and steps, which the pose compares.
+        // Derived from the joints, bend and cache, which the pose compares.
         true
     }
 }
@@ -204,6 +248,15 @@ impl fmt::Debug for LazySegments {
 }
 
 impl BladePose {
+    /// Forgets the segment transforms of the last tick, if any were made.
+    #[inline]
+    pub(crate) fn reset_segments(&mut self) {
+        if *self.segments_made.0.get_mut() {
+            self.cold.segments.reset();
+            *self.segments_made.0.get_mut() = false;
+        }
+    }
+
     /// The N + 1 joints in world space; `joints()[0]` is the root.
     pub fn joints(&self) -> &[Vec3] {
         &self.joints
@@ -213,13 +266,19 @@ impl BladePose {
     /// local +Y along the segment (the blade's own rotation turned in the bending
     /// plane), scale 1.
     pub fn segments(&self) -> &[Transform] {
-        self.segments.get_or_make(|out| {
+        self.segments_made.0.store(true, Ordering::Relaxed);
+        self.cold.segments.get_or_make(|out| {
             if let Some(cache) = &self.cache {
                 let plane = cache.plane(self.bend);
                 out.extend(
-                    self.steps.iter().zip(&self.joints).map(|(&step, &start)| {
-                        segment_transform(&plane, cache.rotation, start, step)
-                    }),
+                    self.joints
+                        .iter()
+                        .take(self.segment_count())
+                        .enumerate()
+                        .map(|(i, &start)| {
+                            let step = self.step(cache, &plane, i);
+                            segment_transform(&plane, self.cold.rotation, start, step)
+                        }),
                 );
             }
         })
@@ -229,18 +288,43 @@ impl BladePose {
     /// without making the others.
     pub fn segment(&self, i: usize) -> Option<Transform> {
         let cache = self.cache.as_ref()?;
-        let (start, step) = (*self.joints.get(i)?, *self.steps.get(i)?);
+        if i >= self.segment_count() {
+            return None;
+        }
+        let plane = cache.plane(self.bend);
+        let step = self.step(cache, &plane, i);
         Some(segment_transform(
-            &cache.plane(self.bend),
-            cache.rotation,
-            start,
+            &plane,
+            self.cold.rotation,
+            self.joints[i],
             step,
         ))
     }
 
+    /// Segment `i`'s step (sin α, cos α) in `plane`, as the pose's solver computed it.
+    fn step(&self, cache: &PoseCache, plane: &BendPlane, i: usize) -> Vec2 {
+        match (self.solver, &self.cold.shape) {
+            (Solver::Reference, Some(shape)) => {
+                let (sin, cos) = shape.angle(i as u32 + 1, plane.bend).sin_cos();
+                Vec2::new(sin as f32, cos as f32)
+            }
+            _ => {
+                let kb = cache.fast.stiffness * plane.bend as f32;
+                let alpha = (cache.fast.coefficients[i] * kb)
+                    .clamp(-core::f32::consts::FRAC_PI_2, core::f32::consts::FRAC_PI_2);
+                let (sin, cos) = grass_wind::batch::sin_cos_clamped(alpha);
+                Vec2::new(sin, cos)
+            }
+        }
+    }
+
     /// The number of segments posed.
     pub fn segment_count(&self) -> usize {
-        self.steps.len()
+        if self.cache.is_some() {
+            self.joints.len().saturating_sub(1)
+        } else {
+            0
+        }
     }
 
     /// The tip, the last joint (`None` before the first tick).
@@ -260,7 +344,7 @@ impl BladePose {
 
     /// Why the blade is left straight, when its values are out of range.
     pub fn fault(&self) -> Option<&str> {
-        self.fault.as_deref()
+        self.cold.fault.as_deref()
     }
 }
 
@@ -275,11 +359,9 @@ fn segment_transform(plane: &BendPlane, rotation: Quat, start: Vec3, step: Vec2)
 /// A blade's constants, computed when the blade or its transform changes.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct PoseCache {
-    pub(crate) shape: grass_wind::BladeShape,
     pub(crate) fast: grass_wind::batch::FastBlade,
     /// A faulty blade stands straight whatever the wind.
     pub(crate) straight: bool,
-    pub(crate) rotation: Quat,
     pub(crate) root: Vec3,
     pub(crate) up: Vec3,
     pub(crate) x_axis: Vec3,

@@ -145,7 +145,31 @@ proptest! {
 mod fast {
     use super::*;
     use grass_wind::BendPlane;
-    use grass_wind::batch::{FastBlade, SEGMENT_ERROR_BOUND, influence_coefficients, solve_lanes};
+    use grass_wind::batch::{
+        FastBlade, LANES, PoseLanes, SEGMENT_ERROR_BOUND, Simd, influence_coefficients, solve_lanes,
+    };
+
+    /// A blade of the lanes' curve and N, placed: height, stiffness, root, yaw, tilt and
+    /// its wind (zero for some, to cover blades standing straight).
+    type Placed = (f32, f32, Vec3, f32, f32, Vec3);
+
+    fn placed() -> impl Strategy<Value = Placed> {
+        (
+            0.01f32..20.0,
+            0.05f32..=1.0,
+            (-500.0f32..500.0, -5.0f32..5.0, -500.0f32..500.0),
+            -3.2f32..3.2,
+            -0.8f32..0.8,
+            prop_oneof![
+                Just(Vec3::ZERO),
+                (-1.0f32..1.0, -0.3f32..0.3, -1.0f32..1.0)
+                    .prop_map(|(x, y, z)| { grass_wind::combine([Vec3::new(x, y, z)]) }),
+            ],
+        )
+            .prop_map(|(h, k, (x, y, z), yaw, tilt, wind)| {
+                (h, k, Vec3::new(x, y, z), yaw, tilt, wind)
+            })
+    }
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(512))]
@@ -179,6 +203,54 @@ mod fast {
                 count += 1;
             });
             prop_assert_eq!(count, n);
+        }
+
+        #[test]
+        fn pose_lanes_give_each_blade_the_bits_it_gets_alone_and_stay_within_the_bound(
+            blades in prop::collection::vec(placed(), 1..=LANES), n in 1u32..=40, curve in influence(),
+        ) {
+            let coefficients = influence_coefficients(curve, n);
+            let mut lanes = PoseLanes::new();
+            let mut alone = Vec::new();
+            for &(h, k, root, yaw, tilt, wind) in &blades {
+                let shape = BladeShape::from_parts(h, n, curve, k).expect("valid");
+                let fast = FastBlade::new(&shape);
+                let rotation = Quat::from_rotation_y(yaw) * Quat::from_rotation_x(tilt);
+                let (up, x_axis) = BendPlane::axes(rotation);
+                let lane = lanes.push(&fast, root, up, x_axis, wind);
+                prop_assert_eq!(lane, Some(alone.len()));
+                // The blade alone, by the single-blade kernel and by the reference.
+                let plane = BendPlane::from_axes(up, x_axis, wind);
+                let mut fast_out = Vec::new();
+                fast.world_pose_with(root, &plane, |_, end, step| fast_out.push((end, step)));
+                let mut reference = Vec::new();
+                shape.reference_world_pose_with(root, &plane, |_, end, step| reference.push((end, step)));
+                alone.push((shape, fast_out, reference));
+            }
+            prop_assert_eq!(lanes.len(), blades.len());
+            prop_assert_eq!(lanes.is_full(), blades.len() == LANES);
+            for simd in [Simd::Baseline, Simd::Avx2, Simd::Avx512] {
+                let mut segments = 0;
+                lanes.pose_with_simd(simd, &coefficients, |first, block| {
+                    assert_eq!(first, segments);
+                    for (k, segment) in block.iter().enumerate() {
+                    let i = first + k;
+                    for (lane, (shape, fast_out, reference)) in alone.iter().enumerate() {
+                        let (end, step) = (segment.end(lane), segment.step(lane));
+                        // Bit for bit the single-blade kernel, whatever the instruction set.
+                        assert_eq!((end, step), fast_out[i], "{simd:?}, lane {lane}, segment {i}");
+                        let l = shape.segment_length();
+                        let (want_end, want_step) = reference[i];
+                        let tol = SEGMENT_ERROR_BOUND * l * (i + 1) as f32
+                            + 2e-7 * (blades[lane].2.length() + shape.height()) * 4.0;
+                        assert!((end - want_end).abs().max_element() <= tol, "joint {}: {end} vs {want_end}", i + 1);
+                        assert!((step - want_step).abs().max_element() <= SEGMENT_ERROR_BOUND);
+                    }
+                    segments += 1;
+                    }
+                });
+                prop_assert_eq!(segments, n as usize);
+            }
         }
 
         #[test]
