@@ -9,7 +9,9 @@ fn layouts(c: &mut Criterion) {
     let mut group = c.benchmark_group("layouts");
     group.sample_size(20);
     let segments = 8u32;
-    for blades in [1_000usize, 10_000] {
+    // At 1k and 10k the app's fixed cost per update (Bevy's executor waking its
+    // threads) is a large share; 100k shows the layouts themselves.
+    for blades in [1_000usize, 10_000, 100_000] {
         group.throughput(Throughput::Elements(blades as u64 * u64::from(segments)));
         let mut nodes = node_app(blades, segments);
         nodes.update();

@@ -111,6 +111,10 @@ struct PatchMesh {
     members: Vec<Entity>,
     /// (members, segments) the indices were built for.
     layout: Vec<u32>,
+    /// A member's pose or look changed since the mesh was last written.
+    dirty: bool,
+    /// A member's look changed: the colours are written again too.
+    looks_dirty: bool,
 }
 
 /// New patches, whether each has a material of its own.
@@ -149,6 +153,8 @@ fn create_patch_meshes(
                 mesh: handle,
                 members: Vec::new(),
                 layout: Vec::new(),
+                dirty: true,
+                looks_dirty: true,
             },
         ));
         if !has_material {
@@ -163,20 +169,32 @@ fn create_patch_meshes(
     }
 }
 
-/// Rewrites each patch's mesh from its blades' poses, in place, when any pose changed.
-#[allow(clippy::type_complexity)]
+/// Blades whose pose or look changed this tick, by patch.
+type ChangedMembers<'w, 's, C> = Query<'w, 's, &'static InPatch, (With<Blade>, Changed<C>)>;
+
+/// Blades that joined or changed patch this tick.
+type NewMembers<'w, 's> = Query<'w, 's, (), Or<(Changed<InPatch>, Added<InPatch>)>>;
+
+/// Rewrites each patch's mesh from its blades' poses, in place, when any pose changed:
+/// one pass over the members, positions and normals every time, colours only when a
+/// look or the layout changed.
+#[allow(clippy::too_many_arguments)]
 fn write_patch_meshes(
-    mut patches: Query<(Entity, &GlobalTransform, &mut PatchMesh)>,
+    mut patches: Query<(Entity, Ref<GlobalTransform>, &mut PatchMesh)>,
     members: Query<(Entity, &InPatch)>,
-    changed_members: Query<(), Or<(Changed<InPatch>, Added<InPatch>)>>,
+    changed_members: NewMembers,
     removed: RemovedComponents<InPatch>,
-    blades: Query<(Ref<BladePose>, Ref<BladeLook>), With<Blade>>,
+    changed_poses: ChangedMembers<BladePose>,
+    changed_looks: ChangedMembers<BladeLook>,
+    blades: Query<(&BladePose, &BladeLook), With<Blade>>,
     mut meshes: ResMut<Assets<Mesh>>,
 ) {
     let membership_changed = !changed_members.is_empty() || !removed.is_empty();
     if membership_changed {
         for (_, _, mut patch) in &mut patches {
             patch.members.clear();
+            patch.dirty = true;
+            patch.looks_dirty = true;
         }
         for (blade, in_patch) in &members {
             if let Ok((_, _, mut patch)) = patches.get_mut(in_patch.0) {
@@ -184,58 +202,58 @@ fn write_patch_meshes(
             }
         }
     }
+    // Mark the patches of changed blades; neighbours are nearly always in the same
+    // patch, so a lookup is made only when the patch differs from the last one.
+    mark_patches(changed_poses, false, &mut patches);
+    mark_patches(changed_looks, true, &mut patches);
     for (_, patch_transform, mut patch) in &mut patches {
-        let any_changed = patch.members.iter().any(|&e| {
-            blades
-                .get(e)
-                .is_ok_and(|(pose, look)| pose.is_changed() || look.is_changed())
-        });
-        let segments_of = |e: Entity| blades.get(e).map_or(0, |(p, _)| p.segment_count() as u32);
-        // Compared in place: the layout (and the indices) are rebuilt only when it changed.
-        let same_layout = !membership_changed
-            && patch.layout.len() == patch.members.len()
-            && patch
-                .members
-                .iter()
-                .zip(&patch.layout)
-                .all(|(&e, &n)| segments_of(e) == n);
-        if !any_changed && same_layout {
+        if !(patch.dirty || patch_transform.is_changed()) {
             continue;
         }
         let Some(mut mesh) = meshes.get_mut(&patch.mesh) else {
             continue;
         };
+        let patch = &mut *patch;
+        patch.dirty = false;
+        let frame = PatchFrame::new(patch_transform.affine().inverse());
+        let mut positions = take_f32x3(&mut mesh, Mesh::ATTRIBUTE_POSITION);
+        let mut normals = take_f32x3(&mut mesh, Mesh::ATTRIBUTE_NORMAL);
+        let mut colors = patch
+            .looks_dirty
+            .then(|| take_f32x4(&mut mesh, Mesh::ATTRIBUTE_COLOR));
+        positions.clear();
+        normals.clear();
+        if let Some(colors) = &mut colors {
+            colors.clear();
+        }
+        // The layout is checked as the ribbons are written.
+        let mut same_layout = patch.layout.len() == patch.members.len();
+        for (k, &e) in patch.members.iter().enumerate() {
+            let Ok((pose, look)) = blades.get(e) else {
+                same_layout &= patch.layout.get(k) == Some(&0);
+                continue;
+            };
+            same_layout &= patch.layout.get(k) == Some(&(pose.segment_count() as u32));
+            ribbon(
+                pose,
+                look,
+                &frame,
+                &mut positions,
+                &mut normals,
+                colors.as_mut(),
+            );
+        }
         if !same_layout {
             let PatchMesh {
                 members, layout, ..
             } = &mut *patch;
             layout.clear();
-            layout.extend(members.iter().map(|&e| segments_of(e)));
-        }
-        // The mesh is in the patch's frame.
-        let to_local = patch_transform.affine().inverse();
-        let vertex_count: usize = patch.layout.iter().map(|&n| 2 * (n as usize + 1)).sum();
-        let mut positions = take_f32x3(&mut mesh, Mesh::ATTRIBUTE_POSITION);
-        let mut normals = take_f32x3(&mut mesh, Mesh::ATTRIBUTE_NORMAL);
-        let mut colors = take_f32x4(&mut mesh, Mesh::ATTRIBUTE_COLOR);
-        positions.clear();
-        normals.clear();
-        colors.clear();
-        positions.reserve(vertex_count);
-        for &e in &patch.members {
-            let Ok((pose, look)) = blades.get(e) else {
-                continue;
-            };
-            ribbon(
-                &pose,
-                &look,
-                &to_local,
-                &mut positions,
-                &mut normals,
-                &mut colors,
-            );
-        }
-        if !same_layout {
+            layout.extend(members.iter().map(|&e| {
+                blades
+                    .get(e)
+                    .map_or(0, |(pose, _)| pose.segment_count() as u32)
+            }));
+            let vertex_count = positions.len();
             let mut indices = Vec::with_capacity(vertex_count * 3);
             let mut base = 0u32;
             for &n in &patch.layout {
@@ -246,10 +264,43 @@ fn write_patch_meshes(
                 base += if n > 0 { 2 * (n + 1) } else { 0 };
             }
             mesh.insert_indices(Indices::U32(indices));
+            if colors.is_none() {
+                // The colours follow the layout: written again with it.
+                let mut all = take_f32x4(&mut mesh, Mesh::ATTRIBUTE_COLOR);
+                all.clear();
+                for &e in &patch.members {
+                    if let Ok((pose, look)) = blades.get(e) {
+                        ribbon_colors(pose, look, &mut all);
+                    }
+                }
+                colors = Some(all);
+            }
         }
         mesh.insert_attribute(Mesh::ATTRIBUTE_POSITION, positions);
         mesh.insert_attribute(Mesh::ATTRIBUTE_NORMAL, normals);
-        mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, colors);
+        if let Some(colors) = colors {
+            mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, colors);
+            patch.looks_dirty = false;
+        }
+    }
+}
+
+/// Marks the patches of `in_patches` dirty (and their looks, with `looks`).
+fn mark_patches<'a>(
+    in_patches: impl IntoIterator<Item = &'a InPatch>,
+    looks: bool,
+    patches: &mut Query<(Entity, Ref<GlobalTransform>, &mut PatchMesh)>,
+) {
+    let mut last = None;
+    for in_patch in in_patches {
+        if last == Some(in_patch.0) {
+            continue;
+        }
+        last = Some(in_patch.0);
+        if let Ok((_, _, mut patch)) = patches.get_mut(in_patch.0) {
+            patch.dirty = true;
+            patch.looks_dirty |= looks;
+        }
     }
 }
 
@@ -267,15 +318,37 @@ fn take_f32x4(mesh: &mut Mesh, attribute: bevy::mesh::MeshVertexAttribute) -> Ve
     }
 }
 
+/// World to a patch's mesh frame, with what makes it cheap when it is the identity or
+/// keeps lengths.
+struct PatchFrame {
+    to_local: bevy::math::Affine3A,
+    identity: bool,
+    /// No scale or shear: normals stay unit.
+    rigid: bool,
+}
+
+impl PatchFrame {
+    fn new(to_local: bevy::math::Affine3A) -> Self {
+        let m = to_local.matrix3;
+        let rigid = (m.transpose() * m).abs_diff_eq(bevy::math::Mat3A::IDENTITY, 1e-5);
+        Self {
+            identity: to_local == bevy::math::Affine3A::IDENTITY,
+            rigid,
+            to_local,
+        }
+    }
+}
+
 /// One blade's ribbon: two vertices per joint, narrowing to the tip, its width across
-/// the blade's own X axis (so blades turned differently show different faces).
+/// the blade's own X axis (so blades turned differently show different faces); its
+/// colours too when `colors` is given.
 fn ribbon(
     pose: &BladePose,
     look: &BladeLook,
-    to_local: &bevy::math::Affine3A,
+    frame: &PatchFrame,
     positions: &mut Vec<[f32; 3]>,
     normals: &mut Vec<[f32; 3]>,
-    colors: &mut Vec<[f32; 4]>,
+    colors: Option<&mut Vec<[f32; 4]>>,
 ) {
     let joints = pose.joints();
     let n = joints.len().saturating_sub(1);
@@ -283,10 +356,7 @@ fn ribbon(
         return;
     }
     let side_axis = pose.cache.as_ref().map_or(Vec3::X, |c| c.x_axis);
-    let (root_color, tip_color) = (
-        look.root_color.to_linear().to_f32_array(),
-        look.tip_color.to_linear().to_f32_array(),
-    );
+    let taper = look.width * 0.5;
     for (j, &p) in joints.iter().enumerate() {
         let along = if j == 0 {
             joints[1] - joints[0]
@@ -298,17 +368,45 @@ fn ribbon(
         .normalize_or(Vec3::Y);
         let side = (side_axis - along * side_axis.dot(along)).normalize_or(Vec3::Z);
         let s = j as f32 / n as f32;
-        let half = 0.5 * look.width * (1.0 - s * (1.0 - look.tip_width));
+        let half = taper * (1.0 - s * (1.0 - look.tip_width));
+        // Unit and at right angles, so their cross product is unit too.
         let normal = side.cross(along);
-        let local = |v: Vec3| to_local.transform_point3(v).to_array();
-        positions.push(local(p - side * half));
-        positions.push(local(p + side * half));
-        let nl = to_local
-            .transform_vector3(normal)
-            .normalize_or(Vec3::Y)
-            .to_array();
-        normals.push(nl);
-        normals.push(nl);
+        let (p, side, normal) = if frame.identity {
+            (p, side, normal)
+        } else {
+            let normal = frame.to_local.transform_vector3(normal);
+            (
+                frame.to_local.transform_point3(p),
+                frame.to_local.transform_vector3(side),
+                if frame.rigid {
+                    normal
+                } else {
+                    normal.normalize_or(Vec3::Y)
+                },
+            )
+        };
+        positions.push((p - side * half).to_array());
+        positions.push((p + side * half).to_array());
+        normals.push(normal.to_array());
+        normals.push(normal.to_array());
+    }
+    if let Some(colors) = colors {
+        ribbon_colors(pose, look, colors);
+    }
+}
+
+/// One blade's vertex colours, root to tip.
+fn ribbon_colors(pose: &BladePose, look: &BladeLook, colors: &mut Vec<[f32; 4]>) {
+    let n = pose.joints().len().saturating_sub(1);
+    if n == 0 {
+        return;
+    }
+    let (root_color, tip_color) = (
+        look.root_color.to_linear().to_f32_array(),
+        look.tip_color.to_linear().to_f32_array(),
+    );
+    for j in 0..=n {
+        let s = j as f32 / n as f32;
         let c: [f32; 4] =
             std::array::from_fn(|k| root_color[k] + (tip_color[k] - root_color[k]) * s);
         colors.push(c);

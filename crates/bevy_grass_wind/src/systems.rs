@@ -182,7 +182,11 @@ impl WindFrame {
     /// The horizontal wind vector (length ≤ 1) a blade at `position` would feel at
     /// `time`: the same number the pose systems use.
     pub fn wind_at(&self, position: Vec3, time: f64) -> Vec3 {
-        self.winds.vector_at(position, time)
+        match self.uniform {
+            // The same everywhere at this tick's time: worked out once per tick.
+            Some(wind) if time == self.time => wind,
+            _ => self.winds.vector_at(position, time),
+        }
     }
 
     /// The pose `blade` at `transform` would have at `time`, as the systems compute it.

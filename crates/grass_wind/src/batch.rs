@@ -23,10 +23,10 @@
 //!
 //! # SIMD
 //! The lane loops are plain `f32` arithmetic that the compiler vectorises. On x86-64
-//! the kernels are also built for AVX2 and AVX-512 and picked at run time ([`simd`]),
-//! so an ordinary `cargo build --release` uses the widest the CPU has. Every variant
-//! does the same operations in the same order (no fused multiply-add), so they give the
-//! same bits.
+//! the kernels are also built for AVX2 (and AVX-512) and picked at run time ([`simd`]),
+//! so an ordinary `cargo build --release` uses AVX2 where the CPU has it, with no build
+//! flag. Every variant does the same operations in the same order (no fused
+//! multiply-add), so they give the same bits.
 
 use core::f32::consts::FRAC_PI_2;
 
@@ -67,21 +67,20 @@ impl Simd {
     }
 }
 
-/// The instruction set the kernels use here, detected once.
+/// The instruction set the kernels use here, detected once: AVX2 where the CPU has it.
+///
+/// [`LANES`] `f32` lanes fill one 256-bit register, so AVX-512 has nothing more to
+/// offer them (the `model` bench measures it a few per cent slower than AVX2); it stays
+/// selectable through [`PoseLanes::pose_with_simd`] for that comparison.
 pub fn simd() -> Simd {
     use std::sync::OnceLock;
     static DETECTED: OnceLock<Simd> = OnceLock::new();
     *DETECTED.get_or_init(|| {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                return Simd::Avx512;
-            }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                return Simd::Avx2;
-            }
+        if Simd::Avx2.is_available() {
+            Simd::Avx2
+        } else {
+            Simd::Baseline
         }
-        Simd::Baseline
     })
 }
 
