@@ -330,6 +330,11 @@ impl WindTable {
                 continue;
             }
             let count = ((last - first) + 2.0).min(MAX_TABLE_STEPS as f64) as usize;
+            // A range of the same width covers one step more or less as it slides over
+            // the steps: room for one more, so a running game does not grow it later.
+            if table.hashes.capacity() < count {
+                table.hashes.reserve(count + 1);
+            }
             table
                 .hashes
                 .extend((0..count).map(|k| hash_at(first + k as f64)));

@@ -1,0 +1,125 @@
+//! The plugin's tick allocates nothing once it is running: its systems alone, in a
+//! schedule of their own on this thread, counted by an allocator that counts per thread.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use bevy::ecs::schedule::ScheduleLabel;
+use bevy::ecs::schedule::SingleThreadedExecutor;
+use bevy::prelude::*;
+use bevy_grass_wind::prelude::*;
+use grass_wind_tests::Rng;
+
+thread_local! {
+    static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
+}
+
+/// The system allocator, counting the allocations made on each thread.
+struct Counting;
+
+// SAFETY: every call is passed to the system allocator unchanged; the count is a
+// thread-local `Cell` (const-initialised, so touching it does not allocate).
+#[allow(unsafe_code)]
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        // SAFETY: the caller's contract is the one `System.alloc` needs.
+        unsafe { System.alloc(layout) }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` came from `System` through `alloc` or `realloc` above.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        // SAFETY: as for `dealloc`, and the new size is the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static COUNTING: Counting = Counting;
+
+fn allocations() -> u64 {
+    ALLOCATIONS.with(Cell::get)
+}
+
+#[derive(ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
+struct Grass;
+
+/// Allocations made by `runs` runs of `schedule`, after `warm` runs not counted; the
+/// clock moves on before each run.
+fn count(world: &mut World, schedule: &mut Schedule, warm: usize, runs: usize) -> u64 {
+    let mut tick = |world: &mut World, i: usize| {
+        *world.resource_mut::<GrassClock>() = GrassClock::Manual(1.0 + i as f64 / 60.0);
+        schedule.run(world);
+    };
+    for i in 0..warm {
+        tick(world, i);
+    }
+    let before = allocations();
+    for i in warm..warm + runs {
+        tick(world, i);
+    }
+    allocations() - before
+}
+
+#[test]
+fn a_running_tick_allocates_nothing() {
+    // The schedule and executor themselves, with one empty system: the baseline.
+    let mut empty_world = World::new();
+    empty_world.insert_resource(GrassClock::Manual(0.0));
+    let mut empty = Schedule::new(Grass);
+    empty.set_executor(SingleThreadedExecutor::new());
+    empty.add_systems(|| {});
+    let baseline = count(&mut empty_world, &mut empty, 5, 20);
+
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, TransformPlugin, GrassWindPlugin::new(Grass)));
+    app.world_mut().insert_resource(GrassClock::Manual(0.0));
+    app.world_mut().spawn(Wind::default().with_wave_speed(4.0));
+    app.world_mut().spawn((
+        Wind::steady(0.6).with_region(WindRegion::sphere(5.0, 1.0).radial()),
+        Transform::from_xyz(2.0, 0.0, 1.0),
+    ));
+    let mut rng = Rng(11);
+    // Fewer blades than one task takes, so the poses are written on this thread.
+    for i in 0..600u32 {
+        let root = Vec3::new(
+            rng.range(-10.0, 10.0) as f32,
+            0.0,
+            rng.range(-10.0, 10.0) as f32,
+        );
+        let blade = app
+            .world_mut()
+            .spawn((
+                Blade::new(rng.range(0.3, 1.5) as f32, 2 + i % 9)
+                    .with_influence(Influence::Power(1.5)),
+                Transform::from_translation(root),
+            ))
+            .id();
+        if i % 50 == 0 {
+            app.world_mut().spawn(BladeAttachment::tip(blade));
+        }
+    }
+    app.finish();
+    app.cleanup();
+    // Transforms propagated once, as the game's own schedules would.
+    app.update();
+    let mut grass = app
+        .world_mut()
+        .resource_mut::<Schedules>()
+        .remove(Grass)
+        .expect("the plugin's schedule");
+    grass.set_executor(SingleThreadedExecutor::new());
+    let counted = count(app.world_mut(), &mut grass, 5, 400);
+    assert_eq!(
+        counted, baseline,
+        "400 ticks of the plugin's systems allocated {counted} times; the schedule alone {baseline}"
+    );
+    // And it did pose the blades.
+    let mut poses = app.world_mut().query::<&BladePose>();
+    assert!(poses.iter(app.world()).all(|p| p.tip().is_some()));
+}
