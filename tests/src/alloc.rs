@@ -74,7 +74,7 @@ fn a_running_tick_allocates_nothing() {
     let mut empty = Schedule::new(Grass);
     empty.set_executor(SingleThreadedExecutor::new());
     empty.add_systems(|| {});
-    let baseline = count(&mut empty_world, &mut empty, 5, 20);
+    let baseline = count(&mut empty_world, &mut empty, 5, 400);
 
     let mut app = App::new();
     app.add_plugins((MinimalPlugins, TransformPlugin, GrassWindPlugin::new(Grass)));
