@@ -8,7 +8,7 @@ use bevy::ecs::schedule::ScheduleLabel;
 use bevy::ecs::schedule::SingleThreadedExecutor;
 use bevy::prelude::*;
 use bevy_grass_wind::prelude::*;
-use grass_wind_tests::Rng;
+use grass_wind_tests::{Rng, init_pools};
 
 thread_local! {
     static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
@@ -75,6 +75,8 @@ fn a_running_tick_allocates_nothing() {
     empty.set_executor(SingleThreadedExecutor::new());
     empty.add_systems(|| {});
     let baseline = count(&mut empty_world, &mut empty, 5, 400);
+
+    init_pools();
 
     let mut app = App::new();
     app.add_plugins((MinimalPlugins, TransformPlugin, GrassWindPlugin::new(Grass)));

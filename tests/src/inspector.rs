@@ -10,7 +10,7 @@ use bevy_grass_wind_inspector::{
     BladeTarget, GrassWindInspectorPlugin, apply_blade_settings, direction_degrees, load_preset,
     save_preset, scrub_to, set_direction_degrees, step_time, wind_time,
 };
-use grass_wind_tests::headless_app;
+use grass_wind_tests::{headless_app, init_pools};
 
 fn app() -> App {
     headless_app(1.0 / 60.0, GrassWindPlugin::default())
@@ -167,6 +167,7 @@ fn presets_load_save_and_revert_and_broken_files_change_nothing() {
 #[test]
 fn a_missing_egui_plugin_is_named_at_start_up() {
     let result = std::panic::catch_unwind(|| {
+        init_pools();
         let mut app = App::new();
         app.add_plugins((
             MinimalPlugins,

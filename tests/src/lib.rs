@@ -28,9 +28,21 @@ pub fn assert_joints(got: &[Vec3], want: &[Vec3], tol: f32, what: &str) {
     }
 }
 
+/// Starts Bevy's compute pool with four threads unless something started it already.
+///
+/// The pool is one per process and the first app to start it sets its size; every app
+/// of these tests calls this first, so the plugin's parallel paths run whatever the
+/// machine's cores or the order the tests run in.
+pub fn init_pools() {
+    bevy::tasks::ComputeTaskPool::get_or_init(|| {
+        bevy::tasks::TaskPoolBuilder::new().num_threads(4).build()
+    });
+}
+
 /// A headless app: `MinimalPlugins`, `TransformPlugin` and `plugins`, time stepped by
 /// `step` seconds per update.
 pub fn headless_app<M>(step: f64, plugins: impl bevy::app::Plugins<M>) -> App {
+    init_pools();
     let mut app = App::new();
     app.add_plugins((MinimalPlugins, TransformPlugin))
         .add_plugins(plugins)

@@ -8,6 +8,7 @@ use bevy_grass_wind::render::{BladeLook, GrassPatch, GrassRenderPlugin, InPatch}
 use grass_wind_tests::*;
 
 fn app() -> App {
+    init_pools();
     let mut app = App::new();
     app.add_plugins((
         MinimalPlugins,
@@ -211,6 +212,43 @@ fn ribbons_follow_poses_looks_segments_and_membership() {
         .get_mut::<Transform>(patch)
         .expect("patch")
         .translation = Vec3::new(-1.0, 0.0, 4.0);
+    app.update();
+    check(&app, patch, &blades);
+}
+
+#[test]
+fn thousands_of_ribbons_written_in_parallel_runs_match_their_poses() {
+    // More blades than one task takes, of several segment counts, one changing.
+    let mut app = app();
+    app.world_mut().spawn(Wind::default());
+    let patch = app
+        .world_mut()
+        .spawn((GrassPatch::default(), Transform::from_xyz(0.5, 0.0, 0.0)))
+        .id();
+    let mut rng = Rng(77);
+    let blades: Vec<Entity> = (0..6000u32)
+        .map(|i| {
+            let root = Vec3::new(
+                rng.range(-40.0, 40.0) as f32,
+                0.0,
+                rng.range(-40.0, 40.0) as f32,
+            );
+            app.world_mut()
+                .spawn((
+                    Blade::new(rng.range(0.3, 1.2) as f32, 4 + i % 3),
+                    Transform::from_translation(root),
+                    InPatch(patch),
+                ))
+                .id()
+        })
+        .collect();
+    app.update();
+    app.update();
+    check(&app, patch, &blades);
+    app.world_mut()
+        .get_mut::<Blade>(blades[4500])
+        .expect("blade")
+        .segments = 9;
     app.update();
     check(&app, patch, &blades);
 }

@@ -451,6 +451,7 @@ fn invalid_blades_and_winds_are_reported_and_stay_finite() {
 
 #[test]
 fn the_plugin_adds_no_ambiguities() {
+    init_pools();
     let mut app = App::new();
     app.add_plugins((MinimalPlugins, TransformPlugin, GrassWindPlugin::default()));
     app.edit_schedule(PostUpdate, |s| {
@@ -472,6 +473,7 @@ fn the_plugin_adds_no_ambiguities() {
 #[test]
 fn same_poses_with_one_thread_and_with_several() {
     let run = |threads: Option<usize>| {
+        init_pools();
         let mut app = App::new();
         let pool = match threads {
             Some(n) => TaskPoolPlugin {
@@ -673,6 +675,7 @@ fn no_work_while_paused_or_calm() {
 fn thousands_of_mixed_blades_in_parallel_chunks_match_the_model() {
     // More blades than one task takes, in runs and interleavings of two curves and N,
     // with faulty blades among them: every lane group and chunk boundary is crossed.
+    init_pools();
     let mut app = App::new();
     app.add_plugins((
         MinimalPlugins.set(TaskPoolPlugin {

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use bevy::prelude::*;
 use bevy_grass_wind::prelude::*;
 use bevy_grass_wind::presets::{ActivePreset, GrassPreset, GrassPresetPlugin, PresetError};
-use grass_wind_tests::headless_app;
+use grass_wind_tests::{headless_app, init_pools};
 
 fn presets_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/presets")
@@ -127,6 +127,8 @@ fn a_broken_preset_asset_keeps_the_settings_and_reports_the_line() {
     )
     .expect("write");
     std::fs::copy(presets_dir().join("gusty.ron"), dir.join("gusty.ron")).expect("copy");
+
+    init_pools();
 
     let mut app = App::new();
     app.add_plugins((

@@ -115,6 +115,8 @@ struct PatchMesh {
     dirty: bool,
     /// A member's look changed: the colours are written again too.
     looks_dirty: bool,
+    /// The vertices of the layout.
+    vertices: u32,
 }
 
 /// New patches, whether each has a material of its own.
@@ -155,6 +157,7 @@ fn create_patch_meshes(
                 layout: Vec::new(),
                 dirty: true,
                 looks_dirty: true,
+                vertices: 0,
             },
         ));
         if !has_material {
@@ -221,60 +224,37 @@ fn write_patch_meshes(
         let mut colors = patch
             .looks_dirty
             .then(|| take_f32x4(&mut mesh, Mesh::ATTRIBUTE_COLOR));
-        positions.clear();
-        normals.clear();
-        if let Some(colors) = &mut colors {
-            colors.clear();
-        }
-        // The layout is checked as the ribbons are written.
-        let mut same_layout = patch.layout.len() == patch.members.len();
-        for (k, &e) in patch.members.iter().enumerate() {
-            let Ok((pose, look)) = blades.get(e) else {
-                same_layout &= patch.layout.get(k) == Some(&0);
-                continue;
+        // The layout is assumed and checked as the ribbons are written; when a blade's
+        // segments changed, it is made again (and the colours with it) and written once
+        // more (the second pass cannot find a mismatch: nothing moves in between).
+        let mut layout_changed = patch.layout.len() != patch.members.len();
+        for _ in 0..2 {
+            if layout_changed {
+                patch.make_layout(|e| {
+                    blades
+                        .get(e)
+                        .map_or(0, |(pose, _)| pose.segment_count() as u32)
+                });
+                mesh.insert_indices(Indices::U32(patch.indices()));
+                if colors.is_none() {
+                    colors = Some(take_f32x4(&mut mesh, Mesh::ATTRIBUTE_COLOR));
+                }
+            }
+            let vertices = patch.vertices as usize;
+            positions.resize(vertices, [0.0; 3]);
+            normals.resize(vertices, [0.0; 3]);
+            if let Some(colors) = &mut colors {
+                colors.resize(vertices, [0.0; 4]);
+            }
+            let out = Ribbons {
+                positions: &mut positions,
+                normals: &mut normals,
+                colors: colors.as_deref_mut(),
             };
-            same_layout &= patch.layout.get(k) == Some(&(pose.segment_count() as u32));
-            ribbon(
-                pose,
-                look,
-                &frame,
-                &mut positions,
-                &mut normals,
-                colors.as_mut(),
-            );
-        }
-        if !same_layout {
-            let PatchMesh {
-                members, layout, ..
-            } = &mut *patch;
-            layout.clear();
-            layout.extend(members.iter().map(|&e| {
-                blades
-                    .get(e)
-                    .map_or(0, |(pose, _)| pose.segment_count() as u32)
-            }));
-            let vertex_count = positions.len();
-            let mut indices = Vec::with_capacity(vertex_count * 3);
-            let mut base = 0u32;
-            for &n in &patch.layout {
-                for j in 0..n {
-                    let v = base + 2 * j;
-                    indices.extend_from_slice(&[v, v + 1, v + 2, v + 1, v + 3, v + 2]);
-                }
-                base += if n > 0 { 2 * (n + 1) } else { 0 };
+            if write_ribbons(&patch.members, &patch.layout, &blades, &frame, out) {
+                break;
             }
-            mesh.insert_indices(Indices::U32(indices));
-            if colors.is_none() {
-                // The colours follow the layout: written again with it.
-                let mut all = take_f32x4(&mut mesh, Mesh::ATTRIBUTE_COLOR);
-                all.clear();
-                for &e in &patch.members {
-                    if let Ok((pose, look)) = blades.get(e) {
-                        ribbon_colors(pose, look, &mut all);
-                    }
-                }
-                colors = Some(all);
-            }
+            layout_changed = true;
         }
         mesh.insert_attribute(Mesh::ATTRIBUTE_POSITION, positions);
         mesh.insert_attribute(Mesh::ATTRIBUTE_NORMAL, normals);
@@ -283,6 +263,118 @@ fn write_patch_meshes(
             patch.looks_dirty = false;
         }
     }
+}
+
+impl PatchMesh {
+    /// The layout from each member's segment count.
+    fn make_layout(&mut self, segments_of: impl Fn(Entity) -> u32) {
+        self.layout.clear();
+        self.layout
+            .extend(self.members.iter().map(|&e| segments_of(e)));
+        self.vertices = self.layout.iter().map(|&n| ribbon_vertices(n) as u32).sum();
+    }
+
+    /// Two triangles a segment, for the layout.
+    fn indices(&self) -> Vec<u32> {
+        let mut indices = Vec::with_capacity(self.vertices as usize * 3);
+        let mut base = 0u32;
+        for &n in &self.layout {
+            for j in 0..n {
+                let v = base + 2 * j;
+                indices.extend_from_slice(&[v, v + 1, v + 2, v + 1, v + 3, v + 2]);
+            }
+            base += ribbon_vertices(n) as u32;
+        }
+        indices
+    }
+}
+
+/// A ribbon's vertices for `n` segments: two a joint.
+fn ribbon_vertices(n: u32) -> usize {
+    if n > 0 { 2 * (n as usize + 1) } else { 0 }
+}
+
+/// Where the ribbons of some blades go: their vertices' positions and normals, and
+/// colours when those are written.
+struct Ribbons<'a> {
+    positions: &'a mut [[f32; 3]],
+    normals: &'a mut [[f32; 3]],
+    colors: Option<&'a mut [[f32; 4]]>,
+}
+
+impl<'a> Ribbons<'a> {
+    /// Splits off the first `vertices` vertices.
+    fn split_off(self, vertices: usize) -> (Ribbons<'a>, Ribbons<'a>) {
+        let (p, rest_p) = self.positions.split_at_mut(vertices);
+        let (n, rest_n) = self.normals.split_at_mut(vertices);
+        let (c, rest_c) = match self.colors {
+            Some(c) => {
+                let (c, rest) = c.split_at_mut(vertices);
+                (Some(c), Some(rest))
+            }
+            None => (None, None),
+        };
+        (
+            Ribbons {
+                positions: p,
+                normals: n,
+                colors: c,
+            },
+            Ribbons {
+                positions: rest_p,
+                normals: rest_n,
+                colors: rest_c,
+            },
+        )
+    }
+}
+
+/// Writes the ribbons of `members` (laid out as `layout`, the output sized for it), in
+/// parallel over runs of members. Returns false if a blade's segments no longer match
+/// the layout.
+fn write_ribbons(
+    members: &[Entity],
+    layout: &[u32],
+    blades: &Query<(&BladePose, &BladeLook), With<Blade>>,
+    frame: &PatchFrame,
+    out: Ribbons,
+) -> bool {
+    /// Blades a task takes.
+    const RUN: usize = 2048;
+    let write = |members: &[Entity], layout: &[u32], mut out: Ribbons| {
+        for (&e, &n) in members.iter().zip(layout) {
+            let (mine, rest) = out.split_off(ribbon_vertices(n));
+            out = rest;
+            match blades.get(e) {
+                Ok((pose, look)) if pose.segment_count() as u32 == n => {
+                    ribbon(pose, look, frame, mine);
+                }
+                Err(_) if n == 0 => {}
+                _ => return false,
+            }
+        }
+        true
+    };
+    let pool = bevy::tasks::ComputeTaskPool::get();
+    if pool.thread_num() <= 1 || members.len() <= RUN {
+        return write(members, layout, out);
+    }
+    let all_matched = std::sync::atomic::AtomicBool::new(true);
+    pool.scope(|scope| {
+        let mut out = out;
+        for (members, layout) in members.chunks(RUN).zip(layout.chunks(RUN)) {
+            let vertices = layout.iter().map(|&n| ribbon_vertices(n)).sum();
+            let (mine, rest) = out.split_off(vertices);
+            out = rest;
+            let (write, all_matched) = (&write, &all_matched);
+            scope.spawn(async move {
+                if !write(members, layout, mine) {
+                    all_matched.store(false, std::sync::atomic::Ordering::Relaxed);
+                }
+            });
+        }
+    });
+    all_matched.into_inner()
 }
 
 /// Marks the patches of `in_patches` dirty (and their looks, with `looks`).
@@ -341,15 +433,8 @@ impl PatchFrame {
 
 /// One blade's ribbon: two vertices per joint, narrowing to the tip, its width across
 /// the blade's own X axis (so blades turned differently show different faces); its
-/// colours too when `colors` is given.
-fn ribbon(
-    pose: &BladePose,
-    look: &BladeLook,
-    frame: &PatchFrame,
-    positions: &mut Vec<[f32; 3]>,
-    normals: &mut Vec<[f32; 3]>,
-    colors: Option<&mut Vec<[f32; 4]>>,
-) {
+/// colours too when `out` has room for them. `out` holds exactly its vertices.
+fn ribbon(pose: &BladePose, look: &BladeLook, frame: &PatchFrame, out: Ribbons) {
     let joints = pose.joints();
     let n = joints.len().saturating_sub(1);
     if n == 0 {
@@ -357,7 +442,11 @@ fn ribbon(
     }
     let side_axis = pose.cache.as_ref().map_or(Vec3::X, |c| c.x_axis);
     let taper = look.width * 0.5;
-    for (j, &p) in joints.iter().enumerate() {
+    let vertices = out
+        .positions
+        .chunks_exact_mut(2)
+        .zip(out.normals.chunks_exact_mut(2));
+    for (j, (&p, (pair, normal_pair))) in joints.iter().zip(vertices).enumerate() {
         let along = if j == 0 {
             joints[1] - joints[0]
         } else if j == n {
@@ -385,32 +474,23 @@ fn ribbon(
                 },
             )
         };
-        positions.push((p - side * half).to_array());
-        positions.push((p + side * half).to_array());
-        normals.push(normal.to_array());
-        normals.push(normal.to_array());
+        pair[0] = (p - side * half).to_array();
+        pair[1] = (p + side * half).to_array();
+        normal_pair[0] = normal.to_array();
+        normal_pair[1] = normal.to_array();
     }
-    if let Some(colors) = colors {
-        ribbon_colors(pose, look, colors);
-    }
-}
-
-/// One blade's vertex colours, root to tip.
-fn ribbon_colors(pose: &BladePose, look: &BladeLook, colors: &mut Vec<[f32; 4]>) {
-    let n = pose.joints().len().saturating_sub(1);
-    if n == 0 {
-        return;
-    }
-    let (root_color, tip_color) = (
-        look.root_color.to_linear().to_f32_array(),
-        look.tip_color.to_linear().to_f32_array(),
-    );
-    for j in 0..=n {
-        let s = j as f32 / n as f32;
-        let c: [f32; 4] =
-            std::array::from_fn(|k| root_color[k] + (tip_color[k] - root_color[k]) * s);
-        colors.push(c);
-        colors.push(c);
+    if let Some(colors) = out.colors {
+        let (root_color, tip_color) = (
+            look.root_color.to_linear().to_f32_array(),
+            look.tip_color.to_linear().to_f32_array(),
+        );
+        for (j, pair) in colors.chunks_exact_mut(2).enumerate() {
+            let s = j as f32 / n as f32;
+            let c: [f32; 4] =
+                std::array::from_fn(|k| root_color[k] + (tip_color[k] - root_color[k]) * s);
+            pair[0] = c;
+            pair[1] = c;
+        }
     }
 }
 

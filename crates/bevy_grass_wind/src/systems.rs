@@ -678,39 +678,48 @@ fn straight_shape(blade: &Blade) -> Option<BladeShape> {
     BladeShape::new(blade.height, blade.segments).ok()
 }
 
-/// Moves attachments to their blade's segment.
+/// Moves attachments to their blade's segment: in parallel when there are enough of them
+/// to pay for the tasks (a task scope allocates), on this thread otherwise.
 fn follow_blades(
     blades: Query<&BladePose>,
     mut attachments: Query<(&BladeAttachment, &mut Transform, &mut GlobalTransform)>,
 ) {
-    attachments
-        .par_iter_mut()
-        .for_each(|(attachment, mut transform, mut global)| {
-            let Ok(pose) = blades.get(attachment.blade) else {
-                return;
-            };
-            let Some(last) = pose.segment_count().checked_sub(1) else {
-                return;
-            };
-            let i = (attachment.segment as usize).min(last);
-            let Some(segment) = pose.segment(i) else {
-                return;
-            };
-            let along = if attachment.along.is_finite() {
-                attachment.along
-            } else {
-                0.0
-            };
-            let start = pose.joints[i];
-            let end = pose.joints[i + 1];
-            let at = Transform {
-                translation: start.lerp(end, along),
-                ..segment
-            };
-            let world = at * attachment.offset;
-            if world.translation.is_finite() && world.rotation.is_finite() {
-                *transform = world;
-                *global = GlobalTransform::from(world);
-            }
-        });
+    const PARALLEL_FROM: usize = 1024;
+    let follow = |(attachment, mut transform, mut global): (
+        &BladeAttachment,
+        Mut<Transform>,
+        Mut<GlobalTransform>,
+    )| {
+        let Ok(pose) = blades.get(attachment.blade) else {
+            return;
+        };
+        let Some(last) = pose.segment_count().checked_sub(1) else {
+            return;
+        };
+        let i = (attachment.segment as usize).min(last);
+        let Some(segment) = pose.segment(i) else {
+            return;
+        };
+        let along = if attachment.along.is_finite() {
+            attachment.along
+        } else {
+            0.0
+        };
+        let start = pose.joints[i];
+        let end = pose.joints[i + 1];
+        let at = Transform {
+            translation: start.lerp(end, along),
+            ..segment
+        };
+        let world = at * attachment.offset;
+        if world.translation.is_finite() && world.rotation.is_finite() {
+            *transform = world;
+            *global = GlobalTransform::from(world);
+        }
+    };
+    if attachments.iter().len() < PARALLEL_FROM {
+        attachments.iter_mut().for_each(follow);
+    } else {
+        attachments.par_iter_mut().for_each(follow);
+    }
 }
