@@ -471,51 +471,47 @@ fn the_plugin_adds_no_ambiguities() {
 }
 
 #[test]
-fn same_poses_with_one_thread_and_with_several() {
-    let run = |threads: Option<usize>| {
-        init_pools();
-        let mut app = App::new();
-        let pool = match threads {
-            Some(n) => TaskPoolPlugin {
-                task_pool_options: TaskPoolOptions::with_num_threads(n),
-            },
-            None => TaskPoolPlugin::default(),
-        };
-        app.add_plugins((
-            MinimalPlugins.set(pool),
-            TransformPlugin,
-            GrassWindPlugin::default(),
-        ))
-        .insert_resource(bevy::time::TimeUpdateStrategy::ManualDuration(
-            std::time::Duration::from_secs_f64(STEP),
-        ));
-        app.world_mut().spawn(Wind::default().with_wave_speed(3.0));
-        let mut rng = Rng(99);
-        let blades: Vec<Entity> = (0..2000)
-            .map(|_| {
-                let root = Vec3::new(
-                    rng.range(-30.0, 30.0) as f32,
-                    0.0,
-                    rng.range(-30.0, 30.0) as f32,
-                );
-                app.world_mut()
-                    .spawn((
-                        Blade::new(rng.range(0.3, 1.5) as f32, 8),
-                        Transform::from_translation(root),
-                    ))
-                    .id()
-            })
-            .collect();
-        for _ in 0..10 {
-            app.update();
+fn poses_in_parallel_chunks_and_lanes_are_the_bits_of_one_blade_at_a_time() {
+    // The compute pool is one per process (four threads in these tests, see
+    // `init_pools`), so the plugin's parallel, lane-at-a-time poses are held to the
+    // single-blade path `WindFrame::pose_at` runs, bit for bit, over several chunks,
+    // curves and segment counts, with spatial waves.
+    let mut app = app();
+    app.world_mut().spawn(Wind::default().with_wave_speed(3.0));
+    let mut rng = Rng(99);
+    let blades: Vec<Entity> = (0..3000u32)
+        .map(|i| {
+            let root = Vec3::new(
+                rng.range(-30.0, 30.0) as f32,
+                0.0,
+                rng.range(-30.0, 30.0) as f32,
+            );
+            let blade = Blade::new(rng.range(0.3, 1.5) as f32, 3 + i % 7)
+                .with_stiffness(rng.range(0.3, 1.0) as f32);
+            let blade = if i % 3 == 0 {
+                blade.with_influence(Influence::PowerPlusLinear(1.7))
+            } else {
+                blade
+            };
+            app.world_mut()
+                .spawn((
+                    blade,
+                    Transform::from_translation(root)
+                        .with_rotation(Quat::from_rotation_y(rng.range(0.0, 6.0) as f32)),
+                ))
+                .id()
+        })
+        .collect();
+    for _ in 0..10 {
+        app.update();
+        let frame = app.world().resource::<WindFrame>();
+        for &e in &blades {
+            let blade = app.world().get::<Blade>(e).expect("blade");
+            let transform = app.world().get::<GlobalTransform>(e).expect("transform");
+            let alone = frame.pose_at(blade, transform, frame.time());
+            assert_eq!(pose(&app, e).joints(), alone.joints(), "{e}");
         }
-        blades
-            .iter()
-            .map(|&e| pose(&app, e).joints().to_vec())
-            .collect::<Vec<_>>()
-    };
-    assert_eq!(run(Some(1)), run(Some(4)));
-    assert_eq!(run(Some(1)), run(None));
+    }
 }
 
 #[test]
