@@ -223,9 +223,17 @@ fn update_wind_frame(
     winds: Query<(Entity, Ref<Wind>, Ref<GlobalTransform>)>,
     mut removed: RemovedComponents<Wind>,
     blades: Query<&GlobalTransform, With<Blade>>,
+    moved: Query<(), (With<Blade>, Changed<GlobalTransform>)>,
+    mut removed_blades: RemovedComponents<Blade>,
     mut frame: ResMut<WindFrame>,
     mut reported: Local<HashMap<Entity, String>>,
+    mut bounds: Local<Option<(Vec3, Vec3)>>,
 ) {
+    // The field's bounds are kept until a blade moves, comes or goes (checked every
+    // tick, so no change is missed while they are not needed).
+    if removed_blades.read().count() > 0 || !moved.is_empty() {
+        *bounds = None;
+    }
     let now = match *clock {
         GrassClock::Game => time.elapsed_secs_f64(),
         GrassClock::Offset(o) if o.is_finite() => time.elapsed_secs_f64() + o,
@@ -256,14 +264,16 @@ fn update_wind_frame(
     // field's bounds (any time outside is still right, only slower).
     let needs_bounds = winds.iter().any(|(_, w, _)| w.wave_speed > 0.0);
     let (min, max) = if needs_bounds {
-        blades
-            .iter()
-            .map(GlobalTransform::translation)
-            .filter(|p| p.is_finite())
-            .fold(
-                (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
-                |(lo, hi), p| (lo.min(p), hi.max(p)),
-            )
+        *bounds.get_or_insert_with(|| {
+            blades
+                .iter()
+                .map(GlobalTransform::translation)
+                .filter(|p| p.is_finite())
+                .fold(
+                    (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+                    |(lo, hi), p| (lo.min(p), hi.max(p)),
+                )
+        })
     } else {
         (Vec3::ZERO, Vec3::ZERO)
     };
