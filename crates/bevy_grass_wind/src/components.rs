@@ -310,9 +310,7 @@ impl BladePose {
             }
             _ => {
                 let kb = cache.fast.stiffness * plane.bend as f32;
-                let alpha = (cache.fast.coefficients[i] * kb)
-                    .clamp(-core::f32::consts::FRAC_PI_2, core::f32::consts::FRAC_PI_2);
-                let (sin, cos) = grass_wind::batch::sin_cos_clamped(alpha);
+                let (sin, cos) = grass_wind::batch::segment_step(cache.fast.coefficients[i], kb);
                 Vec2::new(sin, cos)
             }
         }

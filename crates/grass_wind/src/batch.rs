@@ -139,6 +139,14 @@ pub fn sin_cos_clamped(alpha: f32) -> (f32, f32) {
     (2.0 * s * c, (1.0 - 2.0 * s * s).max(0.0))
 }
 
+/// A segment's step (sin α, cos α) for its coefficient `c` (see
+/// [`influence_coefficients`]) on a blade of k · b = `kb`: α = c · kb clamped to
+/// [−π/2, π/2]. The one place every layout computes it, so they agree to the bit.
+#[inline(always)]
+pub fn segment_step(c: f32, kb: f32) -> (f32, f32) {
+    sin_cos_clamped((c * kb).clamp(-FRAC_PI_2, FRAC_PI_2))
+}
+
 /// `(π/2) · Influence(i/N)` for i = 1 … N: the part of every angle that depends only on
 /// the curve and N, computed once (in `f64`, then rounded).
 pub fn influence_coefficients(influence: Influence, segments: u32) -> Vec<f32> {
@@ -211,14 +219,14 @@ fn solve_lanes_kernel(
         match prev {
             None => {
                 for ((x, y), (&kb, &l)) in lanes {
-                    let (sin, cos) = sin_cos_clamped((c * kb).clamp(-FRAC_PI_2, FRAC_PI_2));
+                    let (sin, cos) = segment_step(c, kb);
                     *x = sin * l;
                     *y = cos * l;
                 }
             }
             Some((px, py)) => {
                 for (((x, y), (&kb, &l)), (&x0, &y0)) in lanes.zip(px.iter().zip(py)) {
-                    let (sin, cos) = sin_cos_clamped((c * kb).clamp(-FRAC_PI_2, FRAC_PI_2));
+                    let (sin, cos) = segment_step(c, kb);
                     *x = x0 + sin * l;
                     *y = y0 + cos * l;
                 }
@@ -292,8 +300,7 @@ impl FastBlade {
             let mut sin = [0.0f32; LANES];
             let mut cos = [0.0f32; LANES];
             for k in 0..chunk.len() {
-                let alpha = (chunk[k] * kb).clamp(-FRAC_PI_2, FRAC_PI_2);
-                (sin[k], cos[k]) = sin_cos_clamped(alpha);
+                (sin[k], cos[k]) = segment_step(chunk[k], kb);
             }
             for k in 0..chunk.len() {
                 local += across * sin[k] + up * cos[k];
@@ -519,8 +526,7 @@ impl PoseLanes {
         for (k, chunk) in coefficients.chunks(BLOCK).enumerate() {
             for (segment, &c) in block.iter_mut().zip(chunk) {
                 for b in 0..LANES {
-                    let alpha = (c * kb[b]).clamp(-FRAC_PI_2, FRAC_PI_2);
-                    (segment.sin[b], segment.cos[b]) = sin_cos_clamped(alpha);
+                    (segment.sin[b], segment.cos[b]) = segment_step(c, kb[b]);
                 }
                 for axis in 0..3 {
                     for b in 0..LANES {
