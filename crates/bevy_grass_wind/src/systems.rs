@@ -229,9 +229,13 @@ fn update_wind_frame(
     mut reported: Local<HashMap<Entity, String>>,
     mut bounds: Local<Option<(Vec3, Vec3)>>,
 ) {
-    // The field's bounds are kept until a blade moves, comes or goes (checked every
-    // tick, so no change is missed while they are not needed).
-    if removed_blades.read().count() > 0 || !moved.is_empty() {
+    // Spatial waves shift each blade's time by its position: the tables cover the
+    // field's bounds (any time outside is still right, only slower). The bounds are kept
+    // while waves blow and no blade moves, comes or goes; without waves nothing is
+    // checked, and they are found again when waves start.
+    let needs_bounds = winds.iter().any(|(_, w, _)| w.wave_speed > 0.0);
+    let blades_left = removed_blades.read().count() > 0;
+    if !needs_bounds || blades_left || !moved.is_empty() {
         *bounds = None;
     }
     let now = match *clock {
@@ -260,9 +264,6 @@ fn update_wind_frame(
     frame.solver = settings.solver;
     frame.generation += 1;
 
-    // Spatial waves shift each blade's time by its position: the tables cover the
-    // field's bounds (any time outside is still right, only slower).
-    let needs_bounds = winds.iter().any(|(_, w, _)| w.wave_speed > 0.0);
     let (min, max) = if needs_bounds {
         *bounds.get_or_insert_with(|| {
             blades
