@@ -88,7 +88,7 @@ fn model(c: &mut Criterion) {
                         for blade in window {
                             lanes.push(blade, Vec3::ZERO, up, x_axis, black_box(wind));
                         }
-                        lanes.pose_with_simd(simd, &window[0].coefficients, |first, block| {
+                        lanes.pose_with_simd(simd, window[0].coefficients(), |first, block| {
                             for (out, segment) in world[first..].iter_mut().zip(block) {
                                 for (lane, joint) in out.iter_mut().enumerate() {
                                     *joint = segment.end(lane);

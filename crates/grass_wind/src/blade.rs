@@ -8,10 +8,9 @@ use core::f64::consts::FRAC_PI_2;
 
 use glam::DVec2;
 
-use crate::error::{ModelError, positive_finite};
-
-/// The most segments a blade may have.
-pub const MAX_SEGMENTS: u32 = 1024;
+pub use crate::check::{MAX_SEGMENTS, check_segments, check_stiffness};
+use crate::check::{check_exponent, check_height};
+use crate::error::ModelError;
 
 /// How strongly the wind bends a blade at relative height `S` ∈ [0, 1] (0 the root,
 /// 1 the tip).
@@ -64,7 +63,7 @@ impl Influence {
         match *self {
             Self::Linear => Ok(()),
             Self::Power(p) | Self::PowerPlusLinear(p) => {
-                positive_finite("influence.p", f64::from(p)).map(|_| ())
+                check_exponent(p).map(|_| ())
             }
         }
     }
@@ -96,7 +95,7 @@ pub struct BladeShape {
 impl BladeShape {
     /// A blade of `height` split into `segments`, linear influence, stiffness 1.
     pub fn new(height: f32, segments: u32) -> Result<Self, ModelError> {
-        positive_finite("height", f64::from(height))?;
+        check_height(height)?;
         check_segments(segments)?;
         Ok(Self {
             height,
@@ -132,12 +131,12 @@ impl BladeShape {
         Ok(self)
     }
 
-    /// H.
+    /// The blade's height H, in world units.
     pub fn height(&self) -> f32 {
         self.height
     }
 
-    /// N.
+    /// The number of segments N the blade is split into.
     pub fn segments(&self) -> u32 {
         self.segments
     }
@@ -147,7 +146,7 @@ impl BladeShape {
         self.influence
     }
 
-    /// k.
+    /// The stiffness k ∈ (0, 1] that scales every angle.
     pub fn stiffness(&self) -> f32 {
         self.stiffness
     }
@@ -195,28 +194,6 @@ impl BladeShape {
             joint += DVec2::new(sin, cos) * length;
             joints[i as usize] = joint;
         }
-    }
-}
-
-/// Checks a segment count: 1 ≤ N ≤ [`MAX_SEGMENTS`].
-pub fn check_segments(segments: u32) -> Result<u32, ModelError> {
-    if (1..=MAX_SEGMENTS).contains(&segments) {
-        Ok(segments)
-    } else {
-        Err(ModelError::new(
-            "segments",
-            segments,
-            format!("must be in 1..={MAX_SEGMENTS}"),
-        ))
-    }
-}
-
-/// Checks a stiffness: in (0, 1].
-pub fn check_stiffness(stiffness: f32) -> Result<f32, ModelError> {
-    if stiffness > 0.0 && stiffness <= 1.0 {
-        Ok(stiffness)
-    } else {
-        Err(ModelError::new("stiffness", stiffness, "must be in (0, 1]"))
     }
 }
 

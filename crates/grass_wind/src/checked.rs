@@ -1,12 +1,12 @@
 //! Range checks applied while settings are read (feature `serde`), so a file with a value
-//! out of range fails to load at that value, naming it and its limit, instead of loading
-//! settings the model cannot use.
+//! out of range fails to load at that value's line, naming it and its limit, instead of
+//! loading settings the model cannot use. Each rule is the one in [`crate::check`].
 
 use serde::{Deserialize, Deserializer, de::Error};
 
-use crate::error::{finite, in_range, positive_finite};
+use crate::check;
 
-fn check<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
+fn checked<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
     d: D,
     f: impl FnOnce(T) -> Result<T, crate::ModelError>,
 ) -> Result<T, D::Error> {
@@ -14,68 +14,35 @@ fn check<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
 }
 
 pub(crate) fn strength<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    check(d, |v| in_range("strength", v, 0.0, 1.0))
+    checked(d, check::check_strength)
 }
 
 pub(crate) fn mean<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    check(d, |v| in_range("mean", v, -1.0, 1.0))
+    checked(d, check::check_mean)
 }
 
 pub(crate) fn wave_speed<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    check(d, |v: f64| {
-        if v.is_finite() && v >= 0.0 {
-            Ok(v)
-        } else {
-            Err(crate::ModelError::new(
-                "wave_speed",
-                v,
-                "must be finite and >= 0",
-            ))
-        }
-    })
+    checked(d, check::check_wave_speed)
 }
 
+/// Finite only: whether it needs a horizontal part depends on the region, checked with
+/// the whole wind.
 pub(crate) fn direction<'de, D: Deserializer<'de>>(d: D) -> Result<glam::Vec3, D::Error> {
-    check(d, |v: glam::Vec3| {
-        if v.is_finite() {
-            Ok(v)
-        } else {
-            Err(crate::ModelError::new("direction", v, "must be finite"))
-        }
-    })
+    checked(d, |v| check::check_direction(v, true))
 }
 
 pub(crate) fn radius<'de, D: Deserializer<'de>>(d: D) -> Result<f32, D::Error> {
-    check(d, |v: f32| {
-        positive_finite("radius", f64::from(v)).map(|_| v)
-    })
+    checked(d, check::check_radius)
 }
 
 pub(crate) fn half_extents<'de, D: Deserializer<'de>>(d: D) -> Result<glam::Vec3, D::Error> {
-    check(d, |v: glam::Vec3| {
-        if v.is_finite() && v.min_element() > 0.0 {
-            Ok(v)
-        } else {
-            Err(crate::ModelError::new(
-                "half_extents",
-                v,
-                "must be finite and > 0",
-            ))
-        }
-    })
+    checked(d, check::check_half_extents)
 }
 
 pub(crate) fn falloff<'de, D: Deserializer<'de>>(d: D) -> Result<f32, D::Error> {
-    check(d, |v: f32| {
-        finite("falloff", f64::from(v))?;
-        if v >= 0.0 {
-            Ok(v)
-        } else {
-            Err(crate::ModelError::new("falloff", v, "must be >= 0"))
-        }
-    })
+    checked(d, check::check_falloff)
 }
 
 pub(crate) fn exponent<'de, D: Deserializer<'de>>(d: D) -> Result<f32, D::Error> {
-    check(d, |v: f32| positive_finite("p", f64::from(v)).map(|_| v))
+    checked(d, check::check_exponent)
 }

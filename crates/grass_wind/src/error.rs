@@ -37,34 +37,3 @@ impl ModelError {
         self
     }
 }
-
-/// Checks that `value` is finite and strictly positive.
-pub(crate) fn positive_finite(field: &str, value: f64) -> Result<f64, ModelError> {
-    if value.is_finite() && value > 0.0 {
-        Ok(value)
-    } else {
-        Err(ModelError::new(field, value, "must be finite and > 0"))
-    }
-}
-
-/// Checks that `value` is finite.
-pub(crate) fn finite(field: &str, value: f64) -> Result<f64, ModelError> {
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(ModelError::new(field, value, "must be finite"))
-    }
-}
-
-/// Checks that `value` lies in `[lo, hi]` (and so is not NaN).
-pub(crate) fn in_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<f64, ModelError> {
-    if (lo..=hi).contains(&value) {
-        Ok(value)
-    } else {
-        Err(ModelError::new(
-            field,
-            value,
-            format!("must be in [{lo}, {hi}]"),
-        ))
-    }
-}

@@ -9,6 +9,10 @@
 use bevy_reflect::std_traits::ReflectDefault;
 use glam::Vec3;
 
+use crate::check::{
+    check_direction, check_falloff, check_half_extents, check_position, check_radius,
+    check_wave_speed,
+};
 use crate::error::ModelError;
 use crate::wind::{WindNoise, WindTable, validate_mean_strength, wind_value};
 
@@ -101,22 +105,10 @@ impl WindRegion {
     /// Checks sizes (> 0, finite) and falloff (≥ 0, finite).
     pub fn validate(&self) -> Result<(), ModelError> {
         match self.shape {
-            RegionShape::Sphere { radius } => {
-                crate::error::positive_finite("region.radius", f64::from(radius))?;
-            }
-            RegionShape::Box { half_extents } => {
-                for v in half_extents.to_array() {
-                    crate::error::positive_finite("region.half_extents", f64::from(v))?;
-                }
-            }
+            RegionShape::Sphere { radius } => check_radius(radius).map(drop)?,
+            RegionShape::Box { half_extents } => check_half_extents(half_extents).map(drop)?,
         }
-        if !(self.falloff.is_finite() && self.falloff >= 0.0) {
-            return Err(ModelError::new(
-                "region.falloff",
-                self.falloff,
-                "must be finite and >= 0",
-            ));
-        }
+        check_falloff(self.falloff)?;
         Ok(())
     }
 }
@@ -191,11 +183,11 @@ pub struct ResolvedWind {
     pub origin: Vec3,
     /// The unit horizontal direction (zero for a radial wind).
     pub direction: Vec3,
-    /// s.
+    /// The strength s.
     pub strength: f64,
-    /// m.
+    /// The steady part m.
     pub mean: f64,
-    /// c.
+    /// The wave speed c.
     pub wave_speed: f64,
     /// The region, for a local wind.
     pub region: Option<WindRegion>,
@@ -247,25 +239,13 @@ impl WindModel {
     pub fn validate(&self) -> Result<(), ModelError> {
         validate_mean_strength(self.mean, self.strength)?;
         self.noise.validate()?;
-        if !(self.wave_speed.is_finite() && self.wave_speed >= 0.0) {
-            return Err(ModelError::new(
-                "wave_speed",
-                self.wave_speed,
-                "must be finite and >= 0",
-            ));
-        }
+        check_wave_speed(self.wave_speed)?;
         if let Some(region) = &self.region {
             region.validate()?;
         }
         if !self.is_radial() {
-            let d = horizontal(self.direction);
-            if !(d.is_finite() && d.length_squared() > 1e-12) {
-                return Err(ModelError::new(
-                    "direction",
-                    self.direction,
-                    "must be finite with a non-zero horizontal (X, Z) part",
-                ));
-            }
+            // A radial wind blows away from its centre: its direction is unused.
+            check_direction(self.direction, false)?;
         }
         Ok(())
     }
@@ -273,9 +253,7 @@ impl WindModel {
     /// The wind, checked, at `origin`, ready for many queries.
     pub fn resolve(&self, origin: Vec3) -> Result<ResolvedWind, ModelError> {
         self.validate()?;
-        if !origin.is_finite() {
-            return Err(ModelError::new("position", origin, "must be finite"));
-        }
+        check_position(origin)?;
         let direction = if self.is_radial() {
             Vec3::ZERO
         } else {

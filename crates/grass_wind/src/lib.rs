@@ -8,6 +8,7 @@
 //! - [`field`]: winds placed in a 3-D world ([`WindModel`]): direction, strength, mean,
 //!   spatial waves, local regions; several winds add ([`combine`]).
 //! - [`pose`]: a blade's joints and segment rotations in the world.
+//! - [`check`]: one check per range rule, naming the field and the limit.
 //! - [`batch`]: the fast solver (`f32`, a polynomial sine and cosine with a stated
 //!   error bound), held to the reference by tests.
 //!
@@ -40,6 +41,7 @@
 
 pub mod batch;
 pub mod blade;
+pub mod check;
 #[cfg(feature = "serde")]
 mod checked;
 pub mod error;
@@ -47,10 +49,9 @@ pub mod field;
 pub mod pose;
 pub mod wind;
 
-pub use blade::{BladeShape, Influence, MAX_SEGMENTS, check_segments, check_stiffness};
+pub use blade::{BladeShape, Influence};
+pub use check::{MAX_SEGMENTS, MIN_STEP, check_segments, check_stiffness};
 pub use error::ModelError;
-pub use field::{RegionShape, ResolvedWind, WindModel, WindRegion, WindSet, combine, horizontal};
+pub use field::{RegionShape, ResolvedWind, WindModel, WindRegion, WindSet, combine};
 pub use pose::BendPlane;
-pub use wind::{
-    MIN_STEP, NoiseLayer, WindNoise, WindTable, fract, hash, lerp, noise, smooth, wind_value,
-};
+pub use wind::{NoiseLayer, WindNoise, WindTable, hash, noise, wind_value};

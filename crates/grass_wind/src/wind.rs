@@ -5,15 +5,12 @@
 //! Everything here is evaluated in `f64`: the hash multiplies a sine by 43758.5453, so in
 //! `f32` the wind after an hour of play would no longer be the model's wind.
 
-use crate::error::{ModelError, finite, in_range};
+pub use crate::check::MIN_STEP;
+use crate::check::{check_mean, check_step, check_strength, check_weight};
+use crate::error::ModelError;
 #[cfg(feature = "bevy_reflect")]
 use bevy_reflect::std_traits::ReflectDefault;
 
-/// The smallest layer step Δt accepted, in seconds.
-///
-/// Below it `t / Δt` loses the fractional part that `u` is made of long before the
-/// times a game reaches.
-pub const MIN_STEP: f64 = 1e-4;
 
 /// `x − ⌊x⌋`, in `[0, 1)`.
 #[inline]
@@ -136,7 +133,7 @@ impl NoiseLayer {
     /// ```
     pub fn new(weight: f64, step: f64) -> Result<Self, ModelError> {
         Ok(Self {
-            weight: finite("weight", weight)?,
+            weight: check_weight(weight)?,
             step: check_step(step)?,
         })
     }
@@ -153,7 +150,7 @@ impl NoiseLayer {
 
     /// Sets the weight; on error the layer is left as it was.
     pub fn set_weight(&mut self, weight: f64) -> Result<(), ModelError> {
-        self.weight = finite("weight", weight)?;
+        self.weight = check_weight(weight)?;
         Ok(())
     }
 
@@ -172,18 +169,6 @@ impl NoiseLayer {
     #[inline]
     pub fn term(&self, t: f64) -> f64 {
         self.weight * noise(t, self.step)
-    }
-}
-
-fn check_step(step: f64) -> Result<f64, ModelError> {
-    if step.is_finite() && step >= MIN_STEP {
-        Ok(step)
-    } else {
-        Err(ModelError::new(
-            "step",
-            step,
-            format!("must be finite and >= {MIN_STEP} s"),
-        ))
     }
 }
 
@@ -254,8 +239,8 @@ pub fn wind_value(omega: f64, mean: f64, strength: f64) -> f64 {
 
 /// Checks a wind's mean (in [−1, 1]) and strength (in [0, 1]).
 pub fn validate_mean_strength(mean: f64, strength: f64) -> Result<(), ModelError> {
-    in_range("mean", mean, -1.0, 1.0)?;
-    in_range("strength", strength, 0.0, 1.0)?;
+    check_mean(mean)?;
+    check_strength(strength)?;
     Ok(())
 }
 
