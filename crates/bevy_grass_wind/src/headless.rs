@@ -1,4 +1,4 @@
-//! A headless app of the plugin with a grid of blades: what `grass-wind bench` and the
+//! Not API: a headless app of the plugin with a grid of blades, what `grass-wind bench` and the
 //! benchmarks run, so that what they measure is what a game runs.
 
 use std::time::Duration;
@@ -7,7 +7,10 @@ use bevy::app::{TaskPoolOptions, TaskPoolPlugin};
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 
-use crate::{Blade, GrassWindPlugin, GrassWindSettings, Solver, Wind};
+use crate::blade::Blade;
+use crate::plugin::GrassWindPlugin;
+use crate::settings::{GrassWindSettings, Solver};
+use crate::wind::Wind;
 
 /// How to build a [`grid_app`].
 #[derive(Debug, Clone, PartialEq)]

@@ -50,20 +50,63 @@
 //!   [`WindFrame::pose_at`].
 //! - A blade or wind with a value out of range is reported once with `warn!`, and the
 //!   blade is left standing straight; nothing panics and no NaN reaches a transform.
+//!
+//! # Plugins
+//!
+//! | plugin | feature | what it adds |
+//! |---|---|---|
+//! | [`GrassWindPlugin`] | | the clock, the wind frame, the poses, attachments |
+//! | [`patch::GrassPatchPlugin`] | `render` | [`patch::GrassPatch`] meshes of CPU-posed blades |
+//! | [`presets::GrassPresetPlugin`] | `presets` | RON presets as assets, applied when loaded or changed |
+//!
+//! The other plugins run in the schedule given to [`GrassWindPlugin`].
+//!
+//! # Feature flags
+//!
+//! | flag | what it adds |
+//! |---|---|
+//! | `render` | [`patch`]: blades drawn as ribbons in patch meshes, lit by Bevy's PBR |
+//! | `presets` | [`presets`]: [`presets::GrassPreset`] files (RON) as Bevy assets |
+//!
+//! # Modules
+//!
+//! [`Blade`] and [`Wind`] are what a game spawns; [`BladePose`] is what the plugin
+//! writes; [`WindFrame`] answers gameplay's questions; [`BladeAttachment`] follows a
+//! blade. Each lives in a module of its own, re-exported here.
 
-mod components;
+mod attachments;
+mod blade;
+mod frame;
+#[doc(hidden)]
 pub mod headless;
+#[cfg(feature = "render")]
+pub mod patch;
+mod plugin;
+mod pose;
+mod poses;
 #[cfg(feature = "presets")]
 pub mod presets;
-#[cfg(feature = "render")]
-pub mod render;
-mod systems;
+mod settings;
+mod wind;
 
-pub use components::{Blade, BladeAttachment, BladePose, Wind};
+pub use attachments::{BladeAttachment, BladeAttachments};
+pub use blade::Blade;
+pub use frame::WindFrame;
 pub use grass_wind::{self, Influence, NoiseLayer, RegionShape, WindModel, WindNoise, WindRegion};
-pub use systems::{
-    GrassClock, GrassWindPlugin, GrassWindSettings, GrassWindSystems, Solver, WindFrame,
-};
+pub use plugin::{GrassWindPlugin, GrassWindSchedule, GrassWindSystems};
+pub use pose::{BladeFault, BladePose};
+pub use settings::{GrassClock, GrassWindSettings, Solver, UnknownSolver};
+pub use wind::Wind;
+
+/// The patch module under its former name.
+#[cfg(feature = "render")]
+#[deprecated(since = "0.1.0", note = "renamed `patch`: it draws `GrassPatch` meshes")]
+pub mod render {
+    pub use crate::patch::{
+        BladeLook, GrassPatch, GrassPatchPlugin as GrassRenderPlugin,
+        GrassPatchSystems as GrassRenderSystems, InPatch, PatchBlades, Scatter,
+    };
+}
 
 /// The types a game uses: `use bevy_grass_wind::prelude::*;`.
 pub mod prelude {

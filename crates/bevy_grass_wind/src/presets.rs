@@ -11,15 +11,17 @@
 //! A value out of range fails the load at that value, with its line; the settings in
 //! use stay as they were.
 
+use std::io;
 use std::path::Path;
 
 use bevy::asset::{AssetLoadFailedEvent, AssetLoader, LoadContext, io::Reader};
-use bevy::ecs::message::MessageCursor;
 use bevy::prelude::*;
-use grass_wind::{Influence, ModelError, WindModel};
+use grass_wind::{Influence, ModelError, WindModel, check};
 use serde::{Deserialize, Deserializer, Serialize, de::Error as _};
 
-use crate::{Blade, Wind};
+use crate::blade::Blade;
+use crate::plugin::GrassWindSchedule;
+use crate::wind::Wind;
 
 /// A look for the grass: the global winds and the blades' settings.
 #[derive(Asset, TypePath, Serialize, Deserialize, Clone, Debug, PartialEq)]
@@ -45,16 +47,16 @@ impl Default for GrassPreset {
 #[derive(Serialize, Deserialize, Reflect, Clone, Debug, Default, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct BladeSettings {
-    /// H, finite and > 0.
+    /// The blades' height H, finite and > 0.
     #[serde(deserialize_with = "height", skip_serializing_if = "Option::is_none")]
     pub height: Option<f32>,
-    /// N, from 1 to [`grass_wind::MAX_SEGMENTS`].
+    /// Their number of segments N, from 1 to [`grass_wind::MAX_SEGMENTS`].
     #[serde(deserialize_with = "segments", skip_serializing_if = "Option::is_none")]
     pub segments: Option<u32>,
     /// The influence curve.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub influence: Option<Influence>,
-    /// k ∈ (0, 1].
+    /// Their stiffness k ∈ (0, 1].
     #[serde(
         deserialize_with = "stiffness",
         skip_serializing_if = "Option::is_none"
@@ -74,23 +76,24 @@ fn checked<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
 }
 
 fn height<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f32>, D::Error> {
-    checked(d, |&h: &f32| grass_wind::BladeShape::new(h, 1).map(|_| ()))
+    checked(d, |&h: &f32| check::check_height(h).map(drop))
 }
 
 fn segments<'de, D: Deserializer<'de>>(d: D) -> Result<Option<u32>, D::Error> {
-    checked(d, |&n: &u32| grass_wind::check_segments(n).map(|_| ()))
+    checked(d, |&n: &u32| check::check_segments(n).map(drop))
 }
 
 fn stiffness<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f32>, D::Error> {
-    checked(d, |&k: &f32| grass_wind::check_stiffness(k).map(|_| ()))
+    checked(d, |&k: &f32| check::check_stiffness(k).map(drop))
 }
 
 /// Why a preset could not be read or written. It names the file, and the line and
-/// column where the text was wrong.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+/// column where the text was wrong; the cause is kept as its own error.
+#[derive(Debug, thiserror::Error)]
 pub enum PresetError {
-    /// The text is not a valid preset at this place.
-    #[error("{file}:{line}:{column}: {message}")]
+    /// The text is not a valid preset at this place (RON syntax, a wrong type, or a
+    /// value out of range, which names the field and its limit).
+    #[error("{file}:{line}:{column}: {source}")]
     Parse {
         /// The file.
         file: String,
@@ -99,24 +102,39 @@ pub enum PresetError {
         /// 1-based column.
         column: usize,
         /// What was wrong.
-        message: String,
+        #[source]
+        source: ron::error::Error,
     },
-    /// The file could not be read or written.
-    #[error("{file}: {message}")]
+    /// The file could not be read or written (its `kind()` says why: not found,
+    /// permission denied, not UTF-8 text as `InvalidData`, …).
+    #[error("{file}: {source}")]
     Io {
         /// The file.
         file: String,
         /// What went wrong.
-        message: String,
+        #[source]
+        source: io::Error,
     },
     /// The preset reads, but a setting breaks a rule that spans fields.
-    #[error("{file}: {message}")]
+    #[error("{file}: {source}")]
     Invalid {
         /// The file.
         file: String,
-        /// What was wrong.
-        message: String,
+        /// The setting and the rule.
+        #[source]
+        source: ModelError,
     },
+}
+
+impl PresetError {
+    /// The file the error is about.
+    pub fn file(&self) -> &str {
+        match self {
+            PresetError::Parse { file, .. }
+            | PresetError::Io { file, .. }
+            | PresetError::Invalid { file, .. } => file,
+        }
+    }
 }
 
 impl GrassPreset {
@@ -131,11 +149,11 @@ impl GrassPreset {
             file: file.to_owned(),
             line: e.span.start.line,
             column: e.span.start.col,
-            message: e.code.to_string(),
+            source: e.code,
         })?;
-        preset.validate().map_err(|e| PresetError::Invalid {
+        preset.validate().map_err(|source| PresetError::Invalid {
             file: file.to_owned(),
-            message: e.to_string(),
+            source,
         })?;
         Ok(preset)
     }
@@ -144,9 +162,9 @@ impl GrassPreset {
     pub fn load_file(path: impl AsRef<Path>) -> Result<Self, PresetError> {
         let path = path.as_ref();
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| PresetError::Io {
+        let text = std::fs::read_to_string(path).map_err(|source| PresetError::Io {
             file: file.clone(),
-            message: e.to_string(),
+            source,
         })?;
         Self::from_ron(&text, &file)
     }
@@ -161,9 +179,9 @@ impl GrassPreset {
     /// Writes the preset to `path`.
     pub fn save_file(&self, path: impl AsRef<Path>) -> Result<(), PresetError> {
         let path = path.as_ref();
-        std::fs::write(path, self.to_ron()).map_err(|e| PresetError::Io {
+        std::fs::write(path, self.to_ron()).map_err(|source| PresetError::Io {
             file: path.display().to_string(),
-            message: e.to_string(),
+            source,
         })
     }
 
@@ -258,13 +276,13 @@ impl AssetLoader for GrassPresetLoader {
         reader
             .read_to_end(&mut bytes)
             .await
-            .map_err(|e| PresetError::Io {
+            .map_err(|source| PresetError::Io {
                 file: file.clone(),
-                message: e.to_string(),
+                source,
             })?;
         let text = String::from_utf8(bytes).map_err(|e| PresetError::Io {
             file: file.clone(),
-            message: format!("not UTF-8 text: {e}"),
+            source: io::Error::new(io::ErrorKind::InvalidData, e),
         })?;
         GrassPreset::from_ron(&text, &file)
     }
@@ -285,42 +303,49 @@ pub struct ActivePreset {
     pub error: Option<String>,
 }
 
-/// Registers the preset asset and its loader, and applies [`ActivePreset`].
+/// Registers the preset asset and its loader, and applies [`ActivePreset`] in the
+/// schedule of [`GrassWindPlugin`](crate::GrassWindPlugin), before its systems.
 pub struct GrassPresetPlugin;
 
 impl Plugin for GrassPresetPlugin {
     fn build(&self, app: &mut App) {
         app.init_asset::<GrassPreset>()
             .init_asset_loader::<GrassPresetLoader>()
-            .init_resource::<ActivePreset>()
-            .add_systems(Update, apply_active_preset);
+            .init_resource::<ActivePreset>();
+    }
+
+    fn finish(&self, app: &mut App) {
+        let schedule = GrassWindSchedule::of(app);
+        app.add_systems(
+            schedule,
+            apply_active_preset.before(crate::plugin::GrassWindSystems::Winds),
+        );
     }
 }
 
+/// Applies the active preset when it has loaded or changed, and keeps its load error.
 fn apply_active_preset(
-    world: &mut World,
-    mut loaded: Local<MessageCursor<AssetEvent<GrassPreset>>>,
-    mut failed: Local<MessageCursor<AssetLoadFailedEvent<GrassPreset>>>,
+    mut commands: Commands,
+    mut loaded: MessageReader<AssetEvent<GrassPreset>>,
+    mut failed: MessageReader<AssetLoadFailedEvent<GrassPreset>>,
+    mut active: ResMut<ActivePreset>,
+    presets: Res<Assets<GrassPreset>>,
 ) {
-    let handle = world.resource::<ActivePreset>().handle.clone();
-    let id = handle.as_ref().map(Handle::id);
+    let id = active.handle.as_ref().map(Handle::id);
     let apply = loaded
-        .read(world.resource::<Messages<AssetEvent<GrassPreset>>>())
+        .read()
         .any(|e| id.is_some_and(|id| e.is_loaded_with_dependencies(id) || e.is_modified(id)));
     let error = failed
-        .read(world.resource::<Messages<AssetLoadFailedEvent<GrassPreset>>>())
+        .read()
         .filter(|f| Some(f.id) == id)
         .map(|f| f.error.to_string())
         .last();
     if let Some(error) = error {
         warn!("preset not applied, settings kept: {error}");
-        world.resource_mut::<ActivePreset>().error = Some(error);
+        active.error = Some(error);
     }
-    let Some(id) = id else {
-        return;
-    };
-    if apply && let Some(preset) = world.resource::<Assets<GrassPreset>>().get(id).cloned() {
-        preset.apply(world);
-        world.resource_mut::<ActivePreset>().error = None;
+    if apply && let Some(preset) = id.and_then(|id| presets.get(id)).cloned() {
+        commands.queue(move |world: &mut World| preset.apply(world));
+        active.error = None;
     }
 }

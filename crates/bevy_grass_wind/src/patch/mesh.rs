@@ -1,115 +1,21 @@
-//! Drawing blades (feature `render`): each [`GrassPatch`] is one mesh of tapered
-//! ribbons, one per member blade, rewritten in place from the blades' poses every tick.
-//!
-//! ```no_run
-//! use bevy::prelude::*;
-//! use bevy_grass_wind::prelude::*;
-//! use bevy_grass_wind::render::{GrassPatch, GrassRenderPlugin, Scatter};
-//!
-//! fn setup(mut commands: Commands) {
-//!     commands.spawn(Wind::default());
-//!     let patch = commands.spawn(GrassPatch::default()).id();
-//!     Scatter { count: 5_000, ..Scatter::default() }.spawn(&mut commands, patch, Vec3::ZERO);
-//! }
-//!
-//! App::new()
-//!     .add_plugins((DefaultPlugins, GrassWindPlugin::default(), GrassRenderPlugin))
-//!     .add_systems(Startup, setup)
-//!     .run();
-//! ```
-
-use std::ops::{Range, RangeInclusive};
+//! Each patch's mesh: made when the patch arrives, and rewritten in place from its
+//! blades' poses when any of them changed.
 
 use bevy::asset::RenderAssetUsages;
 use bevy::camera::visibility::NoFrustumCulling;
 use bevy::mesh::{Indices, PrimitiveTopology, VertexAttributeValues};
 use bevy::prelude::*;
 
-use crate::{Blade, BladePose, GrassWindSystems, Influence};
+use crate::blade::Blade;
+use crate::pose::BladePose;
 
-/// Draws every [`GrassPatch`]'s blades. Needs [`GrassWindPlugin`](crate::GrassWindPlugin)
-/// and Bevy's PBR rendering.
-pub struct GrassRenderPlugin;
+use super::components::{BladeLook, GrassPatch, InPatch, PatchBlades};
 
-impl Plugin for GrassRenderPlugin {
-    fn build(&self, app: &mut App) {
-        app.register_type::<GrassPatch>()
-            .register_type::<BladeLook>()
-            .register_type::<InPatch>()
-            .configure_sets(
-                PostUpdate,
-                GrassRenderSystems.after(GrassWindSystems::Attachments),
-            )
-            .add_systems(
-                PostUpdate,
-                (create_patch_meshes, write_patch_meshes)
-                    .chain()
-                    .in_set(GrassRenderSystems),
-            );
-    }
-}
-
-/// The render systems: after the poses and attachments of the tick.
-#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub struct GrassRenderSystems;
-
-/// A patch of grass drawn as one mesh: every blade with [`InPatch`] naming it.
-///
-/// The plugin gives the patch a `Mesh3d` and, unless it has one, a double-sided
-/// `StandardMaterial` that takes the blades' vertex colours, lit by Bevy's lights and
-/// casting and receiving shadows.
-#[derive(Component, Reflect, Clone, Debug, PartialEq)]
-#[reflect(Component, Default, Debug)]
-#[require(Transform, Visibility)]
-pub struct GrassPatch {
-    /// Roughness of the default material.
-    pub roughness: f32,
-}
-
-impl Default for GrassPatch {
-    fn default() -> Self {
-        Self { roughness: 0.8 }
-    }
-}
-
-/// Which patch draws a blade.
-#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
-#[reflect(Component, Debug)]
-#[require(BladeLook)]
-pub struct InPatch(pub Entity);
-
-/// How a blade is drawn: its width at the root (it narrows to the tip) and its colours
-/// from root to tip.
-#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
-#[reflect(Component, Default, Debug)]
-pub struct BladeLook {
-    /// Width at the root, in world units.
-    pub width: f32,
-    /// How much of the width is left at the tip (0 a point, 1 no taper).
-    pub tip_width: f32,
-    /// Colour at the root.
-    pub root_color: Color,
-    /// Colour at the tip.
-    pub tip_color: Color,
-}
-
-impl Default for BladeLook {
-    fn default() -> Self {
-        Self {
-            width: 0.05,
-            tip_width: 0.1,
-            root_color: Color::srgb(0.12, 0.28, 0.06),
-            tip_color: Color::srgb(0.55, 0.75, 0.25),
-        }
-    }
-}
-
-/// The mesh a patch is drawn with and the blades it holds, in mesh order.
+/// The mesh a patch is drawn with, and what it was last written for.
 #[derive(Component)]
-struct PatchMesh {
+pub(super) struct PatchMesh {
     mesh: Handle<Mesh>,
-    members: Vec<Entity>,
-    /// (members, segments) the indices were built for.
+    /// Each member's segments, in mesh order, that the indices were built for.
     layout: Vec<u32>,
     /// A member's pose or look changed since the mesh was last written.
     dirty: bool,
@@ -119,100 +25,90 @@ struct PatchMesh {
     vertices: u32,
 }
 
-/// New patches, whether each has a material of its own.
-type NewPatches<'w, 's> = Query<
-    'w,
-    's,
-    (
-        Entity,
-        &'static GrassPatch,
-        Has<MeshMaterial3d<StandardMaterial>>,
-    ),
-    Added<GrassPatch>,
->;
-
-fn create_patch_meshes(
+/// Gives a new patch its mesh and, unless it has one, its material.
+pub(super) fn create_patch_mesh(
+    add: On<Add, GrassPatch>,
+    patches: Query<(&GrassPatch, Has<MeshMaterial3d<StandardMaterial>>)>,
     mut commands: Commands,
-    patches: NewPatches,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
 ) {
-    for (entity, patch, has_material) in &patches {
-        let mut mesh = Mesh::new(
-            PrimitiveTopology::TriangleList,
-            RenderAssetUsages::default(),
-        );
-        mesh.insert_attribute(Mesh::ATTRIBUTE_POSITION, Vec::<[f32; 3]>::new());
-        mesh.insert_attribute(Mesh::ATTRIBUTE_NORMAL, Vec::<[f32; 3]>::new());
-        mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, Vec::<[f32; 4]>::new());
-        mesh.insert_indices(Indices::U32(Vec::new()));
-        let handle = meshes.add(mesh);
-        let mut e = commands.entity(entity);
-        e.insert((
-            Mesh3d(handle.clone()),
-            NoFrustumCulling,
-            PatchMesh {
-                mesh: handle,
-                members: Vec::new(),
-                layout: Vec::new(),
-                dirty: true,
-                looks_dirty: true,
-                vertices: 0,
-            },
-        ));
-        if !has_material {
-            e.insert(MeshMaterial3d(materials.add(StandardMaterial {
-                base_color: Color::WHITE,
-                perceptual_roughness: patch.roughness,
-                double_sided: true,
-                cull_mode: None,
-                ..default()
-            })));
-        }
+    let entity = add.entity;
+    let Ok((patch, has_material)) = patches.get(entity) else {
+        return;
+    };
+    let mut mesh = Mesh::new(
+        PrimitiveTopology::TriangleList,
+        RenderAssetUsages::default(),
+    );
+    mesh.insert_attribute(Mesh::ATTRIBUTE_POSITION, Vec::<[f32; 3]>::new());
+    mesh.insert_attribute(Mesh::ATTRIBUTE_NORMAL, Vec::<[f32; 3]>::new());
+    mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, Vec::<[f32; 4]>::new());
+    mesh.insert_indices(Indices::U32(Vec::new()));
+    let handle = meshes.add(mesh);
+    let mut e = commands.entity(entity);
+    e.insert((
+        Mesh3d(handle.clone()),
+        NoFrustumCulling,
+        PatchMesh {
+            mesh: handle,
+            layout: Vec::new(),
+            dirty: true,
+            looks_dirty: true,
+            vertices: 0,
+        },
+    ));
+    if !has_material {
+        e.insert(MeshMaterial3d(materials.add(StandardMaterial {
+            base_color: Color::WHITE,
+            perceptual_roughness: patch.roughness,
+            double_sided: true,
+            cull_mode: None,
+            ..default()
+        })));
     }
 }
 
 /// Blades whose pose or look changed this tick, by patch.
-type ChangedMembers<'w, 's, C> = Query<'w, 's, &'static InPatch, (With<Blade>, Changed<C>)>;
+pub(super) type ChangedMembers<'w, 's, C> = Query<'w, 's, &'static InPatch, (With<Blade>, Changed<C>)>;
 
-/// Blades that joined or changed patch this tick.
-type NewMembers<'w, 's> = Query<'w, 's, (), Or<(Changed<InPatch>, Added<InPatch>)>>;
+/// Patches, with the blades they draw (none: no `PatchBlades`).
+pub(super) type Patches<'w, 's> = Query<
+    'w,
+    's,
+    (
+        Ref<'static, GlobalTransform>,
+        Option<Ref<'static, PatchBlades>>,
+        &'static mut PatchMesh,
+    ),
+>;
 
 /// Rewrites each patch's mesh from its blades' poses, in place, when any pose changed:
 /// one pass over the members, positions and normals every time, colours only when a
 /// look or the layout changed.
-#[allow(clippy::too_many_arguments)]
-fn write_patch_meshes(
-    mut patches: Query<(Entity, Ref<GlobalTransform>, &mut PatchMesh)>,
-    members: Query<(Entity, &InPatch)>,
-    changed_members: NewMembers,
-    removed: RemovedComponents<InPatch>,
+pub(super) fn write_patch_meshes(
+    mut patches: Patches,
     changed_poses: ChangedMembers<BladePose>,
     changed_looks: ChangedMembers<BladeLook>,
     blades: Query<(&BladePose, &BladeLook), With<Blade>>,
     mut meshes: ResMut<Assets<Mesh>>,
 ) {
-    let membership_changed = !changed_members.is_empty() || !removed.is_empty();
-    if membership_changed {
-        for (_, _, mut patch) in &mut patches {
-            patch.members.clear();
-            patch.dirty = true;
-            patch.looks_dirty = true;
-        }
-        for (blade, in_patch) in &members {
-            if let Ok((_, _, mut patch)) = patches.get_mut(in_patch.0) {
-                patch.members.push(blade);
-            }
-        }
-    }
     // Mark the patches of changed blades; neighbours are nearly always in the same
     // patch, so a lookup is made only when the patch differs from the last one.
     mark_patches(changed_poses, false, &mut patches);
     mark_patches(changed_looks, true, &mut patches);
-    for (_, patch_transform, mut patch) in &mut patches {
+    for (patch_transform, members, mut patch) in &mut patches {
+        let members = members.as_ref();
+        // Bevy keeps the member list; a patch whose last blade left loses it.
+        let membership_changed = members.map_or(!patch.layout.is_empty(), Ref::is_changed);
+        if membership_changed {
+            patch.dirty = true;
+            patch.looks_dirty = true;
+        }
         if !(patch.dirty || patch_transform.is_changed()) {
             continue;
         }
+        let members = members.map_or(&[][..], |m| m.entities());
         let Some(mut mesh) = meshes.get_mut(&patch.mesh) else {
             continue;
         };
@@ -227,10 +123,10 @@ fn write_patch_meshes(
         // The layout is assumed and checked as the ribbons are written; when a blade's
         // segments changed, it is made again (and the colours with it) and written once
         // more (the second pass cannot find a mismatch: nothing moves in between).
-        let mut layout_changed = patch.layout.len() != patch.members.len();
+        let mut layout_changed = membership_changed || patch.layout.len() != members.len();
         for _ in 0..2 {
             if layout_changed {
-                patch.make_layout(|e| {
+                patch.make_layout(members, |e| {
                     blades
                         .get(e)
                         .map_or(0, |(pose, _)| pose.segment_count() as u32)
@@ -251,7 +147,7 @@ fn write_patch_meshes(
                 normals: &mut normals,
                 colors: colors.as_deref_mut(),
             };
-            if write_ribbons(&patch.members, &patch.layout, &blades, &frame, out) {
+            if write_ribbons(members, &patch.layout, &blades, &frame, out) {
                 break;
             }
             layout_changed = true;
@@ -267,10 +163,9 @@ fn write_patch_meshes(
 
 impl PatchMesh {
     /// The layout from each member's segment count.
-    fn make_layout(&mut self, segments_of: impl Fn(Entity) -> u32) {
+    fn make_layout(&mut self, members: &[Entity], segments_of: impl Fn(Entity) -> u32) {
         self.layout.clear();
-        self.layout
-            .extend(self.members.iter().map(|&e| segments_of(e)));
+        self.layout.extend(members.iter().map(|&e| segments_of(e)));
         self.vertices = self.layout.iter().map(|&n| ribbon_vertices(n) as u32).sum();
     }
 
@@ -381,7 +276,7 @@ fn write_ribbons(
 fn mark_patches<'a>(
     in_patches: impl IntoIterator<Item = &'a InPatch>,
     looks: bool,
-    patches: &mut Query<(Entity, Ref<GlobalTransform>, &mut PatchMesh)>,
+    patches: &mut Patches,
 ) {
     let mut last = None;
     for in_patch in in_patches {
@@ -440,7 +335,7 @@ fn ribbon(pose: &BladePose, look: &BladeLook, frame: &PatchFrame, out: Ribbons) 
     if n == 0 {
         return;
     }
-    let side_axis = pose.cache.as_ref().map_or(Vec3::X, |c| c.x_axis);
+    let side_axis = pose.x_axis();
     let taper = look.width * 0.5;
     let vertices = out
         .positions
@@ -491,105 +386,5 @@ fn ribbon(pose: &BladePose, look: &BladeLook, frame: &PatchFrame, out: Ribbons) 
             pair[0] = c;
             pair[1] = c;
         }
-    }
-}
-
-/// Fills an area with blades, deterministically from a seed: a patch of grass in a line.
-///
-/// Blades stand at random points of a rectangle (in the X–Z plane, around a centre),
-/// turned by a random yaw, with height, segments, stiffness and colour drawn from the
-/// given ranges.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Scatter {
-    /// How many blades.
-    pub count: usize,
-    /// Half the rectangle's size along X and Z.
-    pub half_extents: Vec2,
-    /// The seed: the same seed gives the same blades.
-    pub seed: u64,
-    /// Heights.
-    pub height: Range<f32>,
-    /// Segment counts.
-    pub segments: RangeInclusive<u32>,
-    /// Stiffnesses, within (0, 1].
-    pub stiffness: Range<f32>,
-    /// The influence curve of every blade.
-    pub influence: Influence,
-    /// The look every blade starts from.
-    pub look: BladeLook,
-    /// How far colours vary from blade to blade (0 none, 1 a lot).
-    pub color_variation: f32,
-}
-
-impl Default for Scatter {
-    fn default() -> Self {
-        Self {
-            count: 1000,
-            half_extents: Vec2::splat(5.0),
-            seed: 1,
-            height: 0.4..0.9,
-            segments: 5..=8,
-            stiffness: 0.6..1.0,
-            influence: Influence::Linear,
-            look: BladeLook::default(),
-            color_variation: 0.3,
-        }
-    }
-}
-
-impl Scatter {
-    /// The blades, as (blade, transform, look), around `center`.
-    pub fn blades(&self, center: Vec3) -> impl Iterator<Item = (Blade, Transform, BladeLook)> + '_ {
-        let mut state = self.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
-        let mut next = move || {
-            state ^= state >> 12;
-            state ^= state << 25;
-            state ^= state >> 27;
-            (state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 40) as f32 / (1u64 << 24) as f32
-        };
-        (0..self.count).map(move |_| {
-            let mut pick = |r: &Range<f32>| r.start + (r.end - r.start) * next();
-            let x = pick(&(-self.half_extents.x..self.half_extents.x));
-            let z = pick(&(-self.half_extents.y..self.half_extents.y));
-            let yaw = pick(&(0.0..std::f32::consts::TAU));
-            let height = pick(&self.height);
-            let stiffness = pick(&self.stiffness).clamp(0.01, 1.0);
-            let (lo, hi) = (*self.segments.start(), *self.segments.end());
-            let segments = lo + ((hi.saturating_sub(lo) + 1) as f32 * next()) as u32;
-            let shade = 1.0 + self.color_variation * (next() - 0.5);
-            let warm = self.color_variation * (next() - 0.5) * 0.5;
-            let tint = |c: Color| {
-                let c = c.to_linear();
-                Color::linear_rgb(
-                    c.red * shade * (1.0 + warm),
-                    c.green * shade,
-                    c.blue * shade * (1.0 - warm),
-                )
-            };
-            let look = BladeLook {
-                root_color: tint(self.look.root_color),
-                tip_color: tint(self.look.tip_color),
-                ..self.look
-            };
-            (
-                Blade::new(height, segments.min(hi.max(lo)))
-                    .with_influence(self.influence)
-                    .with_stiffness(stiffness),
-                Transform::from_translation(center + Vec3::new(x, 0.0, z))
-                    .with_rotation(Quat::from_rotation_y(yaw)),
-                look,
-            )
-        })
-    }
-
-    /// Spawns the blades around `center` into `patch`, returning them.
-    pub fn spawn(&self, commands: &mut Commands, patch: Entity, center: Vec3) -> Vec<Entity> {
-        self.blades(center)
-            .map(|(blade, transform, look)| {
-                commands
-                    .spawn((blade, transform, look, InPatch(patch)))
-                    .id()
-            })
-            .collect()
     }
 }

@@ -1,135 +1,34 @@
-//! The components a game spawns ([`Blade`], [`Wind`], [`BladeAttachment`]) and the one
-//! the plugin writes ([`BladePose`]).
+//! [`BladePose`]: a blade's joints and segments in world space, written by the plugin;
+//! what the solvers keep of a blade between ticks; and the one-blade solve.
 
 use std::fmt;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Mutex, OnceLock, PoisonError};
+use std::sync::{Arc, Mutex, OnceLock, PoisonError};
 
 use bevy::prelude::*;
-use grass_wind::{BendPlane, BladeShape, Influence, ModelError, WindModel};
+use grass_wind::batch::FastBlade;
+use grass_wind::{BendPlane, BladeShape, Influence, ModelError};
 
-use crate::systems::Solver;
+use crate::settings::Solver;
 
-/// A blade of grass rooted at its entity's position, standing along its entity's up axis
-/// (the `GlobalTransform`'s Y).
-///
-/// Its fields may be changed at any time; the pose follows on the next tick. A blade
-/// whose values are out of range is reported once with `warn!` and left standing
-/// straight (see [`Blade::shape`] for the limits).
-///
-/// Height is in world units: the entity's scale does not stretch the blade.
-#[derive(Component, Reflect, Clone, Debug, PartialEq)]
-#[reflect(Component, Default, Debug, PartialEq)]
-#[require(BladePose, Transform)]
-pub struct Blade {
-    /// H: the blade's height, finite and > 0.
-    pub height: f32,
-    /// N: its number of segments, from 1 to [`grass_wind::MAX_SEGMENTS`].
-    pub segments: u32,
-    /// How strongly the wind bends it at each height.
-    pub influence: Influence,
-    /// k ∈ (0, 1]: scales every angle (1 bends as the model does; lower is stiffer).
-    pub stiffness: f32,
+/// Why a blade is left standing straight: a value out of range (see
+/// [`Blade::shape`](crate::Blade::shape)).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BladeFault {
+    /// A value is out of range; the blade stands straight at its height in its segments.
+    #[error("{0}; it is left standing straight")]
+    Straight(ModelError),
+    /// Its height or segments are out of range: it has no pose but its root.
+    #[error("{0}; it has no pose but its root")]
+    RootOnly(ModelError),
 }
 
-impl Default for Blade {
-    fn default() -> Self {
-        Self::new(1.0, 8)
-    }
-}
-
-impl Blade {
-    /// A blade of `height` in `segments`, with linear influence and stiffness 1.
-    pub fn new(height: f32, segments: u32) -> Self {
-        Self {
-            height,
-            segments,
-            influence: Influence::Linear,
-            stiffness: 1.0,
+impl BladeFault {
+    /// The value that was out of range.
+    pub fn error(&self) -> &ModelError {
+        match self {
+            BladeFault::Straight(e) | BladeFault::RootOnly(e) => e,
         }
-    }
-
-    /// The same blade with another influence curve.
-    pub fn with_influence(mut self, influence: Influence) -> Self {
-        self.influence = influence;
-        self
-    }
-
-    /// The same blade with stiffness `k`.
-    pub fn with_stiffness(mut self, stiffness: f32) -> Self {
-        self.stiffness = stiffness;
-        self
-    }
-
-    /// The blade's values, checked: the error names the field, the value and the limit.
-    pub fn shape(&self) -> Result<BladeShape, ModelError> {
-        BladeShape::from_parts(self.height, self.segments, self.influence, self.stiffness)
-    }
-}
-
-/// A wind: the model's ω(t) placed in the world ([`WindModel`], whose fields it derefs
-/// to). `Wind::default()` is the model exactly: direction +X, strength 1, the seed's two
-/// layers, no spatial wave, blowing everywhere.
-///
-/// With a [`region`](WindModel::region) it is a local wind centred on its entity's
-/// position (a fan, a blast, a rotor's downwash); without one its position is unused.
-/// Several winds add as vectors. With no `Wind` at all, blades stand straight.
-///
-/// ```
-/// use bevy::prelude::*;
-/// use bevy_grass_wind::{Wind, WindRegion};
-///
-/// let mut gust = Wind::default();
-/// gust.direction = Vec3::Z;
-/// gust.strength = 0.5;
-/// gust.wave_speed = 6.0;
-/// let fan = Wind::steady(0.8).with_region(WindRegion::sphere(3.0, 1.0));
-/// assert!(fan.region.is_some());
-/// ```
-#[derive(Component, Reflect, Clone, Debug, Default, PartialEq, Deref, DerefMut)]
-#[reflect(Component, Default, Debug, PartialEq)]
-#[require(Transform)]
-pub struct Wind(pub WindModel);
-
-impl Wind {
-    /// A wind of these settings.
-    pub fn new(model: WindModel) -> Self {
-        Self(model)
-    }
-
-    /// A steady wind of `mean` ∈ [−1, 1] with no gusts: a fan, a blast.
-    pub fn steady(mean: f64) -> Self {
-        Self(
-            WindModel::default()
-                .with_noise(grass_wind::WindNoise::none())
-                .with_mean(mean),
-        )
-    }
-
-    /// The same wind confined to `region` (around the entity's position).
-    pub fn with_region(self, region: grass_wind::WindRegion) -> Self {
-        Self(self.0.with_region(region))
-    }
-
-    /// The same wind blowing toward `direction` (horizontal).
-    pub fn with_direction(self, direction: Vec3) -> Self {
-        Self(self.0.with_direction(direction))
-    }
-
-    /// The same wind with strength `s` ∈ [0, 1].
-    pub fn with_strength(self, strength: f64) -> Self {
-        Self(self.0.with_strength(strength))
-    }
-
-    /// The same wind with spatial waves of speed `c` (world units per second).
-    pub fn with_wave_speed(self, wave_speed: f64) -> Self {
-        Self(self.0.with_wave_speed(wave_speed))
-    }
-}
-
-impl From<WindModel> for Wind {
-    fn from(model: WindModel) -> Self {
-        Self(model)
     }
 }
 
@@ -169,7 +68,7 @@ pub struct BladePose {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub(crate) struct ColdPose {
     /// Why the blade is left straight.
-    pub(crate) fault: Option<String>,
+    pub(crate) fault: Option<BladeFault>,
     pub(crate) segments: LazySegments,
     /// The blade's shape (the straight one a faulty blade keeps), with the cache.
     pub(crate) shape: Option<BladeShape>,
@@ -309,8 +208,8 @@ impl BladePose {
                 Vec2::new(sin as f32, cos as f32)
             }
             _ => {
-                let kb = cache.fast.stiffness * plane.bend as f32;
-                let (sin, cos) = grass_wind::batch::segment_step(cache.fast.coefficients[i], kb);
+                let kb = cache.fast.stiffness() * plane.bend as f32;
+                let (sin, cos) = grass_wind::batch::segment_step(cache.fast.coefficients()[i], kb);
                 Vec2::new(sin, cos)
             }
         }
@@ -341,8 +240,14 @@ impl BladePose {
     }
 
     /// Why the blade is left straight, when its values are out of range.
-    pub fn fault(&self) -> Option<&str> {
-        self.cold.fault.as_deref()
+    pub fn fault(&self) -> Option<&BladeFault> {
+        self.cold.fault.as_ref()
+    }
+
+    /// The blade's own X axis in world space (unit): the axis its ribbon is drawn
+    /// across. `+X` before the first tick.
+    pub fn x_axis(&self) -> Vec3 {
+        self.cache.as_ref().map_or(Vec3::X, |c| c.x_axis)
     }
 }
 
@@ -373,57 +278,93 @@ impl PoseCache {
     }
 }
 
-/// Makes its entity follow a point on a blade's segment every tick: a flower on the tip,
-/// a butterfly, a dew-drop emitter.
-///
-/// The plugin writes the entity's `Transform` and `GlobalTransform` in world space, so
-/// the entity should have no parent. `offset` is applied in the segment's frame (its
-/// local +Y along the segment).
-#[derive(Component, Reflect, Clone, Debug, PartialEq)]
-#[reflect(Component, Debug)]
-#[require(Transform)]
-pub struct BladeAttachment {
-    /// The blade entity to follow.
-    pub blade: Entity,
-    /// The segment index, 0 for the one at the root; indices past the last segment mean
-    /// the last.
-    pub segment: u32,
-    /// Where along the segment, 0 at its start joint, 1 at its end.
-    pub along: f32,
-    /// A transform relative to that point, in the segment's frame.
-    pub offset: Transform,
+/// Fills the pose's cache from a blade's checked shape: the shape (on an error, the
+/// straight one `straight` gives, if the blade's height and segments allow one) and its
+/// fast-solver constants.
+pub(crate) fn prepare(
+    pose: &mut BladePose,
+    checked: Result<BladeShape, ModelError>,
+    straight: impl FnOnce() -> Option<BladeShape>,
+    coefficients: impl FnOnce(Influence, u32) -> Arc<[f32]>,
+) {
+    let (shape, straight) = match checked {
+        Ok(shape) => {
+            pose.cold.fault = None;
+            (Some(shape), false)
+        }
+        Err(e) => {
+            let shape = straight();
+            pose.cold.fault = Some(if shape.is_some() {
+                BladeFault::Straight(e)
+            } else {
+                BladeFault::RootOnly(e)
+            });
+            (shape, true)
+        }
+    };
+    pose.cache = shape.as_ref().map(|shape| PoseCache {
+        fast: FastBlade::with_coefficients(
+            shape,
+            coefficients(shape.influence(), shape.segments()),
+        ),
+        straight,
+        root: Vec3::ZERO,
+        up: Vec3::Y,
+        x_axis: Vec3::X,
+    });
+    pose.cold.shape = shape;
+    pose.cold.rotation = Quat::IDENTITY;
+    pose.generation = 0;
 }
 
-impl BladeAttachment {
-    /// Follow the tip of `blade`.
-    pub fn tip(blade: Entity) -> Self {
-        Self {
-            blade,
-            segment: u32::MAX,
-            along: 1.0,
-            offset: Transform::IDENTITY,
+/// Readies a pose to be written for `time` under `wind`: its vectors sized, its root
+/// and bend set. Returns the wind the blade feels (none for a faulty one), or `None`
+/// for a blade with no shape to pose.
+pub(crate) fn begin_pose(pose: &mut BladePose, wind: Vec3, solver: Solver, time: f64) -> Option<Vec3> {
+    pose.time = time;
+    pose.solver = solver;
+    pose.reset_segments();
+    let BladePose {
+        joints,
+        bend,
+        cache,
+        ..
+    } = pose;
+    let Some(cache) = cache else {
+        *bend = Vec3::ZERO;
+        return None;
+    };
+    let wind = if cache.straight { Vec3::ZERO } else { wind };
+    *bend = wind;
+    let n = cache.fast.segments();
+    joints.resize(n + 1, Vec3::ZERO);
+    joints[0] = cache.root;
+    Some(wind)
+}
+
+/// One blade's pose from its cache (root, axes, constants), written into `pose` (its
+/// vectors reused).
+pub(crate) fn pose_blade(pose: &mut BladePose, wind: Vec3, solver: Solver, time: f64) {
+    let Some(wind) = begin_pose(pose, wind, solver, time) else {
+        return;
+    };
+    let BladePose {
+        joints,
+        cache: Some(cache),
+        cold,
+        ..
+    } = pose
+    else {
+        return;
+    };
+    let plane = cache.plane(wind);
+    let mut emit = |i: usize, end: Vec3, _step: Vec2| {
+        joints[i + 1] = end;
+    };
+    match (solver, &cold.shape) {
+        (Solver::Reference, Some(shape)) => {
+            shape.reference_world_pose_with(cache.root, &plane, &mut emit);
         }
-    }
-
-    /// Follow the start of segment `segment` of `blade`.
-    pub fn segment(blade: Entity, segment: u32) -> Self {
-        Self {
-            blade,
-            segment,
-            along: 0.0,
-            offset: Transform::IDENTITY,
-        }
-    }
-
-    /// The same attachment, `along` the segment (0 start, 1 end).
-    pub fn along(mut self, along: f32) -> Self {
-        self.along = along;
-        self
-    }
-
-    /// The same attachment with an offset in the segment's frame.
-    pub fn with_offset(mut self, offset: Transform) -> Self {
-        self.offset = offset;
-        self
+        _ => cache.fast.world_pose_with(cache.root, &plane, emit),
     }
 }

@@ -1,0 +1,117 @@
+//! [`GrassWindPlugin`]: the plugin, its system sets and the schedule they run in.
+
+use bevy::ecs::schedule::{InternedScheduleLabel, ScheduleLabel};
+use bevy::prelude::*;
+
+use crate::attachments::{BladeAttachment, BladeAttachments, follow_blades};
+use crate::blade::Blade;
+use crate::frame::{WindFrame, update_wind_frame};
+use crate::pose::BladePose;
+use crate::poses::{prepare_blades, update_poses};
+use crate::settings::{GrassClock, GrassWindSettings, Solver};
+use crate::wind::Wind;
+
+/// Adds grass that bends in the wind: [`Blade`]s get a [`BladePose`] every tick from the
+/// [`Wind`]s in the world.
+///
+/// By default the systems run in `PostUpdate`, after transform propagation, so a pose
+/// uses the blade's transform of the same frame. [`GrassWindPlugin::new`] picks another
+/// schedule; the crate's other plugins (patches, presets) and the panel follow it.
+#[derive(Debug, Clone)]
+pub struct GrassWindPlugin {
+    schedule: InternedScheduleLabel,
+}
+
+impl Default for GrassWindPlugin {
+    fn default() -> Self {
+        Self::new(PostUpdate)
+    }
+}
+
+impl GrassWindPlugin {
+    /// The plugin, its systems in `schedule`. Outside `PostUpdate` they are still ordered
+    /// after [`TransformSystems::Propagate`] where that schedule has it; elsewhere a pose
+    /// uses the blade's `GlobalTransform` as last propagated.
+    pub fn new(schedule: impl ScheduleLabel) -> Self {
+        Self {
+            schedule: schedule.intern(),
+        }
+    }
+
+    /// The schedule the systems run in.
+    pub fn schedule(&self) -> InternedScheduleLabel {
+        self.schedule
+    }
+}
+
+/// The schedule [`GrassWindPlugin`] runs its systems in, for the plugins that run
+/// beside them (patch meshes, the panel's timing) to follow.
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GrassWindSchedule(pub InternedScheduleLabel);
+
+impl GrassWindSchedule {
+    /// The schedule of the plugin added to `app`, or `PostUpdate`, its default, if none
+    /// was added yet.
+    pub fn of(app: &App) -> InternedScheduleLabel {
+        app.world()
+            .get_resource::<GrassWindSchedule>()
+            .map_or_else(|| PostUpdate.intern(), |s| s.0)
+    }
+}
+
+impl Plugin for GrassWindPlugin {
+    fn build(&self, app: &mut App) {
+        app.register_type::<Blade>()
+            .register_type::<Wind>()
+            .register_type::<BladePose>()
+            .register_type::<BladeAttachment>()
+            .register_type::<BladeAttachments>()
+            .register_type::<GrassClock>()
+            .register_type::<grass_wind::WindModel>()
+            .register_type::<grass_wind::WindNoise>()
+            .register_type::<grass_wind::NoiseLayer>()
+            .register_type::<grass_wind::Influence>()
+            .register_type::<grass_wind::WindRegion>()
+            .register_type::<grass_wind::RegionShape>()
+            .register_type::<GrassWindSettings>()
+            .register_type::<Solver>()
+            .insert_resource(GrassWindSchedule(self.schedule))
+            .init_resource::<GrassClock>()
+            .init_resource::<GrassWindSettings>()
+            .init_resource::<WindFrame>()
+            .configure_sets(
+                self.schedule,
+                (
+                    GrassWindSystems::Winds,
+                    GrassWindSystems::Poses,
+                    GrassWindSystems::Attachments,
+                )
+                    .chain()
+                    .after(TransformSystems::Propagate),
+            )
+            .add_systems(
+                self.schedule,
+                (
+                    update_wind_frame.in_set(GrassWindSystems::Winds),
+                    (prepare_blades, update_poses)
+                        .chain()
+                        .in_set(GrassWindSystems::Poses),
+                    follow_blades.in_set(GrassWindSystems::Attachments),
+                ),
+            );
+    }
+}
+
+/// The plugin's system sets, in the order they run. All run after
+/// [`TransformSystems::Propagate`].
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum GrassWindSystems {
+    /// Reads the clock and every [`Wind`], and tabulates each wind's hashes for the tick
+    /// into [`WindFrame`].
+    Winds,
+    /// Takes in changed [`Blade`]s (checks them, reports faults, caches their
+    /// constants), then writes every [`BladePose`] that needs it, in parallel.
+    Poses,
+    /// Moves every [`BladeAttachment`] to its point on its blade.
+    Attachments,
+}
