@@ -1,0 +1,115 @@
+//! What the panel's controls do, as functions of the world: public, so they can be
+//! tested or scripted without a panel.
+
+use std::path::{Path, PathBuf};
+
+use bevy::prelude::*;
+use bevy_grass_wind::patch::InPatch;
+use bevy_grass_wind::presets::{BladeSettings, GrassPreset, PresetError};
+use bevy_grass_wind::{Blade, GrassClock, WindFrame, WindModel};
+
+/// Which blades the Blades section changes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BladeTarget {
+    /// Every blade.
+    #[default]
+    All,
+    /// The blades drawn in the same patch as the picked blade.
+    Field,
+    /// The picked blade alone.
+    Picked,
+}
+
+/// The wind's direction as a compass angle in degrees: 0 along +X, 90 along +Z.
+pub fn direction_degrees(wind: &WindModel) -> f64 {
+    f64::from(wind.direction.z.atan2(wind.direction.x).to_degrees())
+}
+
+/// Points the wind at `degrees` (0 along +X, 90 along +Z), keeping it horizontal.
+pub fn set_direction_degrees(wind: &mut WindModel, degrees: f64) {
+    let r = degrees.to_radians() as f32;
+    wind.direction = Vec3::new(r.cos(), 0.0, r.sin());
+}
+
+/// Gives `blade`'s height, segments, influence and stiffness to the blades `target`
+/// names (`picked`: the picked blade, for `Field` and `Picked`). Returns how many
+/// blades changed.
+pub fn apply_blade_settings(
+    world: &mut World,
+    target: BladeTarget,
+    picked: Option<Entity>,
+    blade: &Blade,
+) -> usize {
+    let field = picked.and_then(|p| world.get::<InPatch>(p).map(|i| i.0));
+    let mut q = world.query::<(Entity, &mut Blade, Option<&InPatch>)>();
+    let mut changed = 0;
+    for (entity, mut b, patch) in q.iter_mut(world) {
+        let chosen = match target {
+            BladeTarget::All => true,
+            BladeTarget::Field => field.is_some() && patch.map(|p| p.0) == field,
+            BladeTarget::Picked => Some(entity) == picked,
+        };
+        if chosen && *b != *blade {
+            *b = blade.clone();
+            changed += 1;
+        }
+    }
+    changed
+}
+
+/// The wind's time now, as the plugin computes it from its clock (the last tick's time
+/// while the clock holds a value that is not finite).
+pub fn wind_time(world: &World) -> f64 {
+    let elapsed = world.resource::<Time<Virtual>>().elapsed_secs_f64();
+    world
+        .resource::<GrassClock>()
+        .seconds(elapsed)
+        .unwrap_or_else(|| world.resource::<WindFrame>().time())
+}
+
+/// Moves the wind's time to `t` (pause and speed still apply from there).
+pub fn scrub_to(world: &mut World, t: f64) {
+    let elapsed = world.resource::<Time<Virtual>>().elapsed_secs_f64();
+    let mut clock = world.resource_mut::<GrassClock>();
+    *clock = match *clock {
+        GrassClock::Manual(_) => GrassClock::Manual(t),
+        _ => GrassClock::Offset(t - elapsed),
+    };
+}
+
+/// Moves the wind's time on by `dt` seconds: one step while paused.
+pub fn step_time(world: &mut World, dt: f64) {
+    let t = wind_time(world);
+    scrub_to(world, t + dt);
+}
+
+/// The `.ron` files of `dir`, sorted.
+pub fn preset_files(dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        .collect();
+    files.sort();
+    files
+}
+
+/// Loads the preset file at `path` and applies it; on error nothing changes. Returns
+/// the settings in use before it, which applied again revert the load.
+pub fn load_preset(world: &mut World, path: &Path) -> Result<GrassPreset, PresetError> {
+    let preset = GrassPreset::load_file(path)?;
+    let before = GrassPreset::capture(world, BladeSettings::default());
+    preset.apply(world);
+    Ok(before)
+}
+
+/// Writes the world's global winds and `blades` to `path`.
+pub fn save_preset(
+    world: &mut World,
+    path: &Path,
+    blades: BladeSettings,
+) -> Result<(), PresetError> {
+    GrassPreset::capture(world, blades).save_file(path)
+}

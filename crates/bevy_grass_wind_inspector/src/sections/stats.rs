@@ -1,0 +1,28 @@
+//! The Stats section: blades, segments, winds, the plugin's time per tick, frame time.
+
+use bevy::prelude::*;
+use bevy_egui::egui;
+use bevy_grass_wind::{BladePose, WindFrame};
+
+use crate::state::PluginTiming;
+
+pub(crate) fn show(ui: &mut egui::Ui, world: &mut World) {
+    let mut q = world.query::<&BladePose>();
+    let (blades, segments) = q
+        .iter(world)
+        .fold((0usize, 0usize), |(b, s), p| (b + 1, s + p.segment_count()));
+    let timing = world.resource::<PluginTiming>().smoothed;
+    let frame = world.resource::<Time<Real>>().delta_secs_f64();
+    let winds = world.resource::<WindFrame>().winds().len();
+    ui.label(format!("blades: {blades} on the CPU, 0 on the GPU"));
+    ui.label(format!("segments: {segments}"));
+    ui.label(format!("winds in use: {winds}"));
+    ui.label(format!("plugin systems: {:.3} ms per tick", timing * 1e3));
+    if timing > 0.0 {
+        ui.label(format!(
+            "{:.1} M segments per second",
+            segments as f64 / timing / 1e6
+        ));
+    }
+    ui.label(format!("frame: {:.1} ms", frame * 1e3));
+}
