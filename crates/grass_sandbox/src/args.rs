@@ -1,0 +1,100 @@
+//! The command line: flags, their checks, and what the machine offers (a display, a
+//! Vulkan driver).
+
+use std::path::PathBuf;
+
+use clap::Parser;
+
+/// A field of grass in the wind.
+#[derive(Debug, Parser)]
+#[command(name = "grass-sandbox", version, about)]
+pub struct Args {
+    /// Number of blades in the field.
+    #[arg(long, value_name = "N", default_value = "6000", value_parser = parse_blades)]
+    pub blades: usize,
+    /// The wind's time at start, in seconds (may be negative).
+    #[arg(long, value_name = "T", default_value = "0", allow_hyphen_values = true,
+          value_parser = parse_time)]
+    pub start_time: f64,
+    /// Start with time paused (P toggles).
+    #[arg(long)]
+    pub paused: bool,
+    /// Render `--frames` frames, save a PNG here and exit. Offscreen when there is no
+    /// display (or with `--offscreen`).
+    #[arg(long, value_name = "PATH")]
+    pub screenshot: Option<PathBuf>,
+    /// Frames to render before the screenshot (1/60 s of wind time each).
+    #[arg(long, value_name = "K", default_value = "10", value_parser = parse_frames)]
+    pub frames: u32,
+    /// With `--screenshot`, render offscreen even when a display is present.
+    #[arg(long)]
+    pub offscreen: bool,
+    /// Apply this preset (RON, as in `assets/presets/`) at start.
+    #[arg(long, value_name = "FILE")]
+    pub preset: Option<PathBuf>,
+    /// Start with the tuning panel closed.
+    #[arg(long)]
+    pub no_panel: bool,
+}
+
+fn parse_blades(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(n) if n <= 1_000_000 => Ok(n),
+        _ => Err(format!(
+            "blades = {s} is invalid: must be an integer in 0..=1000000"
+        )),
+    }
+}
+
+fn parse_time(s: &str) -> Result<f64, String> {
+    let t: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("start-time = {s} is invalid: must be a finite number"))?;
+    bevy_grass_wind::grass_wind::check::check_time(t)
+        .map_err(|e| format!("start-time = {s} is invalid: {}", e.limit))
+}
+
+fn parse_frames(s: &str) -> Result<u32, String> {
+    match s.parse::<u32>() {
+        Ok(k) if (1..=100_000).contains(&k) => Ok(k),
+        _ => Err(format!(
+            "frames = {s} is invalid: must be an integer in 1..=100000"
+        )),
+    }
+}
+
+/// The presets folder: the workspace's when run from it, else `assets/presets`.
+pub fn presets_dir() -> PathBuf {
+    let here = PathBuf::from("assets/presets");
+    if here.is_dir() {
+        return here;
+    }
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/presets")
+}
+
+pub fn has_display() -> bool {
+    ["DISPLAY", "WAYLAND_DISPLAY"]
+        .iter()
+        .any(|v| std::env::var_os(v).is_some_and(|s| !s.is_empty()))
+}
+
+/// Whether a Vulkan driver is installed (its ICD manifest), or one is named by hand.
+pub fn has_vulkan_driver() -> bool {
+    if ["VK_ICD_FILENAMES", "VK_DRIVER_FILES"]
+        .iter()
+        .any(|v| std::env::var_os(v).is_some())
+    {
+        return true;
+    }
+    [
+        "/usr/share/vulkan/icd.d",
+        "/etc/vulkan/icd.d",
+        "/usr/local/share/vulkan/icd.d",
+    ]
+    .iter()
+    .filter_map(|d| std::fs::read_dir(d).ok())
+    .flatten()
+    .flatten()
+    .any(|e| e.path().extension().is_some_and(|x| x == "json"))
+}

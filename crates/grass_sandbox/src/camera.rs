@@ -1,0 +1,141 @@
+//! The camera: an orbit around a focus (drag, wheel, WASD, Q/E), to the window or, for
+//! screenshots without a display, to an image.
+
+use bevy::camera::RenderTarget;
+use bevy::input::mouse::{AccumulatedMouseMotion, AccumulatedMouseScroll};
+use bevy::prelude::*;
+use bevy::render::render_resource::TextureFormat;
+use bevy_egui::input::EguiWantsInput;
+
+/// The size of the window, and of the offscreen image.
+pub const WIDTH: u32 = 1280;
+/// See [`WIDTH`].
+pub const HEIGHT: u32 = 720;
+
+/// Spawns the orbiting camera; `offscreen` renders it to an image ([`OffscreenTarget`]).
+pub struct CameraPlugin {
+    pub offscreen: bool,
+}
+
+impl Plugin for CameraPlugin {
+    fn build(&self, app: &mut App) {
+        let offscreen = self.offscreen;
+        app.init_resource::<OrbitCamera>()
+            .add_systems(
+                Startup,
+                move |commands: Commands, orbit: Res<OrbitCamera>, images: ResMut<Assets<Image>>| {
+                    spawn_camera(commands, orbit, images, offscreen);
+                },
+            )
+            .add_systems(
+                Update,
+                orbit_camera.run_if(keyboard_is_free),
+            );
+    }
+}
+
+/// Whether the keys are the scene's: the panel (if there is one) is not typing.
+pub fn keyboard_is_free(egui: Option<Res<EguiWantsInput>>) -> bool {
+    egui.is_none_or(|e| !e.wants_any_keyboard_input())
+}
+
+/// The image the camera renders to when offscreen.
+#[derive(Resource)]
+pub struct OffscreenTarget(pub Handle<Image>);
+
+#[derive(Resource)]
+pub struct OrbitCamera {
+    pub focus: Vec3,
+    pub yaw: f32,
+    pub pitch: f32,
+    pub distance: f32,
+}
+
+impl Default for OrbitCamera {
+    fn default() -> Self {
+        Self {
+            focus: Vec3::new(0.0, 0.3, 0.0),
+            yaw: -0.6,
+            pitch: 0.32,
+            distance: 11.0,
+        }
+    }
+}
+
+impl OrbitCamera {
+    pub fn transform(&self) -> Transform {
+        let rotation = Quat::from_euler(EulerRot::YXZ, self.yaw, -self.pitch, 0.0);
+        let eye = self.focus + rotation * Vec3::new(0.0, 0.0, self.distance);
+        Transform::from_translation(eye).looking_at(self.focus, Vec3::Y)
+    }
+}
+
+#[derive(Component)]
+pub struct MainCamera;
+
+fn spawn_camera(
+    mut commands: Commands,
+    orbit: Res<OrbitCamera>,
+    mut images: ResMut<Assets<Image>>,
+    offscreen: bool,
+) {
+    let mut camera = commands.spawn((Camera3d::default(), orbit.transform(), MainCamera));
+    if offscreen {
+        let image = Image::new_target_texture(
+            WIDTH,
+            HEIGHT,
+            TextureFormat::Rgba8Unorm,
+            Some(TextureFormat::Rgba8UnormSrgb),
+        );
+        let handle = images.add(image);
+        camera.insert(RenderTarget::Image(handle.clone().into()));
+        commands.insert_resource(OffscreenTarget(handle));
+    }
+}
+
+fn orbit_camera(
+    mut orbit: ResMut<OrbitCamera>,
+    buttons: Res<ButtonInput<MouseButton>>,
+    keys: Res<ButtonInput<KeyCode>>,
+    motion: Res<AccumulatedMouseMotion>,
+    scroll: Res<AccumulatedMouseScroll>,
+    real: Res<Time<Real>>,
+    mut cameras: Query<&mut Transform, With<MainCamera>>,
+) {
+    let dt = real.delta_secs();
+    if buttons.pressed(MouseButton::Left) || buttons.pressed(MouseButton::Right) {
+        orbit.yaw -= motion.delta.x * 0.005;
+        orbit.pitch = (orbit.pitch + motion.delta.y * 0.005).clamp(0.05, 1.45);
+    }
+    orbit.distance = (orbit.distance * (1.0 - scroll.delta.y * 0.1)).clamp(1.5, 80.0);
+    let forward = Vec3::new(-orbit.yaw.sin(), 0.0, -orbit.yaw.cos());
+    let right = Vec3::new(-forward.z, 0.0, forward.x);
+    let mut step = Vec3::ZERO;
+    for (key, dir) in [
+        (KeyCode::KeyW, forward),
+        (KeyCode::ArrowUp, forward),
+        (KeyCode::KeyS, -forward),
+        (KeyCode::ArrowDown, -forward),
+        (KeyCode::KeyD, right),
+        (KeyCode::ArrowRight, right),
+        (KeyCode::KeyA, -right),
+        (KeyCode::ArrowLeft, -right),
+    ] {
+        if keys.pressed(key) {
+            step += dir;
+        }
+    }
+    let speed = orbit.distance * 0.6;
+    orbit.focus += step.normalize_or_zero() * speed * dt;
+    if keys.pressed(KeyCode::KeyQ) {
+        orbit.yaw += dt;
+    }
+    if keys.pressed(KeyCode::KeyE) {
+        orbit.yaw -= dt;
+    }
+    if orbit.is_changed() {
+        for mut t in &mut cameras {
+            *t = orbit.transform();
+        }
+    }
+}

@@ -1,0 +1,107 @@
+//! The help line and the frame-time readout over the scene, and the keys for time
+//! (P, [ and ]) and for quitting (Esc).
+
+use bevy::diagnostic::{DiagnosticsStore, FrameTimeDiagnosticsPlugin};
+use bevy::prelude::*;
+use bevy_grass_wind::WindFrame;
+
+use crate::camera::{MainCamera, keyboard_is_free};
+use crate::scene::Sandbox;
+
+const HELP: &str = "drag: orbit | wheel: zoom | WASD: move | G: gust | F: fan on/off | P: pause | [ ]: slower/faster | Esc: quit";
+
+/// The text over the scene and the keys for time.
+pub struct HudPlugin;
+
+impl Plugin for HudPlugin {
+    fn build(&self, app: &mut App) {
+        app.add_plugins(FrameTimeDiagnosticsPlugin::default())
+            .add_systems(PostStartup, spawn_hud)
+            .add_systems(
+                Update,
+                (
+                    time_keys.run_if(keyboard_is_free),
+                    frame_time_readout,
+                ),
+            );
+    }
+}
+
+#[derive(Component)]
+struct FrameTimeText;
+
+/// The help line and the readout, drawn over the main camera's view.
+fn spawn_hud(mut commands: Commands, sandbox: Res<Sandbox>, camera: Single<Entity, With<MainCamera>>) {
+    // Help line and frame time.
+    commands
+        .spawn((
+            Node {
+                position_type: PositionType::Absolute,
+                left: Val::Px(10.0),
+                top: Val::Px(8.0),
+                flex_direction: FlexDirection::Column,
+                ..default()
+            },
+            UiTargetCamera(*camera),
+        ))
+        .with_children(|ui| {
+            ui.spawn((
+                Text::new(HELP),
+                TextFont::from_font_size(15.0),
+                TextColor(Color::WHITE),
+            ));
+            ui.spawn((
+                FrameTimeText,
+                Text::new(format!("{} blades", sandbox.blades)),
+                TextFont::from_font_size(15.0),
+                TextColor(Color::WHITE),
+            ));
+        });
+}
+/// P pauses, [ and ] halve and double the speed of time, Esc quits.
+fn time_keys(
+    keys: Res<ButtonInput<KeyCode>>,
+    mut time: ResMut<Time<Virtual>>,
+    mut exit: MessageWriter<AppExit>,
+) {
+    if keys.just_pressed(KeyCode::KeyP) {
+        if time.is_paused() {
+            time.unpause();
+        } else {
+            time.pause();
+        }
+    }
+    if keys.just_pressed(KeyCode::BracketLeft) {
+        let speed = (time.relative_speed_f64() * 0.5).max(1.0 / 16.0);
+        time.set_relative_speed_f64(speed);
+    }
+    if keys.just_pressed(KeyCode::BracketRight) {
+        let speed = (time.relative_speed_f64() * 2.0).min(16.0);
+        time.set_relative_speed_f64(speed);
+    }
+    if keys.just_pressed(KeyCode::Escape) {
+        exit.write(AppExit::Success);
+    }
+}
+
+fn frame_time_readout(
+    diagnostics: Res<DiagnosticsStore>,
+    sandbox: Res<Sandbox>,
+    time: Res<Time<Virtual>>,
+    frame: Res<WindFrame>,
+    mut texts: Query<&mut Text, With<FrameTimeText>>,
+) {
+    let ms = diagnostics
+        .get(&FrameTimeDiagnosticsPlugin::FRAME_TIME)
+        .and_then(|d| d.smoothed())
+        .unwrap_or(0.0);
+    let t = frame.time();
+    let state = if time.is_paused() { " (paused)" } else { "" };
+    for mut text in &mut texts {
+        text.0 = format!(
+            "{} blades | frame {ms:.1} ms | wind time {t:.2} s x{:.2}{state}",
+            sandbox.blades,
+            time.relative_speed_f64()
+        );
+    }
+}

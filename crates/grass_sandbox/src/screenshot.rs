@@ -1,0 +1,119 @@
+//! `--screenshot`: render a fixed number of frames once the pipelines are compiled, save
+//! the view as a PNG, and exit.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use bevy::prelude::*;
+use bevy::render::render_resource::PipelineCache;
+use bevy::render::view::screenshot::{Screenshot, save_to_disk};
+use bevy::render::{Render, RenderApp, RenderSystems};
+use bevy::time::TimeUpdateStrategy;
+
+use crate::camera::OffscreenTarget;
+
+/// Takes the screenshot to `path` after `frames` frames.
+pub struct ScreenshotPlugin {
+    pub path: PathBuf,
+    pub frames: u32,
+    /// Whether time starts paused (it stays so after the pipelines are ready).
+    pub paused: bool,
+}
+
+impl Plugin for ScreenshotPlugin {
+    fn build(&self, app: &mut App) {
+        // Screenshots step time by exactly 1/60 s a frame, so a picture shows the wind
+        // at start-time + frames/60 s whatever the machine's speed. Time stands still
+        // until the renderer has compiled its pipelines (slow on a software driver), so
+        // the counted frames are drawn in full.
+        let ready = RenderReady::default();
+        app.sub_app_mut(RenderApp)
+            .insert_resource(ready.clone())
+            .add_systems(Render, watch_pipelines.in_set(RenderSystems::Cleanup));
+        app.insert_resource(ready)
+            .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
+                1.0 / 60.0,
+            )))
+            .insert_resource(ScreenshotPlan {
+                path: self.path.clone(),
+                frames: self.frames,
+                frame: 0,
+                taken: false,
+                waited: 0,
+                warming: 0,
+                paused: self.paused,
+            })
+            .add_systems(Last, take_screenshot);
+    }
+}
+
+/// The frames still to draw before the screenshot, and what happened since.
+#[derive(Resource)]
+struct ScreenshotPlan {
+    path: PathBuf,
+    frames: u32,
+    frame: u32,
+    taken: bool,
+    waited: u32,
+    warming: u32,
+    paused: bool,
+}
+
+/// Set by the render world once no pipeline has been waiting to compile for a few
+/// frames.
+#[derive(Resource, Clone, Default)]
+struct RenderReady(Arc<AtomicBool>);
+
+fn watch_pipelines(cache: Res<PipelineCache>, ready: Res<RenderReady>, mut calm: Local<u32>) {
+    if cache.waiting_pipelines().next().is_none() {
+        *calm += 1;
+    } else {
+        *calm = 0;
+    }
+    ready.0.store(*calm >= 3, Ordering::Relaxed);
+}
+
+/// After `frames` frames, capture the camera's view and exit once it is written.
+fn take_screenshot(
+    mut commands: Commands,
+    mut plan: ResMut<ScreenshotPlan>,
+    ready: Res<RenderReady>,
+    mut time: ResMut<Time<Virtual>>,
+    target: Option<Res<OffscreenTarget>>,
+    mut exit: MessageWriter<AppExit>,
+) {
+    if plan.frame == 0 && plan.warming < 1200 && !ready.0.load(Ordering::Relaxed) {
+        // Still compiling pipelines: hold the wind's time.
+        plan.warming += 1;
+        time.pause();
+        return;
+    }
+    if plan.frame == 0 && !plan.paused {
+        time.unpause();
+    }
+    plan.frame += 1;
+    if !plan.taken && plan.frame >= plan.frames {
+        let shot = match &target {
+            Some(target) => Screenshot::image(target.0.clone()),
+            None => Screenshot::primary_window(),
+        };
+        let _ = std::fs::remove_file(&plan.path);
+        commands
+            .spawn(shot)
+            .observe(save_to_disk(plan.path.clone()));
+        plan.taken = true;
+    } else if plan.taken {
+        plan.waited += 1;
+        if plan.path.exists() {
+            // The file appears when it is written; one more frame lets the writer finish.
+            if plan.waited > 2 {
+                exit.write(AppExit::Success);
+            }
+        } else if plan.waited > 600 {
+            error!("the screenshot was not written after 600 frames");
+            exit.write(AppExit::from_code(3));
+        }
+    }
+}
