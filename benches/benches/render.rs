@@ -4,7 +4,7 @@
 
 use bevy::prelude::*;
 use bevy_grass_wind::prelude::*;
-use bevy_grass_wind::render::{GrassPatch, GrassRenderPlugin, Scatter};
+use bevy_grass_wind::patch::{GrassPatch, GrassPatchPlugin, Scatter};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 
 fn field_app(blades: usize, meshes: bool) -> App {
@@ -18,7 +18,7 @@ fn field_app(blades: usize, meshes: bool) -> App {
     .init_asset::<Mesh>()
     .init_asset::<StandardMaterial>();
     if meshes {
-        app.add_plugins(GrassRenderPlugin);
+        app.add_plugins(GrassPatchPlugin);
     }
     app.world_mut().spawn(Wind::default());
     let patch = app.world_mut().spawn(GrassPatch::default()).id();

@@ -6,8 +6,8 @@ use std::time::Duration;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 
-pub mod oracle;
-pub use oracle::*;
+pub use grass_wind_oracle as oracle;
+pub use grass_wind_oracle::*;
 
 /// World joints of an upright blade at `root` bent by `b` along the unit horizontal `d`.
 pub fn joints_world(root: Vec3, d: Vec3, up: Vec3, joints: &[(f64, f64)]) -> Vec<Vec3> {

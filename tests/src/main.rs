@@ -5,3 +5,4 @@ mod inspector;
 mod meshes;
 mod plugin;
 mod presets;
+mod systems;

@@ -4,7 +4,7 @@
 use bevy::mesh::{Indices, VertexAttributeValues};
 use bevy::prelude::*;
 use bevy_grass_wind::prelude::*;
-use bevy_grass_wind::render::{BladeLook, GrassPatch, GrassRenderPlugin, InPatch};
+use bevy_grass_wind::patch::{BladeLook, GrassPatch, GrassPatchPlugin, InPatch, PatchBlades};
 use grass_wind_tests::*;
 
 fn app() -> App {
@@ -15,7 +15,7 @@ fn app() -> App {
         TransformPlugin,
         AssetPlugin::default(),
         GrassWindPlugin::default(),
-        GrassRenderPlugin,
+        GrassPatchPlugin,
     ))
     .init_asset::<Mesh>()
     .init_asset::<StandardMaterial>()
@@ -251,4 +251,60 @@ fn thousands_of_ribbons_written_in_parallel_runs_match_their_poses() {
         .segments = 9;
     app.update();
     check(&app, patch, &blades);
+}
+
+#[test]
+fn membership_is_bevys_and_the_patch_follows_the_plugins_schedule() {
+    // The grass plugin in `Update`, the patch plugin added before it: the mesh is still
+    // written after the poses, in `Update`.
+    init_pools();
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        TransformPlugin,
+        AssetPlugin::default(),
+        GrassPatchPlugin,
+        GrassWindPlugin::new(Update),
+    ))
+    .init_asset::<Mesh>()
+    .init_asset::<StandardMaterial>();
+    app.finish();
+    app.cleanup();
+    app.world_mut().spawn(Wind::default());
+    let patch = app.world_mut().spawn(GrassPatch::default()).id();
+    let blades: Vec<Entity> = (0..4)
+        .map(|i| {
+            app.world_mut()
+                .spawn((
+                    Blade::new(1.0, 3),
+                    Transform::from_xyz(i as f32, 0.0, 0.0),
+                    InPatch(patch),
+                ))
+                .id()
+        })
+        .collect();
+    app.update();
+    app.update();
+    let members = |app: &App| {
+        app.world()
+            .get::<PatchBlades>(patch)
+            .map(|m| m.entities().to_vec())
+    };
+    assert_eq!(members(&app), Some(blades.clone()), "in the order they joined");
+    check(&app, patch, &blades);
+
+    // A despawned blade leaves the patch; the last one leaving empties the mesh.
+    app.world_mut().despawn(blades[1]);
+    app.update();
+    assert_eq!(
+        members(&app),
+        Some(vec![blades[0], blades[2], blades[3]])
+    );
+    check(&app, patch, &[blades[0], blades[2], blades[3]]);
+    for &e in &[blades[0], blades[2], blades[3]] {
+        app.world_mut().entity_mut(e).remove::<InPatch>();
+    }
+    app.update();
+    assert_eq!(members(&app), None);
+    assert_eq!(attribute3(mesh_of(&app, patch), Mesh::ATTRIBUTE_POSITION).len(), 0);
 }

@@ -44,11 +44,9 @@ fn a_value_out_of_range_names_its_line() {
     let text = "(\n    winds: [\n        (\n            strength: 2.5,\n        ),\n    ],\n)\n";
     match GrassPreset::from_ron(text, "bad.ron") {
         Err(PresetError::Parse {
-            file,
-            line,
-            message,
-            ..
+            file, line, source, ..
         }) => {
+            let message = source.to_string();
             assert_eq!(file, "bad.ron");
             assert_eq!(line, 4, "{message}");
             assert!(
@@ -62,7 +60,8 @@ fn a_value_out_of_range_names_its_line() {
     }
     let text = "(\n    winds: [(noise: (layers: [(weight: 0.5, step: 0.0)]))],\n)\n";
     match GrassPreset::from_ron(text, "step.ron") {
-        Err(PresetError::Parse { line, message, .. }) => {
+        Err(PresetError::Parse { line, source, .. }) => {
+            let message = source.to_string();
             assert_eq!(line, 2);
             assert!(message.contains("step"), "{message}");
         }
@@ -70,7 +69,8 @@ fn a_value_out_of_range_names_its_line() {
     }
     let text = "(\n    winds: [],\n    blades: (segments: Some(0)),\n)\n";
     match GrassPreset::from_ron(text, "n.ron") {
-        Err(PresetError::Parse { line, message, .. }) => {
+        Err(PresetError::Parse { line, source, .. }) => {
+            let message = source.to_string();
             assert_eq!(line, 3);
             assert!(message.contains("segments"), "{message}");
         }
@@ -184,4 +184,24 @@ fn a_broken_preset_asset_keeps_the_settings_and_reports_the_line() {
         std::thread::sleep(std::time::Duration::from_millis(2));
     }
     panic!("gusty was not applied");
+}
+
+#[test]
+fn errors_keep_their_cause() {
+    use std::error::Error as _;
+    match GrassPreset::load_file("no/such/preset.ron") {
+        Err(PresetError::Io { file, source }) => {
+            assert_eq!(file, "no/such/preset.ron");
+            assert_eq!(source.kind(), std::io::ErrorKind::NotFound);
+        }
+        other => panic!("expected an io error, got {other:?}"),
+    }
+    let e = GrassPreset::from_ron("(winds: [(direction: (0.0, 1.0, 0.0))])", "dir.ron")
+        .expect_err("a vertical wind");
+    assert_eq!(e.file(), "dir.ron");
+    let cause = e.source().expect("the model's error is kept");
+    let model = cause
+        .downcast_ref::<grass_wind::ModelError>()
+        .expect("a ModelError");
+    assert_eq!(model.field, "winds[0].direction");
 }

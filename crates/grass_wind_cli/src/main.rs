@@ -10,13 +10,18 @@
 use std::io::{self, BufWriter, Write};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use bevy_grass_wind::headless::{GridOptions, grid_app};
 use bevy_grass_wind::presets::GrassPreset;
 use bevy_grass_wind::{Solver, WindModel};
 use clap::{Args, Parser, Subcommand};
-use grass_wind::{BladeShape, Influence, MAX_SEGMENTS, WindNoise, wind_value};
+use grass_wind::check::{
+    check_exponent, check_height, check_segments, check_strength, check_time,
+};
+use grass_wind::{BladeShape, Influence, MAX_SEGMENTS, ModelError, WindNoise, wind_value};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
 
 /// The most rows `grass-wind wind` prints.
 const MAX_ROWS: u64 = 10_000_000;
@@ -117,42 +122,38 @@ fn parse_f64(name: &str, s: &str) -> Result<f64, String> {
         .map_err(|_| format!("{name} = {s} is not a number"))
 }
 
+/// The message of a value typed as `s` that a model check refused: the check's field
+/// and limit, the value as typed.
+fn invalid(s: &str, e: ModelError) -> String {
+    format!("{} = {s} is invalid: {}", e.field, e.limit)
+}
+
+/// An `f64` typed as `s` as an `f32`, for a check of `f32` (a value past `f32`'s range
+/// becomes infinite, which the checks refuse).
+fn narrow(v: f64) -> f32 {
+    v as f32
+}
+
 fn parse_time(s: &str) -> Result<f64, String> {
-    let t = parse_f64("time", s)?;
-    if t.is_finite() {
-        Ok(t)
-    } else {
-        Err(format!("time = {s} is invalid: must be finite"))
-    }
+    check_time(parse_f64("time", s)?).map_err(|e| invalid(s, e))
 }
 
 fn parse_height(s: &str) -> Result<f32, String> {
-    let h = parse_f64("height", s)?;
-    if h.is_finite() && h > 0.0 && h <= f64::from(f32::MAX) {
-        Ok(h as f32)
-    } else {
-        Err(format!("height = {s} is invalid: must be finite and > 0"))
-    }
+    check_height(narrow(parse_f64("height", s)?)).map_err(|e| invalid(s, e))
 }
 
 fn parse_segments(s: &str) -> Result<u32, String> {
-    let limit = || format!("segments = {s} is invalid: must be an integer in 1..={MAX_SEGMENTS}");
+    let limit = || format!("segments = {s} is invalid: must be in 1..={MAX_SEGMENTS}");
     let n: i64 = s.trim().parse().map_err(|_| limit())?;
-    u32::try_from(n)
-        .ok()
-        .and_then(|n| grass_wind::check_segments(n).ok())
-        .ok_or_else(limit)
+    let n = u32::try_from(n).map_err(|_| limit())?;
+    check_segments(n).map_err(|e| invalid(s, e))
 }
 
 fn parse_strength(s: &str) -> Result<f64, String> {
-    let v = parse_f64("strength", s)?;
-    if (0.0..=1.0).contains(&v) {
-        Ok(v)
-    } else {
-        Err(format!("strength = {s} is invalid: must be in [0, 1]"))
-    }
+    check_strength(parse_f64("strength", s)?).map_err(|e| invalid(s, e))
 }
 
+/// The time between rows of `grass-wind wind`: finite and > 0.
 fn parse_step(s: &str) -> Result<f64, String> {
     let v = parse_f64("step", s)?;
     if v.is_finite() && v > 0.0 {
@@ -163,14 +164,9 @@ fn parse_step(s: &str) -> Result<f64, String> {
 }
 
 fn parse_influence(s: &str) -> Result<Influence, String> {
-    let bad_p = |p: &str| format!("influence p = {p} is invalid: must be finite and > 0");
     let exponent = |p: &str| -> Result<f32, String> {
-        let v: f64 = p.trim().parse().map_err(|_| bad_p(p))?;
-        if v.is_finite() && v > 0.0 && v <= f64::from(f32::MAX) {
-            Ok(v as f32)
-        } else {
-            Err(bad_p(p))
-        }
+        let v = parse_f64("influence.p", p)?;
+        check_exponent(narrow(v)).map_err(|e| invalid(p, e))
     };
     match s.split_once(':') {
         None if s == "linear" => Ok(Influence::Linear),
@@ -204,22 +200,27 @@ fn parse_threads(s: &str) -> Result<usize, String> {
 }
 
 fn parse_solver(s: &str) -> Result<Solver, String> {
-    match s {
-        "fast" => Ok(Solver::Fast),
-        "reference" => Ok(Solver::Reference),
-        _ => Err(format!(
-            "solver = {s} is unknown: must be fast or reference"
-        )),
-    }
+    s.parse::<Solver>().map_err(|e| e.to_string())
 }
 
 /// A fault to report: one line on stderr, exit status 2.
-struct Fault(String);
+enum Fault {
+    /// A value or a file that is wrong: the message says which and why.
+    Input(String),
+    /// The output could not be written.
+    Output(io::Error),
+}
+
+impl Fault {
+    fn input(message: impl Into<String>) -> Self {
+        Fault::Input(message.into())
+    }
+}
 
 /// The preset named by `--preset`, if any; a missing or broken file is a fault naming
 /// the file, the line and what was wrong.
 fn read_preset(path: Option<&PathBuf>) -> Result<Option<GrassPreset>, Fault> {
-    path.map(|p| GrassPreset::load_file(p).map_err(|e| Fault(e.to_string().replace('\n', " "))))
+    path.map(|p| GrassPreset::load_file(p).map_err(|e| Fault::input(e.to_string().replace('\n', " "))))
         .transpose()
 }
 
@@ -250,32 +251,52 @@ fn pose(args: &PoseArgs, out: &mut impl Write) -> Result<(), Fault> {
             .unwrap_or(Influence::Linear),
         settings.stiffness.unwrap_or(1.0),
     )
-    .map_err(|e| Fault(e.to_string()))?;
+    .map_err(|e| Fault::input(e.to_string()))?;
     let strength = args.strength.unwrap_or(wind.strength);
     let mut joints = vec![glam::DVec2::ZERO; blade.segments() as usize + 1];
     for &t in &args.times {
         let omega = wind.noise.omega(t);
         blade.reference_joints_into(wind_value(omega, wind.mean, strength), &mut joints);
-        let mut line = format!(
-            "{{\"time\":{},\"omega\":{},\"joints\":[",
-            json(t),
-            json(omega)
-        );
-        for (i, j) in joints.iter().enumerate() {
-            if i > 0 {
-                line.push(',');
-            }
-            line.push_str(&format!("[{},{}]", json(j.x), json(j.y)));
-        }
-        line.push_str("]}");
-        writeln!(out, "{line}").map_err(io_fault)?;
+        let line = PoseLine {
+            time: t,
+            omega,
+            joints: joints.iter().map(|j| [j.x, j.y]).collect(),
+        };
+        write_json(out, &line)?;
     }
     Ok(())
 }
 
+/// One line of `grass-wind pose`.
+#[derive(Serialize)]
+struct PoseLine {
+    time: f64,
+    omega: f64,
+    /// `[x, y]` in the model's 2-D coordinates, root first.
+    joints: Vec<[f64; 2]>,
+}
+
+/// The line of `grass-wind bench --json`.
+#[derive(Serialize)]
+struct BenchLine {
+    blades: usize,
+    segments: u32,
+    ticks: u32,
+    threads: usize,
+    solver: String,
+    seconds: f64,
+    segments_per_second: f64,
+}
+
+/// Writes `value` as one line of JSON.
+fn write_json(out: &mut impl Write, value: &impl Serialize) -> Result<(), Fault> {
+    serde_json::to_writer(&mut *out, value).map_err(|e| Fault::Output(e.into()))?;
+    writeln!(out).map_err(Fault::Output)
+}
+
 fn wind(args: &WindArgs, out: &mut impl Write) -> Result<(), Fault> {
     if args.to < args.from {
-        return Err(Fault(format!(
+        return Err(Fault::input(format!(
             "to = {} is invalid: must be >= from ({})",
             args.to, args.from
         )));
@@ -284,17 +305,17 @@ fn wind(args: &WindArgs, out: &mut impl Write) -> Result<(), Fault> {
     // a millionth of a step of the last row.
     let steps = ((args.to - args.from) / args.step + 1e-6).floor();
     if steps.is_nan() || steps >= MAX_ROWS as f64 {
-        return Err(Fault(format!(
+        return Err(Fault::input(format!(
             "step = {} is invalid: gives more than {MAX_ROWS} rows from {} to {}",
             args.step, args.from, args.to
         )));
     }
     let preset = read_preset(args.preset.as_ref())?;
     let wind = preset_wind(preset.as_ref()).noise;
-    writeln!(out, "t,omega").map_err(io_fault)?;
+    writeln!(out, "t,omega").map_err(Fault::Output)?;
     for k in 0..=steps as u64 {
         let t = args.from + k as f64 * args.step;
-        writeln!(out, "{},{}", json(t), json(wind.omega(t))).map_err(io_fault)?;
+        writeln!(out, "{},{}", number(t), number(wind.omega(t))).map_err(Fault::Output)?;
     }
     Ok(())
 }
@@ -311,92 +332,58 @@ fn bench(args: &BenchArgs, out: &mut impl Write) -> Result<(), Fault> {
         ..GridOptions::default()
     });
     app.update(); // warm-up: the blades' constants are prepared here
-    let mut progress = Progress::new(args.ticks);
+    let progress = progress_bar(args.ticks);
     let start = Instant::now();
-    for tick in 1..=args.ticks {
+    for _ in 0..args.ticks {
         app.update();
-        progress.show(tick, start);
+        progress.inc(1);
     }
     let seconds = start.elapsed().as_secs_f64();
-    progress.finish();
+    progress.finish_and_clear();
     let updates = args.blades as f64 * f64::from(args.segments) * f64::from(args.ticks);
     let per_second = updates / seconds;
-    let solver = match args.solver {
-        Solver::Fast => "fast",
-        Solver::Reference => "reference",
-    };
-    let line = if args.json {
-        format!(
-            "{{\"blades\":{},\"segments\":{},\"ticks\":{},\"threads\":{},\"solver\":\"{}\",\"seconds\":{},\"segments_per_second\":{}}}",
-            args.blades,
-            args.segments,
-            args.ticks,
-            threads,
-            solver,
-            json(seconds),
-            json(per_second)
-        )
-    } else {
-        format!(
-            "{} blades × {} segments, {} ticks on {} threads ({} solver): {:.3} s, {:.1} M segments/s, {:.3} ms per tick",
-            args.blades,
-            args.segments,
-            args.ticks,
-            threads,
-            solver,
-            seconds,
-            per_second / 1e6,
-            seconds * 1e3 / f64::from(args.ticks)
-        )
-    };
-    writeln!(out, "{line}").map_err(io_fault)
-}
-
-/// A progress bar on stderr, shown once a run has taken over a second.
-struct Progress {
-    total: u32,
-    shown: bool,
-}
-
-impl Progress {
-    fn new(total: u32) -> Self {
-        Self {
-            total,
-            shown: false,
-        }
-    }
-
-    fn show(&mut self, done: u32, start: Instant) {
-        let elapsed = start.elapsed().as_secs_f64();
-        if elapsed < 1.0 || (!done.is_multiple_of(4) && done != self.total) {
-            return;
-        }
-        let width = 30;
-        let filled = (u64::from(done) * width / u64::from(self.total)) as usize;
-        eprint!(
-            "\r[{}{}] {done}/{} ticks, {:.1} s",
-            "#".repeat(filled),
-            " ".repeat(width as usize - filled),
-            self.total,
-            elapsed
+    if args.json {
+        return write_json(
+            out,
+            &BenchLine {
+                blades: args.blades,
+                segments: args.segments,
+                ticks: args.ticks,
+                threads,
+                solver: args.solver.to_string(),
+                seconds,
+                segments_per_second: per_second,
+            },
         );
-        self.shown = true;
     }
+    writeln!(
+        out,
+        "{} blades × {} segments, {} ticks on {} threads ({} solver): {:.3} s, {:.1} M segments/s, {:.3} ms per tick",
+        args.blades,
+        args.segments,
+        args.ticks,
+        threads,
+        args.solver,
+        seconds,
+        per_second / 1e6,
+        seconds * 1e3 / f64::from(args.ticks)
+    )
+    .map_err(Fault::Output)
+}
 
-    fn finish(&self) {
-        if self.shown {
-            eprintln!();
-        }
+/// A bar of ticks on stderr (drawn only when stderr is a terminal).
+fn progress_bar(ticks: u32) -> ProgressBar {
+    let bar = ProgressBar::new(u64::from(ticks));
+    if let Ok(style) = ProgressStyle::with_template("[{bar:30}] {pos}/{len} ticks, {elapsed}") {
+        bar.set_style(style.progress_chars("#> "));
     }
+    bar.enable_steady_tick(Duration::from_millis(250));
+    bar
 }
 
 /// A finite f64 as the shortest text that reads back to the same value.
-fn json(v: f64) -> String {
+fn number(v: f64) -> String {
     format!("{v:?}")
-}
-
-fn io_fault(e: io::Error) -> Fault {
-    Fault(format!("cannot write the output: {e}"))
 }
 
 fn main() -> ExitCode {
@@ -427,13 +414,17 @@ fn main() -> ExitCode {
         Command::Wind(args) => wind(args, &mut out),
         Command::Bench(args) => bench(args, &mut out),
     }
-    .and_then(|()| out.flush().map_err(io_fault));
+    .and_then(|()| out.flush().map_err(Fault::Output));
     match result {
         Ok(()) => ExitCode::SUCCESS,
         // A closed pipe (`| head`) is the reader's choice, not a fault.
-        Err(Fault(msg)) if msg.contains("Broken pipe") => ExitCode::SUCCESS,
-        Err(Fault(msg)) => {
-            eprintln!("error: {msg}");
+        Err(Fault::Output(e)) if e.kind() == io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+        Err(Fault::Output(e)) => {
+            eprintln!("error: cannot write the output: {e}");
+            ExitCode::from(2)
+        }
+        Err(Fault::Input(message)) => {
+            eprintln!("error: {message}");
             ExitCode::from(2)
         }
     }
@@ -457,9 +448,17 @@ mod tests {
     }
 
     #[test]
-    fn json_numbers_round_trip() {
+    fn numbers_round_trip() {
         for v in [0.1, -2.5, 1e-7, 86400.5, 0.144884739272, -0.0, 1e300] {
-            assert_eq!(json(v).parse::<f64>(), Ok(v));
+            assert_eq!(number(v).parse::<f64>(), Ok(v));
         }
+    }
+
+    #[test]
+    fn solver_names_read_back() {
+        for solver in Solver::ALL {
+            assert_eq!(parse_solver(&solver.to_string()), Ok(solver));
+        }
+        assert!(parse_solver("quick").is_err());
     }
 }

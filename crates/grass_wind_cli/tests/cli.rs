@@ -1,12 +1,9 @@
 //! The `grass-wind` command, run as a user runs it, held to an independent
 //! implementation of MODEL.md.
 
-#[path = "../../../tests/src/oracle.rs"]
-mod oracle;
-
 use std::process::{Command, Output};
 
-use oracle::{Rng, joints_2d, omega};
+use grass_wind_oracle::{Rng, joints_2d, omega};
 
 fn run(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_grass-wind"))
@@ -343,6 +340,59 @@ fn a_broken_or_missing_preset_exits_2_naming_file_and_line() {
         assert_eq!(err.trim_end().lines().count(), 1, "{err}");
         for w in words {
             assert!(err.contains(w), "{err:?} should name {w:?}");
+        }
+    }
+}
+
+/// The command line, a preset and the API refuse the same bad value under the same
+/// field name and limit: the rule and its name are written once, in `grass_wind::check`.
+#[test]
+fn the_cli_a_preset_and_the_api_name_a_field_alike() {
+    use bevy_grass_wind::presets::GrassPreset;
+    use grass_wind::{BladeShape, Influence, WindModel};
+
+    let cases: [(&[&str], &str, grass_wind::ModelError); 4] = [
+        (
+            &["--strength", "1.5"],
+            "(winds: [(strength: 1.5)])",
+            WindModel::default()
+                .with_strength(1.5)
+                .validate()
+                .expect_err("strength 1.5"),
+        ),
+        (
+            &["--segments", "0"],
+            "(blades: (segments: Some(0)))",
+            BladeShape::new(1.0, 0).expect_err("0 segments"),
+        ),
+        (
+            &["--height", "0"],
+            "(blades: (height: Some(0.0)))",
+            BladeShape::new(0.0, 8).expect_err("height 0"),
+        ),
+        (
+            &["--influence", "power:0"],
+            "(blades: (influence: Some(Power(0.0))))",
+            Influence::Power(0.0).validate().expect_err("p = 0"),
+        ),
+    ];
+    for (flags, preset, api) in cases {
+        let named = format!("{} = ", api.field);
+        let mut args = vec!["pose", "--time", "1"];
+        args.extend_from_slice(flags);
+        let out = run(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let cli = String::from_utf8_lossy(&out.stderr);
+        let preset = GrassPreset::from_ron(preset, "p.ron")
+            .expect_err(preset)
+            .to_string();
+        for (what, message) in [("the CLI", cli.as_ref()), ("a preset", preset.as_str())] {
+            assert!(
+                message.contains(&named) && message.contains(&api.limit),
+                "{what} says {message:?}; the API names {:?} with {:?}",
+                api.field,
+                api.limit
+            );
         }
     }
 }

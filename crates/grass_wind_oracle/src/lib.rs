@@ -1,5 +1,6 @@
 //! The model of MODEL.md written again from its formulas, plainly and apart from the
-//! crates, for tests to hold them to. No Bevy here: the CLI's tests use it too.
+//! crates, for tests to hold them to: the integration tests and the CLI's tests use it.
+//! No Bevy and no glam here, so it shares no code with what it checks.
 
 /// Hash(j) = 2 · fract(sin(j · 127.1) · 43758.5453) − 1.
 pub fn hash(j: f64) -> f64 {
