@@ -3,8 +3,8 @@
 //! the plugin and the mesh rewrite, so the difference is the meshes' cost.
 
 use bevy::prelude::*;
-use bevy_grass_wind::prelude::*;
 use bevy_grass_wind::patch::{GrassPatch, GrassPatchPlugin, Scatter};
+use bevy_grass_wind::prelude::*;
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 
 fn field_app(blades: usize, meshes: bool) -> App {

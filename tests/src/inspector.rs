@@ -3,9 +3,9 @@
 use std::path::PathBuf;
 
 use bevy::prelude::*;
+use bevy_grass_wind::patch::InPatch;
 use bevy_grass_wind::prelude::*;
 use bevy_grass_wind::presets::{BladeSettings, GrassPreset};
-use bevy_grass_wind::patch::InPatch;
 use bevy_grass_wind_inspector::{
     BladeTarget, GrassWindInspectorPlugin, apply_blade_settings, direction_degrees, load_preset,
     save_preset, scrub_to, set_direction_degrees, step_time, wind_time,

@@ -1,6 +1,7 @@
 //! Integration tests across the crates, in one binary: headless apps of the plugin.
 
 mod alloc;
+mod gpu;
 mod inspector;
 mod meshes;
 mod plugin;

@@ -3,8 +3,8 @@
 
 use bevy::mesh::{Indices, VertexAttributeValues};
 use bevy::prelude::*;
-use bevy_grass_wind::prelude::*;
 use bevy_grass_wind::patch::{BladeLook, GrassPatch, GrassPatchPlugin, InPatch, PatchBlades};
+use bevy_grass_wind::prelude::*;
 use grass_wind_tests::*;
 
 fn app() -> App {
@@ -290,21 +290,25 @@ fn membership_is_bevys_and_the_patch_follows_the_plugins_schedule() {
             .get::<PatchBlades>(patch)
             .map(|m| m.entities().to_vec())
     };
-    assert_eq!(members(&app), Some(blades.clone()), "in the order they joined");
+    assert_eq!(
+        members(&app),
+        Some(blades.clone()),
+        "in the order they joined"
+    );
     check(&app, patch, &blades);
 
     // A despawned blade leaves the patch; the last one leaving empties the mesh.
     app.world_mut().despawn(blades[1]);
     app.update();
-    assert_eq!(
-        members(&app),
-        Some(vec![blades[0], blades[2], blades[3]])
-    );
+    assert_eq!(members(&app), Some(vec![blades[0], blades[2], blades[3]]));
     check(&app, patch, &[blades[0], blades[2], blades[3]]);
     for &e in &[blades[0], blades[2], blades[3]] {
         app.world_mut().entity_mut(e).remove::<InPatch>();
     }
     app.update();
     assert_eq!(members(&app), None);
-    assert_eq!(attribute3(mesh_of(&app, patch), Mesh::ATTRIBUTE_POSITION).len(), 0);
+    assert_eq!(
+        attribute3(mesh_of(&app, patch), Mesh::ATTRIBUTE_POSITION).len(),
+        0
+    );
 }

@@ -1,5 +1,6 @@
 //! The plugin in headless apps, held to an independent implementation of MODEL.md.
 
+use bevy::ecs::schedule::ScheduleLabel;
 use bevy::prelude::*;
 use bevy_grass_wind::prelude::*;
 use grass_wind_tests::*;
@@ -410,13 +411,23 @@ fn attachments_are_a_relationship_despawned_with_their_blade() {
         .world()
         .get::<bevy_grass_wind::BladeAttachments>(blade)
         .map(|a| a.entities().to_vec());
-    assert_eq!(listed, Some(flowers.clone()), "the blade lists its attachments");
+    assert_eq!(
+        listed,
+        Some(flowers.clone()),
+        "the blade lists its attachments"
+    );
     app.world_mut().despawn(blade);
     app.update();
     for flower in flowers {
-        assert!(app.world().get_entity(flower).is_err(), "despawned with the blade");
+        assert!(
+            app.world().get_entity(flower).is_err(),
+            "despawned with the blade"
+        );
     }
-    assert!(app.world().get_entity(elsewhere).is_ok(), "another blade's stays");
+    assert!(
+        app.world().get_entity(elsewhere).is_ok(),
+        "another blade's stays"
+    );
     let t = app.world().get::<Transform>(elsewhere).expect("moved");
     assert_eq!(Some(t.translation), pose(&app, other).tip());
 }
@@ -442,4 +453,3 @@ fn the_plugin_runs_in_the_schedule_it_is_given() {
     );
     assert_joints(pose(&app, blade).joints(), &want, 1e-5, "posed in Update");
 }
-

@@ -149,7 +149,9 @@ pub(crate) fn update_wind_frame(
         None => {
             let clock = *inputs.clock;
             warn_once_per_value(&mut reported, Entity::PLACEHOLDER, || {
-                format!("{clock:?} is invalid: its seconds must be finite; the wind keeps its last time")
+                format!(
+                    "{clock:?} is invalid: its seconds must be finite; the wind keeps its last time"
+                )
             });
             frame.time
         }

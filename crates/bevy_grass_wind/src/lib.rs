@@ -65,7 +65,7 @@
 //!
 //! | flag | what it adds |
 //! |---|---|
-//! | `render` | [`patch`]: blades drawn as ribbons in patch meshes, lit by Bevy's PBR |
+//! | `render` | [`patch`]: blades drawn as ribbons in patch meshes, lit by Bevy's PBR; [`shader`]: the model in WGSL |
 //! | `presets` | [`presets`]: [`presets::GrassPreset`] files (RON) as Bevy assets |
 //!
 //! # Modules
@@ -87,6 +87,8 @@ mod poses;
 #[cfg(feature = "presets")]
 pub mod presets;
 mod settings;
+#[cfg(feature = "render")]
+pub mod shader;
 mod wind;
 
 pub use attachments::{BladeAttachment, BladeAttachments};
@@ -100,7 +102,10 @@ pub use wind::Wind;
 
 /// The patch module under its former name.
 #[cfg(feature = "render")]
-#[deprecated(since = "0.1.0", note = "renamed `patch`: it draws `GrassPatch` meshes")]
+#[deprecated(
+    since = "0.1.0",
+    note = "renamed `patch`: it draws `GrassPatch` meshes"
+)]
 pub mod render {
     pub use crate::patch::{
         BladeLook, GrassPatch, GrassPatchPlugin as GrassRenderPlugin,

@@ -320,7 +320,12 @@ pub(crate) fn prepare(
 /// Readies a pose to be written for `time` under `wind`: its vectors sized, its root
 /// and bend set. Returns the wind the blade feels (none for a faulty one), or `None`
 /// for a blade with no shape to pose.
-pub(crate) fn begin_pose(pose: &mut BladePose, wind: Vec3, solver: Solver, time: f64) -> Option<Vec3> {
+pub(crate) fn begin_pose(
+    pose: &mut BladePose,
+    wind: Vec3,
+    solver: Solver,
+    time: f64,
+) -> Option<Vec3> {
     pose.time = time;
     pose.solver = solver;
     pose.reset_segments();

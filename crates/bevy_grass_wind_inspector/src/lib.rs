@@ -43,12 +43,12 @@ mod actions;
 mod sections;
 mod state;
 
-use state::{start_timing, stop_timing};
 pub use state::{InspectorState, PickedBlade, PluginTiming};
+use state::{start_timing, stop_timing};
 
 pub use actions::{
-    BladeTarget, apply_blade_settings, direction_degrees, load_preset, preset_files,
-    save_preset, scrub_to, set_direction_degrees, step_time, wind_time,
+    BladeTarget, apply_blade_settings, direction_degrees, load_preset, preset_files, save_preset,
+    scrub_to, set_direction_degrees, step_time, wind_time,
 };
 
 /// Adds the panel. Needs bevy_egui's `EguiPlugin` and [`bevy_grass_wind::GrassWindPlugin`].

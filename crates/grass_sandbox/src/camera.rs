@@ -23,14 +23,13 @@ impl Plugin for CameraPlugin {
         app.init_resource::<OrbitCamera>()
             .add_systems(
                 Startup,
-                move |commands: Commands, orbit: Res<OrbitCamera>, images: ResMut<Assets<Image>>| {
+                move |commands: Commands,
+                      orbit: Res<OrbitCamera>,
+                      images: ResMut<Assets<Image>>| {
                     spawn_camera(commands, orbit, images, offscreen);
                 },
             )
-            .add_systems(
-                Update,
-                orbit_camera.run_if(keyboard_is_free),
-            );
+            .add_systems(Update, orbit_camera.run_if(keyboard_is_free));
     }
 }
 

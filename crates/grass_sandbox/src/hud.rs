@@ -19,10 +19,7 @@ impl Plugin for HudPlugin {
             .add_systems(PostStartup, spawn_hud)
             .add_systems(
                 Update,
-                (
-                    time_keys.run_if(keyboard_is_free),
-                    frame_time_readout,
-                ),
+                (time_keys.run_if(keyboard_is_free), frame_time_readout),
             );
     }
 }
@@ -31,7 +28,11 @@ impl Plugin for HudPlugin {
 struct FrameTimeText;
 
 /// The help line and the readout, drawn over the main camera's view.
-fn spawn_hud(mut commands: Commands, sandbox: Res<Sandbox>, camera: Single<Entity, With<MainCamera>>) {
+fn spawn_hud(
+    mut commands: Commands,
+    sandbox: Res<Sandbox>,
+    camera: Single<Entity, With<MainCamera>>,
+) {
     // Help line and frame time.
     commands
         .spawn((

@@ -62,9 +62,7 @@ impl Influence {
     pub fn validate(&self) -> Result<(), ModelError> {
         match *self {
             Self::Linear => Ok(()),
-            Self::Power(p) | Self::PowerPlusLinear(p) => {
-                check_exponent(p).map(|_| ())
-            }
+            Self::Power(p) | Self::PowerPlusLinear(p) => check_exponent(p).map(|_| ()),
         }
     }
 }

@@ -193,7 +193,10 @@ mod tests {
             (check_height(0.0).map(drop), "height = 0 is invalid"),
             (check_segments(0).map(drop), "segments = 0 is invalid"),
             (check_stiffness(1.5).map(drop), "stiffness = 1.5 is invalid"),
-            (check_exponent(-1.0).map(drop), "influence.p = -1 is invalid"),
+            (
+                check_exponent(-1.0).map(drop),
+                "influence.p = -1 is invalid",
+            ),
             (check_strength(2.0).map(drop), "strength = 2 is invalid"),
             (check_mean(f64::NAN).map(drop), "mean = NaN is invalid"),
             (check_radius(0.0).map(drop), "region.radius = 0 is invalid"),

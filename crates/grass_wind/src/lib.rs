@@ -9,6 +9,7 @@
 //!   spatial waves, local regions; several winds add ([`combine`]).
 //! - [`pose`]: a blade's joints and segment rotations in the world.
 //! - [`check`]: one check per range rule, naming the field and the limit.
+//! - [`gpu`]: the winds of a frame packed for a shader that runs the fast solver.
 //! - [`batch`]: the fast solver (`f32`, a polynomial sine and cosine with a stated
 //!   error bound), held to the reference by tests.
 //!
@@ -46,6 +47,7 @@ pub mod check;
 mod checked;
 pub mod error;
 pub mod field;
+pub mod gpu;
 pub mod pose;
 pub mod wind;
 
@@ -54,4 +56,4 @@ pub use check::{MAX_SEGMENTS, MIN_STEP, check_segments, check_stiffness};
 pub use error::ModelError;
 pub use field::{RegionShape, ResolvedWind, WindModel, WindRegion, WindSet, combine};
 pub use pose::BendPlane;
-pub use wind::{NoiseLayer, WindNoise, WindTable, hash, noise, wind_value};
+pub use wind::{NoiseLayer, TableLayerView, WindNoise, WindTable, hash, noise, wind_value};

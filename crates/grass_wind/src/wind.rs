@@ -11,7 +11,6 @@ use crate::error::ModelError;
 #[cfg(feature = "bevy_reflect")]
 use bevy_reflect::std_traits::ReflectDefault;
 
-
 /// `x − ⌊x⌋`, in `[0, 1)`.
 #[inline]
 pub fn fract(x: f64) -> f64 {
@@ -276,6 +275,19 @@ struct TableLayer {
     hashes: Vec<f64>,
 }
 
+/// One layer of a [`WindTable`], read-only.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TableLayerView<'a> {
+    /// The layer's weight.
+    pub weight: f64,
+    /// Its step Δt, in seconds.
+    pub step: f64,
+    /// The first step j₀ held, as an integral `f64`.
+    pub first: f64,
+    /// Hash(j₀), Hash(j₀ + 1), …
+    pub hashes: &'a [f64],
+}
+
 impl TableLayer {
     #[inline]
     fn hash(&self, j: f64) -> f64 {
@@ -344,6 +356,16 @@ impl WindTable {
     /// How many layers the table was built from.
     pub fn layer_count(&self) -> usize {
         self.layers.len()
+    }
+
+    /// The tabulated layers, in layer order: what a GPU upload of the wind needs.
+    pub fn layers(&self) -> impl Iterator<Item = TableLayerView<'_>> + '_ {
+        self.layers.iter().map(|l| TableLayerView {
+            weight: l.weight,
+            step: l.step,
+            first: l.first,
+            hashes: &l.hashes,
+        })
     }
 
     /// How many hash values the table holds over all layers.

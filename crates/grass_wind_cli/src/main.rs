@@ -16,9 +16,7 @@ use bevy_grass_wind::headless::{GridOptions, grid_app};
 use bevy_grass_wind::presets::GrassPreset;
 use bevy_grass_wind::{Solver, WindModel};
 use clap::{Args, Parser, Subcommand};
-use grass_wind::check::{
-    check_exponent, check_height, check_segments, check_strength, check_time,
-};
+use grass_wind::check::{check_exponent, check_height, check_segments, check_strength, check_time};
 use grass_wind::{BladeShape, Influence, MAX_SEGMENTS, ModelError, WindNoise, wind_value};
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
@@ -220,8 +218,10 @@ impl Fault {
 /// The preset named by `--preset`, if any; a missing or broken file is a fault naming
 /// the file, the line and what was wrong.
 fn read_preset(path: Option<&PathBuf>) -> Result<Option<GrassPreset>, Fault> {
-    path.map(|p| GrassPreset::load_file(p).map_err(|e| Fault::input(e.to_string().replace('\n', " "))))
-        .transpose()
+    path.map(|p| {
+        GrassPreset::load_file(p).map_err(|e| Fault::input(e.to_string().replace('\n', " ")))
+    })
+    .transpose()
 }
 
 /// The wind of a preset's first global wind, or the seed's.

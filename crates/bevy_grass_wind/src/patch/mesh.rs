@@ -70,7 +70,8 @@ pub(super) fn create_patch_mesh(
 }
 
 /// Blades whose pose or look changed this tick, by patch.
-pub(super) type ChangedMembers<'w, 's, C> = Query<'w, 's, &'static InPatch, (With<Blade>, Changed<C>)>;
+pub(super) type ChangedMembers<'w, 's, C> =
+    Query<'w, 's, &'static InPatch, (With<Blade>, Changed<C>)>;
 
 /// Patches, with the blades they draw (none: no `PatchBlades`).
 pub(super) type Patches<'w, 's> = Query<

@@ -5,8 +5,8 @@ use bevy::prelude::*;
 use bevy_egui::egui;
 use bevy_grass_wind::presets::BladeSettings;
 
-use crate::state::InspectorState;
 use crate::actions::{load_preset, preset_files, save_preset};
+use crate::state::InspectorState;
 
 pub(crate) fn show(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorState) {
     ui.horizontal(|ui| {

@@ -2,7 +2,6 @@
 
 use glam::{Vec2, Vec3};
 
-
 use super::fast_blade::FastBlade;
 use super::kernel::{BLOCK, LANES, segment_step};
 use super::simd::{Simd, dispatch, simd};

@@ -1,0 +1,188 @@
+// The blade-and-wind model on the GPU: the same operations, in the same order, as the
+// fast solver of `grass_wind::batch` and the winds of `grass_wind::field`, reading the
+// frame's winds as `grass_wind::gpu::GpuWinds` packs them.
+//
+// The shader never evaluates Hash and never sees the absolute time: each layer carries
+// x0 = t/Δt − j0 (`time_in_steps`) and its table Hash(j0), Hash(j0 + 1), … (built on the CPU in f64).
+// Sine and cosine come from the fast solver's polynomial (only +, −, ×), not WGSL's
+// `sin`/`cos`, whose error bound is too loose to match the CPU.
+//
+// The importer sets the shader def GRASS_WIND_GROUP to the bind group the winds are in
+// (bindings 100 to 103).
+#define_import_path bevy_grass_wind::model
+
+const HALF_PI: f32 = 1.5707963267948966;
+
+// A wind resolved for the frame (grass_wind::gpu::GpuWind).
+struct GpuWind {
+    origin: vec3<f32>,
+    region: u32,
+    direction: vec3<f32>,
+    strength: f32,
+    extents: vec3<f32>,
+    falloff: f32,
+    mean: f32,
+    wave_speed: f32,
+    radial: u32,
+    first_layer: u32,
+    layer_count: u32,
+    pad_x: u32,
+    pad_y: u32,
+    pad_z: u32,
+}
+
+// One layer of a wind with the frame's time in it (grass_wind::gpu::GpuLayer).
+struct GpuLayer {
+    weight: f32,
+    step: f32,
+    time_in_steps: f32,
+    first_hash: u32,
+    hash_count: u32,
+    pad_x: u32,
+    pad_y: u32,
+    pad_z: u32,
+}
+
+const REGION_NONE: u32 = 0u;
+const REGION_SPHERE: u32 = 1u;
+
+@group(#{GRASS_WIND_GROUP}) @binding(100) var<storage, read> grass_winds: array<GpuWind>;
+@group(#{GRASS_WIND_GROUP}) @binding(101) var<storage, read> grass_layers: array<GpuLayer>;
+@group(#{GRASS_WIND_GROUP}) @binding(102) var<storage, read> grass_hashes: array<f32>;
+// x: how many winds of `grass_winds` are in use.
+@group(#{GRASS_WIND_GROUP}) @binding(103) var<uniform> grass_wind_count: vec4<u32>;
+
+// sin θ and cos θ for θ ∈ [−π/4, π/4]: batch's Horner forms of the Taylor series.
+fn sin_cos_half(theta: f32) -> vec2<f32> {
+    let x2 = theta * theta;
+    let s = theta
+        * (1.0
+            + x2 * (-0.16666667
+                + x2 * (0.008333334 + x2 * (-0.0001984127 + x2 * 2.7557319e-6))));
+    let c = 1.0 + x2 * (-0.5 + x2 * (0.041666668 + x2 * (-0.0013888889 + x2 * 2.4801588e-5)));
+    return vec2<f32>(s, c);
+}
+
+// sin α and cos α for α ∈ [−π/2, π/2], from the half angle; cos α ≥ 0.
+fn sin_cos_clamped(alpha: f32) -> vec2<f32> {
+    let h = sin_cos_half(0.5 * alpha);
+    return vec2<f32>(2.0 * h.x * h.y, max(1.0 - 2.0 * h.x * h.x, 0.0));
+}
+
+// A segment's step (sin α, cos α) for its coefficient c on a blade of k · b = kb.
+fn segment_step(c: f32, kb: f32) -> vec2<f32> {
+    return sin_cos_clamped(clamp(c * kb, -HALF_PI, HALF_PI));
+}
+
+// (π/2) · Influence(i/N) for segment i (1 … N): curve 0 linear, 1 S^p, 2 S^p + S.
+fn influence_coefficient(i: u32, n: u32, curve: u32, p: f32) -> f32 {
+    let s = f32(i) / f32(n);
+    var influence = s;
+    if curve == 1u {
+        influence = pow(s, p);
+    } else if curve == 2u {
+        influence = pow(s, p) + s;
+    }
+    return HALF_PI * influence;
+}
+
+// One layer's term weight · F at `shift` seconds before the frame's time.
+fn layer_term(layer: GpuLayer, shift: f32) -> f32 {
+    let x = layer.time_in_steps - shift / layer.step;
+    let j = floor(x);
+    let u = x - j;
+    let k = u32(clamp(i32(j), 0, i32(layer.hash_count) - 2));
+    let a = grass_hashes[layer.first_hash + k];
+    let b = grass_hashes[layer.first_hash + k + 1u];
+    let s = u * u * (3.0 - 2.0 * u);
+    return layer.weight * (a + (b - a) * s);
+}
+
+// The horizontal wind vector one wind gives a point at `position`.
+fn wind_vector(wind: GpuWind, position: vec3<f32>) -> vec3<f32> {
+    var direction = wind.direction;
+    var weight = 1.0;
+    let offset = position - wind.origin;
+    if wind.region != REGION_NONE {
+        var depth: f32;
+        if wind.region == REGION_SPHERE {
+            depth = wind.extents.x - length(offset);
+        } else {
+            let d = wind.extents - abs(offset);
+            depth = min(d.x, min(d.y, d.z));
+        }
+        if depth < 0.0 {
+            return vec3<f32>(0.0);
+        }
+        if wind.falloff > 0.0 {
+            weight = min(depth / wind.falloff, 1.0);
+        }
+        if weight == 0.0 {
+            return vec3<f32>(0.0);
+        }
+        if wind.radial != 0u {
+            let across = vec3<f32>(offset.x, 0.0, offset.z);
+            let length_squared = dot(across, across);
+            direction = vec3<f32>(0.0);
+            if length_squared > 0.0 {
+                direction = across * inverseSqrt(length_squared);
+            }
+        }
+    }
+    // Spatial waves: the point feels the wind of (r·d)/c seconds ago.
+    var shift = 0.0;
+    if wind.wave_speed > 0.0 {
+        var along: f32;
+        if wind.radial != 0u {
+            along = length(vec3<f32>(offset.x, 0.0, offset.z));
+        } else {
+            along = dot(position, wind.direction);
+        }
+        shift = along / wind.wave_speed;
+    }
+    var omega = 0.0;
+    for (var l = 0u; l < wind.layer_count; l++) {
+        omega += layer_term(grass_layers[wind.first_layer + l], shift);
+    }
+    omega = clamp(omega, -1.0, 1.0);
+    let value = wind.strength * clamp(wind.mean + omega, -1.0, 1.0);
+    return direction * (value * weight);
+}
+
+// The bend a blade rooted at `root` feels: every wind's vector added, the sum's length
+// clamped to 1.
+fn wind_at(root: vec3<f32>) -> vec3<f32> {
+    var sum = vec3<f32>(0.0);
+    let count = min(grass_wind_count.x, arrayLength(&grass_winds));
+    for (var w = 0u; w < count; w++) {
+        sum += wind_vector(grass_winds[w], root);
+    }
+    let length_squared = dot(sum, sum);
+    if length_squared > 1.0 {
+        sum = sum / sqrt(length_squared);
+    }
+    return sum;
+}
+
+// A blade's bending plane under `wind`: the unit direction it bends toward, and k · b.
+struct Bend {
+    across: vec3<f32>,
+    kb: f32,
+}
+
+fn blade_bend(wind: vec3<f32>, up: vec3<f32>, x_axis: vec3<f32>, stiffness: f32) -> Bend {
+    let across_wind = wind - up * dot(wind, up);
+    let length_squared = dot(across_wind, across_wind);
+    if length_squared > 1e-18 {
+        let l = sqrt(length_squared);
+        return Bend(across_wind / l, stiffness * min(l, 1.0));
+    }
+    return Bend(x_axis, 0.0);
+}
+
+// The step from joint i − 1 to joint i (i = 1 … N) of a blade of segment length
+// `length`, bent by `bend`, standing along `up`.
+fn segment_offset(bend: Bend, up: vec3<f32>, length: f32, c: f32) -> vec3<f32> {
+    let step = segment_step(c, bend.kb);
+    return (bend.across * length) * step.x + (up * length) * step.y;
+}

@@ -1,0 +1,285 @@
+//! The winds of one frame packed for a shader: what a GPU needs to bend blades by the
+//! same model the CPU computes, a few KiB whatever the number of blades.
+//!
+//! WGSL has no `f64`, so the shader never sees the absolute time and never evaluates
+//! Hash. For each layer of each wind the CPU tabulates Hash(j) over the steps the frame's
+//! felt times need ([`WindTable`], built in `f64`), and uploads the first step j₀ with
+//! the offset x₀ = t/Δt − j₀, a small number that `f32` holds well after months of play.
+//! The shader forms a blade's x = x₀ − (r·d)/c/Δt, j = ⌊x⌋, u = x − j, and reads
+//! Hash(j₀ + j) and Hash(j₀ + j + 1) from the table.
+//!
+//! The layout is plain little-endian `f32`/`u32` words in the order of the fields below,
+//! which is the order of the WGSL structs of the same names (`model.wgsl` in
+//! `bevy_grass_wind`): 16-byte aligned, as both uniform and storage buffers need.
+//!
+//! ```
+//! use glam::Vec3;
+//! use grass_wind::gpu::GpuWinds;
+//! use grass_wind::{WindModel, WindSet};
+//!
+//! let mut set = WindSet::default();
+//! set.push(&WindModel::default(), Vec3::ZERO, (86_400.0, 86_400.0))?;
+//! let winds = GpuWinds::pack(&set, 86_400.0);
+//! assert_eq!(winds.winds.len(), 1);
+//! assert_eq!(winds.layers.len(), 2); // the seed's two layers
+//! // Times are relative to each table's start: small, whatever the time of day.
+//! assert!(winds.layers.iter().all(|l| (0.0..2.0).contains(&l.time_in_steps)));
+//! # Ok::<(), grass_wind::ModelError>(())
+//! ```
+
+use crate::field::{RegionShape, WindSet};
+
+/// The most winds a frame uploads; the rest are left out (and said so by the caller).
+pub const MAX_WINDS: usize = 16;
+
+/// The region kind of a [`GpuWind`]: blows everywhere.
+pub const REGION_NONE: u32 = 0;
+/// The region kind of a [`GpuWind`]: a ball of radius `extents.x`.
+pub const REGION_SPHERE: u32 = 1;
+/// The region kind of a [`GpuWind`]: a box of half extents `extents`.
+pub const REGION_BOX: u32 = 2;
+
+/// One wind, resolved for the frame (80 bytes).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct GpuWind {
+    /// The wind's position, the centre of its region.
+    pub origin: [f32; 3],
+    /// [`REGION_NONE`], [`REGION_SPHERE`] or [`REGION_BOX`].
+    pub region: u32,
+    /// The unit horizontal direction (zero for a radial wind).
+    pub direction: [f32; 3],
+    /// The strength s.
+    pub strength: f32,
+    /// The region's size: a sphere's radius in `x`, a box's half extents.
+    pub extents: [f32; 3],
+    /// The region's falloff band.
+    pub falloff: f32,
+    /// The steady part m.
+    pub mean: f32,
+    /// The wave speed c (0: no spatial waves).
+    pub wave_speed: f32,
+    /// 1 when the wind blows away from its centre, else 0.
+    pub radial: u32,
+    /// The index of its first layer in [`GpuWinds::layers`].
+    pub first_layer: u32,
+    /// How many layers it has.
+    pub layer_count: u32,
+    /// Padding to 16-byte alignment.
+    pub _pad: [u32; 3],
+}
+
+/// One layer of a wind, with the frame's time in it (32 bytes).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct GpuLayer {
+    /// The layer's weight.
+    pub weight: f32,
+    /// Its step Δt, in seconds.
+    pub step: f32,
+    /// x₀ = t/Δt − j₀: the frame's time in steps from the table's first step.
+    pub time_in_steps: f32,
+    /// The index of Hash(j₀) in [`GpuWinds::hashes`].
+    pub first_hash: u32,
+    /// How many hashes the layer's table holds (lookups are clamped to them).
+    pub hash_count: u32,
+    /// Padding to 16-byte alignment.
+    pub _pad: [u32; 3],
+}
+
+/// The winds of a frame, packed: what is uploaded each frame.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct GpuWinds {
+    /// The winds, at most [`MAX_WINDS`].
+    pub winds: Vec<GpuWind>,
+    /// Every wind's layers, one after the other.
+    pub layers: Vec<GpuLayer>,
+    /// Every layer's hash table, one after the other.
+    pub hashes: Vec<f32>,
+}
+
+impl GpuWinds {
+    /// Packs the winds of `set` for the frame's time `t` (the time the set's tables were
+    /// built around), reusing nothing.
+    pub fn pack(set: &WindSet, t: f64) -> Self {
+        let mut packed = Self::default();
+        packed.repack(set, t);
+        packed
+    }
+
+    /// [`pack`](Self::pack) into `self`, keeping its allocations.
+    pub fn repack(&mut self, set: &WindSet, t: f64) {
+        self.winds.clear();
+        self.layers.clear();
+        self.hashes.clear();
+        for (wind, table) in set.iter().take(MAX_WINDS) {
+            let (region, extents, falloff, radial) = match wind.region {
+                None => (REGION_NONE, [0.0; 3], 0.0, 0),
+                Some(r) => {
+                    let (kind, extents) = match r.shape {
+                        RegionShape::Sphere { radius } => (REGION_SPHERE, [radius, 0.0, 0.0]),
+                        RegionShape::Box { half_extents } => (REGION_BOX, half_extents.to_array()),
+                    };
+                    (kind, extents, r.falloff, u32::from(r.radial))
+                }
+            };
+            let first_layer = self.layers.len() as u32;
+            for layer in table.layers() {
+                let first_hash = self.hashes.len() as u32;
+                self.hashes.extend(layer.hashes.iter().map(|&h| h as f32));
+                self.layers.push(GpuLayer {
+                    weight: layer.weight as f32,
+                    step: layer.step as f32,
+                    // In f64, then rounded: the difference of two large numbers is exact
+                    // enough here and small enough for f32.
+                    time_in_steps: (t / layer.step - layer.first) as f32,
+                    first_hash,
+                    hash_count: layer.hashes.len() as u32,
+                    _pad: [0; 3],
+                });
+            }
+            self.winds.push(GpuWind {
+                origin: wind.origin.to_array(),
+                region,
+                direction: wind.direction.to_array(),
+                strength: wind.strength as f32,
+                extents,
+                falloff,
+                mean: wind.mean as f32,
+                wave_speed: wind.wave_speed as f32,
+                radial,
+                first_layer,
+                layer_count: self.layers.len() as u32 - first_layer,
+                _pad: [0; 3],
+            });
+        }
+    }
+
+    /// The winds as bytes, for a buffer of WGSL `array<GpuWind>`.
+    pub fn wind_bytes(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(self.winds.len() * 80);
+        for w in &self.winds {
+            words(
+                &mut out,
+                &[
+                    f(w.origin[0]),
+                    f(w.origin[1]),
+                    f(w.origin[2]),
+                    w.region,
+                    f(w.direction[0]),
+                    f(w.direction[1]),
+                    f(w.direction[2]),
+                    f(w.strength),
+                    f(w.extents[0]),
+                    f(w.extents[1]),
+                    f(w.extents[2]),
+                    f(w.falloff),
+                    f(w.mean),
+                    f(w.wave_speed),
+                    w.radial,
+                    w.first_layer,
+                    w.layer_count,
+                    0,
+                    0,
+                    0,
+                ],
+            );
+        }
+        out
+    }
+
+    /// The layers as bytes, for a buffer of WGSL `array<GpuLayer>`.
+    pub fn layer_bytes(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(self.layers.len() * 32);
+        for l in &self.layers {
+            words(
+                &mut out,
+                &[
+                    f(l.weight),
+                    f(l.step),
+                    f(l.time_in_steps),
+                    l.first_hash,
+                    l.hash_count,
+                    0,
+                    0,
+                    0,
+                ],
+            );
+        }
+        out
+    }
+
+    /// The hashes as bytes, for a buffer of WGSL `array<f32>`.
+    pub fn hash_bytes(&self) -> Vec<u8> {
+        self.hashes.iter().flat_map(|h| h.to_le_bytes()).collect()
+    }
+
+    /// The bytes uploaded in all.
+    pub fn size(&self) -> usize {
+        self.winds.len() * 80 + self.layers.len() * 32 + self.hashes.len() * 4
+    }
+}
+
+fn f(v: f32) -> u32 {
+    v.to_bits()
+}
+
+fn words(out: &mut Vec<u8>, words: &[u32]) {
+    out.extend(words.iter().flat_map(|w| w.to_le_bytes()));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::field::{WindModel, WindRegion};
+    use glam::Vec3;
+
+    #[test]
+    fn packs_each_wind_and_layer_with_small_times() {
+        let mut set = WindSet::default();
+        let t = 1e7;
+        set.push(
+            &WindModel::default().with_wave_speed(5.0),
+            Vec3::ZERO,
+            (t - 20.0, t),
+        )
+        .expect("a wind");
+        set.push(
+            &WindModel::default().with_region(WindRegion::cuboid(Vec3::ONE, 0.5).radial()),
+            Vec3::new(1.0, 0.0, 2.0),
+            (t, t),
+        )
+        .expect("a local wind");
+        let packed = GpuWinds::pack(&set, t);
+        assert_eq!(packed.winds.len(), 2);
+        assert_eq!(packed.winds[1].region, REGION_BOX);
+        assert_eq!(packed.winds[1].radial, 1);
+        assert_eq!(packed.winds[1].first_layer, 2);
+        assert_eq!(packed.layers.len(), 4);
+        for (w, (wind, table)) in packed.winds.iter().zip(set.iter()) {
+            for (l, view) in packed.layers[w.first_layer as usize..][..w.layer_count as usize]
+                .iter()
+                .zip(table.layers())
+            {
+                // x₀ is the time in steps past the table's first step, well inside it.
+                let x = t / view.step - view.first;
+                assert!(
+                    (f64::from(l.time_in_steps) - x).abs() < 1e-5,
+                    "{} vs {x}",
+                    l.time_in_steps
+                );
+                assert!(
+                    l.time_in_steps >= 0.0 && (l.time_in_steps as usize) < l.hash_count as usize
+                );
+                let hashes = &packed.hashes[l.first_hash as usize..][..l.hash_count as usize];
+                for (&h, &want) in hashes.iter().zip(view.hashes) {
+                    assert_eq!(h, want as f32);
+                }
+            }
+            assert_eq!(w.wave_speed as f64, wind.wave_speed);
+        }
+        assert_eq!(packed.wind_bytes().len(), 2 * 80);
+        assert_eq!(packed.layer_bytes().len(), 4 * 32);
+        assert_eq!(packed.size(), 160 + 128 + 4 * packed.hashes.len());
+        // A few KiB at most, whatever the blade count.
+        assert!(packed.size() < 4096, "{}", packed.size());
+    }
+}
