@@ -1,7 +1,8 @@
 //! The model's WGSL (`bevy_grass_wind::model`) run on the GPU and read back: every joint
-//! of 10,000 random blades (all curves, stiffness, 1–32 segments, tilted, under a wind
-//! with spatial waves and two local winds, one radial) within 1e-4 · H of
-//! `WindFrame::pose_at` on the CPU, at t = 0, 1.25, 86,400 and 10⁷ s.
+//! of 10,000 random field blades, packed as a field stores them (all curves, stiffness,
+//! 1–32 segments, on slopes, under a wind with spatial waves and two local winds, one
+//! radial), within 1e-4 · H of `WindFrame::pose_at` on the CPU, at t = 0, 1.25, 86,400
+//! and 10⁷ s.
 //!
 //! It runs on whatever Vulkan driver the machine has (in CI the software one,
 //! lavapipe). Without one the test says it did not run; with
@@ -10,7 +11,7 @@
 use std::borrow::Cow;
 
 use bevy::prelude::*;
-use bevy_grass_wind::grass_wind::gpu::GpuWinds;
+use bevy_grass_wind::grass_wind::gpu::{FieldBlade, GpuWinds};
 use bevy_grass_wind::prelude::*;
 use bevy_grass_wind::shader::{MODEL_IMPORT_PATH, MODEL_WGSL, WIND_GROUP_DEF};
 use grass_wind_tests::*;
@@ -24,23 +25,14 @@ const MAX_JOINTS: usize = 33;
 
 /// The compute pass: each invocation poses one blade with the model's functions.
 const POSE_WGSL: &str = r#"
-#import bevy_grass_wind::model::{wind_at, blade_bend, segment_offset, influence_coefficient}
-
-struct TestBlade {
-    root: vec3<f32>,
-    height: f32,
-    up: vec3<f32>,
-    stiffness: f32,
-    x_axis: vec3<f32>,
-    p: f32,
-    segments: u32,
-    curve: u32,
-    pad_x: u32,
-    pad_y: u32,
+#import bevy_grass_wind::model::{
+    wind_at, blade_bend, segment_offset, influence_coefficient, FieldBladeRaw, unpack_field_blade
 }
 
-@group(0) @binding(0) var<storage, read> blades: array<TestBlade>;
-@group(0) @binding(1) var<storage, read_write> joints: array<vec4<f32>>;
+@group(0) @binding(0) var<storage, read> blades: array<FieldBladeRaw>;
+// Each blade's segment count and curve (a field's settings, one field per blade here).
+@group(0) @binding(1) var<storage, read> shapes: array<vec2<u32>>;
+@group(0) @binding(2) var<storage, read_write> joints: array<vec4<f32>>;
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
@@ -48,81 +40,70 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if i >= arrayLength(&blades) {
         return;
     }
-    let blade = blades[i];
+    let blade = unpack_field_blade(blades[i]);
+    let segments = shapes[i].x;
+    let curve = shapes[i].y;
     let bend = blade_bend(wind_at(blade.root), blade.up, blade.x_axis, blade.stiffness);
-    let length = blade.height / f32(blade.segments);
+    let length = blade.height / f32(segments);
     let base = i * 33u;
     var local = vec3<f32>(0.0);
     joints[base] = vec4<f32>(blade.root, 1.0);
-    for (var s = 1u; s <= blade.segments; s++) {
-        let c = influence_coefficient(s, blade.segments, blade.curve, blade.p);
+    for (var s = 1u; s <= segments; s++) {
+        let c = influence_coefficient(s, segments, curve, blade.exponent);
         local += segment_offset(bend, blade.up, length, c);
         joints[base + s] = vec4<f32>(blade.root + local, 1.0);
     }
 }
 "#;
 
-/// A blade of the test, with what the GPU needs of it.
+/// A blade of the test: a field blade as the GPU holds it, its curve and segments, and
+/// the same blade as the CPU poses it.
 struct TestBlade {
+    field: FieldBlade,
+    segments: u32,
+    curve: u32,
     blade: Blade,
     transform: GlobalTransform,
-}
-
-impl TestBlade {
-    fn bytes(&self, out: &mut Vec<u8>) {
-        let (_, rotation, root) = self.transform.to_scale_rotation_translation();
-        let (up, x_axis) = bevy_grass_wind::grass_wind::BendPlane::axes(rotation);
-        let (curve, p) = match self.blade.influence {
-            Influence::Linear => (0u32, 1.0),
-            Influence::Power(p) => (1, p),
-            Influence::PowerPlusLinear(p) => (2, p),
-        };
-        let floats = [
-            root.x,
-            root.y,
-            root.z,
-            self.blade.height,
-            up.x,
-            up.y,
-            up.z,
-            self.blade.stiffness,
-            x_axis.x,
-            x_axis.y,
-            x_axis.z,
-            p,
-        ];
-        out.extend(floats.iter().flat_map(|v| v.to_le_bytes()));
-        for word in [self.blade.segments, curve, 0, 0] {
-            out.extend(word.to_le_bytes());
-        }
-    }
 }
 
 fn random_blades(count: usize) -> Vec<TestBlade> {
     let mut rng = Rng(2026);
     (0..count)
         .map(|_| {
-            let influence = match (rng.unit() * 3.0) as u32 {
-                0 => Influence::Linear,
-                1 => Influence::Power(rng.range(0.5, 4.0) as f32),
-                _ => Influence::PowerPlusLinear(rng.range(0.5, 3.0) as f32),
-            };
-            let blade = Blade::new(rng.range(0.2, 2.0) as f32, 1 + (rng.unit() * 32.0) as u32)
-                .with_influence(influence)
-                .with_stiffness(rng.range(0.05, 1.0) as f32);
-            // Roots over a 60 m field on uneven ground, turned and some tilted (a
-            // slope's normal).
-            let root = Vec3::new(
-                rng.range(-30.0, 30.0) as f32,
-                rng.range(-0.5, 0.5) as f32,
-                rng.range(-30.0, 30.0) as f32,
-            );
-            let rotation = Quat::from_rotation_y(rng.range(0.0, 6.3) as f32)
+            // Roots over a 60 m field on uneven ground, on slopes of up to 0.4 rad.
+            let tilt = Quat::from_rotation_y(rng.range(0.0, 6.3) as f32)
                 * Quat::from_rotation_x(rng.range(-0.4, 0.4) as f32);
+            let field = FieldBlade {
+                root: Vec3::new(
+                    rng.range(-30.0, 30.0) as f32,
+                    rng.range(-0.5, 0.5) as f32,
+                    rng.range(-30.0, 30.0) as f32,
+                ),
+                up: tilt * Vec3::Y,
+                yaw: rng.range(0.0, 6.3) as f32,
+                height: rng.range(0.2, 2.0) as f32,
+                width: rng.range(0.01, 0.1) as f32,
+                stiffness: rng.range(0.05, 1.0) as f32,
+                exponent: rng.range(0.5, 4.0) as f32,
+                shade: rng.range(0.8, 1.2) as f32,
+            }
+            .quantized();
+            let curve = (rng.unit() * 3.0) as u32;
+            let influence = match curve {
+                0 => Influence::Linear,
+                1 => Influence::Power(field.exponent),
+                _ => Influence::PowerPlusLinear(field.exponent),
+            };
+            let segments = 1 + (rng.unit() * 32.0) as u32;
             TestBlade {
-                blade,
+                field,
+                segments,
+                curve,
+                blade: Blade::new(field.height, segments)
+                    .with_influence(influence)
+                    .with_stiffness(field.stiffness),
                 transform: GlobalTransform::from(
-                    Transform::from_translation(root).with_rotation(rotation),
+                    Transform::from_translation(field.root).with_rotation(field.rotation()),
                 ),
             }
         })
@@ -185,12 +166,20 @@ fn gpu_joints(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     pipeline: &wgpu::ComputePipeline,
-    blades: &[u8],
-    count: usize,
+    blades: &[TestBlade],
     winds: &GpuWinds,
 ) -> Vec<Vec3> {
+    let count = blades.len();
     let out_size = (count * MAX_JOINTS * 16) as u64;
-    let blades = storage(device, "blades", blades.to_vec());
+    let mut bytes = Vec::with_capacity(count * 32);
+    let mut shapes = Vec::with_capacity(count * 8);
+    for b in blades {
+        b.field.write_bytes(&mut bytes);
+        shapes.extend(b.segments.to_le_bytes());
+        shapes.extend(b.curve.to_le_bytes());
+    }
+    let blades = storage(device, "blades", bytes);
+    let shapes = storage(device, "shapes", shapes);
     let output = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("joints"),
         size: out_size,
@@ -226,7 +215,8 @@ fn gpu_joints(
         layout: &pipeline.get_bind_group_layout(0),
         entries: &[
             entry(0, &blades),
-            entry(1, &output),
+            entry(1, &shapes),
+            entry(2, &output),
             entry(100, &wind_buffer),
             entry(101, &layer_buffer),
             entry(102, &hash_buffer),
@@ -313,17 +303,13 @@ fn the_shader_poses_every_blade_as_the_cpu_does() {
     });
 
     let blades = random_blades(10_000);
-    let mut bytes = Vec::with_capacity(blades.len() * 64);
-    for b in &blades {
-        b.bytes(&mut bytes);
-    }
     for t in [0.0, 1.25, 86_400.0, 1e7] {
         let app = cpu_frame(&blades, t);
         let frame = app.world().resource::<WindFrame>();
         assert_eq!(frame.time(), t);
         assert_eq!(frame.winds().len(), 3, "every wind is in the frame");
         let winds = GpuWinds::pack(frame.winds(), frame.time());
-        let gpu = gpu_joints(&device, &queue, &pipeline, &bytes, blades.len(), &winds);
+        let gpu = gpu_joints(&device, &queue, &pipeline, &blades, &winds);
         let mut worst = 0.0f32;
         let mut bent = 0;
         for (k, b) in blades.iter().enumerate() {

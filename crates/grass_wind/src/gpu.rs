@@ -3,7 +3,7 @@
 //!
 //! WGSL has no `f64`, so the shader never sees the absolute time and never evaluates
 //! Hash. For each layer of each wind the CPU tabulates Hash(j) over the steps the frame's
-//! felt times need ([`WindTable`], built in `f64`), and uploads the first step j₀ with
+//! felt times need ([`WindTable`](crate::WindTable), built in `f64`), and uploads the first step j₀ with
 //! the offset x₀ = t/Δt − j₀, a small number that `f32` holds well after months of play.
 //! The shader forms a blade's x = x₀ − (r·d)/c/Δt, j = ⌊x⌋, u = x − j, and reads
 //! Hash(j₀ + j) and Hash(j₀ + j + 1) from the table.
@@ -26,6 +26,8 @@
 //! assert!(winds.layers.iter().all(|l| (0.0..2.0).contains(&l.time_in_steps)));
 //! # Ok::<(), grass_wind::ModelError>(())
 //! ```
+
+use glam::{Quat, Vec3};
 
 use crate::field::{RegionShape, WindSet};
 
@@ -218,6 +220,119 @@ impl GpuWinds {
     }
 }
 
+/// The largest influence exponent p a [`FieldBlade`] holds.
+pub const MAX_FIELD_EXPONENT: f32 = 8.0;
+
+/// The widest blade a [`FieldBlade`] holds, in world units.
+pub const MAX_FIELD_WIDTH: f32 = 1.0;
+
+/// One blade of a GPU field as the shader reads it: 32 bytes, written once when the
+/// field is built.
+///
+/// Some values are held in 16 bits ([`pack`](Self::pack)); the CPU poses a field's blade
+/// from its [`quantized`](Self::quantized) values, which are what the GPU reads, so both
+/// compute the same blade.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FieldBlade {
+    /// The root, in world space.
+    pub root: Vec3,
+    /// The unit axis the blade stands along (the ground's normal, or +Y), with `y > 0`.
+    pub up: Vec3,
+    /// The turn about `up`, in radians: the blade's X axis is `up`'s arc from +Y applied
+    /// to +X turned by `yaw` about +Y.
+    pub yaw: f32,
+    /// The height H.
+    pub height: f32,
+    /// The width at the root, up to [`MAX_FIELD_WIDTH`].
+    pub width: f32,
+    /// The stiffness k ∈ (0, 1].
+    pub stiffness: f32,
+    /// The influence curve's exponent p ∈ (0, [`MAX_FIELD_EXPONENT`]] (unused by a
+    /// linear curve).
+    pub exponent: f32,
+    /// A tint factor for the blade's colours (1: the field's colours as they are).
+    pub shade: f32,
+}
+
+impl FieldBlade {
+    /// The blade's rotation: +Y to `up` by the shortest arc, after turning +X by `yaw`
+    /// about +Y. The arc is the one the shader builds (glam's `from_rotation_arc` snaps
+    /// nearly upright axes to +Y, which would tilt the CPU's blade away from the GPU's).
+    pub fn rotation(&self) -> Quat {
+        let up = self.up;
+        let arc = Quat::from_xyzw(up.z, 0.0, -up.x, 1.0 + up.y).normalize();
+        arc * Quat::from_rotation_y(self.yaw)
+    }
+
+    /// The eight words the shader reads (`FieldBladeRaw` in `model.wgsl`): the root, the
+    /// up axis's X and Z as two 16-bit signed normalised numbers, the height, yaw and
+    /// stiffness as 16-bit normalised numbers, exponent and width likewise, the shade.
+    pub fn pack(&self) -> [u32; 8] {
+        let up = self.up.normalize_or(Vec3::Y);
+        let yaw = self.yaw.rem_euclid(core::f32::consts::TAU) / core::f32::consts::TAU;
+        [
+            f(self.root.x),
+            f(self.root.y),
+            f(self.root.z),
+            pack_snorm(up.x) | pack_snorm(up.z) << 16,
+            f(self.height),
+            pack_unorm(yaw) | pack_unorm(self.stiffness).max(1) << 16,
+            pack_unorm(self.exponent / MAX_FIELD_EXPONENT).max(1)
+                | pack_unorm(self.width / MAX_FIELD_WIDTH) << 16,
+            f(self.shade),
+        ]
+    }
+
+    /// The blade the shader reads from `words`, decoded as `model.wgsl` decodes it.
+    pub fn unpack(words: [u32; 8]) -> Self {
+        let up_x = unpack_snorm(words[3] & 0xFFFF);
+        let up_z = unpack_snorm(words[3] >> 16);
+        let up_y = (1.0 - up_x * up_x - up_z * up_z).max(0.0).sqrt();
+        Self {
+            root: Vec3::new(
+                f32::from_bits(words[0]),
+                f32::from_bits(words[1]),
+                f32::from_bits(words[2]),
+            ),
+            up: Vec3::new(up_x, up_y, up_z).normalize_or(Vec3::Y),
+            yaw: unpack_unorm(words[5] & 0xFFFF) * core::f32::consts::TAU,
+            height: f32::from_bits(words[4]),
+            width: unpack_unorm(words[6] >> 16) * MAX_FIELD_WIDTH,
+            stiffness: unpack_unorm(words[5] >> 16),
+            exponent: unpack_unorm(words[6] & 0xFFFF) * MAX_FIELD_EXPONENT,
+            shade: f32::from_bits(words[7]),
+        }
+    }
+
+    /// The blade as the GPU holds it: [`pack`](Self::pack) then [`unpack`](Self::unpack).
+    pub fn quantized(&self) -> Self {
+        Self::unpack(self.pack())
+    }
+
+    /// Appends the packed blade to `out` as little-endian bytes.
+    pub fn write_bytes(&self, out: &mut Vec<u8>) {
+        words(out, &self.pack());
+    }
+}
+
+/// `v` ∈ [0, 1] in 16 bits, as WGSL's `unpack2x16unorm` reads it.
+fn pack_unorm(v: f32) -> u32 {
+    (v.clamp(0.0, 1.0) * 65535.0).round() as u32
+}
+
+fn unpack_unorm(bits: u32) -> f32 {
+    bits as f32 / 65535.0
+}
+
+/// `v` ∈ [−1, 1] in 16 bits, as WGSL's `unpack2x16snorm` reads it.
+fn pack_snorm(v: f32) -> u32 {
+    u32::from((v.clamp(-1.0, 1.0) * 32767.0).round() as i16 as u16)
+}
+
+fn unpack_snorm(bits: u32) -> f32 {
+    (f32::from(bits as u16 as i16) / 32767.0).max(-1.0)
+}
+
 fn f(v: f32) -> u32 {
     v.to_bits()
 }
@@ -230,7 +345,6 @@ fn words(out: &mut Vec<u8>, words: &[u32]) {
 mod tests {
     use super::*;
     use crate::field::{WindModel, WindRegion};
-    use glam::Vec3;
 
     #[test]
     fn packs_each_wind_and_layer_with_small_times() {
@@ -281,5 +395,44 @@ mod tests {
         assert_eq!(packed.size(), 160 + 128 + 4 * packed.hashes.len());
         // A few KiB at most, whatever the blade count.
         assert!(packed.size() < 4096, "{}", packed.size());
+    }
+
+    #[test]
+    fn field_blades_read_back_as_they_were_written_within_16_bits() {
+        let blade = FieldBlade {
+            root: Vec3::new(12.5, -0.25, 3.0),
+            up: Vec3::new(0.2, 0.95, -0.1).normalize(),
+            yaw: 7.0,
+            height: 0.8,
+            width: 0.04,
+            stiffness: 0.6,
+            exponent: 2.5,
+            shade: 1.1,
+        };
+        let q = blade.quantized();
+        assert_eq!(q.root, blade.root);
+        assert_eq!((q.height, q.shade), (blade.height, blade.shade));
+        assert!((q.up - blade.up).length() < 1e-4 && q.up.is_normalized());
+        assert!((q.yaw - (7.0 - core::f32::consts::TAU)).abs() < 1e-4);
+        assert!((q.stiffness - 0.6).abs() < 1e-4 && (q.exponent - 2.5).abs() < 1e-3);
+        assert!((q.width - 0.04).abs() < 1e-4);
+        // The rotation stands the blade along its up axis, however nearly upright.
+        for up in [q.up, Vec3::new(1e-4, 1.0, -1.5e-4).normalize()] {
+            let b = FieldBlade { up, ..q };
+            assert!((b.rotation() * Vec3::Y - up).length() < 1e-6);
+        }
+        // Decoding is a fixed point: the CPU's copy is exactly what the GPU reads.
+        assert_eq!(q.quantized(), q);
+        // Stiffness and exponent never decode to 0.
+        let zero = FieldBlade {
+            stiffness: 0.0,
+            exponent: 0.0,
+            ..blade
+        }
+        .quantized();
+        assert!(zero.stiffness > 0.0 && zero.exponent > 0.0);
+        let mut bytes = Vec::new();
+        blade.write_bytes(&mut bytes);
+        assert_eq!(bytes.len(), 32);
     }
 }

@@ -7,10 +7,10 @@ use crate::blade::Influence;
 
 use super::simd::{dispatch, simd};
 
-/// How many blades a [`PoseLanes`] poses together.
+/// How many blades a [`PoseLanes`](super::PoseLanes) poses together.
 pub const LANES: usize = 8;
 
-/// How many segments [`PoseLanes::pose`] hands out at a time.
+/// How many segments [`PoseLanes::pose`](super::PoseLanes::pose) hands out at a time.
 pub const BLOCK: usize = 16;
 
 /// The most a segment's step (sin α·L, cos α·L) is off, per unit of segment length.

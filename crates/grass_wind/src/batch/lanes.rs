@@ -137,7 +137,7 @@ impl PoseLanes {
     /// segments, `block[k]` being segment `first + k` (0 at the root) of every lane
     /// (lanes past [`len`](Self::len) hold nothing of use).
     ///
-    /// `coefficients` are [`influence_coefficients`] of the lanes' curve and N. A lane
+    /// `coefficients` are [`influence_coefficients`](super::influence_coefficients) of the lanes' curve and N. A lane
     /// gets the same bits as [`FastBlade::world_pose_with`] gives its blade alone.
     #[inline]
     pub fn pose(&mut self, coefficients: &[f32], emit: impl FnMut(usize, &[SegmentLanes])) {

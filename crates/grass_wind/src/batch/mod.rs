@@ -23,7 +23,7 @@
 //!
 //! # SIMD
 //! The lane loops are plain `f32` arithmetic that the compiler vectorises. On x86-64
-//! the kernels are also built for AVX2 (and AVX-512) and picked at run time ([`simd`]),
+//! the kernels are also built for AVX2 (and AVX-512) and picked at run time,
 //! so an ordinary `cargo build --release` uses AVX2 where the CPU has it, with no build
 //! flag. Every variant does the same operations in the same order (no fused
 //! multiply-add), so they give the same bits.
