@@ -9,7 +9,9 @@
 //!   spatial waves, local regions; several winds add ([`combine`]).
 //! - [`pose`]: a blade's joints and segment rotations in the world.
 //! - [`check`]: one check per range rule, naming the field and the limit.
-//! - [`gpu`]: the winds of a frame packed for a shader that runs the fast solver.
+//! - [`gpu`]: the winds of a frame and a field's blades packed for a shader that runs
+//!   the fast solver.
+//! - [`scatter`]: fields of blades filled from a seed, in chunks, for the GPU.
 //! - [`batch`]: the fast solver (`f32`, a polynomial sine and cosine with a stated
 //!   error bound), held to the reference by tests.
 //!
@@ -49,6 +51,7 @@ pub mod error;
 pub mod field;
 pub mod gpu;
 pub mod pose;
+pub mod scatter;
 pub mod wind;
 
 pub use blade::{BladeShape, Influence};
