@@ -199,11 +199,7 @@ fn gpu_joints(
     for word in [winds.winds.len() as u32, 0, 0, 0] {
         count_bytes.extend(word.to_le_bytes());
     }
-    let count_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("wind count"),
-        contents: &count_bytes,
-        usage: wgpu::BufferUsages::UNIFORM,
-    });
+    let count_buffer = storage(device, "wind count", count_bytes);
     fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
         wgpu::BindGroupEntry {
             binding,

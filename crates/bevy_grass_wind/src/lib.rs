@@ -57,6 +57,7 @@
 //! |---|---|---|
 //! | [`GrassWindPlugin`] | | the clock, the wind frame, the poses, attachments |
 //! | [`patch::GrassPatchPlugin`] | `render` | [`patch::GrassPatch`] meshes of CPU-posed blades |
+//! | [`field::GrassFieldPlugin`] | `render` | [`field::GrassField`]s of GPU-drawn blades |
 //! | [`presets::GrassPresetPlugin`] | `presets` | RON presets as assets, applied when loaded or changed |
 //!
 //! The other plugins run in the schedule given to [`GrassWindPlugin`].
@@ -76,6 +77,8 @@
 
 mod attachments;
 mod blade;
+#[cfg(feature = "render")]
+pub mod field;
 mod frame;
 #[doc(hidden)]
 pub mod headless;

@@ -8,9 +8,10 @@
 //! #import bevy_grass_wind::model::{wind_at, blade_bend, segment_offset, influence_coefficient}
 //! ```
 //!
-//! and sets the shader def [`WIND_GROUP_DEF`] to the bind group that holds the winds,
-//! at bindings 100 (`array<GpuWind>`), 101 (`array<GpuLayer>`), 102 (`array<f32>`, the
-//! hashes) and 103 (a `vec4<u32>` uniform whose `x` is the number of winds).
+//! The winds are storage buffers at bindings 100 (`array<GpuWind>`), 101
+//! (`array<GpuLayer>`), 102 (`array<f32>`, the hashes) and 103 (a `vec4<u32>` whose `x`
+//! is the number of winds) of the material's bind group, or of the group the shader def
+//! [`WIND_GROUP_DEF`] names.
 
 /// The WGSL source of `bevy_grass_wind::model`.
 pub const MODEL_WGSL: &str = include_str!("shaders/model.wgsl");
@@ -24,3 +25,17 @@ pub const WIND_GROUP_DEF: &str = "GRASS_WIND_GROUP";
 /// The bindings of the winds, in the bind group [`WIND_GROUP_DEF`] names: the winds, the
 /// layers, the hashes and the count.
 pub const WIND_BINDINGS: [u32; 4] = [100, 101, 102, 103];
+
+/// The asset path of a field's vertex shader.
+pub const FIELD_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field.wgsl";
+
+/// The asset path of a field's prepass (and shadow) vertex shader.
+pub const FIELD_PREPASS_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field_prepass.wgsl";
+
+/// Adds the model and the field's shaders to the app's shaders.
+pub(crate) fn load_field_shaders(app: &mut bevy::app::App) {
+    bevy::shader::load_shader_library!(app, "shaders/model.wgsl");
+    bevy::shader::load_shader_library!(app, "shaders/field_common.wgsl");
+    bevy::asset::embedded_asset!(app, "shaders/field.wgsl");
+    bevy::asset::embedded_asset!(app, "shaders/field_prepass.wgsl");
+}

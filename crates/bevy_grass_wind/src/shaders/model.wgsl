@@ -7,8 +7,8 @@
 // Sine and cosine come from the fast solver's polynomial (only +, −, ×), not WGSL's
 // `sin`/`cos`, whose error bound is too loose to match the CPU.
 //
-// The importer sets the shader def GRASS_WIND_GROUP to the bind group the winds are in
-// (bindings 100 to 103).
+// The winds are at bindings 100 to 103 of the material's bind group, or of the group the
+// shader def GRASS_WIND_GROUP names (a compute pass of its own).
 #define_import_path bevy_grass_wind::model
 
 const HALF_PI: f32 = 1.5707963267948966;
@@ -47,11 +47,18 @@ struct GpuLayer {
 const REGION_NONE: u32 = 0u;
 const REGION_SPHERE: u32 = 1u;
 
+#ifdef GRASS_WIND_GROUP
 @group(#{GRASS_WIND_GROUP}) @binding(100) var<storage, read> grass_winds: array<GpuWind>;
 @group(#{GRASS_WIND_GROUP}) @binding(101) var<storage, read> grass_layers: array<GpuLayer>;
 @group(#{GRASS_WIND_GROUP}) @binding(102) var<storage, read> grass_hashes: array<f32>;
 // x: how many winds of `grass_winds` are in use.
-@group(#{GRASS_WIND_GROUP}) @binding(103) var<uniform> grass_wind_count: vec4<u32>;
+@group(#{GRASS_WIND_GROUP}) @binding(103) var<storage, read> grass_wind_count: vec4<u32>;
+#else
+@group(#{MATERIAL_BIND_GROUP}) @binding(100) var<storage, read> grass_winds: array<GpuWind>;
+@group(#{MATERIAL_BIND_GROUP}) @binding(101) var<storage, read> grass_layers: array<GpuLayer>;
+@group(#{MATERIAL_BIND_GROUP}) @binding(102) var<storage, read> grass_hashes: array<f32>;
+@group(#{MATERIAL_BIND_GROUP}) @binding(103) var<storage, read> grass_wind_count: vec4<u32>;
+#endif
 
 // sin θ and cos θ for θ ∈ [−π/4, π/4]: batch's Horner forms of the Taylor series.
 fn sin_cos_half(theta: f32) -> vec2<f32> {

@@ -1,0 +1,34 @@
+//! Fields of grass drawn by the GPU (feature `render`): a [`GrassField`] fills a
+//! rectangle with blades from a seed, in chunks that Bevy culls one by one, and bends
+//! them in a vertex shader that runs the same model as the CPU (`bevy_grass_wind::model`,
+//! see [`crate::shader`]). Blade data goes to the GPU once, when the field is built;
+//! each frame the CPU uploads only the winds, a few KiB whatever the number of blades.
+//! [`GrassFields`] answers where a drawn blade is, with the same numbers the shader used.
+//!
+//! ```no_run
+//! use bevy::prelude::*;
+//! use bevy_grass_wind::field::{GrassField, GrassFieldPlugin};
+//! use bevy_grass_wind::prelude::*;
+//!
+//! App::new()
+//!     .add_plugins((DefaultPlugins, GrassWindPlugin::default(), GrassFieldPlugin))
+//!     .add_systems(Startup, |mut commands: Commands| {
+//!         commands.spawn(Wind::default());
+//!         commands.spawn(GrassField::default()); // 40 × 40 units, 400 blades a unit²
+//!     })
+//!     .run();
+//! ```
+
+mod build;
+mod component;
+mod material;
+mod plugin;
+mod query;
+mod winds;
+
+pub use build::{FieldBlades, FieldChunkOf, FieldChunks};
+pub use component::{FieldCurve, GrassField, HeightFn};
+pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};
+pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
+pub use query::{FieldBladeRef, GrassFields};
+pub use winds::FieldWinds;

@@ -1,0 +1,39 @@
+//! [`GrassFieldPlugin`] and its system set.
+
+use bevy::pbr::MaterialPlugin;
+use bevy::prelude::*;
+
+use crate::plugin::{GrassWindSchedule, GrassWindSystems};
+
+use super::build::{FieldMeshes, build_fields};
+use super::material::{FieldMaterial, GrassFieldMaterial};
+use super::winds::{FieldWinds, upload_winds};
+
+/// Draws every [`GrassField`](super::GrassField) on the GPU. Needs
+/// [`GrassWindPlugin`](crate::GrassWindPlugin) (whose schedule it runs in) and Bevy's PBR
+/// rendering.
+pub struct GrassFieldPlugin;
+
+impl Plugin for GrassFieldPlugin {
+    fn build(&self, app: &mut App) {
+        crate::shader::load_field_shaders(app);
+        app.add_plugins(MaterialPlugin::<FieldMaterial>::default())
+            .register_type::<GrassFieldMaterial>()
+            .init_resource::<FieldMeshes>();
+    }
+
+    fn finish(&self, app: &mut App) {
+        let schedule = GrassWindSchedule::of(app);
+        app.init_resource::<FieldWinds>()
+            .configure_sets(schedule, GrassFieldSystems.after(GrassWindSystems::Winds))
+            .add_systems(
+                schedule,
+                (build_fields, upload_winds).in_set(GrassFieldSystems),
+            );
+    }
+}
+
+/// The field systems: build changed fields, upload the tick's winds. After the winds of
+/// the tick.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct GrassFieldSystems;

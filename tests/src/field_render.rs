@@ -1,0 +1,224 @@
+//! A GPU field drawn for real, on whatever Vulkan driver the machine has (in CI the
+//! software one, lavapipe), headless into an image: one blade, an orthographic side
+//! camera, a flat unlit colour. The drawn tip lies within 2 pixels of the CPU's tip
+//! projected, at two times and for two influence curves.
+//!
+//! Without a driver the test says it did not run; with `GRASS_WIND_REQUIRE_RENDER=1`
+//! (which `.ci/run` sets) that is a failure.
+
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use bevy::camera::{Projection, RenderTarget, ScalingMode};
+use bevy::prelude::*;
+use bevy::render::render_resource::TextureFormat;
+use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
+use bevy::time::TimeUpdateStrategy;
+use bevy::window::ExitCondition;
+use bevy::winit::WinitPlugin;
+use bevy_grass_wind::field::{FieldBlades, FieldCurve, GrassField, GrassFieldPlugin, GrassFields};
+use bevy_grass_wind::grass_wind::scatter::FieldSpec;
+use bevy_grass_wind::prelude::*;
+
+const SIZE: u32 = 512;
+
+fn vulkan_driver() -> bool {
+    [
+        "/usr/share/vulkan/icd.d",
+        "/etc/vulkan/icd.d",
+        "/usr/local/share/vulkan/icd.d",
+    ]
+    .iter()
+    .filter_map(|d| std::fs::read_dir(d).ok())
+    .flatten()
+    .flatten()
+    .any(|e| e.path().extension().is_some_and(|x| x == "json"))
+}
+
+/// A field of one blade about the origin, as wide as a couple of pixels, white.
+fn one_blade(seed: u64, curve: FieldCurve) -> GrassField {
+    GrassField {
+        spec: FieldSpec {
+            half_extents: Vec2::splat(0.05),
+            density: 100.0,
+            chunk_size: 0.1,
+            seed,
+            segments: 8,
+            height: 1.2..1.2,
+            width: 0.012..0.012,
+            stiffness: 1.0..1.0,
+            exponent: 2.0..2.0,
+            shade: 1.0..1.0,
+            follow_normal: false,
+        },
+        curve,
+        root_color: Color::WHITE,
+        tip_color: Color::WHITE,
+        tip_width: 1.0,
+        lit: false,
+        ..GrassField::default()
+    }
+}
+
+/// The app: Bevy's renderer without a window, the grass and field plugins, a camera on
+/// the side to an image, the seed's wind, time set by hand.
+fn render_app(field: GrassField, time: f64) -> (App, Handle<Image>) {
+    let mut app = App::new();
+    app.add_plugins(
+        DefaultPlugins
+            .set(WindowPlugin {
+                primary_window: None,
+                exit_condition: ExitCondition::DontExit,
+                ..default()
+            })
+            .disable::<WinitPlugin>(),
+    )
+    .add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
+    .insert_resource(GrassClock::Manual(time))
+    .insert_resource(ClearColor(Color::BLACK))
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
+        16,
+    )));
+    let image = Image::new_target_texture(
+        SIZE,
+        SIZE,
+        TextureFormat::Rgba8Unorm,
+        Some(TextureFormat::Rgba8UnormSrgb),
+    );
+    let handle = app.world_mut().resource_mut::<Assets<Image>>().add(image);
+    app.world_mut().spawn((
+        Camera3d::default(),
+        RenderTarget::Image(handle.clone().into()),
+        Projection::Orthographic(OrthographicProjection {
+            scaling_mode: ScalingMode::Fixed {
+                width: 2.6,
+                height: 2.6,
+            },
+            ..OrthographicProjection::default_3d()
+        }),
+        Transform::from_xyz(0.0, 0.6, 5.0).looking_at(Vec3::new(0.0, 0.6, 0.0), Vec3::Y),
+    ));
+    app.world_mut().spawn(Wind::default());
+    app.world_mut().spawn(field);
+    app.finish();
+    app.cleanup();
+    (app, handle)
+}
+
+/// Frames until a screenshot of the image shows the blade; the picture's lit pixels.
+fn lit_pixels(app: &mut App, target: &Handle<Image>) -> Vec<Vec2> {
+    let shot: Arc<Mutex<Option<Image>>> = Arc::default();
+    for frame in 0..400 {
+        app.update();
+        if frame % 20 == 19 {
+            let slot = shot.clone();
+            app.world_mut()
+                .spawn(Screenshot::image(target.clone()))
+                .observe(move |captured: On<ScreenshotCaptured>| {
+                    *slot.lock().expect("slot") = Some(captured.image.clone());
+                });
+        }
+        let taken = shot.lock().expect("slot").take();
+        if let Some(image) = taken {
+            let data = image.data.clone().unwrap_or_default();
+            let lit: Vec<Vec2> = data
+                .chunks_exact(4)
+                .enumerate()
+                .filter(|(_, px)| px[0] > 128 && px[1] > 128 && px[2] > 128)
+                .map(|(i, _)| {
+                    Vec2::new(
+                        (i as u32 % SIZE) as f32 + 0.5,
+                        (i as u32 / SIZE) as f32 + 0.5,
+                    )
+                })
+                .collect();
+            if !lit.is_empty() {
+                return lit;
+            }
+        }
+    }
+    Vec::new()
+}
+
+/// The CPU's pose of the field's one blade, projected: root and tip in the image.
+fn cpu_root_and_tip(app: &mut App) -> (Vec2, Vec2, f32) {
+    let world = app.world_mut();
+    let (field, index) = {
+        let mut q = world.query::<(Entity, &FieldBlades)>();
+        let (field, blades) = q.single(world).expect("one field");
+        assert_eq!(blades.blades.len(), 1, "the field holds one blade");
+        (field, 0)
+    };
+    let pose = world
+        .run_system_cached_with(
+            |In((field, index)): In<(Entity, usize)>, fields: GrassFields| {
+                let blade = fields.blade(field, index).expect("the blade");
+                let yaw_across = (blade.transform.rotation() * Vec3::X).x.abs();
+                (fields.pose(&blade), yaw_across)
+            },
+            (field, index),
+        )
+        .expect("the query runs");
+    let (pose, across) = pose;
+    let mut q = world.query::<(&Camera, &GlobalTransform)>();
+    let (camera, at) = q.single(world).expect("one camera");
+    let project = |p: Vec3| camera.world_to_viewport(at, p).expect("in view");
+    let root = project(pose.joints()[0]);
+    let tip = project(pose.tip().expect("posed"));
+    (root, tip, across)
+}
+
+#[test]
+fn the_drawn_tip_is_where_the_cpu_puts_it() {
+    let test = "field_render::the_drawn_tip_is_where_the_cpu_puts_it";
+    if !vulkan_driver() {
+        let required = std::env::var("GRASS_WIND_REQUIRE_RENDER").is_ok_and(|v| v == "1");
+        assert!(
+            !required,
+            "{test} must run but no Vulkan driver is installed"
+        );
+        eprintln!("{test} did not run: no Vulkan driver is installed");
+        return;
+    }
+    for (time, curve) in [
+        (1.25, FieldCurve::Linear),
+        (3.7, FieldCurve::PowerPlusLinear),
+    ] {
+        // A seed whose blade faces the camera enough to be drawn wide.
+        let mut seed = 1;
+        let (mut app, target, root, tip) = loop {
+            let (mut app, target) = render_app(one_blade(seed, curve), time);
+            app.update();
+            let (root, tip, across) = cpu_root_and_tip(&mut app);
+            if across > 0.7 {
+                break (app, target, root, tip);
+            }
+            seed += 1;
+        };
+        assert!(
+            (tip - root).length() > 50.0,
+            "t = {time}: the blade is {} px tall",
+            (tip - root).length()
+        );
+        let lit = lit_pixels(&mut app, &target);
+        assert!(!lit.is_empty(), "t = {time}: nothing was drawn");
+        // The drawn tip: the lit pixel farthest from the root along the blade.
+        let drawn = lit
+            .iter()
+            .copied()
+            .max_by(|a, b| {
+                a.distance_squared(root)
+                    .total_cmp(&b.distance_squared(root))
+            })
+            .expect("lit pixels");
+        let miss = drawn.distance(tip);
+        eprintln!(
+            "t = {time}, {curve:?}: CPU tip at {tip}, drawn tip at {drawn} ({miss:.2} px), {} px lit",
+            lit.len()
+        );
+        assert!(
+            miss <= 2.0,
+            "t = {time}, {curve:?}: the drawn tip {drawn} is {miss:.2} px from the CPU's {tip}"
+        );
+    }
+}
