@@ -19,21 +19,9 @@ use bevy::winit::WinitPlugin;
 use bevy_grass_wind::field::{FieldBlades, FieldCurve, GrassField, GrassFieldPlugin, GrassFields};
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::prelude::*;
+use grass_wind_tests::render_env::{NO_DRIVER, not_run, vulkan_driver};
 
 const SIZE: u32 = 512;
-
-fn vulkan_driver() -> bool {
-    [
-        "/usr/share/vulkan/icd.d",
-        "/etc/vulkan/icd.d",
-        "/usr/local/share/vulkan/icd.d",
-    ]
-    .iter()
-    .filter_map(|d| std::fs::read_dir(d).ok())
-    .flatten()
-    .flatten()
-    .any(|e| e.path().extension().is_some_and(|x| x == "json"))
-}
 
 /// A field of one blade about the origin, as wide as a couple of pixels, white.
 fn one_blade(seed: u64, curve: FieldCurve) -> GrassField {
@@ -172,13 +160,7 @@ fn cpu_root_and_tip(app: &mut App) -> (Vec2, Vec2, f32) {
 fn the_drawn_tip_is_where_the_cpu_puts_it() {
     let test = "field_render::the_drawn_tip_is_where_the_cpu_puts_it";
     if !vulkan_driver() {
-        let required = std::env::var("GRASS_WIND_REQUIRE_RENDER").is_ok_and(|v| v == "1");
-        assert!(
-            !required,
-            "{test} must run but no Vulkan driver is installed"
-        );
-        eprintln!("{test} did not run: no Vulkan driver is installed");
-        return;
+        return not_run(test, NO_DRIVER);
     }
     for (time, curve) in [
         (1.25, FieldCurve::Linear),

@@ -277,12 +277,7 @@ fn the_shader_poses_every_blade_as_the_cpu_does() {
     let test = "gpu::the_shader_poses_every_blade_as_the_cpu_does";
     let (device, queue, adapter) = match device() {
         Ok(d) => d,
-        Err(why) => {
-            let required = std::env::var("GRASS_WIND_REQUIRE_RENDER").is_ok_and(|v| v == "1");
-            assert!(!required, "{test} must run but {why}");
-            eprintln!("{test} did not run: {why}");
-            return;
-        }
+        Err(why) => return render_env::not_run(test, &why),
     };
     let module = shader_module();
     let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {

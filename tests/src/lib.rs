@@ -58,3 +58,39 @@ pub fn headless_app<M>(step: f64, plugins: impl bevy::app::Plugins<M>) -> App {
 pub fn elapsed(app: &App) -> f64 {
     app.world().resource::<Time>().elapsed_secs_f64()
 }
+
+/// Whether the render tests can run here, and what to say when they cannot.
+pub mod render_env {
+    /// Whether rendering is required (`GRASS_WIND_REQUIRE_RENDER=1`, set by `.ci/run`):
+    /// a render test that cannot run then fails instead of saying so.
+    pub fn required() -> bool {
+        std::env::var("GRASS_WIND_REQUIRE_RENDER").is_ok_and(|v| v == "1")
+    }
+
+    /// Reports a test that cannot run here; fails instead where rendering is required.
+    pub fn not_run(test: &str, why: &str) {
+        assert!(
+            !required(),
+            "{test} must run (GRASS_WIND_REQUIRE_RENDER=1) but {why}"
+        );
+        eprintln!("{test} did not run: {why}");
+    }
+
+    /// Whether a Vulkan driver is installed (its ICD manifest).
+    pub fn vulkan_driver() -> bool {
+        [
+            "/usr/share/vulkan/icd.d",
+            "/etc/vulkan/icd.d",
+            "/usr/local/share/vulkan/icd.d",
+        ]
+        .iter()
+        .filter_map(|d| std::fs::read_dir(d).ok())
+        .flatten()
+        .flatten()
+        .any(|e| e.path().extension().is_some_and(|x| x == "json"))
+    }
+
+    /// What to install for a Vulkan driver.
+    pub const NO_DRIVER: &str =
+        "no Vulkan driver is installed (Debian: apt-get install mesa-vulkan-drivers libvulkan1)";
+}

@@ -9,8 +9,8 @@ use clap::Parser;
 #[derive(Debug, Parser)]
 #[command(name = "grass-sandbox", version, about)]
 pub struct Args {
-    /// Number of blades in the field.
-    #[arg(long, value_name = "N", default_value = "6000", value_parser = parse_blades)]
+    /// Number of blades in the meadow, drawn and bent by the GPU.
+    #[arg(long, value_name = "N", default_value = "300000", value_parser = parse_blades)]
     pub blades: usize,
     /// The wind's time at start, in seconds (may be negative).
     #[arg(long, value_name = "T", default_value = "0", allow_hyphen_values = true,

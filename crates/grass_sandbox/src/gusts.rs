@@ -1,5 +1,6 @@
-//! The fan at the field's edge (a local wind in a box, F to switch it) and the gusts
-//! fired with G (radial local winds that grow and fade).
+//! The fan at the field's edge (a local wind in a box, F to switch it), the gusts fired
+//! with G (radial local winds that grow and fade), and the walker: a radial wind at the
+//! camera's focus that parts the grass around it.
 
 use bevy::prelude::*;
 use bevy_grass_wind::prelude::*;
@@ -12,14 +13,16 @@ pub struct GustsPlugin;
 
 impl Plugin for GustsPlugin {
     fn build(&self, app: &mut App) {
-        app.add_systems(Startup, setup_fan).add_systems(
-            Update,
-            (
-                (toggle_fan, fire_gusts).run_if(keyboard_is_free),
-                grow_gusts,
-                spin_fan,
-            ),
-        );
+        app.add_systems(Startup, (setup_fan, setup_walker))
+            .add_systems(
+                Update,
+                (
+                    (toggle_fan, fire_gusts).run_if(keyboard_is_free),
+                    grow_gusts,
+                    spin_fan,
+                    follow_walker,
+                ),
+            );
     }
 }
 
@@ -32,6 +35,27 @@ struct FanRotor;
 #[derive(Component)]
 struct Gust {
     age: f32,
+}
+
+/// The walker: a radial local wind at the camera's focus that parts the grass around it,
+/// as a game parts it around its player.
+#[derive(Component)]
+struct Walker;
+
+fn setup_walker(mut commands: Commands, orbit: Res<OrbitCamera>) {
+    commands.spawn((
+        Walker,
+        Wind::steady(0.9).with_region(WindRegion::sphere(0.9, 0.5).radial()),
+        Transform::from_translation(orbit.focus.with_y(0.0)),
+    ));
+}
+
+fn follow_walker(orbit: Res<OrbitCamera>, mut walkers: Query<&mut Transform, With<Walker>>) {
+    if orbit.is_changed() {
+        for mut t in &mut walkers {
+            t.translation = orbit.focus.with_y(0.0);
+        }
+    }
 }
 
 #[derive(Resource)]

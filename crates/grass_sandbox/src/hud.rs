@@ -53,7 +53,7 @@ fn spawn_hud(
             ));
             ui.spawn((
                 FrameTimeText,
-                Text::new(format!("{} blades", sandbox.blades)),
+                Text::new(format!("{} blades on the GPU", sandbox.blades)),
                 TextFont::from_font_size(15.0),
                 TextColor(Color::WHITE),
             ));
@@ -100,8 +100,9 @@ fn frame_time_readout(
     let state = if time.is_paused() { " (paused)" } else { "" };
     for mut text in &mut texts {
         text.0 = format!(
-            "{} blades | frame {ms:.1} ms | wind time {t:.2} s x{:.2}{state}",
+            "{} blades on the GPU, {} on the CPU | frame {ms:.1} ms | wind time {t:.2} s x{:.2}{state}",
             sandbox.blades,
+            crate::scene::CPU_BLADES,
             time.relative_speed_f64()
         );
     }

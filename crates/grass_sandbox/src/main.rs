@@ -24,6 +24,7 @@ use bevy::prelude::*;
 use bevy::window::ExitCondition;
 use bevy::winit::WinitPlugin;
 use bevy_egui::EguiPlugin;
+use bevy_grass_wind::field::GrassFieldPlugin;
 use bevy_grass_wind::patch::GrassPatchPlugin;
 use bevy_grass_wind::prelude::*;
 use bevy_grass_wind::presets::GrassPreset;
@@ -92,7 +93,11 @@ fn main() -> ExitCode {
             ..default()
         }));
     }
-    app.add_plugins((GrassWindPlugin::default(), GrassPatchPlugin));
+    app.add_plugins((
+        GrassWindPlugin::default(),
+        GrassPatchPlugin,
+        GrassFieldPlugin,
+    ));
     if !args.no_panel {
         app.add_plugins((
             EguiPlugin::default(),

@@ -1,12 +1,14 @@
-//! The scene: the sun and sky light, the ground, the global wind, the field of blades
-//! and the flowers on some of their tips.
+//! The scene: the sun and sky light, the ground, the global wind, a meadow drawn by the
+//! GPU, and by the camera a patch of CPU-posed blades with flowers on some tips.
 
 use bevy::light::CascadeShadowConfigBuilder;
 use bevy::prelude::*;
+use bevy_grass_wind::field::GrassField;
+use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::patch::{BladeLook, GrassPatch, Scatter};
 use bevy_grass_wind::prelude::*;
 
-/// Spawns the scene with a field of `blades` blades.
+/// Spawns the scene with a meadow of `blades` blades.
 pub struct ScenePlugin {
     pub blades: usize,
 }
@@ -27,9 +29,15 @@ pub struct Sandbox {
     pub blades: usize,
 }
 
-/// Half the side of the square field that holds `blades` blades at about 30 a unit².
+/// Blades per unit² of the meadow.
+pub const MEADOW_DENSITY: f32 = 250.0;
+
+/// CPU-posed blades in the patch by the camera, which carry the flowers.
+pub const CPU_BLADES: usize = 600;
+
+/// Half the side of the square meadow that holds `blades` blades.
 pub fn field_half_extent(blades: usize) -> f32 {
-    (blades as f32 / 120.0).sqrt().clamp(2.0, 60.0)
+    (blades as f32 / MEADOW_DENSITY).sqrt().max(1.0) * 0.5
 }
 
 /// Spawns the scene; a system in `Startup`.
@@ -60,9 +68,10 @@ pub fn setup_scene(
         ..default()
     });
 
-    // Ground.
+    // Ground, under the whole meadow.
+    let ground = (field_half_extent(sandbox.blades) * 2.0 + 20.0).max(80.0);
     commands.spawn((
-        Mesh3d(meshes.add(Plane3d::default().mesh().size(80.0, 80.0))),
+        Mesh3d(meshes.add(Plane3d::default().mesh().size(ground, ground))),
         MeshMaterial3d(materials.add(StandardMaterial {
             base_color: Color::srgb(0.23, 0.19, 0.11),
             perceptual_roughness: 0.95,
@@ -77,20 +86,45 @@ pub fn setup_scene(
             .with_wave_speed(6.0),
     );
 
-    // The field.
+    // The meadow, drawn and bent by the GPU.
+    let half = field_half_extent(sandbox.blades);
+    commands.spawn(GrassField {
+        spec: FieldSpec {
+            half_extents: Vec2::splat(half),
+            density: if sandbox.blades == 0 {
+                0.0
+            } else {
+                MEADOW_DENSITY
+            },
+            seed: 7,
+            segments: 6,
+            height: 0.3..0.75,
+            width: 0.02..0.035,
+            stiffness: 0.6..1.0,
+            exponent: 1.2..2.2,
+            shade: 0.75..1.15,
+            chunk_size: 6.0,
+            follow_normal: false,
+        },
+        fade_start: Some(60.0),
+        fade_distance: 20.0,
+        ..default()
+    });
+
+    // A patch of CPU-posed blades by the camera, which carry the flowers.
     let patch = commands.spawn(GrassPatch::default()).id();
-    let side = field_half_extent(sandbox.blades);
     let blades = Scatter {
-        count: sandbox.blades,
-        half_extents: Vec2::splat(side),
+        count: CPU_BLADES,
+        half_extents: Vec2::splat(1.2),
         seed: 7,
+        height: 0.45..0.9,
         look: BladeLook {
-            width: 0.045,
+            width: 0.04,
             ..default()
         },
         ..default()
     }
-    .spawn(&mut commands, patch, Vec3::ZERO);
+    .spawn(&mut commands, patch, Vec3::new(0.8, 0.0, 1.5));
 
     // Flowers on some tips.
     let petal = meshes.add(
@@ -113,7 +147,7 @@ pub fn setup_scene(
             })
         })
         .collect();
-    for (k, &blade) in blades.iter().enumerate().step_by(97) {
+    for (k, &blade) in blades.iter().enumerate().step_by(9) {
         commands.spawn((
             BladeAttachment::tip(blade),
             Mesh3d(petal.clone()),

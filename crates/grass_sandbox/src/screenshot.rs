@@ -37,6 +37,7 @@ impl Plugin for ScreenshotPlugin {
                 1.0 / 60.0,
             )))
             .insert_resource(ScreenshotPlan {
+                started: None,
                 path: self.path.clone(),
                 frames: self.frames,
                 frame: 0,
@@ -52,6 +53,8 @@ impl Plugin for ScreenshotPlugin {
 /// The frames still to draw before the screenshot, and what happened since.
 #[derive(Resource)]
 struct ScreenshotPlan {
+    /// When the first counted frame began, for the frame time printed at the end.
+    started: Option<std::time::Instant>,
     path: PathBuf,
     frames: u32,
     frame: u32,
@@ -93,6 +96,9 @@ fn take_screenshot(
     if plan.frame == 0 && !plan.paused {
         time.unpause();
     }
+    if plan.frame == 0 {
+        plan.started = Some(std::time::Instant::now());
+    }
     plan.frame += 1;
     if !plan.taken && plan.frame >= plan.frames {
         let shot = match &target {
@@ -104,6 +110,15 @@ fn take_screenshot(
             .spawn(shot)
             .observe(save_to_disk(plan.path.clone()));
         plan.taken = true;
+        if let Some(started) = plan.started {
+            let seconds = started.elapsed().as_secs_f64();
+            let frames = plan.frames.saturating_sub(1).max(1);
+            println!(
+                "rendered {} frames in {seconds:.2} s after the pipelines were ready: {:.0} ms a frame",
+                plan.frames,
+                seconds * 1e3 / f64::from(frames)
+            );
+        }
     } else if plan.taken {
         plan.waited += 1;
         if plan.path.exists() {

@@ -8,33 +8,9 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use grass_wind_tests::render_env::{NO_DRIVER, not_run, vulkan_driver};
+
 const EXE: &str = env!("CARGO_BIN_EXE_grass-sandbox");
-
-fn required() -> bool {
-    std::env::var("GRASS_WIND_REQUIRE_RENDER").is_ok_and(|v| v == "1")
-}
-
-/// Reports a test that cannot run here; fails instead where rendering is required.
-fn not_run(test: &str, why: &str) {
-    assert!(
-        !required(),
-        "{test} must run (GRASS_WIND_REQUIRE_RENDER=1) but {why}"
-    );
-    eprintln!("{test} did not run: {why}");
-}
-
-fn vulkan_driver() -> bool {
-    [
-        "/usr/share/vulkan/icd.d",
-        "/etc/vulkan/icd.d",
-        "/usr/local/share/vulkan/icd.d",
-    ]
-    .iter()
-    .filter_map(|d| std::fs::read_dir(d).ok())
-    .flatten()
-    .flatten()
-    .any(|e| e.path().extension().is_some_and(|x| x == "json"))
-}
 
 fn on_path(program: &str) -> bool {
     std::env::var_os("PATH")
@@ -59,7 +35,7 @@ fn screenshot(name: &str, start_time: &str, window: bool) -> (PathBuf, Output) {
         "--frames",
         "6",
         "--blades",
-        "4000",
+        "40000",
     ];
     let mut command = if window {
         let mut c = Command::new("xvfb-run");
@@ -193,9 +169,6 @@ fn two_times_show_grass_that_moves(what: &str, window: bool) {
     check_scene(&b, &format!("{what} at t = 3.7"));
     check_moved(&a, &b, what);
 }
-
-const NO_DRIVER: &str =
-    "no Vulkan driver is installed (Debian: apt-get install mesa-vulkan-drivers libvulkan1)";
 
 #[test]
 fn offscreen_screenshots_show_grass_that_moves() {

@@ -198,7 +198,7 @@ impl BladeShape {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::WindNoise;
+    use crate::wind::WindNoise;
 
     fn assert_joints(got: &[DVec2], want: &[(f64, f64)]) {
         assert_eq!(got.len(), want.len());

@@ -8,7 +8,7 @@ use crate::check;
 
 fn checked<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
     d: D,
-    f: impl FnOnce(T) -> Result<T, crate::ModelError>,
+    f: impl FnOnce(T) -> Result<T, crate::error::ModelError>,
 ) -> Result<T, D::Error> {
     f(T::deserialize(d)?).map_err(D::Error::custom)
 }
