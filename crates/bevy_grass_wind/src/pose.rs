@@ -33,7 +33,7 @@ impl BladeFault {
 }
 
 /// A blade's pose, written by the plugin every tick: its joints and segments in world
-/// space. Spawned with every [`Blade`], empty until the first tick.
+/// space. Spawned with every [`Blade`](crate::Blade), empty until the first tick.
 ///
 /// The joints are written every tick; the segments' transforms are derived from them
 /// the first time [`segments`](Self::segments) is called after a tick (and kept until

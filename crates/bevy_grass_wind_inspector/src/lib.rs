@@ -1,4 +1,4 @@
-//! An egui panel to tune grass and wind while the game runs: every [`Wind`], the
+//! An egui panel to tune grass and wind while the game runs: every [`Wind`](bevy_grass_wind::Wind), the
 //! blades, time, plots of ω(t) and the influence curve, stats, and presets.
 //!
 //! Built on bevy_egui 0.40, so a game that also uses bevy-inspector-egui 0.37 has one

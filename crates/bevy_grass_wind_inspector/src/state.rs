@@ -53,7 +53,7 @@ pub struct InspectorState {
     /// The last preset action's result, shown in the panel.
     pub status: Option<String>,
     /// What "revert" goes back to: the settings before the last preset was loaded
-    /// (see [`load_preset`]).
+    /// (see [`load_preset`](crate::load_preset)).
     pub baseline: Option<GrassPreset>,
     /// Seconds of ω shown in the plot.
     pub plot_seconds: f64,
