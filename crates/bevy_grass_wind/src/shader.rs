@@ -26,16 +26,12 @@ pub const WIND_GROUP_DEF: &str = "GRASS_WIND_GROUP";
 /// layers, the hashes and the count.
 pub const WIND_BINDINGS: [u32; 4] = [100, 101, 102, 103];
 
-/// The asset path of a field's vertex shader.
+/// The asset path of a field's vertex shader (main pass, prepass and shadows).
 pub const FIELD_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field.wgsl";
-
-/// The asset path of a field's prepass (and shadow) vertex shader.
-pub const FIELD_PREPASS_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field_prepass.wgsl";
 
 /// Adds the model and the field's shaders to the app's shaders.
 pub(crate) fn load_field_shaders(app: &mut bevy::app::App) {
     bevy::shader::load_shader_library!(app, "shaders/model.wgsl");
     bevy::shader::load_shader_library!(app, "shaders/field_common.wgsl");
     bevy::asset::embedded_asset!(app, "shaders/field.wgsl");
-    bevy::asset::embedded_asset!(app, "shaders/field_prepass.wgsl");
 }

@@ -7,7 +7,7 @@ use bevy::render::render_resource::{AsBindGroup, ShaderType};
 use bevy::render::storage::ShaderBuffer;
 use bevy::shader::ShaderRef;
 
-use crate::shader::{FIELD_PREPASS_SHADER_PATH, FIELD_SHADER_PATH};
+use crate::shader::FIELD_SHADER_PATH;
 
 /// A field's material: the standard material, its vertices from the model.
 pub type FieldMaterial = ExtendedMaterial<StandardMaterial, GrassFieldMaterial>;
@@ -59,10 +59,10 @@ impl MaterialExtension for GrassFieldMaterial {
     }
 
     fn prepass_vertex_shader() -> ShaderRef {
-        FIELD_PREPASS_SHADER_PATH.into()
+        FIELD_SHADER_PATH.into()
     }
 
     fn deferred_vertex_shader() -> ShaderRef {
-        FIELD_PREPASS_SHADER_PATH.into()
+        FIELD_SHADER_PATH.into()
     }
 }

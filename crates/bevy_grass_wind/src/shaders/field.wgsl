@@ -1,10 +1,12 @@
-// The vertex shader of a GPU grass field's chunks: the blades bent by the model, lit by
-// the standard material's fragment shader.
-#import bevy_pbr::{
-    mesh_functions,
-    forward_io::{Vertex, VertexOutput},
-    view_transformations::position_world_to_clip,
-}
+// The vertex shader of a GPU grass field's chunks, for the main pass (lit by the
+// standard material's fragment shader) and for the prepass and shadows (so the blades
+// cast the shadows they are drawn with): the blades bent by the model.
+#import bevy_pbr::{mesh_functions, view_transformations::position_world_to_clip}
+#ifdef PREPASS_PIPELINE
+#import bevy_pbr::prepass_io::{Vertex, VertexOutput}
+#else
+#import bevy_pbr::forward_io::{Vertex, VertexOutput}
+#endif
 #import bevy_grass_wind::field::field_vertex
 
 @vertex
@@ -13,7 +15,20 @@ fn vertex(vertex: Vertex) -> VertexOutput {
     let v = field_vertex(mesh_functions::get_tag(vertex.instance_index), vertex.position);
     out.world_position = vec4<f32>(v.position, 1.0);
     out.position = position_world_to_clip(v.position);
+#ifdef PREPASS_PIPELINE
+#ifdef UNCLIPPED_DEPTH_ORTHO_EMULATION
+    out.unclipped_depth = out.position.z;
+    out.position.z = min(out.position.z, 1.0);
+#endif
+#ifdef NORMAL_PREPASS_OR_DEFERRED_PREPASS
     out.world_normal = v.normal;
+#endif
+#ifdef MOTION_VECTOR_PREPASS
+    out.previous_world_position = out.world_position;
+#endif
+#else
+    out.world_normal = v.normal;
+#endif
 #ifdef VERTEX_COLORS
     out.color = v.color;
 #endif
