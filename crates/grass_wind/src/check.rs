@@ -19,7 +19,7 @@ pub const MAX_SEGMENTS: u32 = 1024;
 /// times a game reaches.
 pub const MIN_STEP: f64 = 1e-4;
 
-fn positive_finite(field: &str, value: f64) -> Result<f64, ModelError> {
+pub(crate) fn positive_finite(field: &str, value: f64) -> Result<f64, ModelError> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {

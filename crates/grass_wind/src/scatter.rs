@@ -22,7 +22,9 @@ use core::ops::Range;
 
 use glam::{Vec2, Vec3};
 
-use crate::check::{check_exponent, check_height, check_segments, check_stiffness};
+use crate::check::{
+    check_exponent, check_height, check_segments, check_stiffness, positive_finite,
+};
 use crate::error::ModelError;
 use crate::gpu::{FieldBlade, MAX_FIELD_EXPONENT, MAX_FIELD_WIDTH};
 
@@ -119,13 +121,7 @@ pub struct FieldChunk {
 impl FieldSpec {
     /// Checks every value; the error names the first bad one and its limit.
     pub fn validate(&self) -> Result<(), ModelError> {
-        let positive = |field: &str, v: f32| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(ModelError::new(field, v, "must be finite and > 0"))
-            }
-        };
+        let positive = |field: &str, v: f32| positive_finite(field, f64::from(v));
         positive("half_extents.x", self.half_extents.x)?;
         positive("half_extents.y", self.half_extents.y)?;
         positive("chunk_size", self.chunk_size)?;

@@ -126,18 +126,13 @@ fn invalid(s: &str, e: ModelError) -> String {
     format!("{} = {s} is invalid: {}", e.field, e.limit)
 }
 
-/// An `f64` typed as `s` as an `f32`, for a check of `f32` (a value past `f32`'s range
-/// becomes infinite, which the checks refuse).
-fn narrow(v: f64) -> f32 {
-    v as f32
-}
-
 fn parse_time(s: &str) -> Result<f64, String> {
     check_time(parse_f64("time", s)?).map_err(|e| invalid(s, e))
 }
 
 fn parse_height(s: &str) -> Result<f32, String> {
-    check_height(narrow(parse_f64("height", s)?)).map_err(|e| invalid(s, e))
+    // Past f32's range the value becomes infinite, which the check refuses.
+    check_height(parse_f64("height", s)? as f32).map_err(|e| invalid(s, e))
 }
 
 fn parse_segments(s: &str) -> Result<u32, String> {
@@ -164,7 +159,7 @@ fn parse_step(s: &str) -> Result<f64, String> {
 fn parse_influence(s: &str) -> Result<Influence, String> {
     let exponent = |p: &str| -> Result<f32, String> {
         let v = parse_f64("influence.p", p)?;
-        check_exponent(narrow(v)).map_err(|e| invalid(p, e))
+        check_exponent(v as f32).map_err(|e| invalid(p, e))
     };
     match s.split_once(':') {
         None if s == "linear" => Ok(Influence::Linear),

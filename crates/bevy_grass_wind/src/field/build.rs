@@ -136,13 +136,8 @@ pub(crate) fn build_fields(
         } else {
             Vec3::ZERO
         };
-        let heights = field.heights.clone();
-        let height_fn = heights.as_ref().map(|h| {
-            let f = h.0.clone();
-            move |p: Vec2| f(p)
-        });
-        let ground = match &height_fn {
-            Some(f) => Ground::Heights(f),
+        let ground = match &field.heights {
+            Some(heights) => Ground::Heights(&*heights.0),
             None => Ground::Flat,
         };
         let chunks = field.spec.chunks(centre, &ground);
