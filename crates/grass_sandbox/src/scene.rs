@@ -3,7 +3,7 @@
 
 use bevy::light::CascadeShadowConfigBuilder;
 use bevy::prelude::*;
-use bevy_grass_wind::field::GrassField;
+use bevy_grass_wind::field::{FieldLod, GrassField};
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::patch::{BladeLook, GrassPatch, Scatter};
 use bevy_grass_wind::prelude::*;
@@ -106,6 +106,13 @@ pub fn setup_scene(
             chunk_size: 6.0,
             follow_normal: false,
         },
+        // Past 18 m, 40% of the blades through 3 of their 6 segments.
+        lod: Some(FieldLod {
+            distance: 18.0,
+            margin: 6.0,
+            blades: 0.4,
+            segments: 3,
+        }),
         fade_start: Some(60.0),
         fade_distance: 20.0,
         ..default()

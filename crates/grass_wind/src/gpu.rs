@@ -264,6 +264,9 @@ impl FieldBlade {
         arc * Quat::from_rotation_y(self.yaw)
     }
 
+    /// The bytes a packed blade takes.
+    pub const SIZE: usize = 32;
+
     /// The eight words the shader reads (`FieldBladeRaw` in `model.wgsl`): the root, the
     /// up axis's X and Z as two 16-bit signed normalised numbers, the height, yaw and
     /// stiffness as 16-bit normalised numbers, exponent and width likewise, the shade.

@@ -205,6 +205,20 @@ impl FieldSpec {
     /// Every chunk of the field centred at `centre`, in grid order (X fastest), with its
     /// blades. A spec that does not [`validate`](Self::validate) gives no chunk.
     pub fn chunks(&self, centre: Vec3, ground: &Ground) -> Vec<FieldChunk> {
+        self.chunks_with(centre, ground, &|_| 1.0)
+    }
+
+    /// [`chunks`](Self::chunks), the density scaled at each ground position (relative to
+    /// the centre) by `density`, clamped to [0, 1] (NaN counts as 0): a blade is kept
+    /// where its own draw in [0, 1) falls below the scale. Every blade is drawn whatever
+    /// the scale, so painting the scale down somewhere removes blades there and moves no
+    /// other.
+    pub fn chunks_with(
+        &self,
+        centre: Vec3,
+        ground: &Ground,
+        density: &dyn Fn(Vec2) -> f32,
+    ) -> Vec<FieldChunk> {
         if self.validate().is_err() {
             return Vec::new();
         }
@@ -213,7 +227,7 @@ impl FieldSpec {
         let mut chunks = Vec::with_capacity((cx * cz) as usize);
         for z in 0..cz {
             for x in 0..cx {
-                let chunk = self.chunk((x, z), first, centre, ground);
+                let chunk = self.chunk_with((x, z), first, centre, ground, density);
                 first += chunk.blades.len() as u32;
                 chunks.push(chunk);
             }
@@ -223,6 +237,18 @@ impl FieldSpec {
 
     /// The chunk at `cell`, its first blade numbered `first`.
     pub fn chunk(&self, cell: (u32, u32), first: u32, centre: Vec3, ground: &Ground) -> FieldChunk {
+        self.chunk_with(cell, first, centre, ground, &|_| 1.0)
+    }
+
+    /// The chunk at `cell`, its density scaled as in [`chunks_with`](Self::chunks_with).
+    pub fn chunk_with(
+        &self,
+        cell: (u32, u32),
+        first: u32,
+        centre: Vec3,
+        ground: &Ground,
+        density: &dyn Fn(Vec2) -> f32,
+    ) -> FieldChunk {
         let lo = -self.half_extents + Vec2::new(cell.0 as f32, cell.1 as f32) * self.chunk_size;
         let hi = (lo + Vec2::splat(self.chunk_size)).min(self.half_extents);
         let size = (hi - lo).max(Vec2::ZERO);
@@ -235,24 +261,36 @@ impl FieldSpec {
         let mut max = Vec3::splat(f32::NEG_INFINITY);
         let mut tallest = 0.0f32;
         let blades: Vec<FieldBlade> = (0..count)
-            .map(|_| {
+            .filter_map(|_| {
                 let p = lo + size * Vec2::new(rng.unit(), rng.unit());
+                let keep = rng.unit();
+                let yaw = rng.unit() * core::f32::consts::TAU;
+                let height = rng.pick(&self.height);
+                let width = rng.pick(&self.width);
+                let stiffness = rng.pick(&self.stiffness);
+                let exponent = rng.pick(&self.exponent);
+                let shade = rng.pick(&self.shade);
+                // `keep` < 1, so a scale of 1 or more keeps every blade; NaN keeps none.
+                let scale = density(p);
+                if scale.is_nan() || keep >= scale {
+                    return None;
+                }
                 let (y, normal) = ground.at(p, step);
                 let blade = FieldBlade {
                     root: centre + Vec3::new(p.x, y, p.y),
                     up: if self.follow_normal { normal } else { Vec3::Y },
-                    yaw: rng.unit() * core::f32::consts::TAU,
-                    height: rng.pick(&self.height),
-                    width: rng.pick(&self.width),
-                    stiffness: rng.pick(&self.stiffness),
-                    exponent: rng.pick(&self.exponent),
-                    shade: rng.pick(&self.shade),
+                    yaw,
+                    height,
+                    width,
+                    stiffness,
+                    exponent,
+                    shade,
                 }
                 .quantized();
                 min = min.min(blade.root);
                 max = max.max(blade.root);
                 tallest = tallest.max(blade.height);
-                blade
+                Some(blade)
             })
             .collect();
         // Every joint lies within H of its root, whatever the wind.
@@ -269,6 +307,76 @@ impl FieldSpec {
             min,
             max,
         }
+    }
+}
+
+/// Values on a regular grid laid over a field's rectangle, such as an image's pixels (a
+/// heightmap, a density map): column 0 at −X, row 0 at −Z, each value at its cell's
+/// centre, read bilinearly between centres and held at the edges.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    width: u32,
+    height: u32,
+    values: Vec<f32>,
+}
+
+impl Grid {
+    /// A grid of `width` × `height` values, row by row. Non-finite values read as 0.
+    ///
+    /// # Errors
+    /// When a side is 0 or `values` does not hold `width × height` values.
+    pub fn new(width: u32, height: u32, mut values: Vec<f32>) -> Result<Self, ModelError> {
+        if width == 0 || height == 0 {
+            return Err(ModelError::new(
+                "grid size",
+                format_args!("{width}x{height}"),
+                "must be at least 1x1",
+            ));
+        }
+        let want = u64::from(width) * u64::from(height);
+        if values.len() as u64 != want {
+            return Err(ModelError::new(
+                "grid values",
+                values.len(),
+                format!("must be width x height = {want}"),
+            ));
+        }
+        for v in &mut values {
+            if !v.is_finite() {
+                *v = 0.0;
+            }
+        }
+        Ok(Self {
+            width,
+            height,
+            values,
+        })
+    }
+
+    /// Width and height.
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    /// The value at `uv` ((0, 0) the −X −Z corner, (1, 1) the +X +Z one), bilinear
+    /// between cell centres, held at the edges; a non-finite `uv` reads the first value.
+    pub fn sample(&self, uv: Vec2) -> f32 {
+        let uv = if uv.is_finite() { uv } else { Vec2::ZERO };
+        let size = Vec2::new(self.width as f32, self.height as f32);
+        let at = (uv * size - 0.5).clamp(Vec2::ZERO, size - 1.0);
+        let (x0, z0) = (at.x.floor() as u32, at.y.floor() as u32);
+        let (x1, z1) = ((x0 + 1).min(self.width - 1), (z0 + 1).min(self.height - 1));
+        let (fx, fz) = (at.x - x0 as f32, at.y - z0 as f32);
+        let v = |x: u32, z: u32| self.values[(z * self.width + x) as usize];
+        let near = v(x0, z0) + (v(x1, z0) - v(x0, z0)) * fx;
+        let far = v(x0, z1) + (v(x1, z1) - v(x0, z1)) * fx;
+        near + (far - near) * fz
+    }
+
+    /// The value at ground position `p`, relative to the centre of a rectangle of
+    /// `half_extents` that the grid covers.
+    pub fn at(&self, half_extents: Vec2, p: Vec2) -> f32 {
+        self.sample((p + half_extents) / (2.0 * half_extents))
     }
 }
 
@@ -383,6 +491,77 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_density_scale_removes_blades_where_it_is_low_and_moves_no_other() {
+        let spec = FieldSpec {
+            half_extents: Vec2::new(6.0, 4.0),
+            density: 40.0,
+            chunk_size: 4.0,
+            ..FieldSpec::default()
+        };
+        let all = spec.chunks(Vec3::ZERO, &Ground::Flat);
+        // Scale 1 everywhere is the plain field.
+        assert_eq!(spec.chunks_with(Vec3::ZERO, &Ground::Flat, &|_| 1.0), all);
+        // Nothing where the scale is 0 (or NaN); about half where it is 0.5.
+        let half = |p: Vec2| {
+            if p.x < 0.0 {
+                0.0
+            } else if p.y < 0.0 {
+                f32::NAN
+            } else {
+                0.5
+            }
+        };
+        let masked = spec.chunks_with(Vec3::ZERO, &Ground::Flat, &half);
+        let kept: Vec<FieldBlade> = masked.iter().flat_map(|c| c.blades.clone()).collect();
+        assert!(kept.iter().all(|b| b.root.x >= 0.0 && b.root.z >= 0.0));
+        let quarter: Vec<&FieldBlade> = all
+            .iter()
+            .flat_map(|c| &c.blades)
+            .filter(|b| b.root.x >= 0.0 && b.root.z >= 0.0)
+            .collect();
+        let ratio = kept.len() as f64 / quarter.len() as f64;
+        assert!(
+            (0.4..0.6).contains(&ratio),
+            "{} of {}",
+            kept.len(),
+            quarter.len()
+        );
+        // Each kept blade is one of the plain field's, unchanged.
+        assert!(kept.iter().all(|b| quarter.contains(&b)));
+        // Indices still run on from chunk to chunk.
+        let mut next = 0;
+        for c in &masked {
+            assert_eq!(c.first, next);
+            next += c.blades.len() as u32;
+        }
+    }
+
+    #[test]
+    fn a_grid_reads_bilinearly_between_cell_centres_and_holds_at_edges() {
+        // 2 x 2: 0 1 / 2 3 (row 0 at -Z).
+        let g = Grid::new(2, 2, vec![0.0, 1.0, 2.0, f32::NAN]).expect("a 2x2 grid");
+        assert_eq!(g.sample(Vec2::new(0.25, 0.25)), 0.0);
+        assert_eq!(g.sample(Vec2::new(0.75, 0.25)), 1.0);
+        assert_eq!(g.sample(Vec2::new(0.25, 0.75)), 2.0);
+        // The NaN reads as 0.
+        assert_eq!(g.sample(Vec2::new(0.75, 0.75)), 0.0);
+        assert_eq!(g.sample(Vec2::new(0.5, 0.25)), 0.5);
+        assert_eq!(g.sample(Vec2::new(0.25, 0.5)), 1.0);
+        // Held at the edges, and past them.
+        assert_eq!(g.sample(Vec2::new(0.0, 0.0)), 0.0);
+        assert_eq!(g.sample(Vec2::new(-3.0, 0.25)), 0.0);
+        assert_eq!(g.sample(Vec2::new(7.0, 0.25)), 1.0);
+        assert_eq!(g.sample(Vec2::NAN), 0.0);
+        // Over a rectangle: the -X -Z corner cell is at (-h + h/2).
+        let h = Vec2::new(4.0, 2.0);
+        assert_eq!(g.at(h, Vec2::new(-2.0, -1.0)), 0.0);
+        assert_eq!(g.at(h, Vec2::new(2.0, -1.0)), 1.0);
+        assert!(Grid::new(0, 3, vec![]).is_err());
+        let e = Grid::new(2, 2, vec![0.0; 3]).expect_err("3 values for 2x2");
+        assert_eq!(e.field, "grid values");
     }
 
     #[test]

@@ -29,12 +29,25 @@ pub struct GrassField {
     /// The ground's height at each point, relative to the field's centre; `None` for
     /// flat ground. Blades stand along its normal when `spec.follow_normal` is set.
     pub heights: Option<HeightFn>,
+    /// The ground's height from an image laid over the rectangle; used instead of
+    /// [`heights`](Self::heights) when set. The field is built once the image is loaded,
+    /// and again when it changes.
+    pub heightmap: Option<FieldHeightmap>,
+    /// Scales the density by an image laid over the rectangle (its first channel, 0 no
+    /// blades, 1 the full density), as [`FieldSpec::chunks_with`] says: painting it
+    /// darker removes blades there and moves no other. Built once loaded, and again when
+    /// it changes.
+    ///
+    /// [`FieldSpec::chunks_with`]: grass_wind::scatter::FieldSpec::chunks_with
+    pub density_map: Option<Handle<Image>>,
+    /// Far chunks drawn with fewer blades and segments; `None` draws every chunk in full.
+    pub lod: Option<FieldLod>,
     /// Roughness of the field's material.
     pub roughness: f32,
     /// Whether the blades are lit (false: flat colour, for tests and stylised looks).
     pub lit: bool,
-    /// From this distance to the camera chunks fade out (dithered) over
-    /// `fade_distance`; `None` draws every chunk in view.
+    /// From this distance to the camera blades fade out (dithered, blade by blade, by the
+    /// distance to their root) over `fade_distance`; `None` draws every chunk in view.
     pub fade_start: Option<f32>,
     /// The distance over which far chunks fade out.
     pub fade_distance: f32,
@@ -49,11 +62,113 @@ impl Default for GrassField {
             tip_color: Color::srgb(0.55, 0.75, 0.25),
             tip_width: 0.1,
             heights: None,
+            heightmap: None,
+            density_map: None,
+            lod: None,
             roughness: 0.8,
             lit: true,
             fade_start: None,
             fade_distance: 10.0,
         }
+    }
+}
+
+/// A heightmap: an image laid over a field's rectangle (column 0 at −X, row 0 at −Z),
+/// its first channel's stored value (0 to 1) times [`height`](Self::height) the ground's
+/// height above the field's centre, read bilinearly.
+///
+/// The image must keep its pixels in the main world (Bevy's default for loaded images,
+/// `RenderAssetUsages::MAIN_WORLD`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct FieldHeightmap {
+    /// The image.
+    pub image: Handle<Image>,
+    /// The height of a stored value of 1.
+    pub height: f32,
+}
+
+/// Level of detail for far chunks. Each chunk is drawn twice over: in full near the
+/// camera, and, from [`distance`](Self::distance) on, with the first
+/// [`blades`](Self::blades) share of its blades (a chunk's blades are in random order,
+/// so that is an even thinning) and [`segments`](Self::segments) segments through the
+/// same joints. Over `margin` the two cross-fade blade by blade with complementary
+/// dithers, so the blades both draw stay whole and the others fade: nothing pops.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FieldLod {
+    /// The distance from the camera to a blade's root where the far level starts.
+    pub distance: f32,
+    /// The distance over which near and far cross-fade.
+    pub margin: f32,
+    /// The share of a chunk's blades drawn far away, in (0, 1].
+    pub blades: f32,
+    /// Segments a far blade is drawn with (at least 1; at most the field's).
+    pub segments: u32,
+}
+
+impl Default for FieldLod {
+    fn default() -> Self {
+        Self {
+            distance: 25.0,
+            margin: 5.0,
+            blades: 0.35,
+            segments: 3,
+        }
+    }
+}
+
+impl FieldLod {
+    /// Checks every value; the error names the first bad one and its limit.
+    pub fn validate(&self) -> Result<(), grass_wind::ModelError> {
+        use grass_wind::ModelError;
+        if !(self.distance.is_finite() && self.distance >= 0.0) {
+            return Err(ModelError::new(
+                "lod.distance",
+                self.distance,
+                "must be finite and >= 0",
+            ));
+        }
+        if !(self.margin.is_finite() && self.margin >= 0.0) {
+            return Err(ModelError::new(
+                "lod.margin",
+                self.margin,
+                "must be finite and >= 0",
+            ));
+        }
+        if !(self.blades > 0.0 && self.blades <= 1.0) {
+            return Err(ModelError::new(
+                "lod.blades",
+                self.blades,
+                "must be in (0, 1]",
+            ));
+        }
+        if self.segments == 0 {
+            return Err(ModelError::new(
+                "lod.segments",
+                self.segments,
+                "must be >= 1",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Of a chunk of `count` blades, how many the far level draws: the share, rounded,
+    /// and at least 1 of a chunk that has any.
+    pub fn far_blades(&self, count: u32) -> u32 {
+        if count == 0 {
+            return 0;
+        }
+        ((f64::from(count) * f64::from(self.blades)).round() as u32).clamp(1, count)
+    }
+
+    /// The joints (of the field's `segments`) that a far blade is drawn through: 0, the
+    /// tip, and evenly between.
+    pub fn far_joints(&self, segments: u32) -> Vec<u32> {
+        let m = self.segments.clamp(1, segments.max(1));
+        (0..=m)
+            .map(|i| {
+                ((u64::from(i) * u64::from(segments) + u64::from(m) / 2) / u64::from(m)) as u32
+            })
+            .collect()
     }
 }
 

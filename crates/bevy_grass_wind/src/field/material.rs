@@ -49,8 +49,16 @@ pub struct FieldParams {
     pub curve: u32,
     /// How much of the width is left at the tip.
     pub tip_width: f32,
-    /// Padding to 16 bytes.
-    pub pad_x: u32,
+    /// 1 when far chunks are drawn at a lower level of detail, else 0.
+    pub lod: u32,
+    /// Where the far level starts fading in (and the near one out).
+    pub lod_start: f32,
+    /// Where the near level is gone.
+    pub lod_end: f32,
+    /// Where blades start fading out (`f32::MAX` never).
+    pub fade_start: f32,
+    /// Where they are gone.
+    pub fade_end: f32,
 }
 
 impl MaterialExtension for GrassFieldMaterial {

@@ -3,7 +3,8 @@
 //! them in a vertex shader that runs the same model as the CPU (`bevy_grass_wind::model`,
 //! see [`crate::shader`]). Blade data goes to the GPU once, when the field is built;
 //! each frame the CPU uploads only the winds, a few KiB whatever the number of blades.
-//! [`GrassFields`] answers where a drawn blade is, with the same numbers the shader used.
+//! [`GrassFields`] answers where a drawn blade is, with the same numbers the shader used,
+//! and a [`FieldBladeAnchor`] makes a CPU twin of a drawn blade for attachments.
 //!
 //! ```no_run
 //! use bevy::prelude::*;
@@ -19,6 +20,7 @@
 //!     .run();
 //! ```
 
+mod anchor;
 mod build;
 mod component;
 mod material;
@@ -26,8 +28,9 @@ mod plugin;
 mod query;
 mod winds;
 
-pub use build::{FieldBlades, FieldChunkOf, FieldChunks};
-pub use component::{FieldCurve, GrassField, HeightFn};
+pub use anchor::FieldBladeAnchor;
+pub use build::{FieldBlades, FieldChunkOf, FieldChunks, FieldLevel};
+pub use component::{FieldCurve, FieldHeightmap, FieldLod, GrassField, HeightFn};
 pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
 pub use query::{FieldBladeRef, GrassFields};

@@ -5,6 +5,7 @@ use bevy::prelude::*;
 
 use crate::plugin::{GrassWindSchedule, GrassWindSystems};
 
+use super::anchor::{FieldBladeAnchor, anchor_field_blades};
 use super::build::{FieldMeshes, build_fields};
 use super::material::{FieldMaterial, GrassFieldMaterial};
 use super::winds::{FieldWinds, upload_winds};
@@ -25,15 +26,23 @@ impl Plugin for GrassFieldPlugin {
     fn finish(&self, app: &mut App) {
         let schedule = GrassWindSchedule::of(app);
         app.init_resource::<FieldWinds>()
-            .configure_sets(schedule, GrassFieldSystems.after(GrassWindSystems::Winds))
+            .register_type::<FieldBladeAnchor>()
+            .configure_sets(
+                schedule,
+                GrassFieldSystems
+                    .after(GrassWindSystems::Winds)
+                    .before(GrassWindSystems::Poses),
+            )
             .add_systems(
                 schedule,
-                (build_fields, upload_winds).in_set(GrassFieldSystems),
+                (build_fields, upload_winds, anchor_field_blades)
+                    .chain()
+                    .in_set(GrassFieldSystems),
             );
     }
 }
 
-/// The field systems: build changed fields, upload the tick's winds. After the winds of
-/// the tick.
+/// The field systems: build changed fields, upload the tick's winds, place the
+/// [`FieldBladeAnchor`]s. After the winds of the tick, before the poses.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct GrassFieldSystems;

@@ -76,7 +76,7 @@ impl GrassFields<'_, '_> {
     }
 }
 
-fn blade_ref(
+pub(crate) fn blade_ref(
     field: Entity,
     index: usize,
     data: FieldBlade,

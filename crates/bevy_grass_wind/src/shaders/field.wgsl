@@ -1,13 +1,13 @@
 // The vertex shader of a GPU grass field's chunks, for the main pass (lit by the
 // standard material's fragment shader) and for the prepass and shadows (so the blades
 // cast the shadows they are drawn with): the blades bent by the model.
-#import bevy_pbr::{mesh_functions, view_transformations::position_world_to_clip}
+#import bevy_pbr::{mesh_functions, mesh_view_bindings::view, view_transformations::position_world_to_clip}
 #ifdef PREPASS_PIPELINE
 #import bevy_pbr::prepass_io::{Vertex, VertexOutput}
 #else
 #import bevy_pbr::forward_io::{Vertex, VertexOutput}
 #endif
-#import bevy_grass_wind::field::field_vertex
+#import bevy_grass_wind::field::{field_vertex, field_dither}
 
 @vertex
 fn vertex(vertex: Vertex) -> VertexOutput {
@@ -36,10 +36,8 @@ fn vertex(vertex: Vertex) -> VertexOutput {
     out.instance_index = vertex.instance_index;
 #endif
 #ifdef VISIBILITY_RANGE_DITHER
-    out.visibility_range_dither = mesh_functions::get_visibility_range_dither_level(
-        vertex.instance_index,
-        out.world_position,
-    );
+    // Blade by blade, from its root (the chunk's visibility range only culls).
+    out.visibility_range_dither = field_dither(distance(view.lod_view_world_position, v.root), v.level);
 #endif
     return out;
 }

@@ -1,6 +1,8 @@
 // A GPU grass field's blades and its vertices: each vertex of a chunk's mesh names its
 // blade (position.x, counted from the chunk's first blade, the mesh tag) and its place
-// on the ribbon (position.y: two vertices a joint); the blade is bent by the model here.
+// on the ribbon (position.y: two vertices a joint, 2 × joint + side, so a far mesh drawn
+// through fewer joints names the same ones) and its level of detail (position.z: 0 near,
+// 1 far); the blade is bent by the model here.
 #define_import_path bevy_grass_wind::field
 
 #import bevy_grass_wind::model::{
@@ -14,7 +16,11 @@ struct FieldParams {
     segments: u32,
     curve: u32,
     tip_width: f32,
-    pad_x: u32,
+    lod: u32,
+    lod_start: f32,
+    lod_end: f32,
+    fade_start: f32,
+    fade_end: f32,
 }
 
 @group(#{MATERIAL_BIND_GROUP}) @binding(104) var<storage, read> field_blades: array<FieldBladeRaw>;
@@ -24,6 +30,38 @@ struct FieldVertex {
     position: vec3<f32>,
     normal: vec3<f32>,
     color: vec4<f32>,
+    // The blade's root, which its dither is measured from.
+    root: vec3<f32>,
+    level: u32,
+}
+
+// How far into a fade from `start` to `end` the distance `d` is, in Bevy's 16 dither
+// steps: 0 before it, 16 past it.
+fn fade_steps(d: f32, start: f32, end: f32) -> i32 {
+    if end <= start {
+        return select(0, 16, d >= start);
+    }
+    return clamp(i32(round((d - start) / (end - start) * 16.0)), 0, 16);
+}
+
+// The dither level of a blade whose root is `d` from the camera, in Bevy's terms
+// (pbr_functions::visibility_range_dither): 0 drawn, 1 to 15 fading out, 16 gone, −16 to
+// −1 fading in. The near level fades out over the LOD margin while the far one fades in
+// with the complementary pattern, so a blade both draw stays whole; both fade out with
+// the field's fade.
+fn field_dither(d: f32, level: u32) -> i32 {
+    let out = fade_steps(d, field.fade_start, field.fade_end);
+    if field.lod == 0u {
+        return out;
+    }
+    let lod = fade_steps(d, field.lod_start, field.lod_end);
+    if level == 0u {
+        return max(out, lod);
+    }
+    if lod < 16 {
+        return lod - 16;
+    }
+    return out;
 }
 
 fn field_vertex(first_blade: u32, place: vec3<f32>) -> FieldVertex {
@@ -65,5 +103,7 @@ fn field_vertex(first_blade: u32, place: vec3<f32>) -> FieldVertex {
     out.position = blade.root + offset + across * (side * half);
     out.normal = cross(across, along);
     out.color = mix(field.root_color, field.tip_color, s) * vec4<f32>(vec3<f32>(blade.shade), 1.0);
+    out.root = blade.root;
+    out.level = u32(place.z);
     return out;
 }

@@ -1,0 +1,92 @@
+//! [`FieldBladeAnchor`]: a CPU blade standing where a field's drawn blade stands, so that
+//! gameplay (a [`BladeAttachment`](crate::BladeAttachment), a query of its
+//! [`BladePose`](crate::BladePose)) can follow a blade the GPU draws.
+
+use bevy::platform::collections::HashMap;
+use bevy::prelude::*;
+
+use crate::blade::Blade;
+
+use super::build::FieldBlades;
+use super::component::GrassField;
+use super::query::blade_ref;
+
+/// Makes its entity the CPU twin of blade `index` of the field on entity `field`: the
+/// plugin gives it that blade's [`Blade`] and transform (again whenever the field is
+/// rebuilt), so its [`BladePose`](crate::BladePose) each tick is the pose the shader
+/// draws (within 1e-4 of the blade's height, as
+/// [`GrassFields::pose`](super::GrassFields::pose) is) and a
+/// [`BladeAttachment`](crate::BladeAttachment) on it follows the drawn blade.
+///
+/// The entity should have no parent (its transform is written in world space). An index
+/// the field does not have is reported once, and the entity left as it was.
+///
+/// ```no_run
+/// # use bevy::prelude::*;
+/// # use bevy_grass_wind::prelude::*;
+/// # use bevy_grass_wind::field::{FieldBladeAnchor, GrassFields};
+/// fn flower_on_nearest(mut commands: Commands, fields: GrassFields) {
+///     let Some(blade) = fields.nearest_blade(Vec3::ZERO) else { return };
+///     let anchor = commands.spawn(FieldBladeAnchor::new(blade.field, blade.index)).id();
+///     commands.spawn((BladeAttachment::tip(anchor), Transform::default()));
+/// }
+/// ```
+#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
+#[reflect(Component, Debug)]
+#[require(Blade, Transform)]
+pub struct FieldBladeAnchor {
+    /// The field entity.
+    pub field: Entity,
+    /// The blade's index in the field.
+    pub index: usize,
+}
+
+impl FieldBladeAnchor {
+    /// The twin of blade `index` of `field`.
+    pub fn new(field: Entity, index: usize) -> Self {
+        Self { field, index }
+    }
+}
+
+/// Gives each new or changed anchor, and each anchor whose field was rebuilt, its blade.
+pub(crate) fn anchor_field_blades(
+    fields: Query<(Ref<FieldBlades>, &GrassField)>,
+    mut anchors: Query<(
+        Entity,
+        Ref<FieldBladeAnchor>,
+        &mut Blade,
+        &mut Transform,
+        &mut GlobalTransform,
+    )>,
+    mut reported: Local<HashMap<Entity, String>>,
+) {
+    for (entity, anchor, mut blade, mut transform, mut global) in &mut anchors {
+        let Ok((blades, field)) = fields.get(anchor.field) else {
+            // Not built yet, or not a field.
+            continue;
+        };
+        if !(anchor.is_changed() || blades.is_changed()) {
+            continue;
+        }
+        let Some(&data) = blades.blades.get(anchor.index) else {
+            let message = format!(
+                "FieldBladeAnchor on {entity}: the field {} has no blade {} (it has {})",
+                anchor.field,
+                anchor.index,
+                blades.blades.len()
+            );
+            if reported.get(&entity) != Some(&message) {
+                warn!("{message}");
+                reported.insert(entity, message);
+            }
+            continue;
+        };
+        reported.remove(&entity);
+        let twin = blade_ref(anchor.field, anchor.index, data, field, &blades);
+        if *blade != twin.blade {
+            *blade = twin.blade;
+        }
+        *transform = twin.transform.compute_transform();
+        *global = twin.transform;
+    }
+}

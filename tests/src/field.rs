@@ -1,0 +1,381 @@
+//! GPU fields built in an app without a renderer (Bevy's `backends: None`), so these run
+//! on any machine: chunks and their levels of detail, density and height images, and
+//! anchors that make a CPU twin of a drawn blade.
+
+use std::time::Duration;
+
+use bevy::asset::RenderAssetUsages;
+use bevy::camera::primitives::Aabb;
+use bevy::camera::visibility::VisibilityRange;
+use bevy::mesh::{MeshTag, VertexAttributeValues};
+use bevy::prelude::*;
+use bevy::render::RenderPlugin;
+use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat};
+use bevy::render::settings::WgpuSettings;
+use bevy::time::TimeUpdateStrategy;
+use bevy::window::ExitCondition;
+use bevy::winit::WinitPlugin;
+use bevy_grass_wind::field::{
+    FieldBladeAnchor, FieldBlades, FieldChunkOf, FieldHeightmap, FieldLevel, FieldLod, GrassField,
+    GrassFieldPlugin, GrassFields,
+};
+use bevy_grass_wind::grass_wind::scatter::FieldSpec;
+use bevy_grass_wind::prelude::*;
+
+/// Bevy's default plugins without a renderer or a window, the grass and field plugins,
+/// the clock at `time`.
+fn app(time: f64) -> App {
+    grass_wind_tests::init_pools();
+    let mut app = App::new();
+    app.add_plugins(
+        DefaultPlugins
+            .set(RenderPlugin {
+                render_creation: WgpuSettings {
+                    backends: None,
+                    ..default()
+                }
+                .into(),
+                ..default()
+            })
+            .set(WindowPlugin {
+                primary_window: None,
+                exit_condition: ExitCondition::DontExit,
+                ..default()
+            })
+            .disable::<WinitPlugin>(),
+    )
+    .add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
+    .insert_resource(GrassClock::Manual(time))
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
+        16,
+    )));
+    app.world_mut().spawn(Wind::default());
+    app.finish();
+    app.cleanup();
+    app
+}
+
+fn small_field() -> GrassField {
+    GrassField {
+        spec: FieldSpec {
+            half_extents: Vec2::new(6.0, 4.0),
+            density: 30.0,
+            chunk_size: 4.0,
+            segments: 6,
+            ..FieldSpec::default()
+        },
+        ..GrassField::default()
+    }
+}
+
+/// Each vertex's (blade, joint, level) in a chunk mesh, as the shader reads them.
+fn places(mesh: &Mesh) -> Vec<(u32, u32, u32)> {
+    let Some(VertexAttributeValues::Float32x3(p)) = mesh.attribute(Mesh::ATTRIBUTE_POSITION) else {
+        panic!("chunk meshes hold positions");
+    };
+    p.iter()
+        .map(|v| (v[0] as u32, v[1] as u32 / 2, v[2] as u32))
+        .collect()
+}
+
+#[test]
+fn far_chunks_draw_a_subset_of_the_same_blades_through_the_same_joints() {
+    let lod = FieldLod {
+        distance: 12.0,
+        margin: 4.0,
+        blades: 0.3,
+        segments: 2,
+    };
+    let mut app = app(1.0);
+    let field = app
+        .world_mut()
+        .spawn(GrassField {
+            lod: Some(lod),
+            fade_start: Some(40.0),
+            fade_distance: 5.0,
+            ..small_field()
+        })
+        .id();
+    app.update();
+    let world = app.world_mut();
+    let blades = world.get::<FieldBlades>(field).expect("built").clone();
+    let mut q = world.query::<(
+        &FieldChunkOf,
+        &FieldLevel,
+        &MeshTag,
+        &Aabb,
+        &Mesh3d,
+        &VisibilityRange,
+    )>();
+    let chunks: Vec<_> = q
+        .iter(world)
+        .map(|(of, level, tag, aabb, mesh, range)| {
+            assert_eq!(of.0, field);
+            (level.0, tag.0, *aabb, mesh.0.clone(), range.clone())
+        })
+        .collect();
+    let meshes = world.resource::<Assets<Mesh>>();
+    let built: Vec<_> = blades.chunks.iter().filter(|c| c.1 > 0).collect();
+    assert_eq!(
+        chunks.len(),
+        2 * built.len(),
+        "a near and a far entity a chunk"
+    );
+    for &&(first, count, min, max) in &built {
+        let near: Vec<_> = chunks.iter().filter(|c| c.1 == first && c.0 == 0).collect();
+        let far: Vec<_> = chunks.iter().filter(|c| c.1 == first && c.0 == 1).collect();
+        assert_eq!((near.len(), far.len()), (1, 1), "chunk at blade {first}");
+        let (near, far) = (near[0], far[0]);
+        // The same box, so Bevy measures both levels from the same centre.
+        assert_eq!(near.2, far.2);
+        assert_eq!(near.2, Aabb::from_min_max(min, max));
+        let near_places = places(meshes.get(&near.3).expect("near mesh"));
+        let far_places = places(meshes.get(&far.3).expect("far mesh"));
+        // Near: every blade, every joint, level 0.
+        assert_eq!(near_places.len() as u32, count * 2 * 7);
+        assert!(
+            near_places
+                .iter()
+                .all(|p| p.0 < count && p.1 <= 6 && p.2 == 0)
+        );
+        // Far: the first 30% of the blades (rounded), through joints 0, 3 and 6 of the
+        // same blade: points of the near drawing, so nothing moves at the switch.
+        let far_count = ((f64::from(count) * 0.3).round() as u32).max(1);
+        assert_eq!(far_places.len() as u32, far_count * 2 * 3);
+        for p in &far_places {
+            assert!(
+                p.0 < far_count && [0, 3, 6].contains(&p.1) && p.2 == 1,
+                "{p:?}"
+            );
+            assert!(near_places.contains(&(p.0, p.1, 0)));
+        }
+        // Culling never hides a blade the shader's dither would draw: the near chunk is
+        // kept while any of its roots is nearer than the cross-fade's end, the far one
+        // from when any is past its start until all are past the field's fade.
+        let centre = (min + max) * 0.5;
+        let reach = blades.blades[first as usize..(first + count) as usize]
+            .iter()
+            .map(|b| b.root.distance(centre))
+            .fold(0.0f32, f32::max);
+        assert_eq!(near.4.start_margin.start, 0.0);
+        assert!(near.4.end_margin.end >= 16.0 + reach);
+        assert!(far.4.start_margin.start <= (12.0 - reach).max(0.0));
+        assert!(far.4.end_margin.end >= 45.0 + reach);
+        for range in [&near.4, &far.4] {
+            assert!(range.use_aabb);
+            assert!(!range.is_abrupt(), "the shader's dither needs a soft range");
+        }
+    }
+}
+
+#[test]
+fn a_bad_lod_is_reported_and_the_field_drawn_in_full() {
+    let mut app = app(1.0);
+    let field = app
+        .world_mut()
+        .spawn(GrassField {
+            lod: Some(FieldLod {
+                blades: f32::NAN,
+                ..FieldLod::default()
+            }),
+            ..small_field()
+        })
+        .id();
+    app.update();
+    let world = app.world_mut();
+    assert!(
+        !world
+            .get::<FieldBlades>(field)
+            .expect("built")
+            .blades
+            .is_empty()
+    );
+    let mut q = world.query::<&FieldLevel>();
+    assert!(q.iter(world).all(|l| l.0 == 0));
+    assert!(
+        FieldLod {
+            blades: f32::NAN,
+            ..FieldLod::default()
+        }
+        .validate()
+        .expect_err("NaN")
+        .to_string()
+        .contains("lod.blades")
+    );
+}
+
+/// A `w` × `h` RGBA8 image whose red channel is `red(x, y)` (0 to 255).
+fn image(w: u32, h: u32, red: impl Fn(u32, u32) -> u8) -> Image {
+    let mut data = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            data.extend_from_slice(&[red(x, y), 0, 0, 255]);
+        }
+    }
+    Image::new(
+        Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+        TextureDimension::D2,
+        data,
+        TextureFormat::Rgba8Unorm,
+        RenderAssetUsages::default(),
+    )
+}
+
+#[test]
+fn a_density_map_thins_the_field_and_a_heightmap_raises_it() {
+    let mut app = app(1.0);
+    // Density: black on the −X half, white on the +X half. Height: a ramp along Z, row
+    // by row (row 0 at −Z), 0 to 2 m.
+    let (density, heights) = {
+        let mut images = app.world_mut().resource_mut::<Assets<Image>>();
+        let density = images.add(image(8, 2, |x, _| if x < 4 { 0 } else { 255 }));
+        let heights = images.add(image(2, 5, |_, y| (y * 255 / 4) as u8));
+        (density, heights)
+    };
+    let plain = app.world_mut().spawn(small_field()).id();
+    let field = app
+        .world_mut()
+        .spawn(GrassField {
+            density_map: Some(density),
+            heightmap: Some(FieldHeightmap {
+                image: heights,
+                height: 2.0,
+            }),
+            ..small_field()
+        })
+        .id();
+    app.update();
+    let world = app.world_mut();
+    let all = world
+        .get::<FieldBlades>(plain)
+        .expect("built")
+        .blades
+        .clone();
+    let some = world
+        .get::<FieldBlades>(field)
+        .expect("built")
+        .blades
+        .clone();
+    // The −X half is empty but for the blades within the bilinear blend of the middle
+    // (a cell is 1.5 m wide, so the blend spans x in (−0.75, 0.75)).
+    assert!(
+        some.iter().all(|b| b.root.x > -0.75),
+        "blades left of the middle"
+    );
+    let right = all.iter().filter(|b| b.root.x > 0.75).count();
+    let kept = some.iter().filter(|b| b.root.x > 0.75).count();
+    assert_eq!(kept, right, "the white half keeps every blade");
+    // Heights: row centres at z = −3.2, −1.6, 0, 1.6, 3.2 hold 0, 0.5, 1, 1.5, 2 m
+    // (0, 63, 127, 191, 255 of 255), linear between and held past the ends.
+    let row = [0.0, 63.0, 127.0, 191.0, 255.0].map(|v: f32| v / 255.0 * 2.0);
+    for b in &some {
+        let at = ((b.root.z + 4.0) / 1.6 - 0.5).clamp(0.0, 4.0);
+        let (i, f) = (at.floor() as usize, at.fract());
+        let want = row[i] + (row[(i + 1).min(4)] - row[i]) * f;
+        assert!(
+            (b.root.y - want).abs() < 1e-4,
+            "at z = {}: y = {}, want {want}",
+            b.root.z,
+            b.root.y
+        );
+        // Along the slope's normal: tilted towards −Z, where the ground is lower.
+        assert!(b.up.z < -0.1 || at <= 0.0 || at >= 4.0, "up = {}", b.up);
+    }
+}
+
+#[test]
+fn a_field_waits_for_its_images_and_is_built_when_they_load() {
+    let mut app = app(1.0);
+    let handle = app
+        .world_mut()
+        .resource_mut::<Assets<Image>>()
+        .reserve_handle();
+    let field = app
+        .world_mut()
+        .spawn(GrassField {
+            density_map: Some(handle.clone()),
+            ..small_field()
+        })
+        .id();
+    for _ in 0..3 {
+        app.update();
+    }
+    assert!(
+        app.world().get::<FieldBlades>(field).is_none(),
+        "built before its image"
+    );
+    app.world_mut()
+        .resource_mut::<Assets<Image>>()
+        .insert(handle.id(), image(1, 1, |_, _| 255))
+        .expect("the reserved handle");
+    app.update();
+    app.update();
+    let built = app
+        .world()
+        .get::<FieldBlades>(field)
+        .expect("built once loaded");
+    assert!(!built.blades.is_empty());
+    // Painting the image black empties the field.
+    app.world_mut()
+        .resource_mut::<Assets<Image>>()
+        .insert(handle.id(), image(1, 1, |_, _| 0))
+        .expect("the same handle");
+    app.update();
+    app.update();
+    let built = app.world().get::<FieldBlades>(field).expect("rebuilt");
+    assert!(built.blades.is_empty(), "{} blades", built.blades.len());
+}
+
+#[test]
+fn an_anchor_poses_as_the_drawn_blade_and_carries_attachments() {
+    let mut app = app(3.7);
+    let field = app.world_mut().spawn(small_field()).id();
+    let anchor = app.world_mut().spawn(FieldBladeAnchor::new(field, 17)).id();
+    let flower = app.world_mut().spawn(BladeAttachment::tip(anchor)).id();
+    let missing = app
+        .world_mut()
+        .spawn(FieldBladeAnchor::new(field, 1 << 30))
+        .id();
+    app.update();
+    app.update();
+    let world = app.world_mut();
+    let want = world
+        .run_system_cached_with(
+            |In(field): In<Entity>, fields: GrassFields| {
+                let blade = fields.blade(field, 17).expect("blade 17");
+                fields.pose(&blade)
+            },
+            field,
+        )
+        .expect("the query runs");
+    let got = world.get::<BladePose>(anchor).expect("the anchor is posed");
+    assert_eq!(
+        got.joints(),
+        want.joints(),
+        "the anchor's pose is the drawn blade's"
+    );
+    let tip = want.tip().expect("posed");
+    let at = world
+        .get::<GlobalTransform>(flower)
+        .expect("placed")
+        .translation();
+    assert!(
+        at.distance(tip) < 1e-5,
+        "the flower at {at}, the tip at {tip}"
+    );
+    // An index past the field's blades leaves the entity as it was, with no pose fault.
+    assert_eq!(world.get::<Transform>(missing), Some(&Transform::IDENTITY));
+    // The field rebuilt elsewhere: the anchor follows.
+    world
+        .entity_mut(field)
+        .insert(Transform::from_xyz(30.0, 0.0, 0.0));
+    app.update();
+    app.update();
+    let world = app.world_mut();
+    let root = world.get::<BladePose>(anchor).expect("posed").joints()[0];
+    assert!(root.x > 20.0, "the anchor's root at {root}");
+}
