@@ -125,3 +125,117 @@ fn a_running_tick_allocates_nothing() {
     let mut poses = app.world_mut().query::<&BladePose>();
     assert!(poses.iter(app.world()).all(|p| p.tip().is_some()));
 }
+
+/// A long session: 1,000 blades (a few with attachments) and three winds (one with
+/// spatial waves and two layers, one local and radial, one local box with falloff),
+/// `ticks` ticks with the clock stepped by hand at 60 per second: no allocation after
+/// the warm-up, and no NaN in any pose, checked every 1,000 ticks and at the end.
+fn soak(ticks: usize) {
+    let mut empty_world = World::new();
+    empty_world.insert_resource(GrassClock::Manual(0.0));
+    let mut empty = Schedule::new(Grass);
+    empty.set_executor(SingleThreadedExecutor::new());
+    empty.add_systems(|| {});
+    let baseline = count(&mut empty_world, &mut empty, 5, 1_000);
+
+    init_pools();
+    let mut app = App::new();
+    app.add_plugins((MinimalPlugins, TransformPlugin, GrassWindPlugin::new(Grass)));
+    app.world_mut().insert_resource(GrassClock::Manual(0.0));
+    let mut waves = Wind::default().with_wave_speed(6.0);
+    waves.noise = WindNoise {
+        layers: vec![
+            NoiseLayer::new(0.7, 0.9).expect("a layer"),
+            NoiseLayer::new(0.3, 0.2).expect("a layer"),
+        ],
+    };
+    app.world_mut().spawn(waves);
+    app.world_mut().spawn((
+        Wind::steady(0.8).with_region(WindRegion::sphere(4.0, 1.5).radial()),
+        Transform::from_xyz(2.0, 0.0, 1.0),
+    ));
+    app.world_mut().spawn((
+        Wind::steady(0.5)
+            .with_direction(Vec3::new(0.0, 0.0, 1.0))
+            .with_region(WindRegion::cuboid(Vec3::new(3.0, 2.0, 3.0), 1.0)),
+        Transform::from_xyz(-4.0, 0.0, -2.0),
+    ));
+    let mut rng = Rng(23);
+    for i in 0..1_000u32 {
+        let root = Vec3::new(
+            rng.range(-10.0, 10.0) as f32,
+            0.0,
+            rng.range(-10.0, 10.0) as f32,
+        );
+        let blade = app
+            .world_mut()
+            .spawn((
+                Blade::new(rng.range(0.3, 1.5) as f32, 1 + i % 12)
+                    .with_influence(Influence::PowerPlusLinear(1.5)),
+                Transform::from_translation(root),
+            ))
+            .id();
+        if i % 100 == 0 {
+            app.world_mut().spawn(BladeAttachment::tip(blade));
+        }
+    }
+    app.finish();
+    app.cleanup();
+    app.update();
+    let mut grass = app
+        .world_mut()
+        .resource_mut::<Schedules>()
+        .remove(Grass)
+        .expect("the plugin's schedule");
+    grass.set_executor(SingleThreadedExecutor::new());
+    let world = app.world_mut();
+    let mut poses = world.query::<&BladePose>();
+    let mut places = world.query_filtered::<&GlobalTransform, With<BladeAttachment>>();
+    let mut check = |world: &World, tick: usize| {
+        for pose in poses.iter(world) {
+            assert!(
+                pose.joints().iter().all(|j| j.is_finite()),
+                "tick {tick}: a pose is not finite"
+            );
+            assert!(pose.tip().is_some(), "tick {tick}: a blade has no pose");
+        }
+        for place in places.iter(world) {
+            assert!(
+                place.translation().is_finite(),
+                "tick {tick}: an attachment"
+            );
+        }
+    };
+    let warm = 5;
+    for i in 0..warm {
+        *world.resource_mut::<GrassClock>() = GrassClock::Manual(i as f64 / 60.0);
+        grass.run(world);
+    }
+    let mut extra = 0;
+    for block in 0..ticks / 1_000 {
+        let before = allocations();
+        for i in 0..1_000 {
+            let tick = warm + block * 1_000 + i;
+            *world.resource_mut::<GrassClock>() = GrassClock::Manual(tick as f64 / 60.0);
+            grass.run(world);
+        }
+        extra += (allocations() - before).saturating_sub(baseline);
+        check(world, warm + (block + 1) * 1_000);
+    }
+    assert_eq!(
+        extra, 0,
+        "{ticks} ticks allocated {extra} times more than the schedule alone"
+    );
+}
+
+#[test]
+fn a_long_session_stays_finite_and_allocates_nothing() {
+    soak(100_000);
+}
+
+/// Ten times longer: run with `--ignored` (a few minutes).
+#[test]
+#[ignore]
+fn a_very_long_session_stays_finite_and_allocates_nothing() {
+    soak(1_000_000);
+}

@@ -24,7 +24,12 @@ use bevy_grass_wind::prelude::*;
 
 /// Bevy's default plugins without a renderer or a window, the grass and field plugins,
 /// the clock at `time`.
-fn app(time: f64) -> App {
+pub(crate) fn app(time: f64) -> App {
+    app_with(time, ())
+}
+
+/// [`app`] with more plugins.
+pub(crate) fn app_with<M>(time: f64, plugins: impl bevy::app::Plugins<M>) -> App {
     grass_wind_tests::init_pools();
     let mut app = App::new();
     app.add_plugins(
@@ -45,6 +50,7 @@ fn app(time: f64) -> App {
             .disable::<WinitPlugin>(),
     )
     .add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
+    .add_plugins(plugins)
     .insert_resource(GrassClock::Manual(time))
     .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
         16,

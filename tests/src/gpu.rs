@@ -2,7 +2,7 @@
 //! of 10,000 random field blades, packed as a field stores them (all curves, stiffness,
 //! 1–32 segments, on slopes, under a wind with spatial waves and two local winds, one
 //! radial), within 1e-4 · H of `WindFrame::pose_at` on the CPU, at t = 0, 1.25, 86,400
-//! and 10⁷ s.
+//! and ±10⁷ s.
 //!
 //! It runs on whatever Vulkan driver the machine has (in CI the software one,
 //! lavapipe). Without one the test says it did not run; with
@@ -294,7 +294,7 @@ fn the_shader_poses_every_blade_as_the_cpu_does() {
     });
 
     let blades = random_blades(10_000);
-    for t in [0.0, 1.25, 86_400.0, 1e7] {
+    for t in [0.0, 1.25, 86_400.0, 1e7, -1e7] {
         let app = cpu_frame(&blades, t);
         let frame = app.world().resource::<WindFrame>();
         assert_eq!(frame.time(), t);

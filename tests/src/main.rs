@@ -1,9 +1,11 @@
 //! Integration tests across the crates, in one binary: headless apps of the plugin.
 
 mod alloc;
+mod bad_input;
 mod field;
 mod field_render;
 mod gpu;
+mod hardening;
 mod inspector;
 mod meshes;
 mod plugin;

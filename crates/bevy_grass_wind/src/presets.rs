@@ -11,8 +11,9 @@
 //! A value out of range fails the load at that value, with its line; the settings in
 //! use stay as they were.
 
+use std::cell::RefCell;
 use std::io;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use bevy::asset::{AssetLoadFailedEvent, AssetLoader, LoadContext, io::Reader};
 use bevy::prelude::*;
@@ -29,6 +30,7 @@ use crate::wind::Wind;
 pub struct GrassPreset {
     /// The global winds (those without a region), in order. Applying a preset makes the
     /// world's global winds these; local winds (fans, blasts) are left alone.
+    #[serde(deserialize_with = "winds")]
     pub winds: Vec<WindModel>,
     /// Settings given to every blade; `None` leaves a blade's own value.
     pub blades: BladeSettings,
@@ -87,6 +89,44 @@ fn stiffness<'de, D: Deserializer<'de>>(d: D) -> Result<Option<f32>, D::Error> {
     checked(d, |&k: &f32| check::check_stiffness(k).map(drop))
 }
 
+thread_local! {
+    /// The rule a wind broke as a whole while [`winds`] read it, for
+    /// [`GrassPreset::from_ron`] to report with the wind's line and as a typed cause.
+    static WIND_FAULT: RefCell<Option<ModelError>> = const { RefCell::new(None) };
+}
+
+/// Reads the winds, checking each as a whole once read (a direction with a horizontal
+/// part, unless radial), so that a fault is reported at that wind's place in the text.
+fn winds<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<WindModel>, D::Error> {
+    struct Winds;
+    impl<'de> serde::de::Visitor<'de> for Winds {
+        type Value = Vec<WindModel>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a list of winds")
+        }
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(
+            self,
+            mut seq: A,
+        ) -> Result<Self::Value, A::Error> {
+            let mut winds = Vec::new();
+            while let Some(wind) = seq.next_element::<WindModel>()? {
+                if let Err(e) = wind.validate() {
+                    let e = e.within(&format!("winds[{}]", winds.len()));
+                    let message = e.to_string();
+                    WIND_FAULT.with(|f| *f.borrow_mut() = Some(e));
+                    return Err(A::Error::custom(message));
+                }
+                winds.push(wind);
+            }
+            Ok(winds)
+        }
+    }
+    d.deserialize_seq(Winds)
+}
+
+/// The longest preset name [`GrassPreset::save`] takes.
+pub const MAX_PRESET_NAME: usize = 100;
+
 /// Why a preset could not be read or written. It names the file, and the line and
 /// column where the text was wrong; the cause is kept as its own error.
 #[derive(Debug, thiserror::Error)]
@@ -115,14 +155,37 @@ pub enum PresetError {
         #[source]
         source: io::Error,
     },
-    /// The preset reads, but a setting breaks a rule that spans fields.
-    #[error("{file}: {source}")]
+    /// The preset reads, but a setting breaks a rule that spans fields (a wind's
+    /// direction with no horizontal part); the place is the end of that setting.
+    #[error("{file}:{line}:{column}: {source}")]
     Invalid {
         /// The file.
         file: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
         /// The setting and the rule.
         #[source]
         source: ModelError,
+    },
+    /// The file is not UTF-8 text: the first bad byte is at this place.
+    #[error("{file}:{line}:{column}: not UTF-8 text")]
+    NotText {
+        /// The file.
+        file: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column (in bytes).
+        column: usize,
+    },
+    /// A name to save a preset as is refused.
+    #[error("cannot save a preset as {name:?}: {reason}")]
+    Name {
+        /// The name given.
+        name: String,
+        /// The rule it broke.
+        reason: &'static str,
     },
 }
 
@@ -132,7 +195,9 @@ impl PresetError {
         match self {
             PresetError::Parse { file, .. }
             | PresetError::Io { file, .. }
-            | PresetError::Invalid { file, .. } => file,
+            | PresetError::Invalid { file, .. }
+            | PresetError::NotText { file, .. } => file,
+            PresetError::Name { name, .. } => name,
         }
     }
 }
@@ -143,30 +208,98 @@ impl GrassPreset {
         Self::default()
     }
 
-    /// Reads a preset from RON text; `file` names it in errors.
+    /// Reads a preset from RON text; `file` names it in errors, which give the line and
+    /// column.
     pub fn from_ron(text: &str, file: &str) -> Result<Self, PresetError> {
-        let preset: GrassPreset = ron::from_str(text).map_err(|e| PresetError::Parse {
-            file: file.to_owned(),
-            line: e.span.start.line,
-            column: e.span.start.col,
-            source: e.code,
-        })?;
-        preset.validate().map_err(|source| PresetError::Invalid {
-            file: file.to_owned(),
-            source,
+        WIND_FAULT.with(|f| f.borrow_mut().take());
+        let preset: GrassPreset = ron::from_str(text).map_err(|e| {
+            let (line, column) = (e.span.start.line, e.span.start.col);
+            match WIND_FAULT.with(|f| f.borrow_mut().take()) {
+                Some(source) => PresetError::Invalid {
+                    file: file.to_owned(),
+                    line,
+                    column,
+                    source,
+                },
+                None => PresetError::Parse {
+                    file: file.to_owned(),
+                    line,
+                    column,
+                    source: e.code,
+                },
+            }
         })?;
         Ok(preset)
+    }
+
+    /// Reads a preset from a file's bytes; `file` names it in errors. Bytes that are not
+    /// UTF-8 are an error at the first bad one.
+    pub fn from_bytes(bytes: &[u8], file: &str) -> Result<Self, PresetError> {
+        let text = std::str::from_utf8(bytes).map_err(|e| {
+            let good = &bytes[..e.valid_up_to()];
+            let line_start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+            PresetError::NotText {
+                file: file.to_owned(),
+                line: 1 + good.iter().filter(|&&b| b == b'\n').count(),
+                column: 1 + good.len() - line_start,
+            }
+        })?;
+        Self::from_ron(text, file)
     }
 
     /// Reads a preset file.
     pub fn load_file(path: impl AsRef<Path>) -> Result<Self, PresetError> {
         let path = path.as_ref();
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|source| PresetError::Io {
+        let bytes = std::fs::read(path).map_err(|source| PresetError::Io {
             file: file.clone(),
             source,
         })?;
-        Self::from_ron(&text, &file)
+        Self::from_bytes(&bytes, &file)
+    }
+
+    /// Checks a name to save a preset as: a plain file name (an optional `.ron` is
+    /// dropped) with no `/`, `\`, `..`, drive prefix (`:`), leading `.` or control
+    /// character, at most [`MAX_PRESET_NAME`] bytes. Returns the name without `.ron`.
+    pub fn check_name(name: &str) -> Result<&str, PresetError> {
+        let refuse = |reason| {
+            Err(PresetError::Name {
+                name: name.to_owned(),
+                reason,
+            })
+        };
+        let plain = name.trim();
+        let plain = plain.strip_suffix(".ron").unwrap_or(plain);
+        if plain.is_empty() {
+            return refuse("it is empty");
+        }
+        if plain.len() > MAX_PRESET_NAME {
+            return refuse("it is longer than 100 bytes");
+        }
+        if plain.contains(['/', '\\']) {
+            return refuse("it must not contain / or \\ (a plain file name)");
+        }
+        if plain.contains("..") || plain.starts_with('.') {
+            return refuse("it must not contain .. or start with .");
+        }
+        if plain.contains(':') {
+            return refuse("it must not contain : (a drive prefix)");
+        }
+        if plain.chars().any(char::is_control) {
+            return refuse("it must not contain control characters");
+        }
+        Ok(plain)
+    }
+
+    /// Saves the preset as `name`.ron in `dir` (the name checked by
+    /// [`check_name`](Self::check_name)), atomically as [`save_file`](Self::save_file)
+    /// does. Returns the file written.
+    pub fn save(&self, dir: impl AsRef<Path>, name: &str) -> Result<PathBuf, PresetError> {
+        let path = dir
+            .as_ref()
+            .join(format!("{}.ron", Self::check_name(name)?));
+        self.save_file(&path)?;
+        Ok(path)
     }
 
     /// The preset as pretty RON, which [`from_ron`](Self::from_ron) reads back to the
@@ -176,13 +309,34 @@ impl GrassPreset {
             .unwrap_or_else(|e| format!("// cannot write this preset: {e}\n"))
     }
 
-    /// Writes the preset to `path`.
+    /// Writes the preset to `path` atomically: into a temporary file beside it, flushed
+    /// to disk, then renamed over `path`. A crash or a full disk part-way leaves the old
+    /// file whole (and at worst the temporary one, which is removed on an error).
     pub fn save_file(&self, path: impl AsRef<Path>) -> Result<(), PresetError> {
+        use std::io::Write as _;
         let path = path.as_ref();
-        std::fs::write(path, self.to_ron()).map_err(|source| PresetError::Io {
+        let fail = |source| PresetError::Io {
             file: path.display().to_string(),
             source,
-        })
+        };
+        let name = path
+            .file_name()
+            .ok_or_else(|| fail(io::Error::new(io::ErrorKind::InvalidInput, "no file name")))?;
+        let mut temp_name = std::ffi::OsString::from(".");
+        temp_name.push(name);
+        temp_name.push(format!(".{}.tmp", std::process::id()));
+        let temp = path.with_file_name(temp_name);
+        let written = (|| {
+            let mut file = std::fs::File::create(&temp)?;
+            file.write_all(self.to_ron().as_bytes())?;
+            file.sync_all()?;
+            std::fs::rename(&temp, path)
+        })();
+        if let Err(e) = written {
+            let _ = std::fs::remove_file(&temp);
+            return Err(fail(e));
+        }
+        Ok(())
     }
 
     /// Checks what the field-by-field checks while reading cannot: each wind as a whole
@@ -280,11 +434,7 @@ impl AssetLoader for GrassPresetLoader {
                 file: file.clone(),
                 source,
             })?;
-        let text = String::from_utf8(bytes).map_err(|e| PresetError::Io {
-            file: file.clone(),
-            source: io::Error::new(io::ErrorKind::InvalidData, e),
-        })?;
-        GrassPreset::from_ron(&text, &file)
+        GrassPreset::from_bytes(&bytes, &file)
     }
 
     fn extensions(&self) -> &[&str] {

@@ -16,6 +16,7 @@ mod hud;
 mod scene;
 mod screenshot;
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
@@ -27,7 +28,7 @@ use bevy_egui::EguiPlugin;
 use bevy_grass_wind::field::GrassFieldPlugin;
 use bevy_grass_wind::patch::GrassPatchPlugin;
 use bevy_grass_wind::prelude::*;
-use bevy_grass_wind::presets::GrassPreset;
+use bevy_grass_wind::presets::{ActivePreset, GrassPreset, GrassPresetPlugin};
 use bevy_grass_wind_inspector::GrassWindInspectorPlugin;
 use clap::Parser;
 
@@ -71,10 +72,24 @@ fn main() -> ExitCode {
         );
         return ExitCode::from(2);
     }
+    // Presets follow their file on disk: the asset folder is the preset's own (or the
+    // presets folder), watched for changes.
+    let preset_dir = args
+        .preset
+        .as_ref()
+        .and_then(|p| std::fs::canonicalize(p).ok())
+        .and_then(|p| p.parent().map(PathBuf::from))
+        .unwrap_or_else(presets_dir);
+    let assets = AssetPlugin {
+        file_path: preset_dir.display().to_string(),
+        watch_for_changes_override: Some(true),
+        ..default()
+    };
     let mut app = App::new();
     if offscreen {
         app.add_plugins(
             DefaultPlugins
+                .set(assets)
                 .set(WindowPlugin {
                     primary_window: None,
                     exit_condition: ExitCondition::DontExit,
@@ -84,7 +99,7 @@ fn main() -> ExitCode {
         )
         .add_plugins(ScheduleRunnerPlugin::run_loop(Duration::ZERO));
     } else {
-        app.add_plugins(DefaultPlugins.set(WindowPlugin {
+        app.add_plugins(DefaultPlugins.set(assets).set(WindowPlugin {
             primary_window: Some(Window {
                 title: "grass-sandbox: grass in the wind".into(),
                 resolution: (WIDTH, HEIGHT).into(),
@@ -95,6 +110,7 @@ fn main() -> ExitCode {
     }
     app.add_plugins((
         GrassWindPlugin::default(),
+        GrassPresetPlugin,
         GrassPatchPlugin,
         GrassFieldPlugin,
     ));
@@ -119,6 +135,20 @@ fn main() -> ExitCode {
         app.add_systems(
             Startup,
             (move |world: &mut World| preset.apply(world)).after(scene::setup_scene),
+        );
+        // And again whenever the file changes (a broken change is reported and the
+        // settings kept).
+        let file = args
+            .preset
+            .as_ref()
+            .and_then(|p| p.file_name())
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        app.add_systems(
+            Startup,
+            move |server: Res<AssetServer>, mut active: ResMut<ActivePreset>| {
+                active.handle = Some(server.load(file.clone()));
+            },
         );
     }
     if args.paused {

@@ -31,8 +31,13 @@ use crate::gpu::{FieldBlade, MAX_FIELD_EXPONENT, MAX_FIELD_WIDTH};
 /// The most blades a field may hold.
 pub const MAX_FIELD_BLADES: u64 = 50_000_000;
 
+/// The most chunks a field may be cut into.
+pub const MAX_FIELD_CHUNKS: u64 = 1 << 18;
+
 /// What a field is filled with. Every range is drawn from evenly, per blade.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "bevy_reflect", derive(bevy_reflect::Reflect))]
+#[cfg_attr(feature = "bevy_reflect", reflect(Debug, PartialEq))]
 pub struct FieldSpec {
     /// Half the rectangle's size along X and Z, around the field's centre.
     pub half_extents: Vec2,
@@ -179,7 +184,17 @@ impl FieldSpec {
             "must be finite and >= 0",
         )?;
         let (cx, cz) = self.grid();
-        let blades = u64::from(self.blades_per_chunk()) * u64::from(cx) * u64::from(cz);
+        let cells = u64::from(cx) * u64::from(cz);
+        if cells > MAX_FIELD_CHUNKS {
+            return Err(ModelError::new(
+                "chunk_size",
+                self.chunk_size,
+                format!(
+                    "cuts the field into {cx} x {cz} chunks: at most {MAX_FIELD_CHUNKS} in all"
+                ),
+            ));
+        }
+        let blades = u64::from(self.blades_per_chunk()) * cells;
         if blades > MAX_FIELD_BLADES {
             return Err(ModelError::new(
                 "density",
@@ -224,7 +239,7 @@ impl FieldSpec {
         }
         let (cx, cz) = self.grid();
         let mut first = 0u32;
-        let mut chunks = Vec::with_capacity((cx * cz) as usize);
+        let mut chunks = Vec::with_capacity(cx as usize * cz as usize);
         for z in 0..cz {
             for x in 0..cx {
                 let chunk = self.chunk_with((x, z), first, centre, ground, density);
@@ -615,6 +630,14 @@ mod tests {
                     ..FieldSpec::default()
                 },
                 "density",
+            ),
+            (
+                FieldSpec {
+                    density: 0.0,
+                    chunk_size: 1e-3,
+                    ..FieldSpec::default()
+                },
+                "chunk_size",
             ),
         ];
         for (spec, field) in cases {

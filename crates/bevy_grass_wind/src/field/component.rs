@@ -11,7 +11,8 @@ use grass_wind::scatter::FieldSpec;
 /// translation at the time the field is built; rotation and scale are not used), filled
 /// with blades as [`spec`](Self::spec) says. Changing it, or moving the entity, builds the
 /// field again.
-#[derive(Component, Clone, Debug, PartialEq)]
+#[derive(Component, Reflect, Clone, Debug, PartialEq)]
+#[reflect(Component, Default, Debug)]
 #[require(Transform, Visibility)]
 pub struct GrassField {
     /// The rectangle, the density, the seed, the segments and the ranges blades are
@@ -28,6 +29,8 @@ pub struct GrassField {
     pub tip_width: f32,
     /// The ground's height at each point, relative to the field's centre; `None` for
     /// flat ground. Blades stand along its normal when `spec.follow_normal` is set.
+    /// (Not seen by reflection: a function cannot be.)
+    #[reflect(ignore, clone)]
     pub heights: Option<HeightFn>,
     /// The ground's height from an image laid over the rectangle; used instead of
     /// [`heights`](Self::heights) when set. The field is built once the image is loaded,
@@ -79,7 +82,7 @@ impl Default for GrassField {
 ///
 /// The image must keep its pixels in the main world (Bevy's default for loaded images,
 /// `RenderAssetUsages::MAIN_WORLD`).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Reflect)]
 pub struct FieldHeightmap {
     /// The image.
     pub image: Handle<Image>,
@@ -93,7 +96,7 @@ pub struct FieldHeightmap {
 /// so that is an even thinning) and [`segments`](Self::segments) segments through the
 /// same joints. Over `margin` the two cross-fade blade by blade with complementary
 /// dithers, so the blades both draw stay whole and the others fade: nothing pops.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Reflect)]
 pub struct FieldLod {
     /// The distance from the camera to a blade's root where the far level starts.
     pub distance: f32,
@@ -173,7 +176,7 @@ impl FieldLod {
 }
 
 /// The influence curve of a field's blades.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Reflect)]
 pub enum FieldCurve {
     /// `S`.
     Linear,

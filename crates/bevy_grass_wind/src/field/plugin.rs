@@ -7,6 +7,7 @@ use crate::plugin::{GrassWindSchedule, GrassWindSystems};
 
 use super::anchor::{FieldBladeAnchor, anchor_field_blades};
 use super::build::{FieldMeshes, build_fields};
+use super::component::GrassField;
 use super::material::{FieldMaterial, GrassFieldMaterial};
 use super::winds::{FieldWinds, upload_winds};
 
@@ -20,6 +21,7 @@ impl Plugin for GrassFieldPlugin {
         crate::shader::load_field_shaders(app);
         app.add_plugins(MaterialPlugin::<FieldMaterial>::default())
             .register_type::<GrassFieldMaterial>()
+            .register_type::<GrassField>()
             .init_resource::<FieldMeshes>();
     }
 

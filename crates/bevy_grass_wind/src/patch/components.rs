@@ -50,14 +50,34 @@ impl PatchBlades {
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug)]
 pub struct BladeLook {
-    /// Width at the root, in world units.
+    /// Width at the root, in world units; one that is not finite or is below 0 draws as
+    /// 0 (the blade is not seen).
     pub width: f32,
-    /// How much of the width is left at the tip (0 a point, 1 no taper).
+    /// How much of the width is left at the tip (0 a point, 1 no taper), within [0, 1]
+    /// (NaN draws as 1).
     pub tip_width: f32,
     /// Colour at the root.
     pub root_color: Color,
     /// Colour at the tip.
     pub tip_color: Color,
+}
+
+impl BladeLook {
+    /// The width and the tip's share as they are drawn: the width 0 unless finite and
+    /// >= 0, the share clamped to [0, 1].
+    pub fn drawn(&self) -> (f32, f32) {
+        let width = if self.width.is_finite() && self.width > 0.0 {
+            self.width
+        } else {
+            0.0
+        };
+        let tip = if self.tip_width.is_nan() {
+            1.0
+        } else {
+            self.tip_width.clamp(0.0, 1.0)
+        };
+        (width, tip)
+    }
 }
 
 impl Default for BladeLook {

@@ -337,7 +337,8 @@ fn ribbon(pose: &BladePose, look: &BladeLook, frame: &PatchFrame, out: Ribbons) 
         return;
     }
     let side_axis = pose.x_axis();
-    let taper = look.width * 0.5;
+    let (width, tip_width) = look.drawn();
+    let taper = width * 0.5;
     let vertices = out
         .positions
         .chunks_exact_mut(2)
@@ -353,7 +354,7 @@ fn ribbon(pose: &BladePose, look: &BladeLook, frame: &PatchFrame, out: Ribbons) 
         .normalize_or(Vec3::Y);
         let side = (side_axis - along * side_axis.dot(along)).normalize_or(Vec3::Z);
         let s = j as f32 / n as f32;
-        let half = taper * (1.0 - s * (1.0 - look.tip_width));
+        let half = taper * (1.0 - s * (1.0 - tip_width));
         // Unit and at right angles, so their cross product is unit too.
         let normal = side.cross(along);
         let (p, side, normal) = if frame.identity {
