@@ -8,7 +8,7 @@ use bevy_grass_wind::prelude::*;
 use bevy_grass_wind::presets::{BladeSettings, GrassPreset};
 use bevy_grass_wind_inspector::{
     BladeTarget, GrassWindInspectorPlugin, apply_blade_settings, direction_degrees, load_preset,
-    save_preset, scrub_to, set_direction_degrees, step_time, wind_time,
+    ron_text, rust_code, save_preset, scrub_to, set_direction_degrees, step_time, wind_time,
 };
 use grass_wind_tests::{headless_app, init_pools};
 
@@ -141,16 +141,17 @@ fn presets_load_save_and_revert_and_broken_files_change_nothing() {
         "settings kept"
     );
 
-    let saved = dir.join("saved.ron");
-    save_preset(
+    let saved = save_preset(
         app.world_mut(),
-        &saved,
+        &dir,
+        "saved",
         BladeSettings {
             stiffness: Some(0.5),
             ..default()
         },
     )
     .expect("saves");
+    assert_eq!(saved, dir.join("saved.ron"));
     let back = GrassPreset::load_file(&saved).expect("loads back");
     assert_eq!(back.winds, gusty.winds);
     assert_eq!(back.blades.stiffness, Some(0.5));
@@ -183,4 +184,81 @@ fn a_missing_egui_plugin_is_named_at_start_up() {
         .or_else(|| err.downcast_ref::<&str>().map(|s| (*s).to_owned()))
         .unwrap_or_default();
     assert!(text.contains("EguiPlugin::default()"), "{text}");
+}
+
+#[test]
+fn copy_as_rust_names_every_changed_value_and_copy_as_ron_reads_back() {
+    let mut app = app();
+    let mut gusty = Wind::default()
+        .with_direction(Vec3::new(0.6, 0.0, -0.8))
+        .with_strength(0.75)
+        .with_mean(0.25)
+        .with_wave_speed(6.5);
+    gusty.noise.layers = vec![
+        NoiseLayer::new(0.6, 0.5).expect("a layer"),
+        NoiseLayer::new(-0.3, 0.125).expect("a layer"),
+    ];
+    app.world_mut().spawn(gusty.clone());
+    app.world_mut().spawn(Wind::default());
+    app.world_mut().spawn((
+        Wind::steady(0.9).with_region(WindRegion::sphere(3.5, 1.25).radial()),
+        Transform::from_xyz(2.0, 0.0, -1.5),
+    ));
+    app.world_mut().spawn((
+        Wind::steady(0.4)
+            .with_direction(Vec3::Z)
+            .with_region(WindRegion::cuboid(Vec3::new(1.5, 3.0, 5.0), 0.5)),
+        Transform::from_xyz(-4.0, 0.0, 2.0),
+    ));
+    app.update();
+    let blade = Blade::new(0.7, 6)
+        .with_influence(Influence::PowerPlusLinear(2.5))
+        .with_stiffness(0.4);
+    let rust = rust_code(app.world_mut(), &blade);
+    for expected in [
+        "Wind::default()",
+        ".with_direction(Vec3::new(0.6, 0.0, -0.8))",
+        ".with_strength(0.75)",
+        ".with_mean(0.25)",
+        ".with_wave_speed(6.5)",
+        "NoiseLayer::new(0.6, 0.5)",
+        "NoiseLayer::new(-0.3, 0.125)",
+        ".with_noise(WindNoise::none())",
+        ".with_mean(0.9)",
+        "WindRegion::sphere(3.5, 1.25).radial()",
+        "Transform::from_xyz(2.0, 0.0, -1.5)",
+        ".with_direction(Vec3::new(0.0, 0.0, 1.0))",
+        "WindRegion::cuboid(Vec3::new(1.5, 3.0, 5.0), 0.5)",
+        "Transform::from_xyz(-4.0, 0.0, 2.0)",
+        ".with_mean(0.4)",
+        "Blade::new(0.7, 6)",
+        ".with_influence(Influence::PowerPlusLinear(2.5))",
+        ".with_stiffness(0.4)",
+    ] {
+        assert!(rust.contains(expected), "{expected} missing from:\n{rust}");
+    }
+    // Four winds, each spawned once; the default wind writes no setting.
+    assert_eq!(rust.matches("Wind::default()").count(), 4, "{rust}");
+    assert!(
+        rust.contains("commands.spawn(\n        Wind::default(),\n    );"),
+        "{rust}"
+    );
+    assert_eq!(rust.matches(".with_strength(").count(), 1, "{rust}");
+    // A default blade writes no curve or stiffness.
+    let plain = rust_code(app.world_mut(), &Blade::new(1.0, 8));
+    assert!(
+        !plain.contains("with_influence") && !plain.contains("with_stiffness"),
+        "{plain}"
+    );
+
+    // The RON reads back to the world's global winds and the blade settings given.
+    let settings = BladeSettings {
+        segments: Some(6),
+        stiffness: Some(0.4),
+        ..default()
+    };
+    let ron = ron_text(app.world_mut(), settings.clone());
+    let back = GrassPreset::from_ron(&ron, "copied.ron").expect("the copied RON reads back");
+    assert_eq!(back.winds, vec![gusty.0.clone(), WindModel::default()]);
+    assert_eq!(back.blades, settings);
 }

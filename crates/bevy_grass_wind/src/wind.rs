@@ -61,6 +61,16 @@ impl Wind {
     pub fn with_wave_speed(self, wave_speed: f64) -> Self {
         Self(self.0.with_wave_speed(wave_speed))
     }
+
+    /// The same wind with the steady part `m` ∈ [−1, 1].
+    pub fn with_mean(self, mean: f64) -> Self {
+        Self(self.0.with_mean(mean))
+    }
+
+    /// The same wind with these gusts.
+    pub fn with_noise(self, noise: grass_wind::WindNoise) -> Self {
+        Self(self.0.with_noise(noise))
+    }
 }
 
 impl From<WindModel> for Wind {

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use bevy::prelude::*;
 use bevy_grass_wind::patch::InPatch;
 use bevy_grass_wind::presets::{BladeSettings, GrassPreset, PresetError};
-use bevy_grass_wind::{Blade, GrassClock, WindFrame, WindModel};
+use bevy_grass_wind::{Blade, GrassClock, Influence, RegionShape, Wind, WindFrame, WindModel};
 
 /// Which blades the Blades section changes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -105,11 +105,126 @@ pub fn load_preset(world: &mut World, path: &Path) -> Result<GrassPreset, Preset
     Ok(before)
 }
 
-/// Writes the world's global winds and `blades` to `path`.
+/// Writes the world's global winds and `blades` as `name`.ron in `dir`, atomically; a
+/// name that is not a plain file name is refused ([`GrassPreset::check_name`]). Returns
+/// the file written.
 pub fn save_preset(
     world: &mut World,
-    path: &Path,
+    dir: &Path,
+    name: &str,
     blades: BladeSettings,
-) -> Result<(), PresetError> {
-    GrassPreset::capture(world, blades).save_file(path)
+) -> Result<PathBuf, PresetError> {
+    GrassPreset::capture(world, blades).save(dir, name)
+}
+
+/// Rust that spawns the world's winds (local ones at their place) and makes a blade of
+/// the panel's settings, with this crate's API: what "copy as Rust" puts on the
+/// clipboard. Only values that differ from the defaults are written.
+pub fn rust_code(world: &mut World, blade: &Blade) -> String {
+    use std::fmt::Write as _;
+    let mut q = world.query::<(Entity, &Wind, Option<&GlobalTransform>)>();
+    let mut winds: Vec<(Entity, WindModel, Vec3)> = q
+        .iter(world)
+        .map(|(e, w, t)| {
+            (
+                e,
+                w.0.clone(),
+                t.map_or(Vec3::ZERO, GlobalTransform::translation),
+            )
+        })
+        .collect();
+    winds.sort_by_key(|(e, w, _)| (w.region.is_some(), *e));
+    let mut out = String::from(
+        "use bevy::prelude::*;\nuse bevy_grass_wind::prelude::*;\n\n\
+         /// The winds tuned in the grass panel.\n\
+         fn spawn_winds(mut commands: Commands) {\n",
+    );
+    for (_, wind, at) in &winds {
+        let mut chain = String::from("Wind::default()");
+        let d = WindModel::default();
+        if wind.direction != d.direction {
+            let v = wind.direction;
+            let _ = write!(
+                chain,
+                "\n            .with_direction(Vec3::new({:?}, {:?}, {:?}))",
+                v.x, v.y, v.z
+            );
+        }
+        if wind.strength != d.strength {
+            let _ = write!(chain, "\n            .with_strength({:?})", wind.strength);
+        }
+        if wind.mean != d.mean {
+            let _ = write!(chain, "\n            .with_mean({:?})", wind.mean);
+        }
+        if wind.wave_speed != d.wave_speed {
+            let _ = write!(
+                chain,
+                "\n            .with_wave_speed({:?})",
+                wind.wave_speed
+            );
+        }
+        if wind.noise != d.noise {
+            if wind.noise.layers.is_empty() {
+                chain.push_str("\n            .with_noise(WindNoise::none())");
+            } else {
+                chain.push_str(
+                    "\n            .with_noise(WindNoise {\n                layers: vec![\n",
+                );
+                for layer in &wind.noise.layers {
+                    let _ = writeln!(
+                        chain,
+                        "                    NoiseLayer::new({:?}, {:?}).expect(\"a valid layer\"),",
+                        layer.weight(),
+                        layer.step()
+                    );
+                }
+                chain.push_str("                ],\n            })");
+            }
+        }
+        match &wind.region {
+            None => {
+                let _ = writeln!(out, "    commands.spawn(\n        {chain},\n    );");
+            }
+            Some(region) => {
+                let shape = match region.shape {
+                    RegionShape::Sphere { radius } => {
+                        format!("WindRegion::sphere({radius:?}, {:?})", region.falloff)
+                    }
+                    RegionShape::Box { half_extents: h } => format!(
+                        "WindRegion::cuboid(Vec3::new({:?}, {:?}, {:?}), {:?})",
+                        h.x, h.y, h.z, region.falloff
+                    ),
+                };
+                let radial = if region.radial { ".radial()" } else { "" };
+                let _ = writeln!(
+                    out,
+                    "    commands.spawn((\n        {chain}\n            .with_region({shape}{radial}),\n        \
+                     Transform::from_xyz({:?}, {:?}, {:?}),\n    ));",
+                    at.x, at.y, at.z
+                );
+            }
+        }
+    }
+    out.push_str("}\n\n/// A blade of the panel's settings.\nfn grass_blade() -> Blade {\n    ");
+    let _ = write!(out, "Blade::new({:?}, {})", blade.height, blade.segments);
+    let d = Blade::new(blade.height, blade.segments);
+    if blade.influence != d.influence {
+        let curve = match blade.influence {
+            Influence::Linear => "Influence::Linear".to_owned(),
+            Influence::Power(p) => format!("Influence::Power({p:?})"),
+            Influence::PowerPlusLinear(p) => format!("Influence::PowerPlusLinear({p:?})"),
+        };
+        let _ = write!(out, "\n        .with_influence({curve})");
+    }
+    if blade.stiffness != d.stiffness {
+        let _ = write!(out, "\n        .with_stiffness({:?})", blade.stiffness);
+    }
+    out.push_str("\n}\n");
+    out
+}
+
+/// The world's global winds and `blades` as preset RON: what "copy as RON" puts on the
+/// clipboard ([`GrassPreset::from_ron`] reads it back).
+pub fn ron_text(world: &mut World, blades: BladeSettings) -> String {
+    GrassPreset::capture(world, blades).to_ron()
 }

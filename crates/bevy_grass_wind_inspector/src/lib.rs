@@ -23,7 +23,10 @@
 //! | Time | pause, speed, a slider that scrubs the wind's time, one step |
 //! | Plots | ω(t) over the last seconds with each layer's term, Influence(S), the picked blade in its bending plane |
 //! | Stats | blades, segments, the plugin's time per tick, segments per second, frame time |
-//! | Presets | the files of the presets folder: load, save as, revert |
+//! | Presets | the files of the presets folder: load, save as, revert; copy the winds and blade settings as Rust ([`rust_code`]) or as preset RON ([`ron_text`]) |
+//!
+//! Every control says, on hover, what its value means in the model, its unit and its
+//! range.
 //!
 //! Everything applies to the running world at once. The panel is this crate's root; the
 //! actions behind the controls are in one module and each section in its own. The
@@ -47,8 +50,8 @@ pub use state::{InspectorState, PickedBlade, PluginTiming};
 use state::{start_timing, stop_timing};
 
 pub use actions::{
-    BladeTarget, apply_blade_settings, direction_degrees, load_preset, preset_files, save_preset,
-    scrub_to, set_direction_degrees, step_time, wind_time,
+    BladeTarget, apply_blade_settings, direction_degrees, load_preset, preset_files, ron_text,
+    rust_code, save_preset, scrub_to, set_direction_degrees, step_time, wind_time,
 };
 
 /// Adds the panel. Needs bevy_egui's `EguiPlugin` and [`bevy_grass_wind::GrassWindPlugin`].

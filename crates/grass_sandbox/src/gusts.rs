@@ -45,6 +45,7 @@ struct Walker;
 fn setup_walker(mut commands: Commands, orbit: Res<OrbitCamera>) {
     commands.spawn((
         Walker,
+        Name::new("walker"),
         Wind::steady(0.9).with_region(WindRegion::sphere(0.9, 0.5).radial()),
         Transform::from_translation(orbit.focus.with_y(0.0)),
     ));
@@ -81,6 +82,7 @@ fn setup_fan(
     commands
         .spawn((
             Fan,
+            Name::new("fan"),
             Wind::steady(0.85)
                 .with_direction(Vec3::Z)
                 .with_region(WindRegion::cuboid(Vec3::new(1.5, 3.0, 5.0), 1.0)),
@@ -131,6 +133,7 @@ fn fire_gusts(
     if keys.just_pressed(KeyCode::KeyG) {
         commands.spawn((
             Gust { age: 0.0 },
+            Name::new("gust"),
             Wind::steady(1.0).with_region(WindRegion::sphere(0.5, 0.4).radial()),
             Transform::from_translation(orbit.focus.with_y(0.0)),
             Mesh3d(look.mesh.clone()),

@@ -80,11 +80,12 @@ pub fn setup_scene(
     ));
 
     // The global wind: the model's, with gusts that travel across the field.
-    commands.spawn(
+    commands.spawn((
+        Name::new("meadow wind"),
         Wind::default()
             .with_direction(Vec3::new(1.0, 0.0, 0.35))
             .with_wave_speed(6.0),
-    );
+    ));
 
     // The meadow, drawn and bent by the GPU.
     let half = field_half_extent(sandbox.blades);

@@ -22,11 +22,13 @@ pub(crate) fn show(ui: &mut egui::Ui, world: &mut World, state: &InspectorState)
         let ts: Vec<f64> = (0..=samples)
             .map(|k| from + state.plot_seconds * k as f64 / samples as f64)
             .collect();
+        // Room above the curves (which stay in [-1, 1]) for the legend, a row an entry.
+        let rows = 1 + wind.noise.layers.len();
         Plot::new("omega")
-            .height(140.0)
-            .legend(Legend::default())
+            .height(140.0 + 14.0 * rows as f32)
+            .legend(Legend::default().position(egui_plot::Corner::LeftTop))
             .include_y(-1.0)
-            .include_y(1.0)
+            .include_y(1.0 + 0.45 * rows as f64)
             .show(ui, |plot| {
                 plot.line(Line::new(
                     "ω(t)",

@@ -2,6 +2,7 @@
 
 use bevy::prelude::*;
 use bevy_egui::egui;
+use bevy_grass_wind::field::FieldBlades;
 use bevy_grass_wind::{BladePose, WindFrame};
 
 use crate::state::PluginTiming;
@@ -14,7 +15,9 @@ pub(crate) fn show(ui: &mut egui::Ui, world: &mut World) {
     let timing = world.resource::<PluginTiming>().smoothed;
     let frame = world.resource::<Time<Real>>().delta_secs_f64();
     let winds = world.resource::<WindFrame>().winds().len();
-    ui.label(format!("blades: {blades} on the CPU, 0 on the GPU"));
+    let mut fields = world.query::<&FieldBlades>();
+    let gpu: usize = fields.iter(world).map(|f| f.blades.len()).sum();
+    ui.label(format!("blades: {blades} on the CPU, {gpu} on the GPU"));
     ui.label(format!("segments: {segments}"));
     ui.label(format!("winds in use: {winds}"));
     ui.label(format!("plugin systems: {:.3} ms per tick", timing * 1e3));
