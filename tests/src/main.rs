@@ -8,6 +8,7 @@ mod gpu;
 mod hardening;
 mod inspector;
 mod meshes;
+mod panel;
 mod plugin;
 mod presets;
 mod systems;

@@ -45,9 +45,11 @@ use bevy_grass_wind::{Blade, GrassWindSchedule, GrassWindSystems};
 mod actions;
 mod sections;
 mod state;
+mod undo;
 
 pub use state::{InspectorState, PickedBlade, PluginTiming};
 use state::{start_timing, stop_timing};
+pub use undo::{MAX_UNDO, Snapshot, UndoHistory};
 
 pub use actions::{
     BladeTarget, apply_blade_settings, direction_degrees, load_preset, preset_files, ron_text,
@@ -163,20 +165,58 @@ fn show_panel(ctx: &egui::Context, world: &mut World, state: &mut InspectorState
         .default_width(380.0)
         .default_pos([10.0, 60.0])
         .vscroll(true)
-        .show(ctx, |ui| {
-            egui::CollapsingHeader::new("Wind")
-                .default_open(true)
-                .show(ui, |ui| sections::wind::show(ui, world));
-            egui::CollapsingHeader::new("Blades")
-                .show(ui, |ui| sections::blades::show(ui, world, state));
-            egui::CollapsingHeader::new("Time")
-                .default_open(true)
-                .show(ui, |ui| sections::time::show(ui, world));
-            egui::CollapsingHeader::new("Plots")
-                .default_open(true)
-                .show(ui, |ui| sections::plots::show(ui, world, state));
-            egui::CollapsingHeader::new("Stats").show(ui, |ui| sections::stats::show(ui, world));
-            egui::CollapsingHeader::new("Presets")
-                .show(ui, |ui| sections::presets::show(ui, world, state));
-        });
+        .show(ctx, |ui| panel_ui(ui, world, state));
+}
+
+/// The panel's contents in `ui`: undo and redo, then every section, reading and writing
+/// `world`. The plugin draws it in a window each frame; a test or a game's own window
+/// can draw it anywhere.
+///
+/// Every edit made here is one step of [`InspectorState::history`]: **undo** and
+/// **redo** (or Ctrl+Z and Ctrl+Shift+Z) go back and forth, a slider drag being one
+/// step.
+pub fn panel_ui(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorState) {
+    let (undo_key, redo_key) = ui.ctx().input_mut(|i| {
+        let shift = egui::Modifiers::COMMAND | egui::Modifiers::SHIFT;
+        let redo = i.consume_shortcut(&egui::KeyboardShortcut::new(shift, egui::Key::Z));
+        let undo = i.consume_shortcut(&egui::KeyboardShortcut::new(
+            egui::Modifiers::COMMAND,
+            egui::Key::Z,
+        ));
+        (undo, redo)
+    });
+    let mut history = std::mem::take(&mut state.history);
+    ui.horizontal(|ui| {
+        let undo = ui
+            .add_enabled(history.undo_len() > 0, egui::Button::new("undo"))
+            .on_hover_text("Undo the last edit made in this panel (Ctrl+Z).")
+            .clicked();
+        let redo = ui
+            .add_enabled(history.redo_len() > 0, egui::Button::new("redo"))
+            .on_hover_text("Redo the last edit undone (Ctrl+Shift+Z).")
+            .clicked();
+        if undo || undo_key {
+            history.undo(world, state);
+        }
+        if redo || redo_key {
+            history.redo(world, state);
+        }
+    });
+    let before = Snapshot::take(world, state);
+    state.history = history;
+    egui::CollapsingHeader::new("Wind")
+        .default_open(true)
+        .show(ui, |ui| sections::wind::show(ui, world));
+    egui::CollapsingHeader::new("Blades").show(ui, |ui| sections::blades::show(ui, world, state));
+    egui::CollapsingHeader::new("Time")
+        .default_open(true)
+        .show(ui, |ui| sections::time::show(ui, world));
+    egui::CollapsingHeader::new("Plots")
+        .default_open(true)
+        .show(ui, |ui| sections::plots::show(ui, world, state));
+    egui::CollapsingHeader::new("Stats").show(ui, |ui| sections::stats::show(ui, world));
+    egui::CollapsingHeader::new("Presets").show(ui, |ui| sections::presets::show(ui, world, state));
+    let after = Snapshot::take(world, state);
+    let pointer_down = ui.ctx().input(|i| i.pointer.any_down());
+    state.history.record(before, &after, pointer_down);
 }

@@ -8,6 +8,7 @@ use bevy_grass_wind::Blade;
 use bevy_grass_wind::presets::GrassPreset;
 
 use crate::actions::BladeTarget;
+use crate::undo::UndoHistory;
 
 /// The blade the user clicked in the scene.
 #[derive(Resource, Debug, Clone, Copy, Default, PartialEq)]
@@ -60,10 +61,13 @@ pub struct InspectorState {
     /// The presets folder's `.ron` files, as last listed (when the panel opened, after a
     /// save, and on "refresh"); `None` until the first listing.
     pub preset_files: Option<Vec<PathBuf>>,
+    /// The edits that can be undone and redone.
+    pub history: UndoHistory,
 }
 
 impl InspectorState {
-    pub(crate) fn new(presets_dir: PathBuf) -> Self {
+    /// The panel's state at start, its presets in `presets_dir`.
+    pub fn new(presets_dir: PathBuf) -> Self {
         Self {
             presets_dir,
             target: BladeTarget::All,
@@ -73,6 +77,7 @@ impl InspectorState {
             baseline: None,
             plot_seconds: 8.0,
             preset_files: None,
+            history: UndoHistory::default(),
         }
     }
 }

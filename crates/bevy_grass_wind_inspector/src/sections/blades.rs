@@ -44,6 +44,7 @@ pub(crate) fn show(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorSt
         .clicked()
         || state.blade != before;
     if apply_now {
+        state.history.note_blades(world);
         let n = apply_blade_settings(world, state.target, picked, &state.blade);
         ui.label(format!("{n} blades changed"));
     }

@@ -38,6 +38,7 @@ pub(crate) fn show(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorSt
             ))
             .clicked()
         {
+            state.history.note_blades(world);
             match load_preset(world, &path) {
                 Ok(before) => {
                     state.baseline = Some(before);
@@ -76,6 +77,7 @@ pub(crate) fn show(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorSt
         .on_hover_text("Go back to the settings in use before the last preset was loaded.")
         .clicked()
     {
+        state.history.note_blades(world);
         state.status = Some(match state.baseline.clone() {
             Some(preset) => {
                 preset.apply(world);
