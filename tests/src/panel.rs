@@ -285,3 +285,18 @@ fn blades_time_and_presets_through_the_panel() {
     assert!(h.query_by_label_contains("saved").is_some());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn stats_and_plots_show_what_the_world_holds() {
+    let (mut h, _) = harness("stats");
+    h.run();
+    // Plots are open at start; Stats counts the world's blades.
+    assert!(h.query_by_label("Plots").is_some());
+    open(&mut h, "Stats");
+    assert!(
+        h.query_by_label("blades: 4 on the CPU, 0 on the GPU")
+            .is_some(),
+        "the stats name the world's blades"
+    );
+    assert!(h.query_by_label("segments: 32").is_some());
+}
