@@ -300,3 +300,44 @@ fn stats_and_plots_show_what_the_world_holds() {
     );
     assert!(h.query_by_label("segments: 32").is_some());
 }
+
+#[test]
+fn typed_nonsense_in_a_layer_is_refused_with_a_message_and_changes_nothing() {
+    let (mut h, _) = harness("typed");
+    h.run();
+    open(&mut h, "global wind 1");
+    let before = wind(&h);
+    let weight = |h: &Harness<'_, Panel>| {
+        let (target_node, target_tree) = h
+            .get_all_by_role(accesskit::Role::SpinButton)
+            .find(|n| n.value().is_some_and(|v| v.starts_with("0.9")))
+            .expect("the first layer's weight")
+            .accesskit_node()
+            .locate();
+        (target_node, target_tree)
+    };
+    for typed in ["abc", "NaN", "inf", "7"] {
+        let (target_node, target_tree) = weight(&h);
+        h.event(egui::Event::AccessKitActionRequest(
+            accesskit::ActionRequest {
+                target_node,
+                target_tree,
+                action: accesskit::Action::Focus,
+                data: None,
+            },
+        ));
+        h.run();
+        h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+        h.run();
+        h.event(egui::Event::Text(typed.into()));
+        h.run();
+        h.key_press(egui::Key::Enter);
+        h.run();
+        assert_eq!(wind(&h), before, "typing {typed:?} changed the wind");
+        assert!(
+            h.query_by_label_contains(&format!("weight {typed:?} refused"))
+                .is_some(),
+            "no message for {typed:?}"
+        );
+    }
+}

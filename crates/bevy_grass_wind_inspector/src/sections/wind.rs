@@ -71,6 +71,23 @@ fn wind_controls(ui: &mut egui::Ui, model: &mut WindModel) {
          ω is clamped to [−1, 1] in any case.",
     );
     let mut remove = None;
+    // Typed text that is not a number in range is refused, and said so below.
+    let refused: std::cell::RefCell<Option<String>> = Default::default();
+    let parser = |what: &'static str, lo: f64, hi: f64| {
+        let refused = &refused;
+        move |text: &str| {
+            let value = text.trim().parse::<f64>().ok().filter(|v| v.is_finite());
+            match value {
+                Some(v) if (lo..=hi).contains(&v) => Some(v),
+                _ => {
+                    *refused.borrow_mut() = Some(format!(
+                        "{what} {text:?} refused: must be a number from {lo} to {hi}; kept as it was"
+                    ));
+                    None
+                }
+            }
+        }
+    };
     egui::Grid::new("layers").striped(true).show(ui, |ui| {
         for (i, layer) in model.noise.layers.iter_mut().enumerate() {
             let (mut weight, mut step) = (layer.weight(), layer.step());
@@ -78,7 +95,8 @@ fn wind_controls(ui: &mut egui::Ui, model: &mut WindModel) {
                 .add(
                     egui::DragValue::new(&mut weight)
                         .speed(0.01)
-                        .range(-1.0..=1.0),
+                        .range(-1.0..=1.0)
+                        .custom_parser(parser("weight", -1.0, 1.0)),
                 )
                 .on_hover_text("The layer's weight: its share of ω. No unit, −1 to 1.")
                 .changed()
@@ -89,7 +107,8 @@ fn wind_controls(ui: &mut egui::Ui, model: &mut WindModel) {
                 .add(
                     egui::DragValue::new(&mut step)
                         .speed(0.01)
-                        .range(grass_wind_min_step()..=60.0),
+                        .range(grass_wind_min_step()..=60.0)
+                        .custom_parser(parser("step", grass_wind_min_step(), 60.0)),
                 )
                 .on_hover_text(format!(
                     "The layer's step Δt in seconds: how often its noise takes a new value \
@@ -110,6 +129,18 @@ fn wind_controls(ui: &mut egui::Ui, model: &mut WindModel) {
             ui.end_row();
         }
     });
+    let message_id = ui.id().with("refused");
+    if let Some(message) = refused.into_inner() {
+        ui.data_mut(|d| d.insert_temp(message_id, message));
+    }
+    if let Some(message) = ui.data(|d| d.get_temp::<String>(message_id)) {
+        ui.horizontal(|ui| {
+            ui.colored_label(ui.visuals().warn_fg_color, &message);
+            if ui.small_button("ok").clicked() {
+                ui.data_mut(|d| d.remove::<String>(message_id));
+            }
+        });
+    }
     if let Some(i) = remove {
         model.noise.layers.remove(i);
     }
