@@ -66,21 +66,46 @@ fn count(world: &mut World, schedule: &mut Schedule, warm: usize, runs: usize) -
     allocations() - before
 }
 
-#[test]
-fn a_running_tick_allocates_nothing() {
-    // The schedule and executor themselves, with one empty system: the baseline.
+/// Allocations of the schedule and executor themselves, with one empty system, over
+/// `runs` runs after 5 not counted: the baseline a tick is held to.
+fn baseline(runs: usize) -> u64 {
     let mut empty_world = World::new();
     empty_world.insert_resource(GrassClock::Manual(0.0));
     let mut empty = Schedule::new(Grass);
     empty.set_executor(SingleThreadedExecutor::new());
     empty.add_systems(|| {});
-    let baseline = count(&mut empty_world, &mut empty, 5, 400);
+    count(&mut empty_world, &mut empty, 5, runs)
+}
 
+/// A headless app with the plugin in a schedule of its own, the clock set by hand.
+fn grass_app() -> App {
     init_pools();
-
     let mut app = App::new();
     app.add_plugins((MinimalPlugins, TransformPlugin, GrassWindPlugin::new(Grass)));
     app.world_mut().insert_resource(GrassClock::Manual(0.0));
+    app
+}
+
+/// Finishes `app`, updates it once (transforms propagated, as the game's own schedules
+/// would) and takes out the plugin's schedule, to run on this thread alone.
+fn grass_schedule(app: &mut App) -> Schedule {
+    app.finish();
+    app.cleanup();
+    app.update();
+    let mut grass = app
+        .world_mut()
+        .resource_mut::<Schedules>()
+        .remove(Grass)
+        .expect("the plugin's schedule");
+    grass.set_executor(SingleThreadedExecutor::new());
+    grass
+}
+
+#[test]
+fn a_running_tick_allocates_nothing() {
+    let baseline = baseline(400);
+
+    let mut app = grass_app();
     app.world_mut().spawn(Wind::default().with_wave_speed(4.0));
     app.world_mut().spawn((
         Wind::steady(0.6).with_region(WindRegion::sphere(5.0, 1.0).radial()),
@@ -106,16 +131,7 @@ fn a_running_tick_allocates_nothing() {
             app.world_mut().spawn(BladeAttachment::tip(blade));
         }
     }
-    app.finish();
-    app.cleanup();
-    // Transforms propagated once, as the game's own schedules would.
-    app.update();
-    let mut grass = app
-        .world_mut()
-        .resource_mut::<Schedules>()
-        .remove(Grass)
-        .expect("the plugin's schedule");
-    grass.set_executor(SingleThreadedExecutor::new());
+    let mut grass = grass_schedule(&mut app);
     let counted = count(app.world_mut(), &mut grass, 5, 400);
     assert_eq!(
         counted, baseline,
@@ -131,17 +147,9 @@ fn a_running_tick_allocates_nothing() {
 /// `ticks` ticks with the clock stepped by hand at 60 per second: no allocation after
 /// the warm-up, and no NaN in any pose, checked every 1,000 ticks and at the end.
 fn soak(ticks: usize) {
-    let mut empty_world = World::new();
-    empty_world.insert_resource(GrassClock::Manual(0.0));
-    let mut empty = Schedule::new(Grass);
-    empty.set_executor(SingleThreadedExecutor::new());
-    empty.add_systems(|| {});
-    let baseline = count(&mut empty_world, &mut empty, 5, 1_000);
+    let baseline = baseline(1_000);
 
-    init_pools();
-    let mut app = App::new();
-    app.add_plugins((MinimalPlugins, TransformPlugin, GrassWindPlugin::new(Grass)));
-    app.world_mut().insert_resource(GrassClock::Manual(0.0));
+    let mut app = grass_app();
     let mut waves = Wind::default().with_wave_speed(6.0);
     waves.noise = WindNoise {
         layers: vec![
@@ -179,15 +187,7 @@ fn soak(ticks: usize) {
             app.world_mut().spawn(BladeAttachment::tip(blade));
         }
     }
-    app.finish();
-    app.cleanup();
-    app.update();
-    let mut grass = app
-        .world_mut()
-        .resource_mut::<Schedules>()
-        .remove(Grass)
-        .expect("the plugin's schedule");
-    grass.set_executor(SingleThreadedExecutor::new());
+    let mut grass = grass_schedule(&mut app);
     let world = app.world_mut();
     let mut poses = world.query::<&BladePose>();
     let mut places = world.query_filtered::<&GlobalTransform, With<BladeAttachment>>();

@@ -13,8 +13,6 @@ use bevy::render::RenderPlugin;
 use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat};
 use bevy::render::settings::WgpuSettings;
 use bevy::time::TimeUpdateStrategy;
-use bevy::window::ExitCondition;
-use bevy::winit::WinitPlugin;
 use bevy_grass_wind::field::{
     FieldBladeAnchor, FieldBlades, FieldChunkOf, FieldHeightmap, FieldLevel, FieldLod, GrassField,
     GrassFieldPlugin, GrassFields,
@@ -33,21 +31,14 @@ pub(crate) fn app_with<M>(time: f64, plugins: impl bevy::app::Plugins<M>) -> App
     grass_wind_tests::init_pools();
     let mut app = App::new();
     app.add_plugins(
-        DefaultPlugins
-            .set(RenderPlugin {
-                render_creation: WgpuSettings {
-                    backends: None,
-                    ..default()
-                }
-                .into(),
+        grass_wind_tests::windowless_plugins().set(RenderPlugin {
+            render_creation: WgpuSettings {
+                backends: None,
                 ..default()
-            })
-            .set(WindowPlugin {
-                primary_window: None,
-                exit_condition: ExitCondition::DontExit,
-                ..default()
-            })
-            .disable::<WinitPlugin>(),
+            }
+            .into(),
+            ..default()
+        }),
     )
     .add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
     .add_plugins(plugins)

@@ -14,8 +14,6 @@ use bevy::prelude::*;
 use bevy::render::render_resource::TextureFormat;
 use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
 use bevy::time::TimeUpdateStrategy;
-use bevy::window::ExitCondition;
-use bevy::winit::WinitPlugin;
 use bevy_grass_wind::field::{FieldBlades, FieldCurve, GrassField, GrassFieldPlugin, GrassFields};
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::prelude::*;
@@ -52,21 +50,13 @@ fn one_blade(seed: u64, curve: FieldCurve) -> GrassField {
 /// the side to an image, the seed's wind, time set by hand.
 fn render_app(field: GrassField, time: f64) -> (App, Handle<Image>) {
     let mut app = App::new();
-    app.add_plugins(
-        DefaultPlugins
-            .set(WindowPlugin {
-                primary_window: None,
-                exit_condition: ExitCondition::DontExit,
-                ..default()
-            })
-            .disable::<WinitPlugin>(),
-    )
-    .add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
-    .insert_resource(GrassClock::Manual(time))
-    .insert_resource(ClearColor(Color::BLACK))
-    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
-        16,
-    )));
+    app.add_plugins(grass_wind_tests::windowless_plugins())
+        .add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
+        .insert_resource(GrassClock::Manual(time))
+        .insert_resource(ClearColor(Color::BLACK))
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
+            16,
+        )));
     let image = Image::new_target_texture(
         SIZE,
         SIZE,

@@ -59,6 +59,19 @@ pub fn elapsed(app: &App) -> f64 {
     app.world().resource::<Time>().elapsed_secs_f64()
 }
 
+/// Bevy's default plugins without a window or winit, for headless apps: those that render
+/// into an image, and, with `RenderPlugin` given no backend, those that build render
+/// assets without a GPU.
+pub fn windowless_plugins() -> bevy::app::PluginGroupBuilder {
+    DefaultPlugins
+        .set(WindowPlugin {
+            primary_window: None,
+            exit_condition: bevy::window::ExitCondition::DontExit,
+            ..default()
+        })
+        .disable::<bevy::winit::WinitPlugin>()
+}
+
 /// Whether the render tests can run here, and what to say when they cannot.
 pub mod render_env {
     /// Whether rendering is required (`GRASS_WIND_REQUIRE_RENDER=1`, set by `.ci/run`):

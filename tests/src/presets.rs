@@ -14,6 +14,33 @@ fn presets_dir() -> PathBuf {
 
 const SHIPPED: [&str; 4] = ["calm", "breeze", "gusty", "storm"];
 
+/// An app whose assets are in `dir` (watched as `watch` says, or Bevy's default), with
+/// the preset plugin, one global wind (returned) and `file` as the active preset.
+fn preset_app(dir: &std::path::Path, watch: Option<bool>, file: &str) -> (App, Entity) {
+    init_pools();
+    let mut app = App::new();
+    app.add_plugins((
+        MinimalPlugins,
+        TransformPlugin,
+        AssetPlugin {
+            file_path: dir.to_string_lossy().into_owned(),
+            watch_for_changes_override: watch,
+            ..default()
+        },
+        GrassWindPlugin::default(),
+        GrassPresetPlugin,
+    ));
+    app.finish();
+    app.cleanup();
+    let wind = app.world_mut().spawn(Wind::default()).id();
+    let handle = app
+        .world()
+        .resource::<AssetServer>()
+        .load::<GrassPreset>(file.to_owned());
+    app.world_mut().resource_mut::<ActivePreset>().handle = Some(handle);
+    (app, wind)
+}
+
 #[test]
 fn shipped_presets_load_and_round_trip() {
     let mut loaded = Vec::new();
@@ -128,27 +155,7 @@ fn a_broken_preset_asset_keeps_the_settings_and_reports_the_line() {
     .expect("write");
     std::fs::copy(presets_dir().join("gusty.ron"), dir.join("gusty.ron")).expect("copy");
 
-    init_pools();
-
-    let mut app = App::new();
-    app.add_plugins((
-        MinimalPlugins,
-        TransformPlugin,
-        AssetPlugin {
-            file_path: dir.to_string_lossy().into_owned(),
-            ..default()
-        },
-        GrassWindPlugin::default(),
-        GrassPresetPlugin,
-    ));
-    app.finish();
-    app.cleanup();
-    let wind = app.world_mut().spawn(Wind::default()).id();
-    let handle = app
-        .world()
-        .resource::<AssetServer>()
-        .load::<GrassPreset>("broken.ron");
-    app.world_mut().resource_mut::<ActivePreset>().handle = Some(handle);
+    let (mut app, wind) = preset_app(&dir, None, "broken.ron");
     let mut error = None;
     for _ in 0..500 {
         app.update();
@@ -478,27 +485,7 @@ fn a_preset_follows_its_file_on_disk() {
     let storm = GrassPreset::load_file(presets_dir().join("storm.ron")).expect("storm");
     calm.save_file(dir.join("live.ron")).expect("write");
 
-    init_pools();
-    let mut app = App::new();
-    app.add_plugins((
-        MinimalPlugins,
-        TransformPlugin,
-        AssetPlugin {
-            file_path: dir.to_string_lossy().into_owned(),
-            watch_for_changes_override: Some(true),
-            ..default()
-        },
-        GrassWindPlugin::default(),
-        GrassPresetPlugin,
-    ));
-    app.finish();
-    app.cleanup();
-    let wind = app.world_mut().spawn(Wind::default()).id();
-    let handle = app
-        .world()
-        .resource::<AssetServer>()
-        .load::<GrassPreset>("live.ron");
-    app.world_mut().resource_mut::<ActivePreset>().handle = Some(handle);
+    let (mut app, wind) = preset_app(&dir, Some(true), "live.ron");
     let wind_of = |app: &App| app.world().get::<Wind>(wind).map(|w| w.0.clone());
     let until = |app: &mut App, what: &str, done: &dyn Fn(&App) -> bool| {
         let start = std::time::Instant::now();

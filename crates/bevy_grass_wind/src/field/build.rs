@@ -383,7 +383,8 @@ fn spawn_chunks(
         .buffers
         .add(ShaderBuffer::new(&bytes, RenderAssetUsages::RENDER_WORLD));
     let fades = Fades::of(field);
-    let lod = field.lod.filter(|lod| lod.validate().is_ok());
+    // The LOD, if it is valid (as `fades.lod` says).
+    let lod = fades.lod.and(field.lod);
     let material = assets.materials.add(FieldMaterial {
         base: StandardMaterial {
             base_color: Color::WHITE,
