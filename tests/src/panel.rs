@@ -7,9 +7,9 @@ use std::path::PathBuf;
 use bevy::prelude::*;
 use bevy_egui::egui;
 use bevy_egui::egui::accesskit;
-use bevy_grass_wind::RegionShape;
 use bevy_grass_wind::prelude::*;
 use bevy_grass_wind::presets::GrassPreset;
+use bevy_grass_wind::{Influence, RegionShape};
 use bevy_grass_wind_inspector::{InspectorState, PickedBlade, PluginTiming, panel_ui, wind_time};
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
@@ -301,43 +301,275 @@ fn stats_and_plots_show_what_the_world_holds() {
     assert!(h.query_by_label("segments: 32").is_some());
 }
 
+/// What the panel can change in the world: the winds, the blades, the virtual clock's
+/// pause and speed, and the wind's time.
+fn world_state(h: &Harness<'_, Panel>) -> (Vec<WindModel>, Vec<Blade>, bool, f64, f64) {
+    let world = h.state().app.world();
+    let winds = world
+        .iter_entities()
+        .filter_map(|e| e.get::<Wind>().map(|w| w.0.clone()))
+        .collect();
+    let blades = world
+        .iter_entities()
+        .filter_map(|e| e.get::<Blade>().cloned())
+        .collect();
+    let time = world.resource::<Time<Virtual>>();
+    (
+        winds,
+        blades,
+        time.is_paused(),
+        time.relative_speed_f64(),
+        wind_time(world),
+    )
+}
+
+/// The value box beside the slider labelled `label`: the spin button on its row, to
+/// its right.
+fn slider_box(h: &Harness<'_, Panel>, label: &str) -> (accesskit::NodeId, accesskit::TreeId) {
+    let rail = h
+        .get_by_role_and_label(accesskit::Role::Slider, label)
+        .rect();
+    h.get_all_by_role(accesskit::Role::SpinButton)
+        .find(|n| {
+            let r = n.rect();
+            r.left() >= rail.right() - 1.0 && (r.center().y - rail.center().y).abs() < 4.0
+        })
+        .unwrap_or_else(|| panic!("no value box beside {label:?}"))
+        .accesskit_node()
+        .locate()
+}
+
+/// Types `text` into the box `find` finds, as a person does: focus it, select all,
+/// delete, type, press Enter.
+fn type_into(
+    h: &mut Harness<'_, Panel>,
+    find: impl Fn(&Harness<'_, Panel>) -> (accesskit::NodeId, accesskit::TreeId),
+    text: &str,
+) {
+    let (target_node, target_tree) = find(h);
+    h.event(egui::Event::AccessKitActionRequest(
+        accesskit::ActionRequest {
+            target_node,
+            target_tree,
+            action: accesskit::Action::Focus,
+            data: None,
+        },
+    ));
+    h.run();
+    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
+    h.run();
+    h.key_press(egui::Key::Backspace);
+    h.run();
+    h.event(egui::Event::Text(text.into()));
+    h.run();
+    h.key_press(egui::Key::Enter);
+    h.run();
+}
+
 #[test]
-fn typed_nonsense_in_a_layer_is_refused_with_a_message_and_changes_nothing() {
+fn typed_nonsense_in_any_box_is_refused_with_a_message_and_changes_nothing() {
     let (mut h, _) = harness("typed");
     h.run();
     open(&mut h, "global wind 1");
-    let before = wind(&h);
-    let weight = |h: &Harness<'_, Panel>| {
-        let (target_node, target_tree) = h
-            .get_all_by_role(accesskit::Role::SpinButton)
-            .find(|n| n.value().is_some_and(|v| v.starts_with("0.9")))
-            .expect("the first layer's weight")
+    open(&mut h, "Blades");
+    let sliders = [
+        "strength",
+        "steady part",
+        "wave speed",
+        "direction (°)",
+        "height",
+        "segments",
+        "stiffness",
+        "speed",
+        "wind time (s)",
+    ];
+    for label in sliders {
+        for typed in ["abc", "NaN", "inf", "-1e9", "1e9", ""] {
+            let before = world_state(&h);
+            type_into(&mut h, |h| slider_box(h, label), typed);
+            assert_eq!(world_state(&h), before, "typing {typed:?} into {label:?}");
+            assert!(
+                h.query_by_label_contains(&format!("{label} {typed:?} refused"))
+                    .is_some(),
+                "no message for {typed:?} in {label:?}"
+            );
+        }
+    }
+    // A count takes whole numbers only.
+    let before = world_state(&h);
+    type_into(&mut h, |h| slider_box(h, "segments"), "2.5");
+    assert_eq!(world_state(&h), before);
+    assert!(
+        h.query_by_label_contains("must be a whole number from 1 to 32")
+            .is_some()
+    );
+    // The message can be dismissed, and a good value is taken.
+    h.get_by_label("ok").click();
+    h.run();
+    assert!(h.query_by_label_contains("refused").is_none());
+    type_into(&mut h, |h| slider_box(h, "strength"), "0.5");
+    assert_eq!(wind(&h).strength, 0.5);
+    // egui writes negative numbers with a minus sign (−); typed back, it is a minus.
+    type_into(&mut h, |h| slider_box(h, "steady part"), "−0.25");
+    assert_eq!(wind(&h).mean, -0.25);
+    type_into(&mut h, |h| slider_box(h, "segments"), "12");
+    assert!(world_state(&h).1.iter().all(|b| b.segments == 12));
+    assert!(h.query_by_label_contains("refused").is_none());
+
+    // A layer's weight and step, typed: the boxes of the first layer's row, the
+    // first number boxes that are not a slider's.
+    let layer_box = |h: &Harness<'_, Panel>, column: usize| {
+        let rails: Vec<egui::Rect> = h
+            .get_all_by_role(accesskit::Role::Slider)
+            .map(|n| n.rect())
+            .collect();
+        h.get_all_by_role(accesskit::Role::SpinButton)
+            .filter(|n| {
+                let r = n.rect();
+                !rails
+                    .iter()
+                    .any(|rail| (r.center().y - rail.center().y).abs() < 4.0)
+            })
+            .nth(column)
+            .expect("the first layer's boxes")
             .accesskit_node()
-            .locate();
-        (target_node, target_tree)
+            .locate()
     };
+    let layer = wind(&h).noise.layers[0];
     for typed in ["abc", "NaN", "inf", "7"] {
-        let (target_node, target_tree) = weight(&h);
-        h.event(egui::Event::AccessKitActionRequest(
-            accesskit::ActionRequest {
-                target_node,
-                target_tree,
-                action: accesskit::Action::Focus,
-                data: None,
-            },
-        ));
-        h.run();
-        h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
-        h.run();
-        h.event(egui::Event::Text(typed.into()));
-        h.run();
-        h.key_press(egui::Key::Enter);
-        h.run();
-        assert_eq!(wind(&h), before, "typing {typed:?} changed the wind");
+        let before = world_state(&h);
+        type_into(&mut h, |h| layer_box(h, 0), typed);
+        assert_eq!(world_state(&h), before, "typing {typed:?} as a weight");
         assert!(
             h.query_by_label_contains(&format!("weight {typed:?} refused"))
                 .is_some(),
             "no message for {typed:?}"
         );
     }
+    type_into(&mut h, |h| layer_box(h, 0), "0.5");
+    assert_eq!(wind(&h).noise.layers[0].weight(), 0.5);
+    type_into(&mut h, |h| layer_box(h, 1), "0");
+    assert_eq!(
+        wind(&h).noise.layers[0].step(),
+        layer.step(),
+        "a step of 0 refused"
+    );
+    type_into(&mut h, |h| layer_box(h, 1), "0.7");
+    assert_eq!(wind(&h).noise.layers[0].step(), 0.7);
+}
+
+#[test]
+fn time_speed_and_scrub_through_the_panel() {
+    let (mut h, _) = harness("time");
+    h.run();
+    set_slider(&mut h, "speed", 2.0);
+    assert_eq!(world_state(&h).3, 2.0);
+    set_slider(&mut h, "wind time (s)", 12.5);
+    assert!((wind_time(h.state().app.world()) - 12.5).abs() < 1e-9);
+    undo(&mut h);
+    assert!(
+        wind_time(h.state().app.world()).abs() < 1e-9,
+        "the scrub undone"
+    );
+    undo(&mut h);
+    assert_eq!(world_state(&h).3, 1.0, "the speed undone");
+}
+
+#[test]
+fn one_blade_a_box_region_and_the_influence_curve_through_the_panel() {
+    let (mut h, _) = harness("one");
+    h.run();
+    // One blade: the picked one.
+    let blades: Vec<Entity> = {
+        let world = h.state().app.world();
+        world
+            .iter_entities()
+            .filter(|e| e.contains::<Blade>())
+            .map(|e| e.id())
+            .collect()
+    };
+    h.state_mut()
+        .app
+        .world_mut()
+        .resource_mut::<PickedBlade>()
+        .0 = Some(blades[2]);
+    open(&mut h, "Blades");
+    h.get_by_label("picked blade").click();
+    h.run();
+    set_slider(&mut h, "height", 2.0);
+    let heights: Vec<f32> = blades
+        .iter()
+        .map(|&e| {
+            h.state()
+                .app
+                .world()
+                .get::<Blade>(e)
+                .expect("a blade")
+                .height
+        })
+        .collect();
+    assert_eq!(heights, vec![1.0, 1.0, 2.0, 1.0]);
+    // The influence curve, for every blade.
+    h.get_by_label("every blade").click();
+    h.run();
+    h.get_by_label("influence").click();
+    h.run();
+    h.get_by_label("S^p").click();
+    h.run();
+    set_slider(&mut h, "p", 3.0);
+    assert!(
+        world_state(&h)
+            .1
+            .iter()
+            .all(|b| b.influence == Influence::Power(3.0)),
+        "{:?}",
+        world_state(&h).1
+    );
+
+    // A box region, its sizes and falloff.
+    open(&mut h, "global wind 1");
+    h.get_by_label("local (a region around the wind)").click();
+    h.run();
+    open(&mut h, "local wind 1");
+    h.get_by_label("box").click();
+    h.run();
+    set_slider(&mut h, "half x", 4.0);
+    set_slider(&mut h, "half y", 5.0);
+    set_slider(&mut h, "half z", 6.0);
+    set_slider(&mut h, "falloff", 2.5);
+    let region = wind(&h).region.expect("a local wind");
+    assert_eq!(
+        region.shape,
+        RegionShape::Box {
+            half_extents: Vec3::new(4.0, 5.0, 6.0)
+        }
+    );
+    assert_eq!(region.falloff, 2.5);
+    undo(&mut h);
+    assert_eq!(wind(&h).region.expect("local").falloff, 1.0);
+}
+
+#[test]
+fn revert_goes_back_to_before_the_last_load() {
+    let (mut h, dir) = harness("revert");
+    h.run();
+    open(&mut h, "Presets");
+    h.get_by_label("revert").click();
+    h.run();
+    assert!(h.query_by_label("nothing to revert").is_some());
+    open(&mut h, "global wind 1");
+    set_slider(&mut h, "strength", 0.7);
+    let mine = wind(&h);
+    h.get_by_label("load gusty").click();
+    h.run();
+    let gusty = GrassPreset::load_file(dir.join("gusty.ron")).expect("gusty");
+    assert_eq!(wind(&h), gusty.winds[0]);
+    h.get_by_label("revert").click();
+    h.run();
+    assert_eq!(wind(&h), mine, "reverted to the wind before the load");
+    assert!(
+        h.query_by_label("reverted to the settings before the last load")
+            .is_some()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

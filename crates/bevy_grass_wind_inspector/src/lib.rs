@@ -2,7 +2,9 @@
 //! blades, time, plots of ω(t) and the influence curve, stats, and presets.
 //!
 //! Built on bevy_egui 0.40, so a game that also uses bevy-inspector-egui 0.37 has one
-//! egui, not two.
+//! egui, not two: add both with one `EguiPlugin` (the sandbox's `beside_world_inspector`
+//! example does). The grass components (`Wind`, `Blade`, `GrassField`, …) are
+//! `Reflect`, so that world inspector edits them too.
 //!
 //! ```no_run
 //! use bevy::prelude::*;
@@ -26,7 +28,9 @@
 //! | Presets | the files of the presets folder: load, save as, revert; copy the winds and blade settings as Rust ([`rust_code`]) or as preset RON ([`ron_text`]) |
 //!
 //! Every control says, on hover, what its value means in the model, its unit and its
-//! range.
+//! range. A value typed into a control's box is taken on Enter, and only when it is a
+//! number in that range; text, NaN, ∞ or a value out of range is refused with a message
+//! at the top of the panel, and nothing changes.
 //!
 //! Everything applies to the running world at once. The panel is this crate's root; the
 //! actions behind the controls are in one module and each section in its own. The
@@ -45,6 +49,7 @@ use bevy_grass_wind::{Blade, GrassWindSchedule, GrassWindSystems};
 mod actions;
 mod sections;
 mod state;
+mod typed;
 mod undo;
 
 pub use state::{InspectorState, PickedBlade, PluginTiming};
@@ -202,6 +207,8 @@ pub fn panel_ui(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorState
             history.redo(world, state);
         }
     });
+    // A typed value the last frame refused, said here, above the sections.
+    typed::show_refusal(ui);
     let before = Snapshot::take(world, state);
     state.history = history;
     egui::CollapsingHeader::new("Wind")

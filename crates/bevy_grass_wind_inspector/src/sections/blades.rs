@@ -7,6 +7,7 @@ use bevy_grass_wind::Influence;
 
 use crate::actions::{BladeTarget, apply_blade_settings};
 use crate::state::{InspectorState, PickedBlade};
+use crate::typed;
 
 pub(crate) fn show(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorState) {
     let picked = world.resource::<PickedBlade>().0;
@@ -25,19 +26,34 @@ pub(crate) fn show(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorSt
         None => ui.label("click a blade's root in the scene to pick it"),
     };
     let before = state.blade.clone();
-    ui.add(egui::Slider::new(&mut state.blade.height, 0.05..=3.0).text("height"))
-        .on_hover_text("The blade's height H in units (finite, > 0; the slider 0.05 to 3).");
-    ui.add(egui::Slider::new(&mut state.blade.segments, 1..=32).text("segments"))
-        .on_hover_text(
-            "The number of segments N, each H / N long (N ≥ 1; the slider 1 to 32). More \
+    ui.add(typed::slider(
+        ui,
+        &mut state.blade.height,
+        0.05..=3.0,
+        "height",
+    ))
+    .on_hover_text("The blade's height H in units (finite, > 0; the slider 0.05 to 3).");
+    ui.add(typed::slider(
+        ui,
+        &mut state.blade.segments,
+        1..=32,
+        "segments",
+    ))
+    .on_hover_text(
+        "The number of segments N, each H / N long (N ≥ 1; the slider 1 to 32). More \
              segments bend more smoothly.",
-        );
+    );
     influence_controls(ui, &mut state.blade.influence);
-    ui.add(egui::Slider::new(&mut state.blade.stiffness, 0.05..=1.0).text("stiffness"))
-        .on_hover_text(
-            "Stiffness k scales every segment's angle α: 1 bends as the model, smaller is \
+    ui.add(typed::slider(
+        ui,
+        &mut state.blade.stiffness,
+        0.05..=1.0,
+        "stiffness",
+    ))
+    .on_hover_text(
+        "Stiffness k scales every segment's angle α: 1 bends as the model, smaller is \
              stiffer. No unit, in (0, 1].",
-        );
+    );
     let apply_now = ui
         .button("apply")
         .on_hover_text("Give these values to the blades chosen above again.")
@@ -72,10 +88,9 @@ fn influence_controls(ui: &mut egui::Ui, influence: &mut Influence) {
              (0) to the tip (1): α = (π/2) · Influence(S) · ω, clamped to ±π/2.",
         );
     if let Influence::Power(p) | Influence::PowerPlusLinear(p) = influence {
-        ui.add(egui::Slider::new(p, 0.1..=6.0).text("p"))
-            .on_hover_text(
-                "The exponent p of the influence curve: larger keeps the base \
+        ui.add(typed::slider(ui, p, 0.1..=6.0, "p")).on_hover_text(
+            "The exponent p of the influence curve: larger keeps the base \
                  straighter and bends the tip more. No unit, > 0 (the slider 0.1 to 6).",
-            );
+        );
     }
 }

@@ -4,6 +4,7 @@ use bevy::prelude::*;
 use bevy_egui::egui;
 
 use crate::actions::{scrub_to, step_time, wind_time};
+use crate::typed;
 
 pub(crate) fn show(ui: &mut egui::Ui, world: &mut World) {
     let mut time = world.resource_mut::<Time<Virtual>>();
@@ -22,7 +23,7 @@ pub(crate) fn show(ui: &mut egui::Ui, world: &mut World) {
             }
         }
         if ui
-            .add(egui::Slider::new(&mut speed, 0.0..=4.0).text("speed"))
+            .add(typed::slider(ui, &mut speed, 0.0..=4.0, "speed"))
             .on_hover_text("How fast the virtual clock runs: 1 is real time, 0 to 4.")
             .changed()
         {
@@ -33,7 +34,7 @@ pub(crate) fn show(ui: &mut egui::Ui, world: &mut World) {
     let lo = (t - 30.0).min(0.0);
     let hi = t.max(60.0) + 30.0;
     if ui
-        .add(egui::Slider::new(&mut t, lo..=hi).text("wind time (s)"))
+        .add(typed::slider(ui, &mut t, lo..=hi, "wind time (s)"))
         .on_hover_text(
             "The time t in seconds the wind is evaluated at, ω(t): drag to scrub back and \
              forth (30 s either side of now).",

@@ -6,6 +6,7 @@ use bevy_egui::egui;
 use bevy_grass_wind::{NoiseLayer, RegionShape, Wind, WindModel, WindRegion};
 
 use crate::actions::{direction_degrees, set_direction_degrees};
+use crate::typed;
 
 pub(crate) fn show(ui: &mut egui::Ui, world: &mut World) {
     let mut q = world.query::<(Entity, &mut Wind, Option<&Name>)>();
@@ -39,7 +40,12 @@ pub(crate) fn show(ui: &mut egui::Ui, world: &mut World) {
 fn wind_controls(ui: &mut egui::Ui, model: &mut WindModel) {
     let mut degrees = direction_degrees(model);
     if ui
-        .add(egui::Slider::new(&mut degrees, -180.0..=180.0).text("direction (°)"))
+        .add(typed::slider(
+            ui,
+            &mut degrees,
+            -180.0..=180.0,
+            "direction (°)",
+        ))
         .on_hover_text(
             "The wind's horizontal direction d, as a compass angle in degrees (0 is +X, 90 \
              is +Z), −180 to 180. x of the model is measured along d; negative ω bends \
@@ -49,55 +55,48 @@ fn wind_controls(ui: &mut egui::Ui, model: &mut WindModel) {
     {
         set_direction_degrees(model, degrees);
     }
-    ui.add(egui::Slider::new(&mut model.strength, 0.0..=1.0).text("strength"))
-        .on_hover_text(
-            "Strength s: scales the wind's value, s · clamp(m + ω(t), −1, 1). No unit, 0 to \
+    ui.add(typed::slider(
+        ui,
+        &mut model.strength,
+        0.0..=1.0,
+        "strength",
+    ))
+    .on_hover_text(
+        "Strength s: scales the wind's value, s · clamp(m + ω(t), −1, 1). No unit, 0 to \
              1 (default 1).",
-        );
-    ui.add(egui::Slider::new(&mut model.mean, -1.0..=1.0).text("steady part"))
-        .on_hover_text(
-            "The steady part m, added to ω(t) before the clamp: real wind blows mostly one \
+    );
+    ui.add(typed::slider(
+        ui,
+        &mut model.mean,
+        -1.0..=1.0,
+        "steady part",
+    ))
+    .on_hover_text(
+        "The steady part m, added to ω(t) before the clamp: real wind blows mostly one \
              way with gusts on top. No unit, −1 to 1 (default 0, the seed's wind).",
-        );
-    ui.add(egui::Slider::new(&mut model.wave_speed, 0.0..=30.0).text("wave speed"))
-        .on_hover_text(
-            "Wave speed c in units per second: a blade at ground position r feels \
+    );
+    ui.add(typed::slider(
+        ui,
+        &mut model.wave_speed,
+        0.0..=30.0,
+        "wave speed",
+    ))
+    .on_hover_text(
+        "Wave speed c in units per second: a blade at ground position r feels \
              ω(t − (r · d)/c), so gusts travel across the field. 0 turns it off (default); \
              the slider goes to 30.",
-        );
+    );
     ui.label("layers (weight, step Δt in s)").on_hover_text(
         "ω(t) is the sum of layers, weight · F(t, Δt): smoothed noise that changes value \
          every Δt seconds. Weights whose absolute values add up to at most 1 keep |ω| ≤ 1; \
          ω is clamped to [−1, 1] in any case.",
     );
     let mut remove = None;
-    // Typed text that is not a number in range is refused, and said so below.
-    let refused: std::cell::RefCell<Option<String>> = Default::default();
-    let parser = |what: &'static str, lo: f64, hi: f64| {
-        let refused = &refused;
-        move |text: &str| {
-            let value = text.trim().parse::<f64>().ok().filter(|v| v.is_finite());
-            match value {
-                Some(v) if (lo..=hi).contains(&v) => Some(v),
-                _ => {
-                    *refused.borrow_mut() = Some(format!(
-                        "{what} {text:?} refused: must be a number from {lo} to {hi}; kept as it was"
-                    ));
-                    None
-                }
-            }
-        }
-    };
     egui::Grid::new("layers").striped(true).show(ui, |ui| {
         for (i, layer) in model.noise.layers.iter_mut().enumerate() {
             let (mut weight, mut step) = (layer.weight(), layer.step());
             if ui
-                .add(
-                    egui::DragValue::new(&mut weight)
-                        .speed(0.01)
-                        .range(-1.0..=1.0)
-                        .custom_parser(parser("weight", -1.0, 1.0)),
-                )
+                .add(typed::drag_value(ui, &mut weight, -1.0..=1.0, "weight").speed(0.01))
                 .on_hover_text("The layer's weight: its share of ω. No unit, −1 to 1.")
                 .changed()
             {
@@ -105,10 +104,8 @@ fn wind_controls(ui: &mut egui::Ui, model: &mut WindModel) {
             }
             if ui
                 .add(
-                    egui::DragValue::new(&mut step)
-                        .speed(0.01)
-                        .range(grass_wind_min_step()..=60.0)
-                        .custom_parser(parser("step", grass_wind_min_step(), 60.0)),
+                    typed::drag_value(ui, &mut step, grass_wind_min_step()..=60.0, "step")
+                        .speed(0.01),
                 )
                 .on_hover_text(format!(
                     "The layer's step Δt in seconds: how often its noise takes a new value \
@@ -129,18 +126,6 @@ fn wind_controls(ui: &mut egui::Ui, model: &mut WindModel) {
             ui.end_row();
         }
     });
-    let message_id = ui.id().with("refused");
-    if let Some(message) = refused.into_inner() {
-        ui.data_mut(|d| d.insert_temp(message_id, message));
-    }
-    if let Some(message) = ui.data(|d| d.get_temp::<String>(message_id)) {
-        ui.horizontal(|ui| {
-            ui.colored_label(ui.visuals().warn_fg_color, &message);
-            if ui.small_button("ok").clicked() {
-                ui.data_mut(|d| d.remove::<String>(message_id));
-            }
-        });
-    }
     if let Some(i) = remove {
         model.noise.layers.remove(i);
     }
@@ -185,24 +170,29 @@ fn wind_controls(ui: &mut egui::Ui, model: &mut WindModel) {
         });
         match &mut region.shape {
             RegionShape::Sphere { radius } => {
-                ui.add(egui::Slider::new(radius, 0.1..=30.0).text("radius"))
+                ui.add(typed::slider(ui, radius, 0.1..=30.0, "radius"))
                     .on_hover_text("The sphere's radius in units, 0.1 to 30.");
             }
             RegionShape::Box { half_extents } => {
                 let tip = "Half the box's size along this axis, in units, 0.1 to 30.";
-                ui.add(egui::Slider::new(&mut half_extents.x, 0.1..=30.0).text("half x"))
+                ui.add(typed::slider(ui, &mut half_extents.x, 0.1..=30.0, "half x"))
                     .on_hover_text(tip);
-                ui.add(egui::Slider::new(&mut half_extents.y, 0.1..=30.0).text("half y"))
+                ui.add(typed::slider(ui, &mut half_extents.y, 0.1..=30.0, "half y"))
                     .on_hover_text(tip);
-                ui.add(egui::Slider::new(&mut half_extents.z, 0.1..=30.0).text("half z"))
+                ui.add(typed::slider(ui, &mut half_extents.z, 0.1..=30.0, "half z"))
                     .on_hover_text(tip);
             }
         }
-        ui.add(egui::Slider::new(&mut region.falloff, 0.0..=10.0).text("falloff"))
-            .on_hover_text(
-                "The band, in units, inside the region's edge over which the wind fades from \
+        ui.add(typed::slider(
+            ui,
+            &mut region.falloff,
+            0.0..=10.0,
+            "falloff",
+        ))
+        .on_hover_text(
+            "The band, in units, inside the region's edge over which the wind fades from \
                  full to nothing, 0 to 10 (0: a hard edge).",
-            );
+        );
         ui.checkbox(&mut region.radial, "radial (away from the centre)")
             .on_hover_text(
                 "A radial wind blows away from the region's centre, as a walker parts the \
