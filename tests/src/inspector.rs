@@ -208,7 +208,7 @@ fn copy_as_rust_names_every_changed_value_and_copy_as_ron_reads_back() {
         Wind::steady(0.4)
             .with_direction(Vec3::Z)
             .with_region(WindRegion::cuboid(Vec3::new(1.5, 3.0, 5.0), 0.5)),
-        Transform::from_xyz(-4.0, 0.0, 2.0),
+        Transform::from_xyz(-4.0, 0.0, 2.0).with_rotation(Quat::from_rotation_y(0.5)),
     ));
     app.update();
     let blade = Blade::new(0.7, 6)
@@ -237,6 +237,22 @@ fn copy_as_rust_names_every_changed_value_and_copy_as_ron_reads_back() {
     ] {
         assert!(rust.contains(expected), "{expected} missing from:\n{rust}");
     }
+    // The turned box keeps its rotation (0.5 rad about +Y); nothing else is turned.
+    let quat = rust
+        .split(".with_rotation(Quat::from_xyzw(")
+        .nth(1)
+        .and_then(|rest| rest.split("))").next())
+        .expect("a rotation");
+    let q: Vec<f32> = quat
+        .split(", ")
+        .map(|v| v.parse().expect("a number"))
+        .collect();
+    let turned = Quat::from_xyzw(q[0], q[1], q[2], q[3]);
+    assert!(
+        turned.angle_between(Quat::from_rotation_y(0.5)) < 1e-5,
+        "{quat}"
+    );
+    assert_eq!(rust.matches(".with_rotation(").count(), 1, "{rust}");
     // Four winds, each spawned once; the default wind writes no setting.
     assert_eq!(rust.matches("Wind::default()").count(), 4, "{rust}");
     assert!(

@@ -123,13 +123,13 @@ pub fn save_preset(
 pub fn rust_code(world: &mut World, blade: &Blade) -> String {
     use std::fmt::Write as _;
     let mut q = world.query::<(Entity, &Wind, Option<&GlobalTransform>)>();
-    let mut winds: Vec<(Entity, WindModel, Vec3)> = q
+    let mut winds: Vec<(Entity, WindModel, Transform)> = q
         .iter(world)
         .map(|(e, w, t)| {
             (
                 e,
                 w.0.clone(),
-                t.map_or(Vec3::ZERO, GlobalTransform::translation),
+                t.map_or(Transform::IDENTITY, |t| t.compute_transform()),
             )
         })
         .collect();
@@ -196,11 +196,21 @@ pub fn rust_code(world: &mut World, blade: &Blade) -> String {
                     ),
                 };
                 let radial = if region.radial { ".radial()" } else { "" };
+                let (t, r) = (at.translation, at.rotation);
+                // A region is turned with its entity: a turned one keeps its rotation.
+                let turned = if r.angle_between(Quat::IDENTITY) > 1e-6 {
+                    format!(
+                        "\n            .with_rotation(Quat::from_xyzw({:?}, {:?}, {:?}, {:?}))",
+                        r.x, r.y, r.z, r.w
+                    )
+                } else {
+                    String::new()
+                };
                 let _ = writeln!(
                     out,
                     "    commands.spawn((\n        {chain}\n            .with_region({shape}{radial}),\n        \
-                     Transform::from_xyz({:?}, {:?}, {:?}),\n    ));",
-                    at.x, at.y, at.z
+                     Transform::from_xyz({:?}, {:?}, {:?}){turned},\n    ));",
+                    t.x, t.y, t.z
                 );
             }
         }
