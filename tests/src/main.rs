@@ -2,6 +2,7 @@
 
 mod alloc;
 mod bad_input;
+mod beside_inspector;
 mod field;
 mod field_render;
 mod gpu;
