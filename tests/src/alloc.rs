@@ -101,6 +101,37 @@ fn grass_schedule(app: &mut App) -> Schedule {
     grass
 }
 
+/// Spawns `count` blades at random roots within 10 units of the origin (random
+/// heights from 0.3 to 1.5, `segments(i)` segments, `influence`), drawn from a
+/// generator seeded with `seed`, and an attachment at the tip of every `attach_every`th.
+fn spawn_blades(
+    app: &mut App,
+    seed: u64,
+    count: u32,
+    segments: impl Fn(u32) -> u32,
+    influence: Influence,
+    attach_every: u32,
+) {
+    let mut rng = Rng(seed);
+    for i in 0..count {
+        let root = Vec3::new(
+            rng.range(-10.0, 10.0) as f32,
+            0.0,
+            rng.range(-10.0, 10.0) as f32,
+        );
+        let blade = app
+            .world_mut()
+            .spawn((
+                Blade::new(rng.range(0.3, 1.5) as f32, segments(i)).with_influence(influence),
+                Transform::from_translation(root),
+            ))
+            .id();
+        if i % attach_every == 0 {
+            app.world_mut().spawn(BladeAttachment::tip(blade));
+        }
+    }
+}
+
 #[test]
 fn a_running_tick_allocates_nothing() {
     let baseline = baseline(400);
@@ -111,26 +142,8 @@ fn a_running_tick_allocates_nothing() {
         Wind::steady(0.6).with_region(WindRegion::sphere(5.0, 1.0).radial()),
         Transform::from_xyz(2.0, 0.0, 1.0),
     ));
-    let mut rng = Rng(11);
     // Fewer blades than one task takes, so the poses are written on this thread.
-    for i in 0..600u32 {
-        let root = Vec3::new(
-            rng.range(-10.0, 10.0) as f32,
-            0.0,
-            rng.range(-10.0, 10.0) as f32,
-        );
-        let blade = app
-            .world_mut()
-            .spawn((
-                Blade::new(rng.range(0.3, 1.5) as f32, 2 + i % 9)
-                    .with_influence(Influence::Power(1.5)),
-                Transform::from_translation(root),
-            ))
-            .id();
-        if i % 50 == 0 {
-            app.world_mut().spawn(BladeAttachment::tip(blade));
-        }
-    }
+    spawn_blades(&mut app, 11, 600, |i| 2 + i % 9, Influence::Power(1.5), 50);
     let mut grass = grass_schedule(&mut app);
     let counted = count(app.world_mut(), &mut grass, 5, 400);
     assert_eq!(
@@ -168,25 +181,14 @@ fn soak(ticks: usize) {
             .with_region(WindRegion::cuboid(Vec3::new(3.0, 2.0, 3.0), 1.0)),
         Transform::from_xyz(-4.0, 0.0, -2.0),
     ));
-    let mut rng = Rng(23);
-    for i in 0..1_000u32 {
-        let root = Vec3::new(
-            rng.range(-10.0, 10.0) as f32,
-            0.0,
-            rng.range(-10.0, 10.0) as f32,
-        );
-        let blade = app
-            .world_mut()
-            .spawn((
-                Blade::new(rng.range(0.3, 1.5) as f32, 1 + i % 12)
-                    .with_influence(Influence::PowerPlusLinear(1.5)),
-                Transform::from_translation(root),
-            ))
-            .id();
-        if i % 100 == 0 {
-            app.world_mut().spawn(BladeAttachment::tip(blade));
-        }
-    }
+    spawn_blades(
+        &mut app,
+        23,
+        1_000,
+        |i| 1 + i % 12,
+        Influence::PowerPlusLinear(1.5),
+        100,
+    );
     let mut grass = grass_schedule(&mut app);
     let world = app.world_mut();
     let mut poses = world.query::<&BladePose>();

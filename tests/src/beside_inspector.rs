@@ -14,6 +14,8 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
 use grass_wind_tests::init_pools;
 
+use crate::panel::{box_beside, type_into};
+
 /// What the harness draws: the world inspector on the left, this crate's panel on the
 /// right, over one app.
 struct Both {
@@ -83,37 +85,15 @@ fn open_entity(h: &mut Harness<'_, Both>, name: &str) {
 /// Types `text` into the inspector's number box for the field `field` (the box on the
 /// row of the field's name), the first below `below` on the page.
 fn type_field(h: &mut Harness<'_, Both>, field: &str, below: f32, text: &str) {
-    let row = h
-        .get_all_by_label(field)
-        .map(|n| n.rect())
-        .find(|r| r.center().x < WIDTH / 2.0 && r.center().y > below)
-        .unwrap_or_else(|| panic!("no field {field:?} in the inspector"));
-    let (target_node, target_tree) = h
-        .get_all_by_role(accesskit::Role::SpinButton)
-        .find(|n| {
-            let r = n.rect();
-            r.left() >= row.right() && (r.center().y - row.center().y).abs() < 4.0
-        })
-        .unwrap_or_else(|| panic!("no box for {field:?}"))
-        .accesskit_node()
-        .locate();
-    h.event(egui::Event::AccessKitActionRequest(
-        accesskit::ActionRequest {
-            target_node,
-            target_tree,
-            action: accesskit::Action::Focus,
-            data: None,
-        },
-    ));
-    h.run();
-    h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::A);
-    h.run();
-    h.key_press(egui::Key::Backspace);
-    h.run();
-    h.event(egui::Event::Text(text.into()));
-    h.run();
-    h.key_press(egui::Key::Enter);
-    h.run();
+    let find = |h: &Harness<'_, Both>| {
+        let row = h
+            .get_all_by_label(field)
+            .map(|n| n.rect())
+            .find(|r| r.center().x < WIDTH / 2.0 && r.center().y > below)
+            .unwrap_or_else(|| panic!("no field {field:?} in the inspector"));
+        box_beside(h, row, field)
+    };
+    type_into(h, find, text);
 }
 
 #[test]
@@ -176,20 +156,12 @@ fn the_world_inspector_edits_winds_and_blades_beside_the_panel() {
     }
 }
 
-/// `cargo tree` over the whole workspace, dev-dependencies included, finds one egui and
-/// one bevy_egui: the panel and bevy-inspector-egui share them.
-#[test]
-fn one_egui_in_the_build() {
+/// What `cargo tree ARGS` prints for this workspace (offline, from the lock file).
+fn cargo_tree(args: &[&str]) -> String {
     let out = std::process::Command::new(env!("CARGO"))
-        .args([
-            "tree",
-            "--workspace",
-            "--offline",
-            "--duplicates",
-            "--edges",
-            "normal,dev,build",
-        ])
-        .args(["--prefix", "depth", "--format", "{p}"])
+        .arg("tree")
+        .arg("--offline")
+        .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("cargo tree runs");
@@ -198,8 +170,24 @@ fn one_egui_in_the_build() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// `cargo tree` over the whole workspace, dev-dependencies included, finds one egui and
+/// one bevy_egui: the panel and bevy-inspector-egui share them.
+#[test]
+fn one_egui_in_the_build() {
+    let tree = cargo_tree(&[
+        "--workspace",
+        "--duplicates",
+        "--edges",
+        "normal,dev,build",
+        "--prefix",
+        "depth",
+        "--format",
+        "{p}",
+    ]);
     // With depth prefixes, the packages found twice are the lines at depth 0.
-    let tree = String::from_utf8_lossy(&out.stdout).into_owned();
     let duplicated: Vec<&str> = tree
         .lines()
         .filter_map(|line| line.strip_prefix('0'))
@@ -218,23 +206,15 @@ fn one_egui_in_the_build() {
         );
     }
     // And it is there at all: the tree of the tests names it once.
-    let out = std::process::Command::new(env!("CARGO"))
-        .args([
-            "tree",
-            "--offline",
-            "-p",
-            "grass_wind_tests",
-            "--edges",
-            "normal,dev",
-        ])
-        .args(["--invert", "egui", "--depth", "0"])
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("cargo tree runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(String::from_utf8_lossy(&out.stdout).starts_with("egui v0.34"));
+    let egui = cargo_tree(&[
+        "-p",
+        "grass_wind_tests",
+        "--edges",
+        "normal,dev",
+        "--invert",
+        "egui",
+        "--depth",
+        "0",
+    ]);
+    assert!(egui.starts_with("egui v0.34"));
 }

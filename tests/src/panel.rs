@@ -323,27 +323,35 @@ fn world_state(h: &Harness<'_, Panel>) -> (Vec<WindModel>, Vec<Blade>, bool, f64
     )
 }
 
-/// The value box beside the slider labelled `label`: the spin button on its row, to
-/// its right.
-fn slider_box(h: &Harness<'_, Panel>, label: &str) -> (accesskit::NodeId, accesskit::TreeId) {
-    let rail = h
-        .get_by_role_and_label(accesskit::Role::Slider, label)
-        .rect();
+/// An egui box found in a harness, as AccessKit names it.
+pub(crate) type BoxId = (accesskit::NodeId, accesskit::TreeId);
+
+/// The number box on the row of `beside` (a slider's rail, a field's name), to its
+/// right; `what` names it if there is none.
+pub(crate) fn box_beside<S>(h: &Harness<'_, S>, beside: egui::Rect, what: &str) -> BoxId {
     h.get_all_by_role(accesskit::Role::SpinButton)
         .find(|n| {
             let r = n.rect();
-            r.left() >= rail.right() - 1.0 && (r.center().y - rail.center().y).abs() < 4.0
+            r.left() >= beside.right() - 1.0 && (r.center().y - beside.center().y).abs() < 4.0
         })
-        .unwrap_or_else(|| panic!("no value box beside {label:?}"))
+        .unwrap_or_else(|| panic!("no value box beside {what:?}"))
         .accesskit_node()
         .locate()
 }
 
+/// The value box beside the slider labelled `label`.
+fn slider_box(h: &Harness<'_, Panel>, label: &str) -> BoxId {
+    let rail = h
+        .get_by_role_and_label(accesskit::Role::Slider, label)
+        .rect();
+    box_beside(h, rail, label)
+}
+
 /// Types `text` into the box `find` finds, as a person does: focus it, select all,
 /// delete, type, press Enter.
-fn type_into(
-    h: &mut Harness<'_, Panel>,
-    find: impl Fn(&Harness<'_, Panel>) -> (accesskit::NodeId, accesskit::TreeId),
+pub(crate) fn type_into<S>(
+    h: &mut Harness<'_, S>,
+    find: impl Fn(&Harness<'_, S>) -> BoxId,
     text: &str,
 ) {
     let (target_node, target_tree) = find(h);

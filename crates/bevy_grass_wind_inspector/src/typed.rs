@@ -37,13 +37,12 @@ fn check(what: &str, text: &str, range: &RangeInclusive<f64>, whole: bool) -> Re
 /// otherwise leaves the refusal's message for [`show_refusal`].
 pub(crate) fn parser(
     ctx: &egui::Context,
-    what: &str,
+    what: &'static str,
     range: RangeInclusive<f64>,
     whole: bool,
 ) -> impl Fn(&str) -> Option<f64> + 'static {
     let ctx = ctx.clone();
-    let what = what.to_owned();
-    move |text| match check(&what, text, &range, whole) {
+    move |text| match check(what, text, &range, whole) {
         Ok(v) => {
             ctx.data_mut(|d| d.remove::<String>(message_id()));
             Some(v)
@@ -62,7 +61,7 @@ pub(crate) fn slider<'a, N: Numeric>(
     ui: &egui::Ui,
     value: &'a mut N,
     range: RangeInclusive<N>,
-    text: &str,
+    text: &'static str,
 ) -> egui::Slider<'a> {
     let checked = parser(
         ui.ctx(),
@@ -81,7 +80,7 @@ pub(crate) fn drag_value<'a>(
     ui: &egui::Ui,
     value: &'a mut f64,
     range: RangeInclusive<f64>,
-    what: &str,
+    what: &'static str,
 ) -> egui::DragValue<'a> {
     let checked = parser(ui.ctx(), what, range.clone(), false);
     egui::DragValue::new(value)

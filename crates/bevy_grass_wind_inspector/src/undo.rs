@@ -167,11 +167,7 @@ impl UndoHistory {
         let Some(step) = self.undo.pop() else {
             return false;
         };
-        let mut now = Snapshot::take(world, state);
-        if step.blades.is_some() {
-            now.blades = Some(all_blades(world));
-        }
-        step.restore(world, state);
+        let now = swap_in(step, world, state);
         self.redo.push(now);
         true
     }
@@ -181,12 +177,19 @@ impl UndoHistory {
         let Some(step) = self.redo.pop() else {
             return false;
         };
-        let mut now = Snapshot::take(world, state);
-        if step.blades.is_some() {
-            now.blades = Some(all_blades(world));
-        }
-        step.restore(world, state);
+        let now = swap_in(step, world, state);
         self.undo.push(now);
         true
     }
+}
+
+/// Restores `step` and returns what it replaced (the blades too when `step` holds
+/// them), for the other stack.
+fn swap_in(step: Snapshot, world: &mut World, state: &mut InspectorState) -> Snapshot {
+    let mut now = Snapshot::take(world, state);
+    if step.blades.is_some() {
+        now.blades = Some(all_blades(world));
+    }
+    step.restore(world, state);
+    now
 }
