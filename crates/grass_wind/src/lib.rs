@@ -59,4 +59,6 @@ pub use check::{MAX_SEGMENTS, MIN_STEP, check_segments, check_stiffness};
 pub use error::ModelError;
 pub use field::{RegionShape, ResolvedWind, WindModel, WindRegion, WindSet, combine};
 pub use pose::BendPlane;
-pub use wind::{NoiseLayer, TableLayerView, WindNoise, WindTable, hash, noise, wind_value};
+pub use wind::{
+    MAX_TABLE_STEPS, NoiseLayer, TableLayerView, WindNoise, WindTable, hash, noise, wind_value,
+};

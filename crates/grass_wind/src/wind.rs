@@ -243,8 +243,13 @@ pub fn validate_mean_strength(mean: f64, strength: f64) -> Result<(), ModelError
     Ok(())
 }
 
-/// The most hash values one layer of a [`WindTable`] holds. Times outside the
-/// tabulated range are still right: they fall back to computing the hash.
+/// The most hash values one layer of a [`WindTable`] holds.
+///
+/// A range that fits is tabulated whole, with a step of margin at each end, and a time
+/// outside it is still right: it falls back to computing the hash. A range that does not
+/// fit (a very slow wave over a very large field) is [held](WindTable::held): the table
+/// keeps the middle `MAX_TABLE_STEPS` steps, and a felt time beyond them is held at the
+/// table's edge, on the CPU and in the shader alike (`model.wgsl`'s `layer_term`).
 pub const MAX_TABLE_STEPS: usize = 1 << 16;
 
 /// The hash values Hash(j) of every layer over the steps a frame needs, tabulated once
@@ -273,6 +278,9 @@ struct TableLayer {
     first: f64,
     /// Hash(first), Hash(first + 1), …
     hashes: Vec<f64>,
+    /// The steps the asked range needed, when more than the table holds: times are then
+    /// held at the table's edge instead of falling back to the hash.
+    needed: Option<f64>,
 }
 
 /// One layer of a [`WindTable`], read-only.
@@ -301,8 +309,28 @@ impl TableLayer {
 
     #[inline]
     fn noise(&self, t: f64) -> f64 {
+        if self.needed.is_some() {
+            return self.held_noise(t);
+        }
         let (j, u) = step_and_offset(t, self.step);
         lerp(self.hash(j), self.hash(j + 1.0), smooth(u))
+    }
+
+    /// F with the time in steps held to the table, [j₀, j₀ + count − 1]: what the shader
+    /// computes everywhere (see [`MAX_TABLE_STEPS`]).
+    #[inline]
+    fn held_noise(&self, t: f64) -> f64 {
+        let (j, u) = step_and_offset(t, self.step);
+        let k = j - self.first;
+        let top = self.hashes.len() - 1;
+        if k < 0.0 {
+            self.hashes[0]
+        } else if k >= top as f64 {
+            self.hashes[top]
+        } else {
+            let k = k as usize;
+            lerp(self.hashes[k], self.hashes[k + 1], smooth(u))
+        }
     }
 }
 
@@ -320,13 +348,26 @@ impl WindTable {
             table.weight = layer.weight;
             table.step = layer.step;
             table.hashes.clear();
+            table.needed = None;
+            // A step of margin at each end: a felt time at an edge of the range, rounded
+            // in f32 on the GPU, still finds its two hashes.
             let (first, _) = step_and_offset(lo, layer.step);
             let (last, _) = step_and_offset(hi, layer.step);
+            let (mut first, last) = (first - 1.0, last + 1.0);
             table.first = if first.is_finite() { first } else { 0.0 };
             if !(first.is_finite() && last.is_finite()) {
                 continue;
             }
-            let count = ((last - first) + 2.0).min(MAX_TABLE_STEPS as f64) as usize;
+            let mut count = (last - first) + 2.0;
+            if count > MAX_TABLE_STEPS as f64 {
+                // Too wide to hold: keep the middle of the range, and say so.
+                table.needed = Some(((hi - lo) / layer.step).ceil() + 3.0);
+                count = MAX_TABLE_STEPS as f64;
+                let middle = step_and_offset(0.5 * (lo + hi), layer.step).0;
+                first = middle - (MAX_TABLE_STEPS / 2) as f64;
+                table.first = first;
+            }
+            let count = count as usize;
             // A range of the same width covers one step more or less as it slides over
             // the steps: room for one more, so a running game does not grow it later.
             if table.hashes.capacity() < count {
@@ -368,6 +409,17 @@ impl WindTable {
         })
     }
 
+    /// The layers whose asked range was wider than [`MAX_TABLE_STEPS`]: for each, its
+    /// index, its step Δt and the steps the range needed. Their felt times are held at
+    /// the table's edge. The steps needed depend on the width of the range only, so a
+    /// caller can report them once.
+    pub fn held(&self) -> impl Iterator<Item = (usize, f64, f64)> + '_ {
+        self.layers
+            .iter()
+            .enumerate()
+            .filter_map(|(i, l)| l.needed.map(|n| (i, l.step, n)))
+    }
+
     /// How many hash values the table holds over all layers.
     pub fn len(&self) -> usize {
         self.layers.iter().map(|l| l.hashes.len()).sum()
@@ -385,6 +437,54 @@ mod tests {
 
     fn close(a: f64, b: f64, tol: f64) -> bool {
         (a - b).abs() <= tol
+    }
+
+    #[test]
+    fn a_table_holds_a_step_of_margin_at_each_end() {
+        let wind = WindNoise::default();
+        let mut table = WindTable::default();
+        table.rebuild(&wind, 10.0, 12.0);
+        for layer in table.layers() {
+            // floor(t/Δt) over [10, 12], one more step before and after, and the step
+            // after the last one that F(t) at its end reads.
+            let first = (10.0 / layer.step).floor() - 1.0;
+            let last = (12.0 / layer.step).floor() + 1.0;
+            assert_eq!(layer.first, first, "Δt = {}", layer.step);
+            assert_eq!(layer.hashes.len() as f64, last - first + 2.0);
+            for (k, h) in layer.hashes.iter().enumerate() {
+                assert_eq!(*h, hash_at(first + k as f64));
+            }
+        }
+        assert_eq!(table.held().count(), 0);
+    }
+
+    #[test]
+    fn a_range_too_wide_is_held_at_the_table_edge_and_said() {
+        let wind = WindNoise::default();
+        let mut table = WindTable::default();
+        // Over 60,000 s: 75,000 steps of 0.8 s, 400,000 of 0.15 s, more than a table holds.
+        table.rebuild(&wind, -30_000.0, 30_000.0);
+        let held: Vec<_> = table.held().collect();
+        assert_eq!(held.len(), 2, "both layers are too wide: {held:?}");
+        for (i, step, needed) in held {
+            assert!(needed > MAX_TABLE_STEPS as f64, "layer {i}: {needed}");
+            assert_eq!(step, wind.layers[i].step);
+        }
+        let layer = table.layers().next().expect("a layer");
+        assert_eq!(layer.hashes.len(), MAX_TABLE_STEPS);
+        // Inside the table: the model. Beyond its ends: the value at the end, F held.
+        assert_eq!(table.omega(3.7), wind.omega(3.7));
+        let ends: Vec<f64> = table
+            .layers()
+            .map(|l| l.weight * *l.hashes.last().expect("hashes"))
+            .collect();
+        for (far, end) in table.terms(1e6).zip(&ends) {
+            assert!(close(far, *end, 1e-15), "{far} held at {end}");
+        }
+        // The same range, narrower than the table, is not held.
+        table.rebuild(&wind, -1_000.0, 1_000.0);
+        assert_eq!(table.held().count(), 0);
+        assert_eq!(table.omega(5_000.0), wind.omega(5_000.0));
     }
 
     #[test]
