@@ -95,11 +95,20 @@ fn influence_coefficient(i: u32, n: u32, curve: u32, p: f32) -> f32 {
 }
 
 // One layer's term weight · F at `shift` seconds before the frame's time.
+//
+// The CPU's table covers every felt time of every field with a step of margin at each
+// end, so x stays inside it. A range wider than a table holds (MAX_TABLE_STEPS) is held
+// at the table's edge: x is clamped to it, as `WindTable` does on the CPU, so F is held
+// at the end value, never read with a fraction from another step.
 fn layer_term(layer: GpuLayer, shift: f32) -> f32 {
-    let x = layer.time_in_steps - shift / layer.step;
-    let j = floor(x);
+    if layer.hash_count < 2u {
+        return 0.0;
+    }
+    let top = f32(layer.hash_count - 1u);
+    let x = clamp(layer.time_in_steps - shift / layer.step, 0.0, top);
+    let j = min(floor(x), top - 1.0);
     let u = x - j;
-    let k = u32(clamp(i32(j), 0, i32(layer.hash_count) - 2));
+    let k = u32(j);
     let a = grass_hashes[layer.first_hash + k];
     let b = grass_hashes[layer.first_hash + k + 1u];
     let s = u * u * (3.0 - 2.0 * u);
