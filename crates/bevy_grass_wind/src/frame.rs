@@ -7,7 +7,7 @@ use bevy::ecs::system::SystemParam;
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 use grass_wind::batch::influence_coefficients;
-use grass_wind::{BendPlane, Influence, WindSet};
+use grass_wind::{BendPlane, Influence, MAX_TABLE_STEPS, WindSet};
 
 use crate::blade::Blade;
 use crate::pose::{BladePose, pose_blade, prepare};
@@ -96,36 +96,83 @@ pub(crate) struct WindInputs<'w, 's> {
     removed: RemovedComponents<'w, 's, Wind>,
 }
 
-/// The blades' bounds on the ground, which spatial waves need: kept while no blade
-/// moves, comes or goes.
+/// Ground where blades stand that the plugin does not pose as [`Blade`]s, such as a GPU
+/// field's rectangle (the field plugin keeps one on every
+/// [`GrassField`](crate::field::GrassField)): each tick's wind tables cover the times
+/// felt over it, as they cover every blade's root, so what is drawn there is the model.
+///
+/// A box in world space, `min` to `max`; only X and Z matter (a wind's felt time depends
+/// on the ground position alone). The default is empty (`min > max`) and covers nothing.
+#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Component, Default, Debug)]
+pub struct WindCover {
+    /// The box's lowest corner.
+    pub min: Vec3,
+    /// The box's highest corner.
+    pub max: Vec3,
+}
+
+impl Default for WindCover {
+    fn default() -> Self {
+        Self {
+            min: Vec3::INFINITY,
+            max: Vec3::NEG_INFINITY,
+        }
+    }
+}
+
+impl WindCover {
+    /// The box from `min` to `max`.
+    pub fn new(min: Vec3, max: Vec3) -> Self {
+        Self { min, max }
+    }
+
+    /// Whether the box covers anything (finite corners, `min <= max`).
+    pub fn is_empty(&self) -> bool {
+        !(self.min.is_finite() && self.max.is_finite() && self.min.cmple(self.max).all())
+    }
+}
+
+/// A blade moved or a cover changed: the ground to cover is to be found again.
+type MovedGround = Or<((With<Blade>, Changed<GlobalTransform>), Changed<WindCover>)>;
+
+/// The ground the wind tables must cover, which spatial waves need: every blade's root
+/// and every [`WindCover`]; kept while none of them moves, comes or goes.
 #[derive(SystemParam)]
 pub(crate) struct FieldBounds<'w, 's> {
     blades: Query<'w, 's, &'static GlobalTransform, With<Blade>>,
-    moved: Query<'w, 's, (), (With<Blade>, Changed<GlobalTransform>)>,
+    covers: Query<'w, 's, &'static WindCover>,
+    moved: Query<'w, 's, (), MovedGround>,
     removed: RemovedComponents<'w, 's, Blade>,
+    uncovered: RemovedComponents<'w, 's, WindCover>,
     bounds: Local<'s, Option<(Vec3, Vec3)>>,
 }
 
 impl FieldBounds<'_, '_> {
     /// Forgets the bounds when they are not needed or no longer right.
     fn refresh(&mut self, needed: bool) {
-        let blades_left = self.removed.read().count() > 0;
-        if !needed || blades_left || !self.moved.is_empty() {
+        let left = self.removed.read().count() + self.uncovered.read().count() > 0;
+        if !needed || left || !self.moved.is_empty() {
             *self.bounds = None;
         }
     }
 
-    /// The lowest and highest blade roots (an empty box, min > max, with no blade).
+    /// The lowest and highest corners of every blade root and cover (an empty box,
+    /// min > max, with neither).
     fn get(&mut self) -> (Vec3, Vec3) {
-        let blades = &self.blades;
+        let (blades, covers) = (&self.blades, &self.covers);
         *self.bounds.get_or_insert_with(|| {
-            blades
+            let roots = blades.iter().map(|t| (t.translation(), t.translation()));
+            let boxes = covers
                 .iter()
-                .map(GlobalTransform::translation)
-                .filter(|p| p.is_finite())
+                .filter(|c| !c.is_empty())
+                .map(|c| (c.min, c.max));
+            roots
+                .chain(boxes)
+                .filter(|(lo, hi)| lo.is_finite() && hi.is_finite())
                 .fold(
                     (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
-                    |(lo, hi), p| (lo.min(p), hi.max(p)),
+                    |(lo, hi), (a, b)| (lo.min(a), hi.max(b)),
                 )
         })
     }
@@ -138,10 +185,10 @@ pub(crate) fn update_wind_frame(
     mut frame: ResMut<WindFrame>,
     mut reported: Local<HashMap<Entity, String>>,
 ) {
-    // Spatial waves shift each blade's time by its position: the tables cover the
-    // field's bounds (any time outside is still right, only slower). The bounds are kept
-    // while waves blow and no blade moves, comes or goes; without waves nothing is
-    // checked, and they are found again when waves start.
+    // Spatial waves shift each blade's time by its position: the tables cover the felt
+    // times over every blade and every cover (a GPU field's ground), with a step of
+    // margin. The bounds are kept while waves blow and nothing moves, comes or goes;
+    // without waves nothing is checked, and they are found again when waves start.
     let needs_bounds = inputs.winds.iter().any(|(_, w, _)| w.wave_speed > 0.0);
     field.refresh(needs_bounds);
     let now = match inputs.clock.seconds(inputs.time.elapsed_secs_f64()) {
@@ -150,7 +197,7 @@ pub(crate) fn update_wind_frame(
             let clock = *inputs.clock;
             warn_once_per_value(&mut reported, Entity::PLACEHOLDER, || {
                 format!(
-                    "{clock:?} is invalid: its seconds must be finite; the wind keeps its last time"
+                    "GrassClock::{clock:?} is invalid: its seconds must be finite; the wind keeps its last time"
                 )
             });
             frame.time
@@ -189,9 +236,21 @@ pub(crate) fn update_wind_frame(
             _ => (now, now),
         };
         match set.push(&wind, origin, times) {
-            Ok(()) => {
-                reported.remove(&entity);
-            }
+            Ok(()) => match set.iter().last().and_then(|(_, t)| t.held().next()) {
+                Some((layer, step, needed)) => warn_once_per_value(&mut reported, entity, || {
+                    format!(
+                        "Wind on {entity}: with wave speed {} its layer {layer} (step {step} s) \
+                         needs {needed} steps to cover the ground of its blades and fields, \
+                         more than a wind table holds ({MAX_TABLE_STEPS}); beyond the table the \
+                         felt time is held at its edge, on the CPU and the GPU alike (raise the \
+                         wave speed, lengthen the step or cover less ground)",
+                        wind.wave_speed
+                    )
+                }),
+                None => {
+                    reported.remove(&entity);
+                }
+            },
             Err(e) => warn_once_per_value(&mut reported, entity, || {
                 format!("Wind on {entity}: {e}; this wind is left out")
             }),

@@ -96,7 +96,7 @@ mod wind;
 
 pub use attachments::{BladeAttachment, BladeAttachments};
 pub use blade::Blade;
-pub use frame::WindFrame;
+pub use frame::{WindCover, WindFrame};
 pub use grass_wind::{self, Influence, NoiseLayer, RegionShape, WindModel, WindNoise, WindRegion};
 pub use plugin::{GrassWindPlugin, GrassWindSchedule, GrassWindSystems};
 pub use pose::{BladeFault, BladePose};

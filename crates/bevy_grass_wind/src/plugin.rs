@@ -5,7 +5,7 @@ use bevy::prelude::*;
 
 use crate::attachments::{BladeAttachment, BladeAttachments, follow_blades};
 use crate::blade::Blade;
-use crate::frame::{WindFrame, update_wind_frame};
+use crate::frame::{WindCover, WindFrame, update_wind_frame};
 use crate::pose::BladePose;
 use crate::poses::{prepare_blades, update_poses};
 use crate::settings::{GrassClock, GrassWindSettings, Solver};
@@ -64,6 +64,7 @@ impl Plugin for GrassWindPlugin {
         app.register_type::<Blade>()
             .register_type::<Wind>()
             .register_type::<BladePose>()
+            .register_type::<WindCover>()
             .register_type::<BladeAttachment>()
             .register_type::<BladeAttachments>()
             .register_type::<GrassClock>()

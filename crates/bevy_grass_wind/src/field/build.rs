@@ -116,8 +116,9 @@ pub(crate) struct Fades {
 impl Fades {
     pub(crate) fn of(field: &GrassField) -> Self {
         let lod = field
-            .lod
-            .filter(|lod| lod.validate().is_ok())
+            .checked_lod()
+            .ok()
+            .flatten()
             .map(|lod| (lod.distance, lod.distance + lod.margin));
         let fade = field
             .fade_start
@@ -309,7 +310,7 @@ pub(crate) fn build_fields(
             commands.entity(entity).insert(FieldBlades::default());
             continue;
         }
-        if let Some(Err(e)) = field.lod.map(|lod| lod.validate()) {
+        if let Err(e) = field.checked_lod() {
             state.report(
                 entity,
                 format!("GrassField on {entity}: {e}; drawn without its level of detail"),

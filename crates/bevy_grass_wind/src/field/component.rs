@@ -7,13 +7,18 @@ use bevy::prelude::*;
 use grass_wind::Influence;
 use grass_wind::scatter::FieldSpec;
 
+use crate::frame::WindCover;
+
 /// A field of grass drawn by the GPU: a rectangle around its entity's position (its
 /// translation at the time the field is built; rotation and scale are not used), filled
 /// with blades as [`spec`](Self::spec) says. Changing it, or moving the entity, builds the
 /// field again.
+///
+/// Its entity carries a [`WindCover`] of the rectangle, kept by the field plugin, so the
+/// wind tables of each tick cover every blade the field draws.
 #[derive(Component, Reflect, Clone, Debug, PartialEq)]
 #[reflect(Component, Default, Debug)]
-#[require(Transform, Visibility)]
+#[require(Transform, Visibility, WindCover)]
 pub struct GrassField {
     /// The rectangle, the density, the seed, the segments and the ranges blades are
     /// drawn from.
@@ -72,6 +77,35 @@ impl Default for GrassField {
             lit: true,
             fade_start: None,
             fade_distance: 10.0,
+        }
+    }
+}
+
+impl GrassField {
+    /// The field's level of detail, checked: its own values ([`FieldLod::validate`]), and
+    /// a fade that starts no sooner than the LOD band ends. Blades of the far level fade
+    /// in over the band with the pattern complementary to the near level's, and one
+    /// dither cannot also fade them out there, so a fade starting inside the band (or
+    /// before it) is refused rather than drawn with a pop and a ghost ring.
+    pub fn checked_lod(&self) -> Result<Option<FieldLod>, grass_wind::ModelError> {
+        let Some(lod) = self.lod else {
+            return Ok(None);
+        };
+        lod.validate()?;
+        let end = lod.distance + lod.margin;
+        match self.fade_start {
+            Some(start) if start.is_finite() && start >= 0.0 && start < end => {
+                Err(grass_wind::ModelError::new(
+                    "fade_start",
+                    start,
+                    format!(
+                        "must be >= {end} (lod.distance + lod.margin): the fade may not start \
+                         inside or before the LOD band ({} to {end})",
+                        lod.distance
+                    ),
+                ))
+            }
+            _ => Ok(Some(lod)),
         }
     }
 }
@@ -228,5 +262,36 @@ impl fmt::Debug for HeightFn {
 impl PartialEq for HeightFn {
     fn eq(&self, other: &Self) -> bool {
         Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+/// A field new, changed or moved.
+type FieldMoved = Or<(
+    Changed<GrassField>,
+    Changed<GlobalTransform>,
+    Added<WindCover>,
+)>;
+
+/// Keeps each field's [`WindCover`] on its rectangle, where the field is built (its
+/// entity's translation, as [`GrassField`] says): the ground whose felt times the wind
+/// tables cover.
+pub(crate) fn cover_fields(
+    mut fields: Query<(&GrassField, &GlobalTransform, &mut WindCover), FieldMoved>,
+) {
+    for (field, transform, mut cover) in &mut fields {
+        let centre = transform.translation();
+        let centre = if centre.is_finite() {
+            centre
+        } else {
+            Vec3::ZERO
+        };
+        let half = field.spec.half_extents;
+        let half = Vec3::new(half.x, 0.0, half.y);
+        let new = if half.is_finite() && half.cmpge(Vec3::ZERO).all() {
+            WindCover::new(centre - half, centre + half)
+        } else {
+            WindCover::default()
+        };
+        cover.set_if_neq(new);
     }
 }

@@ -7,7 +7,7 @@ use crate::plugin::{GrassWindSchedule, GrassWindSystems};
 
 use super::anchor::{FieldBladeAnchor, anchor_field_blades};
 use super::build::{FieldMeshes, build_fields};
-use super::component::GrassField;
+use super::component::{GrassField, cover_fields};
 use super::material::{FieldMaterial, GrassFieldMaterial};
 use super::winds::{FieldWinds, upload_winds};
 
@@ -34,6 +34,12 @@ impl Plugin for GrassFieldPlugin {
                 GrassFieldSystems
                     .after(GrassWindSystems::Winds)
                     .before(GrassWindSystems::Poses),
+            )
+            .add_systems(
+                schedule,
+                cover_fields
+                    .in_set(GrassWindSystems::Winds)
+                    .before(crate::frame::update_wind_frame),
             )
             .add_systems(
                 schedule,
