@@ -15,14 +15,18 @@ use std::cell::RefCell;
 use std::io;
 use std::path::{Path, PathBuf};
 
-use bevy::asset::{AssetLoadFailedEvent, AssetLoader, LoadContext, io::Reader};
 use bevy::prelude::*;
 use grass_wind::{Influence, ModelError, WindModel, check};
 use serde::{Deserialize, Deserializer, Serialize, de::Error as _};
 
 use crate::blade::Blade;
-use crate::plugin::GrassWindSchedule;
 use crate::wind::Wind;
+
+mod asset;
+mod error;
+
+pub use asset::{ActivePreset, GrassPresetLoader, GrassPresetPlugin};
+pub use error::PresetError;
 
 /// A look for the grass: the global winds and the blades' settings.
 #[derive(Asset, TypePath, Serialize, Deserialize, Clone, Debug, PartialEq)]
@@ -126,81 +130,6 @@ fn winds<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<WindModel>, D::Error> {
 
 /// The longest preset name [`GrassPreset::save`] takes.
 pub const MAX_PRESET_NAME: usize = 100;
-
-/// Why a preset could not be read or written. It names the file, and the line and
-/// column where the text was wrong; the cause is kept as its own error.
-#[derive(Debug, thiserror::Error)]
-pub enum PresetError {
-    /// The text is not a valid preset at this place (RON syntax, a wrong type, or a
-    /// value out of range, which names the field and its limit).
-    #[error("{file}:{line}:{column}: {source}")]
-    Parse {
-        /// The file.
-        file: String,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// What was wrong.
-        #[source]
-        source: ron::error::Error,
-    },
-    /// The file could not be read or written (its `kind()` says why: not found,
-    /// permission denied, not UTF-8 text as `InvalidData`, …).
-    #[error("{file}: {source}")]
-    Io {
-        /// The file.
-        file: String,
-        /// What went wrong.
-        #[source]
-        source: io::Error,
-    },
-    /// The preset reads, but a setting breaks a rule that spans fields (a wind's
-    /// direction with no horizontal part); the place is the end of that setting.
-    #[error("{file}:{line}:{column}: {source}")]
-    Invalid {
-        /// The file.
-        file: String,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column.
-        column: usize,
-        /// The setting and the rule.
-        #[source]
-        source: ModelError,
-    },
-    /// The file is not UTF-8 text: the first bad byte is at this place.
-    #[error("{file}:{line}:{column}: not UTF-8 text")]
-    NotText {
-        /// The file.
-        file: String,
-        /// 1-based line.
-        line: usize,
-        /// 1-based column (in bytes).
-        column: usize,
-    },
-    /// A name to save a preset as is refused.
-    #[error("cannot save a preset as {name:?}: {reason}")]
-    Name {
-        /// The name given.
-        name: String,
-        /// The rule it broke.
-        reason: &'static str,
-    },
-}
-
-impl PresetError {
-    /// The file the error is about.
-    pub fn file(&self) -> &str {
-        match self {
-            PresetError::Parse { file, .. }
-            | PresetError::Io { file, .. }
-            | PresetError::Invalid { file, .. }
-            | PresetError::NotText { file, .. } => file,
-            PresetError::Name { name, .. } => name,
-        }
-    }
-}
 
 impl GrassPreset {
     /// The seed's settings: the model's wind, blades left as they are.
@@ -407,95 +336,5 @@ impl GrassPreset {
                 blade.stiffness = k;
             }
         }
-    }
-}
-
-/// Loads `.ron` presets as [`GrassPreset`] assets.
-#[derive(Default, TypePath)]
-pub struct GrassPresetLoader;
-
-impl AssetLoader for GrassPresetLoader {
-    type Asset = GrassPreset;
-    type Settings = ();
-    type Error = PresetError;
-
-    async fn load(
-        &self,
-        reader: &mut dyn Reader,
-        _settings: &(),
-        load_context: &mut LoadContext<'_>,
-    ) -> Result<GrassPreset, PresetError> {
-        let file = load_context.path().to_string();
-        let mut bytes = Vec::new();
-        reader
-            .read_to_end(&mut bytes)
-            .await
-            .map_err(|source| PresetError::Io {
-                file: file.clone(),
-                source,
-            })?;
-        GrassPreset::from_bytes(&bytes, &file)
-    }
-
-    fn extensions(&self) -> &[&str] {
-        &["ron"]
-    }
-}
-
-/// The preset a game wants applied: set it to a handle (`asset_server.load(...)`), and
-/// the preset is applied once it loads, and again whenever it changes (hot reload with
-/// Bevy's `file_watcher`). A preset that fails to load is reported and changes nothing.
-#[derive(Resource, Clone, Debug, Default)]
-pub struct ActivePreset {
-    /// The preset to apply.
-    pub handle: Option<Handle<GrassPreset>>,
-    /// The last load error, for a panel to show (the log has it too).
-    pub error: Option<String>,
-}
-
-/// Registers the preset asset and its loader, and applies [`ActivePreset`] in the
-/// schedule of [`GrassWindPlugin`](crate::GrassWindPlugin), before its systems.
-pub struct GrassPresetPlugin;
-
-impl Plugin for GrassPresetPlugin {
-    fn build(&self, app: &mut App) {
-        app.init_asset::<GrassPreset>()
-            .init_asset_loader::<GrassPresetLoader>()
-            .init_resource::<ActivePreset>();
-    }
-
-    fn finish(&self, app: &mut App) {
-        let schedule = GrassWindSchedule::of(app);
-        app.add_systems(
-            schedule,
-            apply_active_preset.before(crate::plugin::GrassWindSystems::Winds),
-        );
-    }
-}
-
-/// Applies the active preset when it has loaded or changed, and keeps its load error.
-fn apply_active_preset(
-    mut commands: Commands,
-    mut loaded: MessageReader<AssetEvent<GrassPreset>>,
-    mut failed: MessageReader<AssetLoadFailedEvent<GrassPreset>>,
-    mut active: ResMut<ActivePreset>,
-    presets: Res<Assets<GrassPreset>>,
-) {
-    let id = active.handle.as_ref().map(Handle::id);
-    let apply = loaded
-        .read()
-        .any(|e| id.is_some_and(|id| e.is_loaded_with_dependencies(id) || e.is_modified(id)));
-    let error = failed
-        .read()
-        .filter(|f| Some(f.id) == id)
-        .map(|f| f.error.to_string())
-        .last();
-    if let Some(error) = error {
-        warn!("preset not applied, settings kept: {error}");
-        active.error = Some(error);
-    }
-    if apply && let Some(preset) = id.and_then(|id| presets.get(id)).cloned() {
-        commands.queue(move |world: &mut World| preset.apply(world));
-        active.error = None;
     }
 }
