@@ -190,7 +190,8 @@ pub fn panel_ui(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorState
         ));
         (undo, redo)
     });
-    let mut history = std::mem::take(&mut state.history);
+    let history = &mut state.history;
+    let panel_blade = &mut state.blade;
     ui.horizontal(|ui| {
         let undo = ui
             .add_enabled(history.undo_len() > 0, egui::Button::new("undo"))
@@ -201,16 +202,15 @@ pub fn panel_ui(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorState
             .on_hover_text("Redo the last edit undone (Ctrl+Shift+Z).")
             .clicked();
         if undo || undo_key {
-            history.undo(world, state);
+            history.undo(world, panel_blade);
         }
         if redo || redo_key {
-            history.redo(world, state);
+            history.redo(world, panel_blade);
         }
     });
     // A typed value the last frame refused, said here, above the sections.
     typed::show_refusal(ui);
-    let before = Snapshot::take(world, state);
-    state.history = history;
+    let before = Snapshot::take(world, &state.blade);
     egui::CollapsingHeader::new("Wind")
         .default_open(true)
         .show(ui, |ui| sections::wind::show(ui, world));
@@ -223,7 +223,7 @@ pub fn panel_ui(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorState
         .show(ui, |ui| sections::plots::show(ui, world, state));
     egui::CollapsingHeader::new("Stats").show(ui, |ui| sections::stats::show(ui, world));
     egui::CollapsingHeader::new("Presets").show(ui, |ui| sections::presets::show(ui, world, state));
-    let after = Snapshot::take(world, state);
+    let after = Snapshot::take(world, &state.blade);
     let pointer_down = ui.ctx().input(|i| i.pointer.any_down());
     state.history.record(before, &after, pointer_down);
 }

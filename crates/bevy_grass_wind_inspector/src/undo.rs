@@ -6,8 +6,6 @@
 use bevy::prelude::*;
 use bevy_grass_wind::{Blade, GrassClock, Wind, WindModel};
 
-use crate::state::InspectorState;
-
 /// What an undo step puts back.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Snapshot {
@@ -24,8 +22,9 @@ pub struct Snapshot {
 }
 
 impl Snapshot {
-    /// The panel's values now (blades left out: see [`UndoHistory::note_blades`]).
-    pub fn take(world: &mut World, state: &InspectorState) -> Self {
+    /// The panel's values now, `panel_blade` the Blades section's (blades left out: see
+    /// [`UndoHistory::note_blades`]).
+    pub fn take(world: &mut World, panel_blade: &Blade) -> Self {
         let mut q = world.query::<(Entity, &Wind)>();
         let mut winds: Vec<(Entity, WindModel)> =
             q.iter(world).map(|(e, w)| (e, w.0.clone())).collect();
@@ -33,7 +32,7 @@ impl Snapshot {
         Self {
             winds,
             blades: None,
-            panel_blade: state.blade.clone(),
+            panel_blade: panel_blade.clone(),
             clock: world.get_resource::<GrassClock>().copied(),
             time: world
                 .get_resource::<Time<Virtual>>()
@@ -51,7 +50,7 @@ impl Snapshot {
     /// Puts the values back: winds by entity (a global wind spawned since is despawned,
     /// one despawned since is spawned again), the clock, pause and speed, the Blades
     /// section's values and the blades.
-    fn restore(&self, world: &mut World, state: &mut InspectorState) {
+    fn restore(&self, world: &mut World, panel_blade: &mut Blade) {
         let mut q = world.query::<(Entity, &Wind)>();
         let now: Vec<(Entity, bool)> = q
             .iter(world)
@@ -87,7 +86,7 @@ impl Snapshot {
             }
             time.set_relative_speed_f64(speed);
         }
-        state.blade = self.panel_blade.clone();
+        *panel_blade = self.panel_blade.clone();
         if let Some(blades) = &self.blades {
             for (e, blade) in blades {
                 if let Some(mut b) = world.get_mut::<Blade>(*e)
@@ -159,25 +158,26 @@ impl UndoHistory {
         }
     }
 
-    /// Undoes the last step; false when there is none.
-    pub fn undo(&mut self, world: &mut World, state: &mut InspectorState) -> bool {
+    /// Undoes the last step (`panel_blade`, the Blades section's values, included);
+    /// false when there is none.
+    pub fn undo(&mut self, world: &mut World, panel_blade: &mut Blade) -> bool {
         if let Some(open) = self.open.take() {
             self.undo.push(open);
         }
         let Some(step) = self.undo.pop() else {
             return false;
         };
-        let now = swap_in(step, world, state);
+        let now = swap_in(step, world, panel_blade);
         self.redo.push(now);
         true
     }
 
-    /// Redoes the last undone step; false when there is none.
-    pub fn redo(&mut self, world: &mut World, state: &mut InspectorState) -> bool {
+    /// Redoes the last undone step (`panel_blade` included); false when there is none.
+    pub fn redo(&mut self, world: &mut World, panel_blade: &mut Blade) -> bool {
         let Some(step) = self.redo.pop() else {
             return false;
         };
-        let now = swap_in(step, world, state);
+        let now = swap_in(step, world, panel_blade);
         self.undo.push(now);
         true
     }
@@ -185,11 +185,11 @@ impl UndoHistory {
 
 /// Restores `step` and returns what it replaced (the blades too when `step` holds
 /// them), for the other stack.
-fn swap_in(step: Snapshot, world: &mut World, state: &mut InspectorState) -> Snapshot {
-    let mut now = Snapshot::take(world, state);
+fn swap_in(step: Snapshot, world: &mut World, panel_blade: &mut Blade) -> Snapshot {
+    let mut now = Snapshot::take(world, panel_blade);
     if step.blades.is_some() {
         now.blades = Some(all_blades(world));
     }
-    step.restore(world, state);
+    step.restore(world, panel_blade);
     now
 }
