@@ -159,12 +159,19 @@ mod tests {
     }
 
     #[test]
-    fn half_angle_rotation_is_a_unit_quaternion() {
-        for k in 0..=100 {
+    fn the_half_angle_is_the_angle() {
+        for k in 0..=1000 {
             let theta =
-                -core::f32::consts::FRAC_PI_4 + core::f32::consts::FRAC_PI_2 * k as f32 / 100.0;
+                -core::f32::consts::FRAC_PI_4 + core::f32::consts::FRAC_PI_2 * k as f32 / 1000.0;
             let (s, c) = sin_cos_half(theta);
+            // A unit vector, at the angle θ: sine and cosine each within 1e-7 of f64's,
+            // so the angle they make is θ.
             assert!((s * s + c * c - 1.0).abs() < 1e-6);
+            let (es, ec) = f64::from(theta).sin_cos();
+            assert!((f64::from(s) - es).abs() < 1e-7, "sin {theta}: {s} vs {es}");
+            assert!((f64::from(c) - ec).abs() < 1e-7, "cos {theta}: {c} vs {ec}");
+            let angle = f64::from(s).atan2(f64::from(c));
+            assert!((angle - f64::from(theta)).abs() < 2e-7, "{theta}: {angle}");
         }
     }
 }
