@@ -56,3 +56,200 @@ impl Rng {
         lo + (hi - lo) * self.unit()
     }
 }
+
+/// ω(t) from any layers `(weight, Δt)`: Σ weight · F(t, Δt), clamped to [−1, 1].
+pub fn omega_layers(t: f64, layers: &[(f64, f64)]) -> f64 {
+    layers
+        .iter()
+        .map(|&(w, dt)| w * layer(t, dt))
+        .sum::<f64>()
+        .clamp(-1.0, 1.0)
+}
+
+/// The seed's layers, (weight, Δt).
+pub const SEED_LAYERS: [(f64, f64); 2] = [(0.9, 0.8), (0.1, 0.15)];
+
+/// A 3-vector, X and Z the ground, Y up.
+pub type V3 = [f64; 3];
+
+fn dot(a: V3, b: V3) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn scale(a: V3, s: f64) -> V3 {
+    [a[0] * s, a[1] * s, a[2] * s]
+}
+
+fn add(a: V3, b: V3) -> V3 {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+fn sub(a: V3, b: V3) -> V3 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn length(a: V3) -> f64 {
+    dot(a, a).sqrt()
+}
+
+/// The shape of a local wind's region, around the wind's position.
+#[derive(Clone, Copy, Debug)]
+pub enum ModelShape {
+    /// A ball of this radius.
+    Sphere(f64),
+    /// An axis-aligned box of these half extents.
+    Box(V3),
+}
+
+/// A local wind's region: full strength deeper than `falloff` inside the shape, fading
+/// linearly to 0 at its surface; `radial` blows away from the centre.
+#[derive(Clone, Copy, Debug)]
+pub struct ModelRegion {
+    /// The shape.
+    pub shape: ModelShape,
+    /// The falloff band, inside the surface.
+    pub falloff: f64,
+    /// Blows away from the centre (horizontally).
+    pub radial: bool,
+}
+
+impl ModelRegion {
+    /// The weight at `offset` from the centre.
+    pub fn weight(&self, offset: V3) -> f64 {
+        let depth = match self.shape {
+            ModelShape::Sphere(r) => r - length(offset),
+            ModelShape::Box(h) => (0..3)
+                .map(|i| h[i] - offset[i].abs())
+                .fold(f64::INFINITY, f64::min),
+        };
+        if depth < 0.0 {
+            0.0
+        } else if self.falloff > 0.0 {
+            (depth / self.falloff).min(1.0)
+        } else {
+            1.0
+        }
+    }
+}
+
+/// One wind in the world, as MODEL.md's "From the model to a 3-D scene" has it.
+#[derive(Clone, Debug)]
+pub struct ModelWind {
+    /// The direction it blows toward (its Y is dropped and the rest normalised).
+    pub direction: V3,
+    /// Strength s.
+    pub strength: f64,
+    /// Steady part m.
+    pub mean: f64,
+    /// Layers of ω, (weight, Δt).
+    pub layers: Vec<(f64, f64)>,
+    /// Wave speed c (0: none).
+    pub wave_speed: f64,
+    /// Its position (a region's centre).
+    pub origin: V3,
+    /// Its region, for a local wind.
+    pub region: Option<ModelRegion>,
+}
+
+impl Default for ModelWind {
+    /// The seed's wind: +X, strength 1, no steady part, the seed's layers, everywhere.
+    fn default() -> Self {
+        Self {
+            direction: [1.0, 0.0, 0.0],
+            strength: 1.0,
+            mean: 0.0,
+            layers: SEED_LAYERS.to_vec(),
+            wave_speed: 0.0,
+            origin: [0.0; 3],
+            region: None,
+        }
+    }
+}
+
+impl ModelWind {
+    /// The unit horizontal direction.
+    pub fn unit_direction(&self) -> V3 {
+        let d = [self.direction[0], 0.0, self.direction[2]];
+        scale(d, 1.0 / length(d))
+    }
+
+    /// The time a point at `p` feels at `t`: t − (r·d)/c, or for a radial wind
+    /// t − (horizontal distance from its centre)/c; t without waves.
+    pub fn felt_time(&self, p: V3, t: f64) -> f64 {
+        if self.wave_speed <= 0.0 {
+            return t;
+        }
+        let radial = self.region.is_some_and(|r| r.radial);
+        let along = if radial {
+            let o = sub(p, self.origin);
+            (o[0] * o[0] + o[2] * o[2]).sqrt()
+        } else {
+            dot(p, self.unit_direction())
+        };
+        t - along / self.wave_speed
+    }
+
+    /// The horizontal wind vector at `p` and `t`: d · s · clamp(m + ω(t'), −1, 1) · weight.
+    pub fn vector(&self, p: V3, t: f64) -> V3 {
+        let offset = sub(p, self.origin);
+        let (direction, weight) = match self.region {
+            None => (self.unit_direction(), 1.0),
+            Some(region) => {
+                let weight = region.weight(offset);
+                let direction = if region.radial {
+                    let across = [offset[0], 0.0, offset[2]];
+                    let l = length(across);
+                    if l > 0.0 {
+                        scale(across, 1.0 / l)
+                    } else {
+                        [0.0; 3]
+                    }
+                } else {
+                    self.unit_direction()
+                };
+                (direction, weight)
+            }
+        };
+        if weight == 0.0 {
+            return [0.0; 3];
+        }
+        let omega = omega_layers(self.felt_time(p, t), &self.layers);
+        let value = self.strength * (self.mean + omega).clamp(-1.0, 1.0);
+        scale(direction, value * weight)
+    }
+}
+
+/// The wind a blade rooted at `p` feels from `winds` at `t`: their vectors added, the
+/// sum's length clamped to 1.
+pub fn wind_sum(winds: &[ModelWind], p: V3, t: f64) -> V3 {
+    let sum = winds.iter().fold([0.0; 3], |s, w| add(s, w.vector(p, t)));
+    let l = length(sum);
+    if l > 1.0 { scale(sum, 1.0 / l) } else { sum }
+}
+
+/// World joints of a blade rooted at `root` with unit up axis `up`, height `h`, `n`
+/// segments, influence `inf`, stiffness `k`, feeling the wind vector `w`: the wind
+/// projected across `up` gives the bending direction and b = min(‖w⊥‖, 1);
+/// α_i = clamp(k · (π/2) · Inf(i/N) · b, −π/2, π/2), and each joint is the last plus
+/// L · (sin α_i · ŵ⊥ + cos α_i · up).
+pub fn joints_3d(
+    root: V3,
+    up: V3,
+    h: f64,
+    n: u32,
+    inf: &dyn Fn(f64) -> f64,
+    k: f64,
+    w: V3,
+) -> Vec<V3> {
+    let across = sub(w, scale(up, dot(w, up)));
+    let l = length(across);
+    let (dir, b) = if l > 0.0 {
+        (scale(across, 1.0 / l), l.min(1.0))
+    } else {
+        ([0.0; 3], 0.0)
+    };
+    joints_2d(h, n, inf, k, b)
+        .into_iter()
+        .map(|(x, y)| add(root, add(scale(dir, x), scale(up, y))))
+        .collect()
+}
