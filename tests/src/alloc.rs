@@ -3,6 +3,7 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use bevy::ecs::schedule::ScheduleLabel;
 use bevy::ecs::schedule::SingleThreadedExecutor;
@@ -14,15 +15,19 @@ thread_local! {
     static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };
 }
 
-/// The system allocator, counting the allocations made on each thread.
+/// Every allocation of the process, on any thread.
+static ALL_ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+
+/// The system allocator, counting the allocations made on each thread, and in all.
 struct Counting;
 
-// SAFETY: every call is passed to the system allocator unchanged; the count is a
-// thread-local `Cell` (const-initialised, so touching it does not allocate).
+// SAFETY: every call is passed to the system allocator unchanged; the counts are a
+// thread-local `Cell` (const-initialised, so touching it does not allocate) and an atomic.
 #[allow(unsafe_code)]
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        ALL_ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
         // SAFETY: the caller's contract is the one `System.alloc` needs.
         unsafe { System.alloc(layout) }
     }
@@ -34,6 +39,7 @@ unsafe impl GlobalAlloc for Counting {
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         ALLOCATIONS.with(|c| c.set(c.get() + 1));
+        ALL_ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
         // SAFETY: as for `dealloc`, and the new size is the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
     }
@@ -52,6 +58,17 @@ struct Grass;
 /// Allocations made by `runs` runs of `schedule`, after `warm` runs not counted; the
 /// clock moves on before each run.
 fn count(world: &mut World, schedule: &mut Schedule, warm: usize, runs: usize) -> u64 {
+    count_with(allocations, world, schedule, warm, runs)
+}
+
+/// [`count`] by the counter `counter`.
+fn count_with(
+    counter: fn() -> u64,
+    world: &mut World,
+    schedule: &mut Schedule,
+    warm: usize,
+    runs: usize,
+) -> u64 {
     let mut tick = |world: &mut World, i: usize| {
         *world.resource_mut::<GrassClock>() = GrassClock::Manual(1.0 + i as f64 / 60.0);
         schedule.run(world);
@@ -59,11 +76,11 @@ fn count(world: &mut World, schedule: &mut Schedule, warm: usize, runs: usize) -
     for i in 0..warm {
         tick(world, i);
     }
-    let before = allocations();
+    let before = counter();
     for i in warm..warm + runs {
         tick(world, i);
     }
-    allocations() - before
+    counter() - before
 }
 
 /// Allocations of the schedule and executor themselves, with one empty system, over
@@ -240,4 +257,92 @@ fn a_long_session_stays_finite_and_allocates_nothing() {
 #[ignore]
 fn a_very_long_session_stays_finite_and_allocates_nothing() {
     soak(1_000_000);
+}
+
+/// Allocations per tick on every thread of the process, at `blades` blades and
+/// `attachments` attachments (more than the thresholds that send poses and attachments
+/// to the task pool), over 200 ticks after 5.
+fn allocations_per_tick_at(blades: u32, attachments: u32) -> f64 {
+    let mut app = grass_app();
+    app.world_mut().spawn(Wind::default().with_wave_speed(4.0));
+    app.world_mut().spawn((
+        Wind::steady(0.6).with_region(WindRegion::sphere(5.0, 1.0).radial()),
+        Transform::from_xyz(2.0, 0.0, 1.0),
+    ));
+    spawn_blades(
+        &mut app,
+        5,
+        blades,
+        |i| 2 + i % 9,
+        Influence::Power(1.5),
+        blades / attachments,
+    );
+    let mut grass = grass_schedule(&mut app);
+    let runs = 200;
+    let counted = count_with(
+        || ALL_ALLOCATIONS.load(Ordering::Relaxed),
+        app.world_mut(),
+        &mut grass,
+        5,
+        runs,
+    );
+    let mut poses = app.world_mut().query::<&BladePose>();
+    assert!(poses.iter(app.world()).all(|p| p.tip().is_some()));
+    counted as f64 / runs as f64
+}
+
+/// At scale, where poses and attachments are shared out to the task pool, a tick
+/// allocates on every thread only what Bevy's task scopes do for their tasks: a few a
+/// task, and the tasks stop growing at four a pool thread for each table of blades
+/// (blades with attachments are a table of their own), so the count is the same for
+/// 80,000 blades and 32,000 attachments as for 160,000 and 64,000; nothing per blade.
+/// Counted on all threads, so it runs in a process of its own (this test alone).
+#[test]
+fn ticks_at_scale_allocate_a_few_times_a_task_on_all_threads() {
+    if !grass_wind_tests::in_own_process(
+        "alloc::ticks_at_scale_allocate_a_few_times_a_task_on_all_threads",
+    ) {
+        return;
+    }
+    init_pools();
+    let threads = bevy::tasks::ComputeTaskPool::get().thread_num();
+    let baseline = {
+        let mut world = World::new();
+        world.insert_resource(GrassClock::Manual(0.0));
+        let mut empty = Schedule::new(Grass);
+        empty.set_executor(SingleThreadedExecutor::new());
+        empty.add_systems(|| {});
+        count_with(
+            || ALL_ALLOCATIONS.load(Ordering::Relaxed),
+            &mut world,
+            &mut empty,
+            5,
+            200,
+        ) as f64
+            / 200.0
+    };
+    let at = [(5_000, 2_000), (80_000, 32_000), (160_000, 64_000)];
+    let counts: Vec<f64> = at
+        .iter()
+        .map(|&(b, a)| allocations_per_tick_at(b, a))
+        .collect();
+    eprintln!(
+        "allocations per tick on all threads ({threads} pool threads), by (blades, \
+         attachments): {:?}; the schedule alone {baseline}",
+        at.iter().zip(&counts).collect::<Vec<_>>()
+    );
+    // Nothing per blade or per attachment: twice the work past the tasks' cap, the
+    // same count.
+    assert!(
+        (counts[2] - counts[1]).abs() <= 1.0,
+        "allocations grow with the blades: {counts:?} a tick"
+    );
+    // A few for each task a scope spawns (at most four a thread, for poses and for
+    // attachments), nothing more.
+    for c in &counts {
+        assert!(
+            c - baseline <= 16.0 * threads as f64,
+            "{c} allocations a tick with {threads} threads"
+        );
+    }
 }

@@ -22,7 +22,26 @@ use bevy_grass_wind::prelude::*;
 
 /// The warnings logged on this thread.
 #[derive(Clone, Default)]
-struct Warnings(Arc<Mutex<Vec<String>>>);
+pub(crate) struct Warnings(pub(crate) Arc<Mutex<Vec<String>>>);
+
+impl Warnings {
+    /// Collects the warnings of this thread until the guard is dropped, and runs every
+    /// schedule of `app` on this thread so that its systems' warnings are among them.
+    pub(crate) fn capture(app: &mut App) -> (Self, tracing::subscriber::DefaultGuard) {
+        let warnings = Warnings::default();
+        let subscriber = tracing_subscriber::registry().with(warnings.clone());
+        let guard = tracing::subscriber::set_default(subscriber);
+        for (_, schedule) in app.world_mut().resource_mut::<Schedules>().iter_mut() {
+            schedule.set_executor(bevy::ecs::schedule::SingleThreadedExecutor::new());
+        }
+        (warnings, guard)
+    }
+
+    /// The warnings collected so far.
+    pub(crate) fn logged(&self) -> Vec<String> {
+        self.0.lock().expect("warnings").clone()
+    }
+}
 
 impl<S: tracing::Subscriber> Layer<S> for Warnings {
     fn on_event(&self, event: &tracing::Event<'_>, _: tracing_subscriber::layer::Context<'_, S>) {
@@ -430,17 +449,17 @@ fn cases() -> Vec<Case> {
 
 #[test]
 fn bad_values_everywhere_never_panic_leave_a_nan_or_repeat_a_report() {
-    let warnings = Warnings::default();
-    let subscriber = tracing_subscriber::registry().with(warnings.clone());
-    let _guard = tracing::subscriber::set_default(subscriber);
-
+    // Its warnings are counted: alone, so no other test's land among them (a thread
+    // waiting on Bevy's task pool runs other apps' systems too).
+    if !grass_wind_tests::in_own_process(
+        "bad_input::bad_values_everywhere_never_panic_leave_a_nan_or_repeat_a_report",
+    ) {
+        return;
+    }
     let mut faulted = 0;
     for (name, set) in cases() {
         let mut app = crate::field::app_with(2.5, GrassPatchPlugin);
-        // Every schedule on this thread, so its warnings are the ones collected here.
-        for (_, schedule) in app.world_mut().resource_mut::<Schedules>().iter_mut() {
-            schedule.set_executor(bevy::ecs::schedule::SingleThreadedExecutor::new());
-        }
+        let (warnings, _guard) = Warnings::capture(&mut app);
         let s = scene(&mut app);
         app.update();
         app.update();
@@ -466,7 +485,7 @@ fn bad_values_everywhere_never_panic_leave_a_nan_or_repeat_a_report() {
             assert_all_finite(app.world_mut(), &name);
         }
         // Reported once each, not every frame.
-        let logged = warnings.0.lock().expect("warnings").clone();
+        let logged = warnings.logged();
         let mut seen = std::collections::HashMap::<&str, usize>::new();
         for w in &logged {
             *seen.entry(w.as_str()).or_default() += 1;
@@ -475,6 +494,55 @@ fn bad_values_everywhere_never_panic_leave_a_nan_or_repeat_a_report() {
             seen.values().all(|&n| n == 1),
             "{name}: repeated reports {seen:?}"
         );
+        // A fault that is not a blade's (a wind's, the clock's, a field's, an
+        // attachment's) is one warning, whatever it breaks downstream; one the model
+        // refuses is never silent.
+        let world = app.world();
+        let wind_fault = [s.wind, s.local].into_iter().any(|e| {
+            let at = world.get::<GlobalTransform>(e).map(|t| t.translation());
+            world
+                .get::<Wind>(e)
+                .is_some_and(|w| at.is_none_or(|at| w.resolve(at).is_err()))
+        });
+        let clock_fault = world.resource::<GrassClock>().seconds(2.5).is_none();
+        let field = world.get::<GrassField>(s.field).expect("the field");
+        let field_fault = field.spec.validate().is_err() || field.checked_lod().is_err();
+        let not_a_blade = [
+            "Wind",
+            "local Wind",
+            "the local wind",
+            "GrassClock",
+            "GrassField",
+            "BladeAttachment",
+        ]
+        .iter()
+        .any(|p| name.starts_with(p));
+        if not_a_blade {
+            assert!(
+                logged.len() <= 1,
+                "{name}: {} warnings for one fault: {logged:?}",
+                logged.len()
+            );
+        }
+        for (fault, what) in [
+            (wind_fault, "Wind on"),
+            (clock_fault, "GrassClock"),
+            (field_fault, "GrassField on"),
+        ] {
+            if fault {
+                assert!(
+                    logged.len() == 1 && logged[0].contains(what),
+                    "{name}: the fault is not one warning naming {what:?}: {logged:?}"
+                );
+            }
+        }
+        // A field whose spec is refused draws nothing.
+        if field.spec.validate().is_err() {
+            let chunks = world
+                .get::<bevy_grass_wind::field::FieldChunks>(s.field)
+                .map_or(0, |c| c.entities().len());
+            assert_eq!(chunks, 0, "{name}: a refused field spawned chunks");
+        }
         // A faulty blade is reported (once, above), and stands straight along its
         // transform's up (or has no pose).
         if let Some(pose) = app.world().get::<BladePose>(s.blade)
@@ -521,7 +589,7 @@ fn bad_values_everywhere_never_panic_leave_a_nan_or_repeat_a_report() {
             world.entity_mut(s.local).insert((w, t));
         }
         *world.resource_mut::<GrassClock>() = clock;
-        app.update();
+        // Right after one update, as the README says.
         app.update();
         let world = app.world();
         let after = world.get::<BladePose>(s.blade).expect("posed again");

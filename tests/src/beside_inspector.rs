@@ -173,26 +173,60 @@ fn cargo_tree(args: &[&str]) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
+/// Each line of a `cargo tree --prefix depth --format {p}` listing as (depth, name,
+/// version).
+fn tree_lines(tree: &str) -> Vec<(u32, &str, &str)> {
+    tree.lines()
+        .filter_map(|line| {
+            let digits = line.len() - line.trim_start_matches(|c: char| c.is_ascii_digit()).len();
+            let depth = line[..digits].parse().ok()?;
+            let mut words = line[digits..].split_whitespace();
+            Some((depth, words.next()?, words.next()?))
+        })
+        .collect()
+}
+
 /// `cargo tree` over the whole workspace, dev-dependencies included, finds one egui and
 /// one bevy_egui: the panel and bevy-inspector-egui share them.
 #[test]
 fn one_egui_in_the_build() {
-    let tree = cargo_tree(&[
+    let args = [
         "--workspace",
-        "--duplicates",
         "--edges",
         "normal,dev,build",
         "--prefix",
         "depth",
         "--format",
         "{p}",
-    ]);
-    // With depth prefixes, the packages found twice are the lines at depth 0.
-    let duplicated: Vec<&str> = tree
-        .lines()
-        .filter_map(|line| line.strip_prefix('0'))
-        .filter_map(|line| line.split_whitespace().next())
+    ];
+    // The positive control: read the same way, the whole tree names each of them, at
+    // one version; so a change in `cargo tree`'s output cannot make the check below
+    // pass on nothing.
+    let whole = cargo_tree(&args);
+    let lines = tree_lines(&whole);
+    for name in [
+        "egui",
+        "bevy_egui",
+        "epaint",
+        "emath",
+        "bevy-inspector-egui",
+    ] {
+        let versions: std::collections::BTreeSet<&str> = lines
+            .iter()
+            .filter(|(_, n, _)| *n == name)
+            .map(|(_, _, v)| *v)
+            .collect();
+        assert_eq!(versions.len(), 1, "{name} at {versions:?} in:\n{whole}");
+    }
+    let tree = cargo_tree(&[&["--duplicates"][..], &args].concat());
+    // With depth prefixes, the packages found twice are the lines at depth 0; the
+    // workspace has some (of Bevy's own dependencies), which shows they are read.
+    let duplicated: Vec<&str> = tree_lines(&tree)
+        .into_iter()
+        .filter(|(depth, _, _)| *depth == 0)
+        .map(|(_, name, _)| name)
         .collect();
+    assert!(!duplicated.is_empty(), "no duplicate read from:\n{tree}");
     for name in [
         "egui",
         "bevy_egui",

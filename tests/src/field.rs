@@ -28,6 +28,13 @@ pub(crate) fn app(time: f64) -> App {
 
 /// [`app`] with more plugins.
 pub(crate) fn app_with<M>(time: f64, plugins: impl bevy::app::Plugins<M>) -> App {
+    let mut app = windless_app(time, plugins);
+    app.world_mut().spawn(Wind::default());
+    app
+}
+
+/// [`app_with`] without its wind.
+pub(crate) fn windless_app<M>(time: f64, plugins: impl bevy::app::Plugins<M>) -> App {
     grass_wind_tests::init_pools();
     let mut app = App::new();
     app.add_plugins(
@@ -46,7 +53,6 @@ pub(crate) fn app_with<M>(time: f64, plugins: impl bevy::app::Plugins<M>) -> App
     .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
         16,
     )));
-    app.world_mut().spawn(Wind::default());
     app.finish();
     app.cleanup();
     app
@@ -199,6 +205,89 @@ fn a_bad_lod_is_reported_and_the_field_drawn_in_full() {
         .to_string()
         .contains("lod.blades")
     );
+}
+
+#[test]
+fn a_fade_that_starts_inside_the_lod_band_is_refused() {
+    let lod = FieldLod::default(); // its band is 25 to 30 m
+    for (fade_start, refused) in [(10.0, true), (27.0, true), (29.99, true), (30.0, false)] {
+        let spec = GrassField {
+            lod: Some(lod),
+            fade_start: Some(fade_start),
+            ..small_field()
+        };
+        match spec.checked_lod() {
+            Err(e) => {
+                assert!(refused, "fade from {fade_start}: {e}");
+                let text = e.to_string();
+                assert!(text.contains("fade_start") && text.contains("30"), "{text}");
+            }
+            Ok(got) => {
+                assert!(!refused, "fade from {fade_start} is inside the band");
+                assert_eq!(got, Some(lod));
+            }
+        }
+        let mut app = app(1.0);
+        app.world_mut().spawn(spec);
+        app.update();
+        let world = app.world_mut();
+        let far = world
+            .query::<&FieldLevel>()
+            .iter(world)
+            .filter(|l| l.0 == 1)
+            .count();
+        // Refused: drawn in full, without the far level (as any bad LOD is).
+        assert_eq!(
+            far == 0,
+            refused,
+            "fade from {fade_start}: {far} far chunks"
+        );
+    }
+}
+
+#[test]
+fn a_field_the_wind_tables_cannot_hold_is_reported_once() {
+    // Its warnings are counted: alone, so no other test's land among them.
+    if !grass_wind_tests::in_own_process(
+        "field::a_field_the_wind_tables_cannot_hold_is_reported_once",
+    ) {
+        return;
+    }
+    let mut app = windless_app(3.0, ());
+    let (warnings, _guard) = crate::bad_input::Warnings::capture(&mut app);
+    // 1 mm/s waves over 80 m: 100,000 steps of 0.8 s, more than a table's 65,536.
+    let wind = app
+        .world_mut()
+        .spawn(Wind::default().with_wave_speed(0.001))
+        .id();
+    app.world_mut().spawn(GrassField {
+        spec: FieldSpec {
+            half_extents: Vec2::new(40.0, 1.0),
+            density: 1.0,
+            ..FieldSpec::default()
+        },
+        ..GrassField::default()
+    });
+    for _ in 0..10 {
+        app.update();
+    }
+    let logged = warnings.logged();
+    let held: Vec<_> = logged.iter().filter(|w| w.contains("wind table")).collect();
+    assert_eq!(held.len(), 1, "{logged:?}");
+    assert!(
+        held[0].contains(&format!("Wind on {wind}")) && held[0].contains("65536"),
+        "{}",
+        held[0]
+    );
+    // Faster waves fit: nothing more is said.
+    app.world_mut()
+        .get_mut::<Wind>(wind)
+        .expect("the wind")
+        .wave_speed = 6.0;
+    for _ in 0..3 {
+        app.update();
+    }
+    assert_eq!(warnings.logged().len(), logged.len());
 }
 
 /// A `w` × `h` RGBA8 image whose red channel is `red(x, y)` (0 to 255).

@@ -1,8 +1,11 @@
-//! The model's WGSL (`bevy_grass_wind::model`) run on the GPU and read back: every joint
-//! of 10,000 random field blades, packed as a field stores them (all curves, stiffness,
-//! 1–32 segments, on slopes, under a wind with spatial waves and two local winds, one
-//! radial), within 1e-4 · H of `WindFrame::pose_at` on the CPU, at t = 0, 1.25, 86,400
-//! and ±10⁷ s.
+//! GPU fields read back through the plugin's own path: the wind buffers `upload_winds`
+//! wrote, each field's blade buffer and settings from its material, and the shader
+//! function the field draws with (`field_vertex` of `bevy_grass_wind::field`), run in a
+//! compute pass. No CPU blade stands anywhere: every joint of every field blade (1 to 32
+//! segments, all three curves, on slopes, under a wind with spatial waves, a radial local
+//! wind and a box wind) is held to the oracle crate (MODEL.md's formulas in f64, the
+//! hash computed, no table) within 1e-4 · H, at t = 0, 1.25, 86,400 and 10⁷ s. The
+//! anchors' CPU twins are held to the same readback, before and after their field moves.
 //!
 //! It runs on whatever Vulkan driver the machine has (in CI the software one,
 //! lavapipe). Without one the test says it did not run; with
@@ -11,10 +14,20 @@
 use std::borrow::Cow;
 
 use bevy::prelude::*;
-use bevy_grass_wind::grass_wind::gpu::{FieldBlade, GpuWinds};
+use bevy::render::render_resource::encase::UniformBuffer;
+use bevy::render::storage::ShaderBuffer;
+use bevy_grass_wind::field::{
+    FieldBladeAnchor, FieldBlades, FieldChunks, FieldCurve, FieldMaterial, FieldWinds, GrassField,
+    HeightFn,
+};
+use bevy_grass_wind::grass_wind::gpu::FieldBlade;
+use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::prelude::*;
-use bevy_grass_wind::shader::{MODEL_IMPORT_PATH, MODEL_WGSL, WIND_GROUP_DEF};
-use grass_wind_tests::*;
+use bevy_grass_wind::shader::{
+    FIELD_COMMON_WGSL, FIELD_IMPORT_PATH, MODEL_IMPORT_PATH, MODEL_WGSL,
+};
+use grass_wind_tests::oracle;
+use grass_wind_tests::render_env;
 use naga_oil::compose::{
     ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderDefValue,
 };
@@ -23,92 +36,28 @@ use wgpu::util::DeviceExt;
 /// Joints a blade may have in the output: 32 segments and the root.
 const MAX_JOINTS: usize = 33;
 
-/// The compute pass: each invocation poses one blade with the model's functions.
-const POSE_WGSL: &str = r#"
-#import bevy_grass_wind::model::{
-    wind_at, blade_bend, segment_offset, influence_coefficient, FieldBladeRaw, unpack_field_blade
-}
+/// The compute pass: each invocation lays out one blade's ribbon with the field's own
+/// `field_vertex`, and writes each joint as the middle of its two ribbon vertices.
+const READBACK_WGSL: &str = r#"
+#import bevy_grass_wind::field::field_vertex
 
-@group(0) @binding(0) var<storage, read> blades: array<FieldBladeRaw>;
-// Each blade's segment count and curve (a field's settings, one field per blade here).
-@group(0) @binding(1) var<storage, read> shapes: array<vec2<u32>>;
-@group(0) @binding(2) var<storage, read_write> joints: array<vec4<f32>>;
+@group(0) @binding(0) var<storage, read_write> joints: array<vec4<f32>>;
+// x: the field's blades, y: its segments.
+@group(0) @binding(1) var<storage, read> shape: vec4<u32>;
 
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let i = id.x;
-    if i >= arrayLength(&blades) {
+    if i >= shape.x {
         return;
     }
-    let blade = unpack_field_blade(blades[i]);
-    let segments = shapes[i].x;
-    let curve = shapes[i].y;
-    let bend = blade_bend(wind_at(blade.root), blade.up, blade.x_axis, blade.stiffness);
-    let length = blade.height / f32(segments);
-    let base = i * 33u;
-    var local = vec3<f32>(0.0);
-    joints[base] = vec4<f32>(blade.root, 1.0);
-    for (var s = 1u; s <= segments; s++) {
-        let c = influence_coefficient(s, segments, curve, blade.exponent);
-        local += segment_offset(bend, blade.up, length, c);
-        joints[base + s] = vec4<f32>(blade.root + local, 1.0);
+    for (var j = 0u; j <= shape.y; j++) {
+        let a = field_vertex(0u, vec3<f32>(f32(i), f32(2u * j), 0.0));
+        let b = field_vertex(0u, vec3<f32>(f32(i), f32(2u * j + 1u), 0.0));
+        joints[i * 33u + j] = vec4<f32>(0.5 * (a.position + b.position), 1.0);
     }
 }
 "#;
-
-/// A blade of the test: a field blade as the GPU holds it, its curve and segments, and
-/// the same blade as the CPU poses it.
-struct TestBlade {
-    field: FieldBlade,
-    segments: u32,
-    curve: u32,
-    blade: Blade,
-    transform: GlobalTransform,
-}
-
-fn random_blades(count: usize) -> Vec<TestBlade> {
-    let mut rng = Rng(2026);
-    (0..count)
-        .map(|_| {
-            // Roots over a 60 m field on uneven ground, on slopes of up to 0.4 rad.
-            let tilt = Quat::from_rotation_y(rng.range(0.0, 6.3) as f32)
-                * Quat::from_rotation_x(rng.range(-0.4, 0.4) as f32);
-            let field = FieldBlade {
-                root: Vec3::new(
-                    rng.range(-30.0, 30.0) as f32,
-                    rng.range(-0.5, 0.5) as f32,
-                    rng.range(-30.0, 30.0) as f32,
-                ),
-                up: tilt * Vec3::Y,
-                yaw: rng.range(0.0, 6.3) as f32,
-                height: rng.range(0.2, 2.0) as f32,
-                width: rng.range(0.01, 0.1) as f32,
-                stiffness: rng.range(0.05, 1.0) as f32,
-                exponent: rng.range(0.5, 4.0) as f32,
-                shade: rng.range(0.8, 1.2) as f32,
-            }
-            .quantized();
-            let curve = (rng.unit() * 3.0) as u32;
-            let influence = match curve {
-                0 => Influence::Linear,
-                1 => Influence::Power(field.exponent),
-                _ => Influence::PowerPlusLinear(field.exponent),
-            };
-            let segments = 1 + (rng.unit() * 32.0) as u32;
-            TestBlade {
-                field,
-                segments,
-                curve,
-                blade: Blade::new(field.height, segments)
-                    .with_influence(influence)
-                    .with_stiffness(field.stiffness),
-                transform: GlobalTransform::from(
-                    Transform::from_translation(field.root).with_rotation(field.rotation()),
-                ),
-            }
-        })
-        .collect()
-}
 
 /// The device of the machine's first adapter, or why there is none.
 fn device() -> Result<(wgpu::Device, wgpu::Queue, String), String> {
@@ -124,209 +73,536 @@ fn device() -> Result<(wgpu::Device, wgpu::Queue, String), String> {
     Ok((device, queue, name))
 }
 
-/// The compute shader, the model imported into it by name as a field's shaders do.
+/// The compute shader, the model and the field's module imported into it by name as
+/// the field's vertex shader imports them, the material's bind group at 0.
 fn shader_module() -> wgpu::naga::Module {
     let defs = || {
-        [(WIND_GROUP_DEF.to_owned(), ShaderDefValue::UInt(0))]
+        [("MATERIAL_BIND_GROUP".to_owned(), ShaderDefValue::UInt(0))]
             .into_iter()
             .collect()
     };
     let mut composer = Composer::default();
-    let added = composer.add_composable_module(ComposableModuleDescriptor {
-        source: MODEL_WGSL,
-        file_path: "model.wgsl",
-        as_name: Some(MODEL_IMPORT_PATH.to_owned()),
-        shader_defs: defs(),
-        ..Default::default()
-    });
-    if let Err(e) = added {
-        panic!("model.wgsl: {}", e.emit_to_string(&composer));
-    }
-    let made = composer.make_naga_module(NagaModuleDescriptor {
-        source: POSE_WGSL,
-        file_path: "pose.wgsl",
-        shader_defs: defs(),
-        ..Default::default()
-    });
-    made.unwrap_or_else(|e| panic!("pose.wgsl: {}", e.emit_to_string(&composer)))
-}
-
-/// A storage buffer of `bytes`, padded so it is never empty.
-fn storage(device: &wgpu::Device, label: &str, mut bytes: Vec<u8>) -> wgpu::Buffer {
-    bytes.resize(bytes.len().max(32), 0);
-    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some(label),
-        contents: &bytes,
-        usage: wgpu::BufferUsages::STORAGE,
-    })
-}
-
-/// The joints the GPU computes for `blades` under `winds`, `MAX_JOINTS` a blade.
-fn gpu_joints(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    pipeline: &wgpu::ComputePipeline,
-    blades: &[TestBlade],
-    winds: &GpuWinds,
-) -> Vec<Vec3> {
-    let count = blades.len();
-    let out_size = (count * MAX_JOINTS * 16) as u64;
-    let mut bytes = Vec::with_capacity(count * 32);
-    let mut shapes = Vec::with_capacity(count * 8);
-    for b in blades {
-        b.field.write_bytes(&mut bytes);
-        shapes.extend(b.segments.to_le_bytes());
-        shapes.extend(b.curve.to_le_bytes());
-    }
-    let blades = storage(device, "blades", bytes);
-    let shapes = storage(device, "shapes", shapes);
-    let output = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("joints"),
-        size: out_size,
-        usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-        mapped_at_creation: false,
-    });
-    let readback = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("readback"),
-        size: out_size,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let wind_buffer = storage(device, "winds", winds.wind_bytes());
-    let layer_buffer = storage(device, "layers", winds.layer_bytes());
-    let hash_buffer = storage(device, "hashes", winds.hash_bytes());
-    let mut count_bytes = Vec::new();
-    for word in [winds.winds.len() as u32, 0, 0, 0] {
-        count_bytes.extend(word.to_le_bytes());
-    }
-    let count_buffer = storage(device, "wind count", count_bytes);
-    fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
-        wgpu::BindGroupEntry {
-            binding,
-            resource: buffer.as_entire_binding(),
+    for (source, path, name) in [
+        (MODEL_WGSL, "model.wgsl", MODEL_IMPORT_PATH),
+        (FIELD_COMMON_WGSL, "field_common.wgsl", FIELD_IMPORT_PATH),
+    ] {
+        let added = composer.add_composable_module(ComposableModuleDescriptor {
+            source,
+            file_path: path,
+            as_name: Some(name.to_owned()),
+            shader_defs: defs(),
+            ..Default::default()
+        });
+        if let Err(e) = added {
+            panic!("{path}: {}", e.emit_to_string(&composer));
         }
     }
-    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("pose"),
-        layout: &pipeline.get_bind_group_layout(0),
-        entries: &[
-            entry(0, &blades),
-            entry(1, &shapes),
-            entry(2, &output),
-            entry(100, &wind_buffer),
-            entry(101, &layer_buffer),
-            entry(102, &hash_buffer),
-            entry(103, &count_buffer),
-        ],
+    let made = composer.make_naga_module(NagaModuleDescriptor {
+        source: READBACK_WGSL,
+        file_path: "readback.wgsl",
+        shader_defs: defs(),
+        ..Default::default()
     });
-    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
-    {
-        let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-        pass.set_pipeline(pipeline);
-        pass.set_bind_group(0, &bind_group, &[]);
-        pass.dispatch_workgroups(count.div_ceil(64) as u32, 1, 1);
+    made.unwrap_or_else(|e| panic!("readback.wgsl: {}", e.emit_to_string(&composer)))
+}
+
+/// A GPU, the readback pipeline, and the adapter's name.
+struct Gpu {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    pipeline: wgpu::ComputePipeline,
+    adapter: String,
+}
+
+impl Gpu {
+    fn new() -> Result<Self, String> {
+        let (device, queue, adapter) = device()?;
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("readback"),
+            source: wgpu::ShaderSource::Naga(Cow::Owned(shader_module())),
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("readback"),
+            layout: None,
+            module: &shader,
+            entry_point: Some("main"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        Ok(Self {
+            device,
+            queue,
+            pipeline,
+            adapter,
+        })
     }
-    encoder.copy_buffer_to_buffer(&output, 0, &readback, 0, out_size);
-    queue.submit([encoder.finish()]);
-    let slice = readback.slice(..);
-    slice.map_async(wgpu::MapMode::Read, |r| r.expect("the joints map"));
-    device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .expect("the GPU finishes");
-    let data = slice.get_mapped_range();
-    data.chunks_exact(16)
-        .map(|c| {
-            let f = |k: usize| f32::from_le_bytes([c[k], c[k + 1], c[k + 2], c[k + 3]]);
-            Vec3::new(f(0), f(4), f(8))
+
+    fn buffer(&self, label: &str, bytes: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
+        self.device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents: bytes,
+                usage,
+            })
+    }
+
+    /// Every joint of every blade of `field` as the field's shader lays it out, from the
+    /// buffers the plugin wrote: `MAX_JOINTS` a blade.
+    fn field_joints(&self, app: &App, field: Entity) -> Vec<Vec3> {
+        let world = app.world();
+        let buffers = world.resource::<Assets<ShaderBuffer>>();
+        let bytes = |handle: &Handle<ShaderBuffer>| -> Vec<u8> {
+            let buffer = buffers.get(handle).expect("the plugin's buffer");
+            buffer.data.clone().expect("a buffer the plugin wrote")
+        };
+        let chunks = world.get::<FieldChunks>(field).expect("a built field");
+        let chunk = chunks.entities()[0];
+        let material = world
+            .get::<MeshMaterial3d<FieldMaterial>>(chunk)
+            .expect("a chunk's material");
+        let material = world
+            .resource::<Assets<FieldMaterial>>()
+            .get(&material.0)
+            .expect("the field's material");
+        let ext = &material.extension;
+        let winds = world.resource::<FieldWinds>();
+        // The material binds the shared wind buffers the plugin uploads each tick.
+        assert_eq!(ext.winds, winds.winds);
+        assert_eq!(ext.hashes, winds.hashes);
+        let blades = world.get::<FieldBlades>(field).expect("built");
+        let count = blades.blades.len();
+        let blade_bytes = bytes(&ext.blades);
+        let mut packed = Vec::new();
+        for blade in &blades.blades {
+            blade.write_bytes(&mut packed);
+        }
+        assert_eq!(
+            &blade_bytes[..packed.len()],
+            &packed[..],
+            "the GPU's blades are the field's"
+        );
+        let mut params = UniformBuffer::new(Vec::<u8>::new());
+        params
+            .write(&ext.params)
+            .expect("the field's settings encode");
+        let params = params.into_inner();
+        let mut shape = Vec::new();
+        for word in [count as u32, ext.params.segments, 0, 0] {
+            shape.extend(word.to_le_bytes());
+        }
+        let out_size = (count.max(1) * MAX_JOINTS * 16) as u64;
+        let output = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("joints"),
+            size: out_size,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: out_size,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let storage = wgpu::BufferUsages::STORAGE;
+        let bound = [
+            (1, self.buffer("shape", &shape, storage)),
+            (100, self.buffer("winds", &bytes(&ext.winds), storage)),
+            (101, self.buffer("layers", &bytes(&ext.layers), storage)),
+            (102, self.buffer("hashes", &bytes(&ext.hashes), storage)),
+            (
+                103,
+                self.buffer("wind count", &bytes(&ext.wind_count), storage),
+            ),
+            (104, self.buffer("blades", &blade_bytes, storage)),
+            (
+                105,
+                self.buffer("params", &params, wgpu::BufferUsages::UNIFORM),
+            ),
+        ];
+        let mut entries = vec![wgpu::BindGroupEntry {
+            binding: 0,
+            resource: output.as_entire_binding(),
+        }];
+        entries.extend(bound.iter().map(|(binding, buffer)| wgpu::BindGroupEntry {
+            binding: *binding,
+            resource: buffer.as_entire_binding(),
+        }));
+        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("readback"),
+            layout: &self.pipeline.get_bind_group_layout(0),
+            entries: &entries,
+        });
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
+            pass.set_pipeline(&self.pipeline);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.dispatch_workgroups(count.div_ceil(64) as u32, 1, 1);
+        }
+        encoder.copy_buffer_to_buffer(&output, 0, &readback, 0, out_size);
+        self.queue.submit([encoder.finish()]);
+        let slice = readback.slice(..);
+        slice.map_async(wgpu::MapMode::Read, |r| r.expect("the joints map"));
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .expect("the GPU finishes");
+        let data = slice.get_mapped_range();
+        data.chunks_exact(16)
+            .map(|c| {
+                let f = |k: usize| f32::from_le_bytes([c[k], c[k + 1], c[k + 2], c[k + 3]]);
+                Vec3::new(f(0), f(4), f(8))
+            })
+            .collect()
+    }
+}
+
+/// The winds of the test: a global wind with spatial waves, a walker's radial sphere
+/// and a fan's box; as the plugin's components, and as the oracle's.
+fn winds() -> Vec<(Wind, Vec3, oracle::ModelWind)> {
+    let direction = Vec3::new(1.0, 0.0, 0.35);
+    let walker = Vec3::new(4.0, 0.0, -3.0);
+    let fan = Vec3::new(-12.0, 0.0, 10.0);
+    let v = |p: Vec3| [f64::from(p.x), f64::from(p.y), f64::from(p.z)];
+    vec![
+        (
+            Wind::default()
+                .with_direction(direction)
+                .with_wave_speed(6.0),
+            Vec3::ZERO,
+            oracle::ModelWind {
+                direction: v(direction),
+                wave_speed: 6.0,
+                ..oracle::ModelWind::default()
+            },
+        ),
+        (
+            Wind::steady(0.9).with_region(WindRegion::sphere(6.0, 2.5).radial()),
+            walker,
+            oracle::ModelWind {
+                mean: 0.9,
+                layers: vec![],
+                origin: v(walker),
+                region: Some(oracle::ModelRegion {
+                    shape: oracle::ModelShape::Sphere(6.0),
+                    falloff: 2.5,
+                    radial: true,
+                }),
+                ..oracle::ModelWind::default()
+            },
+        ),
+        (
+            Wind::steady(0.7)
+                .with_direction(Vec3::Z)
+                .with_strength(0.8)
+                .with_region(WindRegion::cuboid(Vec3::new(8.0, 3.0, 5.0), 1.5)),
+            fan,
+            oracle::ModelWind {
+                direction: [0.0, 0.0, 1.0],
+                strength: 0.8,
+                mean: 0.7,
+                layers: vec![],
+                origin: v(fan),
+                region: Some(oracle::ModelRegion {
+                    shape: oracle::ModelShape::Box([8.0, 3.0, 5.0]),
+                    falloff: 1.5,
+                    radial: false,
+                }),
+                ..oracle::ModelWind::default()
+            },
+        ),
+    ]
+}
+
+/// Small fields far apart (80 m, where the waves' felt times span 13 s), with 1 to 32
+/// segments and every curve, on sloped ground, two of them under the local winds.
+fn fields() -> Vec<(GrassField, Vec3)> {
+    let places = [
+        Vec3::new(4.0, 0.0, -3.0),
+        Vec3::new(-12.0, 1.0, 10.0),
+        Vec3::new(40.0, -2.0, 30.0),
+        Vec3::new(-40.0, 0.5, -30.0),
+        Vec3::new(25.0, 0.0, -35.0),
+        Vec3::new(-30.0, 3.0, 38.0),
+    ];
+    let segments = [1, 32, 7, 2, 13, 4];
+    let curves = [
+        FieldCurve::Linear,
+        FieldCurve::Power,
+        FieldCurve::PowerPlusLinear,
+    ];
+    places
+        .iter()
+        .zip(segments)
+        .enumerate()
+        .map(|(i, (&place, segments))| {
+            let field = GrassField {
+                spec: FieldSpec {
+                    half_extents: Vec2::new(5.0, 4.0),
+                    density: 6.0,
+                    seed: 100 + i as u64,
+                    segments,
+                    height: 0.2..1.8,
+                    width: 0.01..0.08,
+                    stiffness: 0.05..1.0,
+                    exponent: 0.5..4.0,
+                    chunk_size: 10.0,
+                    follow_normal: true,
+                    ..FieldSpec::default()
+                },
+                curve: curves[i % 3],
+                // Slopes of up to about 0.5 rad.
+                heights: Some(HeightFn::new(|p: Vec2| 0.4 * p.x + 0.6 * (0.5 * p.y).sin())),
+                ..GrassField::default()
+            };
+            (field, place)
         })
         .collect()
 }
 
-/// The CPU's wind frame at `t`: the plugin's own systems, in a headless app, with the
-/// test's winds and blades (whose bounds the spatial waves' tables cover).
-fn cpu_frame(blades: &[TestBlade], t: f64) -> App {
-    let mut app = headless_app(1.0 / 60.0, GrassWindPlugin::default());
-    app.insert_resource(GrassClock::Manual(t));
-    app.world_mut().spawn(
-        Wind::default()
-            .with_direction(Vec3::new(1.0, 0.0, 0.35))
-            .with_wave_speed(6.0),
-    );
-    // A walker parting the grass, and a fan blowing through a box.
-    app.world_mut().spawn((
-        Wind::steady(0.9).with_region(WindRegion::sphere(6.0, 2.5).radial()),
-        Transform::from_xyz(4.0, 0.0, -3.0),
-    ));
-    app.world_mut().spawn((
-        Wind::steady(0.7)
-            .with_direction(Vec3::Z)
-            .with_strength(0.8)
-            .with_region(WindRegion::cuboid(Vec3::new(8.0, 3.0, 5.0), 1.5)),
-        Transform::from_xyz(-12.0, 0.0, 10.0),
-    ));
-    for b in blades {
+/// The test's fields under its winds, built at `t`, with no CPU blade but the anchors.
+fn field_app(t: f64) -> (App, Vec<Entity>) {
+    let mut app = crate::field::windless_app(t, ());
+    for (wind, at, _) in winds() {
         app.world_mut()
-            .spawn((b.blade.clone(), b.transform.compute_transform()));
+            .spawn((wind, Transform::from_translation(at)));
     }
+    let fields = fields()
+        .into_iter()
+        .map(|(field, at)| {
+            app.world_mut()
+                .spawn((field, Transform::from_translation(at)))
+                .id()
+        })
+        .collect();
     app.update();
-    app
+    (app, fields)
+}
+
+/// Every joint the oracle gives blade `blade` of a field of `segments` and `curve` at `t`.
+fn oracle_joints(blade: &FieldBlade, segments: u32, curve: FieldCurve, t: f64) -> Vec<Vec3> {
+    let winds: Vec<oracle::ModelWind> = winds().into_iter().map(|(_, _, w)| w).collect();
+    let v = |p: Vec3| [f64::from(p.x), f64::from(p.y), f64::from(p.z)];
+    let root = v(blade.root);
+    let w = oracle::wind_sum(&winds, root, t);
+    let p = f64::from(blade.exponent);
+    let influence = move |s: f64| match curve {
+        FieldCurve::Linear => s,
+        FieldCurve::Power => s.powf(p),
+        FieldCurve::PowerPlusLinear => s.powf(p) + s,
+    };
+    oracle::joints_3d(
+        root,
+        v(blade.up),
+        f64::from(blade.height),
+        segments,
+        &influence,
+        f64::from(blade.stiffness),
+        w,
+    )
+    .into_iter()
+    .map(|j| Vec3::new(j[0] as f32, j[1] as f32, j[2] as f32))
+    .collect()
 }
 
 #[test]
-fn the_shader_poses_every_blade_as_the_cpu_does() {
-    let test = "gpu::the_shader_poses_every_blade_as_the_cpu_does";
-    let (device, queue, adapter) = match device() {
-        Ok(d) => d,
+fn every_drawn_joint_is_the_model_with_no_cpu_blade_anywhere() {
+    let test = "gpu::every_drawn_joint_is_the_model_with_no_cpu_blade_anywhere";
+    let gpu = match Gpu::new() {
+        Ok(gpu) => gpu,
         Err(why) => return render_env::not_run(test, &why),
     };
-    let module = shader_module();
-    let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("pose"),
-        source: wgpu::ShaderSource::Naga(Cow::Owned(module)),
-    });
-    let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-        label: Some("pose"),
-        layout: None,
-        module: &shader,
-        entry_point: Some("main"),
-        compilation_options: Default::default(),
-        cache: None,
-    });
-
-    let blades = random_blades(10_000);
-    for t in [0.0, 1.25, 86_400.0, 1e7, -1e7] {
-        let app = cpu_frame(&blades, t);
-        let frame = app.world().resource::<WindFrame>();
-        assert_eq!(frame.time(), t);
-        assert_eq!(frame.winds().len(), 3, "every wind is in the frame");
-        let winds = GpuWinds::pack(frame.winds(), frame.time());
-        let gpu = gpu_joints(&device, &queue, &pipeline, &blades, &winds);
-        let mut worst = 0.0f32;
-        let mut bent = 0;
-        for (k, b) in blades.iter().enumerate() {
-            let cpu = frame.pose_at(&b.blade, &b.transform, t);
-            let h = b.blade.height;
-            assert_eq!(cpu.joints().len(), b.blade.segments as usize + 1);
-            if cpu.bend().length() > 0.05 {
-                bent += 1;
+    for t in [0.0, 1.25, 86_400.0, 1e7] {
+        let (mut app, fields) = field_app(t);
+        let world = app.world_mut();
+        let cpu_blades = world
+            .query_filtered::<(), With<Blade>>()
+            .iter(world)
+            .count();
+        assert_eq!(cpu_blades, 0, "no CPU blade stretches the tables");
+        let world = app.world();
+        assert_eq!(world.resource::<WindFrame>().time(), t);
+        let (mut worst, mut blades, mut bent) = (0.0f32, 0, 0);
+        for &field in &fields {
+            let spec = world.get::<GrassField>(field).expect("a field");
+            let (segments, curve) = (spec.spec.segments, spec.curve);
+            let data = world.get::<FieldBlades>(field).expect("built");
+            assert!(data.blades.len() > 100, "{} blades", data.blades.len());
+            let drawn = gpu.field_joints(&app, field);
+            for (k, blade) in data.blades.iter().enumerate() {
+                let want = oracle_joints(blade, segments, curve, t);
+                let h = blade.height;
+                // Bent: the tip more than 2.5° off the blade's axis.
+                if (want[segments as usize] - want[0])
+                    .normalize()
+                    .dot(blade.up)
+                    < 0.999
+                {
+                    bent += 1;
+                }
+                for (i, want) in want.iter().enumerate() {
+                    let got = drawn[k * MAX_JOINTS + i];
+                    let error = (got - *want).length() / h;
+                    worst = worst.max(error);
+                    assert!(
+                        error <= 1e-4,
+                        "t = {t}, field of {segments} segments at {}, blade {k} at {}, joint {i}: \
+                         drawn {got}, model {want}, {error:e} · H",
+                        world
+                            .get::<GlobalTransform>(field)
+                            .expect("placed")
+                            .translation(),
+                        blade.root,
+                    );
+                }
             }
-            for (i, want) in cpu.joints().iter().enumerate() {
-                let got = gpu[k * MAX_JOINTS + i];
-                let error = (got - *want).length() / h;
-                worst = worst.max(error);
+            blades += data.blades.len();
+        }
+        // The test means something only if the blades really bend.
+        assert!(bent > blades / 2, "t = {t}: {bent} of {blades} blades bent");
+        eprintln!(
+            "t = {t}: worst drawn joint {worst:e} · H from the model over {blades} blades on {}",
+            gpu.adapter
+        );
+    }
+}
+
+#[test]
+fn an_anchor_is_where_its_blade_is_drawn_before_and_after_its_field_moves() {
+    let test = "gpu::an_anchor_is_where_its_blade_is_drawn_before_and_after_its_field_moves";
+    let gpu = match Gpu::new() {
+        Ok(gpu) => gpu,
+        Err(why) => return render_env::not_run(test, &why),
+    };
+    let (mut app, fields) = field_app(1.25);
+    let field = fields[2];
+    let anchors: Vec<(Entity, usize)> = [0, 17, 101]
+        .into_iter()
+        .map(|index| {
+            let anchor = app
+                .world_mut()
+                .spawn(FieldBladeAnchor::new(field, index))
+                .id();
+            (anchor, index)
+        })
+        .collect();
+    let check = |app: &App, what: &str| {
+        let world = app.world();
+        let drawn = gpu.field_joints(app, field);
+        let data = world.get::<FieldBlades>(field).expect("built");
+        for &(anchor, index) in &anchors {
+            let pose = world.get::<BladePose>(anchor).expect("the twin's pose");
+            let h = data.blades[index].height;
+            assert_eq!(pose.joints().len(), data.segments as usize + 1);
+            for (i, twin) in pose.joints().iter().enumerate() {
+                let got = drawn[index * MAX_JOINTS + i];
+                let error = (got - *twin).length() / h;
                 assert!(
                     error <= 1e-4,
-                    "t = {t}, blade {k} ({:?}), joint {i}: GPU {got}, CPU {want}, {error:e} · H",
-                    b.blade
+                    "{what}: blade {index}, joint {i}: drawn {got}, anchor {twin}, {error:e} · H"
                 );
             }
         }
-        // The test means something only if the blades really bend.
-        assert!(bent > blades.len() / 2, "t = {t}: {bent} blades bent");
-        eprintln!(
-            "t = {t}: worst joint {worst:e} · H over {} blades on {adapter}, {} B of winds",
-            blades.len(),
-            winds.size()
-        );
+        data.blades[anchors[0].1].root
+    };
+    // The twins take their blades this tick and are posed the next.
+    app.update();
+    let before = check(&app, "in place");
+    app.world_mut()
+        .get_mut::<Transform>(field)
+        .expect("placed")
+        .translation += Vec3::new(-6.0, 0.5, 9.0);
+    app.update();
+    app.update();
+    let after = check(&app, "moved");
+    assert!(
+        (after - before - Vec3::new(-6.0, 0.5, 9.0)).xz().length() < 1e-3,
+        "the field moved its blade from {before} to {after}"
+    );
+}
+
+#[test]
+fn a_felt_time_beyond_the_table_is_held_alike_on_the_cpu_and_the_gpu() {
+    let test = "gpu::a_felt_time_beyond_the_table_is_held_alike_on_the_cpu_and_the_gpu";
+    let gpu = match Gpu::new() {
+        Ok(gpu) => gpu,
+        Err(why) => return render_env::not_run(test, &why),
+    };
+    // A wave of 1 mm/s over a field 80 m long: 80,000 s of felt time, 100,000 steps of
+    // 0.8 s and 533,334 of 0.15 s, more than a table holds. The short layer weighs
+    // most, so a wrong lookup past its table's edge shows.
+    let mut app = crate::field::windless_app(500.0, ());
+    app.world_mut().spawn(
+        Wind::default()
+            .with_wave_speed(0.001)
+            .with_noise(WindNoise {
+                layers: vec![
+                    NoiseLayer::new(0.2, 0.8).expect("a layer"),
+                    NoiseLayer::new(0.8, 0.15).expect("a layer"),
+                ],
+            }),
+    );
+    let field = app
+        .world_mut()
+        .spawn(GrassField {
+            spec: FieldSpec {
+                half_extents: Vec2::new(40.0, 1.0),
+                density: 2.0,
+                segments: 5,
+                chunk_size: 80.0,
+                ..FieldSpec::default()
+            },
+            ..GrassField::default()
+        })
+        .id();
+    app.update();
+    let count = app
+        .world()
+        .get::<FieldBlades>(field)
+        .expect("built")
+        .blades
+        .len();
+    let anchors: Vec<Entity> = (0..count)
+        .map(|i| app.world_mut().spawn(FieldBladeAnchor::new(field, i)).id())
+        .collect();
+    app.update();
+    app.update();
+    let world = app.world();
+    let held: Vec<_> = world
+        .resource::<WindFrame>()
+        .winds()
+        .iter()
+        .flat_map(|(_, table)| table.held().collect::<Vec<_>>())
+        .collect();
+    assert_eq!(held.len(), 2, "both layers are held: {held:?}");
+    let drawn = gpu.field_joints(&app, field);
+    let data = world.get::<FieldBlades>(field).expect("built");
+    let (mut far, mut worst) = (0, 0.0f32);
+    for (index, &anchor) in anchors.iter().enumerate() {
+        let blade = &data.blades[index];
+        // Beyond ±26 m the 0.8 s layer's felt time is held at the table's edge.
+        if blade.root.x.abs() > 30.0 {
+            far += 1;
+        }
+        let pose = world.get::<BladePose>(anchor).expect("the twin's pose");
+        for (i, twin) in pose.joints().iter().enumerate() {
+            let got = drawn[index * MAX_JOINTS + i];
+            let error = (got - *twin).length() / blade.height;
+            worst = worst.max(error);
+            // Felt times here lie up to 54,000 steps from the table's start. The shader
+            // forms them in f32 (its wave speed 0.001 is off by 5e-8 of itself, and an
+            // f32 holds a step there to 1/256), so ω is good to a few thousandths here
+            // (4e-3 · H seen): a looser bound than a field's 1e-4 · H, and still far
+            // below what a lookup that kept its fraction past the edge (the old
+            // defect) is off by, 2.6e-2 · H and more.
+            assert!(
+                error <= 1e-2,
+                "blade {index} at {}, joint {i}: drawn {got}, CPU {twin}, {error:e} · H",
+                blade.root
+            );
+        }
     }
+    assert!(far > 10, "only {far} blades stand where the table is held");
+    eprintln!("held tables: worst drawn joint {worst:e} · H from the CPU over {count} blades");
 }

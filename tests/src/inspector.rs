@@ -260,6 +260,53 @@ fn copy_as_rust_names_every_changed_value_and_copy_as_ron_reads_back() {
         "{rust}"
     );
     assert_eq!(rust.matches(".with_strength(").count(), 1, "{rust}");
+    // It is Rust: it parses, and every call in it is one of this API's.
+    let calls = rust_calls(&rust);
+    for call in [
+        "spawn_winds",
+        "spawn",
+        "with_direction",
+        "with_region",
+        "with_rotation",
+        "radial",
+        "with_influence",
+    ] {
+        assert!(calls.contains(call), "{call} not called in:\n{rust}");
+    }
+    let api = [
+        "spawn_winds",
+        "grass_blade",
+        "spawn",
+        "default",
+        "new",
+        "none",
+        "steady",
+        "expect",
+        "from_xyz",
+        "from_xyzw",
+        "with_direction",
+        "with_strength",
+        "with_mean",
+        "with_wave_speed",
+        "with_noise",
+        "with_region",
+        "with_rotation",
+        "radial",
+        "sphere",
+        "cuboid",
+        "with_influence",
+        "with_stiffness",
+        "PowerPlusLinear",
+        "Power",
+    ];
+    let unknown: Vec<_> = calls
+        .iter()
+        .filter(|c| !api.contains(&c.as_str()))
+        .collect();
+    assert!(
+        unknown.is_empty(),
+        "calls {unknown:?} are not the API's:\n{rust}"
+    );
     // A default blade writes no curve or stiffness.
     let plain = rust_code(app.world_mut(), &Blade::new(1.0, 8));
     assert!(
@@ -277,4 +324,32 @@ fn copy_as_rust_names_every_changed_value_and_copy_as_ron_reads_back() {
     let back = GrassPreset::from_ron(&ron, "copied.ron").expect("the copied RON reads back");
     assert_eq!(back.winds, vec![gusty.0.clone(), WindModel::default()]);
     assert_eq!(back.blades, settings);
+}
+
+/// Every function and method named in `rust`, which must parse as a Rust file.
+fn rust_calls(rust: &str) -> std::collections::BTreeSet<String> {
+    use syn::visit::Visit;
+    struct Calls(std::collections::BTreeSet<String>);
+    impl<'a> Visit<'a> for Calls {
+        fn visit_item_fn(&mut self, f: &'a syn::ItemFn) {
+            self.0.insert(f.sig.ident.to_string());
+            syn::visit::visit_item_fn(self, f);
+        }
+        fn visit_expr_method_call(&mut self, call: &'a syn::ExprMethodCall) {
+            self.0.insert(call.method.to_string());
+            syn::visit::visit_expr_method_call(self, call);
+        }
+        fn visit_expr_call(&mut self, call: &'a syn::ExprCall) {
+            if let syn::Expr::Path(path) = &*call.func
+                && let Some(last) = path.path.segments.last()
+            {
+                self.0.insert(last.ident.to_string());
+            }
+            syn::visit::visit_expr_call(self, call);
+        }
+    }
+    let file = syn::parse_file(rust).unwrap_or_else(|e| panic!("not Rust ({e}):\n{rust}"));
+    let mut calls = Calls(Default::default());
+    calls.visit_file(&file);
+    calls.0
 }

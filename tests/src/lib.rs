@@ -39,6 +39,35 @@ pub fn init_pools() {
     });
 }
 
+/// Whether the test `name` (its path in this binary, `module::test`) is to run here:
+/// true in a process of its own, made for it; elsewhere it makes that process (this test
+/// binary again, that test alone, on one thread), fails if the test failed there, and
+/// returns false. For a test that counts what the whole process does (allocations,
+/// warnings), which other tests running beside it would add to.
+pub fn in_own_process(name: &str) -> bool {
+    const ALONE: &str = "GRASS_WIND_TEST_ALONE";
+    if std::env::var(ALONE).is_ok_and(|v| v == name) {
+        return true;
+    }
+    let out = std::process::Command::new(std::env::current_exe().expect("this test binary"))
+        .args([name, "--exact", "--test-threads=1", "--nocapture"])
+        .env(ALONE, name)
+        .output()
+        .expect("the test binary runs");
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    eprintln!("{text}");
+    assert!(
+        out.status.success(),
+        "{name} failed in its own process:\n{text}"
+    );
+    assert!(
+        text.contains("1 passed"),
+        "{name} did not run in its own process:\n{text}"
+    );
+    false
+}
+
 /// A headless app: `MinimalPlugins`, `TransformPlugin` and `plugins`, time stepped by
 /// `step` seconds per update.
 pub fn headless_app<M>(step: f64, plugins: impl bevy::app::Plugins<M>) -> App {

@@ -9,6 +9,7 @@ mod gpu;
 mod hardening;
 mod inspector;
 mod meshes;
+mod oracle_cases;
 mod panel;
 mod plugin;
 mod presets;

@@ -464,6 +464,37 @@ fn typed_nonsense_in_any_box_is_refused_with_a_message_and_changes_nothing() {
     );
     type_into(&mut h, |h| layer_box(h, 1), "0.7");
     assert_eq!(wind(&h).noise.layers[0].step(), 0.7);
+
+    // The boxes only a local wind or a curve with an exponent shows: a sphere's radius
+    // and falloff, a box's half sizes, the curve's p.
+    let refused_everywhere = |h: &mut Harness<'_, Panel>, labels: &[&str]| {
+        for &label in labels {
+            for typed in ["abc", "NaN", "inf", "-1e9", "1e9", ""] {
+                let before = world_state(h);
+                type_into(h, |h| slider_box(h, label), typed);
+                assert_eq!(world_state(h), before, "typing {typed:?} into {label:?}");
+                assert!(
+                    h.query_by_label_contains(&format!("{label} {typed:?} refused"))
+                        .is_some(),
+                    "no message for {typed:?} in {label:?}"
+                );
+            }
+        }
+    };
+    h.get_by_label("local (a region around the wind)").click();
+    h.run();
+    open(&mut h, "local wind 1");
+    refused_everywhere(&mut h, &["radius", "falloff"]);
+    h.get_by_label("box").click();
+    h.run();
+    refused_everywhere(&mut h, &["half x", "half y", "half z"]);
+    h.get_by_label("every blade").click();
+    h.run();
+    h.get_by_label("influence").click();
+    h.run();
+    h.get_by_label("S^p").click();
+    h.run();
+    refused_everywhere(&mut h, &["p"]);
 }
 
 #[test]

@@ -439,6 +439,37 @@ fn saving_is_atomic_and_refuses_names_that_are_not_plain() {
         .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
         .collect();
     assert_eq!(names, vec!["mine.ron".to_owned()]);
+    // Really atomic: a hard link to the target made before a save still reads the old
+    // text after it, and the target is a new file (another inode), never rewritten in
+    // place.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt as _;
+        let link = dir.join("link-to-mine");
+        std::fs::hard_link(&path, &link).expect("a hard link");
+        let old_text = std::fs::read_to_string(&path).expect("the old text");
+        let old_inode = std::fs::metadata(&path).expect("metadata").ino();
+        gusty
+            .save(&dir, "mine")
+            .expect("saved over the link's file");
+        assert_eq!(std::fs::read_to_string(&link).expect("the link"), old_text);
+        assert_ne!(std::fs::metadata(&path).expect("metadata").ino(), old_inode);
+        assert_eq!(GrassPreset::load_file(&path).expect("reads back"), gusty);
+        std::fs::remove_file(&link).expect("the link removed");
+        // The temporary path blocked (a folder stands there): the save fails, and the
+        // preset that was there survives whole.
+        let before = std::fs::read_to_string(&path).expect("the text");
+        let blocked = dir.join(format!(".mine.ron.{}.tmp", std::process::id()));
+        std::fs::create_dir(&blocked).expect("a folder at the temporary path");
+        assert!(matches!(
+            calm.save(&dir, "mine"),
+            Err(PresetError::Io { .. })
+        ));
+        assert_eq!(std::fs::read_to_string(&path).expect("the text"), before);
+        assert_eq!(GrassPreset::load_file(&path).expect("reads back"), gusty);
+        std::fs::remove_dir(&blocked).expect("unblocked");
+        calm.save(&dir, "mine").expect("saved once unblocked");
+    }
     // A write that fails (the target is a folder) leaves what was there and no
     // temporary file.
     std::fs::create_dir_all(dir.join("folder.ron")).expect("a folder");
