@@ -386,18 +386,13 @@ fn oracle_joints(blade: &FieldBlade, segments: u32, curve: FieldCurve, t: f64) -
     let v = |p: Vec3| [f64::from(p.x), f64::from(p.y), f64::from(p.z)];
     let root = v(blade.root);
     let w = oracle::wind_sum(&winds, root, t);
-    let p = f64::from(blade.exponent);
-    let influence = move |s: f64| match curve {
-        FieldCurve::Linear => s,
-        FieldCurve::Power => s.powf(p),
-        FieldCurve::PowerPlusLinear => s.powf(p) + s,
-    };
+    let influence = grass_wind_tests::influence_curve(curve.with_exponent(blade.exponent));
     oracle::joints_3d(
         root,
         v(blade.up),
         f64::from(blade.height),
         segments,
-        &influence,
+        &*influence,
         f64::from(blade.stiffness),
         w,
     )

@@ -8,8 +8,6 @@ use bevy_grass_wind::prelude::*;
 use bevy_grass_wind::{GrassWindSettings, Solver};
 use grass_wind_tests::*;
 
-use crate::plugin::linear;
-
 /// Random blades (height, segments, curve, root) for the tests below.
 fn blades(count: usize, seed: u64) -> Vec<(f32, u32, Influence, Vec3)> {
     let mut rng = Rng(seed);
@@ -31,20 +29,6 @@ fn blades(count: usize, seed: u64) -> Vec<(f32, u32, Influence, Vec3)> {
             (h, n, influence, root)
         })
         .collect()
-}
-
-fn curve(influence: Influence) -> Box<dyn Fn(f64) -> f64> {
-    match influence {
-        Influence::Linear => Box::new(linear),
-        Influence::Power(p) => {
-            let p = f64::from(p);
-            Box::new(move |s: f64| s.powf(p))
-        }
-        Influence::PowerPlusLinear(p) => {
-            let p = f64::from(p);
-            Box::new(move |s: f64| s.powf(p) + s)
-        }
-    }
 }
 
 #[test]
@@ -82,7 +66,7 @@ fn poses_after_four_months_match_the_formulas_as_after_a_second() {
                     root,
                     Vec3::X,
                     Vec3::Y,
-                    &joints_2d(f64::from(h), n, &*curve(influence), 1.0, w),
+                    &joints_2d(f64::from(h), n, &*influence_curve(influence), 1.0, w),
                 );
                 let pose = app.world().get::<BladePose>(e).expect("posed");
                 // The same tolerance as the plugin's test at t = 0 to 3 s.

@@ -17,6 +17,22 @@ pub fn joints_world(root: Vec3, d: Vec3, up: Vec3, joints: &[(f64, f64)]) -> Vec
         .collect()
 }
 
+/// The influence curve `influence` in f64, for the oracle's joints.
+pub fn influence_curve(influence: bevy_grass_wind::Influence) -> Box<dyn Fn(f64) -> f64> {
+    use bevy_grass_wind::Influence;
+    match influence {
+        Influence::Linear => Box::new(|s| s),
+        Influence::Power(p) => {
+            let p = f64::from(p);
+            Box::new(move |s: f64| s.powf(p))
+        }
+        Influence::PowerPlusLinear(p) => {
+            let p = f64::from(p);
+            Box::new(move |s: f64| s.powf(p) + s)
+        }
+    }
+}
+
 /// Asserts two joint lists agree to `tol` per coordinate.
 pub fn assert_joints(got: &[Vec3], want: &[Vec3], tol: f32, what: &str) {
     assert_eq!(got.len(), want.len(), "{what}: joint count");

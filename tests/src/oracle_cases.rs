@@ -7,7 +7,7 @@
 
 use bevy::prelude::*;
 use bevy_grass_wind::prelude::*;
-use grass_wind_tests::{headless_app, oracle};
+use grass_wind_tests::{headless_app, influence_curve, oracle};
 
 /// A wind of the test, as the plugin's component at a place and as the oracle's.
 struct TestWind {
@@ -27,25 +27,11 @@ fn v(p: Vec3) -> oracle::V3 {
     [f64::from(p.x), f64::from(p.y), f64::from(p.z)]
 }
 
-fn influence_of(influence: Influence) -> Box<dyn Fn(f64) -> f64> {
-    match influence {
-        Influence::Linear => Box::new(|s| s),
-        Influence::Power(p) => {
-            let p = f64::from(p);
-            Box::new(move |s: f64| s.powf(p))
-        }
-        Influence::PowerPlusLinear(p) => {
-            let p = f64::from(p);
-            Box::new(move |s: f64| s.powf(p) + s)
-        }
-    }
-}
-
 fn blade(h: f32, n: u32, influence: Influence, k: f32, transform: Transform) -> TestBlade {
     TestBlade {
         blade: Blade::new(h, n).with_influence(influence).with_stiffness(k),
         transform,
-        influence: influence_of(influence),
+        influence: influence_curve(influence),
     }
 }
 

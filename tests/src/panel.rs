@@ -374,6 +374,31 @@ pub(crate) fn type_into<S>(
     h.run();
 }
 
+/// Types nonsense (text, NaN, ∞, out of range, nothing) into each slider box of
+/// `labels` and checks it is refused with a message and changes nothing.
+fn refused_everywhere(h: &mut Harness<'_, Panel>, labels: &[&str]) {
+    for &label in labels {
+        for typed in ["abc", "NaN", "inf", "-1e9", "1e9", ""] {
+            let before = world_state(h);
+            type_into(h, |h| slider_box(h, label), typed);
+            assert_eq!(world_state(h), before, "typing {typed:?} into {label:?}");
+            assert!(
+                h.query_by_label_contains(&format!("{label} {typed:?} refused"))
+                    .is_some(),
+                "no message for {typed:?} in {label:?}"
+            );
+        }
+    }
+}
+
+/// Sets the Blades section to every blade, with the curve S^p.
+fn every_blade_on_power_curve(h: &mut Harness<'_, Panel>) {
+    for label in ["every blade", "influence", "S^p"] {
+        h.get_by_label(label).click();
+        h.run();
+    }
+}
+
 #[test]
 fn typed_nonsense_in_any_box_is_refused_with_a_message_and_changes_nothing() {
     let (mut h, _) = harness("typed");
@@ -391,18 +416,7 @@ fn typed_nonsense_in_any_box_is_refused_with_a_message_and_changes_nothing() {
         "speed",
         "wind time (s)",
     ];
-    for label in sliders {
-        for typed in ["abc", "NaN", "inf", "-1e9", "1e9", ""] {
-            let before = world_state(&h);
-            type_into(&mut h, |h| slider_box(h, label), typed);
-            assert_eq!(world_state(&h), before, "typing {typed:?} into {label:?}");
-            assert!(
-                h.query_by_label_contains(&format!("{label} {typed:?} refused"))
-                    .is_some(),
-                "no message for {typed:?} in {label:?}"
-            );
-        }
-    }
+    refused_everywhere(&mut h, &sliders);
     // A count takes whole numbers only.
     let before = world_state(&h);
     type_into(&mut h, |h| slider_box(h, "segments"), "2.5");
@@ -467,20 +481,6 @@ fn typed_nonsense_in_any_box_is_refused_with_a_message_and_changes_nothing() {
 
     // The boxes only a local wind or a curve with an exponent shows: a sphere's radius
     // and falloff, a box's half sizes, the curve's p.
-    let refused_everywhere = |h: &mut Harness<'_, Panel>, labels: &[&str]| {
-        for &label in labels {
-            for typed in ["abc", "NaN", "inf", "-1e9", "1e9", ""] {
-                let before = world_state(h);
-                type_into(h, |h| slider_box(h, label), typed);
-                assert_eq!(world_state(h), before, "typing {typed:?} into {label:?}");
-                assert!(
-                    h.query_by_label_contains(&format!("{label} {typed:?} refused"))
-                        .is_some(),
-                    "no message for {typed:?} in {label:?}"
-                );
-            }
-        }
-    };
     h.get_by_label("local (a region around the wind)").click();
     h.run();
     open(&mut h, "local wind 1");
@@ -488,12 +488,7 @@ fn typed_nonsense_in_any_box_is_refused_with_a_message_and_changes_nothing() {
     h.get_by_label("box").click();
     h.run();
     refused_everywhere(&mut h, &["half x", "half y", "half z"]);
-    h.get_by_label("every blade").click();
-    h.run();
-    h.get_by_label("influence").click();
-    h.run();
-    h.get_by_label("S^p").click();
-    h.run();
+    every_blade_on_power_curve(&mut h);
     refused_everywhere(&mut h, &["p"]);
 }
 
@@ -549,12 +544,7 @@ fn one_blade_a_box_region_and_the_influence_curve_through_the_panel() {
         .collect();
     assert_eq!(heights, vec![1.0, 1.0, 2.0, 1.0]);
     // The influence curve, for every blade.
-    h.get_by_label("every blade").click();
-    h.run();
-    h.get_by_label("influence").click();
-    h.run();
-    h.get_by_label("S^p").click();
-    h.run();
+    every_blade_on_power_curve(&mut h);
     set_slider(&mut h, "p", 3.0);
     assert!(
         world_state(&h)
