@@ -115,6 +115,18 @@ struct Gpu {
 }
 
 impl Gpu {
+    /// The GPU for `test`, or `None` when there is none here (said, or a failure where
+    /// rendering is required).
+    fn for_test(test: &str) -> Option<Self> {
+        match Self::new() {
+            Ok(gpu) => Some(gpu),
+            Err(why) => {
+                render_env::not_run(test, &why);
+                None
+            }
+        }
+    }
+
     fn new() -> Result<Self, String> {
         let (device, queue, adapter) = device()?;
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -264,7 +276,7 @@ fn winds() -> Vec<(Wind, Vec3, oracle::ModelWind)> {
     let direction = Vec3::new(1.0, 0.0, 0.35);
     let walker = Vec3::new(4.0, 0.0, -3.0);
     let fan = Vec3::new(-12.0, 0.0, 10.0);
-    let v = |p: Vec3| [f64::from(p.x), f64::from(p.y), f64::from(p.z)];
+    let v = grass_wind_tests::oracle_point;
     vec![
         (
             Wind::default()
@@ -381,11 +393,16 @@ fn field_app(t: f64) -> (App, Vec<Entity>) {
 }
 
 /// Every joint the oracle gives blade `blade` of a field of `segments` and `curve` at `t`.
-fn oracle_joints(blade: &FieldBlade, segments: u32, curve: FieldCurve, t: f64) -> Vec<Vec3> {
-    let winds: Vec<oracle::ModelWind> = winds().into_iter().map(|(_, _, w)| w).collect();
-    let v = |p: Vec3| [f64::from(p.x), f64::from(p.y), f64::from(p.z)];
+fn oracle_joints(
+    winds: &[oracle::ModelWind],
+    blade: &FieldBlade,
+    segments: u32,
+    curve: FieldCurve,
+    t: f64,
+) -> Vec<Vec3> {
+    let v = grass_wind_tests::oracle_point;
     let root = v(blade.root);
-    let w = oracle::wind_sum(&winds, root, t);
+    let w = oracle::wind_sum(winds, root, t);
     let influence = grass_wind_tests::influence_curve(curve.with_exponent(blade.exponent));
     oracle::joints_3d(
         root,
@@ -403,11 +420,11 @@ fn oracle_joints(blade: &FieldBlade, segments: u32, curve: FieldCurve, t: f64) -
 
 #[test]
 fn every_drawn_joint_is_the_model_with_no_cpu_blade_anywhere() {
-    let test = "gpu::every_drawn_joint_is_the_model_with_no_cpu_blade_anywhere";
-    let gpu = match Gpu::new() {
-        Ok(gpu) => gpu,
-        Err(why) => return render_env::not_run(test, &why),
+    let Some(gpu) = Gpu::for_test("gpu::every_drawn_joint_is_the_model_with_no_cpu_blade_anywhere")
+    else {
+        return;
     };
+    let models: Vec<oracle::ModelWind> = winds().into_iter().map(|(_, _, w)| w).collect();
     for t in [0.0, 1.25, 86_400.0, 1e7] {
         let (mut app, fields) = field_app(t);
         let world = app.world_mut();
@@ -426,7 +443,7 @@ fn every_drawn_joint_is_the_model_with_no_cpu_blade_anywhere() {
             assert!(data.blades.len() > 100, "{} blades", data.blades.len());
             let drawn = gpu.field_joints(&app, field);
             for (k, blade) in data.blades.iter().enumerate() {
-                let want = oracle_joints(blade, segments, curve, t);
+                let want = oracle_joints(&models, blade, segments, curve, t);
                 let h = blade.height;
                 // Bent: the tip more than 2.5° off the blade's axis.
                 if (want[segments as usize] - want[0])
@@ -465,10 +482,10 @@ fn every_drawn_joint_is_the_model_with_no_cpu_blade_anywhere() {
 
 #[test]
 fn an_anchor_is_where_its_blade_is_drawn_before_and_after_its_field_moves() {
-    let test = "gpu::an_anchor_is_where_its_blade_is_drawn_before_and_after_its_field_moves";
-    let gpu = match Gpu::new() {
-        Ok(gpu) => gpu,
-        Err(why) => return render_env::not_run(test, &why),
+    let Some(gpu) = Gpu::for_test(
+        "gpu::an_anchor_is_where_its_blade_is_drawn_before_and_after_its_field_moves",
+    ) else {
+        return;
     };
     let (mut app, fields) = field_app(1.25);
     let field = fields[2];
@@ -519,10 +536,10 @@ fn an_anchor_is_where_its_blade_is_drawn_before_and_after_its_field_moves() {
 
 #[test]
 fn a_felt_time_beyond_the_table_is_held_alike_on_the_cpu_and_the_gpu() {
-    let test = "gpu::a_felt_time_beyond_the_table_is_held_alike_on_the_cpu_and_the_gpu";
-    let gpu = match Gpu::new() {
-        Ok(gpu) => gpu,
-        Err(why) => return render_env::not_run(test, &why),
+    let Some(gpu) =
+        Gpu::for_test("gpu::a_felt_time_beyond_the_table_is_held_alike_on_the_cpu_and_the_gpu")
+    else {
+        return;
     };
     // A wave of 1 mm/s over a field 80 m long: 80,000 s of felt time, 100,000 steps of
     // 0.8 s and 533,334 of 0.15 s, more than a table holds. The short layer weighs

@@ -17,6 +17,11 @@ pub fn joints_world(root: Vec3, d: Vec3, up: Vec3, joints: &[(f64, f64)]) -> Vec
         .collect()
 }
 
+/// A point as the oracle takes it, in f64.
+pub fn oracle_point(p: Vec3) -> V3 {
+    [f64::from(p.x), f64::from(p.y), f64::from(p.z)]
+}
+
 /// The influence curve `influence` in f64, for the oracle's joints.
 pub fn influence_curve(influence: bevy_grass_wind::Influence) -> Box<dyn Fn(f64) -> f64> {
     use bevy_grass_wind::Influence;

@@ -23,9 +23,7 @@ struct TestBlade {
     influence: Box<dyn Fn(f64) -> f64>,
 }
 
-fn v(p: Vec3) -> oracle::V3 {
-    [f64::from(p.x), f64::from(p.y), f64::from(p.z)]
-}
+use grass_wind_tests::oracle_point as v;
 
 fn blade(h: f32, n: u32, influence: Influence, k: f32, transform: Transform) -> TestBlade {
     TestBlade {
