@@ -5,11 +5,11 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
+use crate::common::{Rng, init_pools};
 use bevy::ecs::schedule::ScheduleLabel;
 use bevy::ecs::schedule::SingleThreadedExecutor;
 use bevy::prelude::*;
 use bevy_grass_wind::prelude::*;
-use grass_wind_tests::{Rng, init_pools};
 
 thread_local! {
     static ALLOCATIONS: Cell<u64> = const { Cell::new(0) };

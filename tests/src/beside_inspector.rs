@@ -3,6 +3,7 @@
 //! here), and this crate's components are edited through that inspector as a person
 //! does it, by typing into its boxes.
 
+use crate::common::init_pools;
 use bevy::prelude::*;
 use bevy_egui::egui;
 use bevy_egui::egui::accesskit;
@@ -12,7 +13,6 @@ use bevy_inspector_egui::DefaultInspectorConfigPlugin;
 use bevy_inspector_egui::bevy_inspector;
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
-use grass_wind_tests::init_pools;
 
 use crate::panel::{box_beside, type_into};
 

@@ -9,6 +9,7 @@
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
+use crate::common::render_env::{NO_DRIVER, not_run, vulkan_driver};
 use bevy::camera::{Projection, RenderTarget, ScalingMode};
 use bevy::prelude::*;
 use bevy::render::render_resource::TextureFormat;
@@ -17,7 +18,6 @@ use bevy::time::TimeUpdateStrategy;
 use bevy_grass_wind::field::{FieldBlades, FieldCurve, GrassField, GrassFieldPlugin, GrassFields};
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::prelude::*;
-use grass_wind_tests::render_env::{NO_DRIVER, not_run, vulkan_driver};
 
 const SIZE: u32 = 512;
 

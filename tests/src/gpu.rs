@@ -13,6 +13,8 @@
 
 use std::borrow::Cow;
 
+use crate::common::oracle;
+use crate::common::render_env;
 use bevy::prelude::*;
 use bevy::render::render_resource::encase::UniformBuffer;
 use bevy::render::storage::ShaderBuffer;
@@ -26,8 +28,6 @@ use bevy_grass_wind::prelude::*;
 use bevy_grass_wind::shader::{
     FIELD_COMMON_WGSL, FIELD_IMPORT_PATH, MODEL_IMPORT_PATH, MODEL_WGSL,
 };
-use grass_wind_tests::oracle;
-use grass_wind_tests::render_env;
 use naga_oil::compose::{
     ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderDefValue,
 };
@@ -276,7 +276,7 @@ fn winds() -> Vec<(Wind, Vec3, oracle::ModelWind)> {
     let direction = Vec3::new(1.0, 0.0, 0.35);
     let walker = Vec3::new(4.0, 0.0, -3.0);
     let fan = Vec3::new(-12.0, 0.0, 10.0);
-    let v = grass_wind_tests::oracle_point;
+    let v = crate::common::oracle_point;
     vec![
         (
             Wind::default()
@@ -400,10 +400,10 @@ fn oracle_joints(
     curve: FieldCurve,
     t: f64,
 ) -> Vec<Vec3> {
-    let v = grass_wind_tests::oracle_point;
+    let v = crate::common::oracle_point;
     let root = v(blade.root);
     let w = oracle::wind_sum(winds, root, t);
-    let influence = grass_wind_tests::influence_curve(curve.with_exponent(blade.exponent));
+    let influence = crate::common::influence_curve(curve.with_exponent(blade.exponent));
     oracle::joints_3d(
         root,
         v(blade.up),

@@ -3,10 +3,10 @@
 //! blades and winds changed, despawned and re-parented while the app runs leave nothing
 //! stale behind.
 
+use crate::common::*;
 use bevy::prelude::*;
 use bevy_grass_wind::prelude::*;
 use bevy_grass_wind::{GrassWindSettings, Solver};
-use grass_wind_tests::*;
 
 /// Random blades (height, segments, curve, root) for the tests below.
 fn blades(count: usize, seed: u64) -> Vec<(f32, u32, Influence, Vec3)> {

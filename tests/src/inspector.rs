@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use crate::common::{headless_app, init_pools};
 use bevy::prelude::*;
 use bevy_grass_wind::patch::InPatch;
 use bevy_grass_wind::prelude::*;
@@ -10,7 +11,6 @@ use bevy_grass_wind_inspector::{
     BladeTarget, GrassWindInspectorPlugin, apply_blade_settings, direction_degrees, load_preset,
     ron_text, rust_code, save_preset, scrub_to, set_direction_degrees, step_time, wind_time,
 };
-use grass_wind_tests::{headless_app, init_pools};
 
 fn app() -> App {
     headless_app(1.0 / 60.0, GrassWindPlugin::default())

@@ -1,13 +1,12 @@
-//! An independent implementation of the model, written from MODEL.md's formulas, for the
-//! integration tests to hold the crates to; and helpers to build headless apps.
+//! Helpers for the integration tests (and the sandbox's): headless apps, windowless
+//! render apps, whether a driver is there. The oracle, the model written again from
+//! MODEL.md's formulas, is the test binary's (`common`), so this library builds without
+//! it.
 
 use std::time::Duration;
 
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
-
-pub use grass_wind_oracle as oracle;
-pub use grass_wind_oracle::*;
 
 /// World joints of an upright blade at `root` bent by `b` along the unit horizontal `d`.
 pub fn joints_world(root: Vec3, d: Vec3, up: Vec3, joints: &[(f64, f64)]) -> Vec<Vec3> {
@@ -15,27 +14,6 @@ pub fn joints_world(root: Vec3, d: Vec3, up: Vec3, joints: &[(f64, f64)]) -> Vec
         .iter()
         .map(|&(x, y)| root + d * x as f32 + up * y as f32)
         .collect()
-}
-
-/// A point as the oracle takes it, in f64.
-pub fn oracle_point(p: Vec3) -> V3 {
-    [f64::from(p.x), f64::from(p.y), f64::from(p.z)]
-}
-
-/// The influence curve `influence` in f64, for the oracle's joints.
-pub fn influence_curve(influence: bevy_grass_wind::Influence) -> Box<dyn Fn(f64) -> f64> {
-    use bevy_grass_wind::Influence;
-    match influence {
-        Influence::Linear => Box::new(|s| s),
-        Influence::Power(p) => {
-            let p = f64::from(p);
-            Box::new(move |s: f64| s.powf(p))
-        }
-        Influence::PowerPlusLinear(p) => {
-            let p = f64::from(p);
-            Box::new(move |s: f64| s.powf(p) + s)
-        }
-    }
 }
 
 /// Asserts two joint lists agree to `tol` per coordinate.

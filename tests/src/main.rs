@@ -3,6 +3,8 @@
 mod alloc;
 mod bad_input;
 mod beside_inspector;
+mod common;
+mod examples;
 mod field;
 mod field_render;
 mod gpu;

@@ -1,11 +1,11 @@
 //! The render feature's patch meshes, headless: the ribbons follow the poses, in the
 //! patch's frame, and follow changes to looks, segments and membership.
 
+use crate::common::*;
 use bevy::mesh::{Indices, VertexAttributeValues};
 use bevy::prelude::*;
 use bevy_grass_wind::patch::{BladeLook, GrassPatch, GrassPatchPlugin, InPatch, PatchBlades};
 use bevy_grass_wind::prelude::*;
-use grass_wind_tests::*;
 
 fn app() -> App {
     init_pools();

@@ -5,9 +5,9 @@
 //! their band, box regions, the size of a radial wind's push, and tilted blades under
 //! waves and local winds. Both solvers.
 
+use crate::common::{headless_app, influence_curve, oracle};
 use bevy::prelude::*;
 use bevy_grass_wind::prelude::*;
-use grass_wind_tests::{headless_app, influence_curve, oracle};
 
 /// A wind of the test, as the plugin's component at a place and as the oracle's.
 struct TestWind {
@@ -23,7 +23,7 @@ struct TestBlade {
     influence: Box<dyn Fn(f64) -> f64>,
 }
 
-use grass_wind_tests::oracle_point as v;
+use crate::common::oracle_point as v;
 
 fn blade(h: f32, n: u32, influence: Influence, k: f32, transform: Transform) -> TestBlade {
     TestBlade {

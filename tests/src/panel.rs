@@ -4,6 +4,7 @@
 
 use std::path::PathBuf;
 
+use crate::common::headless_app;
 use bevy::prelude::*;
 use bevy_egui::egui;
 use bevy_egui::egui::accesskit;
@@ -13,7 +14,6 @@ use bevy_grass_wind::{Influence, RegionShape};
 use bevy_grass_wind_inspector::{InspectorState, PickedBlade, PluginTiming, panel_ui, wind_time};
 use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
-use grass_wind_tests::headless_app;
 
 /// What the harness draws: a headless app and the panel's state.
 struct Panel {

@@ -1,9 +1,9 @@
 //! The plugin in headless apps, held to an independent implementation of MODEL.md.
 
+use crate::common::*;
 use bevy::ecs::schedule::ScheduleLabel;
 use bevy::prelude::*;
 use bevy_grass_wind::prelude::*;
-use grass_wind_tests::*;
 
 pub(crate) const STEP: f64 = 1.0 / 60.0;
 

@@ -3,10 +3,10 @@
 
 use std::path::PathBuf;
 
+use crate::common::{headless_app, init_pools};
 use bevy::prelude::*;
 use bevy_grass_wind::prelude::*;
 use bevy_grass_wind::presets::{ActivePreset, GrassPreset, GrassPresetPlugin, PresetError};
-use grass_wind_tests::{headless_app, init_pools};
 
 fn presets_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/presets")

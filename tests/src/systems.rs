@@ -1,12 +1,12 @@
 //! The plugin's systems in headless apps: faults, schedule ambiguities, parallel chunks
 //! and lanes, the two solvers, and no work when nothing changed.
 
+use crate::common::*;
 use bevy::app::{TaskPoolOptions, TaskPoolPlugin};
 use bevy::ecs::schedule::{LogLevel, ScheduleBuildSettings};
 use bevy::prelude::*;
 use bevy_grass_wind::BladeFault;
 use bevy_grass_wind::prelude::*;
-use grass_wind_tests::*;
 
 use crate::plugin::{STEP, app, linear, pose};
 

@@ -127,5 +127,5 @@ pub mod prelude {
 
 /// The README's code, compiled and run as a doctest so it cannot rot.
 #[cfg(doctest)]
-#[doc = include_str!("../../../README.md")]
+#[doc = include_str!("../README.md")]
 struct ReadmeDoctests;

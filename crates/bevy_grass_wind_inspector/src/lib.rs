@@ -180,7 +180,13 @@ fn show_panel(ctx: &egui::Context, world: &mut World, state: &mut InspectorState
 /// Every edit made here is one step of [`InspectorState::history`]: **undo** and
 /// **redo** (or Ctrl+Z and Ctrl+Shift+Z) go back and forth, a slider drag being one
 /// step.
+///
+/// Drawn without [`GrassWindInspectorPlugin`], it adds the resources it reads
+/// ([`PickedBlade`], [`PluginTiming`]) when they are missing; the Stats section then
+/// shows no plugin time.
 pub fn panel_ui(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorState) {
+    world.init_resource::<PickedBlade>();
+    world.init_resource::<PluginTiming>();
     let (undo_key, redo_key) = ui.ctx().input_mut(|i| {
         let shift = egui::Modifiers::COMMAND | egui::Modifiers::SHIFT;
         let redo = i.consume_shortcut(&egui::KeyboardShortcut::new(shift, egui::Key::Z));

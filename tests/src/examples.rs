@@ -1,0 +1,269 @@
+//! The crate's examples, run: each example file is compiled into this binary as a
+//! module, so the code a user copies is the code tested. The headless ones run to their
+//! end and are held to the oracle; the windowed ones render offscreen on the Vulkan
+//! driver for a few frames and must show grass.
+
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use bevy::camera::RenderTarget;
+use bevy::prelude::*;
+use bevy::render::render_resource::TextureFormat;
+use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
+use bevy::time::TimeUpdateStrategy;
+use bevy_grass_wind::field::GrassField;
+use bevy_grass_wind::prelude::*;
+
+use crate::common::render_env::{NO_DRIVER, not_run, vulkan_driver};
+use crate::common::*;
+
+#[allow(dead_code)]
+#[path = "../../crates/bevy_grass_wind/examples/minimal.rs"]
+mod minimal;
+
+#[allow(dead_code)]
+#[path = "../../crates/bevy_grass_wind/examples/server.rs"]
+mod server;
+
+#[allow(dead_code)]
+#[path = "../../crates/bevy_grass_wind/examples/network_clock.rs"]
+mod network_clock;
+
+#[allow(dead_code)]
+#[path = "../../crates/bevy_grass_wind/examples/field.rs"]
+mod field;
+
+#[allow(dead_code)]
+#[path = "../../crates/bevy_grass_wind/examples/attachments.rs"]
+mod attachments;
+
+#[allow(dead_code)]
+#[path = "../../crates/bevy_grass_wind/examples/local_winds.rs"]
+mod local_winds;
+
+/// Updates until the app asks to exit; the seconds of `Time` it ran.
+fn run_to_exit(app: &mut App, most: u32) -> f64 {
+    for _ in 0..most {
+        app.update();
+        if let Some(exit) = app.should_exit() {
+            assert_eq!(exit, AppExit::Success);
+            return elapsed(app);
+        }
+    }
+    panic!("the example did not exit within {most} updates");
+}
+
+#[test]
+fn minimal_poses_its_blade_as_the_model_and_exits_after_five_seconds() {
+    let step = 1.0 / 60.0;
+    let mut app = headless_app(step, minimal::MinimalExample);
+    let ran = run_to_exit(&mut app, 400);
+    assert!(
+        (minimal::RUN_FOR..minimal::RUN_FOR + 1.5 * step).contains(&ran),
+        "exited after {ran} s"
+    );
+    let world = app.world_mut();
+    let pose = world
+        .query_filtered::<&BladePose, With<minimal::Watched>>()
+        .single(world)
+        .expect("one watched blade");
+    // The model: 1 unit in 8 segments, linear, k = 1, b = ω(t) along +X, rooted at
+    // (2, 0, 3).
+    let t = pose.time();
+    assert!(t > 4.9, "posed at {t}");
+    let want = oracle::joints_2d(1.0, 8, &|s| s, 1.0, oracle::omega(t));
+    let want: Vec<Vec3> = want
+        .iter()
+        .map(|&(x, y)| Vec3::new(2.0 + x as f32, y as f32, 3.0))
+        .collect();
+    assert_joints(pose.joints(), &want, 1e-5, "minimal's blade");
+    assert!((want[8].x - 2.0).abs() > 1e-3, "the blade bends");
+}
+
+#[test]
+fn the_server_answers_gameplay_with_the_models_wind_and_pose() {
+    let mut app = headless_app(1.0 / 30.0, server::ServerExample);
+    run_to_exit(&mut app, 300);
+    let world = app.world_mut();
+    let feet = world
+        .query_filtered::<&Transform, With<server::Player>>()
+        .single(world)
+        .expect("one player")
+        .translation;
+    let report = world.resource::<server::Report>();
+    let t = report.time;
+    assert!(t > 2.5, "asked at {t}");
+    assert!(report.ticks >= 145, "{} ticks", report.ticks);
+    assert!(feet.x > 15.0, "the player walked to x = {}", feet.x);
+    // The same winds as MODEL.md has them: waves at 6 m/s, and the pad's radial
+    // downwash (sphere of 6 m, 2 m falloff, steady 0.9, strength 0.8).
+    let winds = [
+        oracle::ModelWind {
+            wave_speed: 6.0,
+            ..oracle::ModelWind::default()
+        },
+        oracle::ModelWind {
+            strength: 0.8,
+            mean: 0.9,
+            layers: Vec::new(),
+            origin: [20.0, 0.0, 0.0],
+            region: Some(oracle::ModelRegion {
+                shape: oracle::ModelShape::Sphere(6.0),
+                falloff: 2.0,
+                radial: true,
+            }),
+            ..oracle::ModelWind::default()
+        },
+    ];
+    let downwash = winds[1].vector(oracle_point(feet), t);
+    assert!(
+        downwash[0] < -0.5,
+        "the pad's downwash reaches the player: {downwash:?}"
+    );
+    let w = oracle::wind_sum(&winds, oracle_point(feet), t);
+    let wind = Vec3::new(w[0] as f32, w[1] as f32, w[2] as f32);
+    assert!(
+        (report.wind - wind).abs().max_element() < 1e-5,
+        "wind at the player: {} against the model's {wind}",
+        report.wind
+    );
+    let (h, n) = server::TALL_GRASS;
+    let joints = oracle::joints_3d(
+        oracle_point(feet),
+        [0.0, 1.0, 0.0],
+        f64::from(h),
+        n,
+        &|s| s,
+        1.0,
+        w,
+    );
+    let tip = joints[n as usize];
+    let tip = Vec3::new(tip[0] as f32, tip[1] as f32, tip[2] as f32);
+    assert!(
+        (report.tip - tip).abs().max_element() < 1e-5 * h,
+        "tip {} against the model's {tip}",
+        report.tip
+    );
+}
+
+#[test]
+fn two_clients_on_the_servers_clock_pose_every_blade_alike() {
+    let ticks = 60;
+    let compared = network_clock::run(ticks).expect("identical poses");
+    assert_eq!(
+        compared,
+        ticks as usize * 64,
+        "every blade of every tick compared"
+    );
+
+    // The control: on their own `Time`s (60 and 45 frames a second) the two clients
+    // disagree, so the comparison above can fail.
+    let mut a = network_clock::client(Duration::from_secs_f64(1.0 / 60.0), false);
+    let mut b = network_clock::client(Duration::from_secs_f64(1.0 / 45.0), true);
+    for app in [&mut a, &mut b] {
+        app.insert_resource(GrassClock::Game);
+        for _ in 0..10 {
+            app.update();
+        }
+    }
+    let (pa, pb) = (network_clock::poses(&mut a), network_clock::poses(&mut b));
+    assert_eq!(pa.len(), 64);
+    assert!(
+        pa.iter().zip(&pb).any(|(x, y)| x.1 != y.1),
+        "on their own clocks the clients differ"
+    );
+}
+
+const WIDTH: u32 = 320;
+const HEIGHT: u32 = 180;
+
+/// Runs a windowed example offscreen: its plugin on Bevy's renderer without a window,
+/// its fields thinned to `density` (lavapipe rasterises on the CPU), its camera drawing
+/// into an image. The share of pixels that are grass green, in the first picture that
+/// shows any.
+fn green_share(example: impl Plugin, density: f32) -> f32 {
+    let mut app = App::new();
+    app.add_plugins(windowless_plugins())
+        .add_plugins(example)
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
+            16,
+        )))
+        .add_systems(
+            Update,
+            move |mut fields: Query<&mut GrassField, Added<GrassField>>| {
+                for mut field in &mut fields {
+                    field.spec.density = density;
+                }
+            },
+        );
+    let image = Image::new_target_texture(
+        WIDTH,
+        HEIGHT,
+        TextureFormat::Rgba8Unorm,
+        Some(TextureFormat::Rgba8UnormSrgb),
+    );
+    let target = app.world_mut().resource_mut::<Assets<Image>>().add(image);
+    app.finish();
+    app.cleanup();
+    // Startup spawns the example's camera: draw it into the image.
+    app.update();
+    let world = app.world_mut();
+    let cameras: Vec<Entity> = world
+        .query_filtered::<Entity, With<Camera3d>>()
+        .iter(world)
+        .collect();
+    assert_eq!(cameras.len(), 1, "the example has one camera");
+    world
+        .entity_mut(cameras[0])
+        .insert(RenderTarget::Image(target.clone().into()));
+
+    let shot: Arc<Mutex<Option<Image>>> = Arc::default();
+    for frame in 0..300 {
+        app.update();
+        if frame % 15 == 14 {
+            let slot = shot.clone();
+            app.world_mut()
+                .spawn(Screenshot::image(target.clone()))
+                .observe(move |captured: On<ScreenshotCaptured>| {
+                    *slot.lock().expect("slot") = Some(captured.image.clone());
+                });
+        }
+        let taken = shot.lock().expect("slot").take();
+        if let Some(image) = taken {
+            let data = image.data.unwrap_or_default();
+            let green = data
+                .chunks_exact(4)
+                .filter(|px| px[1] > px[0] + 10 && px[1] > px[2] + 10)
+                .count();
+            if green > 0 {
+                return green as f32 / (WIDTH * HEIGHT) as f32;
+            }
+        }
+    }
+    0.0
+}
+
+#[test]
+fn the_windowed_examples_draw_grass_offscreen() {
+    if !vulkan_driver() {
+        not_run(
+            "examples::the_windowed_examples_draw_grass_offscreen",
+            NO_DRIVER,
+        );
+        return;
+    }
+    for (name, share) in [
+        ("field", green_share(field::FieldExample, 15.0)),
+        (
+            "attachments",
+            green_share(attachments::AttachmentsExample, 100.0),
+        ),
+        (
+            "local_winds",
+            green_share(local_winds::LocalWindsExample, 15.0),
+        ),
+    ] {
+        println!("{name}: {:.1}% of the picture is grass", share * 100.0);
+        assert!(share > 0.02, "{name}: {:.2}% grass", share * 100.0);
+    }
+}
