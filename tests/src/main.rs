@@ -16,3 +16,4 @@ mod panel;
 mod plugin;
 mod presets;
 mod systems;
+mod trample;

@@ -8,10 +8,11 @@
 //! bevy_grass_wind = { git = "…", default-features = false }
 //! ```
 //!
-//! and this example builds that way too:
+//! and this example builds that way too (`-p`: in the workspace, the sandbox would turn
+//! the features back on):
 //!
 //! ```sh
-//! cargo run --example server --no-default-features
+//! cargo run --release -p bevy_grass_wind --example server --no-default-features
 //! ```
 
 use std::time::Duration;

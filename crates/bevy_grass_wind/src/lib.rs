@@ -92,6 +92,7 @@ pub mod presets;
 mod settings;
 #[cfg(feature = "render")]
 pub mod shader;
+pub mod trample;
 mod wind;
 
 pub use attachments::{BladeAttachment, BladeAttachments};

@@ -77,6 +77,7 @@ impl Plugin for GrassWindPlugin {
             .register_type::<GrassWindSettings>()
             .register_type::<Solver>()
             .insert_resource(GrassWindSchedule(self.schedule))
+            .add_plugins(crate::trample::build)
             .init_resource::<GrassClock>()
             .init_resource::<GrassWindSettings>()
             .init_resource::<WindFrame>()
@@ -93,7 +94,9 @@ impl Plugin for GrassWindPlugin {
             .add_systems(
                 self.schedule,
                 (
-                    update_wind_frame.in_set(GrassWindSystems::Winds),
+                    (update_wind_frame, crate::trample::stamp_tramplers)
+                        .chain()
+                        .in_set(GrassWindSystems::Winds),
                     (prepare_blades, update_poses)
                         .chain()
                         .in_set(GrassWindSystems::Poses),

@@ -47,6 +47,10 @@ pub struct BladePose {
     #[reflect(ignore)]
     pub(crate) solver: Solver,
     pub(crate) bend: Vec3,
+    /// Whether a trample or a cut shaped the joints: the segments then follow the joints
+    /// themselves, not one bending plane.
+    #[reflect(ignore)]
+    pub(crate) trampled: bool,
     pub(crate) time: f64,
     /// What the solvers need of the blade, cached when it changes.
     #[reflect(ignore)]
@@ -167,7 +171,9 @@ impl BladePose {
     pub fn segments(&self) -> &[Transform] {
         self.segments_made.0.store(true, Ordering::Relaxed);
         self.cold.segments.get_or_make(|out| {
-            if let Some(cache) = &self.cache {
+            if self.trampled {
+                out.extend((0..self.segment_count()).filter_map(|i| self.segment(i)));
+            } else if let Some(cache) = &self.cache {
                 let plane = cache.plane(self.bend);
                 out.extend(
                     self.joints
@@ -189,6 +195,16 @@ impl BladePose {
         let cache = self.cache.as_ref()?;
         if i >= self.segment_count() {
             return None;
+        }
+        if self.trampled {
+            // Turned from the blade's up axis onto the segment.
+            let (start, end) = (self.joints[i], self.joints[i + 1]);
+            let along = (end - start).normalize_or(cache.up);
+            return Some(Transform {
+                translation: start,
+                rotation: Quat::from_rotation_arc(cache.up, along) * self.cold.rotation,
+                scale: Vec3::ONE,
+            });
         }
         let plane = cache.plane(self.bend);
         let step = self.step(cache, &plane, i);
@@ -328,6 +344,7 @@ pub(crate) fn begin_pose(
 ) -> Option<Vec3> {
     pose.time = time;
     pose.solver = solver;
+    pose.trampled = false;
     pose.reset_segments();
     let BladePose {
         joints,
@@ -372,4 +389,48 @@ pub(crate) fn pose_blade(pose: &mut BladePose, wind: Vec3, solver: Solver, time:
         }
         _ => cache.fast.world_pose_with(cache.root, &plane, emit),
     }
+}
+
+/// One blade's pose under the wind and a trample (MODEL.md's β⃗_i): `trample` is a⃗ at its
+/// root, `share` the height share h, `flatten` λ. In `f64`, whatever the solver. A faulty
+/// blade stays straight.
+pub(crate) fn pose_trampled(
+    pose: &mut BladePose,
+    wind: Vec3,
+    trample: Vec3,
+    share: f32,
+    flatten: f32,
+    time: f64,
+) {
+    let straight = pose.cache.as_ref().is_none_or(|c| c.straight) || pose.cold.shape.is_none();
+    if straight {
+        return pose_blade(pose, wind, Solver::Reference, time);
+    }
+    let Some(wind) = begin_pose(pose, wind, Solver::Reference, time) else {
+        return;
+    };
+    let BladePose {
+        joints,
+        cache: Some(cache),
+        cold,
+        trampled,
+        ..
+    } = pose
+    else {
+        return;
+    };
+    let Some(shape) = &cold.shape else {
+        return;
+    };
+    *trampled = true;
+    grass_wind::trample::trampled_joints(
+        shape,
+        cache.root,
+        cache.up,
+        wind,
+        trample,
+        share,
+        flatten,
+        |i, end, _| joints[i + 1] = end,
+    );
 }

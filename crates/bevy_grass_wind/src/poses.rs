@@ -12,8 +12,18 @@ use grass_wind::{BendPlane, Influence};
 
 use crate::blade::Blade;
 use crate::frame::{WindFrame, prepare_blade};
-use crate::pose::{BladePose, begin_pose, pose_blade};
+use crate::pose::{BladePose, begin_pose, pose_blade, pose_trampled};
 use crate::settings::Solver;
+use crate::trample::{TrampleMap, TrampleSettings};
+
+/// The trample map as the poses of a tick read it.
+#[derive(Clone, Copy)]
+struct Trample<'a> {
+    map: &'a TrampleMap,
+    flatten: f32,
+    /// The map changed this tick: every pose is written again.
+    changed: bool,
+}
 
 /// A key for the influence coefficients shared by blades of the same curve and N.
 #[derive(PartialEq, Eq, Hash, Clone, Copy)]
@@ -56,9 +66,17 @@ pub(crate) fn prepare_blades(
 /// ([`PoseLanes`]), which gives each the bits it would get alone.
 pub(crate) fn update_poses(
     frame: Res<WindFrame>,
+    map: Option<Res<TrampleMap>>,
+    settings: Option<Res<TrampleSettings>>,
     mut blades: Query<(Entity, Ref<GlobalTransform>, &mut BladePose), With<Blade>>,
 ) {
     let frame = &*frame;
+    let trample = map.as_ref().map(|map| Trample {
+        map,
+        flatten: map.cells.params().flatten,
+        changed: map.is_changed() || settings.as_ref().is_some_and(|s| s.is_changed()),
+    });
+    let trample = trample.as_ref();
     let Ok(tables) = blades.contiguous_iter_mut() else {
         // Blade, BladePose and GlobalTransform are all table components, so their
         // query is always contiguous.
@@ -81,7 +99,7 @@ pub(crate) fn update_poses(
         let changed = ticks.changed_mut();
         let chunk = chunk_rows(entities.len(), tasks);
         if chunk >= entities.len() {
-            pose_rows(frame, &rows, 0, poses, changed);
+            pose_rows(frame, trample, &rows, 0, poses, changed);
         } else {
             pool.scope(|scope| {
                 let rows = &rows;
@@ -90,7 +108,9 @@ pub(crate) fn update_poses(
                     .zip(changed.chunks_mut(chunk))
                     .enumerate()
                 {
-                    scope.spawn(async move { pose_rows(frame, rows, k * chunk, poses, changed) });
+                    scope.spawn(async move {
+                        pose_rows(frame, trample, rows, k * chunk, poses, changed)
+                    });
                 }
             });
         }
@@ -144,6 +164,7 @@ enum Next {
 /// [`LANES`] rows by the lanes kernel, a group of the same coefficients at a time.
 fn pose_rows(
     frame: &WindFrame,
+    trample: Option<&Trample>,
     rows: &Rows,
     first: usize,
     poses: &mut [BladePose],
@@ -162,7 +183,14 @@ fn pose_rows(
         for (j, (pose, changed)) in window.iter_mut().zip(changed.iter_mut()).enumerate() {
             let r = base + j;
             let moved = rows.moved[r].is_newer_than(rows.last_run, rows.this_run);
-            match prepare_row(rows.entities[r], &rows.transforms[r], moved, pose, frame) {
+            match prepare_row(
+                rows.entities[r],
+                &rows.transforms[r],
+                moved,
+                pose,
+                frame,
+                trample,
+            ) {
                 Next::Skip => continue,
                 Next::Written => {}
                 Next::Lane(wind) => {
@@ -235,10 +263,14 @@ fn prepare_row(
     transform_changed: bool,
     pose: &mut BladePose,
     frame: &WindFrame,
+    trample: Option<&Trample>,
 ) -> Next {
     let moved = transform_changed || pose.generation == 0;
+    let retrample = trample.is_some_and(|t| t.changed);
     // Nothing changed, or the transform is still not finite (marked u64::MAX).
-    if !moved && (pose.generation == frame.generation || pose.generation == u64::MAX) {
+    if !moved
+        && (pose.generation == u64::MAX || (pose.generation == frame.generation && !retrample))
+    {
         return Next::Skip;
     }
     if moved {
@@ -271,6 +303,16 @@ fn prepare_row(
     let wind = frame
         .uniform
         .unwrap_or_else(|| frame.winds.vector_at(root, frame.time));
+    if let Some(trample) = trample
+        && !trample.map.is_empty()
+    {
+        let a = trample.map.cells.trample_at(root, frame.time);
+        let share = trample.map.cells.height_share_at(root, frame.time);
+        if a != Vec3::ZERO || share != 1.0 {
+            pose_trampled(pose, wind, a, share, trample.flatten, frame.time);
+            return Next::Written;
+        }
+    }
     match frame.solver {
         Solver::Fast => Next::Lane(wind),
         Solver::Reference => {

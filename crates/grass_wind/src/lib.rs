@@ -12,6 +12,8 @@
 //! - [`gpu`]: the winds of a frame and a field's blades packed for a shader that runs
 //!   the fast solver.
 //! - [`scatter`]: fields of blades filled from a seed, in chunks, for the GPU.
+//! - [`trample`]: trampling and cutting, a map of ground cells that remembers what
+//!   walked through the grass, and the bend of a trampled blade.
 //! - [`batch`]: the fast solver (`f32`, a polynomial sine and cosine with a stated
 //!   error bound), held to the reference by tests.
 //!
@@ -52,6 +54,7 @@ pub mod field;
 pub mod gpu;
 pub mod pose;
 pub mod scatter;
+pub mod trample;
 pub mod wind;
 
 pub use blade::{BladeShape, Influence};

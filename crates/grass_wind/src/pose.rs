@@ -5,7 +5,9 @@
 //! plane across the blade's up axis, so a blade on a slope bends in its own frame) and
 //! model y along the blade's up axis, from its root.
 
-use glam::{DVec2, Quat, Vec2, Vec3};
+use core::f64::consts::FRAC_PI_2;
+
+use glam::{DVec2, DVec3, Quat, Vec2, Vec3};
 
 use crate::blade::BladeShape;
 
@@ -147,6 +149,55 @@ impl BladeShape {
                 Vec2::new(sin as f32, cos as f32),
             );
         }
+    }
+}
+
+/// A blade's joints under the wind and a trample, MODEL.md's β⃗_i, in `f64`: segment i
+/// bends by (π/2) · [(1 − a) · k · Influence(S_i) · min(‖w⃗⊥‖, 1) · ŵ⊥ + a · λ · â⊥], at
+/// α_i = min(‖β⃗_i‖, π/2) toward β⃗_i's direction, with segments of length H · h / N.
+///
+/// `up` is the blade's unit up axis, `wind` the wind vector it feels, `trample` a⃗ at
+/// its root, `share` the height share h and `flatten` λ. `emit(i, joint, direction)`
+/// gets segment `i`'s end joint and its unit direction.
+#[allow(clippy::too_many_arguments)]
+pub fn trampled_joints(
+    shape: &BladeShape,
+    root: Vec3,
+    up: Vec3,
+    wind: Vec3,
+    trample: Vec3,
+    share: f32,
+    flatten: f32,
+    mut emit: impl FnMut(usize, Vec3, Vec3),
+) {
+    let up = up.as_dvec3();
+    let across = |v: DVec3| v - up * v.dot(up);
+    let (w, a) = (across(wind.as_dvec3()), across(trample.as_dvec3()));
+    let unit = |v: DVec3| {
+        let l = v.length();
+        if l > 0.0 {
+            (v / l, l)
+        } else {
+            (DVec3::ZERO, 0.0)
+        }
+    };
+    let (w_dir, w_len) = unit(w);
+    let (a_dir, a_len) = unit(a);
+    let (b, a) = (w_len.min(1.0), a_len.min(1.0));
+    let n = shape.segments();
+    let length = f64::from(shape.height()) * f64::from(share) / f64::from(n);
+    let k = f64::from(shape.stiffness());
+    let lambda = f64::from(flatten);
+    let mut joint = root.as_dvec3();
+    for i in 1..=n {
+        let s = f64::from(i) / f64::from(n);
+        let beta = (w_dir * ((1.0 - a) * k * shape.influence().eval(s) * b) + a_dir * (a * lambda))
+            * FRAC_PI_2;
+        let (g, magnitude) = unit(beta);
+        let alpha = magnitude.min(FRAC_PI_2);
+        let direction = g * alpha.sin() + up * alpha.cos();
+        joint += direction * length;
+        emit(i as usize - 1, joint.as_vec3(), direction.as_vec3());
     }
 }
 

@@ -253,3 +253,213 @@ pub fn joints_3d(
         .map(|(x, y)| add(root, add(scale(dir, x), scale(up, y))))
         .collect()
 }
+
+/// A cell of [`TrampleOracle`]: (p, e, τ, κ, τ_c); κ = 1 when never cut.
+pub type OracleCell = (f64, [f64; 2], f64, f64, f64);
+
+/// MODEL.md's "Interaction: trampling and cutting", from its formulas: square cells of
+/// side `h`, recovery `t_r`, regrowth `t_g`, kept in a sorted map.
+#[derive(Clone, Debug)]
+pub struct TrampleOracle {
+    /// The cell side h.
+    pub h: f64,
+    /// The recovery time T_r.
+    pub t_r: f64,
+    /// The regrowth time T_g.
+    pub t_g: f64,
+    /// Cell (i, k) → (p, e, τ, κ, τ_c); κ = 1 when never cut.
+    pub cells: std::collections::BTreeMap<(i64, i64), OracleCell>,
+}
+
+fn smooth01(x: f64) -> f64 {
+    let u = x.clamp(0.0, 1.0);
+    u * u * (3.0 - 2.0 * u)
+}
+
+impl TrampleOracle {
+    /// An empty map.
+    pub fn new(h: f64, t_r: f64, t_g: f64) -> Self {
+        Self {
+            h,
+            t_r,
+            t_g,
+            cells: Default::default(),
+        }
+    }
+
+    /// R(Δ) for the period `period`.
+    pub fn recovery(delta: f64, period: f64) -> f64 {
+        if delta <= 0.0 {
+            1.0
+        } else {
+            1.0 - smooth01(delta / period)
+        }
+    }
+
+    fn trample_of(&self, cell: &OracleCell, t: f64) -> f64 {
+        cell.0 * Self::recovery(t - cell.2, self.t_r)
+    }
+
+    fn share_of(&self, cell: &OracleCell, t: f64) -> f64 {
+        1.0 - (1.0 - cell.3) * Self::recovery(t - cell.4, self.t_g)
+    }
+
+    /// Every cell whose centre lies within `rho` of the segment `c0`–`c1`: its key, δ
+    /// and the unit vector from the nearest point to the centre.
+    fn swept(&self, c0: [f64; 2], c1: [f64; 2], rho: f64) -> Vec<((i64, i64), f64, [f64; 2])> {
+        let mut out = Vec::new();
+        let m = [c1[0] - c0[0], c1[1] - c0[1]];
+        let mm = m[0] * m[0] + m[1] * m[1];
+        let lo = [c0[0].min(c1[0]) - rho, c0[1].min(c1[1]) - rho];
+        let hi = [c0[0].max(c1[0]) + rho, c0[1].max(c1[1]) + rho];
+        let (i0, i1) = (
+            (lo[0] / self.h).floor() as i64 - 1,
+            (hi[0] / self.h).ceil() as i64 + 1,
+        );
+        let (k0, k1) = (
+            (lo[1] / self.h).floor() as i64 - 1,
+            (hi[1] / self.h).ceil() as i64 + 1,
+        );
+        for i in i0..=i1 {
+            for k in k0..=k1 {
+                let c = [(i as f64 + 0.5) * self.h, (k as f64 + 0.5) * self.h];
+                let s = if mm > 0.0 {
+                    (((c[0] - c0[0]) * m[0] + (c[1] - c0[1]) * m[1]) / mm).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                let near = [c0[0] + m[0] * s, c0[1] + m[1] * s];
+                let d = [c[0] - near[0], c[1] - near[1]];
+                let delta = (d[0] * d[0] + d[1] * d[1]).sqrt();
+                let e = if delta > 0.0 {
+                    [d[0] / delta, d[1] / delta]
+                } else if mm > 0.0 {
+                    [m[0] / mm.sqrt(), m[1] / mm.sqrt()]
+                } else {
+                    [1.0, 0.0]
+                };
+                out.push(((i, k), delta, e));
+            }
+        }
+        out
+    }
+
+    /// A trampler of radius ρ and strength q from `c0` to `c1` (X, Z) at `t`.
+    pub fn stamp(&mut self, c0: [f64; 2], c1: [f64; 2], rho: f64, q: f64, t: f64) {
+        for (key, delta, e) in self.swept(c0, c1, rho) {
+            let f = q * (1.0 - smooth01(delta / rho));
+            let cell = self
+                .cells
+                .get(&key)
+                .copied()
+                .unwrap_or((0.0, [1.0, 0.0], 0.0, 1.0, 0.0));
+            if f > self.trample_of(&cell, t) {
+                self.cells.insert(key, (f, e, t, cell.3, cell.4));
+            }
+        }
+    }
+
+    /// A cutter of radius ρ and keep share κ from `c0` to `c1` at `t`.
+    pub fn cut(&mut self, c0: [f64; 2], c1: [f64; 2], rho: f64, kappa: f64, t: f64) {
+        for (key, delta, _) in self.swept(c0, c1, rho) {
+            if delta >= rho {
+                continue;
+            }
+            let cell = self
+                .cells
+                .get(&key)
+                .copied()
+                .unwrap_or((0.0, [1.0, 0.0], 0.0, 1.0, 0.0));
+            if kappa < self.share_of(&cell, t) {
+                self.cells.insert(key, (cell.0, cell.1, cell.2, kappa, t));
+            }
+        }
+    }
+
+    /// The four cells around ground point `r` (X, Z) with their bilinear weights.
+    fn around(&self, r: [f64; 2]) -> [((i64, i64), f64); 4] {
+        let (u, v) = (r[0] / self.h - 0.5, r[1] / self.h - 0.5);
+        let (i, k) = (u.floor(), v.floor());
+        let (fx, fz) = (u - i, v - k);
+        let (i, k) = (i as i64, k as i64);
+        [
+            ((i, k), (1.0 - fx) * (1.0 - fz)),
+            ((i + 1, k), fx * (1.0 - fz)),
+            ((i, k + 1), (1.0 - fx) * fz),
+            ((i + 1, k + 1), fx * fz),
+        ]
+    }
+
+    /// a⃗(r, t), (X, Z).
+    pub fn trample(&self, r: [f64; 2], t: f64) -> [f64; 2] {
+        let mut a = [0.0, 0.0];
+        for (key, w) in self.around(r) {
+            if let Some(cell) = self.cells.get(&key) {
+                let tr = self.trample_of(cell, t);
+                a[0] += w * tr * cell.1[0];
+                a[1] += w * tr * cell.1[1];
+            }
+        }
+        a
+    }
+
+    /// h(r, t).
+    pub fn height_share(&self, r: [f64; 2], t: f64) -> f64 {
+        self.around(r)
+            .iter()
+            .map(|(key, w)| w * self.cells.get(key).map_or(1.0, |c| self.share_of(c, t)))
+            .sum()
+    }
+}
+
+/// World joints of a trampled blade (MODEL.md's β⃗_i): rooted at `root` with unit up axis
+/// `up`, height `h` · `share`, `n` segments, influence `inf`, stiffness `k`, under the
+/// wind vector `w` and the trample vector `a` (both horizontal), flatten `lambda`.
+#[allow(clippy::too_many_arguments)]
+pub fn trampled_joints_3d(
+    root: V3,
+    up: V3,
+    h: f64,
+    n: u32,
+    inf: &dyn Fn(f64) -> f64,
+    k: f64,
+    w: V3,
+    a: V3,
+    share: f64,
+    lambda: f64,
+) -> Vec<V3> {
+    let across = |v: V3| sub(v, scale(up, dot(v, up)));
+    let unit = |v: V3| {
+        let l = length(v);
+        if l > 0.0 {
+            (scale(v, 1.0 / l), l)
+        } else {
+            ([0.0; 3], 0.0)
+        }
+    };
+    let (w_hat, w_len) = unit(across(w));
+    let (a_hat, a_len) = unit(across(a));
+    let a_mag = a_len.min(1.0);
+    let l = h * share / f64::from(n);
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let mut joint = root;
+    let mut out = vec![root];
+    for i in 1..=n {
+        let s = f64::from(i) / f64::from(n);
+        let beta = scale(
+            add(
+                scale(w_hat, (1.0 - a_mag) * k * inf(s) * w_len.min(1.0)),
+                scale(a_hat, a_mag * lambda),
+            ),
+            half_pi,
+        );
+        let (g, m) = unit(beta);
+        let alpha = m.min(half_pi);
+        joint = add(
+            joint,
+            scale(add(scale(g, alpha.sin()), scale(up, alpha.cos())), l),
+        );
+        out.push(joint);
+    }
+    out
+}
