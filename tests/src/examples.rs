@@ -1,7 +1,8 @@
 //! The crate's examples, run: each example file is compiled into this binary as a
 //! module, so the code a user copies is the code tested. The headless ones run to their
 //! end and are held to the oracle; the windowed ones render offscreen on the Vulkan
-//! driver for a few frames and must show grass.
+//! driver for a few frames and must show grass, and the `trample` example's walker
+//! must leave a trail.
 
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -40,6 +41,10 @@ mod attachments;
 #[allow(dead_code)]
 #[path = "../../crates/bevy_grass_wind/examples/local_winds.rs"]
 mod local_winds;
+
+#[allow(dead_code)]
+#[path = "../../crates/bevy_grass_wind/examples/trample.rs"]
+mod trample;
 
 /// Updates until the app asks to exit; the seconds of `Time` it ran.
 fn run_to_exit(app: &mut App, most: u32) -> f64 {
@@ -262,8 +267,56 @@ fn the_windowed_examples_draw_grass_offscreen() {
             "local_winds",
             green_share(local_winds::LocalWindsExample, 15.0),
         ),
+        ("trample", green_share(trample::TrampleExample, 15.0)),
     ] {
         println!("{name}: {:.1}% of the picture is grass", share * 100.0);
         assert!(share > 0.02, "{name}: {:.2}% grass", share * 100.0);
     }
+}
+
+#[test]
+fn the_trample_examples_walker_lays_the_grass_it_crossed() {
+    crate::common::init_pools();
+    let mut app = App::new();
+    app.add_plugins(
+        windowless_plugins().set(bevy::render::RenderPlugin {
+            render_creation: bevy::render::settings::WgpuSettings {
+                backends: None,
+                ..default()
+            }
+            .into(),
+            ..default()
+        }),
+    )
+    .add_plugins(trample::TrampleExample)
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
+        16,
+    )));
+    app.finish();
+    app.cleanup();
+    for _ in 0..120 {
+        app.update();
+    }
+    let world = app.world_mut();
+    assert!(
+        !world
+            .resource::<bevy_grass_wind::trample::TrampleMap>()
+            .is_empty()
+    );
+    let (mut laid, mut laid_far) = (0, 0);
+    for (blade, pose) in world.query::<(&Blade, &BladePose)>().iter(world) {
+        let (root, tip) = (pose.joints()[0], pose.tip().expect("a tip"));
+        let lean = Vec2::new(tip.x - root.x, tip.z - root.z).length() / blade.height;
+        // The wind alone (strength 0.4) leans a tip by at most about 0.35 H.
+        if lean > 0.45 {
+            laid += 1;
+            // Only along the circle it walked.
+            let off_path = (Vec2::new(root.x, root.z).length() - trample::CIRCLE).abs();
+            if off_path > 0.6 {
+                laid_far += 1;
+            }
+        }
+    }
+    assert!(laid > 20, "{laid} blades laid down");
+    assert_eq!(laid_far, 0, "{laid_far} blades laid away from the path");
 }

@@ -73,7 +73,9 @@
 //!
 //! [`Blade`] and [`Wind`] are what a game spawns; [`BladePose`] is what the plugin
 //! writes; [`WindFrame`] answers gameplay's questions; [`BladeAttachment`] follows a
-//! blade. Each lives in a module of its own, re-exported here.
+//! blade. Each lives in a module of its own, re-exported here. [`trample`] (part of
+//! [`GrassWindPlugin`]) lets tramplers and cutters flatten and cut the grass, with a
+//! map that gameplay can ask.
 
 mod attachments;
 mod blade;
