@@ -1,9 +1,11 @@
 //! The fan at the field's edge (a local wind in a box, F to switch it), the gusts fired
 //! with G (radial local winds that grow and fade), and the walker: a radial wind at the
-//! camera's focus that parts the grass around it.
+//! camera's focus that parts the grass around it, and a trampler that leaves a trail
+//! (in the CPU blades; the GPU meadow does not read the trample map yet); M held mows.
 
 use bevy::prelude::*;
 use bevy_grass_wind::prelude::*;
+use bevy_grass_wind::trample::{GrassCutter, GrassTrampler};
 
 use crate::camera::{OrbitCamera, keyboard_is_free};
 use crate::scene::{Sandbox, field_half_extent};
@@ -17,7 +19,7 @@ impl Plugin for GustsPlugin {
             .add_systems(
                 Update,
                 (
-                    (toggle_fan, fire_gusts).run_if(keyboard_is_free),
+                    (toggle_fan, fire_gusts, mow).run_if(keyboard_is_free),
                     grow_gusts,
                     spin_fan,
                     follow_walker,
@@ -47,8 +49,30 @@ fn setup_walker(mut commands: Commands, orbit: Res<OrbitCamera>) {
         Walker,
         Name::new("walker"),
         Wind::steady(0.9).with_region(WindRegion::sphere(0.9, 0.5).radial()),
+        GrassTrampler {
+            radius: 0.35,
+            strength: 1.0,
+        },
         Transform::from_translation(orbit.focus.with_y(0.0)),
     ));
+}
+
+/// M held: the walker mows the grass to a fifth of its height.
+fn mow(
+    keys: Res<ButtonInput<KeyCode>>,
+    mut commands: Commands,
+    walkers: Query<Entity, With<Walker>>,
+) {
+    for walker in &walkers {
+        if keys.just_pressed(KeyCode::KeyM) {
+            commands.entity(walker).insert(GrassCutter {
+                radius: 0.35,
+                keep: 0.2,
+            });
+        } else if keys.just_released(KeyCode::KeyM) {
+            commands.entity(walker).remove::<GrassCutter>();
+        }
+    }
 }
 
 fn follow_walker(orbit: Res<OrbitCamera>, mut walkers: Query<&mut Transform, With<Walker>>) {

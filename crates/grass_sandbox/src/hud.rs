@@ -8,7 +8,7 @@ use bevy_grass_wind::WindFrame;
 use crate::camera::{MainCamera, keyboard_is_free};
 use crate::scene::Sandbox;
 
-const HELP: &str = "drag: orbit | wheel: zoom | WASD: move | G: gust | F: fan on/off | P: pause | [ ]: slower/faster | Esc: quit";
+const HELP: &str = "drag: orbit | wheel: zoom | WASD: move | G: gust | F: fan on/off | M (held): mow | P: pause | [ ]: slower/faster | Esc: quit";
 
 /// The text over the scene and the keys for time.
 pub struct HudPlugin;
