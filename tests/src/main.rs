@@ -13,6 +13,7 @@ mod inspector;
 mod meshes;
 mod oracle_cases;
 mod panel;
+mod panel_trample;
 mod plugin;
 mod presets;
 mod systems;

@@ -16,8 +16,8 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::{NodeT, Queryable};
 
 /// What the harness draws: a headless app and the panel's state.
-struct Panel {
-    app: App,
+pub(crate) struct Panel {
+    pub(crate) app: App,
     state: InspectorState,
 }
 
@@ -37,7 +37,7 @@ fn presets_copy(tag: &str) -> PathBuf {
 }
 
 /// A headless app with one global wind and a few blades, and the panel over it.
-fn harness(tag: &str) -> (Harness<'static, Panel>, PathBuf) {
+pub(crate) fn harness(tag: &str) -> (Harness<'static, Panel>, PathBuf) {
     let mut app = headless_app(1.0 / 60.0, GrassWindPlugin::default());
     app.init_resource::<PickedBlade>()
         .init_resource::<PluginTiming>();
@@ -69,7 +69,7 @@ fn wind(h: &Harness<'_, Panel>) -> WindModel {
 }
 
 /// Sets a slider (found by its label) to `value` as assistive technology does.
-fn set_slider(h: &mut Harness<'_, Panel>, label: &str, value: f64) {
+pub(crate) fn set_slider(h: &mut Harness<'_, Panel>, label: &str, value: f64) {
     let (target_node, target_tree) = h
         .get_by_role_and_label(accesskit::Role::Slider, label)
         .accesskit_node()
@@ -85,17 +85,17 @@ fn set_slider(h: &mut Harness<'_, Panel>, label: &str, value: f64) {
     h.run();
 }
 
-fn open(h: &mut Harness<'_, Panel>, header: &str) {
+pub(crate) fn open(h: &mut Harness<'_, Panel>, header: &str) {
     h.get_by_label(header).click();
     h.run();
 }
 
-fn undo(h: &mut Harness<'_, Panel>) {
+pub(crate) fn undo(h: &mut Harness<'_, Panel>) {
     h.key_press_modifiers(egui::Modifiers::COMMAND, egui::Key::Z);
     h.run();
 }
 
-fn redo(h: &mut Harness<'_, Panel>) {
+pub(crate) fn redo(h: &mut Harness<'_, Panel>) {
     h.key_press_modifiers(
         egui::Modifiers::COMMAND | egui::Modifiers::SHIFT,
         egui::Key::Z,
@@ -340,7 +340,7 @@ pub(crate) fn box_beside<S>(h: &Harness<'_, S>, beside: egui::Rect, what: &str) 
 }
 
 /// The value box beside the slider labelled `label`.
-fn slider_box(h: &Harness<'_, Panel>, label: &str) -> BoxId {
+pub(crate) fn slider_box(h: &Harness<'_, Panel>, label: &str) -> BoxId {
     let rail = h
         .get_by_role_and_label(accesskit::Role::Slider, label)
         .rect();

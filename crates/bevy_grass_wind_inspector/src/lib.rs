@@ -24,6 +24,7 @@
 //! | Blades | height, segments, influence curve and p, stiffness: for every blade, the picked blade's field, or the picked blade (click a blade in the scene) |
 //! | Time | pause, speed, a slider that scrubs the wind's time, one step |
 //! | Plots | ω(t) over the last seconds with each layer's term, Influence(S), the picked blade in its bending plane |
+//! | Trample | the trample map's cell size, recovery, flatten and regrowth, a plot of R(Δ), the cells in use, clear |
 //! | Stats | blades, segments, the plugin's time per tick, segments per second, frame time |
 //! | Presets | the files of the presets folder: load, save as, revert; copy the winds and blade settings as Rust ([`rust_code`]) or as preset RON ([`ron_text`]) |
 //!
@@ -227,6 +228,7 @@ pub fn panel_ui(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorState
     egui::CollapsingHeader::new("Plots")
         .default_open(true)
         .show(ui, |ui| sections::plots::show(ui, world, state));
+    egui::CollapsingHeader::new("Trample").show(ui, |ui| sections::trample::show(ui, world));
     egui::CollapsingHeader::new("Stats").show(ui, |ui| sections::stats::show(ui, world));
     egui::CollapsingHeader::new("Presets").show(ui, |ui| sections::presets::show(ui, world, state));
     let after = Snapshot::take(world, &state.blade);

@@ -1,9 +1,11 @@
 //! Undo and redo of the panel's edits: each step is what the panel's values were before
-//! an edit (every wind, the clock, pause and speed, the Blades section's values, and,
+//! an edit (every wind, the clock, pause and speed, the trample settings, the Blades
+//! section's values, and,
 //! when the edit changed blades, every blade). A slider dragged over many frames is one
 //! step: a step closes when no pointer button is held.
 
 use bevy::prelude::*;
+use bevy_grass_wind::trample::TrampleSettings;
 use bevy_grass_wind::{Blade, GrassClock, Wind, WindModel};
 
 /// What an undo step puts back.
@@ -19,6 +21,8 @@ pub struct Snapshot {
     pub clock: Option<GrassClock>,
     /// Whether the virtual clock was paused, and its speed.
     pub time: Option<(bool, f64)>,
+    /// The trample map's settings.
+    pub trample: Option<TrampleSettings>,
 }
 
 impl Snapshot {
@@ -37,6 +41,7 @@ impl Snapshot {
             time: world
                 .get_resource::<Time<Virtual>>()
                 .map(|t| (t.is_paused(), t.relative_speed_f64())),
+            trample: world.get_resource::<TrampleSettings>().copied(),
         }
     }
 
@@ -45,6 +50,7 @@ impl Snapshot {
             && self.panel_blade == other.panel_blade
             && self.clock == other.clock
             && self.time == other.time
+            && self.trample == other.trample
     }
 
     /// Puts the values back: winds by entity (a global wind spawned since is despawned,
@@ -85,6 +91,11 @@ impl Snapshot {
                 time.unpause();
             }
             time.set_relative_speed_f64(speed);
+        }
+        if let Some(settings) = self.trample
+            && world.get_resource::<TrampleSettings>() != Some(&settings)
+        {
+            world.insert_resource(settings);
         }
         *panel_blade = self.panel_blade.clone();
         if let Some(blades) = &self.blades {

@@ -6,4 +6,5 @@ pub(crate) mod plots;
 pub(crate) mod presets;
 pub(crate) mod stats;
 pub(crate) mod time;
+pub(crate) mod trample;
 pub(crate) mod wind;
