@@ -94,6 +94,14 @@ fn model_md_walk_gives_its_vectors_and_its_blade() {
             "joint {got} against {want}"
         );
     }
+    // Gameplay's question gives the same pose.
+    let asked = app.world().resource::<TrampleMap>().pose_at(
+        app.world().resource::<WindFrame>(),
+        &Blade::new(1.0, 4),
+        &GlobalTransform::from(Transform::from_xyz(1.0, 0.0, 0.1)),
+        1.0,
+    );
+    assert_eq!(asked.joints(), pose.joints(), "TrampleMap::pose_at");
     // Segments follow the joints: each starts at its joint, its +Y along the segment.
     for (i, segment) in pose.segments().iter().enumerate() {
         let along = (pose.joints()[i + 1] - pose.joints()[i]).normalize();

@@ -62,7 +62,21 @@ impl WindFrame {
     }
 
     /// The pose `blade` at `transform` would have at `time`, as the systems compute it.
+    ///
+    /// Without trampling: [`TrampleMap::pose_at`](crate::trample::TrampleMap::pose_at)
+    /// adds it.
     pub fn pose_at(&self, blade: &Blade, transform: &GlobalTransform, time: f64) -> BladePose {
+        self.pose_with(blade, transform, time, None)
+    }
+
+    /// [`pose_at`](Self::pose_at), trampled by `map` (with its flatten λ) when given.
+    pub(crate) fn pose_with(
+        &self,
+        blade: &Blade,
+        transform: &GlobalTransform,
+        time: f64,
+        map: Option<&grass_wind::trample::TrampleCells>,
+    ) -> BladePose {
         let mut pose = BladePose::default();
         prepare_blade(blade, &mut pose, |i, n| influence_coefficients(i, n).into());
         let (_, rotation, root) = transform.to_scale_rotation_translation();
@@ -76,6 +90,13 @@ impl WindFrame {
         pose.cold.rotation = rotation;
         pose.joints = vec![root];
         let wind = self.winds.vector_at(root, time);
+        if let Some(map) = map {
+            let (a, share) = (map.trample_at(root, time), map.height_share_at(root, time));
+            if a != Vec3::ZERO || share != 1.0 {
+                crate::pose::pose_trampled(&mut pose, wind, a, share, map.params().flatten, time);
+                return pose;
+            }
+        }
         pose_blade(&mut pose, wind, self.solver, time);
         pose
     }

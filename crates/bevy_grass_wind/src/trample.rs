@@ -186,6 +186,19 @@ impl TrampleMap {
         self.time
     }
 
+    /// The pose `blade` at `transform` would have at `time` under the winds of `frame`
+    /// and this map, as the systems compute it: [`WindFrame::pose_at`] with the trample
+    /// and the cut.
+    pub fn pose_at(
+        &self,
+        frame: &WindFrame,
+        blade: &crate::Blade,
+        transform: &GlobalTransform,
+        time: f64,
+    ) -> crate::BladePose {
+        frame.pose_with(blade, transform, time, Some(&self.cells))
+    }
+
     /// The map itself: its cells and settings.
     pub fn cells(&self) -> &TrampleCells {
         &self.cells
