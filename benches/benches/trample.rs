@@ -1,6 +1,7 @@
 //! Trampling: a tick of 1,000 tramplers of radius 0.5 m (the map alone, and a whole
 //! `App::update` with them as entities), and the cost of posing trampled blades against
-//! untrampled ones in a full update of 10k blades of 8 segments.
+//! untrampled ones in a full update of 10k blades of 8 segments: no map, a map whose
+//! cells lie away from the blades, and every blade trampled.
 
 use std::hint::black_box;
 
@@ -8,7 +9,7 @@ use bevy::prelude::*;
 use bevy_grass_wind::Solver;
 use bevy_grass_wind::grass_wind::trample::{TrampleCells, TrampleParams};
 use bevy_grass_wind::headless::{GridOptions, grid_app};
-use bevy_grass_wind::trample::GrassTrampler;
+use bevy_grass_wind::trample::{GrassTrampler, TrampleSettings};
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 
 /// Where trampler `i` is at tick `n`: spread over 100 m × 100 m, walking at 1.2 m/s.
@@ -86,15 +87,25 @@ fn poses(c: &mut Criterion) {
                 ..GridOptions::default()
             });
             if let Some(at) = trampler {
-                // Stamped anew each tick (it stands still, so it stamps its disc): the
-                // map stays as it is and every tick poses every blade again.
-                app.world_mut().spawn((
-                    GrassTrampler {
-                        radius: 9.0,
-                        strength: 0.8,
-                    },
-                    Transform::from_translation(at),
-                ));
+                // One stamp, which does not recover for the length of the bench, so
+                // what is measured is the poses (every blade is posed again each tick
+                // while the map holds cells), not the stamping.
+                app.insert_resource(TrampleSettings {
+                    recovery: 1e9,
+                    ..TrampleSettings::default()
+                });
+                let stamp = app
+                    .world_mut()
+                    .spawn((
+                        GrassTrampler {
+                            radius: 9.0,
+                            strength: 0.8,
+                        },
+                        Transform::from_translation(at),
+                    ))
+                    .id();
+                app.update();
+                app.world_mut().despawn(stamp);
             }
             app.update();
             group.bench_function(BenchmarkId::new(name, solver_name), |b| {

@@ -210,6 +210,8 @@ pub struct StampReport {
 pub struct TrampleCells {
     params: TrampleParams,
     cells: Cells,
+    /// The lowest and highest (i, k) of any stored cell: a point outside needs no lookup.
+    bounds: Option<((i32, i32), (i32, i32))>,
 }
 
 impl TrampleCells {
@@ -222,6 +224,7 @@ impl TrampleCells {
         Ok(Self {
             params,
             cells: Cells::default(),
+            bounds: None,
         })
     }
 
@@ -238,7 +241,7 @@ impl TrampleCells {
     pub fn set_params(&mut self, params: TrampleParams) -> Result<(), ModelError> {
         params.validate()?;
         if params.cell_size != self.params.cell_size {
-            self.cells.clear();
+            self.clear();
         }
         self.params = params;
         Ok(())
@@ -257,6 +260,15 @@ impl TrampleCells {
     /// Forgets every cell.
     pub fn clear(&mut self) {
         self.cells.clear();
+        self.bounds = None;
+    }
+
+    /// Widens the bounds to hold cell `key`.
+    fn cover(&mut self, (i, k): (i32, i32)) {
+        self.bounds = Some(match self.bounds {
+            None => ((i, k), (i, k)),
+            Some(((i0, k0), (i1, k1))) => ((i0.min(i), k0.min(k)), (i1.max(i), k1.max(k))),
+        });
     }
 
     /// The cell (i, k), if stored.
@@ -282,6 +294,7 @@ impl TrampleCells {
                 && cell.cut.is_finite();
             if valid {
                 self.cells.insert(key, cell);
+                self.cover(key);
             }
         }
     }
@@ -291,7 +304,15 @@ impl TrampleCells {
         let before = self.cells.len();
         let params = self.params;
         self.cells.retain(|_, cell| !cell.recovered(t, &params));
-        before - self.cells.len()
+        let freed = before - self.cells.len();
+        if freed > 0 {
+            let keys: Vec<_> = self.cells.keys().copied().collect();
+            self.bounds = None;
+            for key in keys {
+                self.cover(key);
+            }
+        }
+        freed
     }
 
     /// The cells a swept disc from `from` to `to` (ground X, Z) of `radius` covers, with
@@ -378,6 +399,7 @@ impl TrampleCells {
         for (key, f, e) in stamps {
             let current = self.cells.get(&key).map_or(0.0, |c| c.trample(t, &params));
             if f > current {
+                self.cover(key);
                 let cell = self.cells.entry(key).or_default();
                 cell.depth = f;
                 cell.direction = e;
@@ -410,6 +432,7 @@ impl TrampleCells {
                 .get(&key)
                 .map_or(1.0, |c| c.height_share(t, &params));
             if f64::from(keep) < current {
+                self.cover(key);
                 let cell = self.cells.entry(key).or_default();
                 cell.keep = keep;
                 cell.cut = t;
@@ -418,32 +441,40 @@ impl TrampleCells {
         report
     }
 
-    /// The four cells around ground point `r` and their bilinear weights.
+    /// The four cells around ground point `r` and their bilinear weights; `None` when
+    /// none of them is stored (outside the bounds, or an empty map).
     #[inline]
-    fn around(&self, r: Vec3) -> [((i32, i32), f64); 4] {
+    fn around(&self, r: Vec3) -> Option<[((i32, i32), f64); 4]> {
+        let ((i_lo, k_lo), (i_hi, k_hi)) = self.bounds?;
+        if !r.is_finite() {
+            return None;
+        }
         let h = f64::from(self.params.cell_size);
         let u = f64::from(r.x) / h - 0.5;
         let v = f64::from(r.z) / h - 0.5;
         let (i, k) = (u.floor(), v.floor());
         let (fx, fz) = (u - i, v - k);
         let (i, k) = (i.clamp(-2e9, 2e9) as i32, k.clamp(-2e9, 2e9) as i32);
-        [
+        if i.saturating_add(1) < i_lo || i > i_hi || k.saturating_add(1) < k_lo || k > k_hi {
+            return None;
+        }
+        Some([
             ((i, k), (1.0 - fx) * (1.0 - fz)),
             ((i.saturating_add(1), k), fx * (1.0 - fz)),
             ((i, k.saturating_add(1)), (1.0 - fx) * fz),
             ((i.saturating_add(1), k.saturating_add(1)), fx * fz),
-        ]
+        ])
     }
 
     /// a⃗(r, t): the bilinear interpolation of T(t) · e over the four cell centres around
     /// the ground point `r`, as a horizontal world vector (X, 0, Z); its length may
     /// exceed 1 only by rounding (a = min(‖a⃗‖, 1)).
     pub fn trample_at(&self, r: Vec3, t: f64) -> Vec3 {
-        if self.cells.is_empty() || !r.is_finite() {
+        let Some(around) = self.around(r) else {
             return Vec3::ZERO;
-        }
+        };
         let mut sum = glam::DVec2::ZERO;
-        for (key, weight) in self.around(r) {
+        for (key, weight) in around {
             if let Some(cell) = self.cells.get(&key) {
                 sum += cell.direction.as_dvec2() * (cell.trample(t, &self.params) * weight);
             }
@@ -453,11 +484,11 @@ impl TrampleCells {
 
     /// h(r, t): the height share, bilinear over the four cells around `r` (1: uncut).
     pub fn height_share_at(&self, r: Vec3, t: f64) -> f32 {
-        if self.cells.is_empty() || !r.is_finite() {
+        let Some(around) = self.around(r) else {
             return 1.0;
-        }
+        };
         let mut sum = 0.0;
-        for (key, weight) in self.around(r) {
+        for (key, weight) in around {
             let share = self
                 .cells
                 .get(&key)
