@@ -4,13 +4,11 @@
 //! driver for a few frames and must show grass, and the `trample` example's walker
 //! must leave a trail.
 
-use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use bevy::camera::RenderTarget;
 use bevy::prelude::*;
 use bevy::render::render_resource::TextureFormat;
-use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
 use bevy::time::TimeUpdateStrategy;
 use bevy_grass_wind::field::GrassField;
 use bevy_grass_wind::prelude::*;
@@ -222,30 +220,14 @@ fn green_share(example: impl Plugin, density: f32) -> f32 {
         .entity_mut(cameras[0])
         .insert(RenderTarget::Image(target.clone().into()));
 
-    let shot: Arc<Mutex<Option<Image>>> = Arc::default();
-    for frame in 0..300 {
-        app.update();
-        if frame % 15 == 14 {
-            let slot = shot.clone();
-            app.world_mut()
-                .spawn(Screenshot::image(target.clone()))
-                .observe(move |captured: On<ScreenshotCaptured>| {
-                    *slot.lock().expect("slot") = Some(captured.image.clone());
-                });
-        }
-        let taken = shot.lock().expect("slot").take();
-        if let Some(image) = taken {
-            let data = image.data.unwrap_or_default();
-            let green = data
-                .chunks_exact(4)
-                .filter(|px| px[1] > px[0] + 10 && px[1] > px[2] + 10)
-                .count();
-            if green > 0 {
-                return green as f32 / (WIDTH * HEIGHT) as f32;
-            }
-        }
-    }
-    0.0
+    first_screenshot(&mut app, &target, 300, 15, |data| {
+        let green = data
+            .chunks_exact(4)
+            .filter(|px| px[1] > px[0] + 10 && px[1] > px[2] + 10)
+            .count();
+        (green > 0).then(|| green as f32 / (WIDTH * HEIGHT) as f32)
+    })
+    .unwrap_or(0.0)
 }
 
 #[test]

@@ -6,14 +6,12 @@
 //! Without a driver the test says it did not run; with `GRASS_WIND_REQUIRE_RENDER=1`
 //! (which `.ci/run` sets) that is a failure.
 
-use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use crate::common::render_env::{NO_DRIVER, not_run, vulkan_driver};
 use bevy::camera::{Projection, RenderTarget, ScalingMode};
 use bevy::prelude::*;
 use bevy::render::render_resource::TextureFormat;
-use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
 use bevy::time::TimeUpdateStrategy;
 use bevy_grass_wind::field::{FieldBlades, FieldCurve, GrassField, GrassFieldPlugin, GrassFields};
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
@@ -85,37 +83,21 @@ fn render_app(field: GrassField, time: f64) -> (App, Handle<Image>) {
 
 /// Frames until a screenshot of the image shows the blade; the picture's lit pixels.
 fn lit_pixels(app: &mut App, target: &Handle<Image>) -> Vec<Vec2> {
-    let shot: Arc<Mutex<Option<Image>>> = Arc::default();
-    for frame in 0..400 {
-        app.update();
-        if frame % 20 == 19 {
-            let slot = shot.clone();
-            app.world_mut()
-                .spawn(Screenshot::image(target.clone()))
-                .observe(move |captured: On<ScreenshotCaptured>| {
-                    *slot.lock().expect("slot") = Some(captured.image.clone());
-                });
-        }
-        let taken = shot.lock().expect("slot").take();
-        if let Some(image) = taken {
-            let data = image.data.clone().unwrap_or_default();
-            let lit: Vec<Vec2> = data
-                .chunks_exact(4)
-                .enumerate()
-                .filter(|(_, px)| px[0] > 128 && px[1] > 128 && px[2] > 128)
-                .map(|(i, _)| {
-                    Vec2::new(
-                        (i as u32 % SIZE) as f32 + 0.5,
-                        (i as u32 / SIZE) as f32 + 0.5,
-                    )
-                })
-                .collect();
-            if !lit.is_empty() {
-                return lit;
-            }
-        }
-    }
-    Vec::new()
+    grass_wind_tests::first_screenshot(app, target, 400, 20, |data| {
+        let lit: Vec<Vec2> = data
+            .chunks_exact(4)
+            .enumerate()
+            .filter(|(_, px)| px[0] > 128 && px[1] > 128 && px[2] > 128)
+            .map(|(i, _)| {
+                Vec2::new(
+                    (i as u32 % SIZE) as f32 + 0.5,
+                    (i as u32 / SIZE) as f32 + 0.5,
+                )
+            })
+            .collect();
+        (!lit.is_empty()).then_some(lit)
+    })
+    .unwrap_or_default()
 }
 
 /// The CPU's pose of the field's one blade, projected: root and tip in the image.

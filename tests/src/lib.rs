@@ -87,6 +87,38 @@ pub fn elapsed(app: &App) -> f64 {
     app.world().resource::<Time>().elapsed_secs_f64()
 }
 
+/// Updates `app` up to `frames` times, taking a screenshot of `target` every `every`
+/// frames, until `accept` takes one (it returns `Some`): what it returned, or `None`.
+pub fn first_screenshot<T>(
+    app: &mut App,
+    target: &Handle<Image>,
+    frames: u32,
+    every: u32,
+    mut accept: impl FnMut(&[u8]) -> Option<T>,
+) -> Option<T> {
+    use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
+    use std::sync::{Arc, Mutex};
+    let shot: Arc<Mutex<Option<Image>>> = Arc::default();
+    for frame in 0..frames {
+        app.update();
+        if frame % every == every - 1 {
+            let slot = shot.clone();
+            app.world_mut()
+                .spawn(Screenshot::image(target.clone()))
+                .observe(move |captured: On<ScreenshotCaptured>| {
+                    *slot.lock().expect("slot") = Some(captured.image.clone());
+                });
+        }
+        let taken = shot.lock().expect("slot").take();
+        if let Some(image) = taken
+            && let Some(found) = accept(image.data.as_deref().unwrap_or_default())
+        {
+            return Some(found);
+        }
+    }
+    None
+}
+
 /// Bevy's default plugins without a window or winit, for headless apps: those that render
 /// into an image, and, with `RenderPlugin` given no backend, those that build render
 /// assets without a GPU.
