@@ -91,7 +91,7 @@ impl WindFrame {
         pose.joints = vec![root];
         let wind = self.winds.vector_at(root, time);
         if let Some(map) = map {
-            let (a, share) = (map.trample_at(root, time), map.height_share_at(root, time));
+            let (a, share) = map.sample(root, time);
             if a != Vec3::ZERO || share != 1.0 {
                 crate::pose::pose_trampled(&mut pose, wind, a, share, map.params().flatten, time);
                 return pose;

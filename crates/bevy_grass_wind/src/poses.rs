@@ -306,8 +306,7 @@ fn prepare_row(
     if let Some(trample) = trample
         && !trample.map.is_empty()
     {
-        let a = trample.map.cells.trample_at(root, frame.time);
-        let share = trample.map.cells.height_share_at(root, frame.time);
+        let (a, share) = trample.map.cells.sample(root, frame.time);
         if a != Vec3::ZERO || share != 1.0 {
             pose_trampled(pose, wind, a, share, trample.flatten, frame.time);
             return Next::Written;

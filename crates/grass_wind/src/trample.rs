@@ -195,6 +195,17 @@ impl Hasher for CellHasher {
 
 type Cells = HashMap<(i32, i32), TrampleCell, BuildHasherDefault<CellHasher>>;
 
+/// The lowest and highest (i, k) of a set of cells.
+type Bounds = Option<((i32, i32), (i32, i32))>;
+
+/// `bounds` widened to hold cell `key`.
+fn cover(bounds: Bounds, (i, k): (i32, i32)) -> Bounds {
+    Some(match bounds {
+        None => ((i, k), (i, k)),
+        Some(((i0, k0), (i1, k1))) => ((i0.min(i), k0.min(k)), (i1.max(i), k1.max(k))),
+    })
+}
+
 /// What a stamp did: how many cells it looked at and whether the move was a teleport.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct StampReport {
@@ -211,7 +222,7 @@ pub struct TrampleCells {
     params: TrampleParams,
     cells: Cells,
     /// The lowest and highest (i, k) of any stored cell: a point outside needs no lookup.
-    bounds: Option<((i32, i32), (i32, i32))>,
+    bounds: Bounds,
 }
 
 impl TrampleCells {
@@ -263,14 +274,6 @@ impl TrampleCells {
         self.bounds = None;
     }
 
-    /// Widens the bounds to hold cell `key`.
-    fn cover(&mut self, (i, k): (i32, i32)) {
-        self.bounds = Some(match self.bounds {
-            None => ((i, k), (i, k)),
-            Some(((i0, k0), (i1, k1))) => ((i0.min(i), k0.min(k)), (i1.max(i), k1.max(k))),
-        });
-    }
-
     /// The cell (i, k), if stored.
     pub fn cell(&self, i: i32, k: i32) -> Option<&TrampleCell> {
         self.cells.get(&(i, k))
@@ -294,7 +297,7 @@ impl TrampleCells {
                 && cell.cut.is_finite();
             if valid {
                 self.cells.insert(key, cell);
-                self.cover(key);
+                self.bounds = cover(self.bounds, key);
             }
         }
     }
@@ -306,11 +309,7 @@ impl TrampleCells {
         self.cells.retain(|_, cell| !cell.recovered(t, &params));
         let freed = before - self.cells.len();
         if freed > 0 {
-            let keys: Vec<_> = self.cells.keys().copied().collect();
-            self.bounds = None;
-            for key in keys {
-                self.cover(key);
-            }
+            self.bounds = self.cells.keys().fold(None, |b, &key| cover(b, key));
         }
         freed
     }
@@ -320,7 +319,7 @@ impl TrampleCells {
     /// segment's nearest point to the centre. Work is bounded by [`MAX_RADIUS`] and
     /// [`MAX_SWEEP`].
     fn footprint(
-        &self,
+        cell_size: f32,
         from: Vec2,
         to: Vec2,
         radius: f32,
@@ -335,7 +334,7 @@ impl TrampleCells {
             a = b;
             report.teleported = true;
         }
-        let h = f64::from(self.params.cell_size);
+        let h = f64::from(cell_size);
         let rho = f64::from(radius);
         let motion = b - a;
         let lo = a.min(b) - rho;
@@ -391,28 +390,25 @@ impl TrampleCells {
             return StampReport::default();
         }
         let params = self.params;
-        let mut stamps = Vec::new();
-        let report = self.footprint(from, to, radius, |key, share, e| {
-            stamps.push((key, f64::from(strength) * (1.0 - smooth(share)), e));
-        });
+        let (cells, bounds) = (&mut self.cells, &mut self.bounds);
         let bits = |e: Vec2| (e.x.to_bits(), e.y.to_bits());
-        for (key, f, e) in stamps {
-            let current = self.cells.get(&key).map_or(0.0, |c| c.trample(t, &params));
+        Self::footprint(params.cell_size, from, to, radius, |key, share, e| {
+            let f = f64::from(strength) * (1.0 - smooth(share));
+            let current = cells.get(&key).map_or(0.0, |c| c.trample(t, &params));
             if f > current {
-                self.cover(key);
-                let cell = self.cells.entry(key).or_default();
+                *bounds = cover(*bounds, key);
+                let cell = cells.entry(key).or_default();
                 cell.depth = f;
                 cell.direction = e;
                 cell.stamped = t;
-            } else if let Some(cell) = self.cells.get_mut(&key) {
+            } else if let Some(cell) = cells.get_mut(&key) {
                 // Two footprints as deep in one tick: the direction with the smaller
                 // bits wins, so the order tramplers stamp in does not matter.
                 if f == current && cell.stamped == t && bits(e) < bits(cell.direction) {
                     cell.direction = e;
                 }
             }
-        }
-        report
+        })
     }
 
     /// A cutter of `radius` that moved from `from` to `to`, cutting at time `t` to the
@@ -424,21 +420,16 @@ impl TrampleCells {
             return StampReport::default();
         }
         let params = self.params;
-        let mut keys = Vec::new();
-        let report = self.footprint(from, to, radius, |key, _, _| keys.push(key));
-        for key in keys {
-            let current = self
-                .cells
-                .get(&key)
-                .map_or(1.0, |c| c.height_share(t, &params));
+        let (cells, bounds) = (&mut self.cells, &mut self.bounds);
+        Self::footprint(params.cell_size, from, to, radius, |key, _, _| {
+            let current = cells.get(&key).map_or(1.0, |c| c.height_share(t, &params));
             if f64::from(keep) < current {
-                self.cover(key);
-                let cell = self.cells.entry(key).or_default();
+                *bounds = cover(*bounds, key);
+                let cell = cells.entry(key).or_default();
                 cell.keep = keep;
                 cell.cut = t;
             }
-        }
-        report
+        })
     }
 
     /// The four cells around ground point `r` and their bilinear weights; `None` when
@@ -470,32 +461,31 @@ impl TrampleCells {
     /// the ground point `r`, as a horizontal world vector (X, 0, Z); its length may
     /// exceed 1 only by rounding (a = min(‖a⃗‖, 1)).
     pub fn trample_at(&self, r: Vec3, t: f64) -> Vec3 {
+        self.sample(r, t).0
+    }
+
+    /// a⃗(r, t) and h(r, t) together, from one pass over the four cells around `r`: what
+    /// a blade's pose needs.
+    pub fn sample(&self, r: Vec3, t: f64) -> (Vec3, f32) {
         let Some(around) = self.around(r) else {
-            return Vec3::ZERO;
+            return (Vec3::ZERO, 1.0);
         };
-        let mut sum = glam::DVec2::ZERO;
+        let (mut a, mut share) = (glam::DVec2::ZERO, 0.0);
         for (key, weight) in around {
-            if let Some(cell) = self.cells.get(&key) {
-                sum += cell.direction.as_dvec2() * (cell.trample(t, &self.params) * weight);
+            match self.cells.get(&key) {
+                Some(cell) => {
+                    a += cell.direction.as_dvec2() * (cell.trample(t, &self.params) * weight);
+                    share += cell.height_share(t, &self.params) * weight;
+                }
+                None => share += weight,
             }
         }
-        Vec3::new(sum.x as f32, 0.0, sum.y as f32)
+        (Vec3::new(a.x as f32, 0.0, a.y as f32), share as f32)
     }
 
     /// h(r, t): the height share, bilinear over the four cells around `r` (1: uncut).
     pub fn height_share_at(&self, r: Vec3, t: f64) -> f32 {
-        let Some(around) = self.around(r) else {
-            return 1.0;
-        };
-        let mut sum = 0.0;
-        for (key, weight) in around {
-            let share = self
-                .cells
-                .get(&key)
-                .map_or(1.0, |c| c.height_share(t, &self.params));
-            sum += share * weight;
-        }
-        sum as f32
+        self.sample(r, t).1
     }
 }
 
