@@ -19,8 +19,8 @@ use bevy::prelude::*;
 use bevy::render::render_resource::encase::UniformBuffer;
 use bevy::render::storage::ShaderBuffer;
 use bevy_grass_wind::field::{
-    FieldBladeAnchor, FieldBlades, FieldChunks, FieldCurve, FieldMaterial, FieldWinds, GrassField,
-    HeightFn,
+    FieldBladeAnchor, FieldBlades, FieldChunks, FieldCurve, FieldMaterial, FieldTrample,
+    FieldWinds, GrassField, HeightFn,
 };
 use bevy_grass_wind::grass_wind::gpu::FieldBlade;
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
@@ -34,7 +34,7 @@ use naga_oil::compose::{
 use wgpu::util::DeviceExt;
 
 /// Joints a blade may have in the output: 32 segments and the root.
-const MAX_JOINTS: usize = 33;
+pub(crate) const MAX_JOINTS: usize = 33;
 
 /// The compute pass: each invocation lays out one blade's ribbon with the field's own
 /// `field_vertex`, and writes each joint as the middle of its two ribbon vertices.
@@ -107,17 +107,17 @@ fn shader_module() -> wgpu::naga::Module {
 }
 
 /// A GPU, the readback pipeline, and the adapter's name.
-struct Gpu {
+pub(crate) struct Gpu {
     device: wgpu::Device,
     queue: wgpu::Queue,
     pipeline: wgpu::ComputePipeline,
-    adapter: String,
+    pub(crate) adapter: String,
 }
 
 impl Gpu {
     /// The GPU for `test`, or `None` when there is none here (said, or a failure where
     /// rendering is required).
-    fn for_test(test: &str) -> Option<Self> {
+    pub(crate) fn for_test(test: &str) -> Option<Self> {
         match Self::new() {
             Ok(gpu) => Some(gpu),
             Err(why) => {
@@ -160,7 +160,7 @@ impl Gpu {
 
     /// Every joint of every blade of `field` as the field's shader lays it out, from the
     /// buffers the plugin wrote: `MAX_JOINTS` a blade.
-    fn field_joints(&self, app: &App, field: Entity) -> Vec<Vec3> {
+    pub(crate) fn field_joints(&self, app: &App, field: Entity) -> Vec<Vec3> {
         let world = app.world();
         let buffers = world.resource::<Assets<ShaderBuffer>>();
         let bytes = |handle: &Handle<ShaderBuffer>| -> Vec<u8> {
@@ -178,9 +178,12 @@ impl Gpu {
             .expect("the field's material");
         let ext = &material.extension;
         let winds = world.resource::<FieldWinds>();
-        // The material binds the shared wind buffers the plugin uploads each tick.
+        // The material binds the shared wind buffers the plugin uploads each tick, and
+        // the trample map's.
         assert_eq!(ext.winds, winds.winds);
         assert_eq!(ext.hashes, winds.hashes);
+        let trample = world.resource::<FieldTrample>();
+        assert_eq!(ext.trample, trample.buffer);
         let blades = world.get::<FieldBlades>(field).expect("built");
         let count = blades.blades.len();
         let blade_bytes = bytes(&ext.blades);
@@ -227,6 +230,10 @@ impl Gpu {
             ),
             (104, self.buffer("blades", &blade_bytes, storage)),
             (
+                106,
+                self.buffer("trample", &trample.buffer_bytes(), storage),
+            ),
+            (
                 105,
                 self.buffer("params", &params, wgpu::BufferUsages::UNIFORM),
             ),
@@ -272,7 +279,7 @@ impl Gpu {
 
 /// The winds of the test: a global wind with spatial waves, a walker's radial sphere
 /// and a fan's box; as the plugin's components, and as the oracle's.
-fn winds() -> Vec<(Wind, Vec3, oracle::ModelWind)> {
+pub(crate) fn winds() -> Vec<(Wind, Vec3, oracle::ModelWind)> {
     let direction = Vec3::new(1.0, 0.0, 0.35);
     let walker = Vec3::new(4.0, 0.0, -3.0);
     let fan = Vec3::new(-12.0, 0.0, 10.0);

@@ -8,6 +8,7 @@ mod examples;
 mod field;
 mod field_render;
 mod gpu;
+mod gpu_trample;
 mod hardening;
 mod inspector;
 mod meshes;

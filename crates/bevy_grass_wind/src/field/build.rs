@@ -15,6 +15,7 @@ use grass_wind::scatter::{Grid, Ground};
 
 use super::component::GrassField;
 use super::material::{FieldMaterial, FieldParams, GrassFieldMaterial};
+use super::trample::FieldTrample;
 use super::winds::FieldWinds;
 
 /// A chunk of a field: a relationship to the field, whose [`FieldChunks`] lists its
@@ -239,7 +240,7 @@ pub(crate) struct FieldAssets<'w> {
 pub(crate) fn build_fields(
     mut commands: Commands,
     fields: Fields,
-    winds: Res<FieldWinds>,
+    (winds, trample): (Res<FieldWinds>, Res<FieldTrample>),
     mut assets: FieldAssets,
     mut image_events: MessageReader<AssetEvent<Image>>,
     mut failed: MessageReader<AssetLoadFailedEvent<Image>>,
@@ -320,7 +321,14 @@ pub(crate) fn build_fields(
         }
         let [heightmap, density] = grids;
         let data = field_blades(&field, transform.translation(), heightmap, density);
-        let data = spawn_chunks(&mut commands, entity, &field, data, &winds, &mut assets);
+        let data = spawn_chunks(
+            &mut commands,
+            entity,
+            &field,
+            data,
+            (&winds, &trample),
+            &mut assets,
+        );
         commands.entity(entity).insert(data);
     }
 }
@@ -371,7 +379,7 @@ fn spawn_chunks(
     entity: Entity,
     field: &GrassField,
     data: FieldBlades,
-    winds: &FieldWinds,
+    (winds, trample): (&FieldWinds, &FieldTrample),
     assets: &mut FieldAssets,
 ) -> FieldBlades {
     let mut bytes = Vec::with_capacity(data.gpu_bytes.max(32));
@@ -401,6 +409,7 @@ fn spawn_chunks(
             hashes: winds.hashes.clone(),
             wind_count: winds.count.clone(),
             blades,
+            trample: trample.buffer.clone(),
             params: FieldParams {
                 root_color: field.root_color.to_linear().to_vec4(),
                 tip_color: field.tip_color.to_linear().to_vec4(),

@@ -12,8 +12,8 @@ use crate::shader::FIELD_SHADER_PATH;
 /// A field's material: the standard material, its vertices from the model.
 pub type FieldMaterial = ExtendedMaterial<StandardMaterial, GrassFieldMaterial>;
 
-/// What the field's vertex shader reads: the frame's winds (shared by every field) and
-/// the field's own blades and settings.
+/// What the field's vertex shader reads: the frame's winds and the trample map (shared
+/// by every field), and the field's own blades and settings.
 #[derive(Asset, AsBindGroup, Reflect, Debug, Clone)]
 pub struct GrassFieldMaterial {
     /// `grass_wind::gpu::GpuWinds::wind_bytes`.
@@ -34,6 +34,10 @@ pub struct GrassFieldMaterial {
     /// The field's settings.
     #[uniform(105)]
     pub params: FieldParams,
+    /// The trample map near the cameras (`FieldTrample::buffer`), shared by every
+    /// field.
+    #[storage(106, read_only)]
+    pub trample: Handle<ShaderBuffer>,
 }
 
 /// A field's settings as the shader reads them.

@@ -26,6 +26,8 @@ mod component;
 mod material;
 mod plugin;
 mod query;
+mod render;
+mod trample;
 mod winds;
 
 pub use anchor::FieldBladeAnchor;
@@ -34,4 +36,5 @@ pub use component::{FieldCurve, FieldHeightmap, FieldLod, GrassField, HeightFn};
 pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
 pub use query::{FieldBladeRef, GrassFields};
+pub use trample::{FieldTrample, FieldTrampleSettings};
 pub use winds::FieldWinds;

@@ -9,6 +9,7 @@ use super::anchor::{FieldBladeAnchor, anchor_field_blades};
 use super::build::{FieldMeshes, build_fields};
 use super::component::{GrassField, cover_fields};
 use super::material::{FieldMaterial, GrassFieldMaterial};
+use super::trample::{FieldTrample, FieldTrampleSettings, upload_trample};
 use super::winds::{FieldWinds, upload_winds};
 
 /// Draws every [`GrassField`](super::GrassField) on the GPU. Needs
@@ -22,12 +23,15 @@ impl Plugin for GrassFieldPlugin {
         app.add_plugins(MaterialPlugin::<FieldMaterial>::default())
             .register_type::<GrassFieldMaterial>()
             .register_type::<GrassField>()
+            .register_type::<FieldTrampleSettings>()
             .init_resource::<FieldMeshes>();
+        super::render::build(app);
     }
 
     fn finish(&self, app: &mut App) {
         let schedule = GrassWindSchedule::of(app);
         app.init_resource::<FieldWinds>()
+            .init_resource::<FieldTrample>()
             .register_type::<FieldBladeAnchor>()
             .configure_sets(
                 schedule,
@@ -43,14 +47,19 @@ impl Plugin for GrassFieldPlugin {
             )
             .add_systems(
                 schedule,
-                (build_fields, upload_winds, anchor_field_blades)
+                (
+                    build_fields,
+                    upload_winds,
+                    upload_trample,
+                    anchor_field_blades,
+                )
                     .chain()
                     .in_set(GrassFieldSystems),
             );
     }
 }
 
-/// The field systems: build changed fields, upload the tick's winds, place the
-/// [`FieldBladeAnchor`]s. After the winds of the tick, before the poses.
+/// The field systems: build changed fields, upload the tick's winds and the trample
+/// cells that changed, place the [`FieldBladeAnchor`]s. After the winds of the tick, before the poses.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct GrassFieldSystems;

@@ -7,6 +7,7 @@ use grass_wind::gpu::FieldBlade;
 use crate::blade::Blade;
 use crate::frame::WindFrame;
 use crate::pose::BladePose;
+use crate::trample::TrampleMap;
 
 use super::build::FieldBlades;
 use super::component::GrassField;
@@ -27,12 +28,15 @@ pub struct FieldBladeRef {
 }
 
 /// Gameplay's questions about GPU fields: a blade by its index, the blade nearest a point,
-/// and their poses this tick, [`WindFrame::pose_at`]'s numbers, which the shader computes
-/// too (within 1e-4 of the blade's height).
+/// and their poses this tick, trampled and cut by the [`TrampleMap`]
+/// ([`TrampleMap::pose_at`]'s numbers), which the shader computes too (within 1e-4 of
+/// the blade's height) wherever a camera's trample window reaches
+/// ([`FieldTrampleSettings`](super::FieldTrampleSettings)).
 #[derive(SystemParam)]
 pub struct GrassFields<'w, 's> {
     fields: Query<'w, 's, (Entity, &'static GrassField, &'static FieldBlades)>,
     frame: Res<'w, WindFrame>,
+    map: Option<Res<'w, TrampleMap>>,
 }
 
 impl GrassFields<'_, '_> {
@@ -69,10 +73,13 @@ impl GrassFields<'_, '_> {
         self.blade(field, index)
     }
 
-    /// The pose `blade` has this tick.
+    /// The pose `blade` has this tick, trampled and cut as the map says.
     pub fn pose(&self, blade: &FieldBladeRef) -> BladePose {
-        self.frame
-            .pose_at(&blade.blade, &blade.transform, self.frame.time())
+        let time = self.frame.time();
+        match &self.map {
+            Some(map) => map.pose_at(&self.frame, &blade.blade, &blade.transform, time),
+            None => self.frame.pose_at(&blade.blade, &blade.transform, time),
+        }
     }
 }
 

@@ -6,7 +6,8 @@
 #define_import_path bevy_grass_wind::field
 
 #import bevy_grass_wind::model::{
-    FieldBladeRaw, unpack_field_blade, wind_at, blade_bend, segment_offset, influence_coefficient
+    FieldBladeRaw, unpack_field_blade, wind_at, blade_bend, segment_offset, influence_coefficient,
+    trample_at, trample_bend, trampled_offset, trample
 }
 
 // The field's settings (bevy_grass_wind::field::FieldParams).
@@ -70,15 +71,26 @@ fn field_vertex(first_blade: u32, place: vec3<f32>) -> FieldVertex {
     let joint = k / 2u;
     let side = f32(k % 2u) * 2.0 - 1.0;
     let n = field.segments;
-    let bend = blade_bend(wind_at(blade.root), blade.up, blade.x_axis, blade.stiffness);
-    let length = blade.height / f32(n);
+    let wind = wind_at(blade.root);
+    let bend = blade_bend(wind, blade.up, blade.x_axis, blade.stiffness);
+    // Trampled or cut (MODEL.md's Interaction): each segment bends by its own β⃗_i.
+    let pressed = trample_at(blade.root);
+    let trampled = pressed.x != 0.0 || pressed.y != 0.0 || pressed.z != 1.0;
+    let lean = trample_bend(wind, vec3<f32>(pressed.x, 0.0, pressed.y), blade.up, blade.stiffness, trample.view.flatten);
+    let length = blade.height * pressed.z / f32(n);
     // The joints up to this one, from the root, as the CPU sums them; and the segments
     // on either side of it, for the ribbon's direction there.
     var offset = vec3<f32>(0.0);
     var before = vec3<f32>(0.0);
     var after = vec3<f32>(0.0);
     for (var s = 1u; s <= n; s++) {
-        let step = segment_offset(bend, blade.up, length, influence_coefficient(s, n, field.curve, blade.exponent));
+        let c = influence_coefficient(s, n, field.curve, blade.exponent);
+        var step: vec3<f32>;
+        if trampled {
+            step = trampled_offset(lean, blade.up, length, c);
+        } else {
+            step = segment_offset(bend, blade.up, length, c);
+        }
         if s <= joint {
             offset += step;
             before = step;

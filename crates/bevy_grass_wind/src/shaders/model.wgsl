@@ -44,6 +44,45 @@ struct GpuLayer {
     pad_z: u32,
 }
 
+// One cell of the trample map (grass_wind::trample::gpu::record): times relative to
+// the view's reference time, the cut as its depth 1 − κ, so zeros are untouched grass.
+struct TrampleRecord {
+    i: i32,
+    k: i32,
+    depth: f32,
+    dx: f32,
+    dz: f32,
+    stamped: f32,
+    cut: f32,
+    cut_at: f32,
+}
+
+// A window of cells around a camera: its first cell and that cell's corner (X, Z).
+struct TrampleWindow {
+    origin: vec2<i32>,
+    corner: vec2<f32>,
+}
+
+// The map's settings, the time and the windows (grass_wind::trample::gpu::TrampleView).
+struct TrampleView {
+    time: f32,
+    cell_size: f32,
+    recovery: f32,
+    regrow: f32,
+    flatten: f32,
+    side: u32,
+    windows: u32,
+    pad: u32,
+    origins: array<TrampleWindow, 8>,
+}
+
+// The trample map on the GPU, in one buffer (a shader stage may bind only 8): the view,
+// then the windows' records.
+struct TrampleBuffer {
+    view: TrampleView,
+    cells: array<TrampleRecord>,
+}
+
 const REGION_NONE: u32 = 0u;
 const REGION_SPHERE: u32 = 1u;
 
@@ -53,7 +92,9 @@ const REGION_SPHERE: u32 = 1u;
 @group(#{GRASS_WIND_GROUP}) @binding(102) var<storage, read> grass_hashes: array<f32>;
 // x: how many winds of `grass_winds` are in use.
 @group(#{GRASS_WIND_GROUP}) @binding(103) var<storage, read> grass_wind_count: vec4<u32>;
+@group(#{GRASS_WIND_GROUP}) @binding(106) var<storage, read> trample: TrampleBuffer;
 #else
+@group(#{MATERIAL_BIND_GROUP}) @binding(106) var<storage, read> trample: TrampleBuffer;
 @group(#{MATERIAL_BIND_GROUP}) @binding(100) var<storage, read> grass_winds: array<GpuWind>;
 @group(#{MATERIAL_BIND_GROUP}) @binding(101) var<storage, read> grass_layers: array<GpuLayer>;
 @group(#{MATERIAL_BIND_GROUP}) @binding(102) var<storage, read> grass_hashes: array<f32>;
@@ -256,4 +297,98 @@ fn unpack_field_blade(raw: FieldBladeRaw) -> FieldBlade {
         exponent_width.x * 8.0,
         raw.shade,
     );
+}
+
+// R(Δ) = 1 − Smooth(clamp(Δ / period, 0, 1)).
+fn trample_recovery(elapsed: f32, period: f32) -> f32 {
+    let u = clamp(elapsed / period, 0.0, 1.0);
+    return 1.0 - u * u * (3.0 - 2.0 * u);
+}
+
+// T(t) · e (X, Z) and h of the cell at (li, lk) in window w (counted from its first
+// cell): untouched grass, (0, 0, 1), where the window's record names another cell.
+fn trample_cell(w: u32, li: i32, lk: i32) -> vec3<f32> {
+    let side = i32(trample.view.side);
+    let window = trample.view.origins[w];
+    let i = window.origin.x + li;
+    let k = window.origin.y + lk;
+    let slot = w * u32(side * side) + u32(((i % side) + side) % side) * u32(side)
+        + u32(((k % side) + side) % side);
+    let r = trample.cells[slot];
+    if r.i != i || r.k != k {
+        return vec3<f32>(0.0, 0.0, 1.0);
+    }
+    var a = vec2<f32>(0.0);
+    if r.depth != 0.0 {
+        a = vec2<f32>(r.dx, r.dz) * (r.depth * trample_recovery(trample.view.time - r.stamped, trample.view.recovery));
+    }
+    var share = 1.0;
+    if r.cut > 0.0 {
+        share = 1.0 - r.cut * trample_recovery(trample.view.time - r.cut_at, trample.view.regrow);
+    }
+    return vec3<f32>(a, share);
+}
+
+// The trample vector a⃗ (X, Z) and the height share h at ground point `p`, bilinear
+// over the four cell centres around it, from the first window that holds all four;
+// untouched grass, (0, 0, 1), outside every window.
+fn trample_at(p: vec3<f32>) -> vec3<f32> {
+    let count = min(trample.view.windows, 8u);
+    let top = f32(trample.view.side) - 1.0;
+    for (var w = 0u; w < count; w++) {
+        // From the window's corner, so the cell and its fraction keep their precision
+        // far from the origin.
+        let local = (p.xz - trample.view.origins[w].corner) / trample.view.cell_size - 0.5;
+        if !(all(local >= vec2<f32>(0.0)) && all(local < vec2<f32>(top))) {
+            continue;
+        }
+        let c = floor(local);
+        let f = local - c;
+        let li = i32(c.x);
+        let lk = i32(c.y);
+        return trample_cell(w, li, lk) * ((1.0 - f.x) * (1.0 - f.y))
+            + trample_cell(w, li + 1, lk) * (f.x * (1.0 - f.y))
+            + trample_cell(w, li, lk + 1) * ((1.0 - f.x) * f.y)
+            + trample_cell(w, li + 1, lk + 1) * (f.x * f.y);
+    }
+    return vec3<f32>(0.0, 0.0, 1.0);
+}
+
+// A trampled blade's bend (MODEL.md's β⃗_i): β⃗_i = c_i · wind + lean, c_i =
+// (π/2) · Influence(S_i).
+struct TrampleBend {
+    wind: vec3<f32>,
+    lean: vec3<f32>,
+}
+
+// The bend of a blade of stiffness `stiffness` standing along `up` under the wind
+// vector `wind` and the trample vector `push` (horizontal), flattened by `flatten`.
+fn trample_bend(wind: vec3<f32>, push: vec3<f32>, up: vec3<f32>, stiffness: f32, flatten: f32) -> TrampleBend {
+    let w = wind - up * dot(wind, up);
+    let t = push - up * dot(push, up);
+    let wl = length(w);
+    let tl = length(t);
+    var w_dir = vec3<f32>(0.0);
+    if wl > 0.0 {
+        w_dir = w / wl;
+    }
+    var t_dir = vec3<f32>(0.0);
+    if tl > 0.0 {
+        t_dir = t / tl;
+    }
+    let a = min(tl, 1.0);
+    return TrampleBend(w_dir * ((1.0 - a) * stiffness * min(wl, 1.0)), t_dir * (a * flatten * HALF_PI));
+}
+
+// The step from joint i − 1 to joint i of a trampled blade: the angle from `up` is
+// α = min(‖β⃗‖, π/2), toward β⃗.
+fn trampled_offset(bend: TrampleBend, up: vec3<f32>, segment: f32, c: f32) -> vec3<f32> {
+    let beta = bend.wind * c + bend.lean;
+    let magnitude = length(beta);
+    var g = vec3<f32>(0.0);
+    if magnitude > 0.0 {
+        g = beta / magnitude;
+    }
+    let step = sin_cos_clamped(min(magnitude, HALF_PI));
+    return (g * segment) * step.x + (up * segment) * step.y;
 }

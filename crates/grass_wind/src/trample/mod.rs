@@ -12,10 +12,14 @@
 //! (a cell keeps the deepest footprint of the tick), so the same paths give the same
 //! cells, bit for bit.
 
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
+use std::hash::Hasher;
 
-use glam::{Vec2, Vec3};
+use glam::Vec2;
+
+mod cells;
+pub mod gpu;
+
+pub use cells::{CHANGE_LOG_LIMIT, CellChanges, StampReport, TrampleCells};
 
 use crate::check::positive_finite;
 use crate::error::ModelError;
@@ -193,306 +197,11 @@ impl Hasher for CellHasher {
     }
 }
 
-type Cells = HashMap<(i32, i32), TrampleCell, BuildHasherDefault<CellHasher>>;
-
-/// The lowest and highest (i, k) of a set of cells.
-type Bounds = Option<((i32, i32), (i32, i32))>;
-
-/// `bounds` widened to hold cell `key`.
-fn cover(bounds: Bounds, (i, k): (i32, i32)) -> Bounds {
-    Some(match bounds {
-        None => ((i, k), (i, k)),
-        Some(((i0, k0), (i1, k1))) => ((i0.min(i), k0.min(k)), (i1.max(i), k1.max(k))),
-    })
-}
-
-/// What a stamp did: how many cells it looked at and whether the move was a teleport.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct StampReport {
-    /// Cells looked at.
-    pub cells: usize,
-    /// The move was longer than [`MAX_SWEEP`]: only the disc at its end was stamped.
-    pub teleported: bool,
-}
-
-/// The trample map: cells keyed by (i, k), cell (i, k) centred at ((i + ½)h, (k + ½)h).
-/// A cell is stored only while it differs from untouched grass.
-#[derive(Debug, Clone, Default)]
-pub struct TrampleCells {
-    params: TrampleParams,
-    cells: Cells,
-    /// The lowest and highest (i, k) of any stored cell: a point outside needs no lookup.
-    bounds: Bounds,
-}
-
-impl TrampleCells {
-    /// An empty map with these settings.
-    ///
-    /// # Errors
-    /// When a setting is out of range ([`TrampleParams::validate`]).
-    pub fn new(params: TrampleParams) -> Result<Self, ModelError> {
-        params.validate()?;
-        Ok(Self {
-            params,
-            cells: Cells::default(),
-            bounds: None,
-        })
-    }
-
-    /// The settings.
-    pub fn params(&self) -> &TrampleParams {
-        &self.params
-    }
-
-    /// Takes new settings. A new cell size clears the map (its cells no longer mean the
-    /// same ground).
-    ///
-    /// # Errors
-    /// When a setting is out of range; the map is then left as it was.
-    pub fn set_params(&mut self, params: TrampleParams) -> Result<(), ModelError> {
-        params.validate()?;
-        if params.cell_size != self.params.cell_size {
-            self.clear();
-        }
-        self.params = params;
-        Ok(())
-    }
-
-    /// How many cells are stored.
-    pub fn len(&self) -> usize {
-        self.cells.len()
-    }
-
-    /// Whether no cell is stored: all grass untouched.
-    pub fn is_empty(&self) -> bool {
-        self.cells.is_empty()
-    }
-
-    /// Forgets every cell.
-    pub fn clear(&mut self) {
-        self.cells.clear();
-        self.bounds = None;
-    }
-
-    /// The cell (i, k), if stored.
-    pub fn cell(&self, i: i32, k: i32) -> Option<&TrampleCell> {
-        self.cells.get(&(i, k))
-    }
-
-    /// Every stored cell, sorted by (i, k).
-    pub fn cells(&self) -> Vec<((i32, i32), TrampleCell)> {
-        let mut cells: Vec<_> = self.cells.iter().map(|(&k, &c)| (k, c)).collect();
-        cells.sort_by_key(|(key, _)| *key);
-        cells
-    }
-
-    /// Puts cells back (from [`cells`](Self::cells) of a saved map), replacing any stored
-    /// at the same place. A cell with a value out of range is skipped.
-    pub fn insert_cells(&mut self, cells: impl IntoIterator<Item = ((i32, i32), TrampleCell)>) {
-        for (key, cell) in cells {
-            let valid = (0.0..=1.0).contains(&cell.depth)
-                && cell.direction.is_finite()
-                && cell.stamped.is_finite()
-                && (0.0..=1.0).contains(&cell.keep)
-                && cell.cut.is_finite();
-            if valid {
-                self.cells.insert(key, cell);
-                self.bounds = cover(self.bounds, key);
-            }
-        }
-    }
-
-    /// Forgets the cells that are back to untouched grass at `t`; how many.
-    pub fn sweep(&mut self, t: f64) -> usize {
-        let before = self.cells.len();
-        let params = self.params;
-        self.cells.retain(|_, cell| !cell.recovered(t, &params));
-        let freed = before - self.cells.len();
-        if freed > 0 {
-            self.bounds = self.cells.keys().fold(None, |b, &key| cover(b, key));
-        }
-        freed
-    }
-
-    /// The cells a swept disc from `from` to `to` (ground X, Z) of `radius` covers, with
-    /// the distance δ of each centre from the segment and the unit vector from the
-    /// segment's nearest point to the centre. Work is bounded by [`MAX_RADIUS`] and
-    /// [`MAX_SWEEP`].
-    fn footprint(
-        cell_size: f32,
-        from: Vec2,
-        to: Vec2,
-        radius: f32,
-        mut visit: impl FnMut((i32, i32), f64, Vec2),
-    ) -> StampReport {
-        let mut report = StampReport::default();
-        let (mut a, b) = (from.as_dvec2(), to.as_dvec2());
-        if !(a.is_finite() && b.is_finite() && radius > 0.0 && radius <= MAX_RADIUS) {
-            return report;
-        }
-        if a.distance(b) > f64::from(MAX_SWEEP) {
-            a = b;
-            report.teleported = true;
-        }
-        let h = f64::from(cell_size);
-        let rho = f64::from(radius);
-        let motion = b - a;
-        let lo = a.min(b) - rho;
-        let hi = a.max(b) + rho;
-        let (i0, i1) = ((lo.x / h - 0.5).ceil(), (hi.x / h - 0.5).floor());
-        let (k0, k1) = ((lo.y / h - 0.5).ceil(), (hi.y / h - 0.5).floor());
-        if !(i0.abs() < 2e9 && i1.abs() < 2e9 && k0.abs() < 2e9 && k1.abs() < 2e9) {
-            return report;
-        }
-        let length_squared = motion.length_squared();
-        for i in i0 as i32..=i1 as i32 {
-            for k in k0 as i32..=k1 as i32 {
-                report.cells += 1;
-                let centre = glam::DVec2::new((f64::from(i) + 0.5) * h, (f64::from(k) + 0.5) * h);
-                let s = if length_squared > 0.0 {
-                    ((centre - a).dot(motion) / length_squared).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                let nearest = a + motion * s;
-                let offset = centre - nearest;
-                let delta = offset.length();
-                if delta >= rho {
-                    continue;
-                }
-                let direction = if delta > 0.0 {
-                    offset / delta
-                } else if length_squared > 0.0 {
-                    motion / length_squared.sqrt()
-                } else {
-                    glam::DVec2::X
-                };
-                visit((i, k), delta / rho, direction.as_vec2());
-            }
-        }
-        report
-    }
-
-    /// A trampler of `radius` and `strength` that moved on the ground from `from` (its
-    /// position last tick; `to` on its first) to `to` (X, Z), stamping at time `t`:
-    /// every cell at distance δ < ρ of the segment whose trample T(t) is below
-    /// f = q · (1 − Smooth(δ/ρ)) takes (f, e, t). Values out of range stamp nothing
-    /// (check them with [`check_trampler`]).
-    pub fn stamp(
-        &mut self,
-        from: Vec2,
-        to: Vec2,
-        radius: f32,
-        strength: f32,
-        t: f64,
-    ) -> StampReport {
-        if check_trampler(radius, strength).is_err() || !t.is_finite() {
-            return StampReport::default();
-        }
-        let params = self.params;
-        let (cells, bounds) = (&mut self.cells, &mut self.bounds);
-        let bits = |e: Vec2| (e.x.to_bits(), e.y.to_bits());
-        Self::footprint(params.cell_size, from, to, radius, |key, share, e| {
-            let f = f64::from(strength) * (1.0 - smooth(share));
-            let current = cells.get(&key).map_or(0.0, |c| c.trample(t, &params));
-            if f > current {
-                *bounds = cover(*bounds, key);
-                let cell = cells.entry(key).or_default();
-                cell.depth = f;
-                cell.direction = e;
-                cell.stamped = t;
-            } else if let Some(cell) = cells.get_mut(&key) {
-                // Two footprints as deep in one tick: the direction with the smaller
-                // bits wins, so the order tramplers stamp in does not matter.
-                if f == current && cell.stamped == t && bits(e) < bits(cell.direction) {
-                    cell.direction = e;
-                }
-            }
-        })
-    }
-
-    /// A cutter of `radius` that moved from `from` to `to`, cutting at time `t` to the
-    /// share `keep` of the height: every cell at distance δ < ρ of the segment whose height
-    /// share h(t) is above κ takes (κ, t). Values out of range cut nothing (check them with
-    /// [`check_cutter`]).
-    pub fn cut(&mut self, from: Vec2, to: Vec2, radius: f32, keep: f32, t: f64) -> StampReport {
-        if check_cutter(radius, keep).is_err() || !t.is_finite() {
-            return StampReport::default();
-        }
-        let params = self.params;
-        let (cells, bounds) = (&mut self.cells, &mut self.bounds);
-        Self::footprint(params.cell_size, from, to, radius, |key, _, _| {
-            let current = cells.get(&key).map_or(1.0, |c| c.height_share(t, &params));
-            if f64::from(keep) < current {
-                *bounds = cover(*bounds, key);
-                let cell = cells.entry(key).or_default();
-                cell.keep = keep;
-                cell.cut = t;
-            }
-        })
-    }
-
-    /// The four cells around ground point `r` and their bilinear weights; `None` when
-    /// none of them is stored (outside the bounds, or an empty map).
-    #[inline]
-    fn around(&self, r: Vec3) -> Option<[((i32, i32), f64); 4]> {
-        let ((i_lo, k_lo), (i_hi, k_hi)) = self.bounds?;
-        if !r.is_finite() {
-            return None;
-        }
-        let h = f64::from(self.params.cell_size);
-        let u = f64::from(r.x) / h - 0.5;
-        let v = f64::from(r.z) / h - 0.5;
-        let (i, k) = (u.floor(), v.floor());
-        let (fx, fz) = (u - i, v - k);
-        let (i, k) = (i.clamp(-2e9, 2e9) as i32, k.clamp(-2e9, 2e9) as i32);
-        if i.saturating_add(1) < i_lo || i > i_hi || k.saturating_add(1) < k_lo || k > k_hi {
-            return None;
-        }
-        Some([
-            ((i, k), (1.0 - fx) * (1.0 - fz)),
-            ((i.saturating_add(1), k), fx * (1.0 - fz)),
-            ((i, k.saturating_add(1)), (1.0 - fx) * fz),
-            ((i.saturating_add(1), k.saturating_add(1)), fx * fz),
-        ])
-    }
-
-    /// a⃗(r, t): the bilinear interpolation of T(t) · e over the four cell centres around
-    /// the ground point `r`, as a horizontal world vector (X, 0, Z); its length may
-    /// exceed 1 only by rounding (a = min(‖a⃗‖, 1)).
-    pub fn trample_at(&self, r: Vec3, t: f64) -> Vec3 {
-        self.sample(r, t).0
-    }
-
-    /// a⃗(r, t) and h(r, t) together, from one pass over the four cells around `r`: what
-    /// a blade's pose needs.
-    pub fn sample(&self, r: Vec3, t: f64) -> (Vec3, f32) {
-        let Some(around) = self.around(r) else {
-            return (Vec3::ZERO, 1.0);
-        };
-        let (mut a, mut share) = (glam::DVec2::ZERO, 0.0);
-        for (key, weight) in around {
-            match self.cells.get(&key) {
-                Some(cell) => {
-                    a += cell.direction.as_dvec2() * (cell.trample(t, &self.params) * weight);
-                    share += cell.height_share(t, &self.params) * weight;
-                }
-                None => share += weight,
-            }
-        }
-        (Vec3::new(a.x as f32, 0.0, a.y as f32), share as f32)
-    }
-
-    /// h(r, t): the height share, bilinear over the four cells around `r` (1: uncut).
-    pub fn height_share_at(&self, r: Vec3, t: f64) -> f32 {
-        self.sample(r, t).1
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::blade::BladeShape;
+    use glam::Vec3;
 
     /// MODEL.md's walk: radius 0.4, strength 1, from (0, 0) to (2, 0) over 60 ticks of
     /// 1/60 s; the first tick, at t = 0, stamps the disc at (0, 0).
@@ -716,5 +425,41 @@ mod tests {
         map.stamp(Vec2::splat(1e9), Vec2::splat(1e9), 0.5, 1.0, 0.0);
         assert_eq!(map.trample_at(Vec3::splat(f32::NAN), 0.0), Vec3::ZERO);
         assert_eq!(map.height_share_at(Vec3::splat(f32::INFINITY), 0.0), 1.0);
+    }
+
+    #[test]
+    fn the_change_log_names_every_cell_that_changed() {
+        let mut map = TrampleCells::new(TrampleParams::default()).unwrap();
+        map.stamp(Vec2::ZERO, Vec2::ZERO, 0.4, 1.0, 0.0);
+        assert!(map.take_changes().is_empty(), "no log until asked for");
+        map.log_changes(true);
+        assert!(map.take_changes().all, "a new log starts from everything");
+        let before = map.cells();
+        map.stamp(Vec2::ZERO, Vec2::new(0.5, 0.0), 0.4, 1.0, 0.5);
+        map.cut(Vec2::new(1.0, 1.0), Vec2::new(1.0, 1.0), 0.3, 0.2, 0.5);
+        let changes = map.take_changes();
+        assert!(!changes.all);
+        // Exactly the cells whose value differs (or that are new) are named.
+        let after = map.cells();
+        for (key, cell) in &after {
+            let old = before.iter().find(|(k, _)| k == key).map(|(_, c)| *c);
+            assert_eq!(
+                old != Some(*cell),
+                changes.cells.contains(key),
+                "cell {key:?}: {old:?} → {cell:?}"
+            );
+        }
+        assert!(map.take_changes().is_empty(), "taken");
+        // Forgetting names the cells forgotten.
+        let stored: Vec<_> = map.cells().into_iter().map(|(k, _)| k).collect();
+        assert_eq!(map.sweep(1e3), stored.len());
+        let mut freed = map.take_changes().cells;
+        freed.sort_unstable();
+        assert_eq!(freed, stored);
+        map.clear();
+        assert!(map.take_changes().all);
+        map.log_changes(false);
+        map.stamp(Vec2::ZERO, Vec2::ZERO, 0.4, 1.0, 2e3);
+        assert!(map.take_changes().is_empty());
     }
 }
