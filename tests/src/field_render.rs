@@ -1,7 +1,8 @@
 //! A GPU field drawn for real, on whatever Vulkan driver the machine has (in CI the
 //! software one, lavapipe), headless into an image: one blade, an orthographic side
 //! camera, a flat unlit colour. The drawn tip lies within 2 pixels of the CPU's tip
-//! projected, at two times and for two influence curves.
+//! projected, at two times and for two influence curves, and with the blade trampled
+//! or cut (the trample map's records reach the GPU through the render world's writes).
 //!
 //! Without a driver the test says it did not run; with `GRASS_WIND_REQUIRE_RENDER=1`
 //! (which `.ci/run` sets) that is a failure.
@@ -16,6 +17,7 @@ use bevy::time::TimeUpdateStrategy;
 use bevy_grass_wind::field::{FieldBlades, FieldCurve, GrassField, GrassFieldPlugin, GrassFields};
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::prelude::*;
+use bevy_grass_wind::trample::{GrassCutter, GrassTrampler};
 
 const SIZE: u32 = 512;
 
@@ -134,14 +136,40 @@ fn the_drawn_tip_is_where_the_cpu_puts_it() {
     if !vulkan_driver() {
         return not_run(test, NO_DRIVER);
     }
-    for (time, curve) in [
-        (1.25, FieldCurve::Linear),
-        (3.7, FieldCurve::PowerPlusLinear),
+    // A trampler standing 0.35 m to the blade's left (it leans right), or a cutter on it.
+    let trampler = || {
+        (
+            GrassTrampler {
+                radius: 0.6,
+                strength: 1.0,
+            },
+            Transform::from_xyz(-0.35, 0.0, 0.0),
+        )
+    };
+    let cutter = || {
+        (
+            GrassCutter {
+                radius: 0.3,
+                keep: 0.55,
+            },
+            Transform::default(),
+        )
+    };
+    for (time, curve, touch) in [
+        (1.25, FieldCurve::Linear, 0),
+        (3.7, FieldCurve::PowerPlusLinear, 0),
+        (1.25, FieldCurve::Linear, 1),
+        (3.7, FieldCurve::Power, 2),
     ] {
         // A seed whose blade faces the camera enough to be drawn wide.
         let mut seed = 1;
         let (mut app, target, root, tip) = loop {
             let (mut app, target) = render_app(one_blade(seed, curve), time);
+            match touch {
+                1 => drop(app.world_mut().spawn(trampler())),
+                2 => drop(app.world_mut().spawn(cutter())),
+                _ => {}
+            }
             app.update();
             let (root, tip, across) = cpu_root_and_tip(&mut app);
             if across > 0.7 {
@@ -166,13 +194,14 @@ fn the_drawn_tip_is_where_the_cpu_puts_it() {
             })
             .expect("lit pixels");
         let miss = drawn.distance(tip);
+        let what = ["", ", trampled", ", cut"][touch];
         eprintln!(
-            "t = {time}, {curve:?}: CPU tip at {tip}, drawn tip at {drawn} ({miss:.2} px), {} px lit",
+            "t = {time}, {curve:?}{what}: CPU tip at {tip}, drawn tip at {drawn} ({miss:.2} px), {} px lit",
             lit.len()
         );
         assert!(
             miss <= 2.0,
-            "t = {time}, {curve:?}: the drawn tip {drawn} is {miss:.2} px from the CPU's {tip}"
+            "t = {time}, {curve:?}{what}: the drawn tip {drawn} is {miss:.2} px from the CPU's {tip}"
         );
     }
 }

@@ -27,15 +27,50 @@ pub fn assert_joints(got: &[Vec3], want: &[Vec3], tol: f32, what: &str) {
     }
 }
 
-/// Starts Bevy's compute pool with four threads unless something started it already.
+/// The environment variable that sets the compute pool's threads (default 4).
+pub const POOL_THREADS: &str = "GRASS_WIND_TEST_THREADS";
+
+/// Starts Bevy's compute pool with four threads (or [`POOL_THREADS`]) unless something
+/// started it already.
 ///
 /// The pool is one per process and the first app to start it sets its size; every app
 /// of these tests calls this first, so the plugin's parallel paths run whatever the
 /// machine's cores or the order the tests run in.
 pub fn init_pools() {
+    let threads = std::env::var(POOL_THREADS)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(4);
     bevy::tasks::ComputeTaskPool::get_or_init(|| {
-        bevy::tasks::TaskPoolBuilder::new().num_threads(4).build()
+        bevy::tasks::TaskPoolBuilder::new()
+            .num_threads(threads)
+            .build()
     });
+}
+
+/// Runs the test `name` alone in a process of its own (this test binary again) whose
+/// compute pool has `threads` threads, and returns what it printed; panics if it failed.
+/// The test tells it is that process by [`alone_here`].
+pub fn run_alone_on(name: &str, threads: usize) -> String {
+    let out = std::process::Command::new(std::env::current_exe().expect("this test binary"))
+        .args([name, "--exact", "--test-threads=1", "--nocapture"])
+        .env("GRASS_WIND_TEST_ALONE", name)
+        .env(POOL_THREADS, threads.to_string())
+        .output()
+        .expect("the test binary runs");
+    let text =
+        String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success() && text.contains("1 passed"),
+        "{name} failed or did not run on {threads} threads:\n{text}"
+    );
+    text
+}
+
+/// Whether this process was made by [`run_alone_on`] (or [`in_own_process`]) for the
+/// test `name`.
+pub fn alone_here(name: &str) -> bool {
+    std::env::var("GRASS_WIND_TEST_ALONE").is_ok_and(|v| v == name)
 }
 
 /// Whether the test `name` (its path in this binary, `module::test`) is to run here:

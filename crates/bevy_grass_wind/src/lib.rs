@@ -78,6 +78,8 @@
 //! map that gameplay can ask.
 
 mod attachments;
+#[cfg(feature = "avian")]
+pub mod avian;
 mod blade;
 #[cfg(feature = "render")]
 pub mod field;

@@ -103,6 +103,8 @@ impl Plugin for GrassWindPlugin {
                     follow_blades.in_set(GrassWindSystems::Attachments),
                 ),
             );
+        #[cfg(feature = "avian")]
+        crate::avian::build(app, self.schedule);
     }
 }
 

@@ -35,6 +35,19 @@ pub struct Args {
     /// Start with the tuning panel closed.
     #[arg(long)]
     pub no_panel: bool,
+    /// The walker (the camera's focus) walks on by itself at this speed, in m/s of wind
+    /// time, the way the camera faces: a trail for a screenshot.
+    #[arg(long, value_name = "SPEED", default_value = "0", value_parser = parse_walk)]
+    pub walk: f32,
+}
+
+fn parse_walk(s: &str) -> Result<f32, String> {
+    match s.trim().parse::<f32>() {
+        Ok(v) if (0.0..=50.0).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "walk = {s} is invalid: must be a speed in [0, 50] m/s"
+        )),
+    }
 }
 
 fn parse_blades(s: &str) -> Result<usize, String> {

@@ -12,9 +12,11 @@ pub const WIDTH: u32 = 1280;
 /// See [`WIDTH`].
 pub const HEIGHT: u32 = 720;
 
-/// Spawns the orbiting camera; `offscreen` renders it to an image ([`OffscreenTarget`]).
+/// Spawns the orbiting camera; `offscreen` renders it to an image ([`OffscreenTarget`]);
+/// `walk` (m/s) moves its focus on by itself, the way it faces.
 pub struct CameraPlugin {
     pub offscreen: bool,
+    pub walk: f32,
 }
 
 impl Plugin for CameraPlugin {
@@ -30,6 +32,17 @@ impl Plugin for CameraPlugin {
                 },
             )
             .add_systems(Update, orbit_camera.run_if(keyboard_is_free));
+        let walk = self.walk;
+        if walk > 0.0 {
+            app.add_systems(
+                Update,
+                (move |mut orbit: ResMut<OrbitCamera>, time: Res<Time>| {
+                    let forward = Vec3::new(-orbit.yaw.sin(), 0.0, -orbit.yaw.cos());
+                    orbit.focus += forward * walk * time.delta_secs();
+                })
+                .before(orbit_camera),
+            );
+        }
     }
 }
 

@@ -124,7 +124,10 @@ fn main() -> ExitCode {
     }
     app.insert_resource(GrassClock::Offset(args.start_time))
         .add_plugins((
-            CameraPlugin { offscreen },
+            CameraPlugin {
+                offscreen,
+                walk: args.walk,
+            },
             ScenePlugin {
                 blades: args.blades,
             },

@@ -1,0 +1,64 @@
+//! Tramplers from physics (feature `avian`): a ball rolling across avian3d ground
+//! leaves a trail as wide as itself in the trample map, through the plugin's systems.
+
+use avian3d::prelude::*;
+use bevy::prelude::*;
+use bevy_grass_wind::avian::{ColliderTrampler, footprint_radius};
+use bevy_grass_wind::prelude::*;
+use bevy_grass_wind::trample::{GrassTrampler, TrampleMap};
+
+#[test]
+fn a_rolling_ball_tramples_a_trail_as_wide_as_itself() {
+    let mut app = grass_wind_tests::headless_app(
+        1.0 / 60.0,
+        (GrassWindPlugin::default(), PhysicsPlugins::default()),
+    );
+    app.world_mut().spawn((
+        RigidBody::Static,
+        Collider::cuboid(200.0, 0.2, 200.0),
+        Transform::from_xyz(0.0, -0.1, 0.0),
+    ));
+    let ball = app
+        .world_mut()
+        .spawn((
+            RigidBody::Dynamic,
+            Collider::sphere(0.4),
+            LinearVelocity(Vec3::new(3.0, 0.0, 0.0)),
+            ColliderTrampler { strength: 0.9 },
+            Transform::from_xyz(0.0, 0.4, 0.0),
+        ))
+        .id();
+    for _ in 0..90 {
+        app.update();
+    }
+    let world = app.world();
+    let trampler = *world.get::<GrassTrampler>(ball).expect("required");
+    assert!(
+        (trampler.radius - 0.4).abs() < 0.02 && trampler.strength == 0.9,
+        "{trampler:?}"
+    );
+    let end = world
+        .get::<GlobalTransform>(ball)
+        .expect("placed")
+        .translation();
+    assert!(end.x > 2.0, "the ball rolled to {end}");
+    let map = world.resource::<TrampleMap>();
+    assert!(!map.is_empty());
+    // Behind the ball, within its radius of its path: trampled, pushed away from the
+    // path; a ball's width beside it: untouched.
+    let behind = end.x - 0.6;
+    let near = map.trample_at(Vec3::new(behind, 0.0, 0.2));
+    assert!(near.y > 0.05, "beside the path: {near}");
+    let far = map.trample_at(Vec3::new(behind, 0.0, 1.0));
+    assert_eq!(far, Vec2::ZERO, "a ball's width away: {far}");
+    // The box's footprint, and a box that is not one.
+    assert_eq!(
+        footprint_radius(&ColliderAabb::new(Vec3::ZERO, Vec3::new(0.5, 3.0, 1.5))),
+        Some(1.5)
+    );
+    assert_eq!(footprint_radius(&ColliderAabb::INVALID), None);
+    assert_eq!(
+        footprint_radius(&ColliderAabb::new(Vec3::ZERO, Vec3::splat(1e6))),
+        Some(64.0)
+    );
+}
