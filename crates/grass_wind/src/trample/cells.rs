@@ -22,6 +22,21 @@ type Cells = HashMap<(i32, i32), TrampleCell, BuildHasherDefault<CellHasher>>;
 /// The lowest and highest (i, k) of a set of cells.
 type Bounds = Option<((i32, i32), (i32, i32))>;
 
+/// A reach that holds no point.
+const NOWHERE: [f32; 4] = [f32::MAX, f32::MAX, f32::MIN, f32::MIN];
+
+/// The ground that cells within `bounds` reach (the points whose four cells meet them),
+/// a cell wider on each side for rounding.
+fn reach_of(bounds: Bounds, h: f32) -> [f32; 4] {
+    let Some(((i0, k0), (i1, k1))) = bounds else {
+        return NOWHERE;
+    };
+    let h = f64::from(h);
+    let lo = |i: i32| ((f64::from(i) - 1.5) * h) as f32;
+    let hi = |i: i32| ((f64::from(i) + 2.5) * h) as f32;
+    [lo(i0), lo(k0), hi(i1), hi(k1)]
+}
+
 /// `bounds` widened to hold cell `key`.
 fn cover(bounds: Bounds, (i, k): (i32, i32)) -> Bounds {
     Some(match bounds {
@@ -82,6 +97,9 @@ pub struct TrampleCells {
     cells: Cells,
     /// The lowest and highest (i, k) of any stored cell: a point outside needs no lookup.
     bounds: Bounds,
+    /// The ground (X, Z) that `bounds` reaches, a cell wider on each side, in `f32`: a
+    /// blade outside it is answered without any division (min X, min Z, max X, max Z).
+    reach: [f32; 4],
     /// The changes since they were last taken, while someone keeps a copy.
     log: Option<CellChanges>,
 }
@@ -105,6 +123,7 @@ impl TrampleCells {
             params,
             cells: Cells::default(),
             bounds: None,
+            reach: NOWHERE,
             log: None,
         })
     }
@@ -142,6 +161,7 @@ impl TrampleCells {
     pub fn clear(&mut self) {
         self.cells.clear();
         self.bounds = None;
+        self.reach = NOWHERE;
         if let Some(log) = &mut self.log {
             log.everything();
         }
@@ -203,6 +223,7 @@ impl TrampleCells {
                 note(&mut self.log, key);
             }
         }
+        self.reach = reach_of(self.bounds, self.params.cell_size);
     }
 
     /// Forgets the cells that are back to untouched grass at `t`; how many.
@@ -220,6 +241,7 @@ impl TrampleCells {
         let freed = before - self.cells.len();
         if freed > 0 {
             self.bounds = self.cells.keys().fold(None, |b, &key| cover(b, key));
+            self.reach = reach_of(self.bounds, self.params.cell_size);
         }
         freed
     }
@@ -302,7 +324,7 @@ impl TrampleCells {
         let params = self.params;
         let (cells, bounds, log) = (&mut self.cells, &mut self.bounds, &mut self.log);
         let bits = |e: Vec2| (e.x.to_bits(), e.y.to_bits());
-        Self::footprint(params.cell_size, from, to, radius, |key, share, e| {
+        let report = Self::footprint(params.cell_size, from, to, radius, |key, share, e| {
             let f = f64::from(strength) * (1.0 - smooth(share));
             let current = cells.get(&key).map_or(0.0, |c| c.trample(t, &params));
             if f > current {
@@ -320,7 +342,9 @@ impl TrampleCells {
                     note(log, key);
                 }
             }
-        })
+        });
+        self.reach = reach_of(self.bounds, params.cell_size);
+        report
     }
 
     /// A cutter of `radius` that moved from `from` to `to`, cutting at time `t` to the
@@ -333,7 +357,7 @@ impl TrampleCells {
         }
         let params = self.params;
         let (cells, bounds, log) = (&mut self.cells, &mut self.bounds, &mut self.log);
-        Self::footprint(params.cell_size, from, to, radius, |key, _, _| {
+        let report = Self::footprint(params.cell_size, from, to, radius, |key, _, _| {
             let current = cells.get(&key).map_or(1.0, |c| c.height_share(t, &params));
             if f64::from(keep) < current {
                 *bounds = cover(*bounds, key);
@@ -342,13 +366,20 @@ impl TrampleCells {
                 cell.keep = keep;
                 cell.cut = t;
             }
-        })
+        });
+        self.reach = reach_of(self.bounds, params.cell_size);
+        report
     }
 
     /// The four cells around ground point `r` and their bilinear weights; `None` when
     /// none of them is stored (outside the bounds, or an empty map).
     #[inline]
     fn around(&self, r: Vec3) -> Option<[((i32, i32), f64); 4]> {
+        let [x0, z0, x1, z1] = self.reach;
+        // Outside the reach (or NaN): no stored cell around, and no division to say so.
+        if !(r.x >= x0 && r.x <= x1 && r.z >= z0 && r.z <= z1) {
+            return None;
+        }
         let ((i_lo, k_lo), (i_hi, k_hi)) = self.bounds?;
         if !r.is_finite() {
             return None;
