@@ -13,7 +13,8 @@
 use bevy::ecs::system::RunSystemOnce;
 use bevy::prelude::*;
 use bevy_grass_wind::field::{
-    FieldBlades, FieldCurve, FieldTrample, FieldTrampleSettings, GrassField, GrassFields, HeightFn,
+    FieldBladeAnchor, FieldBlades, FieldCurve, FieldTrample, FieldTrampleSettings, GrassField,
+    GrassFields, HeightFn,
 };
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::prelude::*;
@@ -242,6 +243,14 @@ fn every_drawn_joint_of_trampled_and_cut_field_blades_is_the_model() {
     let (mut app, fields, mut walkers) = scene(t0);
     let models: Vec<oracle::ModelWind> = winds().into_iter().map(|(_, _, w)| w).collect();
     let mut model = oracle::TrampleOracle::new(0.25, 3.0, 200.0);
+    // CPU twins of a few blades of the first field.
+    let anchors: Vec<(Entity, usize)> = (0..40)
+        .step_by(7)
+        .map(|index| {
+            let anchor = FieldBladeAnchor::new(fields[0], index);
+            (app.world_mut().spawn(anchor).id(), index)
+        })
+        .collect();
     let (mut worst, mut touched_seen, mut cut_seen) = (0.0f32, 0, 0);
     let mut t = t0;
     for step in 0..=200 {
@@ -281,6 +290,20 @@ fn every_drawn_joint_of_trampled_and_cut_field_blades_is_the_model() {
                          model {want}, {error:e} · H",
                         blade.root
                     );
+                }
+            }
+            if field == fields[0] {
+                // The anchors' poses are the drawn ones.
+                for &(anchor, index) in &anchors {
+                    let pose = world.get::<BladePose>(anchor).expect("the twin's pose");
+                    let h = data.blades[index].height;
+                    for (i, twin) in pose.joints().iter().enumerate() {
+                        let error = (drawn[index * MAX_JOINTS + i] - *twin).length() / h;
+                        assert!(
+                            error <= 1e-4,
+                            "t = {t}, anchor of blade {index}, joint {i}: {error:e} · H"
+                        );
+                    }
                 }
             }
         }
