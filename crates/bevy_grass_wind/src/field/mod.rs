@@ -2,7 +2,8 @@
 //! rectangle with blades from a seed, in chunks that Bevy culls one by one, and bends
 //! them in a vertex shader that runs the same model as the CPU (`bevy_grass_wind::model`,
 //! see [`crate::shader`]). Blade data goes to the GPU once, when the field is built;
-//! each frame the CPU uploads only the winds, a few KiB whatever the number of blades.
+//! each frame the CPU uploads only the winds, a few KiB whatever the number of blades,
+//! and the trample map's cells that changed near each camera ([`FieldTrample`]).
 //! [`GrassFields`] answers where a drawn blade is, with the same numbers the shader used,
 //! and a [`FieldBladeAnchor`] makes a CPU twin of a drawn blade for attachments.
 //!
