@@ -301,6 +301,11 @@ fn the_same_paths_give_the_same_map_and_poses_on_one_thread_or_four() {
     if !grass_wind_tests::alone_here(NAME) {
         let digest = |threads: usize| {
             let text = grass_wind_tests::run_alone_on(NAME, threads);
+            // The pool really had that many threads.
+            assert!(
+                text.contains(&format!("pool of {threads} threads")),
+                "the run meant for {threads} threads said:\n{text}"
+            );
             // The harness may print the test's name on the same line.
             text.lines()
                 .find_map(|l| l.find("digest ").map(|at| l[at..].to_owned()))
@@ -312,6 +317,10 @@ fn the_same_paths_give_the_same_map_and_poses_on_one_thread_or_four() {
         return;
     }
     let mut app = app();
+    println!(
+        "pool of {} threads",
+        bevy::tasks::ComputeTaskPool::get().thread_num()
+    );
     // 2,500 blades: past the threshold where poses are computed in parallel.
     let blades: Vec<Entity> = (0..2_500)
         .map(|n| {
