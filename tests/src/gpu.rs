@@ -421,7 +421,7 @@ fn oracle_joints(
         w,
     )
     .into_iter()
-    .map(|j| Vec3::new(j[0] as f32, j[1] as f32, j[2] as f32))
+    .map(crate::common::from_oracle)
     .collect()
 }
 

@@ -224,10 +224,7 @@ fn oracle_joints(
     );
     let touched = a != [0.0, 0.0] || share != 1.0;
     (
-        joints
-            .into_iter()
-            .map(|j| Vec3::new(j[0] as f32, j[1] as f32, j[2] as f32))
-            .collect(),
+        joints.into_iter().map(crate::common::from_oracle).collect(),
         touched,
     )
 }

@@ -35,10 +35,6 @@ fn v3(v: Vec3) -> V3 {
     oracle_point(v)
 }
 
-fn to_vec3(v: V3) -> Vec3 {
-    Vec3::new(v[0] as f32, v[1] as f32, v[2] as f32)
-}
-
 /// MODEL.md's walk, ticked through the plugin: a trampler of radius 0.4 and strength 1
 /// from (0, 0) to (2, 0) over 60 ticks of 1/60 s, and a blade at (1.0, 0.1) under the
 /// steady wind (0.6, 0).
@@ -231,7 +227,7 @@ fn random_walks_pose_every_blade_as_the_oracle() {
                 let pose = app.world().get::<BladePose>(e).expect("a pose");
                 assert_eq!(pose.joints().len(), want.len());
                 for (got, want) in pose.joints().iter().zip(&want) {
-                    let d = (*got - to_vec3(*want)).abs().max_element() / h;
+                    let d = (*got - from_oracle(*want)).abs().max_element() / h;
                     worst = worst.max(d);
                     assert!(
                         d < 1e-4,

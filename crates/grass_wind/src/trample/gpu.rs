@@ -77,6 +77,15 @@ pub fn record(key: (i32, i32), cell: Option<&TrampleCell>, reference: f64) -> Re
     out
 }
 
+/// Whether a window of `side` cells from `origin` (none: no window) covers cell `(i, k)`.
+fn in_window(origin: Option<(i32, i32)>, side: u32, (i, k): (i32, i32)) -> bool {
+    origin.is_some_and(|(i0, k0)| {
+        let side = i64::from(side);
+        (0..side).contains(&(i64::from(i) - i64::from(i0)))
+            && (0..side).contains(&(i64::from(k) - i64::from(k0)))
+    })
+}
+
 /// Whether a record holds anything but untouched grass.
 fn in_use(r: &Record) -> bool {
     r[2..].iter().any(|&w| w != 0)
@@ -210,12 +219,8 @@ impl TrampleWindows {
         self.origins.get(w).copied().flatten()
     }
 
-    fn covers(&self, w: usize, (i, k): (i32, i32)) -> bool {
-        self.origins[w].is_some_and(|(i0, k0)| {
-            let side = i64::from(self.side);
-            (0..side).contains(&(i64::from(i) - i64::from(i0)))
-                && (0..side).contains(&(i64::from(k) - i64::from(k0)))
-        })
+    fn covers(&self, w: usize, key: (i32, i32)) -> bool {
+        in_window(self.origins[w], self.side, key)
     }
 
     fn slot(&self, w: usize, (i, k): (i32, i32)) -> usize {
@@ -324,12 +329,7 @@ impl TrampleWindows {
         for (w, before) in moved {
             // The cells the window took in.
             for (key, cell) in map.iter() {
-                let was = before.is_some_and(|(i0, k0)| {
-                    let side = i64::from(self.side);
-                    (0..side).contains(&(i64::from(key.0) - i64::from(i0)))
-                        && (0..side).contains(&(i64::from(key.1) - i64::from(k0)))
-                });
-                if self.covers(w, key) && !was {
+                if self.covers(w, key) && !in_window(before, self.side, key) {
                     let slot = self.slot(w, key);
                     self.write(slot, record(key, Some(cell), reference));
                 }
