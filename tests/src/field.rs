@@ -14,10 +14,11 @@ use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat};
 use bevy::render::settings::WgpuSettings;
 use bevy::time::TimeUpdateStrategy;
 use bevy_grass_wind::field::{
-    FieldBladeAnchor, FieldBlades, FieldChunkOf, FieldHeightmap, FieldLevel, FieldLod, GrassField,
-    GrassFieldPlugin, GrassFields,
+    FieldBladeAnchor, FieldChunkCell, FieldChunkOf, FieldHeightmap, FieldLayout, FieldLevel,
+    FieldLod, GrassField, GrassFieldPlugin, GrassFields,
 };
-use bevy_grass_wind::grass_wind::scatter::FieldSpec;
+use bevy_grass_wind::grass_wind::gpu::FieldBlade;
+use bevy_grass_wind::grass_wind::scatter::{BladeId, FieldSpec};
 use bevy_grass_wind::prelude::*;
 
 /// Bevy's default plugins without a renderer or a window, the grass and field plugins,
@@ -71,6 +72,12 @@ fn small_field() -> GrassField {
     }
 }
 
+/// Every blade of a built field, made again from its layout.
+pub(crate) fn built_blades(world: &World, field: Entity) -> Vec<FieldBlade> {
+    let layout = world.get::<FieldLayout>(field).expect("built");
+    layout.blades().into_iter().map(|(_, b)| b).collect()
+}
+
 /// Each vertex's (blade, joint, level) in a chunk mesh, as the shader reads them.
 fn places(mesh: &Mesh) -> Vec<(u32, u32, u32)> {
     let Some(VertexAttributeValues::Float32x3(p)) = mesh.attribute(Mesh::ATTRIBUTE_POSITION) else {
@@ -101,9 +108,10 @@ fn far_chunks_draw_a_subset_of_the_same_blades_through_the_same_joints() {
         .id();
     app.update();
     let world = app.world_mut();
-    let blades = world.get::<FieldBlades>(field).expect("built").clone();
+    let layout = world.get::<FieldLayout>(field).expect("built").clone();
     let mut q = world.query::<(
         &FieldChunkOf,
+        &FieldChunkCell,
         &FieldLevel,
         &MeshTag,
         &Aabb,
@@ -112,26 +120,33 @@ fn far_chunks_draw_a_subset_of_the_same_blades_through_the_same_joints() {
     )>();
     let chunks: Vec<_> = q
         .iter(world)
-        .map(|(of, level, tag, aabb, mesh, range)| {
+        .map(|(of, cell, level, tag, aabb, mesh, range)| {
             assert_eq!(of.0, field);
-            (level.0, tag.0, *aabb, mesh.0.clone(), range.clone())
+            assert_eq!(tag.0, cell.0.0 + cell.0.1 * layout.spec.grid().0);
+            (level.0, cell.0, *aabb, mesh.0.clone(), range.clone())
         })
         .collect();
     let meshes = world.resource::<Assets<Mesh>>();
-    let built: Vec<_> = blades.chunks.iter().filter(|c| c.1 > 0).collect();
+    let (cx, cz) = layout.spec.grid();
     assert_eq!(
         chunks.len(),
-        2 * built.len(),
+        2 * (cx * cz) as usize,
         "a near and a far entity a chunk"
     );
-    for &&(first, count, min, max) in &built {
-        let near: Vec<_> = chunks.iter().filter(|c| c.1 == first && c.0 == 0).collect();
-        let far: Vec<_> = chunks.iter().filter(|c| c.1 == first && c.0 == 1).collect();
-        assert_eq!((near.len(), far.len()), (1, 1), "chunk at blade {first}");
+    // Every chunk mesh holds every draw of the chunk; those the rim drops are not drawn.
+    let count = layout.spec.blades_per_chunk();
+    for cell in (0..cz).flat_map(|z| (0..cx).map(move |x| (x, z))) {
+        let near: Vec<_> = chunks.iter().filter(|c| c.1 == cell && c.0 == 0).collect();
+        let far: Vec<_> = chunks.iter().filter(|c| c.1 == cell && c.0 == 1).collect();
+        assert_eq!((near.len(), far.len()), (1, 1), "chunk {cell:?}");
         let (near, far) = (near[0], far[0]);
-        // The same box, so Bevy measures both levels from the same centre.
+        // The same box, so Bevy measures both levels from the same centre; it holds
+        // the chunk's blades.
         assert_eq!(near.2, far.2);
+        let (min, max) = layout.chunk_box(cell);
         assert_eq!(near.2, Aabb::from_min_max(min, max));
+        let chunk = layout.chunk(cell);
+        assert!(chunk.min.cmpge(min).all() && chunk.max.cmple(max).all());
         let near_places = places(meshes.get(&near.3).expect("near mesh"));
         let far_places = places(meshes.get(&far.3).expect("far mesh"));
         // Near: every blade, every joint, level 0.
@@ -156,7 +171,8 @@ fn far_chunks_draw_a_subset_of_the_same_blades_through_the_same_joints() {
         // kept while any of its roots is nearer than the cross-fade's end, the far one
         // from when any is past its start until all are past the field's fade.
         let centre = (min + max) * 0.5;
-        let reach = blades.blades[first as usize..(first + count) as usize]
+        let reach = chunk
+            .blades
             .iter()
             .map(|b| b.root.distance(centre))
             .fold(0.0f32, f32::max);
@@ -186,13 +202,7 @@ fn a_bad_lod_is_reported_and_the_field_drawn_in_full() {
         .id();
     app.update();
     let world = app.world_mut();
-    assert!(
-        !world
-            .get::<FieldBlades>(field)
-            .expect("built")
-            .blades
-            .is_empty()
-    );
+    assert!(!built_blades(world, field).is_empty());
     let mut q = world.query::<&FieldLevel>();
     assert!(q.iter(world).all(|l| l.0 == 0));
     assert!(
@@ -291,7 +301,7 @@ fn a_field_the_wind_tables_cannot_hold_is_reported_once() {
 }
 
 /// A `w` × `h` RGBA8 image whose red channel is `red(x, y)` (0 to 255).
-fn image(w: u32, h: u32, red: impl Fn(u32, u32) -> u8) -> Image {
+pub(crate) fn image(w: u32, h: u32, red: impl Fn(u32, u32) -> u8) -> Image {
     let mut data = Vec::new();
     for y in 0..h {
         for x in 0..w {
@@ -336,16 +346,8 @@ fn a_density_map_thins_the_field_and_a_heightmap_raises_it() {
         .id();
     app.update();
     let world = app.world_mut();
-    let all = world
-        .get::<FieldBlades>(plain)
-        .expect("built")
-        .blades
-        .clone();
-    let some = world
-        .get::<FieldBlades>(field)
-        .expect("built")
-        .blades
-        .clone();
+    let all = built_blades(world, plain);
+    let some = built_blades(world, field);
     // The −X half is empty but for the blades within the bilinear blend of the middle
     // (a cell is 1.5 m wide, so the blend spans x in (−0.75, 0.75)).
     assert!(
@@ -391,7 +393,7 @@ fn a_field_waits_for_its_images_and_is_built_when_they_load() {
         app.update();
     }
     assert!(
-        app.world().get::<FieldBlades>(field).is_none(),
+        app.world().get::<FieldLayout>(field).is_none(),
         "built before its image"
     );
     app.world_mut()
@@ -400,11 +402,10 @@ fn a_field_waits_for_its_images_and_is_built_when_they_load() {
         .expect("the reserved handle");
     app.update();
     app.update();
-    let built = app
-        .world()
-        .get::<FieldBlades>(field)
-        .expect("built once loaded");
-    assert!(!built.blades.is_empty());
+    assert!(
+        !built_blades(app.world(), field).is_empty(),
+        "built once loaded"
+    );
     // Painting the image black empties the field.
     app.world_mut()
         .resource_mut::<Assets<Image>>()
@@ -412,30 +413,38 @@ fn a_field_waits_for_its_images_and_is_built_when_they_load() {
         .expect("the same handle");
     app.update();
     app.update();
-    let built = app.world().get::<FieldBlades>(field).expect("rebuilt");
-    assert!(built.blades.is_empty(), "{} blades", built.blades.len());
+    let built = built_blades(app.world(), field);
+    assert!(built.is_empty(), "{} blades", built.len());
 }
 
 #[test]
 fn an_anchor_poses_as_the_drawn_blade_and_carries_attachments() {
     let mut app = app(3.7);
     let field = app.world_mut().spawn(small_field()).id();
-    let anchor = app.world_mut().spawn(FieldBladeAnchor::new(field, 17)).id();
+    let id = BladeId {
+        cell: (1, 1),
+        index: 17,
+    };
+    let anchor = app.world_mut().spawn(FieldBladeAnchor::new(field, id)).id();
     let flower = app.world_mut().spawn(BladeAttachment::tip(anchor)).id();
+    let past = BladeId {
+        cell: (0, 0),
+        index: 1 << 30,
+    };
     let missing = app
         .world_mut()
-        .spawn(FieldBladeAnchor::new(field, 1 << 30))
+        .spawn(FieldBladeAnchor::new(field, past))
         .id();
     app.update();
     app.update();
     let world = app.world_mut();
     let want = world
         .run_system_cached_with(
-            |In(field): In<Entity>, fields: GrassFields| {
-                let blade = fields.blade(field, 17).expect("blade 17");
+            |In((field, id)): In<(Entity, BladeId)>, fields: GrassFields| {
+                let blade = fields.blade(field, id).expect("blade 17 of chunk (1, 1)");
                 fields.pose(&blade)
             },
-            field,
+            (field, id),
         )
         .expect("the query runs");
     let got = world.get::<BladePose>(anchor).expect("the anchor is posed");
@@ -453,7 +462,7 @@ fn an_anchor_poses_as_the_drawn_blade_and_carries_attachments() {
         at.distance(tip) < 1e-5,
         "the flower at {at}, the tip at {tip}"
     );
-    // An index past the field's blades leaves the entity as it was, with no pose fault.
+    // An id past the chunk's draws leaves the entity as it was, with no pose fault.
     assert_eq!(world.get::<Transform>(missing), Some(&Transform::IDENTITY));
     // The field rebuilt elsewhere: the anchor follows.
     world
@@ -464,4 +473,132 @@ fn an_anchor_poses_as_the_drawn_blade_and_carries_attachments() {
     let world = app.world_mut();
     let root = world.get::<BladePose>(anchor).expect("posed").joints()[0];
     assert!(root.x > 20.0, "the anchor's root at {root}");
+}
+
+#[test]
+fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
+    let mut app = app(1.0);
+    // 4 km square at the sandbox's density: 4 billion blades, 444,889 chunks of 6 m.
+    let field = app
+        .world_mut()
+        .spawn(GrassField {
+            spec: FieldSpec {
+                half_extents: Vec2::splat(2000.0),
+                density: 250.0,
+                chunk_size: 6.0,
+                ..FieldSpec::default()
+            },
+            fade_start: Some(40.0),
+            fade_distance: 10.0,
+            ..GrassField::default()
+        })
+        .id();
+    let camera = app
+        .world_mut()
+        .spawn((Camera3d::default(), Transform::from_xyz(100.0, 2.0, -300.0)))
+        .id();
+    app.update();
+    app.update();
+    let cells = |app: &mut App| {
+        let world = app.world_mut();
+        let mut q = world.query::<(&FieldChunkCell, &FieldLevel, &Aabb)>();
+        let found: Vec<_> = q.iter(world).map(|(c, l, b)| (c.0, l.0, *b)).collect();
+        found
+    };
+    let check = |app: &mut App, eye: Vec3| {
+        let found = cells(app);
+        let layout = app
+            .world()
+            .get::<FieldLayout>(field)
+            .expect("built")
+            .clone();
+        // Nothing per blade is kept: the field's GPU memory is its settings (176 bytes)
+        // and one float of flat ground, rounded up to 16 bytes.
+        assert_eq!(layout.gpu_bytes, 192);
+        assert!(!found.is_empty());
+        // Every chunk a blade within the fade's end (50 m) could be drawn from is there,
+        // and none far past it.
+        let reach = 50.0;
+        for &(cell, _, aabb) in &found {
+            let (lo, hi) = layout.spec.chunk_rect(cell);
+            let near = (eye.xz() - layout.centre.xz()).clamp(lo, hi);
+            let d = near.distance(eye.xz());
+            assert!(d <= reach + 1.0 + 2.0 * 6.0, "chunk {cell:?} {d} m away");
+            let (min, max) = layout.chunk_box(cell);
+            assert_eq!(aabb, Aabb::from_min_max(min, max));
+        }
+        let (cx, cz) = layout.spec.grid();
+        for z in 0..cz {
+            for x in 0..cx {
+                let (lo, hi) = layout.spec.chunk_rect((x, z));
+                let d = eye.xz().clamp(lo, hi).distance(eye.xz());
+                if d <= reach {
+                    assert!(
+                        found.iter().any(|f| f.0 == (x, z)),
+                        "chunk {:?} {d} m from the camera is missing",
+                        (x, z)
+                    );
+                }
+            }
+        }
+        found.len()
+    };
+    let first = check(&mut app, Vec3::new(100.0, 2.0, -300.0));
+    assert!(first < 400, "{first} chunks spawned");
+    // The camera moves 1 km: the chunks follow it, as many as before.
+    app.world_mut()
+        .get_mut::<Transform>(camera)
+        .expect("placed")
+        .translation = Vec3::new(-900.0, 2.0, 400.0);
+    app.update();
+    app.update();
+    let second = check(&mut app, Vec3::new(-900.0, 2.0, 400.0));
+    assert!(second.abs_diff(first) < first / 10, "{first} then {second}");
+    // The same blade by its id, from the layout and from the query, wherever the camera.
+    let id = BladeId {
+        cell: (400, 17),
+        index: 123,
+    };
+    let world = app.world_mut();
+    let layout = world.get::<FieldLayout>(field).expect("built").clone();
+    let blade = layout.blade(id).expect("a blade");
+    let (got, near) = world
+        .run_system_cached_with(
+            |In((field, id, at)): In<(Entity, BladeId, Vec3)>, fields: GrassFields| {
+                let by_id = fields.blade(field, id).map(|b| b.data);
+                let near = fields.nearest_blade(at).map(|b| (b.id, b.data));
+                (by_id, near)
+            },
+            (field, id, blade.root + Vec3::new(0.001, 0.0, 0.0)),
+        )
+        .expect("the query runs");
+    assert_eq!(got, Some(blade));
+    assert_eq!(near, Some((id, blade)));
+}
+
+#[test]
+fn a_large_field_with_no_fade_is_drawn_near_its_cameras_and_said_so() {
+    let mut app = app(1.0);
+    app.world_mut().spawn(GrassField {
+        spec: FieldSpec {
+            half_extents: Vec2::splat(1500.0),
+            density: 10.0,
+            chunk_size: 8.0,
+            ..FieldSpec::default()
+        },
+        ..GrassField::default()
+    });
+    app.update();
+    // With no camera it waits.
+    let world = app.world_mut();
+    assert_eq!(world.query::<&FieldChunkCell>().iter(world).count(), 0);
+    app.world_mut()
+        .spawn((Camera3d::default(), Transform::from_xyz(0.0, 2.0, 0.0)));
+    app.update();
+    app.update();
+    let world = app.world_mut();
+    let chunks = world.query::<&FieldChunkCell>().iter(world).count();
+    // The chunks within r = 250 m of the camera, plus a chunk (8 m) and a blade's reach
+    // (0.8 m): (π r² + 4 r a + a²) / a² = 3,418 for r = 258.8 m and chunks of a = 8 m.
+    assert!((3_300..3_500).contains(&chunks), "{chunks} chunks");
 }

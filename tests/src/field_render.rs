@@ -14,7 +14,9 @@ use bevy::camera::{Projection, RenderTarget, ScalingMode};
 use bevy::prelude::*;
 use bevy::render::render_resource::TextureFormat;
 use bevy::time::TimeUpdateStrategy;
-use bevy_grass_wind::field::{FieldBlades, FieldCurve, GrassField, GrassFieldPlugin, GrassFields};
+use bevy_grass_wind::field::{
+    BladeId, FieldCurve, FieldLayout, GrassField, GrassFieldPlugin, GrassFields,
+};
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::prelude::*;
 use bevy_grass_wind::trample::{GrassCutter, GrassTrampler};
@@ -106,14 +108,15 @@ fn lit_pixels(app: &mut App, target: &Handle<Image>) -> Vec<Vec2> {
 fn cpu_root_and_tip(app: &mut App) -> (Vec2, Vec2, f32) {
     let world = app.world_mut();
     let (field, index) = {
-        let mut q = world.query::<(Entity, &FieldBlades)>();
-        let (field, blades) = q.single(world).expect("one field");
-        assert_eq!(blades.blades.len(), 1, "the field holds one blade");
-        (field, 0)
+        let mut q = world.query::<(Entity, &FieldLayout)>();
+        let (field, layout) = q.single(world).expect("one field");
+        let blades = layout.blades();
+        assert_eq!(blades.len(), 1, "the field holds one blade");
+        (field, blades[0].0)
     };
     let pose = world
         .run_system_cached_with(
-            |In((field, index)): In<(Entity, usize)>, fields: GrassFields| {
+            |In((field, index)): In<(Entity, BladeId)>, fields: GrassFields| {
                 let blade = fields.blade(field, index).expect("the blade");
                 let yaw_across = (blade.transform.rotation() * Vec3::X).x.abs();
                 (fields.pose(&blade), yaw_across)

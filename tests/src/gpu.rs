@@ -16,10 +16,10 @@ use std::borrow::Cow;
 use crate::common::oracle;
 use crate::common::render_env;
 use bevy::prelude::*;
-use bevy::render::render_resource::encase::UniformBuffer;
+use bevy::render::render_resource::encase::StorageBuffer;
 use bevy::render::storage::ShaderBuffer;
 use bevy_grass_wind::field::{
-    FieldBladeAnchor, FieldBlades, FieldChunks, FieldCurve, FieldMaterial, FieldTrample,
+    BladeId, FieldBladeAnchor, FieldChunks, FieldCurve, FieldLayout, FieldMaterial, FieldTrample,
     FieldWinds, GrassField, HeightFn,
 };
 use bevy_grass_wind::grass_wind::gpu::FieldBlade;
@@ -38,11 +38,16 @@ pub(crate) const MAX_JOINTS: usize = 33;
 
 /// The compute pass: each invocation lays out one blade's ribbon with the field's own
 /// `field_vertex`, and writes each joint as the middle of its two ribbon vertices.
+/// Each invocation is one draw of one chunk (every chunk of the field, every draw of a
+/// chunk, as the chunk meshes name them): it writes the blade the shader made (three
+/// `vec4`s: root and H, up and width, k, p, shade and whether it exists) and each joint.
 const READBACK_WGSL: &str = r#"
-#import bevy_grass_wind::field::field_vertex
+#import bevy_grass_wind::field::{field_vertex, make_blade, field_data}
 
+// The joints, 33 a draw, then the made blades, 3 a draw (one buffer: a stage may bind
+// only 8 storage buffers).
 @group(0) @binding(0) var<storage, read_write> joints: array<vec4<f32>>;
-// x: the field's blades, y: its segments.
+// x: the draws (chunks × draws a chunk), y: the field's segments.
 @group(0) @binding(1) var<storage, read> shape: vec4<u32>;
 
 @compute @workgroup_size(64)
@@ -51,13 +56,76 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if i >= shape.x {
         return;
     }
+    let field = field_data.params;
+    let chunk = i / field.per_chunk;
+    let index = i % field.per_chunk;
+    let m = make_blade(vec2<u32>(chunk % field.columns, chunk / field.columns), index);
+    let b = m.blade;
+    let made = shape.x * 33u + i * 3u;
+    joints[made] = vec4<f32>(b.root, b.height);
+    joints[made + 1u] = vec4<f32>(b.up, b.width);
+    joints[made + 2u] = vec4<f32>(b.stiffness, b.exponent, b.shade, f32(m.exists));
     for (var j = 0u; j <= shape.y; j++) {
-        let a = field_vertex(0u, vec3<f32>(f32(i), f32(2u * j), 0.0));
-        let b = field_vertex(0u, vec3<f32>(f32(i), f32(2u * j + 1u), 0.0));
-        joints[i * 33u + j] = vec4<f32>(0.5 * (a.position + b.position), 1.0);
+        let a = field_vertex(chunk, vec3<f32>(f32(index), f32(2u * j), 0.0));
+        let c = field_vertex(chunk, vec3<f32>(f32(index), f32(2u * j + 1u), 0.0));
+        joints[i * 33u + j] = vec4<f32>(0.5 * (a.position + c.position), f32(a.exists));
     }
 }
 "#;
+
+/// What the GPU made and drew for every draw of every chunk of a field.
+pub(crate) struct Drawn {
+    per_chunk: u32,
+    columns: u32,
+    /// `MAX_JOINTS` a draw; `w` 1 where the blade exists.
+    joints: Vec<Vec4>,
+    /// Three a draw, as `READBACK_WGSL` writes them.
+    made: Vec<Vec4>,
+}
+
+impl Drawn {
+    fn draw(&self, id: BladeId) -> usize {
+        ((id.cell.0 + id.cell.1 * self.columns) * self.per_chunk + id.index) as usize
+    }
+
+    /// The joints the GPU drew blade `id` through, if it drew it.
+    pub(crate) fn joints(&self, id: BladeId) -> Option<Vec<Vec3>> {
+        let k = self.draw(id);
+        let joints = self.joints.get(k * MAX_JOINTS..(k + 1) * MAX_JOINTS)?;
+        (joints[0].w == 1.0).then(|| joints.iter().map(|j| j.xyz()).collect())
+    }
+
+    /// The blade the GPU made for draw `id`, if it exists there.
+    pub(crate) fn blade(&self, id: BladeId) -> Option<FieldBlade> {
+        let k = self.draw(id);
+        let m = self.made.get(3 * k..3 * k + 3)?;
+        (m[2].w == 1.0).then(|| FieldBlade {
+            root: m[0].xyz(),
+            up: m[1].xyz(),
+            yaw: 0.0,
+            height: m[0].w,
+            width: m[1].w,
+            stiffness: m[2].x,
+            exponent: m[2].y,
+            shade: m[2].z,
+        })
+    }
+
+    /// Every draw the GPU made a blade for.
+    pub(crate) fn ids(&self) -> Vec<BladeId> {
+        let draws = self.made.len() / 3;
+        (0..draws as u32)
+            .map(|k| {
+                let chunk = k / self.per_chunk;
+                BladeId {
+                    cell: (chunk % self.columns, chunk / self.columns),
+                    index: k % self.per_chunk,
+                }
+            })
+            .filter(|&id| self.blade(id).is_some())
+            .collect()
+    }
+}
 
 /// The device of the machine's first adapter, or why there is none.
 fn device() -> Result<(wgpu::Device, wgpu::Queue, String), String> {
@@ -158,20 +226,25 @@ impl Gpu {
             })
     }
 
-    /// Every joint of every blade of `field` as the field's shader lays it out, from the
-    /// buffers the plugin wrote: `MAX_JOINTS` a blade.
-    pub(crate) fn field_joints(&self, app: &App, field: Entity) -> Vec<Vec3> {
+    /// Every blade the field's shader makes and every joint it lays out, for every draw
+    /// of every chunk, from the buffers the plugin wrote.
+    pub(crate) fn field_joints(&self, app: &App, field: Entity) -> Drawn {
         let world = app.world();
         let buffers = world.resource::<Assets<ShaderBuffer>>();
         let bytes = |handle: &Handle<ShaderBuffer>| -> Vec<u8> {
             let buffer = buffers.get(handle).expect("the plugin's buffer");
             buffer.data.clone().expect("a buffer the plugin wrote")
         };
+        let layout = world.get::<FieldLayout>(field).expect("a built field");
         let chunks = world.get::<FieldChunks>(field).expect("a built field");
         let chunk = chunks.entities()[0];
         let material = world
             .get::<MeshMaterial3d<FieldMaterial>>(chunk)
             .expect("a chunk's material");
+        assert_eq!(
+            material.0, layout.material,
+            "chunks draw with the field's material"
+        );
         let material = world
             .resource::<Assets<FieldMaterial>>()
             .get(&material.0)
@@ -184,37 +257,42 @@ impl Gpu {
         assert_eq!(ext.hashes, winds.hashes);
         let trample = world.resource::<FieldTrample>();
         assert_eq!(ext.trample, trample.buffer);
-        let blades = world.get::<FieldBlades>(field).expect("built");
-        let count = blades.blades.len();
-        let blade_bytes = bytes(&ext.blades);
-        let mut packed = Vec::new();
-        for blade in &blades.blades {
-            blade.write_bytes(&mut packed);
-        }
+        let (cx, cz) = layout.spec.grid();
+        let per_chunk = layout.spec.blades_per_chunk();
+        let count = (cx * cz * per_chunk) as usize;
+        let ground_bytes = bytes(&ext.ground);
         assert_eq!(
-            &blade_bytes[..packed.len()],
-            &packed[..],
-            "the GPU's blades are the field's"
+            ground_bytes.len(),
+            layout.gpu_bytes,
+            "the field's GPU memory is its settings and ground"
         );
-        let mut params = UniformBuffer::new(Vec::<u8>::new());
+        // The buffer opens with the field's settings, as a storage buffer lays them out.
+        let mut params = StorageBuffer::new(Vec::<u8>::new());
         params
             .write(&ext.params)
             .expect("the field's settings encode");
         let params = params.into_inner();
+        assert_eq!(
+            &ground_bytes[..params.len()],
+            &params[..],
+            "the settings lead the buffer"
+        );
         let mut shape = Vec::new();
         for word in [count as u32, ext.params.segments, 0, 0] {
             shape.extend(word.to_le_bytes());
         }
-        let out_size = (count.max(1) * MAX_JOINTS * 16) as u64;
+        // The joints of every draw, then its made blade.
+        let out_size = (count * MAX_JOINTS * 16) as u64;
+        let made_size = (count.max(1) * 3 * 16) as u64;
         let output = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("joints"),
-            size: out_size,
+            size: out_size + made_size,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         });
         let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
-            size: out_size,
+            size: out_size + made_size,
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -228,14 +306,10 @@ impl Gpu {
                 103,
                 self.buffer("wind count", &bytes(&ext.wind_count), storage),
             ),
-            (104, self.buffer("blades", &blade_bytes, storage)),
+            (104, self.buffer("ground", &ground_bytes, storage)),
             (
                 106,
                 self.buffer("trample", &trample.buffer_bytes(), storage),
-            ),
-            (
-                105,
-                self.buffer("params", &params, wgpu::BufferUsages::UNIFORM),
             ),
         ];
         let mut entries = vec![wgpu::BindGroupEntry {
@@ -260,7 +334,7 @@ impl Gpu {
             pass.set_bind_group(0, &bind_group, &[]);
             pass.dispatch_workgroups(count.div_ceil(64) as u32, 1, 1);
         }
-        encoder.copy_buffer_to_buffer(&output, 0, &readback, 0, out_size);
+        encoder.copy_buffer_to_buffer(&output, 0, &readback, 0, out_size + made_size);
         self.queue.submit([encoder.finish()]);
         let slice = readback.slice(..);
         slice.map_async(wgpu::MapMode::Read, |r| r.expect("the joints map"));
@@ -268,12 +342,50 @@ impl Gpu {
             .poll(wgpu::PollType::wait_indefinitely())
             .expect("the GPU finishes");
         let data = slice.get_mapped_range();
-        data.chunks_exact(16)
+        let vecs: Vec<Vec4> = data
+            .chunks_exact(16)
             .map(|c| {
                 let f = |k: usize| f32::from_le_bytes([c[k], c[k + 1], c[k + 2], c[k + 3]]);
-                Vec3::new(f(0), f(4), f(8))
+                Vec4::new(f(0), f(4), f(8), f(12))
             })
-            .collect()
+            .collect();
+        let joints_end = count * MAX_JOINTS;
+        Drawn {
+            per_chunk,
+            columns: cx,
+            joints: vecs[..joints_end].to_vec(),
+            made: vecs[out_size as usize / 16..out_size as usize / 16 + count * 3].to_vec(),
+        }
+    }
+}
+
+/// Asserts the GPU's made blade is the CPU's: each value within 1e-6 of itself (or of 1
+/// for a value under 1; the ground enters through a grid read and a normal). Counts the
+/// values equal bit for bit in `exact` (equal, out of all).
+pub(crate) fn same_blade(gpu: &FieldBlade, cpu: &FieldBlade, exact: &mut (usize, usize)) {
+    let pairs = [
+        ("root.x", gpu.root.x, cpu.root.x),
+        ("root.y", gpu.root.y, cpu.root.y),
+        ("root.z", gpu.root.z, cpu.root.z),
+        ("up.x", gpu.up.x, cpu.up.x),
+        ("up.y", gpu.up.y, cpu.up.y),
+        ("up.z", gpu.up.z, cpu.up.z),
+        ("height", gpu.height, cpu.height),
+        ("width", gpu.width, cpu.width),
+        ("stiffness", gpu.stiffness, cpu.stiffness),
+        ("exponent", gpu.exponent, cpu.exponent),
+        ("shade", gpu.shade, cpu.shade),
+    ];
+    for (what, g, c) in pairs {
+        exact.1 += 1;
+        if g.to_bits() == c.to_bits() {
+            exact.0 += 1;
+        }
+        assert!(
+            (g - c).abs() <= 1e-6 * c.abs().max(1.0),
+            "{what}: GPU {g}, CPU {c} (blade at {})",
+            cpu.root
+        );
     }
 }
 
@@ -443,13 +555,24 @@ fn every_drawn_joint_is_the_model_with_no_cpu_blade_anywhere() {
         let world = app.world();
         assert_eq!(world.resource::<WindFrame>().time(), t);
         let (mut worst, mut blades, mut bent) = (0.0f32, 0, 0);
+        let mut exact = (0usize, 0usize);
         for &field in &fields {
             let spec = world.get::<GrassField>(field).expect("a field");
             let (segments, curve) = (spec.spec.segments, spec.curve);
-            let data = world.get::<FieldBlades>(field).expect("built");
-            assert!(data.blades.len() > 100, "{} blades", data.blades.len());
+            let layout = world.get::<FieldLayout>(field).expect("built");
+            let data = layout.blades();
+            assert!(data.len() > 100, "{} blades", data.len());
             let drawn = gpu.field_joints(&app, field);
-            for (k, blade) in data.blades.iter().enumerate() {
+            // The GPU makes the blades the CPU makes, and no other.
+            let ids: Vec<BladeId> = data.iter().map(|(id, _)| *id).collect();
+            assert_eq!(drawn.ids(), ids, "the GPU's blades are the CPU's");
+            for (id, blade) in &data {
+                let made = drawn.blade(*id).expect("made");
+                same_blade(&made, blade, &mut exact);
+            }
+            for (id, blade) in &data {
+                let k = id;
+                let drawn = drawn.joints(*id).expect("drawn");
                 let want = oracle_joints(&models, blade, segments, curve, t);
                 let h = blade.height;
                 // Bent: the tip more than 2.5° off the blade's axis.
@@ -461,12 +584,12 @@ fn every_drawn_joint_is_the_model_with_no_cpu_blade_anywhere() {
                     bent += 1;
                 }
                 for (i, want) in want.iter().enumerate() {
-                    let got = drawn[k * MAX_JOINTS + i];
+                    let got = drawn[i];
                     let error = (got - *want).length() / h;
                     worst = worst.max(error);
                     assert!(
                         error <= 1e-4,
-                        "t = {t}, field of {segments} segments at {}, blade {k} at {}, joint {i}: \
+                        "t = {t}, field of {segments} segments at {}, blade {k:?} at {}, joint {i}: \
                          drawn {got}, model {want}, {error:e} · H",
                         world
                             .get::<GlobalTransform>(field)
@@ -476,13 +599,14 @@ fn every_drawn_joint_is_the_model_with_no_cpu_blade_anywhere() {
                     );
                 }
             }
-            blades += data.blades.len();
+            blades += data.len();
         }
         // The test means something only if the blades really bend.
         assert!(bent > blades / 2, "t = {t}: {bent} of {blades} blades bent");
         eprintln!(
-            "t = {t}: worst drawn joint {worst:e} · H from the model over {blades} blades on {}",
-            gpu.adapter
+            "t = {t}: worst drawn joint {worst:e} · H from the model over {blades} blades on {}; \
+             made blades: {} of {} values bit for bit the CPU's, the rest within 1e-6",
+            gpu.adapter, exact.0, exact.1
         );
     }
 }
@@ -496,34 +620,37 @@ fn an_anchor_is_where_its_blade_is_drawn_before_and_after_its_field_moves() {
     };
     let (mut app, fields) = field_app(1.25);
     let field = fields[2];
-    let anchors: Vec<(Entity, usize)> = [0, 17, 101]
+    let ids: Vec<BladeId> = {
+        let layout = app.world().get::<FieldLayout>(field).expect("built");
+        let all = layout.blades();
+        [0, 17, 101].map(|k| all[k].0).to_vec()
+    };
+    let anchors: Vec<(Entity, BladeId)> = ids
         .into_iter()
-        .map(|index| {
-            let anchor = app
-                .world_mut()
-                .spawn(FieldBladeAnchor::new(field, index))
-                .id();
-            (anchor, index)
+        .map(|id| {
+            let anchor = app.world_mut().spawn(FieldBladeAnchor::new(field, id)).id();
+            (anchor, id)
         })
         .collect();
     let check = |app: &App, what: &str| {
         let world = app.world();
         let drawn = gpu.field_joints(app, field);
-        let data = world.get::<FieldBlades>(field).expect("built");
-        for &(anchor, index) in &anchors {
+        let layout = world.get::<FieldLayout>(field).expect("built");
+        for &(anchor, id) in &anchors {
             let pose = world.get::<BladePose>(anchor).expect("the twin's pose");
-            let h = data.blades[index].height;
-            assert_eq!(pose.joints().len(), data.segments as usize + 1);
+            let h = layout.blade(id).expect("a blade").height;
+            assert_eq!(pose.joints().len(), layout.spec.segments as usize + 1);
+            let joints = drawn.joints(id).expect("drawn");
             for (i, twin) in pose.joints().iter().enumerate() {
-                let got = drawn[index * MAX_JOINTS + i];
+                let got = joints[i];
                 let error = (got - *twin).length() / h;
                 assert!(
                     error <= 1e-4,
-                    "{what}: blade {index}, joint {i}: drawn {got}, anchor {twin}, {error:e} · H"
+                    "{what}: blade {id:?}, joint {i}: drawn {got}, anchor {twin}, {error:e} · H"
                 );
             }
         }
-        data.blades[anchors[0].1].root
+        layout.blade(anchors[0].1).expect("a blade").root
     };
     // The twins take their blades this tick and are posed the next.
     app.update();
@@ -576,14 +703,19 @@ fn a_felt_time_beyond_the_table_is_held_alike_on_the_cpu_and_the_gpu() {
         })
         .id();
     app.update();
-    let count = app
+    let blades = app
         .world()
-        .get::<FieldBlades>(field)
+        .get::<FieldLayout>(field)
         .expect("built")
-        .blades
-        .len();
-    let anchors: Vec<Entity> = (0..count)
-        .map(|i| app.world_mut().spawn(FieldBladeAnchor::new(field, i)).id())
+        .blades();
+    let count = blades.len();
+    let anchors: Vec<Entity> = blades
+        .iter()
+        .map(|(id, _)| {
+            app.world_mut()
+                .spawn(FieldBladeAnchor::new(field, *id))
+                .id()
+        })
         .collect();
     app.update();
     app.update();
@@ -596,17 +728,17 @@ fn a_felt_time_beyond_the_table_is_held_alike_on_the_cpu_and_the_gpu() {
         .collect();
     assert_eq!(held.len(), 2, "both layers are held: {held:?}");
     let drawn = gpu.field_joints(&app, field);
-    let data = world.get::<FieldBlades>(field).expect("built");
     let (mut far, mut worst) = (0, 0.0f32);
     for (index, &anchor) in anchors.iter().enumerate() {
-        let blade = &data.blades[index];
+        let (id, blade) = &blades[index];
+        let joints = drawn.joints(*id).expect("drawn");
         // Beyond ±26 m the 0.8 s layer's felt time is held at the table's edge.
         if blade.root.x.abs() > 30.0 {
             far += 1;
         }
         let pose = world.get::<BladePose>(anchor).expect("the twin's pose");
         for (i, twin) in pose.joints().iter().enumerate() {
-            let got = drawn[index * MAX_JOINTS + i];
+            let got = joints[i];
             let error = (got - *twin).length() / blade.height;
             worst = worst.max(error);
             // Felt times here lie up to 54,000 steps from the table's start. The shader
@@ -624,4 +756,66 @@ fn a_felt_time_beyond_the_table_is_held_alike_on_the_cpu_and_the_gpu() {
     }
     assert!(far > 10, "only {far} blades stand where the table is held");
     eprintln!("held tables: worst drawn joint {worst:e} · H from the CPU over {count} blades");
+}
+
+#[test]
+fn the_gpu_makes_the_cpus_blades_bit_for_bit_on_flat_ground() {
+    let Some(gpu) = Gpu::for_test("gpu::the_gpu_makes_the_cpus_blades_bit_for_bit_on_flat_ground")
+    else {
+        return;
+    };
+    let mut app = crate::field::windless_app(2.0, ());
+    app.world_mut().spawn(Wind::default());
+    // A stripe pattern of density, which thins the field by each blade's own draw.
+    let stripes = app
+        .world_mut()
+        .resource_mut::<Assets<Image>>()
+        .add(crate::field::image(16, 4, |x, _| (x * 17) as u8));
+    let fields: Vec<Entity> = [
+        (Vec3::new(1500.0, 3.0, -2500.0), None),
+        (Vec3::new(-30.0, 0.0, 12.0), Some(stripes)),
+    ]
+    .into_iter()
+    .enumerate()
+    .map(|(i, (at, density_map))| {
+        let field = GrassField {
+            spec: FieldSpec {
+                half_extents: Vec2::new(7.0, 5.0),
+                density: 40.0,
+                seed: 0xDEAD_BEEF_0000_0000 + i as u64,
+                chunk_size: 4.0,
+                ..FieldSpec::default()
+            },
+            density_map,
+            ..GrassField::default()
+        };
+        app.world_mut()
+            .spawn((field, Transform::from_translation(at)))
+            .id()
+    })
+    .collect();
+    app.update();
+    app.update();
+    for field in fields {
+        let world = app.world();
+        let layout = world.get::<FieldLayout>(field).expect("built");
+        let blades = layout.blades();
+        let drawn = gpu.field_joints(&app, field);
+        let ids: Vec<BladeId> = blades.iter().map(|(id, _)| *id).collect();
+        assert_eq!(drawn.ids(), ids, "the GPU's blades are the CPU's");
+        let mut exact = (0, 0);
+        for (id, blade) in &blades {
+            same_blade(&drawn.blade(*id).expect("made"), blade, &mut exact);
+        }
+        eprintln!(
+            "flat field at {}: {} blades, {} of {} values bit for bit the CPU's on {}",
+            layout.centre,
+            blades.len(),
+            exact.0,
+            exact.1,
+            gpu.adapter
+        );
+        assert_eq!(exact.0, exact.1, "on flat ground every value is the CPU's");
+        assert!(blades.len() > 1000, "{} blades", blades.len());
+    }
 }

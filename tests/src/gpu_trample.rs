@@ -13,15 +13,15 @@
 use bevy::ecs::system::RunSystemOnce;
 use bevy::prelude::*;
 use bevy_grass_wind::field::{
-    FieldBladeAnchor, FieldBlades, FieldCurve, FieldTrample, FieldTrampleSettings, GrassField,
-    GrassFields, HeightFn,
+    BladeId, FieldBladeAnchor, FieldCurve, FieldLayout, FieldTrample, FieldTrampleSettings,
+    GrassField, GrassFields, HeightFn,
 };
-use bevy_grass_wind::grass_wind::scatter::FieldSpec;
+use bevy_grass_wind::grass_wind::scatter::{FieldSpec, Ground};
 use bevy_grass_wind::prelude::*;
 use bevy_grass_wind::trample::{GrassCutter, GrassTrampler, TrampleSettings};
 
 use crate::common::{influence_curve, oracle, oracle_point};
-use crate::gpu::{Gpu, MAX_JOINTS, winds};
+use crate::gpu::{Gpu, winds};
 
 const STEP: f64 = 1.0 / 60.0;
 
@@ -241,11 +241,25 @@ fn every_drawn_joint_of_trampled_and_cut_field_blades_is_the_model() {
     let models: Vec<oracle::ModelWind> = winds().into_iter().map(|(_, _, w)| w).collect();
     let mut model = oracle::TrampleOracle::new(0.25, 3.0, 200.0);
     // CPU twins of a few blades of the first field.
-    let anchors: Vec<(Entity, usize)> = (0..40)
+    // (Which draws are blades depends on the rim and the density alone, not the ground,
+    // so the field's ids are known before it is built.)
+    let first: Vec<BladeId> = {
+        let spec = &app
+            .world()
+            .get::<GrassField>(fields[0])
+            .expect("a field")
+            .spec;
+        let chunks = spec.chunks(Vec3::ZERO, &Ground::Flat);
+        chunks
+            .iter()
+            .flat_map(|c| (0..c.blades.len()).map(|k| c.id(k)))
+            .collect()
+    };
+    let anchors: Vec<(Entity, BladeId)> = (0..40)
         .step_by(7)
-        .map(|index| {
-            let anchor = FieldBladeAnchor::new(fields[0], index);
-            (app.world_mut().spawn(anchor).id(), index)
+        .map(|k| {
+            let anchor = FieldBladeAnchor::new(fields[0], first[k]);
+            (app.world_mut().spawn(anchor).id(), first[k])
         })
         .collect();
     let (mut worst, mut touched_seen, mut cut_seen) = (0.0f32, 0, 0);
@@ -268,22 +282,23 @@ fn every_drawn_joint_of_trampled_and_cut_field_blades_is_the_model() {
         for &field in &fields {
             let spec = world.get::<GrassField>(field).expect("a field");
             let (segments, curve) = (spec.spec.segments, spec.curve);
-            let data = world.get::<FieldBlades>(field).expect("built");
+            let layout = world.get::<FieldLayout>(field).expect("built");
             let drawn = gpu.field_joints(&app, field);
-            for (k, blade) in data.blades.iter().enumerate() {
-                let (want, touched) = oracle_joints(&model, &models, blade, segments, curve, t);
+            for (k, blade) in layout.blades() {
+                let joints = drawn.joints(k).expect("drawn");
+                let (want, touched) = oracle_joints(&model, &models, &blade, segments, curve, t);
                 touched_seen += usize::from(touched);
                 // Cut: the tip below 90 % of the blade's height.
                 if (want[segments as usize] - want[0]).length() < 0.9 * blade.height {
                     cut_seen += 1;
                 }
                 for (i, want) in want.iter().enumerate() {
-                    let got = drawn[k * MAX_JOINTS + i];
+                    let got = joints[i];
                     let error = (got - *want).length() / blade.height;
                     worst = worst.max(error);
                     assert!(
                         error <= 1e-4,
-                        "t = {t}, blade {k} at {} (touched: {touched}), joint {i}: drawn {got}, \
+                        "t = {t}, blade {k:?} at {} (touched: {touched}), joint {i}: drawn {got}, \
                          model {want}, {error:e} · H",
                         blade.root
                     );
@@ -291,14 +306,15 @@ fn every_drawn_joint_of_trampled_and_cut_field_blades_is_the_model() {
             }
             if field == fields[0] {
                 // The anchors' poses are the drawn ones.
-                for &(anchor, index) in &anchors {
+                for &(anchor, id) in &anchors {
                     let pose = world.get::<BladePose>(anchor).expect("the twin's pose");
-                    let h = data.blades[index].height;
+                    let h = layout.blade(id).expect("a blade").height;
+                    let joints = drawn.joints(id).expect("drawn");
                     for (i, twin) in pose.joints().iter().enumerate() {
-                        let error = (drawn[index * MAX_JOINTS + i] - *twin).length() / h;
+                        let error = (joints[i] - *twin).length() / h;
                         assert!(
                             error <= 1e-4,
-                            "t = {t}, anchor of blade {index}, joint {i}: {error:e} · H"
+                            "t = {t}, anchor of blade {id:?}, joint {i}: {error:e} · H"
                         );
                     }
                 }
@@ -318,26 +334,23 @@ fn every_drawn_joint_of_trampled_and_cut_field_blades_is_the_model() {
     // Gameplay's pose of a drawn blade is the drawn one.
     let field = fields[0];
     let drawn = gpu.field_joints(&app, field);
-    let count = app
-        .world()
-        .get::<FieldBlades>(field)
-        .expect("built")
-        .blades
-        .len();
-    for index in (0..count).step_by(count / 9) {
+    let count = first.len();
+    for k in (0..count).step_by(count / 9) {
+        let id = first[k];
         let pose = app
             .world_mut()
             .run_system_once(move |fields: GrassFields| {
-                let blade = fields.blade(field, index).expect("a blade");
+                let blade = fields.blade(field, id).expect("a blade");
                 (fields.pose(&blade).joints().to_vec(), blade.data.height)
             })
             .expect("the system runs");
         let (joints, h) = pose;
+        let drawn = drawn.joints(id).expect("drawn");
         for (i, j) in joints.iter().enumerate() {
-            let error = (drawn[index * MAX_JOINTS + i] - *j).length() / h;
+            let error = (drawn[i] - *j).length() / h;
             assert!(
                 error <= 1e-4,
-                "GrassFields::pose, blade {index}, joint {i}: {error:e} · H"
+                "GrassFields::pose, blade {id:?}, joint {i}: {error:e} · H"
             );
         }
     }

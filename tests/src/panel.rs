@@ -294,7 +294,7 @@ fn stats_and_plots_show_what_the_world_holds() {
     assert!(h.query_by_label("Plots").is_some());
     open(&mut h, "Stats");
     assert!(
-        h.query_by_label("blades: 4 on the CPU, 0 on the GPU")
+        h.query_by_label("blades: 4 on the CPU, 0 GPU draws in 0 chunks")
             .is_some(),
         "the stats name the world's blades"
     );

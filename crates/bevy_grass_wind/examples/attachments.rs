@@ -7,7 +7,7 @@
 //! ```
 
 use bevy::prelude::*;
-use bevy_grass_wind::field::{FieldBladeAnchor, GrassField, GrassFieldPlugin};
+use bevy_grass_wind::field::{BladeId, FieldBladeAnchor, GrassField, GrassFieldPlugin};
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::patch::{BladeLook, GrassPatch, GrassPatchPlugin, InPatch};
 use bevy_grass_wind::prelude::*;
@@ -35,7 +35,7 @@ impl Plugin for AttachmentsExample {
     }
 }
 
-/// Flowers in the field: one on every this many blades.
+/// Flowers in the field: one on every this many blades of its one chunk.
 pub const FLOWER_EVERY: usize = 97;
 /// How many flowers.
 pub const FLOWERS: usize = 60;
@@ -94,7 +94,13 @@ pub fn setup(
     let flower_materials: Vec<_> = colors.iter().map(|&c| materials.add(c)).collect();
     for k in 0..FLOWERS {
         let anchor = commands
-            .spawn(FieldBladeAnchor::new(field, k * FLOWER_EVERY))
+            .spawn(FieldBladeAnchor::new(
+                field,
+                BladeId {
+                    cell: (0, 0),
+                    index: (k * FLOWER_EVERY) as u32,
+                },
+            ))
             .id();
         commands.spawn((
             BladeAttachment::tip(anchor),

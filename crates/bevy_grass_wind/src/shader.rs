@@ -21,7 +21,7 @@ pub const MODEL_IMPORT_PATH: &str = "bevy_grass_wind::model";
 
 /// The WGSL source of `bevy_grass_wind::field`: a field's blades and vertices
 /// (`field_vertex`, `field_dither`), which the field's vertex shader imports. It reads
-/// the winds, the field's blades (binding 104) and its settings (binding 105,
+/// the winds, the field's ground (binding 104) and its settings (binding 105,
 /// [`FieldParams`](crate::field::FieldParams)) from the group `MATERIAL_BIND_GROUP` names.
 pub const FIELD_COMMON_WGSL: &str = include_str!("shaders/field_common.wgsl");
 

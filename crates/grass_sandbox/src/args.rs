@@ -9,9 +9,14 @@ use clap::Parser;
 #[derive(Debug, Parser)]
 #[command(name = "grass-sandbox", version, about)]
 pub struct Args {
-    /// Number of blades in the meadow, drawn and bent by the GPU.
+    /// Number of blades in the meadow, made and bent by the GPU.
     #[arg(long, value_name = "N", default_value = "300000", value_parser = parse_blades)]
     pub blades: usize,
+    /// The side of the square meadow, in metres, instead of `--blades` (the blade count
+    /// follows from the density, 250 a m²): `--field-size 4000` is a 4 km meadow of
+    /// 4 billion blades, of which only those near the camera are drawn.
+    #[arg(long, value_name = "METRES", value_parser = parse_field_size, conflicts_with = "blades")]
+    pub field_size: Option<f32>,
     /// The wind's time at start, in seconds (may be negative).
     #[arg(long, value_name = "T", default_value = "0", allow_hyphen_values = true,
           value_parser = parse_time)]
@@ -46,6 +51,15 @@ fn parse_walk(s: &str) -> Result<f32, String> {
         Ok(v) if (0.0..=50.0).contains(&v) => Ok(v),
         _ => Err(format!(
             "walk = {s} is invalid: must be a speed in [0, 50] m/s"
+        )),
+    }
+}
+
+fn parse_field_size(s: &str) -> Result<f32, String> {
+    match s.trim().parse::<f32>() {
+        Ok(v) if (1.0..=20_000.0).contains(&v) => Ok(v),
+        _ => Err(format!(
+            "field-size = {s} is invalid: must be a side in [1, 20000] metres"
         )),
     }
 }

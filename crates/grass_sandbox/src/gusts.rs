@@ -1,14 +1,14 @@
 //! The fan at the field's edge (a local wind in a box, F to switch it), the gusts fired
 //! with G (radial local winds that grow and fade), and the walker: a radial wind at the
 //! camera's focus that parts the grass around it, and a trampler that leaves a trail
-//! (in the CPU blades; the GPU meadow does not read the trample map yet); M held mows.
+//! (the GPU meadow near the camera and the CPU blades); M held mows.
 
 use bevy::prelude::*;
 use bevy_grass_wind::prelude::*;
 use bevy_grass_wind::trample::{GrassCutter, GrassTrampler};
 
 use crate::camera::{OrbitCamera, keyboard_is_free};
-use crate::scene::{Sandbox, field_half_extent};
+use crate::scene::Sandbox;
 
 /// Spawns the fan and fires gusts.
 pub struct GustsPlugin;
@@ -101,7 +101,7 @@ fn setup_fan(
         metallic: 0.6,
         ..default()
     });
-    let side = field_half_extent(sandbox.blades);
+    let side = sandbox.half;
     let fan_at = Vec3::new(-side * 0.45, 0.0, -side * 0.5);
     commands
         .spawn((

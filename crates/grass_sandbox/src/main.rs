@@ -128,9 +128,7 @@ fn main() -> ExitCode {
                 offscreen,
                 walk: args.walk,
             },
-            ScenePlugin {
-                blades: args.blades,
-            },
+            scene_size(&args),
             GustsPlugin,
             HudPlugin,
         ));
@@ -167,5 +165,20 @@ fn main() -> ExitCode {
     match app.run() {
         AppExit::Success => ExitCode::SUCCESS,
         AppExit::Error(code) => ExitCode::from(code.get()),
+    }
+}
+
+/// The meadow's blade count and half side: from `--field-size` where given, else from
+/// `--blades` at the meadow's density.
+fn scene_size(args: &Args) -> ScenePlugin {
+    match args.field_size {
+        Some(side) => ScenePlugin {
+            blades: (f64::from(scene::MEADOW_DENSITY) * f64::from(side).powi(2)).round() as u64,
+            half: side * 0.5,
+        },
+        None => ScenePlugin {
+            blades: args.blades as u64,
+            half: scene::field_half_extent(args.blades),
+        },
     }
 }

@@ -8,9 +8,10 @@ use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::patch::{BladeLook, GrassPatch, Scatter};
 use bevy_grass_wind::prelude::*;
 
-/// Spawns the scene with a meadow of `blades` blades.
+/// Spawns the scene with a square meadow of `blades` blades, `half` its half side.
 pub struct ScenePlugin {
-    pub blades: usize,
+    pub blades: u64,
+    pub half: f32,
 }
 
 impl Plugin for ScenePlugin {
@@ -18,6 +19,7 @@ impl Plugin for ScenePlugin {
         app.insert_resource(ClearColor(Color::srgb(0.53, 0.72, 0.92)))
             .insert_resource(Sandbox {
                 blades: self.blades,
+                half: self.half,
             })
             .add_systems(Startup, setup_scene);
     }
@@ -26,7 +28,9 @@ impl Plugin for ScenePlugin {
 /// What the scene was built with.
 #[derive(Resource)]
 pub struct Sandbox {
-    pub blades: usize,
+    pub blades: u64,
+    /// Half the meadow's side.
+    pub half: f32,
 }
 
 /// Blades per unit² of the meadow.
@@ -69,7 +73,7 @@ pub fn setup_scene(
     });
 
     // Ground, under the whole meadow.
-    let ground = (field_half_extent(sandbox.blades) * 2.0 + 20.0).max(80.0);
+    let ground = (sandbox.half * 2.0 + 20.0).max(80.0);
     commands.spawn((
         Mesh3d(meshes.add(Plane3d::default().mesh().size(ground, ground))),
         MeshMaterial3d(materials.add(StandardMaterial {
@@ -88,7 +92,7 @@ pub fn setup_scene(
     ));
 
     // The meadow, drawn and bent by the GPU.
-    let half = field_half_extent(sandbox.blades);
+    let half = sandbox.half;
     commands.spawn(GrassField {
         spec: FieldSpec {
             half_extents: Vec2::splat(half),

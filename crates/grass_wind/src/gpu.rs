@@ -226,12 +226,9 @@ pub const MAX_FIELD_EXPONENT: f32 = 8.0;
 /// The widest blade a [`FieldBlade`] holds, in world units.
 pub const MAX_FIELD_WIDTH: f32 = 1.0;
 
-/// One blade of a GPU field as the shader reads it: 32 bytes, written once when the
-/// field is built.
-///
-/// Some values are held in 16 bits ([`pack`](Self::pack)); the CPU poses a field's blade
-/// from its [`quantized`](Self::quantized) values, which are what the GPU reads, so both
-/// compute the same blade.
+/// One blade of a GPU field, as the field's shader makes it from the seed
+/// (`grass_wind::scatter::FieldSpec::blade` makes the same on the CPU); nothing of it is
+/// stored.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FieldBlade {
     /// The root, in world space.
@@ -263,77 +260,6 @@ impl FieldBlade {
         let arc = Quat::from_xyzw(up.z, 0.0, -up.x, 1.0 + up.y).normalize();
         arc * Quat::from_rotation_y(self.yaw)
     }
-
-    /// The bytes a packed blade takes.
-    pub const SIZE: usize = 32;
-
-    /// The eight words the shader reads (`FieldBladeRaw` in `model.wgsl`): the root, the
-    /// up axis's X and Z as two 16-bit signed normalised numbers, the height, yaw and
-    /// stiffness as 16-bit normalised numbers, exponent and width likewise, the shade.
-    pub fn pack(&self) -> [u32; 8] {
-        let up = self.up.normalize_or(Vec3::Y);
-        let yaw = self.yaw.rem_euclid(core::f32::consts::TAU) / core::f32::consts::TAU;
-        [
-            f(self.root.x),
-            f(self.root.y),
-            f(self.root.z),
-            pack_snorm(up.x) | pack_snorm(up.z) << 16,
-            f(self.height),
-            pack_unorm(yaw) | pack_unorm(self.stiffness).max(1) << 16,
-            pack_unorm(self.exponent / MAX_FIELD_EXPONENT).max(1)
-                | pack_unorm(self.width / MAX_FIELD_WIDTH) << 16,
-            f(self.shade),
-        ]
-    }
-
-    /// The blade the shader reads from `words`, decoded as `model.wgsl` decodes it.
-    pub fn unpack(words: [u32; 8]) -> Self {
-        let up_x = unpack_snorm(words[3] & 0xFFFF);
-        let up_z = unpack_snorm(words[3] >> 16);
-        let up_y = (1.0 - up_x * up_x - up_z * up_z).max(0.0).sqrt();
-        Self {
-            root: Vec3::new(
-                f32::from_bits(words[0]),
-                f32::from_bits(words[1]),
-                f32::from_bits(words[2]),
-            ),
-            up: Vec3::new(up_x, up_y, up_z).normalize_or(Vec3::Y),
-            yaw: unpack_unorm(words[5] & 0xFFFF) * core::f32::consts::TAU,
-            height: f32::from_bits(words[4]),
-            width: unpack_unorm(words[6] >> 16) * MAX_FIELD_WIDTH,
-            stiffness: unpack_unorm(words[5] >> 16),
-            exponent: unpack_unorm(words[6] & 0xFFFF) * MAX_FIELD_EXPONENT,
-            shade: f32::from_bits(words[7]),
-        }
-    }
-
-    /// The blade as the GPU holds it: [`pack`](Self::pack) then [`unpack`](Self::unpack).
-    pub fn quantized(&self) -> Self {
-        Self::unpack(self.pack())
-    }
-
-    /// Appends the packed blade to `out` as little-endian bytes.
-    pub fn write_bytes(&self, out: &mut Vec<u8>) {
-        words(out, &self.pack());
-    }
-}
-
-/// `v` ∈ [0, 1] in 16 bits, as WGSL's `unpack2x16unorm` reads it.
-fn pack_unorm(v: f32) -> u32 {
-    (v.clamp(0.0, 1.0) * 65535.0).round() as u32
-}
-
-fn unpack_unorm(bits: u32) -> f32 {
-    bits as f32 / 65535.0
-}
-
-/// `v` ∈ [−1, 1] in 16 bits, as WGSL's `unpack2x16snorm` reads it.
-fn pack_snorm(v: f32) -> u32 {
-    u32::from((v.clamp(-1.0, 1.0) * 32767.0).round() as i16 as u16)
-}
-
-fn unpack_snorm(bits: u32) -> f32 {
-    (f32::from(bits as u16 as i16) / 32767.0).max(-1.0)
 }
 
 fn f(v: f32) -> u32 {
@@ -401,7 +327,7 @@ mod tests {
     }
 
     #[test]
-    fn field_blades_read_back_as_they_were_written_within_16_bits() {
+    fn a_field_blade_stands_along_its_up_axis_however_nearly_upright() {
         let blade = FieldBlade {
             root: Vec3::new(12.5, -0.25, 3.0),
             up: Vec3::new(0.2, 0.95, -0.1).normalize(),
@@ -412,30 +338,9 @@ mod tests {
             exponent: 2.5,
             shade: 1.1,
         };
-        let q = blade.quantized();
-        assert_eq!(q.root, blade.root);
-        assert_eq!((q.height, q.shade), (blade.height, blade.shade));
-        assert!((q.up - blade.up).length() < 1e-4 && q.up.is_normalized());
-        assert!((q.yaw - (7.0 - core::f32::consts::TAU)).abs() < 1e-4);
-        assert!((q.stiffness - 0.6).abs() < 1e-4 && (q.exponent - 2.5).abs() < 1e-3);
-        assert!((q.width - 0.04).abs() < 1e-4);
-        // The rotation stands the blade along its up axis, however nearly upright.
-        for up in [q.up, Vec3::new(1e-4, 1.0, -1.5e-4).normalize()] {
-            let b = FieldBlade { up, ..q };
+        for up in [blade.up, Vec3::new(1e-4, 1.0, -1.5e-4).normalize()] {
+            let b = FieldBlade { up, ..blade };
             assert!((b.rotation() * Vec3::Y - up).length() < 1e-6);
         }
-        // Decoding is a fixed point: the CPU's copy is exactly what the GPU reads.
-        assert_eq!(q.quantized(), q);
-        // Stiffness and exponent never decode to 0.
-        let zero = FieldBlade {
-            stiffness: 0.0,
-            exponent: 0.0,
-            ..blade
-        }
-        .quantized();
-        assert!(zero.stiffness > 0.0 && zero.exponent > 0.0);
-        let mut bytes = Vec::new();
-        blade.write_bytes(&mut bytes);
-        assert_eq!(bytes.len(), 32);
     }
 }

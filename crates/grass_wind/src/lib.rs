@@ -9,9 +9,10 @@
 //!   spatial waves, local regions; several winds add ([`combine`]).
 //! - [`pose`]: a blade's joints and segment rotations in the world.
 //! - [`check`]: one check per range rule, naming the field and the limit.
-//! - [`gpu`]: the winds of a frame and a field's blades packed for a shader that runs
-//!   the fast solver.
-//! - [`scatter`]: fields of blades filled from a seed, in chunks, for the GPU.
+//! - [`gpu`]: the winds of a frame packed for a shader that runs the fast solver, and a
+//!   field's blade.
+//! - [`scatter`]: fields of blades drawn from a seed by an integer hash, blade by blade
+//!   and the same on the GPU, in chunks; nothing per blade is stored.
 //! - [`trample`]: trampling and cutting, a map of ground cells that remembers what
 //!   walked through the grass, and the bend of a trampled blade.
 //! - [`batch`]: the fast solver (`f32`, a polynomial sine and cosine with a stated

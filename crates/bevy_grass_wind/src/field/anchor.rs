@@ -5,20 +5,22 @@
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 
+use grass_wind::scatter::BladeId;
+
 use crate::blade::Blade;
 
-use super::build::FieldBlades;
 use super::component::GrassField;
+use super::layout::FieldLayout;
 use super::query::blade_ref;
 
-/// Makes its entity the CPU twin of blade `index` of the field on entity `field`: the
+/// Makes its entity the CPU twin of blade `id` of the field on entity `field`: the
 /// plugin gives it that blade's [`Blade`] and transform (again whenever the field is
 /// rebuilt), so its [`BladePose`](crate::BladePose) each tick is the pose the shader
 /// draws (within 1e-4 of the blade's height, as
 /// [`GrassFields::pose`](super::GrassFields::pose) is) and a
 /// [`BladeAttachment`](crate::BladeAttachment) on it follows the drawn blade.
 ///
-/// The entity should have no parent (its transform is written in world space). An index
+/// The entity should have no parent (its transform is written in world space). An id
 /// the field does not have is reported once, and the entity left as it was.
 ///
 /// ```no_run
@@ -27,7 +29,7 @@ use super::query::blade_ref;
 /// # use bevy_grass_wind::field::{FieldBladeAnchor, GrassFields};
 /// fn flower_on_nearest(mut commands: Commands, fields: GrassFields) {
 ///     let Some(blade) = fields.nearest_blade(Vec3::ZERO) else { return };
-///     let anchor = commands.spawn(FieldBladeAnchor::new(blade.field, blade.index)).id();
+///     let anchor = commands.spawn(FieldBladeAnchor::new(blade.field, blade.id)).id();
 ///     commands.spawn((BladeAttachment::tip(anchor), Transform::default()));
 /// }
 /// ```
@@ -37,20 +39,20 @@ use super::query::blade_ref;
 pub struct FieldBladeAnchor {
     /// The field entity.
     pub field: Entity,
-    /// The blade's index in the field.
-    pub index: usize,
+    /// Which blade of the field.
+    pub id: BladeId,
 }
 
 impl FieldBladeAnchor {
-    /// The twin of blade `index` of `field`.
-    pub fn new(field: Entity, index: usize) -> Self {
-        Self { field, index }
+    /// The twin of blade `id` of `field`.
+    pub fn new(field: Entity, id: BladeId) -> Self {
+        Self { field, id }
     }
 }
 
 /// Gives each new or changed anchor, and each anchor whose field was rebuilt, its blade.
 pub(crate) fn anchor_field_blades(
-    fields: Query<(Ref<FieldBlades>, &GrassField)>,
+    fields: Query<(Ref<FieldLayout>, &GrassField)>,
     mut anchors: Query<(
         Entity,
         Ref<FieldBladeAnchor>,
@@ -61,19 +63,21 @@ pub(crate) fn anchor_field_blades(
     mut reported: Local<HashMap<Entity, String>>,
 ) {
     for (entity, anchor, mut blade, mut transform, mut global) in &mut anchors {
-        let Ok((blades, field)) = fields.get(anchor.field) else {
+        let Ok((layout, field)) = fields.get(anchor.field) else {
             // Not built yet, or not a field.
             continue;
         };
-        if !(anchor.is_changed() || blades.is_changed()) {
+        if !(anchor.is_changed() || layout.is_changed()) {
             continue;
         }
-        let Some(&data) = blades.blades.get(anchor.index) else {
+        let Some(data) = layout.blade(anchor.id) else {
+            let (cx, cz) = layout.spec.grid();
             let message = format!(
-                "FieldBladeAnchor on {entity}: the field {} has no blade {} (it has {})",
+                "FieldBladeAnchor on {entity}: the field {} has no blade {:?} (it has {cx} x \
+                 {cz} chunks of {} draws, some dropped by the rim or the density)",
                 anchor.field,
-                anchor.index,
-                blades.blades.len()
+                anchor.id,
+                layout.spec.blades_per_chunk()
             );
             if reported.get(&entity) != Some(&message) {
                 warn!("{message}");
@@ -82,7 +86,7 @@ pub(crate) fn anchor_field_blades(
             continue;
         };
         reported.remove(&entity);
-        let twin = blade_ref(anchor.field, anchor.index, data, field, &blades);
+        let twin = blade_ref(anchor.field, anchor.id, data, field, &layout);
         if *blade != twin.blade {
             *blade = twin.blade;
         }

@@ -1,20 +1,25 @@
-//! Building a field: its blades from the spec, its chunks (one entity, one draw and one
-//! box each), the blades' buffer and the material; done again when the field changes.
+//! Building a field: its layout (spec, centre, ground), the ground's buffer and the
+//! material; done again when the field changes. Its chunks (one entity, one draw and one
+//! box each) are spawned near the cameras by [`stream_chunks`](super::stream).
 
 use bevy::asset::AssetLoadFailedEvent;
 use bevy::asset::RenderAssetUsages;
 use bevy::camera::primitives::Aabb;
 use bevy::camera::visibility::{NoAutoAabb, VisibilityRange};
 use bevy::ecs::system::SystemParam;
-use bevy::mesh::{Indices, MeshTag, PrimitiveTopology};
+use bevy::mesh::MeshTag;
 use bevy::platform::collections::{HashMap, HashSet};
 use bevy::prelude::*;
+use bevy::render::render_resource::ShaderType;
 use bevy::render::storage::ShaderBuffer;
-use grass_wind::gpu::FieldBlade;
-use grass_wind::scatter::{Grid, Ground};
+use std::sync::Arc;
+
+use grass_wind::scatter::{Grid, seed};
 
 use super::component::GrassField;
+use super::layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
 use super::material::{FieldMaterial, FieldParams, GrassFieldMaterial};
+use super::mesh::FieldMeshes;
 use super::trample::FieldTrample;
 use super::winds::FieldWinds;
 
@@ -34,74 +39,6 @@ impl FieldChunks {
     pub fn entities(&self) -> &[Entity] {
         &self.0
     }
-}
-
-/// A built field's blades, as the GPU holds them, for gameplay's questions
-/// ([`GrassFields`](super::GrassFields)); and its chunks' ranges of them.
-#[derive(Component, Clone, Debug, Default, PartialEq)]
-pub struct FieldBlades {
-    /// Every blade, in the order the GPU numbers them.
-    pub blades: Vec<FieldBlade>,
-    /// Each chunk's first blade, count, and the box that holds its blades.
-    pub chunks: Vec<(u32, u32, Vec3, Vec3)>,
-    /// Segments per blade.
-    pub segments: u32,
-    /// The GPU memory the blades take, in bytes.
-    pub gpu_bytes: usize,
-}
-
-/// Each chunk size's mesh, shared by every chunk of that many blades drawn through the
-/// same joints at the same level: two vertices a joint, each naming its blade, its place
-/// on the ribbon and its level.
-#[derive(Resource, Default)]
-pub(crate) struct FieldMeshes(HashMap<(u32, Vec<u32>, u32), Handle<Mesh>>);
-
-impl FieldMeshes {
-    fn get(
-        &mut self,
-        meshes: &mut Assets<Mesh>,
-        blades: u32,
-        joints: &[u32],
-        level: u32,
-    ) -> Handle<Mesh> {
-        self.0
-            .entry((blades, joints.to_vec(), level))
-            .or_insert_with(|| meshes.add(chunk_mesh(blades, joints, level)))
-            .clone()
-    }
-}
-
-/// A mesh of `blades` ribbons through `joints` (of the field's, 0 the root): vertex
-/// positions are (blade, 2 × joint + side, level), which the shader reads.
-pub(crate) fn chunk_mesh(blades: u32, joints: &[u32], level: u32) -> Mesh {
-    let per_blade = 2 * joints.len() as u32;
-    let vertices = (blades * per_blade) as usize;
-    let mut places = Vec::with_capacity(vertices);
-    for b in 0..blades {
-        for &j in joints {
-            for side in 0..2 {
-                places.push([b as f32, (2 * j + side) as f32, level as f32]);
-            }
-        }
-    }
-    let segments = per_blade / 2 - 1;
-    let mut indices = Vec::with_capacity((blades * segments * 6) as usize);
-    for b in 0..blades {
-        let base = b * per_blade;
-        for j in 0..segments {
-            let v = base + 2 * j;
-            indices.extend_from_slice(&[v, v + 1, v + 2, v + 1, v + 3, v + 2]);
-        }
-    }
-    let mut mesh = Mesh::new(
-        PrimitiveTopology::TriangleList,
-        RenderAssetUsages::RENDER_WORLD,
-    );
-    mesh.insert_attribute(Mesh::ATTRIBUTE_POSITION, places);
-    // Present so the material's vertex colours are on; the shader writes them.
-    mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, vec![[1.0f32; 4]; vertices]);
-    mesh.insert_indices(Indices::U32(indices));
-    mesh
 }
 
 /// The distance ranges, from a blade's root to the camera, over which a field's levels
@@ -228,8 +165,6 @@ type Fields<'w, 's> = Query<
 /// The assets a field is built into.
 #[derive(SystemParam)]
 pub(crate) struct FieldAssets<'w> {
-    field_meshes: ResMut<'w, FieldMeshes>,
-    meshes: ResMut<'w, Assets<Mesh>>,
     buffers: ResMut<'w, Assets<ShaderBuffer>>,
     materials: ResMut<'w, Assets<FieldMaterial>>,
     images: Res<'w, Assets<Image>>,
@@ -303,12 +238,14 @@ pub(crate) fn build_fields(
                 commands.entity(chunk).despawn();
             }
         }
+        let [heightmap, density] = grids;
+        let mut layout = field_layout(&field, transform.translation(), heightmap, density);
         if let Err(e) = field.spec.validate() {
             state.report(
                 entity,
                 format!("GrassField on {entity}: {e}; it is not drawn"),
             );
-            commands.entity(entity).insert(FieldBlades::default());
+            commands.entity(entity).insert(layout);
             continue;
         }
         if let Err(e) = field.checked_lod() {
@@ -319,82 +256,99 @@ pub(crate) fn build_fields(
         } else {
             state.reported.remove(&entity);
         }
-        let [heightmap, density] = grids;
-        let data = field_blades(&field, transform.translation(), heightmap, density);
-        let data = spawn_chunks(
-            &mut commands,
-            entity,
-            &field,
-            data,
-            (&winds, &trample),
-            &mut assets,
-        );
-        commands.entity(entity).insert(data);
+        layout.material = field_material(&field, &layout, (&winds, &trample), &mut assets);
+        // The chunks near the cameras are spawned by `stream_chunks`.
+        commands.entity(entity).insert(layout);
     }
 }
 
-/// The field's blades and chunks, on the ground its height function or heightmap gives,
-/// thinned by its density map.
-fn field_blades(
+/// The field's layout: its ground from its heightmap or height function, its density
+/// scale from its density map.
+fn field_layout(
     field: &GrassField,
     centre: Vec3,
     heightmap: Option<Grid>,
     density: Option<Grid>,
-) -> FieldBlades {
+) -> FieldLayout {
     let centre = if centre.is_finite() {
         centre
     } else {
         Vec3::ZERO
     };
-    let half = field.spec.half_extents;
+    let spec = &field.spec;
+    let half = spec.half_extents;
     let map_height = field
         .heightmap
         .as_ref()
         .map_or(0.0, |h| if h.height.is_finite() { h.height } else { 0.0 });
-    let from_map = heightmap.map(|grid| move |p: Vec2| grid.at(half, p) * map_height);
-    let ground = match (&from_map, &field.heights) {
-        (Some(map), _) => Ground::Heights(map),
-        (None, Some(heights)) => Ground::Heights(&*heights.0),
-        (None, None) => Ground::Flat,
+    let heights = match (heightmap, &field.heights) {
+        (Some(grid), _) => Some(grid.scaled(map_height)),
+        (None, Some(heights)) => {
+            let spacing = spec.chunk_size * HEIGHT_FN_SPACING;
+            let side =
+                |h: f32| ((2.0 * h / spacing).ceil().max(2.0) as u32).min(MAX_GROUND_SAMPLES);
+            Some(Grid::sampled(half, side(half.x), side(half.y), &*heights.0))
+        }
+        (None, None) => None,
     };
-    let scale = |p: Vec2| density.as_ref().map_or(1.0, |grid| grid.at(half, p));
-    let chunks = field.spec.chunks_with(centre, &ground, &scale);
-    let mut data = FieldBlades {
-        segments: field.spec.segments,
-        ..FieldBlades::default()
-    };
-    for chunk in &chunks {
-        data.chunks
-            .push((chunk.first, chunk.blades.len() as u32, chunk.min, chunk.max));
-        data.blades.extend_from_slice(&chunk.blades);
+    let floats = heights.as_ref().map_or(0, |g| g.values().len())
+        + density.as_ref().map_or(0, |g| g.values().len());
+    FieldLayout {
+        spec: spec.clone(),
+        centre,
+        heights: heights.map(Arc::new),
+        density: density.map(Arc::new),
+        material: Handle::default(),
+        gpu_bytes: buffer_len(floats),
+        valid: spec.validate().is_ok(),
     }
-    data.gpu_bytes = data.blades.len() * FieldBlade::SIZE;
-    data
 }
 
-/// Uploads the blades, makes the material and spawns the chunks (near and, with a LOD,
-/// far); returns the blades for the field's entity.
-fn spawn_chunks(
-    commands: &mut Commands,
-    entity: Entity,
+/// Uploads the ground and makes the material that every chunk of the field is drawn
+/// with.
+fn field_material(
     field: &GrassField,
-    data: FieldBlades,
+    layout: &FieldLayout,
     (winds, trample): (&FieldWinds, &FieldTrample),
     assets: &mut FieldAssets,
-) -> FieldBlades {
-    let mut bytes = Vec::with_capacity(data.gpu_bytes.max(32));
-    for blade in &data.blades {
-        blade.write_bytes(&mut bytes);
-    }
-    // A storage buffer is never empty.
-    bytes.resize(bytes.len().max(32), 0);
-    let blades = assets
-        .buffers
-        .add(ShaderBuffer::new(&bytes, RenderAssetUsages::RENDER_WORLD));
+) -> Handle<FieldMaterial> {
     let fades = Fades::of(field);
-    // The LOD, if it is valid (as `fades.lod` says).
-    let lod = fades.lod.and(field.lod);
-    let material = assets.materials.add(FieldMaterial {
+    let spec = &field.spec;
+    let size = |g: &Option<Arc<Grid>>| g.as_deref().map_or(UVec2::ZERO, |g| g.size().into());
+    let range = |r: &core::ops::Range<f32>| Vec2::new(r.start, r.end);
+    let params = FieldParams {
+        root_color: field.root_color.to_linear().to_vec4(),
+        tip_color: field.tip_color.to_linear().to_vec4(),
+        centre: layout.centre,
+        segments: spec.segments,
+        half_extents: spec.half_extents,
+        chunk_size: spec.chunk_size,
+        columns: spec.grid().0,
+        per_chunk: spec.blades_per_chunk(),
+        strata: spec.strata(),
+        field_key: seed::field_key(spec.seed),
+        follow_normal: u32::from(spec.follow_normal),
+        height: range(&spec.height),
+        width: range(&spec.width),
+        stiffness: range(&spec.stiffness),
+        exponent: range(&spec.exponent),
+        shade: range(&spec.shade),
+        normal_step: spec.normal_step(),
+        curve: field.curve.index(),
+        ground_size: size(&layout.heights),
+        density_size: size(&layout.density),
+        tip_width: field.tip_width,
+        lod: u32::from(fades.lod.is_some()),
+        lod_start: fades.lod.map_or(f32::MAX, |l| l.0),
+        lod_end: fades.lod.map_or(f32::MAX, |l| l.1),
+        fade_start: fades.fade.map_or(f32::MAX, |f| f.0),
+        fade_end: fades.fade.map_or(f32::MAX, |f| f.1),
+    };
+    let ground = assets.buffers.add(ShaderBuffer::new(
+        &ground_bytes(&params, layout),
+        RenderAssetUsages::RENDER_WORLD,
+    ));
+    assets.materials.add(FieldMaterial {
         base: StandardMaterial {
             base_color: Color::WHITE,
             perceptual_roughness: field.roughness,
@@ -408,56 +362,99 @@ fn spawn_chunks(
             layers: winds.layers.clone(),
             hashes: winds.hashes.clone(),
             wind_count: winds.count.clone(),
-            blades,
+            ground,
             trample: trample.buffer.clone(),
-            params: FieldParams {
-                root_color: field.root_color.to_linear().to_vec4(),
-                tip_color: field.tip_color.to_linear().to_vec4(),
-                segments: field.spec.segments,
-                curve: field.curve.index(),
-                tip_width: field.tip_width,
-                lod: u32::from(fades.lod.is_some()),
-                lod_start: fades.lod.map_or(f32::MAX, |l| l.0),
-                lod_end: fades.lod.map_or(f32::MAX, |l| l.1),
-                fade_start: fades.fade.map_or(f32::MAX, |f| f.0),
-                fade_end: fades.fade.map_or(f32::MAX, |f| f.1),
-            },
+            params,
         },
-    });
-    let segments = field.spec.segments;
+    })
+}
+
+/// The field's buffer: its settings as a storage buffer lays them out, then its grids'
+/// values (at least one).
+pub(crate) fn ground_bytes(params: &FieldParams, layout: &FieldLayout) -> Vec<u8> {
+    let mut head = bevy::render::render_resource::encase::StorageBuffer::new(Vec::<u8>::new());
+    // A plain struct of numbers always encodes.
+    let _ = head.write(params);
+    let mut bytes = head.into_inner();
+    let floats = layout.heights.iter().chain(&layout.density);
+    bytes.extend(
+        floats
+            .flat_map(|g| g.values())
+            .flat_map(|v| v.to_le_bytes()),
+    );
+    bytes.resize(buffer_len(floats_of(layout)), 0);
+    bytes
+}
+
+fn floats_of(layout: &FieldLayout) -> usize {
+    layout
+        .heights
+        .iter()
+        .chain(&layout.density)
+        .map(|g| g.values().len())
+        .sum()
+}
+
+/// The bytes of a field's buffer holding `floats` grid values: the settings, at least one
+/// value, rounded up to the settings' 16-byte alignment (WGSL's size of `FieldData`).
+fn buffer_len(floats: usize) -> usize {
+    let head = <FieldParams as ShaderType>::min_size().get() as usize;
+    (head + floats.max(1) * 4).next_multiple_of(16)
+}
+
+/// Spawns the chunk at `cell` of a field (near and, with a LOD, far); returns its
+/// entities.
+pub(crate) fn spawn_chunk(
+    commands: &mut Commands,
+    entity: Entity,
+    field: &GrassField,
+    layout: &FieldLayout,
+    cell: (u32, u32),
+    assets: (&mut FieldMeshes, &mut Assets<Mesh>),
+) -> Vec<Entity> {
+    let (field_meshes, meshes) = assets;
+    let count = layout.spec.blades_per_chunk();
+    if count == 0 || !layout.valid {
+        return Vec::new();
+    }
+    let fades = Fades::of(field);
+    // The LOD, if it is valid (as `fades.lod` says).
+    let lod = fades.lod.and(field.lod);
+    let segments = layout.spec.segments;
     let all_joints: Vec<u32> = (0..=segments).collect();
     let far_joints = lod.map(|lod| lod.far_joints(segments));
-    for &(first, count, min, max) in &data.chunks {
-        if count == 0 {
-            continue;
-        }
-        let slack = (max - min).length() * 0.5;
-        let mut levels = vec![(0, count, &all_joints)];
-        if let (Some(lod), Some(joints)) = (lod, far_joints.as_ref()) {
-            levels.push((1, lod.far_blades(count), joints));
-        }
-        for (level, blades, joints) in levels {
-            let mesh = assets
-                .field_meshes
-                .get(&mut assets.meshes, blades, joints, level);
-            let mut chunk = commands.spawn((
-                FieldChunkOf(entity),
-                FieldLevel(level),
-                Mesh3d(mesh),
-                MeshMaterial3d(material.clone()),
-                MeshTag(first),
-                Aabb::from_min_max(min, max),
-                NoAutoAabb,
-                Transform::IDENTITY,
-                Visibility::default(),
-            ));
-            if let Some(range) = fades.culling(level, slack) {
-                chunk.insert(range);
-            }
-        }
+    let (min, max) = layout.chunk_box(cell);
+    let slack = (max - min).length() * 0.5;
+    let mut levels = vec![(0, count, &all_joints)];
+    if let (Some(lod), Some(joints)) = (lod, far_joints.as_ref()) {
+        levels.push((1, lod.far_blades(count), joints));
     }
-    data
+    let mut spawned = Vec::with_capacity(levels.len());
+    for (level, blades, joints) in levels {
+        let mesh = field_meshes.get(meshes, blades, joints, level);
+        let mut chunk = commands.spawn((
+            FieldChunkOf(entity),
+            FieldChunkCell(cell),
+            FieldLevel(level),
+            Mesh3d(mesh),
+            MeshMaterial3d(layout.material.clone()),
+            MeshTag(layout.chunk_number(cell)),
+            Aabb::from_min_max(min, max),
+            NoAutoAabb,
+            Transform::IDENTITY,
+            Visibility::default(),
+        ));
+        if let Some(range) = fades.culling(level, slack) {
+            chunk.insert(range);
+        }
+        spawned.push(chunk.id());
+    }
+    spawned
 }
+
+/// The cell of a chunk entity in its field's grid (X, Z).
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FieldChunkCell(pub (u32, u32));
 
 /// A chunk entity's level of detail: 0 near (every blade, every segment), 1 far.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq)]

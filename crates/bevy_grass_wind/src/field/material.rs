@@ -13,7 +13,8 @@ use crate::shader::FIELD_SHADER_PATH;
 pub type FieldMaterial = ExtendedMaterial<StandardMaterial, GrassFieldMaterial>;
 
 /// What the field's vertex shader reads: the frame's winds and the trample map (shared
-/// by every field), and the field's own blades and settings.
+/// by every field), and the field's own ground and settings, from which it makes the
+/// blades.
 #[derive(Asset, AsBindGroup, Reflect, Debug, Clone)]
 pub struct GrassFieldMaterial {
     /// `grass_wind::gpu::GpuWinds::wind_bytes`.
@@ -28,11 +29,13 @@ pub struct GrassFieldMaterial {
     /// The number of winds, in the first of four `u32`s.
     #[storage(103, read_only)]
     pub wind_count: Handle<ShaderBuffer>,
-    /// The field's blades, 32 bytes each (`grass_wind::gpu::FieldBlade::pack`).
+    /// The field's settings ([`params`](Self::params), as a storage buffer lays them
+    /// out), then its ground: its heights above the centre, then its density scale, as
+    /// `f32`s ([`FieldParams::ground_size`], [`FieldParams::density_size`]); one 0 when
+    /// it has neither.
     #[storage(104, read_only)]
-    pub blades: Handle<ShaderBuffer>,
-    /// The field's settings.
-    #[uniform(105)]
+    pub ground: Handle<ShaderBuffer>,
+    /// The field's settings, as written at the head of [`ground`](Self::ground).
     pub params: FieldParams,
     /// The trample map near the cameras (`FieldTrample::buffer`), shared by every
     /// field.
@@ -47,10 +50,42 @@ pub struct FieldParams {
     pub root_color: Vec4,
     /// The colour at the tip, linear RGBA.
     pub tip_color: Vec4,
+    /// The field's centre, where its entity was when it was built.
+    pub centre: Vec3,
     /// Segments per blade.
     pub segments: u32,
+    /// `FieldSpec::half_extents`.
+    pub half_extents: Vec2,
+    /// `FieldSpec::chunk_size`.
+    pub chunk_size: f32,
+    /// Chunks along X: a chunk's number (its mesh tag) is X + Z × columns.
+    pub columns: u32,
+    /// `FieldSpec::blades_per_chunk`.
+    pub per_chunk: u32,
+    /// `FieldSpec::strata`.
+    pub strata: u32,
+    /// `grass_wind::scatter::seed::field_key` of the seed.
+    pub field_key: u32,
+    /// 1 where blades stand along the ground's normal.
+    pub follow_normal: u32,
+    /// The ranges blades are drawn from (start, end).
+    pub height: Vec2,
+    /// Widths.
+    pub width: Vec2,
+    /// Stiffnesses.
+    pub stiffness: Vec2,
+    /// Exponents.
+    pub exponent: Vec2,
+    /// Shades.
+    pub shade: Vec2,
+    /// `FieldSpec::normal_step`.
+    pub normal_step: f32,
     /// The influence curve (0 linear, 1 power, 2 power plus linear).
     pub curve: u32,
+    /// The heights' grid (columns, rows); 0 × 0 for flat ground.
+    pub ground_size: UVec2,
+    /// The density scale's grid, after the heights'; 0 × 0 for none.
+    pub density_size: UVec2,
     /// How much of the width is left at the tip.
     pub tip_width: f32,
     /// 1 when far chunks are drawn at a lower level of detail, else 0.

@@ -1,9 +1,13 @@
 //! Fields of grass drawn by the GPU (feature `render`): a [`GrassField`] fills a
-//! rectangle with blades from a seed, in chunks that Bevy culls one by one, and bends
-//! them in a vertex shader that runs the same model as the CPU (`bevy_grass_wind::model`,
-//! see [`crate::shader`]). Blade data goes to the GPU once, when the field is built;
-//! each frame the CPU uploads only the winds, a few KiB whatever the number of blades,
-//! and the trample map's cells that changed near each camera ([`FieldTrample`]).
+//! rectangle with blades from a seed, in chunks that Bevy culls one by one, and makes and
+//! bends them in a vertex shader that runs the same model as the CPU
+//! (`bevy_grass_wind::model`, see [`crate::shader`]). No blade is stored, on the GPU or
+//! the CPU: the shader makes each from the field's seed, its chunk and its index
+//! ([`BladeId`]), as [`FieldLayout::blade`] does, so a field's memory is its ground's
+//! whatever its size. Only the chunks within the field's draw range of a camera are
+//! spawned ([`FieldStream`]). Each frame the CPU uploads only the winds, a few KiB
+//! whatever the number of blades, and the trample map's cells that changed near each
+//! camera ([`FieldTrample`]).
 //! [`GrassFields`] answers where a drawn blade is, with the same numbers the shader used,
 //! and a [`FieldBladeAnchor`] makes a CPU twin of a drawn blade for attachments.
 //!
@@ -24,18 +28,24 @@
 mod anchor;
 mod build;
 mod component;
+mod layout;
 mod material;
+mod mesh;
 mod plugin;
 mod query;
 mod render;
+mod stream;
 mod trample;
 mod winds;
 
 pub use anchor::FieldBladeAnchor;
-pub use build::{FieldBlades, FieldChunkOf, FieldChunks, FieldLevel};
+pub use build::{FieldChunkCell, FieldChunkOf, FieldChunks, FieldLevel};
 pub use component::{FieldCurve, FieldHeightmap, FieldLod, GrassField, HeightFn};
+pub use grass_wind::scatter::BladeId;
+pub use layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
 pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
 pub use query::{FieldBladeRef, GrassFields};
+pub use stream::{FieldStream, MAX_UNFADED_CHUNKS, UNFADED_RANGE};
 pub use trample::{FieldTrample, FieldTrampleSettings};
 pub use winds::FieldWinds;

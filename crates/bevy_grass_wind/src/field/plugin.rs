@@ -6,9 +6,11 @@ use bevy::prelude::*;
 use crate::plugin::{GrassWindSchedule, GrassWindSystems};
 
 use super::anchor::{FieldBladeAnchor, anchor_field_blades};
-use super::build::{FieldMeshes, build_fields};
+use super::build::build_fields;
 use super::component::{GrassField, cover_fields};
 use super::material::{FieldMaterial, GrassFieldMaterial};
+use super::mesh::FieldMeshes;
+use super::stream::stream_chunks;
 use super::trample::{FieldTrample, FieldTrampleSettings, upload_trample};
 use super::winds::{FieldWinds, upload_winds};
 
@@ -49,6 +51,7 @@ impl Plugin for GrassFieldPlugin {
                 schedule,
                 (
                     build_fields,
+                    stream_chunks,
                     upload_winds,
                     upload_trample,
                     anchor_field_blades,
@@ -59,7 +62,7 @@ impl Plugin for GrassFieldPlugin {
     }
 }
 
-/// The field systems: build changed fields, upload the tick's winds and the trample
+/// The field systems: build changed fields, spawn the chunks near the cameras, upload the tick's winds and the trample
 /// cells that changed, place the [`FieldBladeAnchor`]s. After the winds of the tick, before the poses.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct GrassFieldSystems;

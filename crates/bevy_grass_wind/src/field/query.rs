@@ -3,23 +3,24 @@
 use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
 use grass_wind::gpu::FieldBlade;
+use grass_wind::scatter::BladeId;
 
 use crate::blade::Blade;
 use crate::frame::WindFrame;
 use crate::pose::BladePose;
 use crate::trample::TrampleMap;
 
-use super::build::FieldBlades;
 use super::component::GrassField;
+use super::layout::FieldLayout;
 
 /// One blade of a field: what it is, where it stands, and its pose this tick.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FieldBladeRef {
     /// The field entity.
     pub field: Entity,
-    /// The blade's index in the field (the GPU's numbering).
-    pub index: usize,
-    /// The blade as the GPU holds it.
+    /// Which blade of the field.
+    pub id: BladeId,
+    /// The blade as the GPU makes it.
     pub data: FieldBlade,
     /// The blade as a [`Blade`] of the plugin.
     pub blade: Blade,
@@ -27,50 +28,48 @@ pub struct FieldBladeRef {
     pub transform: GlobalTransform,
 }
 
-/// Gameplay's questions about GPU fields: a blade by its index, the blade nearest a point,
+/// Gameplay's questions about GPU fields: a blade by its id, the blade nearest a point,
 /// and their poses this tick, trampled and cut by the [`TrampleMap`]
 /// ([`TrampleMap::pose_at`]'s numbers), which the shader computes too (within 1e-4 of
 /// the blade's height) wherever a camera's trample window reaches
 /// ([`FieldTrampleSettings`](super::FieldTrampleSettings)).
+///
+/// Each answer makes the blades near the question from the field's seed, as the GPU makes
+/// them: nothing is stored, so a field of any size answers as fast.
 #[derive(SystemParam)]
 pub struct GrassFields<'w, 's> {
-    fields: Query<'w, 's, (Entity, &'static GrassField, &'static FieldBlades)>,
+    fields: Query<'w, 's, (Entity, &'static GrassField, &'static FieldLayout)>,
     frame: Res<'w, WindFrame>,
     map: Option<Res<'w, TrampleMap>>,
 }
 
 impl GrassFields<'_, '_> {
-    /// Blade `index` of `field`, if the field is built and has it.
-    pub fn blade(&self, field: Entity, index: usize) -> Option<FieldBladeRef> {
-        let (_, spec, blades) = self.fields.get(field).ok()?;
-        let data = *blades.blades.get(index)?;
-        Some(blade_ref(field, index, data, spec, blades))
+    /// Blade `id` of `field`, if the field is built and has it.
+    pub fn blade(&self, field: Entity, id: BladeId) -> Option<FieldBladeRef> {
+        let (_, spec, layout) = self.fields.get(field).ok()?;
+        let data = layout.blade(id)?;
+        Some(blade_ref(field, id, data, spec, layout))
     }
 
     /// The blade whose root is nearest `point` over every field, by ground distance
-    /// (X, Z); `None` with no blade at all.
+    /// (X, Z), looking no farther than [`NEAREST_RINGS`] strata from the point the field
+    /// holds nearest it; `None` with no blade there.
+    ///
+    /// [`NEAREST_RINGS`]: grass_wind::scatter::NEAREST_RINGS
     pub fn nearest_blade(&self, point: Vec3) -> Option<FieldBladeRef> {
-        let mut best: Option<(f32, Entity, usize)> = None;
         let ground = |p: Vec3| Vec2::new(p.x, p.z);
         let at = ground(point);
-        for (entity, _, blades) in &self.fields {
-            for &(first, count, min, max) in &blades.chunks {
-                // Skip chunks whose box is farther than the best blade so far.
-                let nearest = at.clamp(ground(min), ground(max));
-                if best.is_some_and(|(d, ..)| nearest.distance_squared(at) > d) {
-                    continue;
-                }
-                let range = first as usize..(first + count) as usize;
-                for (k, blade) in blades.blades[range.clone()].iter().enumerate() {
-                    let d = ground(blade.root).distance_squared(at);
-                    if best.is_none_or(|(b, ..)| d < b) {
-                        best = Some((d, entity, range.start + k));
-                    }
-                }
+        let mut best: Option<(f32, FieldBladeRef)> = None;
+        for (entity, spec, layout) in &self.fields {
+            let Some((id, data)) = layout.nearest(point) else {
+                continue;
+            };
+            let d = ground(data.root).distance_squared(at);
+            if best.as_ref().is_none_or(|(b, _)| d < *b) {
+                best = Some((d, blade_ref(entity, id, data, spec, layout)));
             }
         }
-        let (_, field, index) = best?;
-        self.blade(field, index)
+        best.map(|(_, blade)| blade)
     }
 
     /// The pose `blade` has this tick, trampled and cut as the map says.
@@ -85,17 +84,17 @@ impl GrassFields<'_, '_> {
 
 pub(crate) fn blade_ref(
     field: Entity,
-    index: usize,
+    id: BladeId,
     data: FieldBlade,
     spec: &GrassField,
-    blades: &FieldBlades,
+    layout: &FieldLayout,
 ) -> FieldBladeRef {
-    let blade = Blade::new(data.height, blades.segments)
+    let blade = Blade::new(data.height, layout.spec.segments)
         .with_influence(spec.curve.with_exponent(data.exponent))
         .with_stiffness(data.stiffness);
     FieldBladeRef {
         field,
-        index,
+        id,
         data,
         blade,
         transform: GlobalTransform::from(

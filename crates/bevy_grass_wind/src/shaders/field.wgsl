@@ -15,6 +15,11 @@ fn vertex(vertex: Vertex) -> VertexOutput {
     let v = field_vertex(mesh_functions::get_tag(vertex.instance_index), vertex.position);
     out.world_position = vec4<f32>(v.position, 1.0);
     out.position = position_world_to_clip(v.position);
+    if v.exists == 0u {
+        // No such blade: every vertex of it at one point outside the view.
+        out.world_position = vec4<f32>(0.0, 0.0, 0.0, 1.0);
+        out.position = vec4<f32>(2.0, 2.0, 2.0, 1.0);
+    }
 #ifdef PREPASS_PIPELINE
 #ifdef UNCLIPPED_DEPTH_ORTHO_EMULATION
     out.unclipped_depth = out.position.z;

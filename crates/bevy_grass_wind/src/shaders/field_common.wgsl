@@ -1,21 +1,38 @@
 // A GPU grass field's blades and its vertices: each vertex of a chunk's mesh names its
-// blade (position.x, counted from the chunk's first blade, the mesh tag) and its place
+// blade (position.x, its index in the chunk, whose number is the mesh tag) and its place
 // on the ribbon (position.y: two vertices a joint, 2 × joint + side, so a far mesh drawn
 // through fewer joints names the same ones) and its level of detail (position.z: 0 near,
-// 1 far); the blade is bent by the model here.
+// 1 far). The blade is made here from the field's seed, its chunk and its index, as
+// grass_wind::scatter::FieldSpec::blade makes it on the CPU, and bent by the model.
 #define_import_path bevy_grass_wind::field
 
 #import bevy_grass_wind::model::{
-    FieldBladeRaw, unpack_field_blade, wind_at, blade_bend, segment_offset, influence_coefficient,
-    trample_at, trample_bend, trampled_offset, trample
+    FieldBlade, arc_from_y, wind_at, blade_bend, segment_offset, influence_coefficient,
+    trample_at, trample_bend, trampled_offset, trample, TAU
 }
 
 // The field's settings (bevy_grass_wind::field::FieldParams).
 struct FieldParams {
     root_color: vec4<f32>,
     tip_color: vec4<f32>,
+    centre: vec3<f32>,
     segments: u32,
+    half_extents: vec2<f32>,
+    chunk_size: f32,
+    columns: u32,
+    per_chunk: u32,
+    strata: u32,
+    field_key: u32,
+    follow_normal: u32,
+    height: vec2<f32>,
+    width: vec2<f32>,
+    stiffness: vec2<f32>,
+    exponent: vec2<f32>,
+    shade: vec2<f32>,
+    normal_step: f32,
     curve: u32,
+    ground_size: vec2<u32>,
+    density_size: vec2<u32>,
     tip_width: f32,
     lod: u32,
     lod_start: f32,
@@ -24,8 +41,124 @@ struct FieldParams {
     fade_end: f32,
 }
 
-@group(#{MATERIAL_BIND_GROUP}) @binding(104) var<storage, read> field_blades: array<FieldBladeRaw>;
-@group(#{MATERIAL_BIND_GROUP}) @binding(105) var<uniform> field: FieldParams;
+// The field's settings, then its ground's heights above the centre (ground_size, 0 × 0
+// for flat ground), then its density scale (density_size, 0 × 0 for none):
+// grass_wind::scatter::Grid's values. (One storage buffer: with these settings in a
+// uniform buffer of their own, Mesa 22.3's lavapipe, the software driver CI renders
+// with, crashed in every draw of a field.)
+struct FieldData {
+    params: FieldParams,
+    ground: array<f32>,
+}
+
+@group(#{MATERIAL_BIND_GROUP}) @binding(104) var<storage, read> field_data: FieldData;
+
+// grass_wind::scatter::seed, in WGSL: u32 arithmetic is exact, so the same draws.
+fn seed_hash(v: u32) -> u32 {
+    var x = v;
+    x ^= x >> 16u;
+    x *= 0x7feb352du;
+    x ^= x >> 15u;
+    x *= 0x846ca68bu;
+    x ^= x >> 16u;
+    return x;
+}
+
+fn seed_unit(key: u32, channel: u32) -> f32 {
+    return f32(seed_hash(key + channel * 0x9e3779b9u) >> 8u) * (1.0 / 16777216.0);
+}
+
+// Grid::sample of the grid at `offset` in field_ground.
+fn grid_sample(offset: u32, size: vec2<u32>, uv: vec2<f32>) -> f32 {
+    let n = vec2<f32>(size);
+    let at = clamp(uv * n - 0.5, vec2<f32>(0.0), n - 1.0);
+    let x0 = u32(floor(at.x));
+    let z0 = u32(floor(at.y));
+    let x1 = min(x0 + 1u, size.x - 1u);
+    let z1 = min(z0 + 1u, size.y - 1u);
+    let fx = at.x - f32(x0);
+    let fz = at.y - f32(z0);
+    let v00 = field_data.ground[offset + z0 * size.x + x0];
+    let v10 = field_data.ground[offset + z0 * size.x + x1];
+    let v01 = field_data.ground[offset + z1 * size.x + x0];
+    let v11 = field_data.ground[offset + z1 * size.x + x1];
+    let near = v00 + (v10 - v00) * fx;
+    let far = v01 + (v11 - v01) * fx;
+    return near + (far - near) * fz;
+}
+
+// Grid::at: the value at ground position `p` (relative to the centre).
+fn grid_at(offset: u32, size: vec2<u32>, p: vec2<f32>) -> f32 {
+    let field = field_data.params;
+    return grid_sample(offset, size, (p + field.half_extents) / (2.0 * field.half_extents));
+}
+
+fn ground_height(p: vec2<f32>) -> f32 {
+    let field = field_data.params;
+    return grid_at(0u, field.ground_size, p);
+}
+
+// A made blade, or none (`exists` 0) where the draw stands outside the rectangle or the
+// density scale drops it.
+struct MadeBlade {
+    blade: FieldBlade,
+    exists: u32,
+}
+
+fn pick(r: vec2<f32>, key: u32, channel: u32) -> f32 {
+    return r.x + (r.y - r.x) * seed_unit(key, channel);
+}
+
+// FieldSpec::blade: blade `index` of the chunk at `cell`.
+fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
+    let field = field_data.params;
+    var made: MadeBlade;
+    made.exists = 0u;
+    let chunk = seed_hash(cell.y ^ seed_hash(cell.x ^ seed_hash(field.field_key)));
+    let key = seed_hash(index ^ seed_hash(chunk ^ 0x68e31da4u));
+    let c = field.strata;
+    let s = index % (c * c);
+    let side = field.chunk_size / f32(c);
+    let lo = -field.half_extents + vec2<f32>(cell) * field.chunk_size;
+    let across = vec2<f32>(f32(s % c) + seed_unit(key, 0u), f32(s / c) + seed_unit(key, 1u));
+    let p = lo + across * side;
+    if p.x > field.half_extents.x || p.y > field.half_extents.y || index >= field.per_chunk {
+        return made;
+    }
+    if field.density_size.x > 0u {
+        let offset = field.ground_size.x * field.ground_size.y;
+        if seed_unit(key, 2u) >= grid_at(offset, field.density_size, p) {
+            return made;
+        }
+    }
+    var y = 0.0;
+    var up = vec3<f32>(0.0, 1.0, 0.0);
+    if field.ground_size.x > 0u {
+        let step = field.normal_step;
+        y = ground_height(p);
+        let dx = ground_height(p + vec2<f32>(step, 0.0)) - ground_height(p - vec2<f32>(step, 0.0));
+        let dz = ground_height(p + vec2<f32>(0.0, step)) - ground_height(p - vec2<f32>(0.0, step));
+        let normal = vec3<f32>(-dx, 2.0 * step, -dz);
+        if field.follow_normal != 0u && dot(normal, normal) > 0.0 {
+            up = normalize(normal);
+        }
+    }
+    // The X axis only orients the ribbon and the bend of a blade without wind (which
+    // stands straight whatever it is), so WGSL's sine and cosine are good enough here.
+    let yaw = seed_unit(key, 3u) * TAU;
+    made.blade = FieldBlade(
+        field.centre + vec3<f32>(p.x, y, p.y),
+        up,
+        arc_from_y(vec3<f32>(cos(yaw), 0.0, -sin(yaw)), up),
+        pick(field.height, key, 4u),
+        pick(field.width, key, 5u),
+        pick(field.stiffness, key, 6u),
+        pick(field.exponent, key, 7u),
+        pick(field.shade, key, 8u),
+    );
+    made.exists = 1u;
+    return made;
+}
 
 struct FieldVertex {
     position: vec3<f32>,
@@ -34,6 +167,8 @@ struct FieldVertex {
     // The blade's root, which its dither is measured from.
     root: vec3<f32>,
     level: u32,
+    // 0 where the chunk has no such blade: every vertex of it is the same point.
+    exists: u32,
 }
 
 // How far into a fade from `start` to `end` the distance `d` is, in Bevy's 16 dither
@@ -51,6 +186,7 @@ fn fade_steps(d: f32, start: f32, end: f32) -> i32 {
 // with the complementary pattern, so a blade both draw stays whole; both fade out with
 // the field's fade.
 fn field_dither(d: f32, level: u32) -> i32 {
+    let field = field_data.params;
     let out = fade_steps(d, field.fade_start, field.fade_end);
     if field.lod == 0u {
         return out;
@@ -65,8 +201,16 @@ fn field_dither(d: f32, level: u32) -> i32 {
     return out;
 }
 
-fn field_vertex(first_blade: u32, place: vec3<f32>) -> FieldVertex {
-    let blade = unpack_field_blade(field_blades[first_blade + u32(place.x)]);
+// The vertex at `place` (as the mesh names it) of the chunk numbered `chunk`.
+fn field_vertex(chunk: u32, place: vec3<f32>) -> FieldVertex {
+    let field = field_data.params;
+    let made = make_blade(vec2<u32>(chunk % field.columns, chunk / field.columns), u32(place.x));
+    var out: FieldVertex;
+    out.exists = made.exists;
+    if made.exists == 0u {
+        return out;
+    }
+    let blade = made.blade;
     let k = u32(place.y);
     let joint = k / 2u;
     let side = f32(k % 2u) * 2.0 - 1.0;
@@ -111,7 +255,6 @@ fn field_vertex(first_blade: u32, place: vec3<f32>) -> FieldVertex {
     across = normalize(across);
     let s = f32(joint) / f32(n);
     let half = blade.width * 0.5 * (1.0 - s * (1.0 - field.tip_width));
-    var out: FieldVertex;
     out.position = blade.root + offset + across * (side * half);
     out.normal = cross(across, along);
     out.color = mix(field.root_color, field.tip_color, s) * vec4<f32>(vec3<f32>(blade.shade), 1.0);

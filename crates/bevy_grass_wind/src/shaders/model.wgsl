@@ -245,20 +245,8 @@ fn segment_offset(bend: Bend, up: vec3<f32>, length: f32, c: f32) -> vec3<f32> {
     return (bend.across * length) * step.x + (up * length) * step.y;
 }
 
-// One blade of a GPU field as it is stored (grass_wind::gpu::FieldBlade, packed).
-struct FieldBladeRaw {
-    root: vec3<f32>,
-    // The up axis's X and Z, 16-bit signed normalised.
-    up: u32,
-    height: f32,
-    // yaw / τ and stiffness, 16-bit normalised.
-    yaw_stiffness: u32,
-    // exponent / 8 and width / 1, 16-bit normalised.
-    exponent_width: u32,
-    shade: f32,
-}
-
-// One blade of a GPU field, decoded.
+// One blade of a GPU field (grass_wind::gpu::FieldBlade), as bevy_grass_wind::field
+// makes it from the seed, with its X axis.
 struct FieldBlade {
     root: vec3<f32>,
     up: vec3<f32>,
@@ -275,28 +263,6 @@ fn arc_from_y(v: vec3<f32>, up: vec3<f32>) -> vec3<f32> {
     let q = normalize(vec4<f32>(up.z, 0.0, -up.x, 1.0 + up.y));
     let t = 2.0 * cross(q.xyz, v);
     return v + q.w * t + cross(q.xyz, t);
-}
-
-fn unpack_field_blade(raw: FieldBladeRaw) -> FieldBlade {
-    let up_xz = unpack2x16snorm(raw.up);
-    let up_y = sqrt(max(1.0 - up_xz.x * up_xz.x - up_xz.y * up_xz.y, 0.0));
-    let up = normalize(vec3<f32>(up_xz.x, up_y, up_xz.y));
-    let yaw_stiffness = unpack2x16unorm(raw.yaw_stiffness);
-    let exponent_width = unpack2x16unorm(raw.exponent_width);
-    // The X axis only orients the ribbon and the bend of a blade without wind (which
-    // stands straight whatever it is), so WGSL's sine and cosine are good enough here.
-    let yaw = yaw_stiffness.x * TAU;
-    let x_axis = arc_from_y(vec3<f32>(cos(yaw), 0.0, -sin(yaw)), up);
-    return FieldBlade(
-        raw.root,
-        up,
-        x_axis,
-        raw.height,
-        exponent_width.y,
-        yaw_stiffness.y,
-        exponent_width.x * 8.0,
-        raw.shade,
-    );
 }
 
 // R(Δ) = 1 − Smooth(clamp(Δ / period, 0, 1)).

@@ -2,7 +2,7 @@
 
 use bevy::prelude::*;
 use bevy_egui::egui;
-use bevy_grass_wind::field::FieldBlades;
+use bevy_grass_wind::field::{FieldLayout, FieldStream};
 use bevy_grass_wind::{BladePose, WindFrame};
 
 use crate::state::PluginTiming;
@@ -15,9 +15,19 @@ pub(crate) fn show(ui: &mut egui::Ui, world: &mut World) {
     let timing = world.resource::<PluginTiming>().smoothed;
     let frame = world.resource::<Time<Real>>().delta_secs_f64();
     let winds = world.resource::<WindFrame>().winds().len();
-    let mut fields = world.query::<&FieldBlades>();
-    let gpu: usize = fields.iter(world).map(|f| f.blades.len()).sum();
-    ui.label(format!("blades: {blades} on the CPU, {gpu} on the GPU"));
+    let mut fields = world.query::<(&FieldLayout, &FieldStream)>();
+    let (gpu, chunks) = fields
+        .iter(world)
+        .fold((0u64, 0usize), |(b, c), (layout, stream)| {
+            let n = stream.chunk_count();
+            (
+                b + n as u64 * u64::from(layout.spec.blades_per_chunk()),
+                c + n,
+            )
+        });
+    ui.label(format!(
+        "blades: {blades} on the CPU, {gpu} GPU draws in {chunks} chunks"
+    ));
     ui.label(format!("segments: {segments}"));
     ui.label(format!("winds in use: {winds}"));
     ui.label(format!("plugin systems: {:.3} ms per tick", timing * 1e3));

@@ -1,0 +1,199 @@
+//! Streaming a field's chunks: only the chunks within the field's draw range of an active
+//! 3D camera are spawned, and they are spawned and despawned as the cameras move, so a
+//! field of any size costs what the ground in view costs.
+
+use bevy::platform::collections::{HashMap, HashSet};
+use bevy::prelude::*;
+
+use super::build::{Fades, spawn_chunk};
+use super::component::GrassField;
+use super::layout::FieldLayout;
+use super::mesh::FieldMeshes;
+
+/// A field with no fade and more chunks than this is drawn within
+/// [`UNFADED_RANGE`] of each camera (reported once): set its `fade_start` to say how far.
+pub const MAX_UNFADED_CHUNKS: u64 = 16_384;
+
+/// How far a large field with no fade is drawn ([`MAX_UNFADED_CHUNKS`]).
+pub const UNFADED_RANGE: f32 = 250.0;
+
+/// A field's spawned chunks, kept by the field plugin.
+#[derive(Component, Clone, Debug, Default)]
+pub struct FieldStream {
+    chunks: HashMap<(u32, u32), Vec<Entity>>,
+    /// The cameras' ground positions the chunks were chosen for; `None` before the first.
+    eyes: Option<Vec<Vec2>>,
+    reported: bool,
+}
+
+impl FieldStream {
+    /// The cells whose chunks are spawned.
+    pub fn cells(&self) -> impl Iterator<Item = (u32, u32)> + '_ {
+        self.chunks.keys().copied()
+    }
+
+    /// How many chunks are spawned (near level; a LOD spawns a far one beside each).
+    pub fn chunk_count(&self) -> usize {
+        self.chunks.len()
+    }
+}
+
+/// How far from a camera a field's chunks are drawn: its fade's end (`None`: everywhere).
+fn draw_range(field: &GrassField) -> Option<f32> {
+    Fades::of(field).fade.map(|(_, end)| end)
+}
+
+/// The cells within `range` (plus the chunk's own reach) of any of `eyes`; every cell
+/// with no range.
+fn cells_near(layout: &FieldLayout, eyes: &[Vec2], range: Option<f32>) -> HashSet<(u32, u32)> {
+    let spec = &layout.spec;
+    let (cx, cz) = spec.grid();
+    let mut cells = HashSet::new();
+    let Some(range) = range else {
+        for z in 0..cz {
+            for x in 0..cx {
+                cells.insert((x, z));
+            }
+        }
+        return cells;
+    };
+    let reach = range + spec.height.end + spec.chunk_size;
+    let centre = Vec2::new(layout.centre.x, layout.centre.z);
+    for &eye in eyes {
+        let at = eye - centre + spec.half_extents;
+        let lo = ((at - reach) / spec.chunk_size).floor().max(Vec2::ZERO);
+        let hi = ((at + reach) / spec.chunk_size).floor();
+        if !(lo.is_finite() && hi.is_finite()) || hi.x < 0.0 || hi.y < 0.0 {
+            continue;
+        }
+        let hi = hi.min(Vec2::new(cx as f32 - 1.0, cz as f32 - 1.0));
+        for z in lo.y as u32..=hi.y as u32 {
+            for x in lo.x as u32..=hi.x as u32 {
+                let (a, b) = spec.chunk_rect((x, z));
+                let nearest = (eye - centre).clamp(a, b);
+                if nearest.distance(eye - centre) <= reach {
+                    cells.insert((x, z));
+                }
+            }
+        }
+    }
+    cells
+}
+
+/// Spawns the chunks that come within a field's draw range of a camera and despawns those
+/// that leave it (with a chunk's hysteresis, so a camera on a boundary does not churn).
+pub(crate) fn stream_chunks(
+    mut commands: Commands,
+    mut fields: Query<(
+        Entity,
+        &GrassField,
+        Ref<FieldLayout>,
+        Option<&mut FieldStream>,
+    )>,
+    cameras: Query<(&Camera, &GlobalTransform), With<Camera3d>>,
+    mut field_meshes: ResMut<FieldMeshes>,
+    mut meshes: ResMut<Assets<Mesh>>,
+) {
+    let eyes: Vec<Vec2> = cameras
+        .iter()
+        .filter(|(camera, _)| camera.is_active)
+        .map(|(_, t)| t.translation())
+        .filter(|p| p.is_finite())
+        .map(|p| Vec2::new(p.x, p.z))
+        .collect();
+    for (entity, field, layout, stream) in &mut fields {
+        let mut fresh = FieldStream::default();
+        let is_new = stream.is_none();
+        let stream = match stream {
+            Some(stream) => stream.into_inner(),
+            None => &mut fresh,
+        };
+        // A field built again has a new layout, and its old chunks are gone with it.
+        if layout.is_changed() {
+            stream.chunks.clear();
+            stream.eyes = None;
+        }
+        stream_field(
+            &mut commands,
+            (entity, field, &layout, stream),
+            &eyes,
+            (&mut field_meshes, &mut meshes),
+        );
+        if is_new {
+            commands.entity(entity).insert(fresh);
+        }
+    }
+}
+
+/// [`stream_chunks`] for one field.
+fn stream_field(
+    commands: &mut Commands,
+    (entity, field, layout, stream): (Entity, &GrassField, &FieldLayout, &mut FieldStream),
+    eyes: &[Vec2],
+    (field_meshes, meshes): (&mut FieldMeshes, &mut Assets<Mesh>),
+) {
+    if !layout.valid {
+        return;
+    }
+    let (cx, cz) = layout.spec.grid();
+    let mut range = draw_range(field);
+    if range.is_none() && u64::from(cx) * u64::from(cz) > MAX_UNFADED_CHUNKS {
+        if !stream.reported {
+            warn!(
+                "GrassField on {entity}: {cx} x {cz} chunks and no fade_start: drawn within \
+                     {UNFADED_RANGE} of each camera (at most {MAX_UNFADED_CHUNKS} chunks are \
+                     drawn everywhere); set fade_start to say how far"
+            );
+            stream.reported = true;
+        }
+        range = Some(UNFADED_RANGE);
+    }
+    // With no camera, a field small enough to draw everywhere is (headless apps,
+    // tools and tests still see its chunks); a large one waits for a camera.
+    if eyes.is_empty() && u64::from(cx) * u64::from(cz) <= MAX_UNFADED_CHUNKS {
+        range = None;
+    }
+    // Chosen again once a camera has moved a quarter chunk, or cameras come or go.
+    let moved = match (&stream.eyes, range) {
+        (None, _) => true,
+        (Some(old), None) => old.is_empty() != eyes.is_empty(),
+        (Some(old), Some(_)) => {
+            old.len() != eyes.len()
+                || old
+                    .iter()
+                    .zip(eyes)
+                    .any(|(a, b)| a.distance(*b) > layout.spec.chunk_size * 0.25)
+        }
+    };
+    if !moved {
+        return;
+    }
+    let wanted = cells_near(layout, eyes, range);
+    let kept = cells_near(layout, eyes, range.map(|r| r + layout.spec.chunk_size));
+    let gone: Vec<(u32, u32)> = stream
+        .chunks
+        .keys()
+        .filter(|cell| !kept.contains(*cell))
+        .copied()
+        .collect();
+    for cell in gone {
+        for chunk in stream.chunks.remove(&cell).unwrap_or_default() {
+            commands.entity(chunk).despawn();
+        }
+    }
+    for cell in wanted {
+        if stream.chunks.contains_key(&cell) {
+            continue;
+        }
+        let spawned = spawn_chunk(
+            commands,
+            entity,
+            field,
+            layout,
+            cell,
+            (field_meshes, meshes),
+        );
+        stream.chunks.insert(cell, spawned);
+    }
+    stream.eyes = Some(eyes.to_vec());
+}
