@@ -15,7 +15,7 @@ use bevy::render::settings::WgpuSettings;
 use bevy::time::TimeUpdateStrategy;
 use bevy_grass_wind::field::{
     FieldBladeAnchor, FieldChunkCell, FieldChunkOf, FieldHeightmap, FieldLayout, FieldLevel,
-    FieldLod, GrassField, GrassFieldPlugin, GrassFields,
+    FieldLod, FieldStats, GrassField, GrassFieldPlugin, GrassFields,
 };
 use bevy_grass_wind::grass_wind::gpu::FieldBlade;
 use bevy_grass_wind::grass_wind::scatter::{BladeId, FieldSpec};
@@ -545,6 +545,13 @@ fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
     };
     let first = check(&mut app, Vec3::new(100.0, 2.0, -300.0));
     assert!(first < 400, "{first} chunks spawned");
+    // The stats count them: 9,000 draws a chunk (250 a m², 6 m chunks), and the GPU
+    // memory is the settings and ground (192 bytes) and one mesh of 9,000 ribbons of 7
+    // joints (2 vertices a joint of 28 bytes, 6 indices of 4 bytes a segment).
+    let stats = app.world().resource::<FieldStats>().clone();
+    assert_eq!((stats.fields, stats.chunks), (1, first));
+    assert_eq!(stats.blade_draws, first as u64 * 9_000);
+    assert_eq!(stats.gpu_bytes, 192 + 9_000 * 14 * 28 + 9_000 * 36 * 4);
     // The camera moves 1 km: the chunks follow it, as many as before.
     app.world_mut()
         .get_mut::<Transform>(camera)

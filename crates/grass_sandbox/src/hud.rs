@@ -53,7 +53,7 @@ fn spawn_hud(
             ));
             ui.spawn((
                 FrameTimeText,
-                Text::new(format!("{} blades on the GPU", sandbox.blades)),
+                Text::new(format!("{} blades on the GPU", grouped(sandbox.blades))),
                 TextFont::from_font_size(15.0),
                 TextColor(Color::WHITE),
             ));
@@ -85,25 +85,87 @@ fn time_keys(
     }
 }
 
+/// The wall clock's time between frames, smoothed: what a frame really took, also when
+/// the app's clock is stepped by hand (screenshots step it by 1/60 s a frame, so Bevy's
+/// frame-time diagnostic reads 16.7 ms there whatever a frame took).
+#[derive(Default)]
+struct WallClock {
+    last: Option<std::time::Instant>,
+    smoothed_ms: Option<f64>,
+}
+
+impl WallClock {
+    fn tick(&mut self) -> Option<f64> {
+        let now = std::time::Instant::now();
+        if let Some(last) = self.last.replace(now) {
+            let ms = now.duration_since(last).as_secs_f64() * 1e3;
+            self.smoothed_ms = Some(match self.smoothed_ms {
+                Some(old) => old + (ms - old) * 0.1,
+                None => ms,
+            });
+        }
+        self.smoothed_ms
+    }
+}
+
+/// `n` with its thousands apart: 4,000,000,000.
+fn grouped(n: u64) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
 fn frame_time_readout(
     diagnostics: Res<DiagnosticsStore>,
     sandbox: Res<Sandbox>,
     time: Res<Time<Virtual>>,
     frame: Res<WindFrame>,
     mut texts: Query<&mut Text, With<FrameTimeText>>,
+    mut wall: Local<WallClock>,
 ) {
-    let ms = diagnostics
-        .get(&FrameTimeDiagnosticsPlugin::FRAME_TIME)
-        .and_then(|d| d.smoothed())
-        .unwrap_or(0.0);
+    let ms = wall.tick().unwrap_or_else(|| {
+        diagnostics
+            .get(&FrameTimeDiagnosticsPlugin::FRAME_TIME)
+            .and_then(|d| d.smoothed())
+            .unwrap_or(0.0)
+    });
     let t = frame.time();
     let state = if time.is_paused() { " (paused)" } else { "" };
     for mut text in &mut texts {
         text.0 = format!(
             "{} blades on the GPU, {} on the CPU | frame {ms:.1} ms | wind time {t:.2} s x{:.2}{state}",
-            sandbox.blades,
+            grouped(sandbox.blades),
             crate::scene::CPU_BLADES,
             time.relative_speed_f64()
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn big_counts_read_in_thousands() {
+        assert_eq!(grouped(0), "0");
+        assert_eq!(grouped(999), "999");
+        assert_eq!(grouped(1_000), "1,000");
+        assert_eq!(grouped(300_000), "300,000");
+        assert_eq!(grouped(4_000_000_000), "4,000,000,000");
+    }
+
+    #[test]
+    fn the_wall_clock_measures_the_time_between_frames() {
+        let mut wall = WallClock::default();
+        assert_eq!(wall.tick(), None, "one frame has no time between");
+        std::thread::sleep(std::time::Duration::from_millis(30));
+        let ms = wall.tick().expect("a time");
+        assert!(ms >= 30.0, "{ms} ms");
     }
 }

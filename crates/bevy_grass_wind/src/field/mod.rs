@@ -46,6 +46,6 @@ pub use layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
 pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
 pub use query::{FieldBladeRef, GrassFields};
-pub use stream::{FieldStream, MAX_UNFADED_CHUNKS, UNFADED_RANGE};
+pub use stream::{FieldStats, FieldStream, MAX_UNFADED_CHUNKS, UNFADED_RANGE};
 pub use trample::{FieldTrample, FieldTrampleSettings};
 pub use winds::FieldWinds;

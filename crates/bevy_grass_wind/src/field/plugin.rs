@@ -10,7 +10,7 @@ use super::build::build_fields;
 use super::component::{GrassField, cover_fields};
 use super::material::{FieldMaterial, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
-use super::stream::stream_chunks;
+use super::stream::{FieldStats, stream_chunks};
 use super::trample::{FieldTrample, FieldTrampleSettings, upload_trample};
 use super::winds::{FieldWinds, upload_winds};
 
@@ -26,6 +26,8 @@ impl Plugin for GrassFieldPlugin {
             .register_type::<GrassFieldMaterial>()
             .register_type::<GrassField>()
             .register_type::<FieldTrampleSettings>()
+            .register_type::<FieldStats>()
+            .init_resource::<FieldStats>()
             .init_resource::<FieldMeshes>();
         super::render::build(app);
     }

@@ -38,6 +38,31 @@ impl FieldStream {
     }
 }
 
+/// What the GPU fields draw this tick, over every field: kept by the field plugin.
+#[derive(Resource, Clone, Debug, Default, PartialEq, Reflect)]
+#[reflect(Resource, Debug, Default)]
+pub struct FieldStats {
+    /// Fields built and valid.
+    pub fields: usize,
+    /// Chunks spawned near the cameras (each drawn at one or two levels).
+    pub chunks: usize,
+    /// Blade draws in the spawned chunks' near level (draws the rim or the density
+    /// drops included).
+    pub blade_draws: u64,
+    /// GPU memory of the fields: their settings and ground buffers and their chunk
+    /// meshes (vertices and indices), in bytes. The winds and the trample map, shared by
+    /// every field, are not in it.
+    pub gpu_bytes: u64,
+}
+
+/// Bytes of a chunk mesh of `blades` ribbons through `joints` joints (two vertices a
+/// joint of a position and a colour, six indices a segment).
+fn mesh_bytes(blades: u32, joints: usize) -> u64 {
+    let vertices = u64::from(blades) * 2 * joints as u64;
+    let indices = u64::from(blades) * (joints.saturating_sub(1) as u64) * 6;
+    vertices * (12 + 16) + indices * 4
+}
+
 /// How far from a camera a field's chunks are drawn: its fade's end (`None`: everywhere).
 fn draw_range(field: &GrassField) -> Option<f32> {
     Fades::of(field).fade.map(|(_, end)| end)
@@ -93,7 +118,9 @@ pub(crate) fn stream_chunks(
     cameras: Query<(&Camera, &GlobalTransform), With<Camera3d>>,
     mut field_meshes: ResMut<FieldMeshes>,
     mut meshes: ResMut<Assets<Mesh>>,
+    mut stats: ResMut<FieldStats>,
 ) {
+    let mut new = FieldStats::default();
     let eyes: Vec<Vec2> = cameras
         .iter()
         .filter(|(camera, _)| camera.is_active)
@@ -119,10 +146,23 @@ pub(crate) fn stream_chunks(
             &eyes,
             (&mut field_meshes, &mut meshes),
         );
+        if layout.valid {
+            let per_chunk = layout.spec.blades_per_chunk();
+            let segments = layout.spec.segments;
+            new.fields += 1;
+            new.chunks += stream.chunk_count();
+            new.blade_draws += stream.chunk_count() as u64 * u64::from(per_chunk);
+            new.gpu_bytes += layout.gpu_bytes as u64 + mesh_bytes(per_chunk, segments as usize + 1);
+            if let Some(lod) = Fades::of(field).lod.and(field.lod) {
+                let far = lod.far_blades(per_chunk);
+                new.gpu_bytes += mesh_bytes(far, lod.far_joints(segments).len());
+            }
+        }
         if is_new {
             commands.entity(entity).insert(fresh);
         }
     }
+    stats.set_if_neq(new);
 }
 
 /// [`stream_chunks`] for one field.

@@ -2,7 +2,7 @@
 
 use bevy::prelude::*;
 use bevy_egui::egui;
-use bevy_grass_wind::field::{FieldLayout, FieldStream};
+use bevy_grass_wind::field::FieldStats;
 use bevy_grass_wind::{BladePose, WindFrame};
 
 use crate::state::PluginTiming;
@@ -15,19 +15,21 @@ pub(crate) fn show(ui: &mut egui::Ui, world: &mut World) {
     let timing = world.resource::<PluginTiming>().smoothed;
     let frame = world.resource::<Time<Real>>().delta_secs_f64();
     let winds = world.resource::<WindFrame>().winds().len();
-    let mut fields = world.query::<(&FieldLayout, &FieldStream)>();
-    let (gpu, chunks) = fields
-        .iter(world)
-        .fold((0u64, 0usize), |(b, c), (layout, stream)| {
-            let n = stream.chunk_count();
-            (
-                b + n as u64 * u64::from(layout.spec.blades_per_chunk()),
-                c + n,
-            )
-        });
+    let fields = world
+        .get_resource::<FieldStats>()
+        .cloned()
+        .unwrap_or_default();
     ui.label(format!(
-        "blades: {blades} on the CPU, {gpu} GPU draws in {chunks} chunks"
+        "blades: {blades} on the CPU, {} GPU draws in {} chunks",
+        fields.blade_draws, fields.chunks
     ));
+    if fields.fields > 0 {
+        ui.label(format!(
+            "GPU fields: {}, {:.1} MB",
+            fields.fields,
+            fields.gpu_bytes as f64 / 1e6
+        ));
+    }
     ui.label(format!("segments: {segments}"));
     ui.label(format!("winds in use: {winds}"));
     ui.label(format!("plugin systems: {:.3} ms per tick", timing * 1e3));
