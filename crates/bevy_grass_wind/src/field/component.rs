@@ -33,8 +33,10 @@ pub struct GrassField {
     /// How much of the width is left at the tip (0 a point, 1 no taper).
     pub tip_width: f32,
     /// The ground's height at each point, relative to the field's centre; `None` for
-    /// flat ground. Blades stand along its normal when `spec.follow_normal` is set.
-    /// (Not seen by reflection: a function cannot be.)
+    /// flat ground. Blades stand along its normal when `spec.follow_normal` is set. It is
+    /// sampled once, when the field is built, on a grid of
+    /// [`HEIGHT_FN_SPACING`](super::HEIGHT_FN_SPACING) of a chunk, which the shader and
+    /// the CPU both read. (Not seen by reflection: a function cannot be.)
     #[reflect(ignore, clone)]
     pub heights: Option<HeightFn>,
     /// The ground's height from an image laid over the rectangle; used instead of
@@ -126,9 +128,9 @@ pub struct FieldHeightmap {
 
 /// Level of detail for far chunks. Each chunk is drawn twice over: in full near the
 /// camera, and, from [`distance`](Self::distance) on, with the first
-/// [`blades`](Self::blades) share of its blades (a chunk's blades are in random order,
-/// so that is an even thinning) and [`segments`](Self::segments) segments through the
-/// same joints. Over `margin` the two cross-fade blade by blade with complementary
+/// [`blades`](Self::blades) share of its blades (a chunk's blades are stratified, its
+/// first ones spread over it, so that is an even thinning) and
+/// [`segments`](Self::segments) segments through the same joints. Over `margin` the two cross-fade blade by blade with complementary
 /// dithers, so the blades both draw stay whole and the others fade: nothing pops.
 #[derive(Clone, Copy, Debug, PartialEq, Reflect)]
 pub struct FieldLod {

@@ -287,9 +287,11 @@ impl FieldSpec {
     /// Blade `id` of the field centred at `centre`: drawn from the seed, on `ground`,
     /// kept where its draw falls below the `density` scale (as in
     /// [`chunks_with`](Self::chunks_with)). `None` where the id is past the grid or the
-    /// chunk's draws, the blade stands outside the rectangle, or the scale drops it; and
-    /// for a spec that does not [`validate`](Self::validate) (checked by the caller, for
-    /// speed: this does not check).
+    /// chunk's draws, the blade stands outside the rectangle, or the scale drops it.
+    ///
+    /// For speed it does not check the spec: ask it of a spec that
+    /// [`validate`](Self::validate)s (an invalid one gives blades of no meaning, never
+    /// a panic).
     pub fn blade(
         &self,
         id: BladeId,
