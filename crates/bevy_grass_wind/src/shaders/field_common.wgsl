@@ -89,13 +89,12 @@ fn grid_sample(offset: u32, size: vec2<u32>, uv: vec2<f32>) -> f32 {
 
 // Grid::at: the value at ground position `p` (relative to the centre).
 fn grid_at(offset: u32, size: vec2<u32>, p: vec2<f32>) -> f32 {
-    let field = field_data.params;
-    return grid_sample(offset, size, (p + field.half_extents) / (2.0 * field.half_extents));
+    let half = field_data.params.half_extents;
+    return grid_sample(offset, size, (p + half) / (2.0 * half));
 }
 
 fn ground_height(p: vec2<f32>) -> f32 {
-    let field = field_data.params;
-    return grid_at(0u, field.ground_size, p);
+    return grid_at(0u, field_data.params.ground_size, p);
 }
 
 // A made blade, or none (`exists` 0) where the draw stands outside the rectangle or the
