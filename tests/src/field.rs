@@ -14,8 +14,9 @@ use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat};
 use bevy::render::settings::WgpuSettings;
 use bevy::time::TimeUpdateStrategy;
 use bevy_grass_wind::field::{
-    FieldBladeAnchor, FieldChunkCell, FieldChunkOf, FieldHeightmap, FieldLayout, FieldLevel,
-    FieldLod, FieldStats, GrassField, GrassFieldPlugin, GrassFields,
+    FieldBladeAnchor, FieldChunkBlades, FieldChunkCell, FieldChunkOf, FieldHeightmap, FieldLayout,
+    FieldLevel, FieldLod, FieldSlots, FieldStats, GrassField, GrassFieldPlugin, GrassFields,
+    NO_SLOT,
 };
 use bevy_grass_wind::grass_wind::gpu::FieldBlade;
 use bevy_grass_wind::grass_wind::scatter::{BladeId, FieldSpec};
@@ -122,7 +123,8 @@ fn far_chunks_draw_a_subset_of_the_same_blades_through_the_same_joints() {
         .iter(world)
         .map(|(of, cell, level, tag, aabb, mesh, range)| {
             assert_eq!(of.0, field);
-            assert_eq!(tag.0, cell.0.0 + cell.0.1 * layout.spec.grid().0);
+            // In no view (no camera here): no slot of the field pass's.
+            assert_eq!(tag.0, NO_SLOT, "chunk {:?}", cell.0);
             (level.0, cell.0, *aabb, mesh.0.clone(), range.clone())
         })
         .collect();
@@ -552,6 +554,60 @@ fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
     assert_eq!((stats.fields, stats.chunks), (1, first));
     assert_eq!(stats.blade_draws, first as u64 * 9_000);
     assert_eq!(stats.gpu_bytes, 192 + 9_000 * 14 * 28 + 9_000 * 36 * 4);
+    // The field pass's slots: 128 MiB over 9,000 poses of 48 bytes, a u32 each and
+    // their poses.
+    assert_eq!(stats.instance_bytes, 310 * 4 + 310 * 9_000 * 48);
+    // The chunks in the camera's view have a slot each, their mesh tag, and the field
+    // pass poses those and no other.
+    let world = app.world_mut();
+    let mut q = world.query::<(
+        &FieldChunkCell,
+        &FieldChunkBlades,
+        &MeshTag,
+        &ViewVisibility,
+    )>();
+    let tagged: Vec<((u32, u32), u32, u32, bool)> = q
+        .iter(world)
+        .map(|(cell, blades, tag, seen)| (cell.0, blades.0, tag.0, seen.get()))
+        .collect();
+    let slots = world
+        .query::<&FieldSlots>()
+        .single(world)
+        .expect("the field's slots");
+    // The blades posed in each cell in view: those its drawn levels draw.
+    let mut posed = std::collections::HashMap::new();
+    for &(cell, blades, _, in_view) in &tagged {
+        if in_view {
+            let n = posed.entry(cell).or_insert(0u32);
+            *n = (*n).max(blades);
+        }
+    }
+    assert!(
+        !posed.is_empty() && posed.len() < first,
+        "{} of {first} chunks in view",
+        posed.len()
+    );
+    let mut owner = std::collections::HashMap::new();
+    for &(cell, _, tag, _) in &tagged {
+        assert_eq!(
+            tag != NO_SLOT,
+            posed.contains_key(&cell),
+            "chunk {cell:?}: tag {tag}"
+        );
+        if tag != NO_SLOT {
+            assert_eq!(slots.slot(cell), Some(tag));
+            assert_eq!(
+                *owner.entry(tag).or_insert(cell),
+                cell,
+                "slot {tag} given twice"
+            );
+        }
+    }
+    assert_eq!(
+        stats.posed_blades,
+        posed.values().map(|&n| u64::from(n)).sum::<u64>()
+    );
+    assert_eq!(stats.unposed_chunks, 0);
     // The camera moves 1 km: the chunks follow it, as many as before.
     app.world_mut()
         .get_mut::<Transform>(camera)

@@ -20,9 +20,11 @@ pub const MODEL_WGSL: &str = include_str!("shaders/model.wgsl");
 pub const MODEL_IMPORT_PATH: &str = "bevy_grass_wind::model";
 
 /// The WGSL source of `bevy_grass_wind::field`: a field's blades and vertices
-/// (`field_vertex`, `field_dither`), which the field's vertex shader imports. It reads
-/// the winds, the field's ground (binding 104) and its settings (binding 105,
-/// [`FieldParams`](crate::field::FieldParams)) from the group `MATERIAL_BIND_GROUP` names.
+/// (`make_blade`, `blade_pose`, `field_vertex`, `field_dither`), which the field pass
+/// and the field's vertex shader import. It reads the field's settings
+/// ([`FieldParams`](crate::field::FieldParams)) and ground (binding 104), its slots (107)
+/// and its instances (108) from the group `MATERIAL_BIND_GROUP` names; `blade_pose` reads
+/// the winds too.
 pub const FIELD_COMMON_WGSL: &str = include_str!("shaders/field_common.wgsl");
 
 /// The path `FIELD_COMMON_WGSL` is imported by.
@@ -38,9 +40,18 @@ pub const WIND_BINDINGS: [u32; 4] = [100, 101, 102, 103];
 /// The asset path of a field's vertex shader (main pass, prepass and shadows).
 pub const FIELD_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field.wgsl";
 
+/// The asset path of the field pass's compute shader.
+pub const FIELD_PASS_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field_pass.wgsl";
+
+/// The WGSL source of the field pass (`main`), which poses the blades of the chunks in
+/// view into their field's instances; composed with `MATERIAL_BIND_GROUP` and
+/// [`WIND_GROUP_DEF`] 0 and the def `FIELD_PASS`.
+pub const FIELD_PASS_WGSL: &str = include_str!("shaders/field_pass.wgsl");
+
 /// Adds the model and the field's shaders to the app's shaders.
 pub(crate) fn load_field_shaders(app: &mut bevy::app::App) {
     bevy::shader::load_shader_library!(app, "shaders/model.wgsl");
     bevy::shader::load_shader_library!(app, "shaders/field_common.wgsl");
     bevy::asset::embedded_asset!(app, "shaders/field.wgsl");
+    bevy::asset::embedded_asset!(app, "shaders/field_pass.wgsl");
 }

@@ -20,8 +20,7 @@ use super::component::GrassField;
 use super::layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
 use super::material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
-use super::trample::FieldTrample;
-use super::winds::FieldWinds;
+use super::slots::NO_SLOT;
 
 /// A chunk of a field: a relationship to the field, whose [`FieldChunks`] lists its
 /// chunks (despawned with it).
@@ -175,7 +174,6 @@ pub(crate) struct FieldAssets<'w> {
 pub(crate) fn build_fields(
     mut commands: Commands,
     fields: Fields,
-    (winds, trample): (Res<FieldWinds>, Res<FieldTrample>),
     mut assets: FieldAssets,
     mut image_events: MessageReader<AssetEvent<Image>>,
     mut failed: MessageReader<AssetLoadFailedEvent<Image>>,
@@ -256,7 +254,7 @@ pub(crate) fn build_fields(
         } else {
             state.reported.remove(&entity);
         }
-        layout.material = field_material(&field, &layout, (&winds, &trample), &mut assets);
+        layout.material = field_material(&field, &layout, &mut assets);
         // The chunks near the cameras are spawned by `stream_chunks`.
         commands.entity(entity).insert(layout);
     }
@@ -309,7 +307,6 @@ fn field_layout(
 fn field_material(
     field: &GrassField,
     layout: &FieldLayout,
-    (winds, trample): (&FieldWinds, &FieldTrample),
     assets: &mut FieldAssets,
 ) -> Handle<FieldMaterial> {
     let fades = Fades::of(field);
@@ -358,13 +355,11 @@ fn field_material(
             ..default()
         },
         extension: GrassFieldMaterial {
-            winds: winds.winds.clone(),
-            layers: winds.layers.clone(),
-            hashes: winds.hashes.clone(),
-            wind_count: winds.count.clone(),
             ground,
-            trample: trample.buffer.clone(),
             params,
+            // Made by the field pass's slots when they first see the field.
+            slots: Handle::default(),
+            instances: Handle::default(),
         },
     })
 }
@@ -436,9 +431,11 @@ pub(crate) fn spawn_chunk(
             FieldChunkOf(entity),
             FieldChunkCell(cell),
             FieldLevel(level),
+            FieldChunkBlades(blades),
             Mesh3d(mesh),
             MeshMaterial3d(layout.material.clone()),
-            MeshTag(layout.chunk_number(cell)),
+            // A slot is given while the chunk is in view (`assign_slots`).
+            MeshTag(NO_SLOT),
             Aabb::from_min_max(min, max),
             NoAutoAabb,
             Transform::IDENTITY,
@@ -455,6 +452,11 @@ pub(crate) fn spawn_chunk(
 /// The cell of a chunk entity in its field's grid (X, Z).
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq)]
 pub struct FieldChunkCell(pub (u32, u32));
+
+/// How many of its chunk's blades a chunk entity draws (its first ones): all at the near
+/// level, the LOD's share at the far one.
+#[derive(Component, Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FieldChunkBlades(pub u32);
 
 /// A chunk entity's level of detail: 0 near (every blade, every segment), 1 far.
 #[derive(Component, Clone, Copy, Debug, PartialEq, Eq)]

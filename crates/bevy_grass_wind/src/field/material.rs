@@ -1,5 +1,5 @@
 //! The material a field is drawn with: Bevy's `StandardMaterial` (lighting, shadows),
-//! extended with the model's vertex shader.
+//! extended with a vertex shader that lays each blade out from its pose.
 
 use bevy::pbr::{ExtendedMaterial, MaterialExtension};
 use bevy::prelude::*;
@@ -12,23 +12,11 @@ use crate::shader::FIELD_SHADER_PATH;
 /// A field's material: the standard material, its vertices from the model.
 pub type FieldMaterial = ExtendedMaterial<StandardMaterial, GrassFieldMaterial>;
 
-/// What the field's vertex shader reads: the frame's winds and the trample map (shared
-/// by every field), and the field's own ground and settings, from which it makes the
-/// blades.
+/// What the field's vertex shader reads: the field's own ground and settings, from which
+/// it makes the blades, and the poses the field pass made for them this frame (the winds
+/// and the trample map are read by that pass, not here).
 #[derive(Asset, AsBindGroup, Reflect, Debug, Clone)]
 pub struct GrassFieldMaterial {
-    /// `grass_wind::gpu::GpuWinds::wind_bytes`.
-    #[storage(100, read_only)]
-    pub winds: Handle<ShaderBuffer>,
-    /// `grass_wind::gpu::GpuWinds::layer_bytes`.
-    #[storage(101, read_only)]
-    pub layers: Handle<ShaderBuffer>,
-    /// `grass_wind::gpu::GpuWinds::hash_bytes`.
-    #[storage(102, read_only)]
-    pub hashes: Handle<ShaderBuffer>,
-    /// The number of winds, in the first of four `u32`s.
-    #[storage(103, read_only)]
-    pub wind_count: Handle<ShaderBuffer>,
     /// The field's settings ([`params`](Self::params), as a storage buffer lays them
     /// out), then its ground: its heights above the centre, then its density scale, as
     /// `f32`s ([`FieldParams::ground_size`], [`FieldParams::density_size`]); one 0 when
@@ -37,10 +25,14 @@ pub struct GrassFieldMaterial {
     pub ground: Handle<ShaderBuffer>,
     /// The field's settings, as written at the head of [`ground`](Self::ground).
     pub params: FieldParams,
-    /// The trample map near the cameras (`FieldTrample::buffer`), shared by every
-    /// field.
-    #[storage(106, read_only)]
-    pub trample: Handle<ShaderBuffer>,
+    /// The chunk number in each slot, a `u32` each (`u32::MAX`: none): a chunk's mesh tag
+    /// is its slot ([`FieldSlots`](super::FieldSlots)).
+    #[storage(107, read_only)]
+    pub slots: Handle<ShaderBuffer>,
+    /// The blades' poses, [`INSTANCE_BYTES`](super::INSTANCE_BYTES) each,
+    /// [`FieldParams::per_chunk`] a slot, written by the field pass each frame.
+    #[storage(108, read_only)]
+    pub instances: Handle<ShaderBuffer>,
 }
 
 /// A field's settings as the shader reads them.

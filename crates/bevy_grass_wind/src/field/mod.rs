@@ -1,10 +1,13 @@
 //! Fields of grass drawn by the GPU (feature `render`): a [`GrassField`] fills a
-//! rectangle with blades from a seed, in chunks that Bevy culls one by one, and makes and
-//! bends them in a vertex shader that runs the same model as the CPU
-//! (`bevy_grass_wind::model`, see [`crate::shader`]). No blade is stored, on the GPU or
-//! the CPU: the shader makes each from the field's seed, its chunk and its index
-//! ([`BladeId`]), as [`FieldLayout::blade`] does, so a field's memory is its ground's
-//! whatever its size. Only the chunks within the field's draw range of a camera are
+//! rectangle with blades from a seed, in chunks that Bevy culls one by one. No blade is
+//! stored, on the GPU or the CPU: the shaders make each from the field's seed, its chunk
+//! and its index ([`BladeId`]), as [`FieldLayout::blade`] does, so a field's memory is
+//! its ground's whatever its size, plus the poses of the chunks in view. Once a frame a
+//! compute pass, the field pass, bends each blade of each chunk in view (of a camera or
+//! a shadow) by the same model as the CPU (`bevy_grass_wind::model`, see
+//! [`crate::shader`]), once a blade, into its field's instances ([`FieldSlots`]); every
+//! pass that draws the blade only lays its ribbon out from that pose, and the motion
+//! vectors come from the previous frame's. Only the chunks within the field's draw range of a camera are
 //! spawned ([`FieldStream`]). Each frame the CPU uploads only the winds, a few KiB
 //! whatever the number of blades, and the trample map's cells that changed near each
 //! camera ([`FieldTrample`]).
@@ -31,21 +34,24 @@ mod component;
 mod layout;
 mod material;
 mod mesh;
+mod pass;
 mod plugin;
 mod query;
 mod render;
+mod slots;
 mod stream;
 mod trample;
 mod winds;
 
 pub use anchor::FieldBladeAnchor;
-pub use build::{FieldChunkCell, FieldChunkOf, FieldChunks, FieldLevel};
+pub use build::{FieldChunkBlades, FieldChunkCell, FieldChunkOf, FieldChunks, FieldLevel};
 pub use component::{FieldCurve, FieldHeightmap, FieldLod, GrassField, HeightFn};
 pub use grass_wind::scatter::BladeId;
 pub use layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
 pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
 pub use query::{FieldBladeRef, GrassFields};
+pub use slots::{FieldPassSettings, FieldSlots, INSTANCE_BYTES, NO_SLOT};
 pub use stream::{FieldStats, FieldStream, MAX_UNFADED_CHUNKS, UNFADED_RANGE};
 pub use trample::{FieldTrample, FieldTrampleSettings};
 pub use winds::FieldWinds;

@@ -1,5 +1,6 @@
 //! [`GrassFieldPlugin`] and its system set.
 
+use bevy::camera::visibility::VisibilitySystems;
 use bevy::pbr::MaterialPlugin;
 use bevy::prelude::*;
 
@@ -10,6 +11,7 @@ use super::build::build_fields;
 use super::component::{GrassField, cover_fields};
 use super::material::{FieldMaterial, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
+use super::slots::{FieldPassSettings, assign_slots};
 use super::stream::{FieldStats, stream_chunks};
 use super::trample::{FieldTrample, FieldTrampleSettings, upload_trample};
 use super::winds::{FieldWinds, upload_winds};
@@ -28,8 +30,11 @@ impl Plugin for GrassFieldPlugin {
             .register_type::<FieldTrampleSettings>()
             .register_type::<FieldStats>()
             .init_resource::<FieldStats>()
+            .register_type::<FieldPassSettings>()
+            .init_resource::<FieldPassSettings>()
             .init_resource::<FieldMeshes>();
         super::render::build(app);
+        super::pass::build(app);
     }
 
     fn finish(&self, app: &mut App) {
@@ -48,6 +53,10 @@ impl Plugin for GrassFieldPlugin {
                 cover_fields
                     .in_set(GrassWindSystems::Winds)
                     .before(crate::frame::update_wind_frame),
+            )
+            .add_systems(
+                PostUpdate,
+                assign_slots.after(VisibilitySystems::MarkNewlyHiddenEntitiesInvisible),
             )
             .add_systems(
                 schedule,

@@ -50,9 +50,18 @@ pub struct FieldStats {
     /// drops included).
     pub blade_draws: u64,
     /// GPU memory of the fields: their settings and ground buffers and their chunk
-    /// meshes (vertices and indices), in bytes. The winds and the trample map, shared by
-    /// every field, are not in it.
+    /// meshes (vertices and indices), in bytes. Their slots and instances are in
+    /// [`instance_bytes`](Self::instance_bytes); the winds and the trample map, shared by
+    /// every field, are in neither.
     pub gpu_bytes: u64,
+    /// Blades the field pass posed last frame: those of the chunks in view of a camera
+    /// or a shadow (each posed once, however many passes draw it).
+    pub posed_blades: u64,
+    /// Chunks in view last frame that found no slot and were not drawn
+    /// ([`FieldPassSettings`](super::FieldPassSettings)).
+    pub unposed_chunks: u64,
+    /// GPU memory of the fields' slots and instances (the field pass's poses), in bytes.
+    pub instance_bytes: u64,
 }
 
 /// Bytes of a chunk mesh of `blades` ribbons through `joints` joints (two vertices a
@@ -120,7 +129,13 @@ pub(crate) fn stream_chunks(
     mut meshes: ResMut<Assets<Mesh>>,
     mut stats: ResMut<FieldStats>,
 ) {
-    let mut new = FieldStats::default();
+    // The field pass's figures come from `assign_slots`, after Bevy's visibility.
+    let mut new = FieldStats {
+        posed_blades: stats.posed_blades,
+        unposed_chunks: stats.unposed_chunks,
+        instance_bytes: stats.instance_bytes,
+        ..FieldStats::default()
+    };
     let eyes: Vec<Vec2> = cameras
         .iter()
         .filter(|(camera, _)| camera.is_active)

@@ -11,8 +11,6 @@ use grass_wind::trample::gpu::{MAX_WINDOWS, RECORD_BYTES, Record, TrampleWindows
 use crate::frame::WindFrame;
 use crate::trample::TrampleMap;
 
-use super::material::FieldMaterial;
-
 /// How the GPU fields see the trample map. Read when the plugin starts and whenever it
 /// changes; a value out of range is reported and the one in use kept.
 #[derive(Resource, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
@@ -38,7 +36,7 @@ impl Default for FieldTrampleSettings {
 }
 
 /// The GPU's copy of the trample map: the buffer the fields' shader reads (binding 106
-/// of their material), and what was uploaded last tick.
+/// of the field pass), and what was uploaded last tick.
 #[derive(Resource, Debug)]
 pub struct FieldTrample {
     /// The settings, the time and the windows (`grass_wind::trample::gpu::TrampleView`),
@@ -137,7 +135,7 @@ pub(crate) fn upload_trample(
     settings: Res<FieldTrampleSettings>,
     mut trample: ResMut<FieldTrample>,
     cameras: Query<(Entity, &Camera, &GlobalTransform), With<Camera3d>>,
-    (mut buffers, mut materials): (ResMut<Assets<ShaderBuffer>>, ResMut<Assets<FieldMaterial>>),
+    mut buffers: ResMut<Assets<ShaderBuffer>>,
     mut reported: Local<Option<FieldTrampleSettings>>,
 ) {
     let Some(mut map) = map else {
@@ -147,7 +145,7 @@ pub(crate) fn upload_trample(
     if *settings != trample.settings && *reported != Some(*settings) {
         match windows_for(*settings) {
             Ok(windows) => {
-                // A new size: a new, zeroed buffer, which the materials bind again;
+                // A new size: a new, zeroed buffer, which the field pass binds;
                 // the new copy starts empty and writes every cell in its windows.
                 trample.windows = windows;
                 trample.settings = *settings;
@@ -158,10 +156,6 @@ pub(crate) fn upload_trample(
                     buffer.buffer_description.size = trample.windows.buffer_size() as u64;
                 }
                 map.bypass_change_detection().cells.log_changes(false);
-                let ids: Vec<_> = materials.ids().collect();
-                for id in ids {
-                    let _ = materials.get_mut(id);
-                }
                 *reported = None;
             }
             Err(e) => {

@@ -7,8 +7,6 @@ use grass_wind::gpu::{GpuWinds, MAX_WINDS};
 
 use crate::frame::WindFrame;
 
-use super::material::FieldMaterial;
-
 /// The buffers every field's shader reads the winds from, rewritten each tick from
 /// [`WindFrame`] (only the winds: a few KiB whatever the number of blades).
 #[derive(Resource, Debug, Clone)]
@@ -52,12 +50,11 @@ impl FromWorld for FieldWinds {
 }
 
 /// Packs the tick's winds and writes them into the buffers; when they outgrow a buffer,
-/// it is made larger and the fields' materials are told so they bind the new one.
+/// it is made larger (the field pass binds the buffers anew each frame).
 pub(crate) fn upload_winds(
     frame: Res<WindFrame>,
     mut field_winds: ResMut<FieldWinds>,
     mut buffers: ResMut<Assets<ShaderBuffer>>,
-    mut materials: ResMut<Assets<FieldMaterial>>,
 ) {
     let field_winds = &mut *field_winds;
     field_winds.packed.repack(frame.winds(), frame.time());
@@ -72,7 +69,6 @@ pub(crate) fn upload_winds(
         field_winds.layers.clone(),
         field_winds.hashes.clone(),
     ];
-    let mut grown = false;
     for ((mut bytes, handle), capacity) in data
         .into_iter()
         .zip(&handles)
@@ -80,7 +76,6 @@ pub(crate) fn upload_winds(
     {
         if bytes.len() > *capacity {
             *capacity = bytes.len().next_power_of_two();
-            grown = true;
         }
         bytes.resize(*capacity, 0);
         if let Some(mut buffer) = buffers.get_mut(handle) {
@@ -95,11 +90,4 @@ pub(crate) fn upload_winds(
         buffer.data = Some(count);
     }
     field_winds.last_upload = packed.size() + 16;
-    if grown {
-        // A larger buffer is a new one: the materials bind it again.
-        let ids: Vec<_> = materials.ids().collect();
-        for id in ids {
-            let _ = materials.get_mut(id);
-        }
-    }
 }

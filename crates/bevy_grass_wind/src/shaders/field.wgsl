@@ -1,6 +1,8 @@
 // The vertex shader of a GPU grass field's chunks, for the main pass (lit by the
 // standard material's fragment shader) and for the prepass and shadows (so the blades
-// cast the shadows they are drawn with): the blades bent by the model.
+// cast the shadows they are drawn with): each blade laid out from the pose the field
+// pass made for it this frame (no wind is evaluated here), and from the previous
+// frame's pose for the motion vectors.
 #import bevy_pbr::{mesh_functions, mesh_view_bindings::view, view_transformations::position_world_to_clip}
 #ifdef PREPASS_PIPELINE
 #import bevy_pbr::prepass_io::{Vertex, VertexOutput}
@@ -12,7 +14,12 @@
 @vertex
 fn vertex(vertex: Vertex) -> VertexOutput {
     var out: VertexOutput;
-    let v = field_vertex(mesh_functions::get_tag(vertex.instance_index), vertex.position);
+#ifdef MOTION_VECTOR_PREPASS
+    let previous = true;
+#else
+    let previous = false;
+#endif
+    let v = field_vertex(mesh_functions::get_tag(vertex.instance_index), vertex.position, previous);
     out.world_position = vec4<f32>(v.position, 1.0);
     out.position = position_world_to_clip(v.position);
     if v.exists == 0u {
@@ -29,7 +36,10 @@ fn vertex(vertex: Vertex) -> VertexOutput {
     out.world_normal = v.normal;
 #endif
 #ifdef MOTION_VECTOR_PREPASS
-    out.previous_world_position = out.world_position;
+    out.previous_world_position = vec4<f32>(v.previous, 1.0);
+    if v.exists == 0u {
+        out.previous_world_position = out.world_position;
+    }
 #endif
 #else
     out.world_normal = v.normal;

@@ -1,13 +1,16 @@
-// A GPU grass field's blades and its vertices: each vertex of a chunk's mesh names its
-// blade (position.x, its index in the chunk, whose number is the mesh tag) and its place
-// on the ribbon (position.y: two vertices a joint, 2 × joint + side, so a far mesh drawn
-// through fewer joints names the same ones) and its level of detail (position.z: 0 near,
-// 1 far). The blade is made here from the field's seed, its chunk and its index, as
-// grass_wind::scatter::FieldSpec::blade makes it on the CPU, and bent by the model.
+// A GPU grass field's blades, their poses and their vertices. Each vertex of a chunk's
+// mesh names its blade (position.x, its index in the chunk, whose slot is the mesh tag)
+// and its place on the ribbon (position.y: two vertices a joint, 2 × joint + side, so a
+// far mesh drawn through fewer joints names the same ones) and its level of detail
+// (position.z: 0 near, 1 far). The blade is made here from the field's seed, its chunk and
+// its index, as grass_wind::scatter::FieldSpec::blade makes it on the CPU. The model (the
+// winds, the waves, the regions, the trample map) is evaluated once a frame for each
+// blade of a chunk in view, by the field pass (field_pass.wgsl, `blade_pose`), into the
+// field's instances; the vertex shader only lays the ribbon out from its instance.
 #define_import_path bevy_grass_wind::field
 
 #import bevy_grass_wind::model::{
-    FieldBlade, arc_from_y, wind_at, blade_bend, segment_offset, influence_coefficient,
+    FieldBlade, TrampleBend, arc_from_y, wind_at, blade_bend, influence_coefficient,
     trample_at, trample_bend, trampled_offset, trample, TAU
 }
 
@@ -52,6 +55,31 @@ struct FieldData {
 }
 
 @group(#{MATERIAL_BIND_GROUP}) @binding(104) var<storage, read> field_data: FieldData;
+
+// One blade's pose, made by the field pass once a frame for each blade of a chunk in
+// view (bevy_grass_wind::field::INSTANCE_BYTES, 48 bytes).
+struct FieldInstance {
+    // The bend, MODEL.md's β⃗_i = c_i · wind + lean: the wind part (x, y) and the lean
+    // (z, w), each on the blade's (x_axis, x_axis × up), across its up; this frame's.
+    now: vec4<f32>,
+    // The same under the previous frame's winds (this frame's where the blade was not
+    // posed the frame before), for the motion vectors.
+    before: vec4<f32>,
+    // The share of the height left by a cut, this frame (x) and the previous (y).
+    share: vec2<f32>,
+    // The chunk's number + 1 it was made for (0: never made) and the frame it was made in.
+    chunk: u32,
+    frame: u32,
+}
+
+// The chunk number in each slot (u32 max: none); a chunk's mesh tag is its slot.
+@group(#{MATERIAL_BIND_GROUP}) @binding(107) var<storage, read> field_slots: array<u32>;
+// The instances, per_chunk a slot, blade by blade.
+#ifdef FIELD_PASS
+@group(#{MATERIAL_BIND_GROUP}) @binding(108) var<storage, read_write> field_instances: array<FieldInstance>;
+#else
+@group(#{MATERIAL_BIND_GROUP}) @binding(108) var<storage, read> field_instances: array<FieldInstance>;
+#endif
 
 // grass_wind::scatter::seed, in WGSL: u32 arithmetic is exact, so the same draws.
 fn seed_hash(v: u32) -> u32 {
@@ -159,14 +187,48 @@ fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
     return made;
 }
 
+// The pose of a blade for the frame: its bend on (x_axis, x_axis × up) and its share of
+// the height.
+struct BladePose {
+    bend: vec4<f32>,
+    share: f32,
+}
+
+// The model for one blade: the winds at its root, and the trample map there. Trampled or
+// cut (MODEL.md's Interaction), each segment bends by its own β⃗_i = c_i · wind + lean;
+// else by c_i · k · b along the wind across the blade, which is the same with no lean.
+fn blade_pose(blade: FieldBlade) -> BladePose {
+    let wind = wind_at(blade.root);
+    let pressed = trample_at(blade.root);
+    let trampled = pressed.x != 0.0 || pressed.y != 0.0 || pressed.z != 1.0;
+    var w: vec3<f32>;
+    var l = vec3<f32>(0.0);
+    if trampled {
+        let t = trample_bend(wind, vec3<f32>(pressed.x, 0.0, pressed.y), blade.up, blade.stiffness, trample.view.flatten);
+        w = t.wind;
+        l = t.lean;
+    } else {
+        let bend = blade_bend(wind, blade.up, blade.x_axis, blade.stiffness);
+        w = bend.across * bend.kb;
+    }
+    let z = cross(blade.x_axis, blade.up);
+    var pose: BladePose;
+    pose.bend = vec4<f32>(dot(w, blade.x_axis), dot(w, z), dot(l, blade.x_axis), dot(l, z));
+    pose.share = pressed.z;
+    return pose;
+}
+
 struct FieldVertex {
     position: vec3<f32>,
+    // Where the vertex was under the previous frame's winds.
+    previous: vec3<f32>,
     normal: vec3<f32>,
     color: vec4<f32>,
     // The blade's root, which its dither is measured from.
     root: vec3<f32>,
     level: u32,
-    // 0 where the chunk has no such blade: every vertex of it is the same point.
+    // 0 where the chunk has no such blade, or the field pass did not pose it: every
+    // vertex of it is the same point.
     exists: u32,
 }
 
@@ -200,42 +262,30 @@ fn field_dither(d: f32, level: u32) -> i32 {
     return out;
 }
 
-// The vertex at `place` (as the mesh names it) of the chunk numbered `chunk`.
-fn field_vertex(chunk: u32, place: vec3<f32>) -> FieldVertex {
+// A point of a blade's ribbon: the joint's offset from the root, and the unit direction
+// along the blade there.
+struct Spine {
+    offset: vec3<f32>,
+    along: vec3<f32>,
+}
+
+// Joint `joint` of `blade` bent by `bend` (as BladePose has it) at `share` of its height:
+// the joints up to it from the root, as the CPU sums them, and the segments on either
+// side of it for the ribbon's direction there.
+fn spine(blade: FieldBlade, bend: vec4<f32>, share: f32, joint: u32) -> Spine {
     let field = field_data.params;
-    let made = make_blade(vec2<u32>(chunk % field.columns, chunk / field.columns), u32(place.x));
-    var out: FieldVertex;
-    out.exists = made.exists;
-    if made.exists == 0u {
-        return out;
-    }
-    let blade = made.blade;
-    let k = u32(place.y);
-    let joint = k / 2u;
-    let side = f32(k % 2u) * 2.0 - 1.0;
     let n = field.segments;
-    let wind = wind_at(blade.root);
-    let bend = blade_bend(wind, blade.up, blade.x_axis, blade.stiffness);
-    // Trampled or cut (MODEL.md's Interaction): each segment bends by its own β⃗_i.
-    let pressed = trample_at(blade.root);
-    let trampled = pressed.x != 0.0 || pressed.y != 0.0 || pressed.z != 1.0;
-    let lean = trample_bend(wind, vec3<f32>(pressed.x, 0.0, pressed.y), blade.up, blade.stiffness, trample.view.flatten);
-    let length = blade.height * pressed.z / f32(n);
-    // The joints up to this one, from the root, as the CPU sums them; and the segments
-    // on either side of it, for the ribbon's direction there.
-    var offset = vec3<f32>(0.0);
+    let z = cross(blade.x_axis, blade.up);
+    let lean = TrampleBend(blade.x_axis * bend.x + z * bend.y, blade.x_axis * bend.z + z * bend.w);
+    let length = blade.height * share / f32(n);
+    var out: Spine;
+    out.offset = vec3<f32>(0.0);
     var before = vec3<f32>(0.0);
     var after = vec3<f32>(0.0);
     for (var s = 1u; s <= n; s++) {
-        let c = influence_coefficient(s, n, field.curve, blade.exponent);
-        var step: vec3<f32>;
-        if trampled {
-            step = trampled_offset(lean, blade.up, length, c);
-        } else {
-            step = segment_offset(bend, blade.up, length, c);
-        }
+        let step = trampled_offset(lean, blade.up, length, influence_coefficient(s, n, field.curve, blade.exponent));
         if s <= joint {
-            offset += step;
+            out.offset += step;
             before = step;
         } else {
             after = step;
@@ -246,16 +296,51 @@ fn field_vertex(chunk: u32, place: vec3<f32>) -> FieldVertex {
     if dot(along, along) <= 0.0 {
         along = blade.up;
     }
-    along = normalize(along);
+    out.along = normalize(along);
+    return out;
+}
+
+// The unit direction across a ribbon whose spine runs along `along`.
+fn ribbon_across(blade: FieldBlade, along: vec3<f32>) -> vec3<f32> {
     var across = blade.x_axis - along * dot(blade.x_axis, along);
     if dot(across, across) <= 1e-12 {
         across = cross(along, vec3<f32>(0.0, 0.0, 1.0));
     }
-    across = normalize(across);
-    let s = f32(joint) / f32(n);
+    return normalize(across);
+}
+
+// The vertex at `place` (as the mesh names it) of the chunk in slot `slot`; its previous
+// position is laid out only where `previous` is true (the motion vector prepass).
+fn field_vertex(slot: u32, place: vec3<f32>, previous: bool) -> FieldVertex {
+    let field = field_data.params;
+    var out: FieldVertex;
+    out.exists = 0u;
+    let chunk = field_slots[slot];
+    if chunk == 0xffffffffu {
+        return out;
+    }
+    let index = u32(place.x);
+    let made = make_blade(vec2<u32>(chunk % field.columns, chunk / field.columns), index);
+    let instance = field_instances[slot * field.per_chunk + index];
+    if made.exists == 0u || instance.chunk != chunk + 1u {
+        return out;
+    }
+    out.exists = 1u;
+    let blade = made.blade;
+    let k = u32(place.y);
+    let joint = k / 2u;
+    let side = f32(k % 2u) * 2.0 - 1.0;
+    let s = f32(joint) / f32(field.segments);
     let half = blade.width * 0.5 * (1.0 - s * (1.0 - field.tip_width));
-    out.position = blade.root + offset + across * (side * half);
-    out.normal = cross(across, along);
+    let now = spine(blade, instance.now, instance.share.x, joint);
+    let across = ribbon_across(blade, now.along);
+    out.position = blade.root + now.offset + across * (side * half);
+    out.previous = out.position;
+    if previous {
+        let then = spine(blade, instance.before, instance.share.y, joint);
+        out.previous = blade.root + then.offset + ribbon_across(blade, then.along) * (side * half);
+    }
+    out.normal = cross(across, now.along);
     out.color = mix(field.root_color, field.tip_color, s) * vec4<f32>(vec3<f32>(blade.shade), 1.0);
     out.root = blade.root;
     out.level = u32(place.z);

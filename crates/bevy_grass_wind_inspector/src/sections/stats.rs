@@ -25,10 +25,21 @@ pub(crate) fn show(ui: &mut egui::Ui, world: &mut World) {
     ));
     if fields.fields > 0 {
         ui.label(format!(
-            "GPU fields: {}, {:.1} MB",
+            "GPU fields: {}, {:.1} MB, and {:.1} MB of poses",
             fields.fields,
-            fields.gpu_bytes as f64 / 1e6
+            fields.gpu_bytes as f64 / 1e6,
+            fields.instance_bytes as f64 / 1e6
         ));
+        ui.label(format!(
+            "posed by the field pass: {} blades",
+            fields.posed_blades
+        ));
+        if fields.unposed_chunks > 0 {
+            ui.label(format!(
+                "{} chunks in view not drawn (no slot left)",
+                fields.unposed_chunks
+            ));
+        }
     }
     ui.label(format!("segments: {segments}"));
     ui.label(format!("winds in use: {winds}"));

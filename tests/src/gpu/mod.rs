@@ -1,393 +1,31 @@
 //! GPU fields read back through the plugin's own path: the wind buffers `upload_winds`
-//! wrote, each field's blade buffer and settings from its material, and the shader
-//! function the field draws with (`field_vertex` of `bevy_grass_wind::field`), run in a
-//! compute pass. No CPU blade stands anywhere: every joint of every field blade (1 to 32
-//! segments, all three curves, on slopes, under a wind with spatial waves, a radial local
-//! wind and a box wind) is held to the oracle crate (MODEL.md's formulas in f64, the
-//! hash computed, no table) within 1e-4 · H, at t = 0, 1.25, 86,400 and 10⁷ s. The
-//! anchors' CPU twins are held to the same readback, before and after their field moves.
+//! wrote, each field's settings and ground from its material, the trample map, the field
+//! pass's compute shader (`field_pass.wgsl`, which poses each blade once a frame) and the
+//! shader function the field draws with (`field_vertex` of `bevy_grass_wind::field`),
+//! run in compute passes ([`readback`]). No CPU blade stands anywhere: every joint of
+//! every field blade (1 to 32 segments, all three curves, on slopes, under a wind with
+//! spatial waves, a radial local wind and a box wind) is held to the oracle crate
+//! (MODEL.md's formulas in f64, the hash computed, no table) within 1e-4 · H, at t = 0,
+//! 1.25, 86,400 and 10⁷ s, and so is every joint of the previous frame's pose (the motion
+//! vectors'). The anchors' CPU twins are held to the same readback, before and after
+//! their field moves.
 //!
 //! It runs on whatever Vulkan driver the machine has (in CI the software one,
 //! lavapipe). Without one the test says it did not run; with
 //! `GRASS_WIND_REQUIRE_RENDER=1` (which `.ci/run` sets) that is a failure.
 
-use std::borrow::Cow;
+mod readback;
 
 use crate::common::oracle;
-use crate::common::render_env;
 use bevy::prelude::*;
-use bevy::render::render_resource::encase::StorageBuffer;
-use bevy::render::storage::ShaderBuffer;
 use bevy_grass_wind::field::{
-    BladeId, FieldBladeAnchor, FieldChunks, FieldCurve, FieldLayout, FieldMaterial, FieldTrample,
-    FieldWinds, GrassField, HeightFn,
+    BladeId, FieldBladeAnchor, FieldCurve, FieldLayout, GrassField, HeightFn,
 };
 use bevy_grass_wind::grass_wind::gpu::FieldBlade;
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::prelude::*;
-use bevy_grass_wind::shader::{
-    FIELD_COMMON_WGSL, FIELD_IMPORT_PATH, MODEL_IMPORT_PATH, MODEL_WGSL,
-};
-use naga_oil::compose::{
-    ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderDefValue,
-};
-use wgpu::util::DeviceExt;
 
-/// Joints a blade may have in the output: 32 segments and the root.
-pub(crate) const MAX_JOINTS: usize = 33;
-
-/// The compute pass: each invocation lays out one blade's ribbon with the field's own
-/// `field_vertex`, and writes each joint as the middle of its two ribbon vertices.
-/// Each invocation is one draw of one chunk (every chunk of the field, every draw of a
-/// chunk, as the chunk meshes name them): it writes the blade the shader made (three
-/// `vec4`s: root and H, up and width, k, p, shade and whether it exists) and each joint.
-const READBACK_WGSL: &str = r#"
-#import bevy_grass_wind::field::{field_vertex, make_blade, field_data}
-
-// The joints, 33 a draw, then the made blades, 3 a draw (one buffer: a stage may bind
-// only 8 storage buffers).
-@group(0) @binding(0) var<storage, read_write> joints: array<vec4<f32>>;
-// x: the draws (chunks × draws a chunk), y: the field's segments.
-@group(0) @binding(1) var<storage, read> shape: vec4<u32>;
-
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let i = id.x;
-    if i >= shape.x {
-        return;
-    }
-    let field = field_data.params;
-    let chunk = i / field.per_chunk;
-    let index = i % field.per_chunk;
-    let m = make_blade(vec2<u32>(chunk % field.columns, chunk / field.columns), index);
-    let b = m.blade;
-    let made = shape.x * 33u + i * 3u;
-    joints[made] = vec4<f32>(b.root, b.height);
-    joints[made + 1u] = vec4<f32>(b.up, b.width);
-    joints[made + 2u] = vec4<f32>(b.stiffness, b.exponent, b.shade, f32(m.exists));
-    for (var j = 0u; j <= shape.y; j++) {
-        let a = field_vertex(chunk, vec3<f32>(f32(index), f32(2u * j), 0.0));
-        let c = field_vertex(chunk, vec3<f32>(f32(index), f32(2u * j + 1u), 0.0));
-        joints[i * 33u + j] = vec4<f32>(0.5 * (a.position + c.position), f32(a.exists));
-    }
-}
-"#;
-
-/// What the GPU made and drew for every draw of every chunk of a field.
-pub(crate) struct Drawn {
-    per_chunk: u32,
-    columns: u32,
-    /// `MAX_JOINTS` a draw; `w` 1 where the blade exists.
-    joints: Vec<Vec4>,
-    /// Three a draw, as `READBACK_WGSL` writes them.
-    made: Vec<Vec4>,
-}
-
-impl Drawn {
-    fn draw(&self, id: BladeId) -> usize {
-        ((id.cell.0 + id.cell.1 * self.columns) * self.per_chunk + id.index) as usize
-    }
-
-    /// The joints the GPU drew blade `id` through, if it drew it.
-    pub(crate) fn joints(&self, id: BladeId) -> Option<Vec<Vec3>> {
-        let k = self.draw(id);
-        let joints = self.joints.get(k * MAX_JOINTS..(k + 1) * MAX_JOINTS)?;
-        (joints[0].w == 1.0).then(|| joints.iter().map(|j| j.xyz()).collect())
-    }
-
-    /// The blade the GPU made for draw `id`, if it exists there.
-    pub(crate) fn blade(&self, id: BladeId) -> Option<FieldBlade> {
-        let k = self.draw(id);
-        let m = self.made.get(3 * k..3 * k + 3)?;
-        (m[2].w == 1.0).then(|| FieldBlade {
-            root: m[0].xyz(),
-            up: m[1].xyz(),
-            yaw: 0.0,
-            height: m[0].w,
-            width: m[1].w,
-            stiffness: m[2].x,
-            exponent: m[2].y,
-            shade: m[2].z,
-        })
-    }
-
-    /// Every draw the GPU made a blade for.
-    pub(crate) fn ids(&self) -> Vec<BladeId> {
-        let draws = self.made.len() / 3;
-        (0..draws as u32)
-            .map(|k| {
-                let chunk = k / self.per_chunk;
-                BladeId {
-                    cell: (chunk % self.columns, chunk / self.columns),
-                    index: k % self.per_chunk,
-                }
-            })
-            .filter(|&id| self.blade(id).is_some())
-            .collect()
-    }
-}
-
-/// The device of the machine's first adapter, or why there is none.
-fn device() -> Result<(wgpu::Device, wgpu::Queue, String), String> {
-    let instance =
-        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-    let adapter =
-        bevy::tasks::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
-            .map_err(|e| format!("no GPU adapter: {e}"))?;
-    let name = adapter.get_info().name;
-    let (device, queue) =
-        bevy::tasks::block_on(adapter.request_device(&wgpu::DeviceDescriptor::default()))
-            .map_err(|e| format!("no device on {name}: {e}"))?;
-    Ok((device, queue, name))
-}
-
-/// The compute shader, the model and the field's module imported into it by name as
-/// the field's vertex shader imports them, the material's bind group at 0.
-fn shader_module() -> wgpu::naga::Module {
-    let defs = || {
-        [("MATERIAL_BIND_GROUP".to_owned(), ShaderDefValue::UInt(0))]
-            .into_iter()
-            .collect()
-    };
-    let mut composer = Composer::default();
-    for (source, path, name) in [
-        (MODEL_WGSL, "model.wgsl", MODEL_IMPORT_PATH),
-        (FIELD_COMMON_WGSL, "field_common.wgsl", FIELD_IMPORT_PATH),
-    ] {
-        let added = composer.add_composable_module(ComposableModuleDescriptor {
-            source,
-            file_path: path,
-            as_name: Some(name.to_owned()),
-            shader_defs: defs(),
-            ..Default::default()
-        });
-        if let Err(e) = added {
-            panic!("{path}: {}", e.emit_to_string(&composer));
-        }
-    }
-    let made = composer.make_naga_module(NagaModuleDescriptor {
-        source: READBACK_WGSL,
-        file_path: "readback.wgsl",
-        shader_defs: defs(),
-        ..Default::default()
-    });
-    made.unwrap_or_else(|e| panic!("readback.wgsl: {}", e.emit_to_string(&composer)))
-}
-
-/// A GPU, the readback pipeline, and the adapter's name.
-pub(crate) struct Gpu {
-    device: wgpu::Device,
-    queue: wgpu::Queue,
-    pipeline: wgpu::ComputePipeline,
-    pub(crate) adapter: String,
-}
-
-impl Gpu {
-    /// The GPU for `test`, or `None` when there is none here (said, or a failure where
-    /// rendering is required).
-    pub(crate) fn for_test(test: &str) -> Option<Self> {
-        match Self::new() {
-            Ok(gpu) => Some(gpu),
-            Err(why) => {
-                render_env::not_run(test, &why);
-                None
-            }
-        }
-    }
-
-    fn new() -> Result<Self, String> {
-        let (device, queue, adapter) = device()?;
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("readback"),
-            source: wgpu::ShaderSource::Naga(Cow::Owned(shader_module())),
-        });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("readback"),
-            layout: None,
-            module: &shader,
-            entry_point: Some("main"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        Ok(Self {
-            device,
-            queue,
-            pipeline,
-            adapter,
-        })
-    }
-
-    fn buffer(&self, label: &str, bytes: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
-        self.device
-            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents: bytes,
-                usage,
-            })
-    }
-
-    /// Every blade the field's shader makes and every joint it lays out, for every draw
-    /// of every chunk, from the buffers the plugin wrote.
-    pub(crate) fn field_joints(&self, app: &App, field: Entity) -> Drawn {
-        let world = app.world();
-        let buffers = world.resource::<Assets<ShaderBuffer>>();
-        let bytes = |handle: &Handle<ShaderBuffer>| -> Vec<u8> {
-            let buffer = buffers.get(handle).expect("the plugin's buffer");
-            buffer.data.clone().expect("a buffer the plugin wrote")
-        };
-        let layout = world.get::<FieldLayout>(field).expect("a built field");
-        let chunks = world.get::<FieldChunks>(field).expect("a built field");
-        let chunk = chunks.entities()[0];
-        let material = world
-            .get::<MeshMaterial3d<FieldMaterial>>(chunk)
-            .expect("a chunk's material");
-        assert_eq!(
-            material.0, layout.material,
-            "chunks draw with the field's material"
-        );
-        let material = world
-            .resource::<Assets<FieldMaterial>>()
-            .get(&material.0)
-            .expect("the field's material");
-        let ext = &material.extension;
-        let winds = world.resource::<FieldWinds>();
-        // The material binds the shared wind buffers the plugin uploads each tick, and
-        // the trample map's.
-        assert_eq!(ext.winds, winds.winds);
-        assert_eq!(ext.hashes, winds.hashes);
-        let trample = world.resource::<FieldTrample>();
-        assert_eq!(ext.trample, trample.buffer);
-        let (cx, cz) = layout.spec.grid();
-        let per_chunk = layout.spec.blades_per_chunk();
-        let count = (cx * cz * per_chunk) as usize;
-        let ground_bytes = bytes(&ext.ground);
-        assert_eq!(
-            ground_bytes.len(),
-            layout.gpu_bytes,
-            "the field's GPU memory is its settings and ground"
-        );
-        // The buffer opens with the field's settings, as a storage buffer lays them out.
-        let mut params = StorageBuffer::new(Vec::<u8>::new());
-        params
-            .write(&ext.params)
-            .expect("the field's settings encode");
-        let params = params.into_inner();
-        assert_eq!(
-            &ground_bytes[..params.len()],
-            &params[..],
-            "the settings lead the buffer"
-        );
-        let mut shape = Vec::new();
-        for word in [count as u32, ext.params.segments, 0, 0] {
-            shape.extend(word.to_le_bytes());
-        }
-        // The joints of every draw, then its made blade.
-        let out_size = (count * MAX_JOINTS * 16) as u64;
-        let made_size = (count.max(1) * 3 * 16) as u64;
-        let output = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("joints"),
-            size: out_size + made_size,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
-        let readback = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: out_size + made_size,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let storage = wgpu::BufferUsages::STORAGE;
-        let bound = [
-            (1, self.buffer("shape", &shape, storage)),
-            (100, self.buffer("winds", &bytes(&ext.winds), storage)),
-            (101, self.buffer("layers", &bytes(&ext.layers), storage)),
-            (102, self.buffer("hashes", &bytes(&ext.hashes), storage)),
-            (
-                103,
-                self.buffer("wind count", &bytes(&ext.wind_count), storage),
-            ),
-            (104, self.buffer("ground", &ground_bytes, storage)),
-            (
-                106,
-                self.buffer("trample", &trample.buffer_bytes(), storage),
-            ),
-        ];
-        let mut entries = vec![wgpu::BindGroupEntry {
-            binding: 0,
-            resource: output.as_entire_binding(),
-        }];
-        entries.extend(bound.iter().map(|(binding, buffer)| wgpu::BindGroupEntry {
-            binding: *binding,
-            resource: buffer.as_entire_binding(),
-        }));
-        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("readback"),
-            layout: &self.pipeline.get_bind_group_layout(0),
-            entries: &entries,
-        });
-        let mut encoder = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
-            pass.set_pipeline(&self.pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.dispatch_workgroups(count.div_ceil(64) as u32, 1, 1);
-        }
-        encoder.copy_buffer_to_buffer(&output, 0, &readback, 0, out_size + made_size);
-        self.queue.submit([encoder.finish()]);
-        let slice = readback.slice(..);
-        slice.map_async(wgpu::MapMode::Read, |r| r.expect("the joints map"));
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .expect("the GPU finishes");
-        let data = slice.get_mapped_range();
-        let vecs: Vec<Vec4> = data
-            .chunks_exact(16)
-            .map(|c| {
-                let f = |k: usize| f32::from_le_bytes([c[k], c[k + 1], c[k + 2], c[k + 3]]);
-                Vec4::new(f(0), f(4), f(8), f(12))
-            })
-            .collect();
-        let joints_end = count * MAX_JOINTS;
-        Drawn {
-            per_chunk,
-            columns: cx,
-            joints: vecs[..joints_end].to_vec(),
-            made: vecs[out_size as usize / 16..out_size as usize / 16 + count * 3].to_vec(),
-        }
-    }
-}
-
-/// Asserts the GPU's made blade is the CPU's: each value within 1e-6 of itself (or of 1
-/// for a value under 1; the ground enters through a grid read and a normal). Counts the
-/// values equal bit for bit in `exact` (equal, out of all).
-pub(crate) fn same_blade(gpu: &FieldBlade, cpu: &FieldBlade, exact: &mut (usize, usize)) {
-    let pairs = [
-        ("root.x", gpu.root.x, cpu.root.x),
-        ("root.y", gpu.root.y, cpu.root.y),
-        ("root.z", gpu.root.z, cpu.root.z),
-        ("up.x", gpu.up.x, cpu.up.x),
-        ("up.y", gpu.up.y, cpu.up.y),
-        ("up.z", gpu.up.z, cpu.up.z),
-        ("height", gpu.height, cpu.height),
-        ("width", gpu.width, cpu.width),
-        ("stiffness", gpu.stiffness, cpu.stiffness),
-        ("exponent", gpu.exponent, cpu.exponent),
-        ("shade", gpu.shade, cpu.shade),
-    ];
-    for (what, g, c) in pairs {
-        exact.1 += 1;
-        if g.to_bits() == c.to_bits() {
-            exact.0 += 1;
-        }
-        assert!(
-            (g - c).abs() <= 1e-6 * c.abs().max(1.0),
-            "{what}: GPU {g}, CPU {c} (blade at {})",
-            cpu.root
-        );
-    }
-}
+pub(crate) use readback::{FrameBytes, Gpu, same_blade};
 
 /// The winds of the test: a global wind with spatial waves, a walker's radial sphere
 /// and a fan's box; as the plugin's components, and as the oracle's.
@@ -817,5 +455,77 @@ fn the_gpu_makes_the_cpus_blades_bit_for_bit_on_flat_ground() {
         );
         assert_eq!(exact.0, exact.1, "on flat ground every value is the CPU's");
         assert!(blades.len() > 1000, "{} blades", blades.len());
+    }
+}
+
+#[test]
+fn the_previous_pose_is_the_previous_frames_and_each_blade_is_posed_once() {
+    let Some(gpu) =
+        Gpu::for_test("gpu::the_previous_pose_is_the_previous_frames_and_each_blade_is_posed_once")
+    else {
+        return;
+    };
+    let models: Vec<oracle::ModelWind> = winds().into_iter().map(|(_, _, w)| w).collect();
+    // A frame of a quarter second, so the winds move the blades between the two.
+    for (then, now) in [(1.0, 1.25), (86_399.75, 86_400.0)] {
+        let (mut app, fields) = field_app(then);
+        let before = FrameBytes::of(&app);
+        *app.world_mut().resource_mut::<GrassClock>() = GrassClock::Manual(now);
+        app.update();
+        assert_eq!(app.world().resource::<WindFrame>().time(), now);
+        let after = FrameBytes::of(&app);
+        let (mut worst, mut moved, mut blades) = (0.0f32, 0, 0);
+        for &field in &fields {
+            let world = app.world();
+            let spec = world.get::<GrassField>(field).expect("a field");
+            let (segments, curve) = (spec.spec.segments, spec.curve);
+            let data = world.get::<FieldLayout>(field).expect("built").blades();
+            let two = gpu.field_frames(&app, field, &[before.clone(), after.clone()]);
+            // Posed for the first time: the previous pose is this frame's.
+            let one = gpu.field_frames(&app, field, std::slice::from_ref(&after));
+            for (id, blade) in &data {
+                let h = blade.height;
+                let want_now = oracle_joints(&models, blade, segments, curve, now);
+                let want_then = oracle_joints(&models, blade, segments, curve, then);
+                let (got_now, got_then) = (
+                    two.joints(*id).expect("drawn"),
+                    two.previous(*id).expect("drawn before"),
+                );
+                for i in 0..=segments as usize {
+                    for (what, got, want) in [
+                        ("now", got_now[i], want_now[i]),
+                        ("then", got_then[i], want_then[i]),
+                    ] {
+                        let error = (got - want).length() / h;
+                        worst = worst.max(error);
+                        assert!(
+                            error <= 1e-4,
+                            "{what} (t = {then} then {now}), blade {id:?} at {}, joint {i}: \
+                             drawn {got}, model {want}, {error:e} · H",
+                            blade.root
+                        );
+                    }
+                }
+                let tip = segments as usize;
+                if (want_now[tip] - want_then[tip]).length() > 1e-2 * h {
+                    moved += 1;
+                }
+                assert_eq!(
+                    one.previous(*id),
+                    one.joints(*id),
+                    "blade {id:?}: posed once, its previous pose is its pose"
+                );
+            }
+            blades += data.len();
+        }
+        assert!(
+            moved > blades / 4,
+            "{moved} of {blades} tips moved by 1e-2 · H"
+        );
+        eprintln!(
+            "t = {then} then {now}: worst joint now and then {worst:e} · H over {blades} blades \
+             ({moved} tips moved over 1e-2 · H) on {}",
+            gpu.adapter
+        );
     }
 }

@@ -1,0 +1,278 @@
+//! The field pass's slots: each frame, once Bevy knows what every camera and every shadow
+//! sees, each chunk in view gets a slot of its field's instance buffer (its mesh tag),
+//! kept while it stays in view, and the field pass (`pass`) poses the blades of the
+//! chunks in view, and those alone, into their slots.
+
+use bevy::asset::RenderAssetUsages;
+use bevy::camera::visibility::ViewVisibility;
+use bevy::mesh::MeshTag;
+use bevy::platform::collections::HashMap;
+use bevy::prelude::*;
+use bevy::render::storage::ShaderBuffer;
+
+use super::build::{FieldChunkBlades, FieldChunkCell, FieldChunkOf};
+use super::layout::FieldLayout;
+use super::material::FieldMaterial;
+use super::stream::FieldStats;
+
+/// The mesh tag of a chunk with no slot: drawn nowhere.
+pub const NO_SLOT: u32 = u32::MAX;
+
+/// The bytes of one blade's pose in a field's instances: its bend now and under the
+/// previous frame's winds (for the motion vectors), its height share now and then, and
+/// which chunk and frame it was made for.
+pub const INSTANCE_BYTES: u64 = 48;
+
+/// How much GPU memory the field pass may take. Read each frame; a field made while a
+/// value was smaller keeps its buffers until it is built again.
+#[derive(Resource, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
+#[reflect(Resource, Default, Debug)]
+pub struct FieldPassSettings {
+    /// The most bytes of poses one field may keep: its slots are this over
+    /// (blades a chunk × [`INSTANCE_BYTES`]), at least 1, at most 65,535 and at most its
+    /// chunks. Default 128 MiB (wgpu's default limit on a storage buffer binding): 310
+    /// chunks of the sandbox's meadow (9,000 blades each). Chunks in view beyond that
+    /// are not drawn, the farthest first, and this is reported once.
+    pub max_instance_bytes: u64,
+}
+
+impl Default for FieldPassSettings {
+    fn default() -> Self {
+        Self {
+            max_instance_bytes: 128 << 20,
+        }
+    }
+}
+
+/// A field's slots, kept by the field plugin: which chunk each slot holds, and what the
+/// field pass poses this frame.
+#[derive(Component, Debug, Clone)]
+pub struct FieldSlots {
+    /// The chunk number in each slot, `u32` each ([`NO_SLOT`]: none), bound at 107.
+    pub slots: Handle<ShaderBuffer>,
+    /// The poses, [`INSTANCE_BYTES`] each, blades a chunk × slots, bound at 108; only the
+    /// GPU writes them.
+    pub instances: Handle<ShaderBuffer>,
+    /// The field's ground and settings (the material's binding 104).
+    pub(crate) ground: Handle<ShaderBuffer>,
+    of_cell: HashMap<(u32, u32), u32>,
+    map: Vec<u32>,
+    free: Vec<u32>,
+    /// This frame's chunks to pose: slot, chunk number, blades (its first ones).
+    pub(crate) draws: Vec<[u32; 3]>,
+    /// Chunks in view this frame that found no slot.
+    pub overflow: u32,
+    reported: bool,
+}
+
+impl FieldSlots {
+    fn new(layout: &FieldLayout, settings: &FieldPassSettings, assets: &mut SlotAssets) -> Self {
+        let per_chunk = u64::from(layout.spec.blades_per_chunk().max(1));
+        let (cx, cz) = layout.spec.grid();
+        let capacity = (settings.max_instance_bytes / (per_chunk * INSTANCE_BYTES))
+            .clamp(1, 65_535)
+            .min(u64::from(cx) * u64::from(cz)) as u32;
+        let map = vec![NO_SLOT; capacity as usize];
+        let slots = assets.buffers.add(ShaderBuffer::new(
+            &words(&map),
+            RenderAssetUsages::default(),
+        ));
+        let instances = assets.buffers.add(ShaderBuffer::with_size(
+            (u64::from(capacity) * per_chunk * INSTANCE_BYTES) as usize,
+            RenderAssetUsages::RENDER_WORLD,
+        ));
+        let mut ground = Handle::default();
+        if let Some(mut material) = assets.materials.get_mut(&layout.material) {
+            material.extension.slots = slots.clone();
+            material.extension.instances = instances.clone();
+            ground = material.extension.ground.clone();
+        }
+        Self {
+            slots,
+            instances,
+            ground,
+            of_cell: HashMap::new(),
+            map,
+            free: (0..capacity).rev().collect(),
+            draws: Vec::new(),
+            overflow: 0,
+            reported: false,
+        }
+    }
+
+    /// How many slots the field has.
+    pub fn capacity(&self) -> u32 {
+        self.map.len() as u32
+    }
+
+    /// The slot of the chunk at `cell`, while it is in view.
+    pub fn slot(&self, cell: (u32, u32)) -> Option<u32> {
+        self.of_cell.get(&cell).copied()
+    }
+
+    /// The bytes of GPU memory the slots and the poses take.
+    pub fn gpu_bytes(&self, per_chunk: u32) -> u64 {
+        let slots = u64::from(self.capacity());
+        slots * 4 + slots * u64::from(per_chunk.max(1)) * INSTANCE_BYTES
+    }
+
+    /// The blades posed this frame.
+    pub fn posed(&self) -> u64 {
+        self.draws.iter().map(|d| u64::from(d[2])).sum()
+    }
+}
+
+fn words(map: &[u32]) -> Vec<u8> {
+    map.iter().flat_map(|w| w.to_le_bytes()).collect()
+}
+
+#[derive(bevy::ecs::system::SystemParam)]
+pub(crate) struct SlotAssets<'w> {
+    buffers: ResMut<'w, Assets<ShaderBuffer>>,
+    materials: ResMut<'w, Assets<FieldMaterial>>,
+}
+
+/// Gives each chunk in view (of a camera or a shadow, as Bevy's visibility says this
+/// frame) a slot and its mesh tag, frees the slots of those gone from view, and lists
+/// what the field pass poses. After Bevy's visibility, before extraction.
+pub(crate) fn assign_slots(
+    mut commands: Commands,
+    mut fields: Query<(Entity, Ref<FieldLayout>, Option<&mut FieldSlots>)>,
+    mut chunks: Query<(
+        &FieldChunkOf,
+        &FieldChunkCell,
+        &FieldChunkBlades,
+        &ViewVisibility,
+        &mut MeshTag,
+    )>,
+    cameras: Query<(&Camera, &GlobalTransform), With<Camera3d>>,
+    settings: Option<Res<FieldPassSettings>>,
+    mut stats: ResMut<FieldStats>,
+    mut assets: SlotAssets,
+) {
+    let (mut posed, mut unposed, mut bytes) = (0, 0, 0);
+    let settings = settings.map(|s| *s).unwrap_or_default();
+    let eyes: Vec<Vec3> = cameras
+        .iter()
+        .filter(|(camera, _)| camera.is_active)
+        .map(|(_, t)| t.translation())
+        .collect();
+    // The cells in view of each field, with the blades drawn there.
+    let mut in_view: HashMap<Entity, HashMap<(u32, u32), u32>> = HashMap::new();
+    for (of, cell, blades, visible, _) in &chunks {
+        if visible.get() {
+            let cells = in_view.entry(of.0).or_default();
+            let count = cells.entry(cell.0).or_insert(0);
+            *count = (*count).max(blades.0);
+        }
+    }
+    let mut tags: HashMap<Entity, HashMap<(u32, u32), u32>> = HashMap::new();
+    for (entity, layout, slots) in &mut fields {
+        if !layout.valid {
+            continue;
+        }
+        let mut fresh = None;
+        let slots = match slots {
+            Some(slots) if !layout.is_changed() => slots.into_inner(),
+            _ => fresh.insert(FieldSlots::new(&layout, &settings, &mut assets)),
+        };
+        let cells = in_view.remove(&entity).unwrap_or_default();
+        let changed = update_slots(slots, &layout, &cells, &eyes);
+        if slots.overflow > 0 && !slots.reported {
+            warn!(
+                "GrassField on {entity}: {} chunks in view and {} slots ({} bytes of poses \
+                 at most, FieldPassSettings::max_instance_bytes): the farthest {} are not \
+                 drawn",
+                cells.len(),
+                slots.capacity(),
+                settings.max_instance_bytes,
+                slots.overflow
+            );
+            slots.reported = true;
+        }
+        if changed && let Some(mut buffer) = assets.buffers.get_mut(&slots.slots) {
+            buffer.data = Some(words(&slots.map));
+        }
+        posed += slots.posed();
+        unposed += u64::from(slots.overflow);
+        bytes += slots.gpu_bytes(layout.spec.blades_per_chunk());
+        tags.insert(entity, slots.of_cell.clone());
+        if let Some(fresh) = fresh {
+            commands.entity(entity).insert(fresh);
+        }
+    }
+    if (
+        stats.posed_blades,
+        stats.unposed_chunks,
+        stats.instance_bytes,
+    ) != (posed, unposed, bytes)
+    {
+        stats.posed_blades = posed;
+        stats.unposed_chunks = unposed;
+        stats.instance_bytes = bytes;
+    }
+    for (of, cell, _, _, mut tag) in &mut chunks {
+        let slot = tags
+            .get(&of.0)
+            .and_then(|cells| cells.get(&cell.0))
+            .copied()
+            .unwrap_or(NO_SLOT);
+        if tag.0 != slot {
+            tag.0 = slot;
+        }
+    }
+}
+
+/// Frees the slots of the cells gone from view, gives the new ones the free slots
+/// (nearest a camera first), and lists the draws; whether the slot map changed.
+fn update_slots(
+    slots: &mut FieldSlots,
+    layout: &FieldLayout,
+    cells: &HashMap<(u32, u32), u32>,
+    eyes: &[Vec3],
+) -> bool {
+    let mut changed = false;
+    let gone: Vec<(u32, u32)> = slots
+        .of_cell
+        .keys()
+        .filter(|cell| !cells.contains_key(*cell))
+        .copied()
+        .collect();
+    for cell in gone {
+        if let Some(slot) = slots.of_cell.remove(&cell) {
+            slots.map[slot as usize] = NO_SLOT;
+            slots.free.push(slot);
+            changed = true;
+        }
+    }
+    let distance = |cell: (u32, u32)| {
+        let (min, max) = layout.chunk_box(cell);
+        let centre = (min + max) * 0.5;
+        eyes.iter()
+            .map(|e| e.distance_squared(centre))
+            .fold(f32::INFINITY, f32::min)
+    };
+    let mut new: Vec<((u32, u32), f32)> = cells
+        .keys()
+        .filter(|cell| !slots.of_cell.contains_key(*cell))
+        .map(|&cell| (cell, distance(cell)))
+        .collect();
+    new.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+    slots.overflow = 0;
+    for (cell, _) in new {
+        let Some(slot) = slots.free.pop() else {
+            slots.overflow += 1;
+            continue;
+        };
+        slots.of_cell.insert(cell, slot);
+        slots.map[slot as usize] = layout.chunk_number(cell);
+        changed = true;
+    }
+    slots.draws.clear();
+    for (&cell, &slot) in &slots.of_cell {
+        let blades = cells.get(&cell).copied().unwrap_or(0);
+        slots.draws.push([slot, layout.chunk_number(cell), blades]);
+    }
+    slots.draws.sort_unstable();
+    changed
+}

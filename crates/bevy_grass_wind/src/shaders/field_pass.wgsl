@@ -1,0 +1,47 @@
+// The field pass: once a frame, before anything is drawn, each blade of each chunk in
+// view (of a camera or of a shadow) is made from the seed and posed by the model, and its
+// pose written to the field's instances, where every pass that draws it reads it.
+#import bevy_grass_wind::field::{make_blade, blade_pose, field_data, field_instances, FieldInstance}
+
+// What to pose: the frame's number (from 1), how many chunks, and each chunk's slot, its
+// number and how many of its blades are drawn (its first ones).
+struct PassList {
+    frame: u32,
+    count: u32,
+    pad_x: u32,
+    pad_y: u32,
+    entries: array<vec4<u32>>,
+}
+
+@group(0) @binding(109) var<storage, read> pass_list: PassList;
+
+@compute @workgroup_size(64)
+fn main(@builtin(global_invocation_id) id: vec3<u32>) {
+    if id.y >= pass_list.count {
+        return;
+    }
+    let entry = pass_list.entries[id.y];
+    let index = id.x;
+    if index >= entry.z {
+        return;
+    }
+    let field = field_data.params;
+    let k = entry.x * field.per_chunk + index;
+    let old = field_instances[k];
+    let chunk = entry.y;
+    let made = make_blade(vec2<u32>(chunk % field.columns, chunk / field.columns), index);
+    var instance: FieldInstance;
+    instance.chunk = chunk + 1u;
+    instance.frame = pass_list.frame;
+    if made.exists != 0u {
+        let pose = blade_pose(made.blade);
+        instance.now = pose.bend;
+        instance.share = vec2<f32>(pose.share, pose.share);
+        instance.before = pose.bend;
+        if old.chunk == instance.chunk && old.frame + 1u == instance.frame {
+            instance.before = old.now;
+            instance.share.y = old.share.x;
+        }
+    }
+    field_instances[k] = instance;
+}
