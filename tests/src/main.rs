@@ -8,6 +8,7 @@ mod common;
 mod examples;
 mod field;
 mod field_render;
+mod field_shadows;
 mod gpu;
 mod gpu_trample;
 mod hardening;

@@ -7,6 +7,7 @@ use bevy::asset::RenderAssetUsages;
 use bevy::camera::primitives::Aabb;
 use bevy::camera::visibility::{NoAutoAabb, VisibilityRange};
 use bevy::ecs::system::SystemParam;
+use bevy::light::NotShadowCaster;
 use bevy::mesh::MeshTag;
 use bevy::platform::collections::{HashMap, HashSet};
 use bevy::prelude::*;
@@ -16,7 +17,7 @@ use std::sync::Arc;
 
 use grass_wind::scatter::{Grid, seed};
 
-use super::component::GrassField;
+use super::component::{FieldShadows, GrassField};
 use super::layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
 use super::material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
@@ -246,15 +247,23 @@ pub(crate) fn build_fields(
             commands.entity(entity).insert(layout);
             continue;
         }
-        if let Err(e) = field.checked_lod() {
+        let lod = field.checked_lod();
+        let shadows = field.shadows.range();
+        if let Err(e) = &lod {
             state.report(
                 entity,
                 format!("GrassField on {entity}: {e}; drawn without its level of detail"),
             );
+        } else if let Err(e) = &shadows {
+            state.report(
+                entity,
+                format!("GrassField on {entity}: {e}; every blade casts a shadow"),
+            );
         } else {
             state.reported.remove(&entity);
         }
-        layout.material = field_material(&field, &layout, &mut assets);
+        let shadows = shadows.ok().flatten();
+        layout.material = field_material(&field, &layout, shadows, &mut assets);
         // The chunks near the cameras are spawned by `stream_chunks`.
         commands.entity(entity).insert(layout);
     }
@@ -307,6 +316,7 @@ fn field_layout(
 fn field_material(
     field: &GrassField,
     layout: &FieldLayout,
+    shadows: Option<(f32, f32)>,
     assets: &mut FieldAssets,
 ) -> Handle<FieldMaterial> {
     let fades = Fades::of(field);
@@ -340,6 +350,8 @@ fn field_material(
         lod_end: fades.lod.map_or(f32::MAX, |l| l.1),
         fade_start: fades.fade.map_or(f32::MAX, |f| f.0),
         fade_end: fades.fade.map_or(f32::MAX, |f| f.1),
+        shadow_start: shadows.map_or(f32::MAX, |s| s.0),
+        shadow_end: shadows.map_or(f32::MAX, |s| s.1),
     };
     let ground = assets.buffers.add(ShaderBuffer::new(
         &ground_bytes(&params, layout),
@@ -371,6 +383,9 @@ pub(crate) fn ground_bytes(params: &FieldParams, layout: &FieldLayout) -> Vec<u8
     // A plain struct of numbers always encodes.
     let _ = head.write(params);
     let mut bytes = head.into_inner();
+    // The grids start where WGSL puts `FieldData::ground`: after the settings, padded to
+    // their 16-byte alignment.
+    bytes.resize(params_len(), 0);
     let floats = layout.heights.iter().chain(&layout.density);
     bytes.extend(
         floats
@@ -393,8 +408,13 @@ fn floats_of(layout: &FieldLayout) -> usize {
 /// The bytes of a field's buffer holding `floats` grid values: the settings, at least one
 /// value, rounded up to the settings' 16-byte alignment (WGSL's size of `FieldData`).
 fn buffer_len(floats: usize) -> usize {
-    let head = <FieldParams as ShaderType>::min_size().get() as usize;
-    (head + floats.max(1) * 4).next_multiple_of(16)
+    (params_len() + floats.max(1) * 4).next_multiple_of(16)
+}
+
+/// The bytes of the settings in WGSL's layout: their size rounded up to their 16-byte
+/// alignment.
+fn params_len() -> usize {
+    (<FieldParams as ShaderType>::min_size().get() as usize).next_multiple_of(16)
 }
 
 /// Spawns the chunk at `cell` of a field (near and, with a LOD, far); returns its
@@ -443,6 +463,9 @@ pub(crate) fn spawn_chunk(
         ));
         if let Some(range) = fades.culling(level, slack) {
             chunk.insert(range);
+        }
+        if field.shadows == FieldShadows::Off {
+            chunk.insert(NotShadowCaster);
         }
         spawned.push(chunk.id());
     }

@@ -61,6 +61,42 @@ pub struct GrassField {
     pub fade_start: Option<f32>,
     /// The distance over which far chunks fade out.
     pub fade_distance: f32,
+    /// Which blades cast shadows (default all of them).
+    pub shadows: FieldShadows,
+}
+
+/// Which of a field's blades cast shadows. The shadow views measure a blade's distance
+/// from the camera they serve, as the camera does, so a shadow fades with its blade's
+/// LOD and fade and pops at no chunk or LOD boundary.
+#[derive(Reflect, Clone, Copy, Debug, PartialEq, Default)]
+#[reflect(Debug, Default)]
+pub enum FieldShadows {
+    /// No blade does: the chunks are not drawn in any shadow view.
+    Off,
+    /// The blades within this distance of the camera: past 3/4 of it each blade's
+    /// shadow goes at its own distance, drawn from its seed, so shadows thin out evenly
+    /// to none at the distance. It must be finite and over 0; otherwise it is reported
+    /// and every blade casts.
+    Near(f32),
+    /// Every blade does.
+    #[default]
+    Full,
+}
+
+impl FieldShadows {
+    /// The distances over which blades' shadows thin out (start, end), if they do, or why
+    /// the value is refused.
+    pub fn range(self) -> Result<Option<(f32, f32)>, grass_wind::ModelError> {
+        match self {
+            Self::Near(d) if !(d.is_finite() && d > 0.0) => Err(grass_wind::ModelError::new(
+                "shadows",
+                d,
+                "FieldShadows::Near must be a finite distance > 0",
+            )),
+            Self::Near(d) => Ok(Some((0.75 * d, d))),
+            Self::Off | Self::Full => Ok(None),
+        }
+    }
 }
 
 impl Default for GrassField {
@@ -79,6 +115,7 @@ impl Default for GrassField {
             lit: true,
             fade_start: None,
             fade_distance: 10.0,
+            shadows: FieldShadows::Full,
         }
     }
 }

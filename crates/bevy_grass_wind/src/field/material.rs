@@ -90,6 +90,10 @@ pub struct FieldParams {
     pub fade_start: f32,
     /// Where they are gone.
     pub fade_end: f32,
+    /// Where blades' shadows start thinning out (`f32::MAX` never: `FieldShadows::Full`).
+    pub shadow_start: f32,
+    /// Where the last blade's shadow is gone.
+    pub shadow_end: f32,
 }
 
 impl MaterialExtension for GrassFieldMaterial {

@@ -9,7 +9,7 @@
 #else
 #import bevy_pbr::forward_io::{Vertex, VertexOutput}
 #endif
-#import bevy_grass_wind::field::{field_vertex, field_dither}
+#import bevy_grass_wind::field::{field_vertex, field_dither, field_casts_shadow}
 
 @vertex
 fn vertex(vertex: Vertex) -> VertexOutput {
@@ -22,7 +22,16 @@ fn vertex(vertex: Vertex) -> VertexOutput {
     let v = field_vertex(mesh_functions::get_tag(vertex.instance_index), vertex.position, previous);
     out.world_position = vec4<f32>(v.position, 1.0);
     out.position = position_world_to_clip(v.position);
-    if v.exists == 0u {
+    var drawn = v.exists != 0u;
+#ifdef PREPASS_PIPELINE
+    // A shadow view (its LOD origin is the camera it serves, not its own position): a
+    // blade past the field's shadow range casts none.
+    if any(view.world_position != view.lod_view_world_position)
+        && !field_casts_shadow(distance(view.lod_view_world_position, v.root), v.shadow) {
+        drawn = false;
+    }
+#endif
+    if !drawn {
         // No such blade: every vertex of it at one point outside the view.
         out.world_position = vec4<f32>(0.0, 0.0, 0.0, 1.0);
         out.position = vec4<f32>(2.0, 2.0, 2.0, 1.0);
@@ -37,7 +46,7 @@ fn vertex(vertex: Vertex) -> VertexOutput {
 #endif
 #ifdef MOTION_VECTOR_PREPASS
     out.previous_world_position = vec4<f32>(v.previous, 1.0);
-    if v.exists == 0u {
+    if !drawn {
         out.previous_world_position = out.world_position;
     }
 #endif

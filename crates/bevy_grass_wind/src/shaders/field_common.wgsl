@@ -42,6 +42,8 @@ struct FieldParams {
     lod_end: f32,
     fade_start: f32,
     fade_end: f32,
+    shadow_start: f32,
+    shadow_end: f32,
 }
 
 // The field's settings, then its ground's heights above the centre (ground_size, 0 × 0
@@ -130,6 +132,8 @@ fn ground_height(p: vec2<f32>) -> f32 {
 struct MadeBlade {
     blade: FieldBlade,
     exists: u32,
+    // The blade's key, for its other draws.
+    key: u32,
 }
 
 fn pick(r: vec2<f32>, key: u32, channel: u32) -> f32 {
@@ -143,6 +147,7 @@ fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
     made.exists = 0u;
     let chunk = seed_hash(cell.y ^ seed_hash(cell.x ^ seed_hash(field.field_key)));
     let key = seed_hash(index ^ seed_hash(chunk ^ 0x68e31da4u));
+    made.key = key;
     let c = field.strata;
     let s = index % (c * c);
     let side = field.chunk_size / f32(c);
@@ -226,6 +231,8 @@ struct FieldVertex {
     color: vec4<f32>,
     // The blade's root, which its dither is measured from.
     root: vec3<f32>,
+    // Where in the field's shadow range its shadow goes (0 at the start, 1 at the end).
+    shadow: f32,
     level: u32,
     // 0 where the chunk has no such blade, or the field pass did not pose it: every
     // vertex of it is the same point.
@@ -260,6 +267,14 @@ fn field_dither(d: f32, level: u32) -> i32 {
         return lod - 16;
     }
     return out;
+}
+
+// Whether a blade whose root is `d` from the camera, and whose draw in the shadow range
+// is `u`, casts a shadow (FieldShadows: Full and Off have no range; Near thins the
+// shadows out blade by blade between 3/4 of its distance and all of it).
+fn field_casts_shadow(d: f32, u: f32) -> bool {
+    let field = field_data.params;
+    return d < field.shadow_start + (field.shadow_end - field.shadow_start) * u;
 }
 
 // A point of a blade's ribbon: the joint's offset from the root, and the unit direction
@@ -343,6 +358,7 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool) -> FieldVertex {
     out.normal = cross(across, now.along);
     out.color = mix(field.root_color, field.tip_color, s) * vec4<f32>(vec3<f32>(blade.shade), 1.0);
     out.root = blade.root;
+    out.shadow = seed_unit(made.key, 9u);
     out.level = u32(place.z);
     return out;
 }

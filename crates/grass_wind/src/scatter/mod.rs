@@ -80,6 +80,9 @@ pub mod channel {
     pub const EXPONENT: u32 = 7;
     /// Shade.
     pub const SHADE: u32 = 8;
+    /// Where in a shadow's thinning range (`bevy_grass_wind`'s `FieldShadows::Near`) its
+    /// shadow goes.
+    pub const SHADOW: u32 = 9;
 }
 
 /// What a field is filled with. Every range is drawn from evenly, per blade.
