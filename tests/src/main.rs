@@ -9,6 +9,7 @@ mod examples;
 mod field;
 mod field_render;
 mod field_shadows;
+mod field_stream;
 mod gpu;
 mod gpu_trample;
 mod hardening;

@@ -1,0 +1,203 @@
+//! Streaming a field of any size: only the chunks near the cameras are spawned, they
+//! follow the cameras, the chunks in view get the field pass's slots, and `FieldStats`
+//! counts them.
+
+use bevy::camera::primitives::Aabb;
+use bevy::mesh::MeshTag;
+use bevy::prelude::*;
+use bevy_grass_wind::field::{
+    BladeId, FieldChunkBlades, FieldChunkCell, FieldLayout, FieldLevel, FieldSlots, FieldStats,
+    GrassField, GrassFields, NO_SLOT,
+};
+use bevy_grass_wind::grass_wind::scatter::FieldSpec;
+
+use crate::field::app;
+
+#[test]
+fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
+    let mut app = app(1.0);
+    // 4 km square at the sandbox's density: 4 billion blades, 444,889 chunks of 6 m.
+    let field = app
+        .world_mut()
+        .spawn(GrassField {
+            spec: FieldSpec {
+                half_extents: Vec2::splat(2000.0),
+                density: 250.0,
+                chunk_size: 6.0,
+                ..FieldSpec::default()
+            },
+            fade_start: Some(40.0),
+            fade_distance: 10.0,
+            ..GrassField::default()
+        })
+        .id();
+    let camera = app
+        .world_mut()
+        .spawn((Camera3d::default(), Transform::from_xyz(100.0, 2.0, -300.0)))
+        .id();
+    app.update();
+    app.update();
+    let cells = |app: &mut App| {
+        let world = app.world_mut();
+        let mut q = world.query::<(&FieldChunkCell, &FieldLevel, &Aabb)>();
+        let found: Vec<_> = q.iter(world).map(|(c, l, b)| (c.0, l.0, *b)).collect();
+        found
+    };
+    let check = |app: &mut App, eye: Vec3| {
+        let found = cells(app);
+        let layout = app
+            .world()
+            .get::<FieldLayout>(field)
+            .expect("built")
+            .clone();
+        // Nothing per blade is kept: the field's GPU memory is its settings (176 bytes)
+        // and one float of flat ground, rounded up to 16 bytes.
+        assert_eq!(layout.gpu_bytes, 192);
+        assert!(!found.is_empty());
+        // Every chunk a blade within the fade's end (50 m) could be drawn from is there,
+        // and none far past it.
+        let reach = 50.0;
+        for &(cell, _, aabb) in &found {
+            let (lo, hi) = layout.spec.chunk_rect(cell);
+            let near = (eye.xz() - layout.centre.xz()).clamp(lo, hi);
+            let d = near.distance(eye.xz());
+            assert!(d <= reach + 1.0 + 2.0 * 6.0, "chunk {cell:?} {d} m away");
+            let (min, max) = layout.chunk_box(cell);
+            assert_eq!(aabb, Aabb::from_min_max(min, max));
+        }
+        let (cx, cz) = layout.spec.grid();
+        for z in 0..cz {
+            for x in 0..cx {
+                let (lo, hi) = layout.spec.chunk_rect((x, z));
+                let d = eye.xz().clamp(lo, hi).distance(eye.xz());
+                if d <= reach {
+                    assert!(
+                        found.iter().any(|f| f.0 == (x, z)),
+                        "chunk {:?} {d} m from the camera is missing",
+                        (x, z)
+                    );
+                }
+            }
+        }
+        found.len()
+    };
+    let first = check(&mut app, Vec3::new(100.0, 2.0, -300.0));
+    assert!(first < 400, "{first} chunks spawned");
+    // The stats count them: 9,000 draws a chunk (250 a m², 6 m chunks), and the GPU
+    // memory is the settings and ground (192 bytes) and one mesh of 9,000 ribbons of 7
+    // joints (2 vertices a joint of 28 bytes, 6 indices of 4 bytes a segment).
+    let stats = app.world().resource::<FieldStats>().clone();
+    assert_eq!((stats.fields, stats.chunks), (1, first));
+    assert_eq!(stats.blade_draws, first as u64 * 9_000);
+    assert_eq!(stats.gpu_bytes, 192 + 9_000 * 14 * 28 + 9_000 * 36 * 4);
+    // The field pass's slots: 128 MiB over 9,000 poses of 48 bytes, a u32 each and
+    // their poses.
+    assert_eq!(stats.instance_bytes, 310 * 4 + 310 * 9_000 * 48);
+    // The chunks in the camera's view have a slot each, their mesh tag, and the field
+    // pass poses those and no other.
+    let world = app.world_mut();
+    let mut q = world.query::<(
+        &FieldChunkCell,
+        &FieldChunkBlades,
+        &MeshTag,
+        &ViewVisibility,
+    )>();
+    let tagged: Vec<((u32, u32), u32, u32, bool)> = q
+        .iter(world)
+        .map(|(cell, blades, tag, seen)| (cell.0, blades.0, tag.0, seen.get()))
+        .collect();
+    let slots = world
+        .query::<&FieldSlots>()
+        .single(world)
+        .expect("the field's slots");
+    // The blades posed in each cell in view: those its drawn levels draw.
+    let mut posed = std::collections::HashMap::new();
+    for &(cell, blades, _, in_view) in &tagged {
+        if in_view {
+            let n = posed.entry(cell).or_insert(0u32);
+            *n = (*n).max(blades);
+        }
+    }
+    assert!(
+        !posed.is_empty() && posed.len() < first,
+        "{} of {first} chunks in view",
+        posed.len()
+    );
+    let mut owner = std::collections::HashMap::new();
+    for &(cell, _, tag, _) in &tagged {
+        assert_eq!(
+            tag != NO_SLOT,
+            posed.contains_key(&cell),
+            "chunk {cell:?}: tag {tag}"
+        );
+        if tag != NO_SLOT {
+            assert_eq!(slots.slot(cell), Some(tag));
+            assert_eq!(
+                *owner.entry(tag).or_insert(cell),
+                cell,
+                "slot {tag} given twice"
+            );
+        }
+    }
+    assert_eq!(
+        stats.posed_blades,
+        posed.values().map(|&n| u64::from(n)).sum::<u64>()
+    );
+    assert_eq!(stats.unposed_chunks, 0);
+    // The camera moves 1 km: the chunks follow it, as many as before.
+    app.world_mut()
+        .get_mut::<Transform>(camera)
+        .expect("placed")
+        .translation = Vec3::new(-900.0, 2.0, 400.0);
+    app.update();
+    app.update();
+    let second = check(&mut app, Vec3::new(-900.0, 2.0, 400.0));
+    assert!(second.abs_diff(first) < first / 10, "{first} then {second}");
+    // The same blade by its id, from the layout and from the query, wherever the camera.
+    let id = BladeId {
+        cell: (400, 17),
+        index: 123,
+    };
+    let world = app.world_mut();
+    let layout = world.get::<FieldLayout>(field).expect("built").clone();
+    let blade = layout.blade(id).expect("a blade");
+    let (got, near) = world
+        .run_system_cached_with(
+            |In((field, id, at)): In<(Entity, BladeId, Vec3)>, fields: GrassFields| {
+                let by_id = fields.blade(field, id).map(|b| b.data);
+                let near = fields.nearest_blade(at).map(|b| (b.id, b.data));
+                (by_id, near)
+            },
+            (field, id, blade.root + Vec3::new(0.001, 0.0, 0.0)),
+        )
+        .expect("the query runs");
+    assert_eq!(got, Some(blade));
+    assert_eq!(near, Some((id, blade)));
+}
+
+#[test]
+fn a_large_field_with_no_fade_is_drawn_near_its_cameras_and_said_so() {
+    let mut app = app(1.0);
+    app.world_mut().spawn(GrassField {
+        spec: FieldSpec {
+            half_extents: Vec2::splat(1500.0),
+            density: 10.0,
+            chunk_size: 8.0,
+            ..FieldSpec::default()
+        },
+        ..GrassField::default()
+    });
+    app.update();
+    // With no camera it waits.
+    let world = app.world_mut();
+    assert_eq!(world.query::<&FieldChunkCell>().iter(world).count(), 0);
+    app.world_mut()
+        .spawn((Camera3d::default(), Transform::from_xyz(0.0, 2.0, 0.0)));
+    app.update();
+    app.update();
+    let world = app.world_mut();
+    let chunks = world.query::<&FieldChunkCell>().iter(world).count();
+    // The chunks within r = 250 m of the camera, plus a chunk (8 m) and a blade's reach
+    // (0.8 m): (π r² + 4 r a + a²) / a² = 3,418 for r = 258.8 m and chunks of a = 8 m.
+    assert!((3_300..3_500).contains(&chunks), "{chunks} chunks");
+}
