@@ -6,8 +6,8 @@ use bevy::camera::primitives::Aabb;
 use bevy::mesh::MeshTag;
 use bevy::prelude::*;
 use bevy_grass_wind::field::{
-    BladeId, FieldChunkBlades, FieldChunkCell, FieldLayout, FieldLevel, FieldSlots, FieldStats,
-    GrassField, GrassFields, NO_SLOT,
+    BladeId, FieldChunkBlades, FieldChunkCell, FieldLayout, FieldLevel, FieldPassSettings,
+    FieldSlots, FieldStats, GrassField, GrassFields, INSTANCE_BYTES, NO_SLOT,
 };
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 
@@ -200,4 +200,67 @@ fn a_large_field_with_no_fade_is_drawn_near_its_cameras_and_said_so() {
     // The chunks within r = 250 m of the camera, plus a chunk (8 m) and a blade's reach
     // (0.8 m): (π r² + 4 r a + a²) / a² = 3,418 for r = 258.8 m and chunks of a = 8 m.
     assert!((3_300..3_500).contains(&chunks), "{chunks} chunks");
+}
+
+#[test]
+fn chunks_in_view_beyond_the_instance_budget_are_left_out_farthest_first() {
+    let mut app = app(1.0);
+    // Room for the poses of 5 chunks of 9,000 blades.
+    app.insert_resource(FieldPassSettings {
+        max_instance_bytes: 5 * 9_000 * INSTANCE_BYTES,
+    });
+    let field = app
+        .world_mut()
+        .spawn(GrassField {
+            spec: FieldSpec {
+                half_extents: Vec2::splat(60.0),
+                density: 250.0,
+                chunk_size: 6.0,
+                ..FieldSpec::default()
+            },
+            ..GrassField::default()
+        })
+        .id();
+    let eye = Vec3::new(3.0, 2.0, 3.0);
+    app.world_mut().spawn((
+        Camera3d::default(),
+        Transform::from_translation(eye).looking_at(Vec3::new(30.0, 0.0, 30.0), Vec3::Y),
+    ));
+    app.update();
+    app.update();
+    let world = app.world_mut();
+    let slots = world
+        .query::<&FieldSlots>()
+        .single(world)
+        .expect("the field's slots")
+        .clone();
+    assert_eq!(slots.capacity(), 5);
+    let layout = world.get::<FieldLayout>(field).expect("built").clone();
+    let mut q = world.query::<(&FieldChunkCell, &MeshTag, &ViewVisibility)>();
+    let distance = |cell: (u32, u32)| {
+        let (min, max) = layout.chunk_box(cell);
+        eye.distance((min + max) * 0.5)
+    };
+    let (mut posed, mut left) = (Vec::new(), Vec::new());
+    for (cell, tag, seen) in q.iter(world) {
+        if !seen.get() {
+            assert_eq!(tag.0, NO_SLOT);
+        } else if tag.0 == NO_SLOT {
+            left.push(distance(cell.0));
+        } else {
+            posed.push(distance(cell.0));
+        }
+    }
+    assert_eq!(posed.len(), 5, "every slot is used");
+    assert!(left.len() > 5, "{} chunks in view left out", left.len());
+    let farthest_posed = posed.iter().copied().fold(0.0, f32::max);
+    let nearest_left = left.iter().copied().fold(f32::INFINITY, f32::min);
+    assert!(
+        farthest_posed <= nearest_left,
+        "posed up to {farthest_posed} m, left out from {nearest_left} m"
+    );
+    let stats = world.resource::<FieldStats>();
+    assert_eq!(stats.unposed_chunks, left.len() as u64);
+    assert_eq!(stats.posed_blades, 5 * 9_000);
+    assert_eq!(slots.overflow as usize, left.len());
 }
