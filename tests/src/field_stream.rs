@@ -7,7 +7,7 @@ use bevy::mesh::MeshTag;
 use bevy::prelude::*;
 use bevy_grass_wind::field::{
     BladeId, FieldChunkBlades, FieldChunkCell, FieldLayout, FieldLevel, FieldPassSettings,
-    FieldSlots, FieldStats, GrassField, GrassFields, INSTANCE_BYTES, NO_SLOT,
+    FieldSlots, FieldStats, FieldsUnsupported, GrassField, GrassFields, INSTANCE_BYTES, NO_SLOT,
 };
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 
@@ -263,4 +263,52 @@ fn chunks_in_view_beyond_the_instance_budget_are_left_out_farthest_first() {
     assert_eq!(stats.unposed_chunks, left.len() as u64);
     assert_eq!(stats.posed_blades, 5 * 9_000);
     assert_eq!(slots.overflow as usize, left.len());
+}
+
+#[test]
+fn where_the_adapter_cannot_run_the_field_pass_no_chunk_is_spawned_and_queries_still_answer() {
+    let mut app = app(1.0);
+    // What the field plugin inserts at start-up on such an adapter (WebGL2).
+    app.insert_resource(FieldsUnsupported(
+        "it has no compute shaders (WebGL2, say)".into(),
+    ));
+    let field = app
+        .world_mut()
+        .spawn(GrassField {
+            spec: FieldSpec {
+                half_extents: Vec2::splat(6.0),
+                density: 20.0,
+                chunk_size: 4.0,
+                ..FieldSpec::default()
+            },
+            ..GrassField::default()
+        })
+        .id();
+    app.world_mut()
+        .spawn((Camera3d::default(), Transform::from_xyz(0.0, 2.0, 8.0)));
+    for _ in 0..3 {
+        app.update();
+    }
+    let world = app.world_mut();
+    let chunks = world.query::<&FieldChunkCell>().iter(world).count();
+    assert_eq!(chunks, 0, "no chunk is spawned");
+    let stats = world.resource::<FieldStats>().clone();
+    assert_eq!(
+        (stats.chunks, stats.blade_draws, stats.posed_blades),
+        (0, 0, 0)
+    );
+    // The field is still built: its blades are known on the CPU.
+    let layout = world.get::<FieldLayout>(field).expect("built").clone();
+    assert!(layout.valid);
+    let (id, _) = layout.blades()[0];
+    let found = app
+        .world_mut()
+        .run_system_cached_with(
+            |In((field, id)): In<(Entity, BladeId)>, fields: GrassFields| {
+                fields.blade(field, id).map(|b| b.id)
+            },
+            (field, id),
+        )
+        .expect("the system runs");
+    assert_eq!(found, Some(id));
 }

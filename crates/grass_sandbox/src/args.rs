@@ -34,6 +34,11 @@ pub struct Args {
     /// With `--screenshot`, render offscreen even when a display is present.
     #[arg(long)]
     pub offscreen: bool,
+    /// With `--screenshot`, record Bevy's render diagnostics and print each pass's
+    /// average time over the last frames: GPU time where the driver has timestamp
+    /// queries (the grass field pass's among them), else the CPU's time recording it.
+    #[arg(long, requires = "screenshot")]
+    pub gpu_times: bool,
     /// Apply this preset (RON, as in `assets/presets/`) at start.
     #[arg(long, value_name = "FILE")]
     pub preset: Option<PathBuf>,

@@ -156,10 +156,14 @@ fn main() -> ExitCode {
         app.add_systems(Startup, |mut time: ResMut<Time<Virtual>>| time.pause());
     }
     if let Some(path) = args.screenshot {
+        if args.gpu_times {
+            app.add_plugins(bevy::render::diagnostic::RenderDiagnosticsPlugin);
+        }
         app.add_plugins(ScreenshotPlugin {
             path,
             frames: args.frames,
             paused: args.paused,
+            gpu_times: args.gpu_times,
         });
     }
     match app.run() {

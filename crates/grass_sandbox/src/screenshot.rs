@@ -6,6 +6,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
+use bevy::diagnostic::DiagnosticsStore;
 use bevy::prelude::*;
 use bevy::render::render_resource::PipelineCache;
 use bevy::render::view::screenshot::{Screenshot, save_to_disk};
@@ -20,6 +21,8 @@ pub struct ScreenshotPlugin {
     pub frames: u32,
     /// Whether time starts paused (it stays so after the pipelines are ready).
     pub paused: bool,
+    /// Print the render diagnostics' averages with the frame time (`--gpu-times`).
+    pub gpu_times: bool,
 }
 
 impl Plugin for ScreenshotPlugin {
@@ -45,6 +48,7 @@ impl Plugin for ScreenshotPlugin {
                 waited: 0,
                 warming: 0,
                 paused: self.paused,
+                gpu_times: self.gpu_times,
             })
             .add_systems(Last, take_screenshot);
     }
@@ -62,6 +66,7 @@ struct ScreenshotPlan {
     waited: u32,
     warming: u32,
     paused: bool,
+    gpu_times: bool,
 }
 
 /// Set by the render world once no pipeline has been waiting to compile for a few
@@ -85,6 +90,7 @@ fn take_screenshot(
     ready: Res<RenderReady>,
     mut time: ResMut<Time<Virtual>>,
     target: Option<Res<OffscreenTarget>>,
+    diagnostics: Option<Res<DiagnosticsStore>>,
     mut exit: MessageWriter<AppExit>,
 ) {
     if plan.frame == 0 && plan.warming < 1200 && !ready.0.load(Ordering::Relaxed) {
@@ -119,6 +125,9 @@ fn take_screenshot(
                 seconds * 1e3 / f64::from(frames)
             );
         }
+        if plan.gpu_times {
+            print_render_times(diagnostics.as_deref());
+        }
     } else if plan.taken {
         plan.waited += 1;
         if plan.path.exists() {
@@ -130,5 +139,26 @@ fn take_screenshot(
             error!("the screenshot was not written after 600 frames");
             exit.write(AppExit::from_code(3));
         }
+    }
+}
+
+/// Prints each render diagnostic's average (`--gpu-times`): the passes' GPU times where
+/// the driver has timestamp queries, and what else Bevy recorded.
+fn print_render_times(store: Option<&DiagnosticsStore>) {
+    let Some(store) = store else {
+        println!("render times: no diagnostics recorded");
+        return;
+    };
+    let mut lines: Vec<(String, f64, usize)> = store
+        .iter()
+        .filter(|d| d.path().as_str().starts_with("render/"))
+        .filter_map(|d| Some((d.path().as_str().to_owned(), d.average()?, d.history_len())))
+        .collect();
+    lines.sort_by(|a, b| a.0.cmp(&b.0));
+    if !lines.iter().any(|l| l.0.ends_with("elapsed_gpu")) {
+        println!("render times: this driver gave no GPU timestamps (CPU times only)");
+    }
+    for (path, average, samples) in lines {
+        println!("{path}: {average:.3} (average of {samples} frames)");
     }
 }

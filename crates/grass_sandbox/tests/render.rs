@@ -216,6 +216,8 @@ fn bad_flags_exit_2_with_one_line() {
         &["--blades", "-1"][..],
         &["--frames", "0"],
         &["--start-time", "nan"],
+        // Render times are printed with a screenshot's frame time.
+        &["--gpu-times"],
     ] {
         let output = Command::new(EXE)
             .args(args)

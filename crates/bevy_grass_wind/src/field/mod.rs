@@ -52,6 +52,6 @@ pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
 pub use query::{FieldBladeRef, GrassFields};
 pub use slots::{FieldPassSettings, FieldSlots, INSTANCE_BYTES, NO_SLOT};
-pub use stream::{FieldStats, FieldStream, MAX_UNFADED_CHUNKS, UNFADED_RANGE};
+pub use stream::{FieldStats, FieldStream, FieldsUnsupported, MAX_UNFADED_CHUNKS, UNFADED_RANGE};
 pub use trample::{FieldTrample, FieldTrampleSettings};
 pub use winds::FieldWinds;

@@ -3,12 +3,12 @@
 //! winds, the waves, the regions, the trample map), once a blade, into the field's
 //! instances. Every pass that draws the blade (main, prepass, each shadow view) then only
 //! lays out its ribbon. Its GPU time is in Bevy's render diagnostics as "grass field
-//! pass" where the adapter has timestamp queries. An adapter with no compute shaders
-//! (WebGL2) is told of once at start-up, and draws no field (its blades are never posed,
-//! so the vertex shader puts them nowhere); CPU blades still draw.
+//! pass" where the adapter has timestamp queries. On an adapter with no compute shaders
+//! (WebGL2) the field plugin says so once at start-up and spawns no chunk (the resource
+//! `FieldsUnsupported`); CPU blades still draw.
 
 use bevy::prelude::*;
-use bevy::render::diagnostic::{DiagnosticsRecorder, RecordDiagnostics};
+use bevy::render::diagnostic::{DiagnosticsRecorder, RecordDiagnostics, begin_diagnostics_frame};
 use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_resource::binding_types::{
     storage_buffer_read_only_sized, storage_buffer_sized,
@@ -19,7 +19,7 @@ use bevy::render::render_resource::{
     ComputePipelineDescriptor, DownlevelFlags, PipelineCache, ShaderStages,
 };
 use bevy::render::renderer::{
-    RenderAdapter, RenderAdapterInfo, RenderDevice, RenderGraph, RenderGraphSystems, RenderQueue,
+    RenderAdapter, RenderDevice, RenderGraph, RenderGraphSystems, RenderQueue,
 };
 use bevy::render::storage::{GpuShaderBuffer, ShaderBuffer};
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
@@ -72,15 +72,33 @@ pub(crate) fn build(app: &mut App) {
             Render,
             prepare_passes.in_set(RenderSystems::PrepareBindGroups),
         )
-        .add_systems(RenderGraph, run_passes.in_set(RenderGraphSystems::Begin));
+        .add_systems(
+            RenderGraph,
+            run_passes
+                .in_set(RenderGraphSystems::Begin)
+                // Within the diagnostics' frame, where they are recorded.
+                .after(begin_diagnostics_frame),
+        );
 }
 
 /// The storage buffers the field pass binds in its one stage.
 const PASS_STORAGE_BUFFERS: u32 = 8;
 
-/// Why the adapter cannot run the field pass, if it cannot: no compute shaders (WebGL2),
+/// Why `adapter` cannot run the field pass, if it cannot.
+pub(crate) fn unsupported(adapter: &RenderAdapter, device: &RenderDevice) -> Option<String> {
+    let compute = adapter
+        .get_downlevel_capabilities()
+        .flags
+        .contains(DownlevelFlags::COMPUTE_SHADERS);
+    refusal(
+        compute,
+        device.limits().max_storage_buffers_per_shader_stage,
+    )
+}
+
+/// Why an adapter cannot run the field pass, if it cannot: no compute shaders (WebGL2),
 /// or too few storage buffers a stage.
-pub(crate) fn unsupported(compute: bool, storage_buffers: u32) -> Option<String> {
+fn refusal(compute: bool, storage_buffers: u32) -> Option<String> {
     if !compute {
         return Some("it has no compute shaders (WebGL2, say)".into());
     }
@@ -97,23 +115,10 @@ fn init_pipeline(
     asset_server: Res<AssetServer>,
     pipeline_cache: Res<PipelineCache>,
     adapter: Res<RenderAdapter>,
-    info: Res<RenderAdapterInfo>,
     device: Res<RenderDevice>,
 ) {
-    let compute = adapter
-        .get_downlevel_capabilities()
-        .flags
-        .contains(DownlevelFlags::COMPUTE_SHADERS);
-    if let Some(why) = unsupported(
-        compute,
-        device.limits().max_storage_buffers_per_shader_stage,
-    ) {
-        // Said once, at start-up: fields are not drawn; CPU blades are.
-        warn!(
-            "GPU grass fields are not drawn on this adapter ({}): {why}. Blades posed on the \
-             CPU (Blade) still draw.",
-            info.name
-        );
+    if unsupported(&adapter, &device).is_some() {
+        // Said once by the field plugin, which spawns no chunk then.
         return;
     }
     let read = || storage_buffer_read_only_sized(false, None);
@@ -285,14 +290,14 @@ fn run_passes(
 
 #[cfg(test)]
 mod tests {
-    use super::unsupported;
+    use super::refusal;
 
     #[test]
     fn an_adapter_without_compute_or_storage_buffers_is_named_with_the_limit() {
-        assert!(unsupported(false, 8).expect("refused").contains("compute"));
-        let why = unsupported(true, 4).expect("refused");
+        assert!(refusal(false, 8).expect("refused").contains("compute"));
+        let why = refusal(true, 4).expect("refused");
         assert!(why.contains('4') && why.contains('8'), "{why}");
-        assert_eq!(unsupported(true, 8), None);
-        assert_eq!(unsupported(true, 16), None);
+        assert_eq!(refusal(true, 8), None);
+        assert_eq!(refusal(true, 16), None);
     }
 }

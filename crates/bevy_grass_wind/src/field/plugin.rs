@@ -3,6 +3,7 @@
 use bevy::camera::visibility::VisibilitySystems;
 use bevy::pbr::MaterialPlugin;
 use bevy::prelude::*;
+use bevy::render::renderer::{RenderAdapter, RenderAdapterInfo, RenderDevice};
 
 use crate::plugin::{GrassWindSchedule, GrassWindSystems};
 
@@ -12,7 +13,7 @@ use super::component::{GrassField, cover_fields};
 use super::material::{FieldMaterial, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
 use super::slots::{FieldPassSettings, assign_slots};
-use super::stream::{FieldStats, stream_chunks};
+use super::stream::{FieldStats, FieldsUnsupported, stream_chunks};
 use super::trample::{FieldTrample, FieldTrampleSettings, upload_trample};
 use super::winds::{FieldWinds, upload_winds};
 
@@ -38,6 +39,21 @@ impl Plugin for GrassFieldPlugin {
     }
 
     fn finish(&self, app: &mut App) {
+        // An adapter that cannot run the field pass (WebGL2) draws no field: said once.
+        let world = app.world();
+        if let (Some(adapter), Some(device), Some(info)) = (
+            world.get_resource::<RenderAdapter>(),
+            world.get_resource::<RenderDevice>(),
+            world.get_resource::<RenderAdapterInfo>(),
+        ) && let Some(why) = super::pass::unsupported(adapter, device)
+        {
+            warn!(
+                "GPU grass fields are not drawn on this adapter ({}): {why}. Blades posed on \
+                 the CPU (Blade) still draw.",
+                info.name
+            );
+            app.insert_resource(FieldsUnsupported(why));
+        }
         let schedule = GrassWindSchedule::of(app);
         app.init_resource::<FieldWinds>()
             .init_resource::<FieldTrample>()

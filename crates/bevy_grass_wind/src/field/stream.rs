@@ -38,6 +38,14 @@ impl FieldStream {
     }
 }
 
+/// Present where the adapter cannot run the field pass (no compute shaders, as on
+/// WebGL2, or fewer than 8 storage buffers a shader stage), with why: no field chunk is
+/// spawned, so nothing is drawn for the fields and nothing fails; their layouts are
+/// still built, so [`GrassFields`](super::GrassFields) and anchors still answer, and CPU
+/// blades still draw.
+#[derive(Resource, Clone, Debug, PartialEq, Eq)]
+pub struct FieldsUnsupported(pub String);
+
 /// What the GPU fields draw this tick, over every field: kept by the field plugin.
 #[derive(Resource, Clone, Debug, Default, PartialEq, Reflect)]
 #[reflect(Resource, Debug, Default)]
@@ -128,6 +136,7 @@ pub(crate) fn stream_chunks(
     mut field_meshes: ResMut<FieldMeshes>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut stats: ResMut<FieldStats>,
+    unsupported: Option<Res<FieldsUnsupported>>,
 ) {
     // The field pass's figures come from `assign_slots`, after Bevy's visibility.
     let mut new = FieldStats {
@@ -155,12 +164,14 @@ pub(crate) fn stream_chunks(
             stream.chunks.clear();
             stream.eyes = None;
         }
-        stream_field(
-            &mut commands,
-            (entity, field, &layout, stream),
-            &eyes,
-            (&mut field_meshes, &mut meshes),
-        );
+        if unsupported.is_none() {
+            stream_field(
+                &mut commands,
+                (entity, field, &layout, stream),
+                &eyes,
+                (&mut field_meshes, &mut meshes),
+            );
+        }
         if layout.valid {
             let per_chunk = layout.spec.blades_per_chunk();
             let segments = layout.spec.segments;
