@@ -312,3 +312,38 @@ fn where_the_adapter_cannot_run_the_field_pass_no_chunk_is_spawned_and_queries_s
         .expect("the system runs");
     assert_eq!(found, Some(id));
 }
+
+#[test]
+fn a_field_made_invalid_loses_its_slots_and_the_pass_poses_nothing_for_it() {
+    let mut app = app(1.0);
+    let field = app
+        .world_mut()
+        .spawn(GrassField {
+            spec: FieldSpec {
+                half_extents: Vec2::splat(6.0),
+                density: 20.0,
+                chunk_size: 4.0,
+                ..FieldSpec::default()
+            },
+            ..GrassField::default()
+        })
+        .id();
+    app.update();
+    app.update();
+    assert!(app.world().get::<FieldSlots>(field).is_some());
+    app.world_mut()
+        .get_mut::<GrassField>(field)
+        .expect("a field")
+        .spec
+        .density = f32::NAN;
+    app.update();
+    app.update();
+    let world = app.world_mut();
+    assert!(!world.get::<FieldLayout>(field).expect("built").valid);
+    assert!(
+        world.get::<FieldSlots>(field).is_none(),
+        "its slots are gone"
+    );
+    assert_eq!(world.query::<&FieldChunkCell>().iter(world).count(), 0);
+    assert_eq!(world.resource::<FieldStats>().posed_blades, 0);
+}

@@ -169,6 +169,10 @@ pub(crate) fn assign_slots(
     let mut tags: HashMap<Entity, HashMap<(u32, u32), u32>> = HashMap::new();
     for (entity, layout, slots) in &mut fields {
         if !layout.valid {
+            // Not drawn: nothing to pose, and the old slots go with their buffers.
+            if slots.is_some() {
+                commands.entity(entity).remove::<FieldSlots>();
+            }
             continue;
         }
         let mut fresh = None;
