@@ -13,6 +13,19 @@ use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 
 use crate::field::app;
 
+/// A 12 m square field of 4 m chunks, 20 blades a m².
+fn small_field() -> GrassField {
+    GrassField {
+        spec: FieldSpec {
+            half_extents: Vec2::splat(6.0),
+            density: 20.0,
+            chunk_size: 4.0,
+            ..FieldSpec::default()
+        },
+        ..GrassField::default()
+    }
+}
+
 #[test]
 fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
     let mut app = app(1.0);
@@ -272,18 +285,7 @@ fn where_the_adapter_cannot_run_the_field_pass_no_chunk_is_spawned_and_queries_s
     app.insert_resource(FieldsUnsupported(
         "it has no compute shaders (WebGL2, say)".into(),
     ));
-    let field = app
-        .world_mut()
-        .spawn(GrassField {
-            spec: FieldSpec {
-                half_extents: Vec2::splat(6.0),
-                density: 20.0,
-                chunk_size: 4.0,
-                ..FieldSpec::default()
-            },
-            ..GrassField::default()
-        })
-        .id();
+    let field = app.world_mut().spawn(small_field()).id();
     app.world_mut()
         .spawn((Camera3d::default(), Transform::from_xyz(0.0, 2.0, 8.0)));
     for _ in 0..3 {
@@ -316,18 +318,7 @@ fn where_the_adapter_cannot_run_the_field_pass_no_chunk_is_spawned_and_queries_s
 #[test]
 fn a_field_made_invalid_loses_its_slots_and_the_pass_poses_nothing_for_it() {
     let mut app = app(1.0);
-    let field = app
-        .world_mut()
-        .spawn(GrassField {
-            spec: FieldSpec {
-                half_extents: Vec2::splat(6.0),
-                density: 20.0,
-                chunk_size: 4.0,
-                ..FieldSpec::default()
-            },
-            ..GrassField::default()
-        })
-        .id();
+    let field = app.world_mut().spawn(small_field()).id();
     app.update();
     app.update();
     assert!(app.world().get::<FieldSlots>(field).is_some());
