@@ -168,8 +168,8 @@ fn far_chunks_draw_a_subset_of_the_same_blades_through_the_same_joints() {
             );
             assert!(near_places.contains(&(p.0, p.1, 0)));
         }
-        // Culling never hides a blade the shader's dither would draw: the near chunk is
-        // kept while any of its roots is nearer than the cross-fade's end, the far one
+        // Culling never hides a blade the shader would draw: the near chunk is kept
+        // while any of its roots is nearer than the LOD band's end, the far one
         // from when any is past its start until all are past the field's fade.
         let centre = (min + max) * 0.5;
         let reach = chunk
@@ -183,7 +183,8 @@ fn far_chunks_draw_a_subset_of_the_same_blades_through_the_same_joints() {
         assert!(far.4.end_margin.end >= 45.0 + reach);
         for range in [&near.4, &far.4] {
             assert!(range.use_aabb);
-            assert!(!range.is_abrupt(), "the shader's dither needs a soft range");
+            // Abrupt, so Bevy adds no dither (a fragment discard): the shader thins.
+            assert!(range.is_abrupt(), "a soft range turns the dither on");
         }
     }
 }

@@ -20,7 +20,7 @@ pub const MODEL_WGSL: &str = include_str!("shaders/model.wgsl");
 pub const MODEL_IMPORT_PATH: &str = "bevy_grass_wind::model";
 
 /// The WGSL source of `bevy_grass_wind::field`: a field's blades and vertices
-/// (`make_blade`, `blade_pose`, `field_vertex`, `field_dither`), which the field pass
+/// (`make_blade`, `blade_pose`, `field_vertex`, `field_blade_scale`), which the field pass
 /// and the field's vertex shader import. It reads the field's settings
 /// ([`FieldParams`](crate::field::FieldParams)) and ground (binding 104), its slots (107)
 /// and its instances (108) from the group `MATERIAL_BIND_GROUP` names; `blade_pose` reads

@@ -15,6 +15,7 @@
 //! `GRASS_WIND_REQUIRE_RENDER=1` (which `.ci/run` sets) that is a failure.
 
 mod readback;
+mod thinning;
 
 use crate::common::oracle;
 use bevy::prelude::*;

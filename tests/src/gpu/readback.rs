@@ -28,15 +28,17 @@ pub(crate) const MAX_JOINTS: usize = 33;
 /// field in its own slot, every draw of a chunk, as the chunk meshes name them). It lays
 /// out the blade's ribbon with the field's own `field_vertex`, from the pose the field
 /// pass made, and writes each joint (the middle of its two ribbon vertices) now and in
-/// the previous frame, and the blade the shader made (three `vec4`s: root and H, up and
-/// width, k, p, shade and whether it exists).
+/// the previous frame, the blade the shader made (three `vec4`s: root and H, up and
+/// width, k, p, shade and whether it exists), and the scale the field's
+/// `field_blade_scale` gives its width at 16 distances from its root (0, z, 2z, … with z
+/// the bits of `shape.z`), at the near level then the far one (eight `vec4`s).
 const READBACK_WGSL: &str = r#"
-#import bevy_grass_wind::field::{field_vertex, make_blade, field_data}
+#import bevy_grass_wind::field::{field_vertex, field_blade_scale, make_blade, field_data}
 
 // The joints, 33 a draw, then the previous joints, 33 a draw, then the made blades, 3 a
-// draw (one buffer: a stage may bind only 8 storage buffers).
+// draw, then the scales, 8 a draw (one buffer: a stage may bind only 8 storage buffers).
 @group(0) @binding(0) var<storage, read_write> joints: array<vec4<f32>>;
-// x: the draws (chunks × draws a chunk), y: the field's segments.
+// x: the draws (chunks × draws a chunk), y: the field's segments, z: the distances' step.
 @group(0) @binding(1) var<storage, read> shape: vec4<u32>;
 
 @compute @workgroup_size(64)
@@ -54,9 +56,18 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     joints[made] = vec4<f32>(b.root, b.height);
     joints[made + 1u] = vec4<f32>(b.up, b.width);
     joints[made + 2u] = vec4<f32>(b.stiffness, b.exponent, b.shade, f32(m.exists));
+    for (var q = 0u; q < 8u; q++) {
+        var v: vec4<f32>;
+        for (var c = 0u; c < 4u; c++) {
+            let d = f32((q % 4u) * 4u + c) * bitcast<f32>(shape.z);
+            v[c] = field_blade_scale(d, q / 4u, index, m.key);
+        }
+        joints[shape.x * 69u + i * 8u + q] = v;
+    }
+    // Seen from its own root: drawn in full at the near level.
     for (var j = 0u; j <= shape.y; j++) {
-        let a = field_vertex(chunk, vec3<f32>(f32(index), f32(2u * j), 0.0), true);
-        let c = field_vertex(chunk, vec3<f32>(f32(index), f32(2u * j + 1u), 0.0), true);
+        let a = field_vertex(chunk, vec3<f32>(f32(index), f32(2u * j), 0.0), true, b.root);
+        let c = field_vertex(chunk, vec3<f32>(f32(index), f32(2u * j + 1u), 0.0), true, b.root);
         joints[i * 33u + j] = vec4<f32>(0.5 * (a.position + c.position), f32(a.exists));
         joints[(shape.x + i) * 33u + j] = vec4<f32>(0.5 * (a.previous + c.previous), f32(a.exists));
     }
@@ -73,6 +84,10 @@ pub(crate) struct Drawn {
     previous: Vec<Vec4>,
     /// Three a draw, as `READBACK_WGSL` writes them.
     made: Vec<Vec4>,
+    /// Eight a draw: the width's scale at each of `distances`, near level then far.
+    scales: Vec<Vec4>,
+    /// The distances from the root the scales were taken at.
+    pub(crate) distances: [f32; 16],
 }
 
 impl Drawn {
@@ -109,6 +124,17 @@ impl Drawn {
             exponent: m[2].y,
             shade: m[2].z,
         })
+    }
+
+    /// The scale of blade `id`'s width the shader gives at `level` (0 near, 1 far) seen
+    /// from each of [`distances`](Self::distances).
+    pub(crate) fn scales(&self, id: BladeId, level: u32) -> [f32; 16] {
+        let k = self.draw(id) * 8 + level as usize * 4;
+        let mut out = [0.0; 16];
+        for (q, v) in self.scales[k..k + 4].iter().enumerate() {
+            out[4 * q..4 * q + 4].copy_from_slice(&v.to_array());
+        }
+        out
     }
 
     /// Every draw the GPU made a blade for.
@@ -403,14 +429,21 @@ impl Gpu {
             drop(pass);
             kept.push((shared, list));
         }
+        // Distances up to past the farthest band's end.
+        let p = &ext.params;
+        let end = [p.lod_end, p.fade_end, p.shadow_end]
+            .into_iter()
+            .filter(|d| *d < f32::MAX)
+            .fold(1.0f32, f32::max);
+        let step = end * 1.1 / 15.0;
         let mut shape = Vec::new();
-        for word in [count as u32, ext.params.segments, 0, 0] {
+        for word in [count as u32, ext.params.segments, step.to_bits(), 0] {
             shape.extend(word.to_le_bytes());
         }
         let shape = self.buffer("shape", &shape, storage);
-        // The joints of every draw, then its previous joints, then its made blade.
+        // The joints of every draw, then its previous joints, its made blade, its scales.
         let joints_size = (count * MAX_JOINTS * 16) as u64;
-        let size = 2 * joints_size + (count.max(1) * 3 * 16) as u64;
+        let size = 2 * joints_size + (count.max(1) * 11 * 16) as u64;
         let output = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("joints"),
             size,
@@ -461,6 +494,8 @@ impl Gpu {
             joints: vecs[..n].to_vec(),
             previous: vecs[n..2 * n].to_vec(),
             made: vecs[2 * n..2 * n + count * 3].to_vec(),
+            scales: vecs[2 * n + count * 3..2 * n + count * 11].to_vec(),
+            distances: std::array::from_fn(|k| k as f32 * step),
         }
     }
 }

@@ -5,7 +5,7 @@
 use bevy::asset::AssetLoadFailedEvent;
 use bevy::asset::RenderAssetUsages;
 use bevy::camera::primitives::Aabb;
-use bevy::camera::visibility::{NoAutoAabb, VisibilityRange};
+use bevy::camera::visibility::NoAutoAabb;
 use bevy::ecs::system::SystemParam;
 use bevy::light::NotShadowCaster;
 use bevy::mesh::MeshTag;
@@ -22,6 +22,7 @@ use super::layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
 use super::material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
 use super::slots::NO_SLOT;
+use super::thin::Fades;
 
 /// A chunk of a field: a relationship to the field, whose [`FieldChunks`] lists its
 /// chunks (despawned with it).
@@ -38,62 +39,6 @@ impl FieldChunks {
     /// The chunk entities.
     pub fn entities(&self) -> &[Entity] {
         &self.0
-    }
-}
-
-/// The distance ranges, from a blade's root to the camera, over which a field's levels
-/// fade (the shader's `field_dither`), and the chunk ranges that cull by them.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(crate) struct Fades {
-    /// The LOD cross-fade, if the field has a valid LOD.
-    pub lod: Option<(f32, f32)>,
-    /// The field's own fade-out, if it has one.
-    pub fade: Option<(f32, f32)>,
-}
-
-impl Fades {
-    pub(crate) fn of(field: &GrassField) -> Self {
-        let lod = field
-            .checked_lod()
-            .ok()
-            .flatten()
-            .map(|lod| (lod.distance, lod.distance + lod.margin));
-        let fade = field
-            .fade_start
-            .filter(|d| d.is_finite() && *d >= 0.0)
-            .map(|start| {
-                let margin = field.fade_distance;
-                let margin = if margin.is_finite() {
-                    margin.max(0.0)
-                } else {
-                    0.0
-                };
-                (start, start + margin)
-            });
-        Self { lod, fade }
-    }
-
-    /// The culling range of a chunk at `level` (0 near, 1 far) whose blades' roots lie
-    /// within `slack` of its box's centre: it is drawn wherever any of its blades is,
-    /// so culling never hides a blade the dither would show. `None`: never culled by
-    /// distance.
-    pub(crate) fn culling(&self, level: u32, slack: f32) -> Option<VisibilityRange> {
-        let (from, to) = match (level, self.lod, self.fade) {
-            (0, Some((_, end)), _) | (0, None, Some((_, end))) => (0.0, end + slack),
-            (0, None, None) => return None,
-            (_, Some((start, _)), fade) => (
-                (start - slack).max(0.0),
-                fade.map_or(1e30, |(_, end)| end + slack),
-            ),
-            (_, None, _) => return None,
-        };
-        // Not abrupt, so Bevy turns the shader's dither on; only the outer ends cull.
-        let to = to.max(from + 1e-3);
-        Some(VisibilityRange {
-            start_margin: from..from,
-            end_margin: from..to,
-            use_aabb: true,
-        })
     }
 }
 
@@ -352,6 +297,7 @@ fn field_material(
         fade_end: fades.fade.map_or(f32::MAX, |f| f.1),
         shadow_start: shadows.map_or(f32::MAX, |s| s.0),
         shadow_end: shadows.map_or(f32::MAX, |s| s.1),
+        far_blades: fades.far_blades,
     };
     let ground = assets.buffers.add(ShaderBuffer::new(
         &ground_bytes(&params, layout),

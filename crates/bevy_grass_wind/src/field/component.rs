@@ -56,8 +56,9 @@ pub struct GrassField {
     pub roughness: f32,
     /// Whether the blades are lit (false: flat colour, for tests and stylised looks).
     pub lit: bool,
-    /// From this distance to the camera blades fade out (dithered, blade by blade, by the
-    /// distance to their root) over `fade_distance`; `None` draws every chunk in view.
+    /// From this distance to the camera blades fade out over `fade_distance`, blade by
+    /// blade by the distance to their root: each shrinks to nothing at its own distance
+    /// ([`blade_scale`](Self::blade_scale)); `None` draws every chunk in view.
     pub fade_start: Option<f32>,
     /// The distance over which far chunks fade out.
     pub fade_distance: f32,
@@ -122,10 +123,9 @@ impl Default for GrassField {
 
 impl GrassField {
     /// The field's level of detail, checked: its own values ([`FieldLod::validate`]), and
-    /// a fade that starts no sooner than the LOD band ends. Blades of the far level fade
-    /// in over the band with the pattern complementary to the near level's, and one
-    /// dither cannot also fade them out there, so a fade starting inside the band (or
-    /// before it) is refused rather than drawn with a pop and a ghost ring.
+    /// a fade that starts no sooner than the LOD band ends: a fade starting inside the
+    /// band (or before it) is refused, so the far level's blades are whole when they
+    /// take over.
     pub fn checked_lod(&self) -> Result<Option<FieldLod>, grass_wind::ModelError> {
         let Some(lod) = self.lod else {
             return Ok(None);
@@ -167,13 +167,17 @@ pub struct FieldHeightmap {
 /// camera, and, from [`distance`](Self::distance) on, with the first
 /// [`blades`](Self::blades) share of its blades (a chunk's blades are stratified, its
 /// first ones spread over it, so that is an even thinning) and
-/// [`segments`](Self::segments) segments through the same joints. Over `margin` the two cross-fade blade by blade with complementary
-/// dithers, so the blades both draw stay whole and the others fade: nothing pops.
+/// [`segments`](Self::segments) segments through the same joints. Over `margin` the far
+/// level takes over blade by blade, each blade the far level draws switching at its own
+/// distance (so exactly one level draws it), while the others shrink away one by one; the
+/// survivors widen as they go, to 1 / `blades` of their width past the band, so the field
+/// keeps its cover ([`GrassField::blade_scale`]). The vertex shader decides this for each
+/// blade; no fragment is discarded.
 #[derive(Clone, Copy, Debug, PartialEq, Reflect)]
 pub struct FieldLod {
     /// The distance from the camera to a blade's root where the far level starts.
     pub distance: f32,
-    /// The distance over which near and far cross-fade.
+    /// The distance over which the far level takes over.
     pub margin: f32,
     /// The share of a chunk's blades drawn far away, in (0, 1].
     pub blades: f32,

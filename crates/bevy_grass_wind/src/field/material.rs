@@ -82,7 +82,7 @@ pub struct FieldParams {
     pub tip_width: f32,
     /// 1 when far chunks are drawn at a lower level of detail, else 0.
     pub lod: u32,
-    /// Where the far level starts fading in (and the near one out).
+    /// Where the far level starts taking over from the near one.
     pub lod_start: f32,
     /// Where the near level is gone.
     pub lod_end: f32,
@@ -94,6 +94,8 @@ pub struct FieldParams {
     pub shadow_start: f32,
     /// Where the last blade's shadow is gone.
     pub shadow_end: f32,
+    /// The first blades of a chunk that the far level draws (0 without a LOD).
+    pub far_blades: u32,
 }
 
 impl MaterialExtension for GrassFieldMaterial {

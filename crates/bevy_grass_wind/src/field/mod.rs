@@ -40,6 +40,7 @@ mod query;
 mod render;
 mod slots;
 mod stream;
+mod thin;
 mod trample;
 mod winds;
 
@@ -53,5 +54,6 @@ pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
 pub use query::{FieldBladeRef, GrassFields};
 pub use slots::{FieldPassSettings, FieldSlots, INSTANCE_BYTES, NO_SLOT};
 pub use stream::{FieldStats, FieldStream, FieldsUnsupported, MAX_UNFADED_CHUNKS, UNFADED_RANGE};
+pub use thin::SHRINK;
 pub use trample::{FieldTrample, FieldTrampleSettings};
 pub use winds::FieldWinds;

@@ -5,10 +5,11 @@
 use bevy::platform::collections::{HashMap, HashSet};
 use bevy::prelude::*;
 
-use super::build::{Fades, spawn_chunk};
+use super::build::spawn_chunk;
 use super::component::GrassField;
 use super::layout::FieldLayout;
 use super::mesh::FieldMeshes;
+use super::thin::Fades;
 
 /// A field with no fade and more chunks than this is drawn within
 /// [`UNFADED_RANGE`] of each camera (reported once): set its `fade_start` to say how far.

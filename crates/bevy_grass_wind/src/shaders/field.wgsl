@@ -9,7 +9,7 @@
 #else
 #import bevy_pbr::forward_io::{Vertex, VertexOutput}
 #endif
-#import bevy_grass_wind::field::{field_vertex, field_dither, field_casts_shadow}
+#import bevy_grass_wind::field::{field_vertex, field_casts_shadow}
 
 @vertex
 fn vertex(vertex: Vertex) -> VertexOutput {
@@ -19,7 +19,7 @@ fn vertex(vertex: Vertex) -> VertexOutput {
 #else
     let previous = false;
 #endif
-    let v = field_vertex(mesh_functions::get_tag(vertex.instance_index), vertex.position, previous);
+    let v = field_vertex(mesh_functions::get_tag(vertex.instance_index), vertex.position, previous, view.lod_view_world_position);
     out.world_position = vec4<f32>(v.position, 1.0);
     out.position = position_world_to_clip(v.position);
     var drawn = v.exists != 0u;
@@ -58,10 +58,6 @@ fn vertex(vertex: Vertex) -> VertexOutput {
 #endif
 #ifdef VERTEX_OUTPUT_INSTANCE_INDEX
     out.instance_index = vertex.instance_index;
-#endif
-#ifdef VISIBILITY_RANGE_DITHER
-    // Blade by blade, from its root (the chunk's visibility range only culls).
-    out.visibility_range_dither = field_dither(distance(view.lod_view_world_position, v.root), v.level);
 #endif
     return out;
 }

@@ -44,6 +44,7 @@ struct FieldParams {
     fade_end: f32,
     shadow_start: f32,
     shadow_end: f32,
+    far_blades: u32,
 }
 
 // The field's settings, then its ground's heights above the centre (ground_size, 0 × 0
@@ -229,44 +230,58 @@ struct FieldVertex {
     previous: vec3<f32>,
     normal: vec3<f32>,
     color: vec4<f32>,
-    // The blade's root, which its dither is measured from.
+    // The blade's root, which its shadow's distance is measured from.
     root: vec3<f32>,
     // Where in the field's shadow range its shadow goes (0 at the start, 1 at the end).
     shadow: f32,
-    level: u32,
-    // 0 where the chunk has no such blade, or the field pass did not pose it: every
-    // vertex of it is the same point.
+    // 0 where the chunk has no such blade, the field pass did not pose it, or it is not
+    // drawn at this level and distance (field_blade_scale): every vertex of it is the same
+    // point.
     exists: u32,
 }
 
-// How far into a fade from `start` to `end` the distance `d` is, in Bevy's 16 dither
-// steps: 0 before it, 16 past it.
-fn fade_steps(d: f32, start: f32, end: f32) -> i32 {
+// The share of a band's progress over which a blade shrinks from its full width to
+// nothing (bevy_grass_wind::field::SHRINK).
+const SHRINK: f32 = 0.25;
+
+// How far `d` is into the band from `start` to `end`: 0 before it, 1 past it.
+fn band_progress(d: f32, start: f32, end: f32) -> f32 {
     if end <= start {
-        return select(0, 16, d >= start);
+        return select(0.0, 1.0, d >= start);
     }
-    return clamp(i32(round((d - start) / (end - start) * 16.0)), 0, 16);
+    return clamp((d - start) / (end - start), 0.0, 1.0);
 }
 
-// The dither level of a blade whose root is `d` from the camera, in Bevy's terms
-// (pbr_functions::visibility_range_dither): 0 drawn, 1 to 15 fading out, 16 gone, −16 to
-// −1 fading in. The near level fades out over the LOD margin while the far one fades in
-// with the complementary pattern, so a blade both draw stays whole; both fade out with
-// the field's fade.
-fn field_dither(d: f32, level: u32) -> i32 {
+// What is left of a blade whose draw is `u` at a band's progress `p` (run to 1 + SHRINK).
+fn shrink(u: f32, p: f32) -> f32 {
+    return clamp((u + SHRINK - p) / SHRINK, 0.0, 1.0);
+}
+
+// The scale of the width of blade `index` of its chunk (0: not drawn), whose key is
+// `key`, drawn at `level` by a camera `d` from its root: GrassField::blade_scale, which
+// says how. Blade by blade, from its own draw, so no fragment is discarded.
+fn field_blade_scale(d: f32, level: u32, index: u32, key: u32) -> f32 {
     let field = field_data.params;
-    let out = fade_steps(d, field.fade_start, field.fade_end);
+    let u = seed_unit(key, 10u);
+    var scale = shrink(u, band_progress(d, field.fade_start, field.fade_end) * (1.0 + SHRINK));
     if field.lod == 0u {
-        return out;
+        return select(0.0, scale, level == 0u);
     }
-    let lod = fade_steps(d, field.lod_start, field.lod_end);
-    if level == 0u {
-        return max(out, lod);
+    let p = band_progress(d, field.lod_start, field.lod_end);
+    if index < field.far_blades {
+        if (u < p) != (level == 1u) {
+            return 0.0;
+        }
+    } else if level != 0u {
+        return 0.0;
+    } else {
+        scale *= shrink(u, p * (1.0 + SHRINK));
     }
-    if lod < 16 {
-        return lod - 16;
+    if field.per_chunk == 0u {
+        return scale;
     }
-    return out;
+    let share = f32(field.far_blades) / f32(field.per_chunk);
+    return scale / (share + (1.0 - share) * (1.0 - p));
 }
 
 // Whether a blade whose root is `d` from the camera, and whose draw in the shadow range
@@ -324,9 +339,11 @@ fn ribbon_across(blade: FieldBlade, along: vec3<f32>) -> vec3<f32> {
     return normalize(across);
 }
 
-// The vertex at `place` (as the mesh names it) of the chunk in slot `slot`; its previous
-// position is laid out only where `previous` is true (the motion vector prepass).
-fn field_vertex(slot: u32, place: vec3<f32>, previous: bool) -> FieldVertex {
+// The vertex at `place` (as the mesh names it) of the chunk in slot `slot`, seen from
+// `eye` (the camera's position, which the blade's level, thinning and fade are measured
+// from); its previous position is laid out only where `previous` is true (the motion
+// vector prepass).
+fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> FieldVertex {
     let field = field_data.params;
     var out: FieldVertex;
     out.exists = 0u;
@@ -340,13 +357,17 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool) -> FieldVertex {
     if made.exists == 0u || instance.chunk != chunk + 1u {
         return out;
     }
-    out.exists = 1u;
     let blade = made.blade;
+    let scale = field_blade_scale(distance(eye, blade.root), u32(place.z), index, made.key);
+    if scale <= 0.0 {
+        return out;
+    }
+    out.exists = 1u;
     let k = u32(place.y);
     let joint = k / 2u;
     let side = f32(k % 2u) * 2.0 - 1.0;
     let s = f32(joint) / f32(field.segments);
-    let half = blade.width * 0.5 * (1.0 - s * (1.0 - field.tip_width));
+    let half = scale * blade.width * 0.5 * (1.0 - s * (1.0 - field.tip_width));
     let now = spine(blade, instance.now, instance.share.x, joint);
     let across = ribbon_across(blade, now.along);
     out.position = blade.root + now.offset + across * (side * half);
@@ -359,6 +380,5 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool) -> FieldVertex {
     out.color = mix(field.root_color, field.tip_color, s) * vec4<f32>(vec3<f32>(blade.shade), 1.0);
     out.root = blade.root;
     out.shadow = seed_unit(made.key, 9u);
-    out.level = u32(place.z);
     return out;
 }

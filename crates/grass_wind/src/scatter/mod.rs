@@ -83,6 +83,9 @@ pub mod channel {
     /// Where in a shadow's thinning range (`bevy_grass_wind`'s `FieldShadows::Near`) its
     /// shadow goes.
     pub const SHADOW: u32 = 9;
+    /// Where in a field's LOD band and fade (`bevy_grass_wind`'s `GrassField::blade_scale`)
+    /// it changes level or goes.
+    pub const LOD: u32 = 10;
 }
 
 /// What a field is filled with. Every range is drawn from evenly, per blade.

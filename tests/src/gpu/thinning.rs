@@ -1,0 +1,121 @@
+//! Thinning with distance, read back from the field's own shader: the scale
+//! `field_blade_scale` gives each blade's width, near level and far, at 16 distances
+//! through the LOD band and the fade, is the CPU's [`GrassField::blade_scale`], which is
+//! written from the rules (exactly one level draws a blade the far level has; the others
+//! shrink away one by one; the survivors widen by 1 over the share left).
+
+use bevy::prelude::*;
+use bevy_grass_wind::field::{BladeId, FieldLayout, FieldLod, GrassField};
+use bevy_grass_wind::grass_wind::scatter::FieldSpec;
+use bevy_grass_wind::prelude::*;
+
+use super::Gpu;
+
+#[test]
+fn each_blade_is_thinned_widened_and_faded_as_the_cpu_says() {
+    let Some(gpu) =
+        Gpu::for_test("gpu::thinning::each_blade_is_thinned_widened_and_faded_as_the_cpu_says")
+    else {
+        return;
+    };
+    let mut app = crate::field::windless_app(1.0, ());
+    app.world_mut().spawn(Wind::default());
+    let lod = FieldLod {
+        distance: 3.0,
+        margin: 4.0,
+        blades: 0.4,
+        segments: 2,
+    };
+    let looks = [
+        (Some(lod), Some(8.0)),
+        (Some(FieldLod { margin: 0.0, ..lod }), Some(4.0)),
+        (None, Some(5.0)),
+    ];
+    let fields: Vec<Entity> = looks
+        .into_iter()
+        .enumerate()
+        .map(|(i, (lod, fade_start))| {
+            let field = GrassField {
+                spec: FieldSpec {
+                    half_extents: Vec2::new(6.0, 4.0),
+                    density: 30.0,
+                    seed: 900 + i as u64,
+                    segments: 4,
+                    chunk_size: 4.0,
+                    ..FieldSpec::default()
+                },
+                lod,
+                fade_start,
+                fade_distance: 3.0,
+                ..GrassField::default()
+            };
+            app.world_mut()
+                .spawn((field, Transform::from_xyz(30.0 * i as f32, 0.0, 0.0)))
+                .id()
+        })
+        .collect();
+    app.update();
+    app.update();
+    for field in fields {
+        let world = app.world();
+        let spec = world.get::<GrassField>(field).expect("a field");
+        let ids: Vec<BladeId> = world
+            .get::<FieldLayout>(field)
+            .expect("built")
+            .blades()
+            .into_iter()
+            .map(|(id, _)| id)
+            .collect();
+        let drawn = gpu.field_joints(&app, field);
+        let (mut values, mut flipped, mut worst) = (0usize, 0usize, 0.0f32);
+        let (mut switched, mut shrinking, mut widened) = (0, 0, 0);
+        for &id in &ids {
+            for level in 0..2 {
+                let got = drawn.scales(id, level);
+                for (k, &d) in drawn.distances.iter().enumerate() {
+                    let want = spec.blade_scale(id, level, d);
+                    values += 1;
+                    if (got[k] > 0.0) != (want > 0.0) {
+                        // At a blade's own threshold one rounding of the band's progress
+                        // may tip it: counted, and bounded below.
+                        flipped += 1;
+                        continue;
+                    }
+                    let error = (got[k] - want).abs() / want.max(1.0);
+                    worst = worst.max(error);
+                    assert!(
+                        error <= 1e-5,
+                        "{:?} blade {id:?} level {level} at {d}: shader {}, CPU {want}",
+                        spec.lod,
+                        got[k]
+                    );
+                    if level == 1 && want > 0.0 && spec.blade_scale(id, 0, d) == 0.0 {
+                        switched += 1;
+                    }
+                    if want > 0.0 && want < 0.99 {
+                        shrinking += 1;
+                    }
+                    if want > 1.01 {
+                        widened += 1;
+                    }
+                }
+            }
+        }
+        eprintln!(
+            "thinning, lod {:?}, fade {:?}: {} blades, {values} scales, worst {worst:e}, \
+             {flipped} tipped at a threshold; {switched} drawn far, {shrinking} shrinking, \
+             {widened} widened, on {}",
+            spec.lod.map(|l| (l.distance, l.margin)),
+            spec.fade_start,
+            ids.len(),
+            gpu.adapter
+        );
+        assert!(ids.len() > 1000, "{} blades", ids.len());
+        assert!(flipped * 1000 <= values, "{flipped} of {values} tipped");
+        // The cases mean something: each field thins, and with a LOD switches and widens.
+        assert!(shrinking > 100, "{shrinking} shrinking");
+        if spec.lod.is_some() {
+            assert!(switched > 100 && widened > 100, "{switched} {widened}");
+        }
+    }
+}
