@@ -20,5 +20,6 @@ mod panel;
 mod panel_trample;
 mod plugin;
 mod presets;
+mod styles;
 mod systems;
 mod trample;

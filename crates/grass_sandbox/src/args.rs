@@ -42,6 +42,11 @@ pub struct Args {
     /// Apply this preset (RON, as in `assets/presets/`) at start.
     #[arg(long, value_name = "FILE")]
     pub preset: Option<PathBuf>,
+    /// Dress the meadow in this field style, from `assets/styles/NAME.style.ron`
+    /// (meadow, lawn, wheat, dry_savanna, wildflowers, tall_prairie), followed on disk as
+    /// it changes. The style's density sets how much ground `--blades` covers.
+    #[arg(long, value_name = "NAME", value_parser = parse_style)]
+    pub style: Option<String>,
     /// Start with the tuning panel closed.
     #[arg(long)]
     pub no_panel: bool,
@@ -49,6 +54,22 @@ pub struct Args {
     /// time, the way the camera faces: a trail for a screenshot.
     #[arg(long, value_name = "SPEED", default_value = "0", value_parser = parse_walk)]
     pub walk: f32,
+}
+
+fn parse_style(s: &str) -> Result<String, String> {
+    let plain = !s.is_empty()
+        && s.len() <= 64
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    if plain {
+        Ok(s.to_owned())
+    } else {
+        Err(format!(
+            "style = {s:?} is invalid: must be a style's name (letters, digits, _ and -), \
+             as in {}",
+            styles_dir().display()
+        ))
+    }
 }
 
 fn parse_walk(s: &str) -> Result<f32, String> {
@@ -103,6 +124,30 @@ pub fn presets_dir() -> PathBuf {
         return here;
     }
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/presets")
+}
+
+/// The styles folder: the workspace's when run from it, else `assets/styles`.
+pub fn styles_dir() -> PathBuf {
+    let here = PathBuf::from("assets/styles");
+    if here.is_dir() {
+        return here;
+    }
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/styles")
+}
+
+/// The names of the styles in the styles folder, sorted.
+pub fn style_names() -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(styles_dir())
+        .into_iter()
+        .flatten()
+        .flatten()
+        .filter_map(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            name.strip_suffix(".style.ron").map(str::to_owned)
+        })
+        .collect();
+    names.sort();
+    names
 }
 
 pub fn has_display() -> bool {

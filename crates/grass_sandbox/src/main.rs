@@ -21,18 +21,19 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use bevy::app::ScheduleRunnerPlugin;
+use bevy::asset::io::AssetSourceBuilder;
 use bevy::prelude::*;
 use bevy::window::ExitCondition;
 use bevy::winit::WinitPlugin;
 use bevy_egui::EguiPlugin;
-use bevy_grass_wind::field::GrassFieldPlugin;
+use bevy_grass_wind::field::{FieldStyle, GrassFieldPlugin};
 use bevy_grass_wind::patch::GrassPatchPlugin;
 use bevy_grass_wind::prelude::*;
 use bevy_grass_wind::presets::{ActivePreset, GrassPreset, GrassPresetPlugin};
 use bevy_grass_wind_inspector::GrassWindInspectorPlugin;
 use clap::Parser;
 
-use args::{Args, has_display, has_vulkan_driver, presets_dir};
+use args::{Args, has_display, has_vulkan_driver, presets_dir, style_names, styles_dir};
 use camera::{CameraPlugin, HEIGHT, WIDTH};
 use gusts::GustsPlugin;
 use hud::HudPlugin;
@@ -56,6 +57,13 @@ fn main() -> ExitCode {
         Ok(preset) => preset,
         Err(e) => {
             eprintln!("error: {}", e.to_string().replace('\n', " "));
+            return ExitCode::from(2);
+        }
+    };
+    let style = match args.style.as_deref().map(load_style).transpose() {
+        Ok(style) => style,
+        Err(e) => {
+            eprintln!("error: {e}");
             return ExitCode::from(2);
         }
     };
@@ -86,6 +94,11 @@ fn main() -> ExitCode {
         ..default()
     };
     let mut app = App::new();
+    // Styles follow their files on disk too, from their own folder.
+    app.register_asset_source(
+        "styles",
+        AssetSourceBuilder::platform_default(&styles_dir().display().to_string(), None),
+    );
     if offscreen {
         app.add_plugins(
             DefaultPlugins
@@ -128,7 +141,7 @@ fn main() -> ExitCode {
                 offscreen,
                 walk: args.walk,
             },
-            scene_size(&args),
+            scene_size(&args, style),
             GustsPlugin,
             HudPlugin,
         ));
@@ -174,15 +187,37 @@ fn main() -> ExitCode {
 
 /// The meadow's blade count and half side: from `--field-size` where given, else from
 /// `--blades` at the meadow's density.
-fn scene_size(args: &Args) -> ScenePlugin {
+fn scene_size(args: &Args, style: Option<(String, FieldStyle)>) -> ScenePlugin {
+    let density = style
+        .as_ref()
+        .and_then(|(_, s)| s.density)
+        .unwrap_or(scene::MEADOW_DENSITY);
     match args.field_size {
         Some(side) => ScenePlugin {
-            blades: (f64::from(scene::MEADOW_DENSITY) * f64::from(side).powi(2)).round() as u64,
+            blades: (f64::from(density) * f64::from(side).powi(2)).round() as u64,
             half: side * 0.5,
+            style,
         },
         None => ScenePlugin {
             blades: args.blades as u64,
-            half: scene::field_half_extent(args.blades),
+            half: scene::field_half_extent(args.blades, density),
+            style,
         },
     }
+}
+
+/// The style named `name` in the styles folder, read and checked, or why not (naming
+/// the styles there when there is no such file).
+fn load_style(name: &str) -> Result<(String, FieldStyle), String> {
+    let path = styles_dir().join(format!("{name}.style.ron"));
+    if !path.is_file() {
+        return Err(format!(
+            "no style {name:?} in {}: the styles are {}",
+            styles_dir().display(),
+            style_names().join(", ")
+        ));
+    }
+    FieldStyle::load_file(&path)
+        .map(|style| (name.to_owned(), style))
+        .map_err(|e| e.to_string().replace('\n', " "))
 }

@@ -3,7 +3,7 @@
 
 use bevy::light::CascadeShadowConfigBuilder;
 use bevy::prelude::*;
-use bevy_grass_wind::field::{FieldLod, GrassField};
+use bevy_grass_wind::field::{FieldLod, FieldStyle, GrassField, GrassFieldStyle};
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::patch::{BladeLook, GrassPatch, Scatter};
 use bevy_grass_wind::prelude::*;
@@ -12,6 +12,8 @@ use bevy_grass_wind::prelude::*;
 pub struct ScenePlugin {
     pub blades: u64,
     pub half: f32,
+    /// The meadow's style (`--style`): its name and its values, read at start.
+    pub style: Option<(String, FieldStyle)>,
 }
 
 impl Plugin for ScenePlugin {
@@ -20,6 +22,7 @@ impl Plugin for ScenePlugin {
             .insert_resource(Sandbox {
                 blades: self.blades,
                 half: self.half,
+                style: self.style.clone(),
             })
             .add_systems(Startup, setup_scene);
     }
@@ -31,6 +34,8 @@ pub struct Sandbox {
     pub blades: u64,
     /// Half the meadow's side.
     pub half: f32,
+    /// The meadow's style, if one was picked.
+    pub style: Option<(String, FieldStyle)>,
 }
 
 /// Blades per unit² of the meadow.
@@ -39,15 +44,16 @@ pub const MEADOW_DENSITY: f32 = 250.0;
 /// CPU-posed blades in the patch by the camera, which carry the flowers.
 pub const CPU_BLADES: usize = 600;
 
-/// Half the side of the square meadow that holds `blades` blades.
-pub fn field_half_extent(blades: usize) -> f32 {
-    (blades as f32 / MEADOW_DENSITY).sqrt().max(1.0) * 0.5
+/// Half the side of the square meadow that holds `blades` blades at `density` a unit².
+pub fn field_half_extent(blades: usize, density: f32) -> f32 {
+    (blades as f32 / density).sqrt().max(1.0) * 0.5
 }
 
 /// Spawns the scene; a system in `Startup`.
 pub fn setup_scene(
     mut commands: Commands,
     sandbox: Res<Sandbox>,
+    server: Res<AssetServer>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
 ) {
@@ -93,7 +99,7 @@ pub fn setup_scene(
 
     // The meadow, drawn and bent by the GPU.
     let half = sandbox.half;
-    commands.spawn(GrassField {
+    let mut meadow = GrassField {
         spec: FieldSpec {
             half_extents: Vec2::splat(half),
             density: if sandbox.blades == 0 {
@@ -111,17 +117,29 @@ pub fn setup_scene(
             chunk_size: 6.0,
             follow_normal: false,
         },
-        // Past 18 m, 40% of the blades through 3 of their 6 segments.
+        // From 8 m to 16 m, the far level takes over: 40% of the blades, widened to keep
+        // the cover, through 3 of their 6 segments.
         lod: Some(FieldLod {
-            distance: 18.0,
-            margin: 6.0,
+            distance: 8.0,
+            margin: 8.0,
             blades: 0.4,
             segments: 3,
         }),
         fade_start: Some(60.0),
         fade_distance: 20.0,
         ..default()
-    });
+    };
+    // Dressed in its style from the first frame, and again as the style's file changes.
+    if let Some((name, style)) = &sandbox.style {
+        style.apply(&mut meadow);
+        if sandbox.blades == 0 {
+            meadow.spec.density = 0.0;
+        }
+        let handle = server.load::<FieldStyle>(format!("styles://{name}.style.ron"));
+        commands.spawn((meadow, GrassFieldStyle(handle)));
+    } else {
+        commands.spawn(meadow);
+    }
 
     // A patch of CPU-posed blades by the camera, which carry the flowers.
     let patch = commands.spawn(GrassPatch::default()).id();

@@ -23,11 +23,12 @@ fn out_dir() -> PathBuf {
     dir
 }
 
-/// Runs the sandbox to a screenshot; `window` runs it under `xvfb-run`.
-fn screenshot(name: &str, start_time: &str, window: bool) -> (PathBuf, Output) {
+/// Runs the sandbox to a screenshot (with `extra` flags); `window` runs it under
+/// `xvfb-run`.
+fn screenshot(name: &str, start_time: &str, window: bool, extra: &[&str]) -> (PathBuf, Output) {
     let path = out_dir().join(name);
     let _ = std::fs::remove_file(&path);
-    let args = [
+    let mut args = vec![
         "--screenshot",
         path.to_str().expect("a UTF-8 path"),
         "--start-time",
@@ -37,6 +38,7 @@ fn screenshot(name: &str, start_time: &str, window: bool) -> (PathBuf, Output) {
         "--blades",
         "40000",
     ];
+    args.extend_from_slice(extra);
     let mut command = if window {
         let mut c = Command::new("xvfb-run");
         c.args(["-a", "-s", "-screen 0 1280x720x24", EXE])
@@ -160,9 +162,9 @@ fn assert_ran(output: &Output, path: &Path, what: &str) {
 /// Renders at t = 0 and t = 3.7 (`window`: under Xvfb, else offscreen) and checks both
 /// pictures and the change between them.
 fn two_times_show_grass_that_moves(what: &str, window: bool) {
-    let (pa, oa) = screenshot(&format!("{what}-0.png"), "0", window);
+    let (pa, oa) = screenshot(&format!("{what}-0.png"), "0", window, &[]);
     assert_ran(&oa, &pa, &format!("{what} at t = 0"));
-    let (pb, ob) = screenshot(&format!("{what}-3.7.png"), "3.7", window);
+    let (pb, ob) = screenshot(&format!("{what}-3.7.png"), "3.7", window, &[]);
     assert_ran(&ob, &pb, &format!("{what} at t = 3.7"));
     let (a, b) = (load(&pa), load(&pb));
     check_scene(&a, &format!("{what} at t = 0"));
@@ -192,6 +194,32 @@ fn window_screenshots_under_xvfb_show_grass_that_moves() {
     two_times_show_grass_that_moves("window", true);
 }
 
+/// Straw to gold: red over green over blue, well clear of blue.
+fn is_golden(p: [u8; 3]) -> bool {
+    let [r, g, b] = p.map(i32::from);
+    r >= g && g > b + 20
+}
+
+#[test]
+fn a_style_dresses_the_meadow() {
+    if !vulkan_driver() {
+        return not_run("style render test", NO_DRIVER);
+    }
+    let (path, output) = screenshot("style-wheat.png", "3.7", false, &["--style", "wheat"]);
+    assert_ran(&output, &path, "--style wheat");
+    let pic = load(&path);
+    let n = pic.rgb.len() as f64;
+    let golden = pic.rgb.iter().filter(|p| is_golden(**p)).count() as f64 / n;
+    let green = pic.rgb.iter().filter(|p| is_green(**p)).count() as f64 / n;
+    // The default meadow is over 15% green (`check_scene`); wheat is gold, not green.
+    assert!(
+        golden > 0.15 && green < 0.05,
+        "--style wheat: {:.1}% golden, {:.1}% green",
+        golden * 100.0,
+        green * 100.0
+    );
+}
+
 #[test]
 fn no_display_without_screenshot_says_what_to_do() {
     let output = Command::new(EXE)
@@ -218,6 +246,9 @@ fn bad_flags_exit_2_with_one_line() {
         &["--start-time", "nan"],
         // Render times are printed with a screenshot's frame time.
         &["--gpu-times"],
+        // A style is a name in the styles folder.
+        &["--style", "../presets/calm"],
+        &["--style", "no_such_style"],
     ] {
         let output = Command::new(EXE)
             .args(args)
@@ -226,5 +257,8 @@ fn bad_flags_exit_2_with_one_line() {
         assert_eq!(output.status.code(), Some(2), "{args:?}");
         let err = String::from_utf8_lossy(&output.stderr);
         assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        if args.get(1) == Some(&"no_such_style") {
+            assert!(err.contains("wheat") && err.contains("meadow"), "{err}");
+        }
     }
 }

@@ -40,6 +40,8 @@ mod query;
 mod render;
 mod slots;
 mod stream;
+#[cfg(feature = "presets")]
+mod style;
 mod thin;
 mod trample;
 mod winds;
@@ -54,6 +56,8 @@ pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
 pub use query::{FieldBladeRef, GrassFields};
 pub use slots::{FieldPassSettings, FieldSlots, INSTANCE_BYTES, NO_SLOT};
 pub use stream::{FieldStats, FieldStream, FieldsUnsupported, MAX_UNFADED_CHUNKS, UNFADED_RANGE};
+#[cfg(feature = "presets")]
+pub use style::{FieldStyle, FieldStyleError, FieldStyleLoader, GrassFieldStyle};
 pub use thin::SHRINK;
 pub use trample::{FieldTrample, FieldTrampleSettings};
 pub use winds::FieldWinds;

@@ -36,6 +36,8 @@ impl Plugin for GrassFieldPlugin {
             .init_resource::<FieldMeshes>();
         super::render::build(app);
         super::pass::build(app);
+        #[cfg(feature = "presets")]
+        super::style::build(app);
     }
 
     fn finish(&self, app: &mut App) {
@@ -86,6 +88,13 @@ impl Plugin for GrassFieldPlugin {
                     .chain()
                     .in_set(GrassFieldSystems),
             );
+        #[cfg(feature = "presets")]
+        app.add_systems(
+            schedule,
+            super::style::apply_field_styles
+                .before(build_fields)
+                .in_set(GrassFieldSystems),
+        );
     }
 }
 

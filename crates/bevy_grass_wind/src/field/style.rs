@@ -1,0 +1,334 @@
+//! Field styles (features `render` and `presets`): a field's look as an asset,
+//! [`FieldStyle`], read from RON (`assets/styles/*.style.ron`) and set on a field's entity
+//! with [`GrassFieldStyle`]. The style is applied to the entity's [`GrassField`] when it
+//! loads and again whenever it changes (hot reload with Bevy's `file_watcher`), which
+//! builds the field again. A style that fails to read or check is reported (the log, and
+//! [`FieldStyleError`] on the field) and changes nothing.
+
+use bevy::asset::{AssetLoadFailedEvent, AssetLoader, LoadContext, io::Reader};
+use bevy::prelude::*;
+use grass_wind::ModelError;
+use grass_wind::scatter::FieldSpec;
+use serde::{Deserialize, Serialize};
+
+use super::component::GrassField;
+use crate::presets::PresetError;
+
+/// The look of a field: its blades' shapes and colours. Every value is optional in the
+/// file (an absent one takes the default, [`GrassField::default`]'s).
+#[derive(Asset, TypePath, Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FieldStyle {
+    /// The style's name, as a panel shows it.
+    pub name: String,
+    /// Blades a square unit; `None` keeps the field's.
+    pub density: Option<f32>,
+    /// The range blade heights are drawn from (start, end).
+    pub height: (f32, f32),
+    /// Blade widths at the root.
+    pub width: (f32, f32),
+    /// Stiffnesses.
+    pub stiffness: (f32, f32),
+    /// Exponents of the influence curve.
+    pub exponent: (f32, f32),
+    /// Shades (a brightness factor on the colour).
+    pub shade: (f32, f32),
+    /// The colour at the root, sRGB, each channel in [0, 1].
+    pub root_color: (f32, f32, f32),
+    /// The colour at the tip, sRGB.
+    pub tip_color: (f32, f32, f32),
+    /// How much of the width is left at the tip, in [0, 1].
+    pub tip_width: f32,
+    /// The material's roughness, in [0, 1].
+    pub roughness: f32,
+}
+
+impl Default for FieldStyle {
+    fn default() -> Self {
+        Self::of(&GrassField::default())
+    }
+}
+
+impl FieldStyle {
+    /// The style a field has now.
+    pub fn of(field: &GrassField) -> Self {
+        let spec = &field.spec;
+        let range = |r: &core::ops::Range<f32>| (r.start, r.end);
+        let srgb = |c: Color| {
+            let c = c.to_srgba();
+            (c.red, c.green, c.blue)
+        };
+        Self {
+            name: String::new(),
+            density: Some(spec.density),
+            height: range(&spec.height),
+            width: range(&spec.width),
+            stiffness: range(&spec.stiffness),
+            exponent: range(&spec.exponent),
+            shade: range(&spec.shade),
+            root_color: srgb(field.root_color),
+            tip_color: srgb(field.tip_color),
+            tip_width: field.tip_width,
+            roughness: field.roughness,
+        }
+    }
+
+    /// Sets the style's values on `field`, leaving what it does not say (the rectangle,
+    /// the seed, the segments, the ground, the LOD, …); a value already equal is not
+    /// written, so an unchanged style does not rebuild the field.
+    pub fn apply(&self, field: &mut GrassField) {
+        let mut spec = field.spec.clone();
+        self.apply_spec(&mut spec);
+        if spec != field.spec {
+            field.spec = spec;
+        }
+        let srgb = |c: (f32, f32, f32)| Color::srgb(c.0, c.1, c.2);
+        if field.root_color != srgb(self.root_color) {
+            field.root_color = srgb(self.root_color);
+        }
+        if field.tip_color != srgb(self.tip_color) {
+            field.tip_color = srgb(self.tip_color);
+        }
+        if field.tip_width != self.tip_width {
+            field.tip_width = self.tip_width;
+        }
+        if field.roughness != self.roughness {
+            field.roughness = self.roughness;
+        }
+    }
+
+    fn apply_spec(&self, spec: &mut FieldSpec) {
+        if let Some(density) = self.density {
+            spec.density = density;
+        }
+        spec.height = self.height.0..self.height.1;
+        spec.width = self.width.0..self.width.1;
+        spec.stiffness = self.stiffness.0..self.stiffness.1;
+        spec.exponent = self.exponent.0..self.exponent.1;
+        spec.shade = self.shade.0..self.shade.1;
+    }
+
+    /// Checks every value: the blades' as [`FieldSpec::validate`] checks them (on the
+    /// default field's rectangle and chunks), the colours, the tip's width and the
+    /// roughness. The error names the first bad value and its limit.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        let mut spec = FieldSpec::default();
+        self.apply_spec(&mut spec);
+        spec.validate()?;
+        for (name, c) in [
+            ("root_color", self.root_color),
+            ("tip_color", self.tip_color),
+        ] {
+            for (channel, v) in ["0", "1", "2"].into_iter().zip([c.0, c.1, c.2]) {
+                if !(0.0..=1.0).contains(&v) {
+                    return Err(ModelError::new(
+                        format!("{name}.{channel}"),
+                        v,
+                        "must be in [0, 1]",
+                    ));
+                }
+            }
+        }
+        for (name, v) in [("tip_width", self.tip_width), ("roughness", self.roughness)] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(ModelError::new(name, v, "must be in [0, 1]"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Reads a style from RON text and checks it; `file` names it in errors, which give
+    /// the line and column (of the bad value's key, for a value out of range).
+    pub fn from_ron(text: &str, file: &str) -> Result<Self, PresetError> {
+        let style: FieldStyle = ron::from_str(text).map_err(|e| PresetError::Parse {
+            file: file.to_owned(),
+            line: e.span.start.line,
+            column: e.span.start.col,
+            source: e.code,
+        })?;
+        style.validate().map_err(|source| {
+            let key = source.field.split('.').next().unwrap_or_default();
+            let (line, column) = place_of(text, key);
+            PresetError::Invalid {
+                file: file.to_owned(),
+                line,
+                column,
+                source,
+            }
+        })?;
+        Ok(style)
+    }
+
+    /// Reads a style from a file's bytes; `file` names it in errors.
+    pub fn from_bytes(bytes: &[u8], file: &str) -> Result<Self, PresetError> {
+        let text = std::str::from_utf8(bytes).map_err(|e| {
+            let good = &bytes[..e.valid_up_to()];
+            let line_start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+            PresetError::NotText {
+                file: file.to_owned(),
+                line: 1 + good.iter().filter(|&&b| b == b'\n').count(),
+                column: 1 + good.len() - line_start,
+            }
+        })?;
+        Self::from_ron(text, file)
+    }
+
+    /// Reads a style file.
+    pub fn load_file(path: impl AsRef<std::path::Path>) -> Result<Self, PresetError> {
+        let path = path.as_ref();
+        let file = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|source| PresetError::Io {
+            file: file.clone(),
+            source,
+        })?;
+        Self::from_bytes(&bytes, &file)
+    }
+}
+
+/// The 1-based line and column of the first `key:` in `text` (1, 1 if there is none).
+fn place_of(text: &str, key: &str) -> (usize, usize) {
+    for (i, line) in text.lines().enumerate() {
+        let mut from = 0;
+        while let Some(at) = line[from..].find(key) {
+            let start = from + at;
+            let rest = line[start + key.len()..].trim_start();
+            let whole = !line[..start]
+                .chars()
+                .last()
+                .is_some_and(|c| c.is_alphanumeric() || c == '_');
+            if whole && rest.starts_with(':') {
+                return (i + 1, line[..start].chars().count() + 1);
+            }
+            from = start + key.len();
+        }
+    }
+    (1, 1)
+}
+
+/// Loads `.style.ron` files as [`FieldStyle`] assets.
+#[derive(Default, TypePath)]
+pub struct FieldStyleLoader;
+
+impl AssetLoader for FieldStyleLoader {
+    type Asset = FieldStyle;
+    type Settings = ();
+    type Error = PresetError;
+
+    async fn load(
+        &self,
+        reader: &mut dyn Reader,
+        _settings: &(),
+        load_context: &mut LoadContext<'_>,
+    ) -> Result<FieldStyle, PresetError> {
+        let file = load_context.path().to_string();
+        let mut bytes = Vec::new();
+        reader
+            .read_to_end(&mut bytes)
+            .await
+            .map_err(|source| PresetError::Io {
+                file: file.clone(),
+                source,
+            })?;
+        FieldStyle::from_bytes(&bytes, &file)
+    }
+
+    fn extensions(&self) -> &[&str] {
+        &["style.ron"]
+    }
+}
+
+/// The style of the [`GrassField`] on the same entity: applied to it once loaded, and
+/// again whenever the style changes.
+#[derive(Component, Clone, Debug, Default, PartialEq, Deref)]
+pub struct GrassFieldStyle(pub Handle<FieldStyle>);
+
+/// Why the field's style could not be applied (its last load error); removed when a
+/// style is applied.
+#[derive(Component, Clone, Debug, PartialEq, Eq)]
+pub struct FieldStyleError(pub String);
+
+pub(crate) fn build(app: &mut App) {
+    app.init_asset::<FieldStyle>()
+        .init_asset_loader::<FieldStyleLoader>();
+}
+
+/// Applies each field's style when it is set, loads or changes; keeps a load error on
+/// the field and leaves its settings as they were.
+pub(crate) fn apply_field_styles(
+    mut commands: Commands,
+    mut loaded: MessageReader<AssetEvent<FieldStyle>>,
+    mut failed: MessageReader<AssetLoadFailedEvent<FieldStyle>>,
+    styles: Res<Assets<FieldStyle>>,
+    mut fields: Query<(Entity, Ref<GrassFieldStyle>, &mut GrassField)>,
+) {
+    let changed: Vec<AssetId<FieldStyle>> = loaded
+        .read()
+        .filter_map(|e| match e {
+            AssetEvent::LoadedWithDependencies { id } | AssetEvent::Modified { id } => Some(*id),
+            _ => None,
+        })
+        .collect();
+    let failed: Vec<(AssetId<FieldStyle>, String)> =
+        failed.read().map(|f| (f.id, f.error.to_string())).collect();
+    for (entity, style, mut field) in &mut fields {
+        let id = style.0.id();
+        if let Some((_, error)) = failed.iter().rev().find(|(f, _)| *f == id) {
+            warn!("field style not applied, the field's look kept: {error}");
+            commands
+                .entity(entity)
+                .insert(FieldStyleError(error.clone()));
+            continue;
+        }
+        if !(style.is_changed() || changed.contains(&id)) {
+            continue;
+        }
+        if let Some(style) = styles.get(id) {
+            style.apply(&mut field);
+            commands.entity(entity).remove::<FieldStyleError>();
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_value_out_of_range_names_its_key_line_and_limit() {
+        let text = "(\n  name: \"x\",\n  height: (0.3, -2.0),\n)\n";
+        let e = FieldStyle::from_ron(text, "x.style.ron").expect_err("refused");
+        let message = e.to_string();
+        assert!(message.starts_with("x.style.ron:3:3:"), "{message}");
+        assert!(message.contains("height"), "{message}");
+        let e = FieldStyle::from_ron("(tip_color: (0.5, 1.5, 0.0))", "y").expect_err("refused");
+        assert!(e.to_string().contains("tip_color.1"), "{e}");
+        let e = FieldStyle::from_ron("(colour: (0.5, 0.5, 0.0))", "z").expect_err("refused");
+        assert!(e.to_string().starts_with("z:1:"), "{e}");
+    }
+
+    #[test]
+    fn a_style_sets_the_look_and_keeps_the_rest() {
+        let mut field = GrassField::default();
+        field.spec.seed = 42;
+        field.spec.segments = 9;
+        let style = FieldStyle {
+            density: None,
+            height: (1.0, 1.5),
+            root_color: (0.2, 0.1, 0.0),
+            roughness: 0.3,
+            ..FieldStyle::default()
+        };
+        style.validate().expect("valid");
+        style.apply(&mut field);
+        assert_eq!(field.spec.height, 1.0..1.5);
+        assert_eq!((field.spec.seed, field.spec.segments), (42, 9));
+        assert_eq!(field.spec.density, GrassField::default().spec.density);
+        assert_eq!(field.root_color, Color::srgb(0.2, 0.1, 0.0));
+        assert_eq!(field.roughness, 0.3);
+        assert_eq!(FieldStyle::of(&field).height, (1.0, 1.5));
+        // The default style is the default field's look.
+        let mut plain = GrassField::default();
+        FieldStyle::default().apply(&mut plain);
+        assert_eq!(plain.spec, GrassField::default().spec);
+    }
+}
