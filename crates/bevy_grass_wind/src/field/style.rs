@@ -161,16 +161,7 @@ impl FieldStyle {
 
     /// Reads a style from a file's bytes; `file` names it in errors.
     pub fn from_bytes(bytes: &[u8], file: &str) -> Result<Self, PresetError> {
-        let text = std::str::from_utf8(bytes).map_err(|e| {
-            let good = &bytes[..e.valid_up_to()];
-            let line_start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-            PresetError::NotText {
-                file: file.to_owned(),
-                line: 1 + good.iter().filter(|&&b| b == b'\n').count(),
-                column: 1 + good.len() - line_start,
-            }
-        })?;
-        Self::from_ron(text, file)
+        Self::from_ron(crate::presets::utf8_text(bytes, file)?, file)
     }
 
     /// Reads a style file.
@@ -220,15 +211,7 @@ impl AssetLoader for FieldStyleLoader {
         _settings: &(),
         load_context: &mut LoadContext<'_>,
     ) -> Result<FieldStyle, PresetError> {
-        let file = load_context.path().to_string();
-        let mut bytes = Vec::new();
-        reader
-            .read_to_end(&mut bytes)
-            .await
-            .map_err(|source| PresetError::Io {
-                file: file.clone(),
-                source,
-            })?;
+        let (bytes, file) = crate::presets::read_asset(reader, load_context).await?;
         FieldStyle::from_bytes(&bytes, &file)
     }
 

@@ -21,21 +21,30 @@ impl AssetLoader for GrassPresetLoader {
         _settings: &(),
         load_context: &mut LoadContext<'_>,
     ) -> Result<GrassPreset, PresetError> {
-        let file = load_context.path().to_string();
-        let mut bytes = Vec::new();
-        reader
-            .read_to_end(&mut bytes)
-            .await
-            .map_err(|source| PresetError::Io {
-                file: file.clone(),
-                source,
-            })?;
+        let (bytes, file) = read_asset(reader, load_context).await?;
         GrassPreset::from_bytes(&bytes, &file)
     }
 
     fn extensions(&self) -> &[&str] {
         &["ron"]
     }
+}
+
+/// An asset file's bytes and its path, for errors.
+pub(crate) async fn read_asset(
+    reader: &mut dyn Reader,
+    load_context: &LoadContext<'_>,
+) -> Result<(Vec<u8>, String), PresetError> {
+    let file = load_context.path().to_string();
+    let mut bytes = Vec::new();
+    reader
+        .read_to_end(&mut bytes)
+        .await
+        .map_err(|source| PresetError::Io {
+            file: file.clone(),
+            source,
+        })?;
+    Ok((bytes, file))
 }
 
 /// The preset a game wants applied: set it to a handle (`asset_server.load(...)`), and

@@ -25,6 +25,7 @@ use crate::wind::Wind;
 mod asset;
 mod error;
 
+pub(crate) use asset::read_asset;
 pub use asset::{ActivePreset, GrassPresetLoader, GrassPresetPlugin};
 pub use error::PresetError;
 
@@ -131,6 +132,19 @@ fn winds<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<WindModel>, D::Error> {
 /// The longest preset name [`GrassPreset::save`] takes.
 pub const MAX_PRESET_NAME: usize = 100;
 
+/// A file's bytes as UTF-8 text, or the place of the first bad byte.
+pub(crate) fn utf8_text<'a>(bytes: &'a [u8], file: &str) -> Result<&'a str, PresetError> {
+    std::str::from_utf8(bytes).map_err(|e| {
+        let good = &bytes[..e.valid_up_to()];
+        let line_start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        PresetError::NotText {
+            file: file.to_owned(),
+            line: 1 + good.iter().filter(|&&b| b == b'\n').count(),
+            column: 1 + good.len() - line_start,
+        }
+    })
+}
+
 impl GrassPreset {
     /// The seed's settings: the model's wind, blades left as they are.
     pub fn breeze() -> Self {
@@ -164,16 +178,7 @@ impl GrassPreset {
     /// Reads a preset from a file's bytes; `file` names it in errors. Bytes that are not
     /// UTF-8 are an error at the first bad one.
     pub fn from_bytes(bytes: &[u8], file: &str) -> Result<Self, PresetError> {
-        let text = std::str::from_utf8(bytes).map_err(|e| {
-            let good = &bytes[..e.valid_up_to()];
-            let line_start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-            PresetError::NotText {
-                file: file.to_owned(),
-                line: 1 + good.iter().filter(|&&b| b == b'\n').count(),
-                column: 1 + good.len() - line_start,
-            }
-        })?;
-        Self::from_ron(text, file)
+        Self::from_ron(utf8_text(bytes, file)?, file)
     }
 
     /// Reads a preset file.
