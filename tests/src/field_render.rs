@@ -38,6 +38,7 @@ fn one_blade(seed: u64, curve: FieldCurve) -> GrassField {
             exponent: 2.0..2.0,
             shade: 1.0..1.0,
             follow_normal: false,
+            patches: None,
         },
         curve,
         root_color: Color::WHITE,

@@ -23,7 +23,7 @@ use bevy_grass_wind::field::{
     BladeId, FieldBladeAnchor, FieldCurve, FieldLayout, GrassField, HeightFn,
 };
 use bevy_grass_wind::grass_wind::gpu::FieldBlade;
-use bevy_grass_wind::grass_wind::scatter::FieldSpec;
+use bevy_grass_wind::grass_wind::scatter::{FieldPatches, FieldSpec};
 use bevy_grass_wind::prelude::*;
 
 pub(crate) use readback::{FrameBytes, Gpu, same_blade};
@@ -119,6 +119,13 @@ fn fields() -> Vec<(GrassField, Vec3)> {
                     exponent: 0.5..4.0,
                     chunk_size: 10.0,
                     follow_normal: true,
+                    // Taller, darker and bare patches on every other field.
+                    patches: (i % 2 == 0).then_some(FieldPatches {
+                        size: 3.0,
+                        height: 0.3,
+                        shade: 0.25,
+                        bare: 0.2,
+                    }),
                     ..FieldSpec::default()
                 },
                 curve: curves[i % 3],

@@ -298,6 +298,10 @@ fn field_material(
         shadow_start: shadows.map_or(f32::MAX, |s| s.0),
         shadow_end: shadows.map_or(f32::MAX, |s| s.1),
         far_blades: fades.far_blades,
+        patch_size: spec.patches.map_or(0.0, |p| p.size),
+        patch_height: spec.patches.map_or(0.0, |p| p.height),
+        patch_shade: spec.patches.map_or(0.0, |p| p.shade),
+        patch_bare: spec.patches.map_or(0.0, |p| p.bare),
     };
     let ground = assets.buffers.add(ShaderBuffer::new(
         &ground_bytes(&params, layout),

@@ -96,6 +96,14 @@ pub struct FieldParams {
     pub shadow_end: f32,
     /// The first blades of a chunk that the far level draws (0 without a LOD).
     pub far_blades: u32,
+    /// `FieldSpec::patches`' size (0: no patches), height, shade and bare share.
+    pub patch_size: f32,
+    /// How much heights vary between patches.
+    pub patch_height: f32,
+    /// How much shades vary between patches.
+    pub patch_shade: f32,
+    /// The share of the ground left bare.
+    pub patch_bare: f32,
 }
 
 impl MaterialExtension for GrassFieldMaterial {

@@ -100,7 +100,7 @@ fn cells_near(layout: &FieldLayout, eyes: &[Vec2], range: Option<f32>) -> HashSe
         }
         return cells;
     };
-    let reach = range + spec.height.end + spec.chunk_size;
+    let reach = range + spec.tallest() + spec.chunk_size;
     let centre = Vec2::new(layout.centre.x, layout.centre.z);
     for &eye in eyes {
         let at = eye - centre + spec.half_extents;

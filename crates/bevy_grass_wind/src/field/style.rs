@@ -8,7 +8,7 @@
 use bevy::asset::{AssetLoadFailedEvent, AssetLoader, LoadContext, io::Reader};
 use bevy::prelude::*;
 use grass_wind::ModelError;
-use grass_wind::scatter::FieldSpec;
+use grass_wind::scatter::{FieldPatches, FieldSpec};
 use serde::{Deserialize, Serialize};
 
 use super::component::GrassField;
@@ -41,6 +41,8 @@ pub struct FieldStyle {
     pub tip_width: f32,
     /// The material's roughness, in [0, 1].
     pub roughness: f32,
+    /// Patches of taller, darker or bare grass across the field; `None` for none.
+    pub patches: Option<FieldPatches>,
 }
 
 impl Default for FieldStyle {
@@ -70,6 +72,7 @@ impl FieldStyle {
             tip_color: srgb(field.tip_color),
             tip_width: field.tip_width,
             roughness: field.roughness,
+            patches: spec.patches,
         }
     }
 
@@ -106,6 +109,7 @@ impl FieldStyle {
         spec.stiffness = self.stiffness.0..self.stiffness.1;
         spec.exponent = self.exponent.0..self.exponent.1;
         spec.shade = self.shade.0..self.shade.1;
+        spec.patches = self.patches;
     }
 
     /// Checks every value: the blades' as [`FieldSpec::validate`] checks them (on the

@@ -45,6 +45,11 @@ struct FieldParams {
     shadow_start: f32,
     shadow_end: f32,
     far_blades: u32,
+    // FieldPatches (size 0: none).
+    patch_size: f32,
+    patch_height: f32,
+    patch_shade: f32,
+    patch_bare: f32,
 }
 
 // The field's settings, then its ground's heights above the centre (ground_size, 0 × 0
@@ -137,6 +142,27 @@ struct MadeBlade {
     key: u32,
 }
 
+// grass_wind::scatter::noise: value noise keyed `key` at `q` (in lattice units).
+fn patch_lattice(key: u32, x: i32, z: i32) -> f32 {
+    let bits = seed_hash(key ^ seed_hash(bitcast<u32>(x) ^ seed_hash(bitcast<u32>(z))));
+    return f32(bits >> 8u) * (1.0 / 16777216.0);
+}
+
+fn patch_noise(key: u32, q: vec2<f32>) -> f32 {
+    let f = floor(q);
+    let t = q - f;
+    let s = t * t * (vec2<f32>(3.0) - 2.0 * t);
+    let x = i32(f.x);
+    let z = i32(f.y);
+    let a = patch_lattice(key, x, z);
+    let b = patch_lattice(key, x + 1, z);
+    let c = patch_lattice(key, x, z + 1);
+    let d = patch_lattice(key, x + 1, z + 1);
+    let near = a + (b - a) * s.x;
+    let far = c + (d - c) * s.x;
+    return near + (far - near) * s.y;
+}
+
 fn pick(r: vec2<f32>, key: u32, channel: u32) -> f32 {
     return r.x + (r.y - r.x) * seed_unit(key, channel);
 }
@@ -158,11 +184,22 @@ fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
     if p.x > field.half_extents.x || p.y > field.half_extents.y || index >= field.per_chunk {
         return made;
     }
+    // The density's scale (the density map's, times the patches'): FieldSpec::blade_from.
+    var keep = 1.0;
     if field.density_size.x > 0u {
-        let offset = field.ground_size.x * field.ground_size.y;
-        if seed_unit(key, 2u) >= grid_at(offset, field.density_size, p) {
-            return made;
-        }
+        keep = grid_at(field.ground_size.x * field.ground_size.y, field.density_size, p);
+    }
+    var tall = 1.0;
+    var dark = 1.0;
+    if field.patch_size > 0.0 {
+        let q = p / field.patch_size;
+        let k = field.field_key;
+        tall = 1.0 + field.patch_height * (2.0 * patch_noise(seed_hash(k ^ 0x1b873593u), q) - 1.0);
+        dark = 1.0 + field.patch_shade * (2.0 * patch_noise(seed_hash(k ^ 0x2f1bc7a1u), q) - 1.0);
+        keep *= clamp((patch_noise(seed_hash(k ^ 0x6a09e667u), q) - field.patch_bare) / 0.1, 0.0, 1.0);
+    }
+    if (field.density_size.x > 0u || field.patch_size > 0.0) && seed_unit(key, 2u) >= keep {
+        return made;
     }
     var y = 0.0;
     var up = vec3<f32>(0.0, 1.0, 0.0);
@@ -183,11 +220,11 @@ fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
         field.centre + vec3<f32>(p.x, y, p.y),
         up,
         arc_from_y(vec3<f32>(cos(yaw), 0.0, -sin(yaw)), up),
-        pick(field.height, key, 4u),
+        pick(field.height, key, 4u) * tall,
         pick(field.width, key, 5u),
         pick(field.stiffness, key, 6u),
         pick(field.exponent, key, 7u),
-        pick(field.shade, key, 8u),
+        pick(field.shade, key, 8u) * dark,
     );
     made.exists = 1u;
     return made;

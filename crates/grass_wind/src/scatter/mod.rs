@@ -30,6 +30,7 @@
 
 mod grid;
 mod nearest;
+mod patches;
 pub mod seed;
 
 use core::ops::Range;
@@ -37,6 +38,7 @@ use core::ops::Range;
 use glam::{Vec2, Vec3};
 
 pub use grid::{Grid, Ground};
+pub use patches::{BARE_EDGE, FieldPatches, PatchAt, noise};
 
 use crate::check::{
     check_exponent, check_height, check_segments, check_stiffness, positive_finite,
@@ -115,6 +117,8 @@ pub struct FieldSpec {
     pub chunk_size: f32,
     /// Whether blades stand along the ground's normal (else straight up).
     pub follow_normal: bool,
+    /// Patches of taller, darker or bare grass across the field; `None` for none.
+    pub patches: Option<FieldPatches>,
 }
 
 impl Default for FieldSpec {
@@ -131,6 +135,7 @@ impl Default for FieldSpec {
             shade: 0.8..1.2,
             chunk_size: 8.0,
             follow_normal: true,
+            patches: None,
         }
     }
 }
@@ -189,6 +194,9 @@ impl FieldSpec {
             ));
         }
         check_segments(self.segments)?;
+        if let Some(patches) = &self.patches {
+            patches.validate()?;
+        }
         let range = |field: &str, r: &Range<f32>, check: &dyn Fn(f32) -> bool, limit: &str| {
             for (end, v) in [("start", r.start), ("end", r.end)] {
                 if !check(v) {
@@ -339,21 +347,28 @@ impl FieldSpec {
             return None;
         }
         // The draw is < 1, so a scale of 1 or more keeps every blade; NaN keeps none.
-        let scale = density(p);
+        let mut scale = density(p);
+        let patch = self
+            .patches
+            .map(|patches| patches.at(seed::field_key(self.seed), p));
+        if let Some(patch) = patch {
+            scale *= patch.keep;
+        }
         if scale.is_nan() || unit(channel::KEEP) >= scale {
             return None;
         }
         let pick = |r: &Range<f32>, c: u32| r.start + (r.end - r.start) * unit(c);
         let (y, normal) = ground.at(p, self.normal_step());
+        let (tall, dark) = patch.map_or((1.0, 1.0), |p| (p.height, p.shade));
         Some(FieldBlade {
             root: centre + Vec3::new(p.x, y, p.y),
             up: if self.follow_normal { normal } else { Vec3::Y },
             yaw: unit(channel::YAW) * core::f32::consts::TAU,
-            height: pick(&self.height, channel::HEIGHT),
+            height: pick(&self.height, channel::HEIGHT) * tall,
             width: pick(&self.width, channel::WIDTH),
             stiffness: pick(&self.stiffness, channel::STIFFNESS),
             exponent: pick(&self.exponent, channel::EXPONENT),
-            shade: pick(&self.shade, channel::SHADE),
+            shade: pick(&self.shade, channel::SHADE) * dark,
         })
     }
 
@@ -456,12 +471,17 @@ impl FieldSpec {
         (lo, hi.max(lo))
     }
 
+    /// The tallest a blade may be: the height range's end, times the patches' most.
+    pub fn tallest(&self) -> f32 {
+        self.height.end * self.patches.map_or(1.0, |p| 1.0 + p.height)
+    }
+
     /// A box that holds every joint of every blade the chunk at `cell` may have, bent by
     /// any wind, where its ground lies between `ground.0` and `ground.1` above the
     /// centre: made without its blades.
     pub fn chunk_box(&self, cell: (u32, u32), centre: Vec3, ground: (f32, f32)) -> (Vec3, Vec3) {
         let (lo, hi) = self.chunk_rect(cell);
-        let tall = self.height.end;
+        let tall = self.tallest();
         (
             centre + Vec3::new(lo.x, ground.0, lo.y) - Vec3::splat(tall),
             centre + Vec3::new(hi.x, ground.1, hi.y) + Vec3::splat(tall),
