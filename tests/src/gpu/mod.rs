@@ -14,6 +14,7 @@
 //! lavapipe). Without one the test says it did not run; with
 //! `GRASS_WIND_REQUIRE_RENDER=1` (which `.ci/run` sets) that is a failure.
 
+mod colors;
 mod readback;
 mod thinning;
 

@@ -17,7 +17,7 @@ use std::sync::Arc;
 
 use grass_wind::scatter::{Grid, seed};
 
-use super::component::{FieldShadows, GrassField};
+use super::component::{FieldDryness, FieldShadows, GrassField};
 use super::layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
 use super::material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
@@ -194,6 +194,7 @@ pub(crate) fn build_fields(
         }
         let lod = field.checked_lod();
         let shadows = field.shadows.range();
+        let dryness = field.dryness.validate();
         if let Err(e) = &lod {
             state.report(
                 entity,
@@ -203,6 +204,11 @@ pub(crate) fn build_fields(
             state.report(
                 entity,
                 format!("GrassField on {entity}: {e}; every blade casts a shadow"),
+            );
+        } else if let Err(e) = &dryness {
+            state.report(
+                entity,
+                format!("GrassField on {entity}: {e}; drawn with no dry grass"),
             );
         } else {
             state.reported.remove(&entity);
@@ -265,6 +271,16 @@ fn field_material(
     assets: &mut FieldAssets,
 ) -> Handle<FieldMaterial> {
     let fades = Fades::of(field);
+    // Refused dryness (reported by the build) draws no dry grass.
+    let dry = if field.dryness.validate().is_ok() {
+        field.dryness
+    } else {
+        FieldDryness {
+            tips: 0.0,
+            dead: 0.0,
+            ..field.dryness
+        }
+    };
     let spec = &field.spec;
     let size = |g: &Option<Arc<Grid>>| g.as_deref().map_or(UVec2::ZERO, |g| g.size().into());
     let range = |r: &core::ops::Range<f32>| Vec2::new(r.start, r.end);
@@ -298,6 +314,9 @@ fn field_material(
         shadow_start: shadows.map_or(f32::MAX, |s| s.0),
         shadow_end: shadows.map_or(f32::MAX, |s| s.1),
         far_blades: fades.far_blades,
+        dry_color: field.dryness.color.to_linear().to_vec4(),
+        dry_tips: dry.tips,
+        dead: dry.dead,
         patch_size: spec.patches.map_or(0.0, |p| p.size),
         patch_height: spec.patches.map_or(0.0, |p| p.height),
         patch_shade: spec.patches.map_or(0.0, |p| p.shade),

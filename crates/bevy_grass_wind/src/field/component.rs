@@ -64,6 +64,45 @@ pub struct GrassField {
     pub fade_distance: f32,
     /// Which blades cast shadows (default all of them).
     pub shadows: FieldShadows,
+    /// Dry tips and dead blades (default none).
+    pub dryness: FieldDryness,
+}
+
+/// Dry grass in a field: the tips of living blades gone to a dry colour, and a share of
+/// dead blades, dry from root to tip. Whether a blade is dead is its own draw from the
+/// seed ([`channel::DRY`](grass_wind::scatter::channel::DRY)); the colour at each point
+/// is [`GrassField::blade_color`]'s. Off (both shares 0, the default) it costs nothing.
+#[derive(Clone, Copy, Debug, PartialEq, Reflect)]
+pub struct FieldDryness {
+    /// The colour of dry grass (a dead blade's at its tip; 0.7 of it at its root).
+    pub color: Color,
+    /// The share of each living blade's length, from its tip, that goes over to the
+    /// dry colour, in [0, 1].
+    pub tips: f32,
+    /// The share of blades that are dead, in [0, 1].
+    pub dead: f32,
+}
+
+impl Default for FieldDryness {
+    fn default() -> Self {
+        Self {
+            color: Color::srgb(0.72, 0.63, 0.38),
+            tips: 0.0,
+            dead: 0.0,
+        }
+    }
+}
+
+impl FieldDryness {
+    /// Checks both shares; the error names the bad one and its limit.
+    pub fn validate(&self) -> Result<(), grass_wind::ModelError> {
+        for (name, v) in [("dryness.tips", self.tips), ("dryness.dead", self.dead)] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(grass_wind::ModelError::new(name, v, "must be in [0, 1]"));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Which of a field's blades cast shadows. The shadow views measure a blade's distance
@@ -117,6 +156,7 @@ impl Default for GrassField {
             fade_start: None,
             fade_distance: 10.0,
             shadows: FieldShadows::Full,
+            dryness: FieldDryness::default(),
         }
     }
 }

@@ -104,6 +104,12 @@ pub struct FieldParams {
     pub patch_shade: f32,
     /// The share of the ground left bare.
     pub patch_bare: f32,
+    /// The dry colour (`FieldDryness::color`, linear).
+    pub dry_color: Vec4,
+    /// The share of a living blade's length gone dry, from the tip.
+    pub dry_tips: f32,
+    /// The share of blades that are dead.
+    pub dead: f32,
 }
 
 impl MaterialExtension for GrassFieldMaterial {

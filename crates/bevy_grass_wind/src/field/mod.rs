@@ -32,6 +32,7 @@ mod anchor;
 mod build;
 mod component;
 mod layout;
+mod look;
 mod material;
 mod mesh;
 mod pass;
@@ -48,7 +49,9 @@ mod winds;
 
 pub use anchor::FieldBladeAnchor;
 pub use build::{FieldChunkBlades, FieldChunkCell, FieldChunkOf, FieldChunks, FieldLevel};
-pub use component::{FieldCurve, FieldHeightmap, FieldLod, FieldShadows, GrassField, HeightFn};
+pub use component::{
+    FieldCurve, FieldDryness, FieldHeightmap, FieldLod, FieldShadows, GrassField, HeightFn,
+};
 pub use grass_wind::scatter::BladeId;
 pub use layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
 pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};

@@ -11,7 +11,7 @@ use grass_wind::ModelError;
 use grass_wind::scatter::{FieldPatches, FieldSpec};
 use serde::{Deserialize, Serialize};
 
-use super::component::GrassField;
+use super::component::{FieldDryness, GrassField};
 use crate::presets::PresetError;
 
 /// The look of a field: its blades' shapes and colours. Every value is optional in the
@@ -43,6 +43,12 @@ pub struct FieldStyle {
     pub roughness: f32,
     /// Patches of taller, darker or bare grass across the field; `None` for none.
     pub patches: Option<FieldPatches>,
+    /// The colour of dry grass, sRGB ([`FieldDryness`]).
+    pub dry_color: (f32, f32, f32),
+    /// The share of each living blade's length, from its tip, gone dry, in [0, 1].
+    pub dry_tips: f32,
+    /// The share of dead blades, in [0, 1].
+    pub dead: f32,
 }
 
 impl Default for FieldStyle {
@@ -73,6 +79,9 @@ impl FieldStyle {
             tip_width: field.tip_width,
             roughness: field.roughness,
             patches: spec.patches,
+            dry_color: srgb(field.dryness.color),
+            dry_tips: field.dryness.tips,
+            dead: field.dryness.dead,
         }
     }
 
@@ -97,6 +106,14 @@ impl FieldStyle {
         }
         if field.roughness != self.roughness {
             field.roughness = self.roughness;
+        }
+        let dryness = FieldDryness {
+            color: srgb(self.dry_color),
+            tips: self.dry_tips,
+            dead: self.dead,
+        };
+        if field.dryness != dryness {
+            field.dryness = dryness;
         }
     }
 
@@ -133,7 +150,12 @@ impl FieldStyle {
                 }
             }
         }
-        for (name, v) in [("tip_width", self.tip_width), ("roughness", self.roughness)] {
+        for (name, v) in [
+            ("tip_width", self.tip_width),
+            ("roughness", self.roughness),
+            ("dry_tips", self.dry_tips),
+            ("dead", self.dead),
+        ] {
             if !(0.0..=1.0).contains(&v) {
                 return Err(ModelError::new(name, v, "must be in [0, 1]"));
             }

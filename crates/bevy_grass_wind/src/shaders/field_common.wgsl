@@ -50,6 +50,11 @@ struct FieldParams {
     patch_height: f32,
     patch_shade: f32,
     patch_bare: f32,
+    // FieldDryness: the dry colour (linear), the share of a living blade's length gone
+    // dry from the tip, the share of dead blades.
+    dry_color: vec4<f32>,
+    dry_tips: f32,
+    dead: f32,
 }
 
 // The field's settings, then its ground's heights above the centre (ground_size, 0 × 0
@@ -367,6 +372,20 @@ fn spine(blade: FieldBlade, bend: vec4<f32>, share: f32, joint: u32) -> Spine {
     return out;
 }
 
+// The colour at `s` of its length (0 root, 1 tip) of the blade keyed `key`, before its
+// shade: GrassField::blade_color.
+fn field_color(key: u32, s: f32) -> vec4<f32> {
+    let field = field_data.params;
+    let green = mix(field.root_color, field.tip_color, s);
+    if field.dead > 0.0 && seed_unit(key, 11u) < field.dead {
+        return mix(field.dry_color * vec4<f32>(0.7, 0.7, 0.7, 1.0), field.dry_color, s);
+    }
+    if field.dry_tips > 0.0 && s > 1.0 - field.dry_tips {
+        return mix(green, field.dry_color, (s - (1.0 - field.dry_tips)) / field.dry_tips);
+    }
+    return green;
+}
+
 // The unit direction across a ribbon whose spine runs along `along`.
 fn ribbon_across(blade: FieldBlade, along: vec3<f32>) -> vec3<f32> {
     var across = blade.x_axis - along * dot(blade.x_axis, along);
@@ -414,7 +433,7 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
         out.previous = blade.root + then.offset + ribbon_across(blade, then.along) * (side * half);
     }
     out.normal = cross(across, now.along);
-    out.color = mix(field.root_color, field.tip_color, s) * vec4<f32>(vec3<f32>(blade.shade), 1.0);
+    out.color = field_color(made.key, s) * vec4<f32>(vec3<f32>(blade.shade), 1.0);
     out.root = blade.root;
     out.shadow = seed_unit(made.key, 9u);
     return out;

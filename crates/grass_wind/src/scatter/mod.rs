@@ -88,6 +88,8 @@ pub mod channel {
     /// Where in a field's LOD band and fade (`bevy_grass_wind`'s `GrassField::blade_scale`)
     /// it changes level or goes.
     pub const LOD: u32 = 10;
+    /// Whether it is dead (`bevy_grass_wind`'s `FieldDryness::dead`).
+    pub const DRY: u32 = 11;
 }
 
 /// What a field is filled with. Every range is drawn from evenly, per blade.
