@@ -4,8 +4,6 @@
 
 use bevy::prelude::*;
 use bevy_grass_wind::field::{FieldDryness, FieldLayout, GrassField};
-use bevy_grass_wind::grass_wind::scatter::FieldSpec;
-use bevy_grass_wind::prelude::*;
 
 use super::Gpu;
 
@@ -16,8 +14,6 @@ fn dry_tips_and_dead_blades_are_coloured_as_the_cpu_says() {
     else {
         return;
     };
-    let mut app = crate::field::windless_app(1.0, ());
-    app.world_mut().spawn(Wind::default());
     let dryness = [
         FieldDryness::default(),
         FieldDryness {
@@ -32,29 +28,16 @@ fn dry_tips_and_dead_blades_are_coloured_as_the_cpu_says() {
             ..FieldDryness::default()
         },
     ];
-    let fields: Vec<Entity> = dryness
-        .into_iter()
-        .enumerate()
-        .map(|(i, dryness)| {
-            let field = GrassField {
-                spec: FieldSpec {
-                    half_extents: Vec2::new(5.0, 4.0),
-                    density: 25.0,
-                    seed: 40 + i as u64,
-                    segments: 5,
-                    chunk_size: 4.0,
-                    ..FieldSpec::default()
-                },
+    let (app, fields) = super::row_app(
+        dryness
+            .into_iter()
+            .enumerate()
+            .map(|(i, dryness)| GrassField {
                 dryness,
-                ..GrassField::default()
-            };
-            app.world_mut()
-                .spawn((field, Transform::from_xyz(20.0 * i as f32, 0.0, 0.0)))
-                .id()
-        })
-        .collect();
-    app.update();
-    app.update();
+                ..super::small_field(40 + i as u64, 5)
+            })
+            .collect(),
+    );
     for field in fields {
         let world = app.world();
         let spec = world.get::<GrassField>(field).expect("a field").clone();

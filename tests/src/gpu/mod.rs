@@ -139,6 +139,40 @@ fn fields() -> Vec<(GrassField, Vec3)> {
         .collect()
 }
 
+/// A small flat field (12 × 8 units, 30 blades a unit², chunks of 4) of `segments` and
+/// seed `seed`, for the tests of what the shader draws of each blade.
+pub(crate) fn small_field(seed: u64, segments: u32) -> GrassField {
+    GrassField {
+        spec: FieldSpec {
+            half_extents: Vec2::new(6.0, 4.0),
+            density: 30.0,
+            seed,
+            segments,
+            chunk_size: 4.0,
+            ..FieldSpec::default()
+        },
+        ..GrassField::default()
+    }
+}
+
+/// `fields` under the default wind, 30 units apart along X, built at t = 1.
+pub(crate) fn row_app(fields: Vec<GrassField>) -> (App, Vec<Entity>) {
+    let mut app = crate::field::windless_app(1.0, ());
+    app.world_mut().spawn(Wind::default());
+    let fields = fields
+        .into_iter()
+        .enumerate()
+        .map(|(i, field)| {
+            app.world_mut()
+                .spawn((field, Transform::from_xyz(30.0 * i as f32, 0.0, 0.0)))
+                .id()
+        })
+        .collect();
+    app.update();
+    app.update();
+    (app, fields)
+}
+
 /// The test's fields under its winds, built at `t`, with no CPU blade but the anchors.
 fn field_app(t: f64) -> (App, Vec<Entity>) {
     let mut app = crate::field::windless_app(t, ());

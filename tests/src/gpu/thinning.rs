@@ -6,8 +6,6 @@
 
 use bevy::prelude::*;
 use bevy_grass_wind::field::{BladeId, FieldLayout, FieldLod, GrassField};
-use bevy_grass_wind::grass_wind::scatter::FieldSpec;
-use bevy_grass_wind::prelude::*;
 
 use super::Gpu;
 
@@ -18,8 +16,6 @@ fn each_blade_is_thinned_widened_and_faded_as_the_cpu_says() {
     else {
         return;
     };
-    let mut app = crate::field::windless_app(1.0, ());
-    app.world_mut().spawn(Wind::default());
     let lod = FieldLod {
         distance: 3.0,
         margin: 4.0,
@@ -31,31 +27,18 @@ fn each_blade_is_thinned_widened_and_faded_as_the_cpu_says() {
         (Some(FieldLod { margin: 0.0, ..lod }), Some(4.0)),
         (None, Some(5.0)),
     ];
-    let fields: Vec<Entity> = looks
-        .into_iter()
-        .enumerate()
-        .map(|(i, (lod, fade_start))| {
-            let field = GrassField {
-                spec: FieldSpec {
-                    half_extents: Vec2::new(6.0, 4.0),
-                    density: 30.0,
-                    seed: 900 + i as u64,
-                    segments: 4,
-                    chunk_size: 4.0,
-                    ..FieldSpec::default()
-                },
+    let (app, fields) = super::row_app(
+        looks
+            .into_iter()
+            .enumerate()
+            .map(|(i, (lod, fade_start))| GrassField {
                 lod,
                 fade_start,
                 fade_distance: 3.0,
-                ..GrassField::default()
-            };
-            app.world_mut()
-                .spawn((field, Transform::from_xyz(30.0 * i as f32, 0.0, 0.0)))
-                .id()
-        })
-        .collect();
-    app.update();
-    app.update();
+                ..super::small_field(900 + i as u64, 4)
+            })
+            .collect(),
+    );
     for field in fields {
         let world = app.world();
         let spec = world.get::<GrassField>(field).expect("a field");

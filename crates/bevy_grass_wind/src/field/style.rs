@@ -192,12 +192,7 @@ impl FieldStyle {
 
     /// Reads a style file.
     pub fn load_file(path: impl AsRef<std::path::Path>) -> Result<Self, PresetError> {
-        let path = path.as_ref();
-        let file = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| PresetError::Io {
-            file: file.clone(),
-            source,
-        })?;
+        let (bytes, file) = crate::presets::read_file(path.as_ref())?;
         Self::from_bytes(&bytes, &file)
     }
 }

@@ -132,6 +132,15 @@ fn winds<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<WindModel>, D::Error> {
 /// The longest preset name [`GrassPreset::save`] takes.
 pub const MAX_PRESET_NAME: usize = 100;
 
+/// A file's bytes and its name for errors.
+pub(crate) fn read_file(path: &Path) -> Result<(Vec<u8>, String), PresetError> {
+    let file = path.display().to_string();
+    match std::fs::read(path) {
+        Ok(bytes) => Ok((bytes, file)),
+        Err(source) => Err(PresetError::Io { file, source }),
+    }
+}
+
 /// A file's bytes as UTF-8 text, or the place of the first bad byte.
 pub(crate) fn utf8_text<'a>(bytes: &'a [u8], file: &str) -> Result<&'a str, PresetError> {
     std::str::from_utf8(bytes).map_err(|e| {
@@ -183,12 +192,7 @@ impl GrassPreset {
 
     /// Reads a preset file.
     pub fn load_file(path: impl AsRef<Path>) -> Result<Self, PresetError> {
-        let path = path.as_ref();
-        let file = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| PresetError::Io {
-            file: file.clone(),
-            source,
-        })?;
+        let (bytes, file) = read_file(path.as_ref())?;
         Self::from_bytes(&bytes, &file)
     }
 
