@@ -36,17 +36,28 @@ pub(crate) fn app_with<M>(time: f64, plugins: impl bevy::app::Plugins<M>) -> App
 
 /// [`app_with`] without its wind.
 pub(crate) fn windless_app<M>(time: f64, plugins: impl bevy::app::Plugins<M>) -> App {
+    windless_app_with(time, plugins, AssetPlugin::default())
+}
+
+/// [`windless_app`] with its assets as `assets` says (a folder, watched or not).
+pub(crate) fn windless_app_with<M>(
+    time: f64,
+    plugins: impl bevy::app::Plugins<M>,
+    assets: AssetPlugin,
+) -> App {
     grass_wind_tests::init_pools();
     let mut app = App::new();
     app.add_plugins(
-        grass_wind_tests::windowless_plugins().set(RenderPlugin {
-            render_creation: WgpuSettings {
-                backends: None,
+        grass_wind_tests::windowless_plugins()
+            .set(RenderPlugin {
+                render_creation: WgpuSettings {
+                    backends: None,
+                    ..default()
+                }
+                .into(),
                 ..default()
-            }
-            .into(),
-            ..default()
-        }),
+            })
+            .set(assets),
     )
     .add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
     .add_plugins(plugins)

@@ -6,12 +6,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use bevy::prelude::*;
-use bevy::render::RenderPlugin;
-use bevy::render::settings::WgpuSettings;
-use bevy_grass_wind::field::{
-    FieldStyle, FieldStyleError, GrassField, GrassFieldPlugin, GrassFieldStyle,
-};
-use bevy_grass_wind::prelude::*;
+use bevy_grass_wind::field::{FieldStyle, FieldStyleError, GrassField, GrassFieldStyle};
 
 fn styles_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/styles")
@@ -65,29 +60,15 @@ fn the_shipped_styles_read_check_and_differ() {
 
 /// A headless app with the field plugin whose assets are in `dir`, watched.
 fn style_app(dir: &std::path::Path) -> App {
-    grass_wind_tests::init_pools();
-    let mut app = App::new();
-    app.add_plugins(
-        grass_wind_tests::windowless_plugins()
-            .set(RenderPlugin {
-                render_creation: WgpuSettings {
-                    backends: None,
-                    ..default()
-                }
-                .into(),
-                ..default()
-            })
-            .set(AssetPlugin {
-                file_path: dir.to_string_lossy().into_owned(),
-                watch_for_changes_override: Some(true),
-                ..default()
-            }),
+    crate::field::windless_app_with(
+        1.0,
+        (),
+        AssetPlugin {
+            file_path: dir.to_string_lossy().into_owned(),
+            watch_for_changes_override: Some(true),
+            ..default()
+        },
     )
-    .add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
-    .insert_resource(GrassClock::Manual(1.0));
-    app.finish();
-    app.cleanup();
-    app
 }
 
 fn until(app: &mut App, what: &str, done: &dyn Fn(&App) -> bool) {

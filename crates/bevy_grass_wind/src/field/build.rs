@@ -214,7 +214,17 @@ pub(crate) fn build_fields(
             state.reported.remove(&entity);
         }
         let shadows = shadows.ok().flatten();
-        layout.material = field_material(&field, &layout, shadows, &mut assets);
+        // Refused dryness draws no dry grass.
+        let dry = if dryness.is_ok() {
+            field.dryness
+        } else {
+            FieldDryness {
+                tips: 0.0,
+                dead: 0.0,
+                ..field.dryness
+            }
+        };
+        layout.material = field_material(&field, &layout, (shadows, dry), &mut assets);
         // The chunks near the cameras are spawned by `stream_chunks`.
         commands.entity(entity).insert(layout);
     }
@@ -267,20 +277,10 @@ fn field_layout(
 fn field_material(
     field: &GrassField,
     layout: &FieldLayout,
-    shadows: Option<(f32, f32)>,
+    (shadows, dry): (Option<(f32, f32)>, FieldDryness),
     assets: &mut FieldAssets,
 ) -> Handle<FieldMaterial> {
     let fades = Fades::of(field);
-    // Refused dryness (reported by the build) draws no dry grass.
-    let dry = if field.dryness.validate().is_ok() {
-        field.dryness
-    } else {
-        FieldDryness {
-            tips: 0.0,
-            dead: 0.0,
-            ..field.dryness
-        }
-    };
     let spec = &field.spec;
     let size = |g: &Option<Arc<Grid>>| g.as_deref().map_or(UVec2::ZERO, |g| g.size().into());
     let range = |r: &core::ops::Range<f32>| Vec2::new(r.start, r.end);
@@ -314,7 +314,7 @@ fn field_material(
         shadow_start: shadows.map_or(f32::MAX, |s| s.0),
         shadow_end: shadows.map_or(f32::MAX, |s| s.1),
         far_blades: fades.far_blades,
-        dry_color: field.dryness.color.to_linear().to_vec4(),
+        dry_color: dry.color.to_linear().to_vec4(),
         dry_tips: dry.tips,
         dead: dry.dead,
         patch_size: spec.patches.map_or(0.0, |p| p.size),

@@ -25,10 +25,7 @@ impl GrassField {
             return green;
         }
         let color = dry.color.to_linear().to_vec4();
-        let key = seed::blade_key(
-            seed::chunk_key(seed::field_key(self.spec.seed), id.cell),
-            id.index,
-        );
+        let key = self.spec.blade_key(id);
         if dry.dead > 0.0 && seed::unit(seed::draw(key, channel::DRY)) < dry.dead {
             return mix(color * Vec4::new(0.7, 0.7, 0.7, 1.0), color, s);
         }

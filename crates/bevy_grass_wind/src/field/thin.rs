@@ -133,10 +133,7 @@ impl GrassField {
     /// widened for the blades thinned around it. The field's vertex shader computes the
     /// same, blade by blade; a shadow view measures from the camera it serves.
     pub fn blade_scale(&self, id: BladeId, level: u32, distance: f32) -> f32 {
-        let key = seed::blade_key(
-            seed::chunk_key(seed::field_key(self.spec.seed), id.cell),
-            id.index,
-        );
+        let key = self.spec.blade_key(id);
         let u = seed::unit(seed::draw(key, channel::LOD));
         Fades::of(self).scale(id.index, level, distance, u)
     }

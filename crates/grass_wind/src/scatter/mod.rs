@@ -320,10 +320,7 @@ impl FieldSpec {
         if id.cell.0 >= cx || id.cell.1 >= cz || id.index >= n {
             return None;
         }
-        let key = seed::blade_key(
-            seed::chunk_key(seed::field_key(self.seed), id.cell),
-            id.index,
-        );
+        let key = self.blade_key(id);
         self.blade_from(key, id, centre, ground, density)
     }
 
@@ -372,6 +369,15 @@ impl FieldSpec {
             exponent: pick(&self.exponent, channel::EXPONENT),
             shade: pick(&self.shade, channel::SHADE) * dark,
         })
+    }
+
+    /// The key blade `id`'s draws are made from ([`seed::draw`]): of its index, in its
+    /// chunk, in the field of this seed.
+    pub fn blade_key(&self, id: BladeId) -> u32 {
+        seed::blade_key(
+            seed::chunk_key(seed::field_key(self.seed), id.cell),
+            id.index,
+        )
     }
 
     /// The step of the central differences a blade's normal is taken over.
