@@ -39,6 +39,7 @@ fn one_blade(seed: u64, curve: FieldCurve) -> GrassField {
             shade: 1.0..1.0,
             follow_normal: false,
             patches: None,
+            clumps: None,
         },
         curve,
         root_color: Color::WHITE,

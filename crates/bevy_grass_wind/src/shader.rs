@@ -41,6 +41,10 @@ pub const WIND_BINDINGS: [u32; 4] = [100, 101, 102, 103];
 pub const FIELD_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field.wgsl";
 
 /// The asset path of the field pass's compute shader.
+pub const FIELD_FRAGMENT_SHADER_PATH: &str =
+    "embedded://bevy_grass_wind/shaders/field_fragment.wgsl";
+
+/// The path the field pass's shader is loaded from.
 pub const FIELD_PASS_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field_pass.wgsl";
 
 /// The WGSL source of the field pass (`main`), which poses the blades of the chunks in
@@ -53,5 +57,6 @@ pub(crate) fn load_field_shaders(app: &mut bevy::app::App) {
     bevy::shader::load_shader_library!(app, "shaders/model.wgsl");
     bevy::shader::load_shader_library!(app, "shaders/field_common.wgsl");
     bevy::asset::embedded_asset!(app, "shaders/field.wgsl");
+    bevy::asset::embedded_asset!(app, "shaders/field_fragment.wgsl");
     bevy::asset::embedded_asset!(app, "shaders/field_pass.wgsl");
 }

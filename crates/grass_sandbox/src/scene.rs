@@ -117,6 +117,7 @@ pub fn setup_scene(
             chunk_size: 6.0,
             follow_normal: false,
             patches: None,
+            clumps: None,
         },
         // From 8 m to 16 m, the far level takes over: 40% of the blades, widened to keep
         // the cover, through 3 of their 6 segments.

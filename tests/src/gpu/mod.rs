@@ -15,6 +15,7 @@
 //! `GRASS_WIND_REQUIRE_RENDER=1` (which `.ci/run` sets) that is a failure.
 
 mod colors;
+mod look;
 mod readback;
 mod thinning;
 
@@ -24,7 +25,7 @@ use bevy_grass_wind::field::{
     BladeId, FieldBladeAnchor, FieldCurve, FieldLayout, GrassField, HeightFn,
 };
 use bevy_grass_wind::grass_wind::gpu::FieldBlade;
-use bevy_grass_wind::grass_wind::scatter::{FieldPatches, FieldSpec};
+use bevy_grass_wind::grass_wind::scatter::{FieldClumps, FieldPatches, FieldSpec};
 use bevy_grass_wind::prelude::*;
 
 pub(crate) use readback::{FrameBytes, Gpu, same_blade};
@@ -120,12 +121,18 @@ fn fields() -> Vec<(GrassField, Vec3)> {
                     exponent: 0.5..4.0,
                     chunk_size: 10.0,
                     follow_normal: true,
-                    // Taller, darker and bare patches on every other field.
+                    // Taller, wider, darker and bare patches on every other field.
                     patches: (i % 2 == 0).then_some(FieldPatches {
                         size: 3.0,
                         height: 0.3,
                         shade: 0.25,
+                        width: 0.4,
                         bare: 0.2,
+                    }),
+                    // Clumps on every third (with patches on one of them).
+                    clumps: (i % 3 == 1).then_some(FieldClumps {
+                        size: 1.5,
+                        pull: 0.6,
                     }),
                     ..FieldSpec::default()
                 },

@@ -31,13 +31,16 @@ pub(crate) const MAX_JOINTS: usize = 33;
 /// the previous frame, the blade the shader made (three `vec4`s: root and H, up and
 /// width, k, p, shade and whether it exists), each joint's colour, and the scale the field's
 /// `field_blade_scale` gives its width at 16 distances from its root (0, z, 2z, … with z
-/// the bits of `shape.z`), at the near level then the far one (eight `vec4`s).
+/// the bits of `shape.z`), at the near level then the far one (eight `vec4`s), and each
+/// joint's half edge (from the middle of the ribbon to its second vertex) with the dot
+/// of the two vertices' normals.
 const READBACK_WGSL: &str = r#"
 #import bevy_grass_wind::field::{field_vertex, field_blade_scale, make_blade, field_data}
 
 // The joints, 33 a draw, then the previous joints, 33 a draw, then the made blades, 3 a
-// draw, then the scales, 8 a draw, then the joints' colours, 33 a draw (one buffer: a
-// stage may bind only 8 storage buffers).
+// draw, then the scales, 8 a draw, then the joints' colours, 33 a draw, then their half
+// edges and normals' dots, 33 a draw (one buffer: a stage may bind only 8 storage
+// buffers).
 @group(0) @binding(0) var<storage, read_write> joints: array<vec4<f32>>;
 // x: the draws (chunks × draws a chunk), y: the field's segments, z: the distances' step.
 @group(0) @binding(1) var<storage, read> shape: vec4<u32>;
@@ -71,6 +74,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         let c = field_vertex(chunk, vec3<f32>(f32(index), f32(2u * j + 1u), 0.0), true, b.root);
         joints[i * 33u + j] = vec4<f32>(0.5 * (a.position + c.position), f32(a.exists));
         joints[shape.x * 77u + i * 33u + j] = a.color;
+        joints[shape.x * 110u + i * 33u + j] = vec4<f32>(0.5 * (c.position - a.position), dot(a.normal, c.normal));
         joints[(shape.x + i) * 33u + j] = vec4<f32>(0.5 * (a.previous + c.previous), f32(a.exists));
     }
 }
@@ -92,6 +96,8 @@ pub(crate) struct Drawn {
     pub(crate) distances: [f32; 16],
     /// `MAX_JOINTS` a draw: the colour the shader gives each joint (before lighting).
     colors: Vec<Vec4>,
+    /// `MAX_JOINTS` a draw: each joint's half edge and its normals' dot.
+    edges: Vec<Vec4>,
 }
 
 impl Drawn {
@@ -142,6 +148,12 @@ impl Drawn {
     }
 
     /// The colour the shader gave each joint of blade `id` (its shade included).
+    /// Each joint's half edge (xyz) and the dot of its two vertices' normals (w).
+    pub(crate) fn edges(&self, id: BladeId) -> &[Vec4] {
+        let k = self.draw(id) * MAX_JOINTS;
+        &self.edges[k..k + MAX_JOINTS]
+    }
+
     pub(crate) fn colors(&self, id: BladeId) -> &[Vec4] {
         let k = self.draw(id) * MAX_JOINTS;
         &self.colors[k..k + MAX_JOINTS]
@@ -453,7 +465,7 @@ impl Gpu {
         let shape = self.buffer("shape", &shape, storage);
         // The joints of every draw, then its previous joints, its made blade, its scales.
         let joints_size = (count * MAX_JOINTS * 16) as u64;
-        let size = 2 * joints_size + (count.max(1) * 44 * 16) as u64;
+        let size = 2 * joints_size + (count.max(1) * 77 * 16) as u64;
         let output = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("joints"),
             size,
@@ -506,6 +518,7 @@ impl Gpu {
             made: vecs[2 * n..2 * n + count * 3].to_vec(),
             scales: vecs[2 * n + count * 3..2 * n + count * 11].to_vec(),
             colors: vecs[2 * n + count * 11..2 * n + count * 44].to_vec(),
+            edges: vecs[2 * n + count * 44..2 * n + count * 77].to_vec(),
             distances: std::array::from_fn(|k| k as f32 * step),
         }
     }

@@ -19,6 +19,7 @@ use grass_wind::scatter::{Grid, seed};
 
 use super::component::{FieldDryness, FieldShadows, GrassField};
 use super::layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
+use super::look::{FieldLight, FieldPlants};
 use super::material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
 use super::slots::NO_SLOT;
@@ -195,6 +196,7 @@ pub(crate) fn build_fields(
         let lod = field.checked_lod();
         let shadows = field.shadows.range();
         let dryness = field.dryness.validate();
+        let look = field.validate_look();
         if let Err(e) = &lod {
             state.report(
                 entity,
@@ -210,6 +212,14 @@ pub(crate) fn build_fields(
                 entity,
                 format!("GrassField on {entity}: {e}; drawn with no dry grass"),
             );
+        } else if let Err(e) = &look {
+            state.report(
+                entity,
+                format!(
+                    "GrassField on {entity}: {e}; drawn with no twist, colour patches, \
+                     plants or light of its own"
+                ),
+            );
         } else {
             state.reported.remove(&entity);
         }
@@ -224,7 +234,21 @@ pub(crate) fn build_fields(
                 ..field.dryness
             }
         };
-        layout.material = field_material(&field, &layout, (shadows, dry), &mut assets);
+        // A refused look draws none of it.
+        let plain;
+        let drawn = if look.is_ok() {
+            &*field
+        } else {
+            plain = GrassField {
+                twist: 0.0,
+                hues: None,
+                plants: FieldPlants::default(),
+                light: FieldLight::default(),
+                ..GrassField::clone(&field)
+            };
+            &plain
+        };
+        layout.material = field_material(drawn, &layout, (shadows, dry), &mut assets);
         // The chunks near the cameras are spawned by `stream_chunks`.
         commands.entity(entity).insert(layout);
     }
@@ -321,6 +345,22 @@ fn field_material(
         patch_height: spec.patches.map_or(0.0, |p| p.height),
         patch_shade: spec.patches.map_or(0.0, |p| p.shade),
         patch_bare: spec.patches.map_or(0.0, |p| p.bare),
+        patch_width: spec.patches.map_or(0.0, |p| p.width),
+        clump_size: spec.clumps.map_or(0.0, |c| c.size),
+        clump_pull: spec.clumps.map_or(0.0, |c| c.pull),
+        twist: field.twist,
+        hue_color: field
+            .hues
+            .map_or(Vec4::ZERO, |h| h.color.to_linear().to_vec4()),
+        hue_size: field.hues.map_or(0.0, |h| h.size),
+        hue_amount: field.hues.map_or(0.0, |h| h.amount),
+        flowers: field.plants.flowers,
+        seed_heads: field.plants.seed_heads,
+        flower_color: field.plants.flower_color.to_linear().to_vec4(),
+        seed_color: field.plants.seed_color.to_linear().to_vec4(),
+        flower_size: field.plants.flower_size,
+        rounding: field.light.rounding,
+        root_ambient: field.light.root_ambient,
     };
     let ground = assets.buffers.add(ShaderBuffer::new(
         &ground_bytes(&params, layout),
@@ -332,6 +372,7 @@ fn field_material(
             perceptual_roughness: field.roughness,
             double_sided: true,
             cull_mode: None,
+            diffuse_transmission: field.light.translucency,
             unlit: !field.lit,
             ..default()
         },

@@ -7,6 +7,7 @@ use bevy::prelude::*;
 use grass_wind::Influence;
 use grass_wind::scatter::FieldSpec;
 
+use super::look::{FieldHues, FieldLight, FieldPlants};
 use crate::frame::WindCover;
 
 /// A field of grass drawn by the GPU: a rectangle around its entity's position (its
@@ -66,6 +67,17 @@ pub struct GrassField {
     pub shadows: FieldShadows,
     /// Dry tips and dead blades (default none).
     pub dryness: FieldDryness,
+    /// How far each blade's ribbon may turn about its spine from root to tip, in
+    /// radians in [0, π]: each blade draws its own turn ([`blade_twist`](Self::blade_twist));
+    /// 0 none.
+    pub twist: f32,
+    /// Colour patches across the field; `None` for none.
+    pub hues: Option<FieldHues>,
+    /// Flowers and seed heads among the blades (default none).
+    pub plants: FieldPlants,
+    /// How the blades take the light (default flat blades, opaque, the ambient light
+    /// even along them).
+    pub light: FieldLight,
 }
 
 /// Dry grass in a field: the tips of living blades gone to a dry colour, and a share of
@@ -157,6 +169,10 @@ impl Default for GrassField {
             fade_distance: 10.0,
             shadows: FieldShadows::Full,
             dryness: FieldDryness::default(),
+            twist: 0.0,
+            hues: None,
+            plants: FieldPlants::default(),
+            light: FieldLight::default(),
         }
     }
 }

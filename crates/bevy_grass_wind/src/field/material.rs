@@ -1,5 +1,6 @@
 //! The material a field is drawn with: Bevy's `StandardMaterial` (lighting, shadows),
-//! extended with a vertex shader that lays each blade out from its pose.
+//! extended with a vertex shader that lays each blade out from its pose and a fragment
+//! shader that holds the ambient light back towards the root.
 
 use bevy::pbr::{ExtendedMaterial, MaterialExtension};
 use bevy::prelude::*;
@@ -7,7 +8,7 @@ use bevy::render::render_resource::{AsBindGroup, ShaderType};
 use bevy::render::storage::ShaderBuffer;
 use bevy::shader::ShaderRef;
 
-use crate::shader::FIELD_SHADER_PATH;
+use crate::shader::{FIELD_FRAGMENT_SHADER_PATH, FIELD_SHADER_PATH};
 
 /// A field's material: the standard material, its vertices from the model.
 pub type FieldMaterial = ExtendedMaterial<StandardMaterial, GrassFieldMaterial>;
@@ -110,11 +111,43 @@ pub struct FieldParams {
     pub dry_tips: f32,
     /// The share of blades that are dead.
     pub dead: f32,
+    /// `FieldSpec::clumps`' size (0: no clumps).
+    pub clump_size: f32,
+    /// The clumps' pull.
+    pub clump_pull: f32,
+    /// How much widths vary between patches.
+    pub patch_width: f32,
+    /// `GrassField::twist`.
+    pub twist: f32,
+    /// The colour patches' colour (`FieldHues::color`, linear).
+    pub hue_color: Vec4,
+    /// Their size (0: none).
+    pub hue_size: f32,
+    /// Their amount.
+    pub hue_amount: f32,
+    /// The share of flowers (`FieldPlants`).
+    pub flowers: f32,
+    /// The share of seed heads.
+    pub seed_heads: f32,
+    /// The flowers' colour, linear.
+    pub flower_color: Vec4,
+    /// The seed heads' colour, linear.
+    pub seed_color: Vec4,
+    /// The flowers' width.
+    pub flower_size: f32,
+    /// `FieldLight::rounding`.
+    pub rounding: f32,
+    /// `FieldLight::root_ambient`.
+    pub root_ambient: f32,
 }
 
 impl MaterialExtension for GrassFieldMaterial {
     fn vertex_shader() -> ShaderRef {
         FIELD_SHADER_PATH.into()
+    }
+
+    fn fragment_shader() -> ShaderRef {
+        FIELD_FRAGMENT_SHADER_PATH.into()
     }
 
     fn prepass_vertex_shader() -> ShaderRef {

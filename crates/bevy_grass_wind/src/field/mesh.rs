@@ -56,6 +56,8 @@ pub(crate) fn chunk_mesh(blades: u32, joints: &[u32], level: u32) -> Mesh {
     mesh.insert_attribute(Mesh::ATTRIBUTE_POSITION, places);
     // Present so the material's vertex colours are on; the shader writes them.
     mesh.insert_attribute(Mesh::ATTRIBUTE_COLOR, vec![[1.0f32; 4]; vertices]);
+    // Present so the fragment shader has the place on the ribbon; the shader writes it.
+    mesh.insert_attribute(Mesh::ATTRIBUTE_UV_0, vec![[0.0f32; 2]; vertices]);
     mesh.insert_indices(Indices::U32(indices));
     mesh
 }

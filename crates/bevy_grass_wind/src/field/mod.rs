@@ -54,6 +54,10 @@ pub use component::{
 };
 pub use grass_wind::scatter::BladeId;
 pub use layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
+pub use look::{
+    EAR_START, EAR_WIDTH, FieldHues, FieldLight, FieldPlant, FieldPlants, HUE_SALT, PLANT_CHANNEL,
+    STEM_WIDTH, TWIST_CHANNEL,
+};
 pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
 pub use query::{FieldBladeRef, GrassFields};

@@ -56,6 +56,9 @@ fn vertex(vertex: Vertex) -> VertexOutput {
 #ifdef VERTEX_COLORS
     out.color = v.color;
 #endif
+#ifdef VERTEX_UVS_A
+    out.uv = v.uv;
+#endif
 #ifdef VERTEX_OUTPUT_INSTANCE_INDEX
     out.instance_index = vertex.instance_index;
 #endif

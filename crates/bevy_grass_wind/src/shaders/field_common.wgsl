@@ -55,6 +55,25 @@ struct FieldParams {
     dry_color: vec4<f32>,
     dry_tips: f32,
     dead: f32,
+    // FieldClumps (size 0: none), FieldPatches::width, GrassField::twist.
+    clump_size: f32,
+    clump_pull: f32,
+    patch_width: f32,
+    twist: f32,
+    // FieldHues (size 0: none): the colour (linear), its size and amount.
+    hue_color: vec4<f32>,
+    hue_size: f32,
+    hue_amount: f32,
+    // FieldPlants: the shares of flowers and seed heads, their colours (linear), the
+    // flowers' size.
+    flowers: f32,
+    seed_heads: f32,
+    flower_color: vec4<f32>,
+    seed_color: vec4<f32>,
+    flower_size: f32,
+    // FieldLight::rounding and root_ambient.
+    rounding: f32,
+    root_ambient: f32,
 }
 
 // The field's settings, then its ground's heights above the centre (ground_size, 0 × 0
@@ -145,6 +164,8 @@ struct MadeBlade {
     exists: u32,
     // The blade's key, for its other draws.
     key: u32,
+    // Where it stands on the ground, relative to the field's centre.
+    place: vec2<f32>,
 }
 
 // grass_wind::scatter::noise: value noise keyed `key` at `q` (in lattice units).
@@ -168,6 +189,39 @@ fn patch_noise(key: u32, q: vec2<f32>) -> f32 {
     return near + (far - near) * s.y;
 }
 
+// FieldClumps::centre: the centre of clump square (x, z).
+fn clump_centre(key: u32, x: i32, z: i32) -> vec2<f32> {
+    let bits = seed_hash(key ^ seed_hash(bitcast<u32>(x) ^ seed_hash(bitcast<u32>(z))));
+    let u = f32(bits & 0xffffu) * (1.0 / 65536.0);
+    let v = f32(bits >> 16u) * (1.0 / 65536.0);
+    return vec2<f32>(f32(x) + 0.25 + 0.5 * u, f32(z) + 0.25 + 0.5 * v) * field_data.params.clump_size;
+}
+
+// FieldClumps::place: a blade drawn at `p`, drawn towards the nearest of the four
+// centres around it.
+fn clump_place(p: vec2<f32>) -> vec2<f32> {
+    let field = field_data.params;
+    let key = seed_hash(field.field_key ^ 0x510e527fu);
+    let q = p / field.clump_size;
+    let f = floor(q);
+    let x = i32(f.x);
+    let z = i32(f.y);
+    let dx = select(1, -1, q.x - f.x < 0.5);
+    let dz = select(1, -1, q.y - f.y < 0.5);
+    var best = clump_centre(key, x, z);
+    var near = dot(best - p, best - p);
+    let others = array<vec2<i32>, 3>(vec2<i32>(x + dx, z), vec2<i32>(x, z + dz), vec2<i32>(x + dx, z + dz));
+    for (var k = 0u; k < 3u; k++) {
+        let c = clump_centre(key, others[k].x, others[k].y);
+        let d = dot(c - p, c - p);
+        if d < near {
+            best = c;
+            near = d;
+        }
+    }
+    return best + (p - best) * (1.0 - field.clump_pull);
+}
+
 fn pick(r: vec2<f32>, key: u32, channel: u32) -> f32 {
     return r.x + (r.y - r.x) * seed_unit(key, channel);
 }
@@ -185,21 +239,31 @@ fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
     let side = field.chunk_size / f32(c);
     let lo = -field.half_extents + vec2<f32>(cell) * field.chunk_size;
     let across = vec2<f32>(f32(s % c) + seed_unit(key, 0u), f32(s / c) + seed_unit(key, 1u));
-    let p = lo + across * side;
+    var p = lo + across * side;
+    if field.clump_size > 0.0 {
+        p = clump_place(p);
+        if p.x < -field.half_extents.x || p.y < -field.half_extents.y {
+            return made;
+        }
+    }
     if p.x > field.half_extents.x || p.y > field.half_extents.y || index >= field.per_chunk {
         return made;
     }
+    made.place = p;
     // The density's scale (the density map's, times the patches'): FieldSpec::blade_from.
     var keep = 1.0;
     if field.density_size.x > 0u {
         keep = grid_at(field.ground_size.x * field.ground_size.y, field.density_size, p);
     }
     var tall = 1.0;
+    var wide = 1.0;
     var dark = 1.0;
     if field.patch_size > 0.0 {
         let q = p / field.patch_size;
         let k = field.field_key;
-        tall = 1.0 + field.patch_height * (2.0 * patch_noise(seed_hash(k ^ 0x1b873593u), q) - 1.0);
+        let n = 2.0 * patch_noise(seed_hash(k ^ 0x1b873593u), q) - 1.0;
+        tall = 1.0 + field.patch_height * n;
+        wide = 1.0 + field.patch_width * n;
         dark = 1.0 + field.patch_shade * (2.0 * patch_noise(seed_hash(k ^ 0x2f1bc7a1u), q) - 1.0);
         keep *= clamp((patch_noise(seed_hash(k ^ 0x6a09e667u), q) - field.patch_bare) / 0.1, 0.0, 1.0);
     }
@@ -226,7 +290,7 @@ fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
         up,
         arc_from_y(vec3<f32>(cos(yaw), 0.0, -sin(yaw)), up),
         pick(field.height, key, 4u) * tall,
-        pick(field.width, key, 5u),
+        pick(field.width, key, 5u) * wide,
         pick(field.stiffness, key, 6u),
         pick(field.exponent, key, 7u),
         pick(field.shade, key, 8u) * dark,
@@ -276,6 +340,8 @@ struct FieldVertex {
     root: vec3<f32>,
     // Where in the field's shadow range its shadow goes (0 at the start, 1 at the end).
     shadow: f32,
+    // Where on the ribbon: across it (0 one edge, 1 the other) and along it (0 root, 1 tip).
+    uv: vec2<f32>,
     // 0 where the chunk has no such blade, the field pass did not pose it, or it is not
     // drawn at this level and distance (field_blade_scale): every vertex of it is the same
     // point.
@@ -372,11 +438,56 @@ fn spine(blade: FieldBlade, bend: vec4<f32>, share: f32, joint: u32) -> Spine {
     return out;
 }
 
-// The colour at `s` of its length (0 root, 1 tip) of the blade keyed `key`, before its
-// shade: GrassField::blade_color.
-fn field_color(key: u32, s: f32) -> vec4<f32> {
+// What the blade keyed `key` is (GrassField::blade_plant): 0 grass, 1 a flower, 2 a seed
+// head.
+fn field_plant(key: u32) -> u32 {
     let field = field_data.params;
-    let green = mix(field.root_color, field.tip_color, s);
+    let u = seed_unit(key, 13u);
+    if u < field.flowers {
+        return 1u;
+    }
+    if u < field.flowers + field.seed_heads {
+        return 2u;
+    }
+    return 0u;
+}
+
+// Half the ribbon's width at `s` of its length, of a blade of root width `width` that is
+// `plant` (GrassField::ribbon_half_width).
+fn field_half_width(plant: u32, width: f32, s: f32) -> f32 {
+    let field = field_data.params;
+    let n = f32(field.segments);
+    if plant == 1u && s * n > n - 1.5 {
+        return field.flower_size * 0.5;
+    }
+    if plant == 2u && s > 0.6 {
+        let t = (s - 0.6) / (1.0 - 0.6);
+        return width * 0.5 * (0.5 + (1.8 - 0.5) * sin(3.14159265358979 * t));
+    }
+    if plant != 0u {
+        return width * 0.5 * 0.5;
+    }
+    return width * 0.5 * (1.0 - s * (1.0 - field.tip_width));
+}
+
+// The colour at `s` of its length (0 root, 1 tip) of the made blade `made`, which is
+// `plant`, before its shade: GrassField::blade_color.
+fn field_color(made: MadeBlade, plant: u32, s: f32) -> vec4<f32> {
+    let field = field_data.params;
+    let key = made.key;
+    let n = f32(field.segments);
+    if plant == 1u && s * n > n - 1.5 {
+        return field.flower_color;
+    }
+    if plant == 2u && s > 0.6 {
+        return field.seed_color;
+    }
+    var tip = field.tip_color;
+    if field.hue_size > 0.0 {
+        let h = patch_noise(seed_hash(field.field_key ^ 0x3c6ef372u), made.place / field.hue_size);
+        tip = mix(tip, field.hue_color, field.hue_amount * h);
+    }
+    let green = mix(field.root_color, tip, s);
     if field.dead > 0.0 && seed_unit(key, 11u) < field.dead {
         return mix(field.dry_color * vec4<f32>(0.7, 0.7, 0.7, 1.0), field.dry_color, s);
     }
@@ -386,13 +497,18 @@ fn field_color(key: u32, s: f32) -> vec4<f32> {
     return green;
 }
 
-// The unit direction across a ribbon whose spine runs along `along`.
-fn ribbon_across(blade: FieldBlade, along: vec3<f32>) -> vec3<f32> {
+// The unit direction across a ribbon whose spine runs along `along`, turned `twist`
+// radians about it.
+fn ribbon_across(blade: FieldBlade, along: vec3<f32>, twist: f32) -> vec3<f32> {
     var across = blade.x_axis - along * dot(blade.x_axis, along);
     if dot(across, across) <= 1e-12 {
         across = cross(along, vec3<f32>(0.0, 0.0, 1.0));
     }
-    return normalize(across);
+    across = normalize(across);
+    if twist != 0.0 {
+        across = across * cos(twist) + cross(along, across) * sin(twist);
+    }
+    return across;
 }
 
 // The vertex at `place` (as the mesh names it) of the chunk in slot `slot`, seen from
@@ -423,17 +539,22 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
     let joint = k / 2u;
     let side = f32(k % 2u) * 2.0 - 1.0;
     let s = f32(joint) / f32(field.segments);
-    let half = scale * blade.width * 0.5 * (1.0 - s * (1.0 - field.tip_width));
+    let plant = field_plant(made.key);
+    let half = scale * field_half_width(plant, blade.width, s);
+    let twist = field.twist * (2.0 * seed_unit(made.key, 12u) - 1.0) * s;
     let now = spine(blade, instance.now, instance.share.x, joint);
-    let across = ribbon_across(blade, now.along);
+    let across = ribbon_across(blade, now.along, twist);
     out.position = blade.root + now.offset + across * (side * half);
     out.previous = out.position;
     if previous {
         let then = spine(blade, instance.before, instance.share.y, joint);
-        out.previous = blade.root + then.offset + ribbon_across(blade, then.along) * (side * half);
+        out.previous = blade.root + then.offset + ribbon_across(blade, then.along, twist) * (side * half);
     }
-    out.normal = cross(across, now.along);
-    out.color = field_color(made.key, s) * vec4<f32>(vec3<f32>(blade.shade), 1.0);
+    // Turned out towards each edge by the rounding: the blade shades as a curved leaf.
+    let flat = cross(across, now.along);
+    out.normal = normalize(flat * cos(field.rounding) + across * (side * sin(field.rounding)));
+    out.uv = vec2<f32>(side * 0.5 + 0.5, s);
+    out.color = field_color(made, plant, s) * vec4<f32>(vec3<f32>(blade.shade), 1.0);
     out.root = blade.root;
     out.shadow = seed_unit(made.key, 9u);
     return out;

@@ -28,6 +28,7 @@
 //! # Ok::<(), grass_wind::ModelError>(())
 //! ```
 
+mod clumps;
 mod grid;
 mod nearest;
 mod patches;
@@ -37,6 +38,7 @@ use core::ops::Range;
 
 use glam::{Vec2, Vec3};
 
+pub use clumps::{CLUMP_REACH, FieldClumps};
 pub use grid::{Grid, Ground};
 pub use patches::{BARE_EDGE, FieldPatches, PatchAt, noise};
 
@@ -121,6 +123,8 @@ pub struct FieldSpec {
     pub follow_normal: bool,
     /// Patches of taller, darker or bare grass across the field; `None` for none.
     pub patches: Option<FieldPatches>,
+    /// Blades gathered into clumps; `None` for none.
+    pub clumps: Option<FieldClumps>,
 }
 
 impl Default for FieldSpec {
@@ -138,6 +142,7 @@ impl Default for FieldSpec {
             chunk_size: 8.0,
             follow_normal: true,
             patches: None,
+            clumps: None,
         }
     }
 }
@@ -198,6 +203,9 @@ impl FieldSpec {
         check_segments(self.segments)?;
         if let Some(patches) = &self.patches {
             patches.validate()?;
+        }
+        if let Some(clumps) = &self.clumps {
+            clumps.validate(self.chunk_size)?;
         }
         let range = |field: &str, r: &Range<f32>, check: &dyn Fn(f32) -> bool, limit: &str| {
             for (end, v) in [("start", r.start), ("end", r.end)] {
@@ -333,18 +341,7 @@ impl FieldSpec {
         density: &dyn Fn(Vec2) -> f32,
     ) -> Option<FieldBlade> {
         let unit = |c: u32| seed::unit(seed::draw(key, c));
-        let c = self.strata();
-        let s = id.index % (c * c);
-        let side = self.chunk_size / c as f32;
-        let lo = self.chunk_origin(id.cell);
-        let across = Vec2::new(
-            (s % c) as f32 + unit(channel::X),
-            (s / c) as f32 + unit(channel::Z),
-        );
-        let p = lo + across * side;
-        if p.x > self.half_extents.x || p.y > self.half_extents.y {
-            return None;
-        }
+        let p = self.place(key, id)?;
         // The draw is < 1, so a scale of 1 or more keeps every blade; NaN keeps none.
         let mut scale = density(p);
         let patch = self
@@ -358,13 +355,13 @@ impl FieldSpec {
         }
         let pick = |r: &Range<f32>, c: u32| r.start + (r.end - r.start) * unit(c);
         let (y, normal) = ground.at(p, self.normal_step());
-        let (tall, dark) = patch.map_or((1.0, 1.0), |p| (p.height, p.shade));
+        let (tall, wide, dark) = patch.map_or((1.0, 1.0, 1.0), |p| (p.height, p.width, p.shade));
         Some(FieldBlade {
             root: centre + Vec3::new(p.x, y, p.y),
             up: if self.follow_normal { normal } else { Vec3::Y },
             yaw: unit(channel::YAW) * core::f32::consts::TAU,
             height: pick(&self.height, channel::HEIGHT) * tall,
-            width: pick(&self.width, channel::WIDTH),
+            width: pick(&self.width, channel::WIDTH) * wide,
             stiffness: pick(&self.stiffness, channel::STIFFNESS),
             exponent: pick(&self.exponent, channel::EXPONENT),
             shade: pick(&self.shade, channel::SHADE) * dark,
@@ -486,9 +483,12 @@ impl FieldSpec {
 
     /// A box that holds every joint of every blade the chunk at `cell` may have, bent by
     /// any wind, where its ground lies between `ground.0` and `ground.1` above the
-    /// centre: made without its blades.
+    /// centre (its blades drawn into clumps up to [`clump_shift`](Self::clump_shift)
+    /// beyond its rectangle): made without its blades.
     pub fn chunk_box(&self, cell: (u32, u32), centre: Vec3, ground: (f32, f32)) -> (Vec3, Vec3) {
         let (lo, hi) = self.chunk_rect(cell);
+        let shift = Vec2::splat(self.clump_shift());
+        let (lo, hi) = (lo - shift, hi + shift);
         let tall = self.tallest();
         (
             centre + Vec3::new(lo.x, ground.0, lo.y) - Vec3::splat(tall),
@@ -638,12 +638,27 @@ mod tests {
 
     #[test]
     fn the_nearest_blade_is_the_nearest_of_all_and_found_from_its_strata() {
-        let spec = FieldSpec {
+        let plain = FieldSpec {
             half_extents: Vec2::new(7.0, 5.0),
             density: 60.0,
             chunk_size: 4.0,
             ..FieldSpec::default()
         };
+        // Clumped into tight tufts with bare ground between, the blades stand up to 1.9
+        // units from their strata.
+        let clumped = FieldSpec {
+            clumps: Some(FieldClumps {
+                size: 2.0,
+                pull: 0.9,
+            }),
+            ..plain.clone()
+        };
+        for spec in [plain, clumped] {
+            nearest_of(&spec);
+        }
+    }
+
+    fn nearest_of(spec: &FieldSpec) {
         let centre = Vec3::new(100.0, 1.0, -50.0);
         let hills = |p: Vec2| 0.2 * (p.x * 0.7).sin();
         let ground = Ground::Heights(&hills);
@@ -666,7 +681,10 @@ mod tests {
             Vec2::new(30.0, -2.0),
             Vec2::new(-9.0, 11.0),
         ];
-        for p in points {
+        // And a walk across the field, where a clump may lie across strata.
+        let walk =
+            (0..150).map(|i| Vec2::new(i as f32 * 0.093 - 7.0, (i as f32 * 0.37).sin() * 5.0));
+        for p in points.into_iter().chain(walk) {
             let found = spec.nearest(p, centre, &ground, &hole).expect("a blade");
             let best = all
                 .iter()

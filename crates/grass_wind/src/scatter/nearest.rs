@@ -8,7 +8,8 @@ use crate::gpu::FieldBlade;
 impl FieldSpec {
     /// The blade whose root is nearest ground position `p` (relative to the centre) by
     /// ground distance, made from the strata around it alone: those within
-    /// [`NEAREST_RINGS`] rings of the stratum nearest `p`. `None` where none stands
+    /// [`NEAREST_RINGS`] rings of the stratum nearest `p` (and as many more as the
+    /// clumps' [`shift`](super::FieldClumps::shift) spans). `None` where none stands
     /// there (or for a spec that does not [`validate`](Self::validate)).
     pub fn nearest(
         &self,
@@ -25,8 +26,9 @@ impl FieldSpec {
         let side = self.chunk_size / c as f32;
         let (cx, cz) = self.grid();
         let columns = (i64::from(cx) * i64::from(c), i64::from(cz) * i64::from(c));
-        // The nearest stratum to `p`: a blade of any other ring r + 1 is at least r
-        // strata from the point the field holds nearest `p`, and so from `p` too.
+        // The nearest stratum to `p`: a blade of any other ring r + 1 is drawn at least r
+        // strata from the point the field holds nearest `p`, and so from `p` too, and
+        // stands at most the clumps' shift nearer.
         let at =
             ((p.clamp(-self.half_extents, self.half_extents) + self.half_extents) / side).floor();
         let g0 = (
@@ -56,7 +58,10 @@ impl FieldSpec {
                 index += c * c;
             }
         };
-        for r in 0..=i64::from(NEAREST_RINGS) {
+        // A blade stands up to `shift` from its stratum.
+        let shift = self.clump_shift();
+        let rings = i64::from(NEAREST_RINGS) + (shift / side).ceil() as i64;
+        for r in 0..=rings {
             if r == 0 {
                 visit(g0.0, g0.1, &mut best);
             } else {
@@ -69,8 +74,8 @@ impl FieldSpec {
                     visit(g0.0 + r, g0.1 + k, &mut best);
                 }
             }
-            let reach = r as f32 * side;
-            if best.as_ref().is_some_and(|b| b.0 <= reach * reach) {
+            let reach = r as f32 * side - shift;
+            if reach >= 0.0 && best.as_ref().is_some_and(|b| b.0 <= reach * reach) {
                 break;
             }
             let past = g0.0 - r <= 0

@@ -19,14 +19,18 @@ pub const BARE_EDGE: f32 = 0.1;
 #[cfg_attr(feature = "bevy_reflect", derive(bevy_reflect::Reflect))]
 #[cfg_attr(feature = "bevy_reflect", reflect(Debug, PartialEq))]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default))]
 pub struct FieldPatches {
     /// The patches' size: the noise's lattice spacing, in units (finite, over 0).
     pub size: f32,
     /// How much heights vary from patch to patch: a factor from 1 − `height` to
     /// 1 + `height`, in [0, 1).
     pub height: f32,
-    /// How much shades vary, the same way, in [0, 1).
+    /// How much shades vary, the same way (another noise), in [0, 1).
     pub shade: f32,
+    /// How much widths vary with the heights (the heights' noise: a taller patch has
+    /// wider blades), the same way, in [0, 1).
+    pub width: f32,
     /// How much of the ground is bare, in [0, 1): where the noise is below it no blade
     /// stands, and over [`BARE_EDGE`] of noise above it the blades thin in.
     pub bare: f32,
@@ -38,19 +42,22 @@ impl Default for FieldPatches {
             size: 6.0,
             height: 0.3,
             shade: 0.2,
+            width: 0.0,
             bare: 0.0,
         }
     }
 }
 
-/// What the patches do to a blade at a place: its height's and shade's factors, and
-/// the scale of the density there (1 full, 0 bare).
+/// What the patches do to a blade at a place: its height's, width's and shade's
+/// factors, and the scale of the density there (1 full, 0 bare).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PatchAt {
     /// The height's factor.
     pub height: f32,
     /// The shade's factor.
     pub shade: f32,
+    /// The width's factor.
+    pub width: f32,
     /// The density's scale.
     pub keep: f32,
 }
@@ -68,6 +75,7 @@ impl FieldPatches {
         for (name, v) in [
             ("patches.height", self.height),
             ("patches.shade", self.shade),
+            ("patches.width", self.width),
             ("patches.bare", self.bare),
         ] {
             if !(0.0..1.0).contains(&v) {
@@ -82,9 +90,11 @@ impl FieldPatches {
     pub fn at(&self, field: u32, p: Vec2) -> PatchAt {
         let q = p / self.size;
         let n = |salt: u32| noise(seed::hash(field ^ salt), q);
+        let tall = 2.0 * n(0x1B87_3593) - 1.0;
         PatchAt {
-            height: 1.0 + self.height * (2.0 * n(0x1B87_3593) - 1.0),
+            height: 1.0 + self.height * tall,
             shade: 1.0 + self.shade * (2.0 * n(0x2F1B_C7A1) - 1.0),
+            width: 1.0 + self.width * tall,
             keep: ((n(0x6A09_E667) - self.bare) / BARE_EDGE).clamp(0.0, 1.0),
         }
     }
@@ -142,6 +152,7 @@ mod tests {
             size: 4.0,
             height: 0.3,
             shade: 0.2,
+            width: 0.4,
             bare: 0.3,
         };
         patches.validate().expect("valid");
@@ -152,6 +163,9 @@ mod tests {
             let at = patches.at(seed::field_key(3), p);
             assert!((0.7..=1.3).contains(&at.height), "{at:?}");
             assert!((0.8..=1.2).contains(&at.shade), "{at:?}");
+            assert!((0.6..=1.4).contains(&at.width), "{at:?}");
+            // Wider where taller: both from the same noise.
+            assert_eq!(at.width > 1.0, at.height > 1.0, "{at:?}");
             assert!((0.0..=1.0).contains(&at.keep), "{at:?}");
             if at.keep == 0.0 {
                 bare += 1;
@@ -176,6 +190,10 @@ mod tests {
             },
             FieldPatches {
                 bare: -0.1,
+                ..patches
+            },
+            FieldPatches {
+                width: 1.5,
                 ..patches
             },
         ] {
