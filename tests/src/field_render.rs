@@ -210,3 +210,128 @@ fn the_drawn_tip_is_where_the_cpu_puts_it() {
         );
     }
 }
+
+#[test]
+fn the_ground_takes_the_fields_colour_far_off() {
+    use bevy::core_pipeline::tonemapping::Tonemapping;
+    use bevy_grass_wind::field::{FieldGround, FieldGroundMaterial};
+    let test = "field_render::the_ground_takes_the_fields_colour_far_off";
+    if !vulkan_driver() {
+        return not_run(test, NO_DRIVER);
+    }
+    // A red soil; a green field 60 units on each side of the origin, turning from 5 to 30
+    // units off; the camera 2 units up, looking down the field.
+    let field = GrassField {
+        spec: FieldSpec {
+            half_extents: Vec2::splat(60.0),
+            shade: 1.0..1.0,
+            ..FieldSpec::default()
+        },
+        root_color: Color::srgb(0.0, 1.0, 0.0),
+        tip_color: Color::srgb(0.0, 1.0, 0.0),
+        fade_start: Some(20.0),
+        fade_distance: 10.0,
+        lod: None,
+        ..GrassField::default()
+    };
+    let ground = FieldGround {
+        settings: bevy_grass_wind::field::FieldGroundSettings {
+            near: 5.0,
+            ..FieldGround::for_field(&field, Vec3::ZERO).settings
+        },
+    };
+    assert_eq!(ground.settings.far, 30.0, "to the fade's end");
+    assert_eq!(ground.settings.far_color, Vec4::new(0.0, 1.0, 0.0, 1.0));
+    let mut app = App::new();
+    app.add_plugins(grass_wind_tests::windowless_plugins())
+        .add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
+        .insert_resource(ClearColor(Color::BLACK));
+    let image = Image::new_target_texture(
+        SIZE,
+        SIZE,
+        TextureFormat::Rgba8Unorm,
+        Some(TextureFormat::Rgba8UnormSrgb),
+    );
+    let target = app.world_mut().resource_mut::<Assets<Image>>().add(image);
+    let camera = app
+        .world_mut()
+        .spawn((
+            Camera3d::default(),
+            Tonemapping::None,
+            RenderTarget::Image(target.clone().into()),
+            Transform::from_xyz(0.0, 2.0, 0.0).looking_to(Vec3::new(0.0, -0.12, -1.0), Vec3::Y),
+        ))
+        .id();
+    let soil = LinearRgba::rgb(0.8, 0.0, 0.0);
+    let material = app
+        .world_mut()
+        .resource_mut::<Assets<FieldGroundMaterial>>()
+        .add(FieldGroundMaterial {
+            base: StandardMaterial {
+                base_color: soil.into(),
+                unlit: true,
+                ..default()
+            },
+            extension: ground,
+        });
+    let mesh = app
+        .world_mut()
+        .resource_mut::<Assets<Mesh>>()
+        .add(Plane3d::default().mesh().size(400.0, 400.0));
+    app.world_mut()
+        .spawn((Mesh3d(mesh), MeshMaterial3d(material)));
+    app.finish();
+    app.cleanup();
+    app.update();
+    let data = grass_wind_tests::first_screenshot(&mut app, &target, 300, 20, |data| {
+        data.chunks_exact(4)
+            .any(|px| px[1] > 128)
+            .then(|| data.to_vec())
+    })
+    .expect("the ground is drawn");
+    let world = app.world_mut();
+    let (cam, at) = world
+        .query::<(&Camera, &GlobalTransform)>()
+        .get(world, camera)
+        .expect("the camera");
+    let encode = |v: f32| (Srgba::from(LinearRgba::rgb(v, 0.0, 0.0)).red * 255.0).round();
+    let (mut near, mut turning, mut far, mut outside, mut worst) = (0, 0, 0, 0, 0.0f32);
+    // Down the middle column, each row's pixel centre against the ground's colour there.
+    let x = SIZE / 2;
+    for y in (0..SIZE).step_by(3) {
+        let Ok(ray) = cam.viewport_to_world(at, Vec2::new(x as f32 + 0.5, y as f32 + 0.5)) else {
+            continue;
+        };
+        let Some(t) = ray.intersect_plane(Vec3::ZERO, InfinitePlane3d::new(Vec3::Y)) else {
+            continue;
+        };
+        let point = ray.get_point(t);
+        if point.length() > 150.0 {
+            continue;
+        }
+        let want = ground.color_at(soil.to_vec4(), point, at.translation());
+        let px = &data[((y * SIZE + x) * 4) as usize..][..2];
+        let (r, g) = (f32::from(px[0]), f32::from(px[1]));
+        let error = (r - encode(want.x)).abs().max((g - encode(want.y)).abs());
+        worst = worst.max(error);
+        // Within a few levels, and one pixel's step of distance.
+        assert!(
+            error <= 6.0,
+            "row {y}, ground at {point}: drawn ({r}, {g}), CPU {want} ({}, {})",
+            encode(want.x),
+            encode(want.y)
+        );
+        let d = point.distance(at.translation());
+        match (point.z.abs() > 60.0, d) {
+            (true, _) => outside += 1,
+            (_, d) if d < 5.0 => near += 1,
+            (_, d) if d < 30.0 => turning += 1,
+            _ => far += 1,
+        }
+    }
+    eprintln!(
+        "ground rows: {near} soil, {turning} turning, {far} the field's colour, {outside} \
+         past the field; worst {worst} levels"
+    );
+    assert!(near > 5 && turning > 5 && far > 3 && outside > 1);
+}

@@ -40,11 +40,15 @@ pub const WIND_BINDINGS: [u32; 4] = [100, 101, 102, 103];
 /// The asset path of a field's vertex shader (main pass, prepass and shadows).
 pub const FIELD_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field.wgsl";
 
-/// The asset path of the field pass's compute shader.
+/// The asset path of a field's fragment shader (main pass).
 pub const FIELD_FRAGMENT_SHADER_PATH: &str =
     "embedded://bevy_grass_wind/shaders/field_fragment.wgsl";
 
-/// The path the field pass's shader is loaded from.
+/// The asset path of the fragment shader of the ground under a field
+/// (`FieldGround`).
+pub const FIELD_GROUND_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field_ground.wgsl";
+
+/// The asset path of the field pass's compute shader.
 pub const FIELD_PASS_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field_pass.wgsl";
 
 /// The WGSL source of the field pass (`main`), which poses the blades of the chunks in
@@ -58,5 +62,6 @@ pub(crate) fn load_field_shaders(app: &mut bevy::app::App) {
     bevy::shader::load_shader_library!(app, "shaders/field_common.wgsl");
     bevy::asset::embedded_asset!(app, "shaders/field.wgsl");
     bevy::asset::embedded_asset!(app, "shaders/field_fragment.wgsl");
+    bevy::asset::embedded_asset!(app, "shaders/field_ground.wgsl");
     bevy::asset::embedded_asset!(app, "shaders/field_pass.wgsl");
 }

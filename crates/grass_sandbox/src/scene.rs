@@ -1,9 +1,11 @@
 //! The scene: the sun and sky light, the ground, the global wind, a meadow drawn by the
-//! GPU, and by the camera a patch of CPU-posed blades with flowers on some tips.
+//! GPU, and by the camera a patch of CPU-posed blades.
 
 use bevy::light::CascadeShadowConfigBuilder;
 use bevy::prelude::*;
-use bevy_grass_wind::field::{FieldLod, FieldStyle, GrassField, GrassFieldStyle};
+use bevy_grass_wind::field::{
+    FieldGround, FieldGroundMaterial, FieldLod, FieldStyle, GrassField, GrassFieldStyle,
+};
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::patch::{BladeLook, GrassPatch, Scatter};
 use bevy_grass_wind::prelude::*;
@@ -41,7 +43,7 @@ pub struct Sandbox {
 /// Blades per unit² of the meadow.
 pub const MEADOW_DENSITY: f32 = 250.0;
 
-/// CPU-posed blades in the patch by the camera, which carry the flowers.
+/// CPU-posed blades in the patch by the camera.
 pub const CPU_BLADES: usize = 600;
 
 /// Half the side of the square meadow that holds `blades` blades at `density` a unit².
@@ -55,7 +57,7 @@ pub fn setup_scene(
     sandbox: Res<Sandbox>,
     server: Res<AssetServer>,
     mut meshes: ResMut<Assets<Mesh>>,
-    mut materials: ResMut<Assets<StandardMaterial>>,
+    mut grounds: ResMut<Assets<FieldGroundMaterial>>,
 ) {
     // Sun with shadows, and sky light.
     commands.spawn((
@@ -77,17 +79,6 @@ pub fn setup_scene(
         brightness: 350.0,
         ..default()
     });
-
-    // Ground, under the whole meadow.
-    let ground = (sandbox.half * 2.0 + 20.0).max(80.0);
-    commands.spawn((
-        Mesh3d(meshes.add(Plane3d::default().mesh().size(ground, ground))),
-        MeshMaterial3d(materials.add(StandardMaterial {
-            base_color: Color::srgb(0.23, 0.19, 0.11),
-            perceptual_roughness: 0.95,
-            ..default()
-        })),
-    ));
 
     // The global wind: the model's, with gusts that travel across the field.
     commands.spawn((
@@ -132,20 +123,38 @@ pub fn setup_scene(
         ..default()
     };
     // Dressed in its style from the first frame, and again as the style's file changes.
-    if let Some((name, style)) = &sandbox.style {
+    if let Some((_, style)) = &sandbox.style {
         style.apply(&mut meadow);
         if sandbox.blades == 0 {
             meadow.spec.density = 0.0;
         }
+    }
+    // Ground, under the whole meadow: soil near the camera, the meadow's colour far off,
+    // where its blades thin out and fade.
+    let ground = (sandbox.half * 2.0 + 20.0).max(80.0);
+    commands.spawn((
+        Mesh3d(meshes.add(Plane3d::default().mesh().size(ground, ground))),
+        MeshMaterial3d(grounds.add(FieldGroundMaterial {
+            base: StandardMaterial {
+                base_color: Color::srgb(0.23, 0.19, 0.11),
+                perceptual_roughness: 0.95,
+                ..default()
+            },
+            extension: FieldGround::for_field(&meadow, Vec3::ZERO),
+        })),
+    ));
+
+    if let Some((name, _)) = &sandbox.style {
         let handle = server.load::<FieldStyle>(format!("styles://{name}.style.ron"));
         commands.spawn((meadow, GrassFieldStyle(handle)));
     } else {
         commands.spawn(meadow);
     }
 
-    // A patch of CPU-posed blades by the camera, which carry the flowers.
+    // A patch of CPU-posed blades by the camera (the meadow's flowers are its own
+    // blades: flowers on CPU blades are the `attachments` example's).
     let patch = commands.spawn(GrassPatch::default()).id();
-    let blades = Scatter {
+    Scatter {
         count: CPU_BLADES,
         half_extents: Vec2::splat(1.2),
         seed: 7,
@@ -157,33 +166,4 @@ pub fn setup_scene(
         ..default()
     }
     .spawn(&mut commands, patch, Vec3::new(0.8, 0.0, 1.5));
-
-    // Flowers on some tips.
-    let petal = meshes.add(
-        Sphere::new(0.035)
-            .mesh()
-            .ico(1)
-            .unwrap_or_else(|_| Sphere::new(0.035).into()),
-    );
-    let colors = [
-        Color::srgb(0.95, 0.85, 0.2),
-        Color::srgb(0.95, 0.95, 0.95),
-        Color::srgb(0.85, 0.3, 0.55),
-    ];
-    let flower_materials: Vec<_> = colors
-        .iter()
-        .map(|&c| {
-            materials.add(StandardMaterial {
-                base_color: c,
-                ..default()
-            })
-        })
-        .collect();
-    for (k, &blade) in blades.iter().enumerate().step_by(9) {
-        commands.spawn((
-            BladeAttachment::tip(blade),
-            Mesh3d(petal.clone()),
-            MeshMaterial3d(flower_materials[k % flower_materials.len()].clone()),
-        ));
-    }
 }

@@ -121,6 +121,20 @@ fn colour_patches_plants_twist_and_rounding_are_drawn_as_the_cpu_says() {
                     (dot - (2.0 * rounding).cos()).abs() <= 1e-4,
                     "field {k}, {id:?} joint {j}: normals' dot {dot}, rounding {rounding}"
                 );
+                // A flower's head: its last joint but one drawn a head's length below
+                // the tip, along the tip's direction (so the twist is seen on the stem).
+                let head = plant == FieldPlant::Flower && n >= 2 && j + 2 >= n;
+                if head && j + 1 == n {
+                    let long = joints[n].distance(joints[n - 1]);
+                    let want = spec.plants.flower_size.min(blade.height / n as f32);
+                    assert!(
+                        (long - want).abs() <= 1e-5 + ulps,
+                        "field {k}, flower {id:?}: head {long} long, CPU {want}"
+                    );
+                }
+                if head {
+                    continue;
+                }
                 // Turned about the spine by its share of the blade's twist, from the
                 // ribbon's direction untwisted (the X axis, square to the spine).
                 let before = if j > 0 {

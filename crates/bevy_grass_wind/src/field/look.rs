@@ -52,8 +52,9 @@ impl Default for FieldHues {
 /// makes it one of them, [`flowers`](Self::flowers) and
 /// [`seed_heads`](Self::seed_heads) of the blades. They stand on the blade's spine, so
 /// the same wind bends them at their blade's tip: a flower is a thin stem with a head
-/// across its last segment; a seed head is a thin stem with an ear over the top 2/5 of
-/// it.
+/// at its tip, as long as it is wide (at most a segment: its last joint but one is
+/// drawn that far below the tip, along the tip's direction); a seed head is a thin stem
+/// with an ear over the top 2/5 of it.
 #[derive(Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Debug, Default)]
 pub struct FieldPlants {
@@ -225,30 +226,31 @@ impl GrassField {
     /// length (0 the root, 1 the tip), before the blade's shade and the lighting: the
     /// root and tip colours blended, the tip turned by the colour patches at the blade's
     /// place; a dead blade's dry colour (0.7 of it at the root); a living blade's last
-    /// `dryness.tips` of its length going over to the dry colour; a flower's head and a
-    /// seed head's ear in their colours. A look or dryness that does not validate is
+    /// `dryness.tips` of its length going over to the dry colour; a flower's head in its
+    /// colour, turned by the colour patches as a tip is; a seed head's ear in its colour. A look or dryness that does not validate is
     /// drawn as none.
     pub fn blade_color(&self, id: BladeId, s: f32) -> Vec4 {
         let root = self.root_color.to_linear().to_vec4();
         let mut tip = self.tip_color.to_linear().to_vec4();
         let key = self.spec.blade_key(id);
-        let look = self.validate_look().is_ok();
-        if look {
+        if self.validate_look().is_ok() {
+            let plant = self.blade_plant(id);
+            if plant == FieldPlant::SeedHead && s > EAR_START {
+                return self.plants.seed_color.to_linear().to_vec4();
+            }
+            let (hue, turn) = match (self.hues, self.spec.blade_place(id)) {
+                (Some(hues), Some(p)) => {
+                    let field = seed::field_key(self.spec.seed);
+                    let n = grass_wind::scatter::noise(seed::hash(field ^ HUE_SALT), p / hues.size);
+                    (hues.color.to_linear().to_vec4(), hues.amount * n)
+                }
+                _ => (Vec4::ZERO, 0.0),
+            };
             let n = self.spec.segments as f32;
-            match self.blade_plant(id) {
-                FieldPlant::Flower if s * n > n - 1.5 => {
-                    return self.plants.flower_color.to_linear().to_vec4();
-                }
-                FieldPlant::SeedHead if s > EAR_START => {
-                    return self.plants.seed_color.to_linear().to_vec4();
-                }
-                _ => {}
+            if plant == FieldPlant::Flower && s * n > n - 1.5 {
+                return mix(self.plants.flower_color.to_linear().to_vec4(), hue, turn);
             }
-            if let (Some(hues), Some(p)) = (self.hues, self.spec.blade_place(id)) {
-                let field = seed::field_key(self.spec.seed);
-                let n = grass_wind::scatter::noise(seed::hash(field ^ HUE_SALT), p / hues.size);
-                tip = mix(tip, hues.color.to_linear().to_vec4(), hues.amount * n);
-            }
+            tip = mix(tip, hue, turn);
         }
         let green = mix(root, tip, s);
         let dry = self.dryness;

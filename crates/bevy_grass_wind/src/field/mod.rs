@@ -31,6 +31,7 @@
 mod anchor;
 mod build;
 mod component;
+mod ground;
 mod layout;
 mod look;
 mod material;
@@ -53,6 +54,7 @@ pub use component::{
     FieldCurve, FieldDryness, FieldHeightmap, FieldLod, FieldShadows, GrassField, HeightFn,
 };
 pub use grass_wind::scatter::BladeId;
+pub use ground::{FieldGround, FieldGroundMaterial, FieldGroundSettings};
 pub use layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
 pub use look::{
     EAR_START, EAR_WIDTH, FieldHues, FieldLight, FieldPlant, FieldPlants, HUE_SALT, PLANT_CHANNEL,
@@ -64,7 +66,7 @@ pub use query::{FieldBladeRef, GrassFields};
 pub use slots::{FieldPassSettings, FieldSlots, INSTANCE_BYTES, NO_SLOT};
 pub use stream::{FieldStats, FieldStream, FieldsUnsupported, MAX_UNFADED_CHUNKS, UNFADED_RANGE};
 #[cfg(feature = "presets")]
-pub use style::{FieldStyle, FieldStyleError, FieldStyleLoader, GrassFieldStyle};
+pub use style::{FieldStyle, FieldStyleError, FieldStyleLoader, GrassFieldStyle, StyleHues};
 pub use thin::SHRINK;
 pub use trample::{FieldTrample, FieldTrampleSettings};
 pub use winds::FieldWinds;

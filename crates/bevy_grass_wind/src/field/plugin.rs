@@ -10,6 +10,7 @@ use crate::plugin::{GrassWindSchedule, GrassWindSystems};
 use super::anchor::{FieldBladeAnchor, anchor_field_blades};
 use super::build::build_fields;
 use super::component::{GrassField, cover_fields};
+use super::ground::{FieldGround, FieldGroundMaterial};
 use super::material::{FieldMaterial, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
 use super::slots::{FieldPassSettings, assign_slots};
@@ -26,6 +27,8 @@ impl Plugin for GrassFieldPlugin {
     fn build(&self, app: &mut App) {
         crate::shader::load_field_shaders(app);
         app.add_plugins(MaterialPlugin::<FieldMaterial>::default())
+            .add_plugins(MaterialPlugin::<FieldGroundMaterial>::default())
+            .register_type::<FieldGround>()
             .register_type::<GrassFieldMaterial>()
             .register_type::<GrassField>()
             .register_type::<FieldTrampleSettings>()

@@ -8,10 +8,11 @@
 use bevy::asset::{AssetLoadFailedEvent, AssetLoader, LoadContext, io::Reader};
 use bevy::prelude::*;
 use grass_wind::ModelError;
-use grass_wind::scatter::{FieldPatches, FieldSpec};
+use grass_wind::scatter::{FieldClumps, FieldPatches, FieldSpec};
 use serde::{Deserialize, Serialize};
 
 use super::component::{FieldDryness, GrassField};
+use super::look::{FieldHues, FieldLight, FieldPlants};
 use crate::presets::PresetError;
 
 /// The look of a field: its blades' shapes and colours. Every value is optional in the
@@ -49,6 +50,60 @@ pub struct FieldStyle {
     pub dry_tips: f32,
     /// The share of dead blades, in [0, 1].
     pub dead: f32,
+    /// Blades gathered into clumps; `None` for none.
+    pub clumps: Option<FieldClumps>,
+    /// How far a blade may turn about its spine, root to tip, in radians in [0, π].
+    pub twist: f32,
+    /// Colour patches; `None` for none.
+    pub hues: Option<StyleHues>,
+    /// The share of blades that are flowers, in [0, 1] ([`FieldPlants`]).
+    pub flowers: f32,
+    /// A flower's head colour, sRGB.
+    pub flower_color: (f32, f32, f32),
+    /// A flower head's width, in units.
+    pub flower_size: f32,
+    /// The share of blades that are seed heads, in [0, 1].
+    pub seed_heads: f32,
+    /// A seed head's ear colour, sRGB.
+    pub seed_color: (f32, f32, f32),
+    /// How far the normal turns out towards a blade's edges, in radians ([`FieldLight`]).
+    pub rounding: f32,
+    /// The share of light let through a blade, in [0, 1].
+    pub translucency: f32,
+    /// The ambient light at the root, as a share of the tip's, in [0, 1].
+    pub root_ambient: f32,
+}
+
+/// A style's colour patches ([`FieldHues`]), its colour in sRGB.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct StyleHues {
+    /// The colour the patches turn tips towards, sRGB.
+    pub color: (f32, f32, f32),
+    /// The patches' size, in units.
+    pub size: f32,
+    /// The most a tip turns, in [0, 1].
+    pub amount: f32,
+}
+
+impl Default for StyleHues {
+    fn default() -> Self {
+        let hues = FieldHues::default();
+        Self {
+            color: srgb_of(hues.color),
+            size: hues.size,
+            amount: hues.amount,
+        }
+    }
+}
+
+fn srgb_of(c: Color) -> (f32, f32, f32) {
+    let c = c.to_srgba();
+    (c.red, c.green, c.blue)
+}
+
+fn srgb(c: (f32, f32, f32)) -> Color {
+    Color::srgb(c.0, c.1, c.2)
 }
 
 impl Default for FieldStyle {
@@ -62,10 +117,9 @@ impl FieldStyle {
     pub fn of(field: &GrassField) -> Self {
         let spec = &field.spec;
         let range = |r: &core::ops::Range<f32>| (r.start, r.end);
-        let srgb = |c: Color| {
-            let c = c.to_srgba();
-            (c.red, c.green, c.blue)
-        };
+        let srgb = srgb_of;
+        let plants = &field.plants;
+        let light = &field.light;
         Self {
             name: String::new(),
             density: Some(spec.density),
@@ -82,7 +136,44 @@ impl FieldStyle {
             dry_color: srgb(field.dryness.color),
             dry_tips: field.dryness.tips,
             dead: field.dryness.dead,
+            clumps: spec.clumps,
+            twist: field.twist,
+            hues: field.hues.map(|h| StyleHues {
+                color: srgb(h.color),
+                size: h.size,
+                amount: h.amount,
+            }),
+            flowers: plants.flowers,
+            flower_color: srgb(plants.flower_color),
+            flower_size: plants.flower_size,
+            seed_heads: plants.seed_heads,
+            seed_color: srgb(plants.seed_color),
+            rounding: light.rounding,
+            translucency: light.translucency,
+            root_ambient: light.root_ambient,
         }
+    }
+
+    /// The style's twist, colour patches, plants and light, as a field has them.
+    fn look(&self) -> (f32, Option<FieldHues>, FieldPlants, FieldLight) {
+        let hues = self.hues.map(|h| FieldHues {
+            color: srgb(h.color),
+            size: h.size,
+            amount: h.amount,
+        });
+        let plants = FieldPlants {
+            flowers: self.flowers,
+            flower_color: srgb(self.flower_color),
+            flower_size: self.flower_size,
+            seed_heads: self.seed_heads,
+            seed_color: srgb(self.seed_color),
+        };
+        let light = FieldLight {
+            rounding: self.rounding,
+            translucency: self.translucency,
+            root_ambient: self.root_ambient,
+        };
+        (self.twist, hues, plants, light)
     }
 
     /// Sets the style's values on `field`, leaving what it does not say (the rectangle,
@@ -94,7 +185,6 @@ impl FieldStyle {
         if spec != field.spec {
             field.spec = spec;
         }
-        let srgb = |c: (f32, f32, f32)| Color::srgb(c.0, c.1, c.2);
         if field.root_color != srgb(self.root_color) {
             field.root_color = srgb(self.root_color);
         }
@@ -115,6 +205,19 @@ impl FieldStyle {
         if field.dryness != dryness {
             field.dryness = dryness;
         }
+        let (twist, hues, plants, light) = self.look();
+        if field.twist != twist {
+            field.twist = twist;
+        }
+        if field.hues != hues {
+            field.hues = hues;
+        }
+        if field.plants != plants {
+            field.plants = plants;
+        }
+        if field.light != light {
+            field.light = light;
+        }
     }
 
     fn apply_spec(&self, spec: &mut FieldSpec) {
@@ -127,6 +230,7 @@ impl FieldStyle {
         spec.exponent = self.exponent.0..self.exponent.1;
         spec.shade = self.shade.0..self.shade.1;
         spec.patches = self.patches;
+        spec.clumps = self.clumps;
     }
 
     /// Checks every value: the blades' as [`FieldSpec::validate`] checks them (on the
@@ -136,9 +240,23 @@ impl FieldStyle {
         let mut spec = FieldSpec::default();
         self.apply_spec(&mut spec);
         spec.validate()?;
+        let (twist, hues, plants, light) = self.look();
+        GrassField {
+            twist,
+            hues,
+            plants,
+            light,
+            ..GrassField::default()
+        }
+        .validate_look()?;
+        let hue = self.hues.map_or((0.0, 0.0, 0.0), |h| h.color);
         for (name, c) in [
             ("root_color", self.root_color),
             ("tip_color", self.tip_color),
+            ("dry_color", self.dry_color),
+            ("flower_color", self.flower_color),
+            ("seed_color", self.seed_color),
+            ("hues.color", hue),
         ] {
             for (channel, v) in ["0", "1", "2"].into_iter().zip([c.0, c.1, c.2]) {
                 if !(0.0..=1.0).contains(&v) {
@@ -173,8 +291,14 @@ impl FieldStyle {
             source: e.code,
         })?;
         style.validate().map_err(|source| {
-            let key = source.field.split('.').next().unwrap_or_default();
-            let (line, column) = place_of(text, key);
+            // The value's own key (`height` of `height.end`), or the style's flat key for
+            // a field's grouped value (`flowers` of `plants.flowers`).
+            let mut keys = source.field.split('.');
+            let first = keys.next().unwrap_or_default();
+            let last = keys.next_back().unwrap_or(first);
+            let (line, column) = place_of(text, first)
+                .or_else(|| place_of(text, last))
+                .unwrap_or((1, 1));
             PresetError::Invalid {
                 file: file.to_owned(),
                 line,
@@ -197,8 +321,8 @@ impl FieldStyle {
     }
 }
 
-/// The 1-based line and column of the first `key:` in `text` (1, 1 if there is none).
-fn place_of(text: &str, key: &str) -> (usize, usize) {
+/// The 1-based line and column of the first `key:` in `text`.
+fn place_of(text: &str, key: &str) -> Option<(usize, usize)> {
     for (i, line) in text.lines().enumerate() {
         let mut from = 0;
         while let Some(at) = line[from..].find(key) {
@@ -209,12 +333,12 @@ fn place_of(text: &str, key: &str) -> (usize, usize) {
                 .last()
                 .is_some_and(|c| c.is_alphanumeric() || c == '_');
             if whole && rest.starts_with(':') {
-                return (i + 1, line[..start].chars().count() + 1);
+                return Some((i + 1, line[..start].chars().count() + 1));
             }
             from = start + key.len();
         }
     }
-    (1, 1)
+    None
 }
 
 /// Loads `.style.ron` files as [`FieldStyle`] assets.
@@ -308,6 +432,46 @@ mod tests {
         assert!(e.to_string().contains("tip_color.1"), "{e}");
         let e = FieldStyle::from_ron("(colour: (0.5, 0.5, 0.0))", "z").expect_err("refused");
         assert!(e.to_string().starts_with("z:1:"), "{e}");
+        // A field's grouped value is placed at the style's own key.
+        let text = "(\n  flowers: 0.7,\n  seed_heads: 0.5,\n)\n";
+        let e = FieldStyle::from_ron(text, "p")
+            .expect_err("refused")
+            .to_string();
+        assert!(
+            e.starts_with("p:3:3:") && e.contains("plants.seed_heads"),
+            "{e}"
+        );
+        let e = FieldStyle::from_ron("(hues: Some((size: -1.0)))", "h").expect_err("refused");
+        assert!(e.to_string().contains("hues.size"), "{e}");
+        let e = FieldStyle::from_ron("(clumps: Some((size: 0.2, pull: 1.0)))", "c")
+            .expect_err("refused");
+        assert!(e.to_string().contains("clumps.pull"), "{e}");
+    }
+
+    #[test]
+    fn a_styles_look_is_the_fields_and_back() {
+        let text = "(clumps: Some((size: 0.4, pull: 0.5)), twist: 0.8, \
+                    hues: Some((color: (0.9, 0.8, 0.1), size: 5.0, amount: 0.4)), \
+                    flowers: 0.05, seed_heads: 0.1, rounding: 0.4, translucency: 0.3, \
+                    root_ambient: 0.5)";
+        let style = FieldStyle::from_ron(text, "look").expect("valid");
+        let mut field = GrassField::default();
+        style.apply(&mut field);
+        assert_eq!(field.spec.clumps.map(|c| c.pull), Some(0.5));
+        assert_eq!(field.twist, 0.8);
+        assert_eq!(field.hues.map(|h| h.amount), Some(0.4));
+        assert_eq!((field.plants.flowers, field.plants.seed_heads), (0.05, 0.1));
+        assert_eq!(field.light.translucency, 0.3);
+        let back = FieldStyle::of(&field);
+        assert_eq!(
+            (back.clumps, back.twist, back.flowers),
+            (style.clumps, 0.8, 0.05)
+        );
+        let hue = back.hues.expect("hues").color;
+        assert!(
+            (hue.0 - 0.9).abs() < 1e-5 && (hue.2 - 0.1).abs() < 1e-5,
+            "{hue:?}"
+        );
     }
 
     #[test]

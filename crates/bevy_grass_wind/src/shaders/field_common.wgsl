@@ -194,7 +194,7 @@ fn clump_centre(key: u32, x: i32, z: i32) -> vec2<f32> {
     let bits = seed_hash(key ^ seed_hash(bitcast<u32>(x) ^ seed_hash(bitcast<u32>(z))));
     let u = f32(bits & 0xffffu) * (1.0 / 65536.0);
     let v = f32(bits >> 16u) * (1.0 / 65536.0);
-    return vec2<f32>(f32(x) + 0.25 + 0.5 * u, f32(z) + 0.25 + 0.5 * v) * field_data.params.clump_size;
+    return vec2<f32>(f32(x) + u, f32(z) + v) * field_data.params.clump_size;
 }
 
 // FieldClumps::place: a blade drawn at `p`, drawn towards the nearest of the four
@@ -476,17 +476,18 @@ fn field_color(made: MadeBlade, plant: u32, s: f32) -> vec4<f32> {
     let field = field_data.params;
     let key = made.key;
     let n = f32(field.segments);
-    if plant == 1u && s * n > n - 1.5 {
-        return field.flower_color;
-    }
     if plant == 2u && s > 0.6 {
         return field.seed_color;
     }
-    var tip = field.tip_color;
+    // The colour patches turn the tip (and a flower's head) towards their colour.
+    var turn = 0.0;
     if field.hue_size > 0.0 {
-        let h = patch_noise(seed_hash(field.field_key ^ 0x3c6ef372u), made.place / field.hue_size);
-        tip = mix(tip, field.hue_color, field.hue_amount * h);
+        turn = field.hue_amount * patch_noise(seed_hash(field.field_key ^ 0x3c6ef372u), made.place / field.hue_size);
     }
+    if plant == 1u && s * n > n - 1.5 {
+        return mix(field.flower_color, field.hue_color, turn);
+    }
+    let tip = mix(field.tip_color, field.hue_color, turn);
     let green = mix(field.root_color, tip, s);
     if field.dead > 0.0 && seed_unit(key, 11u) < field.dead {
         return mix(field.dry_color * vec4<f32>(0.7, 0.7, 0.7, 1.0), field.dry_color, s);
@@ -495,6 +496,20 @@ fn field_color(made: MadeBlade, plant: u32, s: f32) -> vec4<f32> {
         return mix(green, field.dry_color, (s - (1.0 - field.dry_tips)) / field.dry_tips);
     }
     return green;
+}
+
+// The point of `plant`'s ribbon at `joint`: the spine's, except a flower's last joint
+// but one, which stands `flower_size` (at most a segment) below its tip, so its head
+// is as long as it is wide.
+fn ribbon_spine(blade: FieldBlade, plant: u32, bend: vec4<f32>, share: f32, joint: u32) -> Spine {
+    let field = field_data.params;
+    let n = field.segments;
+    if plant != 1u || joint + 1u != n || n < 2u {
+        return spine(blade, bend, share, joint);
+    }
+    let tip = spine(blade, bend, share, n);
+    let head = min(field.flower_size, blade.height * share / f32(n));
+    return Spine(tip.offset - tip.along * head, tip.along);
 }
 
 // The unit direction across a ribbon whose spine runs along `along`, turned `twist`
@@ -542,12 +557,12 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
     let plant = field_plant(made.key);
     let half = scale * field_half_width(plant, blade.width, s);
     let twist = field.twist * (2.0 * seed_unit(made.key, 12u) - 1.0) * s;
-    let now = spine(blade, instance.now, instance.share.x, joint);
+    let now = ribbon_spine(blade, plant, instance.now, instance.share.x, joint);
     let across = ribbon_across(blade, now.along, twist);
     out.position = blade.root + now.offset + across * (side * half);
     out.previous = out.position;
     if previous {
-        let then = spine(blade, instance.before, instance.share.y, joint);
+        let then = ribbon_spine(blade, plant, instance.before, instance.share.y, joint);
         out.previous = blade.root + then.offset + ribbon_across(blade, then.along, twist) * (side * half);
     }
     // Turned out towards each edge by the rounding: the blade shades as a curved leaf.

@@ -10,10 +10,10 @@ use glam::Vec2;
 use super::{BladeId, FieldSpec, channel, seed};
 use crate::error::ModelError;
 
-/// How far, in clump sizes, a blade may stand from its clump's centre: the centres lie
-/// in the middle half of their squares, so the nearest of the four looked at is within
-/// 0.75 √2 of a size (rounded up).
-pub const CLUMP_REACH: f32 = 1.0607;
+/// How far, in clump sizes, a blade may stand from its clump's centre: its own square's
+/// centre is among the four looked at, so the nearest is within √2 of a size (rounded
+/// up).
+pub const CLUMP_REACH: f32 = 1.4143;
 
 /// Clumps: blades gathered into tufts around centres scattered from the seed, one in
 /// each square of [`size`](Self::size). Each blade is drawn towards the nearest centre
@@ -68,14 +68,14 @@ impl FieldClumps {
     }
 
     /// The centre of clump square (x, z) of the field whose key is `field`
-    /// ([`seed::field_key`]), relative to the field's centre:
-    /// `(x + 0.25 + u / 2, z + 0.25 + v / 2) · size`, with u and v from the hash.
+    /// ([`seed::field_key`]), relative to the field's centre: `(x + u, z + v) · size`,
+    /// with u and v in [0, 1) from the hash.
     pub fn centre(&self, field: u32, x: i32, z: i32) -> Vec2 {
         let key = seed::hash(field ^ 0x510E_527F);
         let bits = seed::hash(key ^ seed::hash(x as u32 ^ seed::hash(z as u32)));
         let u = (bits & 0xFFFF) as f32 * (1.0 / 65_536.0);
         let v = (bits >> 16) as f32 * (1.0 / 65_536.0);
-        Vec2::new(x as f32 + 0.25 + 0.5 * u, z as f32 + 0.25 + 0.5 * v) * self.size
+        Vec2::new(x as f32 + u, z as f32 + v) * self.size
     }
 
     /// Where a blade drawn at `p` (relative to the field's centre) stands: drawn towards
@@ -179,10 +179,10 @@ mod tests {
                 "{p}: to {c}, not nearer than its own square's {own}"
             );
         }
-        // Each centre in the middle half of its square.
+        // Each centre in its square.
         for (x, z) in [(0, 0), (-3, 7), (100, -100)] {
             let c = clumps.centre(field, x, z) / clumps.size - Vec2::new(x as f32, z as f32);
-            assert!(c.cmpge(Vec2::splat(0.25)).all() && c.cmplt(Vec2::splat(0.75)).all());
+            assert!(c.cmpge(Vec2::ZERO).all() && c.cmplt(Vec2::ONE).all(), "{c}");
         }
         assert_ne!(clumps.centre(field, 1, 1), clumps.centre(field + 1, 1, 1));
         // No pull: where it was drawn.

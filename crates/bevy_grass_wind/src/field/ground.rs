@@ -1,0 +1,90 @@
+//! The ground under a field: the standard material, turning to the field's colour with
+//! the distance from the camera inside the field's rectangle, so that where the blades
+//! thin out and fade away the ground carries their colour on instead of showing bare
+//! soil.
+
+use bevy::pbr::{ExtendedMaterial, MaterialExtension};
+use bevy::prelude::*;
+use bevy::render::render_resource::{AsBindGroup, ShaderType};
+use bevy::shader::ShaderRef;
+
+use super::component::GrassField;
+use crate::shader::FIELD_GROUND_SHADER_PATH;
+
+/// A ground's material: the standard material (its base colour the soil's), turning to
+/// [`FieldGround`]'s far colour with distance.
+pub type FieldGroundMaterial = ExtendedMaterial<StandardMaterial, FieldGround>;
+
+/// What a ground's fragment shader reads: where and how far it turns to the field's
+/// colour ([`color_at`](Self::color_at) says how).
+#[derive(Asset, AsBindGroup, Reflect, Debug, Clone, Copy, PartialEq)]
+pub struct FieldGround {
+    /// The settings, as the shader reads them.
+    #[uniform(100)]
+    pub settings: FieldGroundSettings,
+}
+
+/// A [`FieldGround`]'s settings as the shader reads them.
+#[derive(ShaderType, Reflect, Debug, Clone, Copy, PartialEq)]
+pub struct FieldGroundSettings {
+    /// The colour the ground turns to, linear RGBA: the field's, seen from afar.
+    pub far_color: Vec4,
+    /// Where it starts turning, in units from the camera.
+    pub near: f32,
+    /// Where it has turned all the way (over `near`).
+    pub far: f32,
+    /// The field's rectangle on the ground (world X, Z): its lowest corner.
+    pub min: Vec2,
+    /// Its highest corner.
+    pub max: Vec2,
+}
+
+impl FieldGround {
+    /// The ground for `field`, centred at `centre`: its far colour the blades' colour
+    /// two thirds of the way up at their mean shade, turning from where the far level
+    /// of detail starts (20 units without one) to where the fade ends (40 units on
+    /// without one).
+    pub fn for_field(field: &GrassField, centre: Vec3) -> Self {
+        let spec = &field.spec;
+        let root = field.root_color.to_linear().to_vec4();
+        let tip = field.tip_color.to_linear().to_vec4();
+        let shade = 0.5 * (spec.shade.start + spec.shade.end);
+        let color = (root + (tip - root) * (2.0 / 3.0)) * Vec4::new(shade, shade, shade, 1.0);
+        let near = field.lod.map_or(20.0, |l| l.distance).max(0.0);
+        let far = field
+            .fade_start
+            .map_or(near + 40.0, |f| f + field.fade_distance)
+            .max(near + 1.0);
+        let at = Vec2::new(centre.x, centre.z);
+        Self {
+            settings: FieldGroundSettings {
+                far_color: color.clamp(Vec4::ZERO, Vec4::ONE),
+                near,
+                far,
+                min: at - spec.half_extents,
+                max: at + spec.half_extents,
+            },
+        }
+    }
+
+    /// The colour the shader gives a point of the ground at `point` whose own colour
+    /// is `base` (linear), seen from `eye`, before the lighting: inside the rectangle
+    /// turned to the far colour by the smoothstep of its distance from `near` to
+    /// `far`; outside it, its own.
+    pub fn color_at(&self, base: Vec4, point: Vec3, eye: Vec3) -> Vec4 {
+        let s = &self.settings;
+        let p = Vec2::new(point.x, point.z);
+        if !(p.cmpge(s.min).all() && p.cmple(s.max).all()) {
+            return base;
+        }
+        let t = ((point.distance(eye) - s.near) / (s.far - s.near)).clamp(0.0, 1.0);
+        let t = t * t * (3.0 - 2.0 * t);
+        base + (s.far_color - base) * t
+    }
+}
+
+impl MaterialExtension for FieldGround {
+    fn fragment_shader() -> ShaderRef {
+        FIELD_GROUND_SHADER_PATH.into()
+    }
+}
