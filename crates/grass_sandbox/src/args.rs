@@ -28,10 +28,16 @@ pub struct Args {
     /// display (or with `--offscreen`).
     #[arg(long, value_name = "PATH")]
     pub screenshot: Option<PathBuf>,
-    /// Frames to render before the screenshot (1/60 s of wind time each).
+    /// Render `--frames` frames 1/15 s of wind time apart, save each as a PNG in this
+    /// folder and all of them as an animated GIF (`record.gif`), and exit. Offscreen as
+    /// `--screenshot` is.
+    #[arg(long, value_name = "DIR", conflicts_with = "screenshot")]
+    pub record: Option<PathBuf>,
+    /// Frames to render before the screenshot (1/60 s of wind time each), or to record.
     #[arg(long, value_name = "K", default_value = "10", value_parser = parse_frames)]
     pub frames: u32,
-    /// With `--screenshot`, render offscreen even when a display is present.
+    /// With `--screenshot` or `--record`, render offscreen even when a display is
+    /// present.
     #[arg(long)]
     pub offscreen: bool,
     /// With `--screenshot`, record Bevy's render diagnostics and print each pass's

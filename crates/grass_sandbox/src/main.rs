@@ -1,18 +1,20 @@
-//! `grass-sandbox`: a lit field of grass in the wind, with flowers on some tips, a fan
-//! you can switch on and off, and gusts fired with a key. Every feature of the plugin
-//! shows here.
+//! `grass-sandbox`: a lit field of grass in the wind, dressed in a field style, with a
+//! fan you can switch on and off, and gusts fired with a key. Every feature of the
+//! plugin shows here.
 //!
-//! `grass-sandbox --screenshot out.png` renders a few frames and saves a PNG; with no
-//! display it renders offscreen.
+//! `grass-sandbox --screenshot out.png` renders a few frames and saves a PNG;
+//! `--record DIR` saves them all and an animated GIF; with no display both render
+//! offscreen.
 //!
 //! The app is built of small plugins, one a concern: [`args`] (the command line),
-//! [`camera`], [`scene`], [`gusts`] (the fan and the gusts), [`hud`] (text and time keys)
-//! and [`screenshot`].
+//! [`camera`], [`scene`], [`gusts`] (the fan and the gusts), [`hud`] (text and time keys),
+//! [`screenshot`] and [`record`].
 
 mod args;
 mod camera;
 mod gusts;
 mod hud;
+mod record;
 mod scene;
 mod screenshot;
 
@@ -73,8 +75,9 @@ fn main() -> ExitCode {
         );
         return ExitCode::from(2);
     }
-    let offscreen = args.screenshot.is_some() && (args.offscreen || !has_display());
-    if args.screenshot.is_none() && !has_display() {
+    let capture = args.screenshot.is_some() || args.record.is_some();
+    let offscreen = capture && (args.offscreen || !has_display());
+    if !capture && !has_display() {
         eprintln!(
             "error: no display (DISPLAY and WAYLAND_DISPLAY are unset): run it on a desktop, under `xvfb-run -a`, or render a picture with `grass-sandbox --screenshot out.png`."
         );
@@ -177,6 +180,13 @@ fn main() -> ExitCode {
             frames: args.frames,
             paused: args.paused,
             gpu_times: args.gpu_times,
+        });
+    }
+    if let Some(dir) = args.record {
+        app.add_plugins(record::RecordPlugin {
+            dir,
+            frames: args.frames,
+            paused: args.paused,
         });
     }
     match app.run() {

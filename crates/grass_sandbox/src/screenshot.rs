@@ -72,9 +72,15 @@ struct ScreenshotPlan {
 /// Set by the render world once no pipeline has been waiting to compile for a few
 /// frames.
 #[derive(Resource, Clone, Default)]
-struct RenderReady(Arc<AtomicBool>);
+pub(crate) struct RenderReady(pub(crate) Arc<AtomicBool>);
 
-fn watch_pipelines(cache: Res<PipelineCache>, ready: Res<RenderReady>, mut calm: Local<u32>) {
+/// Watches the render world's pipelines for [`RenderReady`]; a system in the render
+/// app's cleanup.
+pub(crate) fn watch_pipelines(
+    cache: Res<PipelineCache>,
+    ready: Res<RenderReady>,
+    mut calm: Local<u32>,
+) {
     if cache.waiting_pipelines().next().is_none() {
         *calm += 1;
     } else {

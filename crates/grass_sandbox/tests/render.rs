@@ -221,6 +221,52 @@ fn a_style_dresses_the_meadow() {
 }
 
 #[test]
+fn a_recording_is_frames_and_an_animated_gif_of_the_wind() {
+    if !vulkan_driver() {
+        return not_run("record render test", NO_DRIVER);
+    }
+    let dir = out_dir().join("record");
+    let _ = std::fs::remove_dir_all(&dir);
+    let output = Command::new(EXE)
+        .args(["--record", dir.to_str().expect("a UTF-8 path")])
+        .args([
+            "--frames",
+            "3",
+            "--blades",
+            "20000",
+            "--start-time",
+            "3.7",
+            "--no-panel",
+        ])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("the sandbox runs");
+    let out = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success() && out.contains("recorded 3 frames"),
+        "--record: {:?}\n{out}\n{}",
+        output.status,
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let first = load(&dir.join("frame_0000.png"));
+    let last = load(&dir.join("frame_0002.png"));
+    check_scene(&first, "--record's first frame");
+    check_moved(&first, &last, "--record's frames 1/15 s apart");
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::RGBA);
+    let file = std::fs::File::open(dir.join("record.gif")).expect("the GIF");
+    let mut gif = options.read_info(file).expect("a GIF");
+    assert_eq!((gif.width(), gif.height()), (640, 360), "half the view");
+    let mut frames = 0;
+    while let Some(frame) = gif.read_next_frame().expect("a frame") {
+        assert!(frame.delay > 0, "it plays at the wind's pace");
+        frames += 1;
+    }
+    assert_eq!(frames, 3);
+}
+
+#[test]
 fn no_display_without_screenshot_says_what_to_do() {
     let output = Command::new(EXE)
         .env_remove("DISPLAY")
@@ -246,6 +292,8 @@ fn bad_flags_exit_2_with_one_line() {
         &["--start-time", "nan"],
         // Render times are printed with a screenshot's frame time.
         &["--gpu-times"],
+        // A recording is not a screenshot.
+        &["--record", "x", "--screenshot", "y.png"],
         // A style is a name in the styles folder.
         &["--style", "../presets/calm"],
         &["--style", "no_such_style"],

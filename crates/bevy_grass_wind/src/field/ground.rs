@@ -29,6 +29,12 @@ pub struct FieldGround {
 pub struct FieldGroundSettings {
     /// The colour the ground turns to, linear RGBA: the field's, seen from afar.
     pub far_color: Vec4,
+    /// The colour of the ground under the blades, linear RGBA, which the rectangle's
+    /// ground takes [`under`](Self::under) of near the camera (the litter and shade
+    /// between the roots).
+    pub under_color: Vec4,
+    /// How much of `under_color` the ground under the blades takes, in [0, 1].
+    pub under: f32,
     /// Where it starts turning, in units from the camera.
     pub near: f32,
     /// Where it has turned all the way (over `near`).
@@ -43,7 +49,8 @@ impl FieldGround {
     /// The ground for `field`, centred at `centre`: its far colour the blades' colour
     /// two thirds of the way up at their mean shade, turning from where the far level
     /// of detail starts (20 units without one) to where the fade ends (40 units on
-    /// without one).
+    /// without one); under the blades, half of their root colour at 0.6 of its
+    /// brightness.
     pub fn for_field(field: &GrassField, centre: Vec3) -> Self {
         let spec = &field.spec;
         let root = field.root_color.to_linear().to_vec4();
@@ -59,6 +66,8 @@ impl FieldGround {
         Self {
             settings: FieldGroundSettings {
                 far_color: color.clamp(Vec4::ZERO, Vec4::ONE),
+                under_color: (root * Vec4::new(0.6, 0.6, 0.6, 1.0)).clamp(Vec4::ZERO, Vec4::ONE),
+                under: 0.5,
                 near,
                 far,
                 min: at - spec.half_extents,
@@ -69,8 +78,8 @@ impl FieldGround {
 
     /// The colour the shader gives a point of the ground at `point` whose own colour
     /// is `base` (linear), seen from `eye`, before the lighting: inside the rectangle
-    /// turned to the far colour by the smoothstep of its distance from `near` to
-    /// `far`; outside it, its own.
+    /// `under` of the way to the colour under the blades, then turned to the far colour
+    /// by the smoothstep of its distance from `near` to `far`; outside it, its own.
     pub fn color_at(&self, base: Vec4, point: Vec3, eye: Vec3) -> Vec4 {
         let s = &self.settings;
         let p = Vec2::new(point.x, point.z);
@@ -79,7 +88,8 @@ impl FieldGround {
         }
         let t = ((point.distance(eye) - s.near) / (s.far - s.near)).clamp(0.0, 1.0);
         let t = t * t * (3.0 - 2.0 * t);
-        base + (s.far_color - base) * t
+        let under = base + (s.under_color - base) * s.under;
+        under + (s.far_color - under) * t
     }
 }
 

@@ -11,6 +11,8 @@
 
 struct FieldGround {
     far_color: vec4<f32>,
+    under_color: vec4<f32>,
+    under: f32,
     near: f32,
     far: f32,
     min: vec2<f32>,
@@ -27,7 +29,8 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
         let d = distance(in.world_position.xyz, view.world_position);
         let t = smoothstep(ground.near, ground.far, d);
         let base = pbr_input.material.base_color;
-        pbr_input.material.base_color = vec4<f32>(mix(base.rgb, ground.far_color.rgb, t), base.a);
+        let under = mix(base.rgb, ground.under_color.rgb, ground.under);
+        pbr_input.material.base_color = vec4<f32>(mix(under, ground.far_color.rgb, t), base.a);
     }
     pbr_input.material.base_color = alpha_discard(pbr_input.material, pbr_input.material.base_color);
     var out: FragmentOutput;
