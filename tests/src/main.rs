@@ -17,6 +17,7 @@ mod inspector;
 mod meshes;
 mod oracle_cases;
 mod panel;
+mod panel_style;
 mod panel_trample;
 mod plugin;
 mod presets;

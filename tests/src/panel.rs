@@ -18,7 +18,7 @@ use egui_kittest::kittest::{NodeT, Queryable};
 /// What the harness draws: a headless app and the panel's state.
 pub(crate) struct Panel {
     pub(crate) app: App,
-    state: InspectorState,
+    pub(crate) state: InspectorState,
 }
 
 fn presets_copy(tag: &str) -> PathBuf {

@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use bevy::prelude::*;
+use bevy_grass_wind::field::{FieldStyle, GrassField, GrassFieldStyle};
 use bevy_grass_wind::patch::InPatch;
 use bevy_grass_wind::presets::{BladeSettings, GrassPreset, PresetError};
 use bevy_grass_wind::{Blade, GrassClock, Influence, RegionShape, Wind, WindFrame, WindModel};
@@ -94,6 +95,36 @@ pub fn preset_files(dir: &Path) -> Vec<PathBuf> {
         .collect();
     files.sort();
     files
+}
+
+/// The `.style.ron` files in `dir`, sorted.
+pub fn style_files(dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| p.to_string_lossy().ends_with(".style.ron"))
+        .collect();
+    files.sort();
+    files
+}
+
+/// Reads the field style file at `path` and dresses the [`GrassField`] on `field` in it
+/// at once; the entity's [`GrassFieldStyle`] then holds the style (where Bevy's asset
+/// storage for styles exists: `GrassFieldPlugin` adds it), so the field follows it as
+/// it changes. A broken file, or an entity with no field, changes nothing.
+pub fn apply_field_style(world: &mut World, field: Entity, path: &Path) -> Result<(), String> {
+    let style = FieldStyle::load_file(path).map_err(|e| e.to_string())?;
+    let Some(mut grass) = world.get_mut::<GrassField>(field) else {
+        return Err(format!("{field} has no GrassField"));
+    };
+    style.apply(&mut grass);
+    if let Some(mut styles) = world.get_resource_mut::<Assets<FieldStyle>>() {
+        let handle = styles.add(style);
+        world.entity_mut(field).insert(GrassFieldStyle(handle));
+    }
+    Ok(())
 }
 
 /// Loads the preset file at `path` and applies it; on error nothing changes. Returns

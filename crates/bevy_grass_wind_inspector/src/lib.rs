@@ -24,6 +24,7 @@
 //! | Blades | height, segments, influence curve and p, stiffness: for every blade, the picked blade's field, or the picked blade (click a blade in the scene) |
 //! | Time | pause, speed, a slider that scrubs the wind's time, one step |
 //! | Plots | ω(t) over the last seconds with each layer's term, Influence(S), the picked blade in its bending plane |
+//! | Field | a GPU field's style, picked from the styles folder's files, and its look tuned: twist, clumps, flowers, seed heads, colour patches, dryness, light |
 //! | Trample | the trample map's cell size, recovery, flatten and regrowth, a plot of R(Δ), the cells in use, clear |
 //! | Stats | blades, segments, the plugin's time per tick, segments per second, frame time |
 //! | Presets | the files of the presets folder: load, save as, revert; copy the winds and blade settings as Rust ([`rust_code`]) or as preset RON ([`ron_text`]) |
@@ -37,7 +38,7 @@
 //! actions behind the controls are in one module and each section in its own. The
 //! functions behind the controls
 //! ([`apply_blade_settings`], [`set_direction_degrees`], [`scrub_to`], [`step_time`],
-//! [`load_preset`], [`save_preset`]) are public, so they can be tested or scripted
+//! [`load_preset`], [`save_preset`], [`apply_field_style`]) are public, so they can be tested or scripted
 //! without a panel.
 
 use std::path::PathBuf;
@@ -58,8 +59,9 @@ use state::{start_timing, stop_timing};
 pub use undo::{MAX_UNDO, Snapshot, UndoHistory};
 
 pub use actions::{
-    BladeTarget, apply_blade_settings, direction_degrees, load_preset, preset_files, ron_text,
-    rust_code, save_preset, scrub_to, set_direction_degrees, step_time, wind_time,
+    BladeTarget, apply_blade_settings, apply_field_style, direction_degrees, load_preset,
+    preset_files, ron_text, rust_code, save_preset, scrub_to, set_direction_degrees, step_time,
+    style_files, wind_time,
 };
 
 /// Adds the panel. Needs bevy_egui's `EguiPlugin` and [`bevy_grass_wind::GrassWindPlugin`].
@@ -228,6 +230,7 @@ pub fn panel_ui(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorState
     egui::CollapsingHeader::new("Plots")
         .default_open(true)
         .show(ui, |ui| sections::plots::show(ui, world, state));
+    egui::CollapsingHeader::new("Field").show(ui, |ui| sections::field::show(ui, world, state));
     egui::CollapsingHeader::new("Trample").show(ui, |ui| sections::trample::show(ui, world));
     egui::CollapsingHeader::new("Stats").show(ui, |ui| sections::stats::show(ui, world));
     egui::CollapsingHeader::new("Presets").show(ui, |ui| sections::presets::show(ui, world, state));

@@ -63,12 +63,25 @@ pub struct InspectorState {
     pub preset_files: Option<Vec<PathBuf>>,
     /// The edits that can be undone and redone.
     pub history: UndoHistory,
+    /// The field styles folder the Field section lists (`styles` beside the presets
+    /// folder).
+    pub styles_dir: PathBuf,
+    /// The field the Field section shows, when the world has several.
+    pub field: Option<Entity>,
+    /// The last style button's result, shown in the Field section.
+    pub style_status: Option<String>,
 }
 
 impl InspectorState {
     /// The panel's state at start, its presets in `presets_dir`.
     pub fn new(presets_dir: PathBuf) -> Self {
+        let styles_dir = presets_dir
+            .parent()
+            .map_or_else(|| PathBuf::from("styles"), |p| p.join("styles"));
         Self {
+            styles_dir,
+            field: None,
+            style_status: None,
             presets_dir,
             target: BladeTarget::All,
             blade: Blade::new(0.7, 6),

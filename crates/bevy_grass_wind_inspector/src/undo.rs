@@ -1,10 +1,11 @@
 //! Undo and redo of the panel's edits: each step is what the panel's values were before
-//! an edit (every wind, the clock, pause and speed, the trample settings, the Blades
-//! section's values, and,
+//! an edit (every wind, the clock, pause and speed, the trample settings, every GPU
+//! field, the Blades section's values, and,
 //! when the edit changed blades, every blade). A slider dragged over many frames is one
 //! step: a step closes when no pointer button is held.
 
 use bevy::prelude::*;
+use bevy_grass_wind::field::GrassField;
 use bevy_grass_wind::trample::TrampleSettings;
 use bevy_grass_wind::{Blade, GrassClock, Wind, WindModel};
 
@@ -23,6 +24,8 @@ pub struct Snapshot {
     pub time: Option<(bool, f64)>,
     /// The trample map's settings.
     pub trample: Option<TrampleSettings>,
+    /// Every GPU field, by entity.
+    pub fields: Vec<(Entity, GrassField)>,
 }
 
 impl Snapshot {
@@ -33,7 +36,12 @@ impl Snapshot {
         let mut winds: Vec<(Entity, WindModel)> =
             q.iter(world).map(|(e, w)| (e, w.0.clone())).collect();
         winds.sort_by_key(|(e, _)| *e);
+        let mut q = world.query::<(Entity, &GrassField)>();
+        let mut fields: Vec<(Entity, GrassField)> =
+            q.iter(world).map(|(e, f)| (e, f.clone())).collect();
+        fields.sort_by_key(|(e, _)| *e);
         Self {
+            fields,
             winds,
             blades: None,
             panel_blade: panel_blade.clone(),
@@ -51,6 +59,7 @@ impl Snapshot {
             && self.clock == other.clock
             && self.time == other.time
             && self.trample == other.trample
+            && self.fields == other.fields
     }
 
     /// Puts the values back: winds by entity (a global wind spawned since is despawned,
@@ -96,6 +105,13 @@ impl Snapshot {
             && world.get_resource::<TrampleSettings>() != Some(&settings)
         {
             world.insert_resource(settings);
+        }
+        for (e, field) in &self.fields {
+            if let Some(mut f) = world.get_mut::<GrassField>(*e)
+                && *f != *field
+            {
+                *f = field.clone();
+            }
         }
         *panel_blade = self.panel_blade.clone();
         if let Some(blades) = &self.blades {

@@ -2,6 +2,7 @@
 //! applies them to the `World`.
 
 pub(crate) mod blades;
+pub(crate) mod field;
 pub(crate) mod plots;
 pub(crate) mod presets;
 pub(crate) mod stats;
