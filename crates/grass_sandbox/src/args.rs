@@ -33,6 +33,11 @@ pub struct Args {
     /// `--screenshot` is.
     #[arg(long, value_name = "DIR", conflicts_with = "screenshot")]
     pub record: Option<PathBuf>,
+    /// Render the meadow in each shipped style (as `--style NAME --screenshot`, with
+    /// `--frames`, `--start-time` and `--blades`) and lay the pictures out three a row at
+    /// half size into this PNG, in the styles' order by name; then exit.
+    #[arg(long, value_name = "PATH", conflicts_with_all = ["screenshot", "record", "style"])]
+    pub style_grid: Option<PathBuf>,
     /// Frames to render before the screenshot (1/60 s of wind time each), or to record.
     #[arg(long, value_name = "K", default_value = "10", value_parser = parse_frames)]
     pub frames: u32,
@@ -123,22 +128,28 @@ fn parse_frames(s: &str) -> Result<u32, String> {
     }
 }
 
-/// The presets folder: the workspace's when run from it, else `assets/presets`.
+/// The presets folder: `assets/presets` where run from a folder that has one, else the
+/// workspace's; absolute, as Bevy's asset sources need (a relative one is taken from the
+/// executable's folder).
 pub fn presets_dir() -> PathBuf {
-    let here = PathBuf::from("assets/presets");
-    if here.is_dir() {
-        return here;
-    }
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/presets")
+    assets_dir("presets")
 }
 
-/// The styles folder: the workspace's when run from it, else `assets/styles`.
+/// The styles folder, found as [`presets_dir`] is.
 pub fn styles_dir() -> PathBuf {
-    let here = PathBuf::from("assets/styles");
-    if here.is_dir() {
-        return here;
-    }
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/styles")
+    assets_dir("styles")
+}
+
+fn assets_dir(name: &str) -> PathBuf {
+    let here = PathBuf::from("assets").join(name);
+    let dir = if here.is_dir() {
+        here
+    } else {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../assets")
+            .join(name)
+    };
+    std::fs::canonicalize(&dir).unwrap_or(dir)
 }
 
 /// The names of the styles in the styles folder, sorted.

@@ -137,9 +137,14 @@ fn frame_time_readout(
     });
     let t = frame.time();
     let state = if time.is_paused() { " (paused)" } else { "" };
+    let style = sandbox
+        .style
+        .as_ref()
+        .map(|(name, _)| format!("style {name} | "))
+        .unwrap_or_default();
     for mut text in &mut texts {
         text.0 = format!(
-            "{} blades on the GPU, {} on the CPU | frame {ms:.1} ms | wind time {t:.2} s x{:.2}{state}",
+            "{style}{} blades on the GPU, {} on the CPU | frame {ms:.1} ms | wind time {t:.2} s x{:.2}{state}",
             grouped(sandbox.blades),
             crate::scene::CPU_BLADES,
             time.relative_speed_f64()

@@ -8,10 +8,11 @@
 //!
 //! The app is built of small plugins, one a concern: [`args`] (the command line),
 //! [`camera`], [`scene`], [`gusts`] (the fan and the gusts), [`hud`] (text and time keys),
-//! [`screenshot`] and [`record`].
+//! [`screenshot`], [`record`] and [`grid`] (`--style-grid`, every style in one picture).
 
 mod args;
 mod camera;
+mod grid;
 mod gusts;
 mod hud;
 mod record;
@@ -74,6 +75,9 @@ fn main() -> ExitCode {
             "error: no graphics adapter: no Vulkan driver is installed. On Debian, `apt-get install mesa-vulkan-drivers libvulkan1` gives a software one (lavapipe)."
         );
         return ExitCode::from(2);
+    }
+    if let Some(out) = &args.style_grid {
+        return grid::style_grid(out, &args);
     }
     let capture = args.screenshot.is_some() || args.record.is_some();
     let offscreen = capture && (args.offscreen || !has_display());

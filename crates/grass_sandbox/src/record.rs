@@ -155,6 +155,67 @@ pub struct Rgba {
 }
 
 impl Rgba {
+    /// Writes the frame as a PNG.
+    pub fn save_png(&self, path: &Path) -> Result<(), String> {
+        let named = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+        let file = std::fs::File::create(path).map_err(|e| named(&e))?;
+        let mut png = png::Encoder::new(std::io::BufWriter::new(file), self.width, self.height);
+        png.set_color(png::ColorType::Rgba);
+        png.set_depth(png::BitDepth::Eight);
+        png.write_header()
+            .and_then(|mut w| w.write_image_data(&self.data))
+            .map_err(|e| named(&e))
+    }
+
+    /// Reads a PNG (any 8-bit colour type, as RGBA).
+    pub fn load_png(path: &Path) -> Result<Rgba, String> {
+        let named = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
+        let file = std::fs::File::open(path).map_err(|e| named(&e))?;
+        let mut decoder = png::Decoder::new(std::io::BufReader::new(file));
+        decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
+        let mut reader = decoder.read_info().map_err(|e| named(&e))?;
+        let mut buf = vec![0; reader.output_buffer_size().unwrap_or(0)];
+        let info = reader.next_frame(&mut buf).map_err(|e| named(&e))?;
+        let pixels = (info.width * info.height) as usize;
+        let data = match info.color_type {
+            png::ColorType::Rgba => buf[..pixels * 4].to_vec(),
+            png::ColorType::Rgb => buf[..pixels * 3]
+                .chunks_exact(3)
+                .flat_map(|p| [p[0], p[1], p[2], 255])
+                .collect(),
+            other => return Err(named(&format!("a {other:?} PNG: RGB or RGBA expected"))),
+        };
+        Ok(Rgba {
+            width: info.width,
+            height: info.height,
+            data,
+        })
+    }
+
+    /// A grid of `tiles`, `columns` a row, each shrunk to at most `width` wide, in
+    /// order, left to right and top to bottom (all shrunk to the first's size).
+    pub fn grid(tiles: &[Rgba], columns: u32, width: u32) -> Option<Rgba> {
+        let small: Vec<Rgba> = tiles.iter().map(|t| t.at_most(width)).collect();
+        let (w, h) = (small.first()?.width, small.first()?.height);
+        let columns = columns.max(1);
+        let rows = (small.len() as u32).div_ceil(columns);
+        let mut out = Rgba {
+            width: w * columns,
+            height: h * rows,
+            data: vec![0; (w * columns * h * rows * 4) as usize],
+        };
+        for (k, tile) in small.iter().enumerate() {
+            let (cx, cy) = (k as u32 % columns, k as u32 / columns);
+            for y in 0..h.min(tile.height) {
+                let from = (y * tile.width * 4) as usize;
+                let to = (((cy * h + y) * out.width + cx * w) * 4) as usize;
+                let n = (w.min(tile.width) * 4) as usize;
+                out.data[to..to + n].copy_from_slice(&tile.data[from..from + n]);
+            }
+        }
+        Some(out)
+    }
+
     /// The frame shrunk by a whole factor (each pixel the mean of a `k × k` square) to
     /// at most `width` pixels wide.
     pub fn at_most(&self, width: u32) -> Rgba {
@@ -196,14 +257,7 @@ pub fn write_recording(dir: &Path, frames: &[Rgba]) -> Result<PathBuf, String> {
     let named = |path: &Path, e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
     std::fs::create_dir_all(dir).map_err(|e| named(dir, &e))?;
     for (k, frame) in frames.iter().enumerate() {
-        let path = dir.join(format!("frame_{k:04}.png"));
-        let file = std::fs::File::create(&path).map_err(|e| named(&path, &e))?;
-        let mut png = png::Encoder::new(std::io::BufWriter::new(file), frame.width, frame.height);
-        png.set_color(png::ColorType::Rgba);
-        png.set_depth(png::BitDepth::Eight);
-        png.write_header()
-            .and_then(|mut w| w.write_image_data(&frame.data))
-            .map_err(|e| named(&path, &e))?;
+        frame.save_png(&dir.join(format!("frame_{k:04}.png")))?;
     }
     let path = dir.join("record.gif");
     let Some(first) = frames.first().map(|f| f.at_most(GIF_WIDTH)) else {
@@ -252,6 +306,27 @@ mod tests {
         };
         assert_eq!(&small.data[..4], &[mean(0), mean(1), mean(2), mean(3)]);
         assert_eq!(frame.at_most(2000), frame);
+    }
+
+    #[test]
+    fn a_grid_lays_tiles_out_in_rows_in_order_and_reads_back() {
+        let tile = |v: u8| Rgba {
+            width: 4,
+            height: 2,
+            data: vec![v; 4 * 2 * 4],
+        };
+        let tiles: Vec<Rgba> = (1..=5).map(|k| tile(k * 40)).collect();
+        let grid = Rgba::grid(&tiles, 3, 4).expect("a grid");
+        assert_eq!((grid.width, grid.height), (12, 4));
+        let at = |x: u32, y: u32| grid.data[((y * 12 + x) * 4) as usize];
+        // Row one: tiles 1, 2, 3; row two: tiles 4, 5 and black.
+        assert_eq!([at(0, 0), at(5, 1), at(11, 0)], [40, 80, 120]);
+        assert_eq!([at(0, 2), at(7, 3), at(8, 3)], [160, 200, 0]);
+        assert_eq!(Rgba::grid(&[], 3, 4), None);
+        let path = std::env::temp_dir().join(format!("grass-grid-{}.png", std::process::id()));
+        grid.save_png(&path).expect("written");
+        assert_eq!(Rgba::load_png(&path).expect("read"), grid);
+        let _ = std::fs::remove_file(&path);
     }
 
     #[test]

@@ -292,8 +292,9 @@ fn bad_flags_exit_2_with_one_line() {
         &["--start-time", "nan"],
         // Render times are printed with a screenshot's frame time.
         &["--gpu-times"],
-        // A recording is not a screenshot.
+        // A recording is not a screenshot, nor a grid of styles one style.
         &["--record", "x", "--screenshot", "y.png"],
+        &["--style-grid", "g.png", "--style", "wheat"],
         // A style is a name in the styles folder.
         &["--style", "../presets/calm"],
         &["--style", "no_such_style"],
