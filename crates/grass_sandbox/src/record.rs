@@ -3,7 +3,6 @@
 //! (`record.gif`, at most 640 pixels wide, looping at the wind's own pace), and exit.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::Ordering;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -13,7 +12,7 @@ use bevy::render::{Render, RenderApp, RenderSystems};
 use bevy::time::TimeUpdateStrategy;
 
 use crate::camera::OffscreenTarget;
-use crate::screenshot::{RenderReady, watch_pipelines};
+use crate::screenshot::{RenderReady, warming, watch_pipelines};
 
 /// Frames a second of the recording, in wind time and in the GIF.
 pub const RECORD_FPS: u32 = 15;
@@ -73,14 +72,9 @@ fn record_frames(
     target: Option<Res<OffscreenTarget>>,
     mut exit: MessageWriter<AppExit>,
 ) {
-    if plan.asked == 0 && plan.warming < 1200 && !ready.0.load(Ordering::Relaxed) {
-        // Still compiling pipelines: hold the wind's time.
-        plan.warming += 1;
-        time.pause();
+    let paused = plan.paused;
+    if plan.asked == 0 && warming(&mut plan.warming, &ready, &mut time, paused) {
         return;
-    }
-    if plan.asked == 0 && !plan.paused {
-        time.unpause();
     }
     if plan.asked < plan.frames {
         let shot = match &target {

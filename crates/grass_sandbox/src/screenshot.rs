@@ -89,6 +89,26 @@ pub(crate) fn watch_pipelines(
     ready.0.store(*calm >= 3, Ordering::Relaxed);
 }
 
+/// Before the first counted frame: true (the wind's time held) while the renderer is
+/// still compiling pipelines, for up to 1,200 frames (`warming` counts them); then the
+/// time runs, unless it started `paused`.
+pub(crate) fn warming(
+    warming: &mut u32,
+    ready: &RenderReady,
+    time: &mut Time<Virtual>,
+    paused: bool,
+) -> bool {
+    if *warming < 1200 && !ready.0.load(Ordering::Relaxed) {
+        *warming += 1;
+        time.pause();
+        return true;
+    }
+    if !paused {
+        time.unpause();
+    }
+    false
+}
+
 /// After `frames` frames, capture the camera's view and exit once it is written.
 fn take_screenshot(
     mut commands: Commands,
@@ -99,14 +119,9 @@ fn take_screenshot(
     diagnostics: Option<Res<DiagnosticsStore>>,
     mut exit: MessageWriter<AppExit>,
 ) {
-    if plan.frame == 0 && plan.warming < 1200 && !ready.0.load(Ordering::Relaxed) {
-        // Still compiling pipelines: hold the wind's time.
-        plan.warming += 1;
-        time.pause();
+    let paused = plan.paused;
+    if plan.frame == 0 && warming(&mut plan.warming, &ready, &mut time, paused) {
         return;
-    }
-    if plan.frame == 0 && !plan.paused {
-        time.unpause();
     }
     if plan.frame == 0 {
         plan.started = Some(std::time::Instant::now());
