@@ -361,6 +361,7 @@ fn field_material(
         flower_size: field.plants.flower_size,
         rounding: field.light.rounding,
         root_ambient: field.light.root_ambient,
+        translucency: field.light.translucency,
     };
     let ground = assets.buffers.add(ShaderBuffer::new(
         &ground_bytes(&params, layout),
@@ -372,7 +373,6 @@ fn field_material(
             perceptual_roughness: field.roughness,
             double_sided: true,
             cull_mode: None,
-            diffuse_transmission: field.light.translucency,
             unlit: !field.lit,
             ..default()
         },

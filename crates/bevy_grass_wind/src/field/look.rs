@@ -100,8 +100,12 @@ pub struct FieldLight {
     /// How far the normal turns out towards each edge of a blade, in radians in
     /// [0, 1.2]: a blade shades as a leaf curved across its width (0: flat).
     pub rounding: f32,
-    /// The share of light let through a blade, in [0, 1] (the standard material's
-    /// `diffuse_transmission`): lit from behind, a blade glows.
+    /// The share of the sun's light let through a blade, in [0, 1]: lit from behind, a
+    /// blade glows. It is a Lambert lobe on the blade's far side for each directional
+    /// light, as the standard material's diffuse transmission is, but only its diffuse
+    /// term and only for directional lights, added in the field's fragment shader (the
+    /// standard material's lights every fragment a second time: on the software driver
+    /// it cost 40% of a meadow's frame).
     pub translucency: f32,
     /// The ambient light a blade's root gets, as a share of its tip's, in [0, 1], rising
     /// evenly up the blade (1: none held back): the grass's own shade near the ground.

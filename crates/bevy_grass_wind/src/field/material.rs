@@ -1,6 +1,7 @@
 //! The material a field is drawn with: Bevy's `StandardMaterial` (lighting, shadows),
 //! extended with a vertex shader that lays each blade out from its pose and a fragment
-//! shader that holds the ambient light back towards the root.
+//! shader that holds the ambient light back towards the root and lets the sun through
+//! the blades.
 
 use bevy::pbr::{ExtendedMaterial, MaterialExtension};
 use bevy::prelude::*;
@@ -139,6 +140,8 @@ pub struct FieldParams {
     pub rounding: f32,
     /// `FieldLight::root_ambient`.
     pub root_ambient: f32,
+    /// `FieldLight::translucency`.
+    pub translucency: f32,
 }
 
 impl MaterialExtension for GrassFieldMaterial {

@@ -71,9 +71,10 @@ struct FieldParams {
     flower_color: vec4<f32>,
     seed_color: vec4<f32>,
     flower_size: f32,
-    // FieldLight::rounding and root_ambient.
+    // FieldLight::rounding, root_ambient and translucency.
     rounding: f32,
     root_ambient: f32,
+    translucency: f32,
 }
 
 // The field's settings, then its ground's heights above the centre (ground_size, 0 × 0

@@ -1,12 +1,13 @@
 // The fragment shader of a GPU grass field's chunks in the main pass: the standard
 // material's, with the ambient light held back towards the root (FieldLight::root_ambient;
-// the ribbon's place along the blade is its uv.y). The rounded normals and the
-// translucency are the vertex shader's and the standard material's.
+// the ribbon's place along the blade is its uv.y) and the sun let through the blade
+// (FieldLight::translucency). The rounded normals are the vertex shader's.
 #import bevy_pbr::{
     pbr_fragment::pbr_input_from_standard_material,
     pbr_functions::{alpha_discard, apply_pbr_lighting, main_pass_post_lighting_processing},
     pbr_types,
     forward_io::{VertexOutput, FragmentOutput},
+    mesh_view_bindings::{lights, view},
 }
 #import bevy_grass_wind::field::field_data
 
@@ -20,6 +21,18 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
     var out: FragmentOutput;
     if (pbr_input.material.flags & pbr_types::STANDARD_MATERIAL_FLAGS_UNLIT_BIT) == 0u {
         out.color = apply_pbr_lighting(pbr_input);
+        let through = field_data.params.translucency;
+        if through > 0.0 {
+            // A Lambert lobe on the far side of the blade for each directional light, as
+            // the standard material's diffuse transmission (without its shadow).
+            var light = vec3<f32>(0.0);
+            for (var i = 0u; i < lights.n_directional_lights; i++) {
+                let sun = lights.directional_lights[i];
+                light += sun.color.rgb * max(dot(-pbr_input.N, sun.direction_to_light), 0.0);
+            }
+            let color = pbr_input.material.base_color.rgb * (through / 3.14159265358979);
+            out.color = vec4<f32>(out.color.rgb + color * light * view.exposure, out.color.a);
+        }
     } else {
         out.color = pbr_input.material.base_color;
     }
