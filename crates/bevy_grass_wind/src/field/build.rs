@@ -19,11 +19,14 @@ use grass_wind::scatter::{Grid, seed};
 
 use super::component::{FieldDryness, FieldShadows, GrassField};
 use super::layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
-use super::look::{FieldLight, FieldPlants};
 use super::material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
-use super::slots::NO_SLOT;
 use super::thin::Fades;
+use super::variety::{FieldLight, FieldPlants};
+
+/// The mesh tag of a chunk with no slot: drawn nowhere (the field pass gives a chunk in
+/// view its slot, `FieldSlots`).
+pub const NO_SLOT: u32 = u32::MAX;
 
 /// A chunk of a field: a relationship to the field, whose [`FieldChunks`] lists its
 /// chunks (despawned with it).

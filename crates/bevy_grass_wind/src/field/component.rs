@@ -7,7 +7,7 @@ use bevy::prelude::*;
 use grass_wind::Influence;
 use grass_wind::scatter::FieldSpec;
 
-use super::look::{FieldHues, FieldLight, FieldPlants};
+use super::variety::{FieldHues, FieldLight, FieldPlants};
 use crate::frame::WindCover;
 
 /// A field of grass drawn by the GPU: a rectangle around its entity's position (its

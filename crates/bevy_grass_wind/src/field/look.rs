@@ -1,126 +1,14 @@
-//! How a field's blades look beyond their shapes from the seed: colour patches, twist,
-//! flowers and seed heads among them, and how they take the light; and the colour and
-//! ribbon the shader gives each point of a blade, said on the CPU. Every part is off by
-//! default and costs nothing then; each is drawn per blade from the seed, so the CPU
-//! knows what the GPU drew.
+//! A field's look, checked, and the colour, ribbon and turn the shader gives each point
+//! of a blade, said on the CPU (the parts of the look are [`variety`](super::variety)'s).
 
 use bevy::prelude::*;
 use grass_wind::ModelError;
 use grass_wind::scatter::{BladeId, channel, seed};
 
 use super::component::GrassField;
-
-/// The draw that turns a blade (`GrassField::blade_twist`), the same in
-/// `field_common.wgsl`.
-pub const TWIST_CHANNEL: u32 = 12;
-/// The draw that makes a blade a flower or a seed head (`GrassField::blade_plant`).
-pub const PLANT_CHANNEL: u32 = 13;
-/// The salt of the colour patches' noise, the same in `field_common.wgsl`.
-pub const HUE_SALT: u32 = 0x3C6E_F372;
-/// Where a seed head's ear starts, in shares of the blade's length.
-pub const EAR_START: f32 = 0.6;
-/// A seed head's ear at its widest, in root widths.
-pub const EAR_WIDTH: f32 = 1.8;
-/// A flower's or seed head's stem, in root widths.
-pub const STEM_WIDTH: f32 = 0.5;
-
-/// Colour patches: a low-frequency noise across the field (its own, from the seed)
-/// turns blades' tips towards [`color`](Self::color), up to [`amount`](Self::amount)
-/// of the way, so stretches of the field are yellower or bluer than others.
-#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
-#[reflect(Debug, Default)]
-pub struct FieldHues {
-    /// The colour the patches turn tips towards.
-    pub color: Color,
-    /// The patches' size, in units (finite, over 0).
-    pub size: f32,
-    /// The most a tip turns, in [0, 1].
-    pub amount: f32,
-}
-
-impl Default for FieldHues {
-    fn default() -> Self {
-        Self {
-            color: Color::srgb(0.7, 0.72, 0.25),
-            size: 9.0,
-            amount: 0.5,
-        }
-    }
-}
-
-/// Flowers and seed heads among a field's blades: each blade's own draw from the seed
-/// makes it one of them, [`flowers`](Self::flowers) and
-/// [`seed_heads`](Self::seed_heads) of the blades. They stand on the blade's spine, so
-/// the same wind bends them at their blade's tip: a flower is a thin stem with a head
-/// at its tip, as long as it is wide (at most a segment: its last joint but one is
-/// drawn that far below the tip, along the tip's direction); a seed head is a thin stem
-/// with an ear over the top 2/5 of it.
-#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
-#[reflect(Debug, Default)]
-pub struct FieldPlants {
-    /// The share of blades that are flowers, in [0, 1].
-    pub flowers: f32,
-    /// A flower's head colour.
-    pub flower_color: Color,
-    /// A flower head's width, in units, in [0, 0.5].
-    pub flower_size: f32,
-    /// The share of blades that are seed heads, in [0, 1]; with the flowers', at most 1.
-    pub seed_heads: f32,
-    /// A seed head's ear colour.
-    pub seed_color: Color,
-}
-
-impl Default for FieldPlants {
-    fn default() -> Self {
-        Self {
-            flowers: 0.0,
-            flower_color: Color::srgb(0.95, 0.85, 0.25),
-            flower_size: 0.05,
-            seed_heads: 0.0,
-            seed_color: Color::srgb(0.78, 0.7, 0.45),
-        }
-    }
-}
-
-/// What a blade of a field is ([`GrassField::blade_plant`]).
-#[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum FieldPlant {
-    /// A blade of grass.
-    Grass,
-    /// A flower.
-    Flower,
-    /// A seed head.
-    SeedHead,
-}
-
-/// How a field's blades take the light, within the standard material's lighting.
-#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
-#[reflect(Debug, Default)]
-pub struct FieldLight {
-    /// How far the normal turns out towards each edge of a blade, in radians in
-    /// [0, 1.2]: a blade shades as a leaf curved across its width (0: flat).
-    pub rounding: f32,
-    /// The share of the sun's light let through a blade, in [0, 1]: lit from behind, a
-    /// blade glows. It is a Lambert lobe on the blade's far side for each directional
-    /// light, as the standard material's diffuse transmission is, but only its diffuse
-    /// term and only for directional lights, added in the field's fragment shader (the
-    /// standard material's lights every fragment a second time: on the software driver
-    /// it cost 40% of a meadow's frame).
-    pub translucency: f32,
-    /// The ambient light a blade's root gets, as a share of its tip's, in [0, 1], rising
-    /// evenly up the blade (1: none held back): the grass's own shade near the ground.
-    pub root_ambient: f32,
-}
-
-impl Default for FieldLight {
-    fn default() -> Self {
-        Self {
-            rounding: 0.0,
-            translucency: 0.0,
-            root_ambient: 1.0,
-        }
-    }
-}
+use super::variety::{
+    EAR_START, EAR_WIDTH, FieldPlant, HUE_SALT, PLANT_CHANNEL, STEM_WIDTH, TWIST_CHANNEL,
+};
 
 fn share(name: &str, v: f32) -> Result<(), ModelError> {
     if (0.0..=1.0).contains(&v) {
@@ -275,4 +163,161 @@ impl GrassField {
 /// WGSL's `mix`.
 fn mix(a: Vec4, b: Vec4, t: f32) -> Vec4 {
     a * (1.0 - t) + b * t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::field::{FieldHues, FieldLight, FieldPlants};
+
+    #[test]
+    fn a_bad_look_is_refused_by_name_and_drawn_plain() {
+        let good = GrassField::default();
+        good.validate_look().expect("the default look");
+        let bad = [
+            (
+                GrassField {
+                    twist: f32::NAN,
+                    ..good.clone()
+                },
+                "twist",
+            ),
+            (
+                GrassField {
+                    twist: 4.0,
+                    ..good.clone()
+                },
+                "twist",
+            ),
+            (
+                GrassField {
+                    hues: Some(FieldHues {
+                        size: 0.0,
+                        ..FieldHues::default()
+                    }),
+                    ..good.clone()
+                },
+                "hues.size",
+            ),
+            (
+                GrassField {
+                    hues: Some(FieldHues {
+                        amount: 1.5,
+                        ..FieldHues::default()
+                    }),
+                    ..good.clone()
+                },
+                "hues.amount",
+            ),
+            (
+                GrassField {
+                    plants: FieldPlants {
+                        flowers: 0.7,
+                        seed_heads: 0.5,
+                        ..FieldPlants::default()
+                    },
+                    ..good.clone()
+                },
+                "plants.seed_heads",
+            ),
+            (
+                GrassField {
+                    plants: FieldPlants {
+                        flower_size: -0.1,
+                        ..FieldPlants::default()
+                    },
+                    ..good.clone()
+                },
+                "plants.flower_size",
+            ),
+            (
+                GrassField {
+                    light: FieldLight {
+                        rounding: 2.0,
+                        ..FieldLight::default()
+                    },
+                    ..good.clone()
+                },
+                "light.rounding",
+            ),
+            (
+                GrassField {
+                    light: FieldLight {
+                        translucency: f32::NAN,
+                        ..FieldLight::default()
+                    },
+                    ..good.clone()
+                },
+                "light.translucency",
+            ),
+        ];
+        let id = BladeId {
+            cell: (0, 0),
+            index: 3,
+        };
+        for (field, name) in bad {
+            assert_eq!(field.validate_look().expect_err("refused").field, name);
+            // Refused, the blade is plain grass, untwisted.
+            assert_eq!(field.blade_plant(id), FieldPlant::Grass);
+            assert_eq!(field.blade_twist(id), 0.0);
+        }
+    }
+
+    #[test]
+    fn plants_take_their_shares_and_their_shapes() {
+        let field = GrassField {
+            plants: FieldPlants {
+                flowers: 0.2,
+                seed_heads: 0.3,
+                flower_size: 0.06,
+                ..FieldPlants::default()
+            },
+            twist: 1.0,
+            ..GrassField::default()
+        };
+        let n = field.spec.blades_per_chunk();
+        let mut counts = [0u32; 3];
+        let (mut lo, mut hi) = (0.0f32, 0.0f32);
+        for index in 0..n {
+            let id = BladeId {
+                cell: (1, 2),
+                index,
+            };
+            counts[field.blade_plant(id) as usize] += 1;
+            let t = field.blade_twist(id);
+            assert!((-1.0..1.0).contains(&t), "{t}");
+            (lo, hi) = (lo.min(t), hi.max(t));
+        }
+        let share = |c: u32| c as f32 / n as f32;
+        assert!((share(counts[1]) - 0.2).abs() < 0.03, "{counts:?}");
+        assert!((share(counts[2]) - 0.3).abs() < 0.03, "{counts:?}");
+        assert!(lo < -0.9 && hi > 0.9, "twists span {lo}..{hi}");
+        // The shapes, from their definitions: a blade of grass tapers from w/2 to
+        // tip_width of it; a flower's head is its size across its last segment; a seed
+        // head's ear is widest, 0.9 w, at 0.8 of the length.
+        let w = 0.04;
+        let of = |plant: FieldPlant| {
+            (0..n)
+                .map(|index| BladeId {
+                    cell: (1, 2),
+                    index,
+                })
+                .find(|id| field.blade_plant(*id) == plant)
+                .expect("one of each")
+        };
+        let grass = of(FieldPlant::Grass);
+        assert_eq!(field.ribbon_half_width(grass, w, 0.0), 0.02);
+        assert!((field.ribbon_half_width(grass, w, 1.0) - 0.02 * field.tip_width).abs() < 1e-7);
+        let flower = of(FieldPlant::Flower);
+        let segments = field.spec.segments as f32;
+        assert_eq!(field.ribbon_half_width(flower, w, 1.0), 0.03);
+        assert_eq!(
+            field.ribbon_half_width(flower, w, (segments - 1.0) / segments),
+            0.03
+        );
+        assert_eq!(field.ribbon_half_width(flower, w, 0.5), 0.01);
+        let ear = of(FieldPlant::SeedHead);
+        assert!((field.ribbon_half_width(ear, w, 0.8) - 0.036).abs() < 1e-6);
+        assert_eq!(field.ribbon_half_width(ear, w, 0.3), 0.01);
+    }
 }

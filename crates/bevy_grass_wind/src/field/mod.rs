@@ -46,6 +46,7 @@ mod stream;
 mod style;
 mod thin;
 mod trample;
+mod variety;
 mod winds;
 
 pub use anchor::FieldBladeAnchor;
@@ -56,10 +57,6 @@ pub use component::{
 pub use grass_wind::scatter::BladeId;
 pub use ground::{FieldGround, FieldGroundMaterial, FieldGroundSettings};
 pub use layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
-pub use look::{
-    EAR_START, EAR_WIDTH, FieldHues, FieldLight, FieldPlant, FieldPlants, HUE_SALT, PLANT_CHANNEL,
-    STEM_WIDTH, TWIST_CHANNEL,
-};
 pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
 pub use query::{FieldBladeRef, GrassFields};
@@ -69,4 +66,8 @@ pub use stream::{FieldStats, FieldStream, FieldsUnsupported, MAX_UNFADED_CHUNKS,
 pub use style::{FieldStyle, FieldStyleError, FieldStyleLoader, GrassFieldStyle, StyleHues};
 pub use thin::SHRINK;
 pub use trample::{FieldTrample, FieldTrampleSettings};
+pub use variety::{
+    EAR_START, EAR_WIDTH, FieldHues, FieldLight, FieldPlant, FieldPlants, HUE_SALT, PLANT_CHANNEL,
+    STEM_WIDTH, TWIST_CHANNEL,
+};
 pub use winds::FieldWinds;

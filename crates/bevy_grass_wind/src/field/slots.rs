@@ -15,8 +15,7 @@ use super::layout::FieldLayout;
 use super::material::FieldMaterial;
 use super::stream::FieldStats;
 
-/// The mesh tag of a chunk with no slot: drawn nowhere.
-pub const NO_SLOT: u32 = u32::MAX;
+pub use super::build::NO_SLOT;
 
 /// The bytes of one blade's pose in a field's instances: its bend now and under the
 /// previous frame's winds (for the motion vectors), its height share now and then, and

@@ -12,7 +12,7 @@ use grass_wind::scatter::{FieldClumps, FieldPatches, FieldSpec};
 use serde::{Deserialize, Serialize};
 
 use super::component::{FieldDryness, GrassField};
-use super::look::{FieldHues, FieldLight, FieldPlants};
+use super::variety::{FieldHues, FieldLight, FieldPlants};
 use crate::presets::PresetError;
 
 /// The look of a field: its blades' shapes and colours. Every value is optional in the
