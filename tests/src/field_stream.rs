@@ -63,9 +63,9 @@ fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
             .get::<FieldLayout>(field)
             .expect("built")
             .clone();
-        // Nothing per blade is kept: the field's GPU memory is its settings (232 bytes,
-        // 240 as WGSL aligns them) and one float of flat ground, rounded up to 16 bytes.
-        assert_eq!(layout.gpu_bytes, 256);
+        // Nothing per blade is kept: the field's GPU memory is its settings (352 bytes as
+        // WGSL lays them out) and one float of flat ground, rounded up to 16 bytes.
+        assert_eq!(layout.gpu_bytes, 368);
         assert!(!found.is_empty());
         // Every chunk a blade within the fade's end (50 m) could be drawn from is there,
         // and none far past it.
@@ -97,12 +97,13 @@ fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
     let first = check(&mut app, Vec3::new(100.0, 2.0, -300.0));
     assert!(first < 400, "{first} chunks spawned");
     // The stats count them: 9,000 draws a chunk (250 a m², 6 m chunks), and the GPU
-    // memory is the settings and ground (256 bytes) and one mesh of 9,000 ribbons of 7
-    // joints (2 vertices a joint of 28 bytes, 6 indices of 4 bytes a segment).
+    // memory is the settings and ground (368 bytes) and one mesh of 9,000 ribbons of 7
+    // joints (2 vertices a joint of 36 bytes: place, colour and place on the ribbon; 6
+    // indices of 4 bytes a segment).
     let stats = app.world().resource::<FieldStats>().clone();
     assert_eq!((stats.fields, stats.chunks), (1, first));
     assert_eq!(stats.blade_draws, first as u64 * 9_000);
-    assert_eq!(stats.gpu_bytes, 256 + 9_000 * 14 * 28 + 9_000 * 36 * 4);
+    assert_eq!(stats.gpu_bytes, 368 + 9_000 * 14 * 36 + 9_000 * 36 * 4);
     // The field pass's slots: 128 MiB over 9,000 poses of 48 bytes, a u32 each and
     // their poses.
     assert_eq!(stats.instance_bytes, 310 * 4 + 310 * 9_000 * 48);

@@ -32,6 +32,8 @@ fn dressed(seed: u64) -> GrassField {
             color: Color::srgb(0.2, 0.3, 0.9),
             size: 3.0,
             amount: 0.8,
+            // Grass tips take half the turn flower heads take.
+            grass: 0.5,
         }),
         plants: FieldPlants {
             flowers: 0.15,

@@ -357,6 +357,7 @@ fn field_material(
             .map_or(Vec4::ZERO, |h| h.color.to_linear().to_vec4()),
         hue_size: field.hues.map_or(0.0, |h| h.size),
         hue_amount: field.hues.map_or(0.0, |h| h.amount),
+        hue_grass: field.hues.map_or(0.0, |h| h.grass),
         flowers: field.plants.flowers,
         seed_heads: field.plants.seed_heads,
         flower_color: field.plants.flower_color.to_linear().to_vec4(),

@@ -34,6 +34,7 @@ impl GrassField {
                 ));
             }
             share("hues.amount", hues.amount)?;
+            share("hues.grass", hues.grass)?;
         }
         let plants = &self.plants;
         share("plants.flowers", plants.flowers)?;
@@ -117,7 +118,7 @@ impl GrassField {
     /// The colour (linear RGBA) the field's shader gives the point at `s` of blade `id`'s
     /// length (0 the root, 1 the tip), before the blade's shade and the lighting: the
     /// root and tip colours blended, the tip turned by the colour patches at the blade's
-    /// place; a dead blade's dry colour (0.7 of it at the root); a living blade's last
+    /// place (`hues.grass` of their turn); a dead blade's dry colour (0.7 of it at the root); a living blade's last
     /// `dryness.tips` of its length going over to the dry colour; a flower's head in its
     /// colour, turned by the colour patches as a tip is; a seed head's ear in its colour. A look or dryness that does not validate is
     /// drawn as none.
@@ -130,19 +131,23 @@ impl GrassField {
             if plant == FieldPlant::SeedHead && s > EAR_START {
                 return self.plants.seed_color.to_linear().to_vec4();
             }
-            let (hue, turn) = match (self.hues, self.spec.blade_place(id)) {
+            let (hue, turn, grass) = match (self.hues, self.spec.blade_place(id)) {
                 (Some(hues), Some(p)) => {
                     let field = seed::field_key(self.spec.seed);
                     let n = grass_wind::scatter::noise(seed::hash(field ^ HUE_SALT), p / hues.size);
-                    (hues.color.to_linear().to_vec4(), hues.amount * n)
+                    (
+                        hues.color.to_linear().to_vec4(),
+                        hues.amount * n,
+                        hues.grass,
+                    )
                 }
-                _ => (Vec4::ZERO, 0.0),
+                _ => (Vec4::ZERO, 0.0, 0.0),
             };
             let n = self.spec.segments as f32;
             if plant == FieldPlant::Flower && s * n > n - 1.5 {
                 return mix(self.plants.flower_color.to_linear().to_vec4(), hue, turn);
             }
-            tip = mix(tip, hue, turn);
+            tip = mix(tip, hue, turn * grass);
         }
         let green = mix(root, tip, s);
         let dry = self.dryness;
@@ -208,6 +213,16 @@ mod tests {
                     ..good.clone()
                 },
                 "hues.amount",
+            ),
+            (
+                GrassField {
+                    hues: Some(FieldHues {
+                        grass: -0.5,
+                        ..FieldHues::default()
+                    }),
+                    ..good.clone()
+                },
+                "hues.grass",
             ),
             (
                 GrassField {

@@ -126,6 +126,8 @@ pub struct FieldParams {
     pub hue_size: f32,
     /// Their amount.
     pub hue_amount: f32,
+    /// The share of their turn a blade of grass takes.
+    pub hue_grass: f32,
     /// The share of flowers (`FieldPlants`).
     pub flowers: f32,
     /// The share of seed heads.

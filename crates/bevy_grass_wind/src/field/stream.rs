@@ -74,11 +74,11 @@ pub struct FieldStats {
 }
 
 /// Bytes of a chunk mesh of `blades` ribbons through `joints` joints (two vertices a
-/// joint of a position and a colour, six indices a segment).
+/// joint of a position, a colour and a place on the ribbon, six indices a segment).
 fn mesh_bytes(blades: u32, joints: usize) -> u64 {
     let vertices = u64::from(blades) * 2 * joints as u64;
     let indices = u64::from(blades) * (joints.saturating_sub(1) as u64) * 6;
-    vertices * (12 + 16) + indices * 4
+    vertices * (12 + 16 + 8) + indices * 4
 }
 
 /// How far from a camera a field's chunks are drawn: its fade's end (`None`: everywhere).

@@ -84,6 +84,8 @@ pub struct StyleHues {
     pub size: f32,
     /// The most a tip turns, in [0, 1].
     pub amount: f32,
+    /// How much of that turn a blade of grass takes, in [0, 1] (0: only flowers turn).
+    pub grass: f32,
 }
 
 impl Default for StyleHues {
@@ -93,6 +95,7 @@ impl Default for StyleHues {
             color: srgb_of(hues.color),
             size: hues.size,
             amount: hues.amount,
+            grass: hues.grass,
         }
     }
 }
@@ -142,6 +145,7 @@ impl FieldStyle {
                 color: srgb(h.color),
                 size: h.size,
                 amount: h.amount,
+                grass: h.grass,
             }),
             flowers: plants.flowers,
             flower_color: srgb(plants.flower_color),
@@ -160,6 +164,7 @@ impl FieldStyle {
             color: srgb(h.color),
             size: h.size,
             amount: h.amount,
+            grass: h.grass,
         });
         let plants = FieldPlants {
             flowers: self.flowers,

@@ -32,6 +32,9 @@ pub struct FieldHues {
     pub size: f32,
     /// The most a tip turns, in [0, 1].
     pub amount: f32,
+    /// How much of that turn a blade of grass takes, in [0, 1]: 1 all of it, 0 none (only
+    /// flower heads turn: drifts of differently coloured flowers in an even green).
+    pub grass: f32,
 }
 
 impl Default for FieldHues {
@@ -40,6 +43,7 @@ impl Default for FieldHues {
             color: Color::srgb(0.7, 0.72, 0.25),
             size: 9.0,
             amount: 0.5,
+            grass: 1.0,
         }
     }
 }

@@ -64,6 +64,7 @@ struct FieldParams {
     hue_color: vec4<f32>,
     hue_size: f32,
     hue_amount: f32,
+    hue_grass: f32,
     // FieldPlants: the shares of flowers and seed heads, their colours (linear), the
     // flowers' size.
     flowers: f32,
@@ -488,7 +489,7 @@ fn field_color(made: MadeBlade, plant: u32, s: f32) -> vec4<f32> {
     if plant == 1u && s * n > n - 1.5 {
         return mix(field.flower_color, field.hue_color, turn);
     }
-    let tip = mix(field.tip_color, field.hue_color, turn);
+    let tip = mix(field.tip_color, field.hue_color, turn * field.hue_grass);
     let green = mix(field.root_color, tip, s);
     if field.dead > 0.0 && seed_unit(key, 11u) < field.dead {
         return mix(field.dry_color * vec4<f32>(0.7, 0.7, 0.7, 1.0), field.dry_color, s);
