@@ -4,15 +4,12 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
-use std::time::Duration;
 
 use bevy::prelude::*;
 use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
-use bevy::render::{Render, RenderApp, RenderSystems};
-use bevy::time::TimeUpdateStrategy;
 
 use crate::camera::OffscreenTarget;
-use crate::screenshot::{RenderReady, warming, watch_pipelines};
+use crate::screenshot::{RenderReady, step_when_ready, warming};
 
 /// Frames a second of the recording, in wind time and in the GIF.
 pub const RECORD_FPS: u32 = 15;
@@ -30,24 +27,17 @@ pub struct RecordPlugin {
 
 impl Plugin for RecordPlugin {
     fn build(&self, app: &mut App) {
-        let ready = RenderReady::default();
-        app.sub_app_mut(RenderApp)
-            .insert_resource(ready.clone())
-            .add_systems(Render, watch_pipelines.in_set(RenderSystems::Cleanup));
-        app.insert_resource(ready)
-            .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
-                1.0 / f64::from(RECORD_FPS),
-            )))
-            .insert_resource(RecordPlan {
-                dir: self.dir.clone(),
-                frames: self.frames,
-                asked: 0,
-                warming: 0,
-                waited: 0,
-                paused: self.paused,
-                shots: Arc::default(),
-            })
-            .add_systems(Last, record_frames);
+        step_when_ready(app, 1.0 / f64::from(RECORD_FPS));
+        app.insert_resource(RecordPlan {
+            dir: self.dir.clone(),
+            frames: self.frames,
+            asked: 0,
+            warming: 0,
+            waited: 0,
+            paused: self.paused,
+            shots: Arc::default(),
+        })
+        .add_systems(Last, record_frames);
     }
 }
 

@@ -31,26 +31,19 @@ impl Plugin for ScreenshotPlugin {
         // at start-time + frames/60 s whatever the machine's speed. Time stands still
         // until the renderer has compiled its pipelines (slow on a software driver), so
         // the counted frames are drawn in full.
-        let ready = RenderReady::default();
-        app.sub_app_mut(RenderApp)
-            .insert_resource(ready.clone())
-            .add_systems(Render, watch_pipelines.in_set(RenderSystems::Cleanup));
-        app.insert_resource(ready)
-            .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
-                1.0 / 60.0,
-            )))
-            .insert_resource(ScreenshotPlan {
-                started: None,
-                path: self.path.clone(),
-                frames: self.frames,
-                frame: 0,
-                taken: false,
-                waited: 0,
-                warming: 0,
-                paused: self.paused,
-                gpu_times: self.gpu_times,
-            })
-            .add_systems(Last, take_screenshot);
+        step_when_ready(app, 1.0 / 60.0);
+        app.insert_resource(ScreenshotPlan {
+            started: None,
+            path: self.path.clone(),
+            frames: self.frames,
+            frame: 0,
+            taken: false,
+            waited: 0,
+            warming: 0,
+            paused: self.paused,
+            gpu_times: self.gpu_times,
+        })
+        .add_systems(Last, take_screenshot);
     }
 }
 
@@ -74,13 +67,22 @@ struct ScreenshotPlan {
 #[derive(Resource, Clone, Default)]
 pub(crate) struct RenderReady(pub(crate) Arc<AtomicBool>);
 
+/// Steps the app's time by `step` seconds a frame, and watches the render world's
+/// pipelines for [`RenderReady`] (which [`warming`] waits for).
+pub(crate) fn step_when_ready(app: &mut App, step: f64) {
+    let ready = RenderReady::default();
+    app.sub_app_mut(RenderApp)
+        .insert_resource(ready.clone())
+        .add_systems(Render, watch_pipelines.in_set(RenderSystems::Cleanup));
+    app.insert_resource(ready)
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_secs_f64(
+            step,
+        )));
+}
+
 /// Watches the render world's pipelines for [`RenderReady`]; a system in the render
 /// app's cleanup.
-pub(crate) fn watch_pipelines(
-    cache: Res<PipelineCache>,
-    ready: Res<RenderReady>,
-    mut calm: Local<u32>,
-) {
+fn watch_pipelines(cache: Res<PipelineCache>, ready: Res<RenderReady>, mut calm: Local<u32>) {
     if cache.waiting_pipelines().next().is_none() {
         *calm += 1;
     } else {

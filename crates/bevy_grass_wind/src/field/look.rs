@@ -74,7 +74,12 @@ impl GrassField {
         if self.validate_look().is_err() {
             return FieldPlant::Grass;
         }
-        let u = seed::unit(seed::draw(self.spec.blade_key(id), PLANT_CHANNEL));
+        self.drawn_plant(self.spec.blade_key(id))
+    }
+
+    /// What the blade keyed `key` is by its draw, the look not checked.
+    fn drawn_plant(&self, key: u32) -> FieldPlant {
+        let u = seed::unit(seed::draw(key, PLANT_CHANNEL));
         let plants = &self.plants;
         if u < plants.flowers {
             FieldPlant::Flower
@@ -127,7 +132,7 @@ impl GrassField {
         let mut tip = self.tip_color.to_linear().to_vec4();
         let key = self.spec.blade_key(id);
         if self.validate_look().is_ok() {
-            let plant = self.blade_plant(id);
+            let plant = self.drawn_plant(key);
             if plant == FieldPlant::SeedHead && s > EAR_START {
                 return self.plants.seed_color.to_linear().to_vec4();
             }
