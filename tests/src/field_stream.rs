@@ -104,9 +104,9 @@ fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
     assert_eq!((stats.fields, stats.chunks), (1, first));
     assert_eq!(stats.blade_draws, first as u64 * 9_000);
     assert_eq!(stats.gpu_bytes, 368 + 9_000 * 14 * 36 + 9_000 * 36 * 4);
-    // The field pass's slots: 128 MiB over 9,000 poses of 48 bytes, a u32 each and
-    // their poses.
-    assert_eq!(stats.instance_bytes, 310 * 4 + 310 * 9_000 * 48);
+    // The field pass's slots: 128 MiB over 9,000 poses of 32 bytes (466 slots), a u32
+    // each and their poses.
+    assert_eq!(stats.instance_bytes, 466 * 4 + 466 * 9_000 * 32);
     // The chunks in the camera's view have a slot each, their mesh tag, and the field
     // pass poses those and no other.
     let world = app.world_mut();

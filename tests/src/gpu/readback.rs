@@ -420,8 +420,11 @@ impl Gpu {
             for word in [frame as u32 + 1, chunk_count, 0, 0] {
                 list.extend(word.to_le_bytes());
             }
+            // Each chunk stays in its slot: from the second frame on, every blade of it
+            // was posed there the frame before.
+            let before = if frame == 0 { 0 } else { per_chunk };
             for c in 0..chunk_count {
-                for word in [c, c, per_chunk, 0] {
+                for word in [c, c, per_chunk, before] {
                     list.extend(word.to_le_bytes());
                 }
             }

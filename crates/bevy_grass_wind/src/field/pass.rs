@@ -44,8 +44,8 @@ struct FieldPassPipeline {
 struct FieldWork {
     ground: AssetId<ShaderBuffer>,
     instances: AssetId<ShaderBuffer>,
-    /// Slot, chunk number, blades.
-    draws: Vec<[u32; 3]>,
+    /// Slot, chunk number, blades, blades posed there the frame before.
+    draws: Vec<[u32; 4]>,
 }
 
 /// What the field pass does this frame: the shared buffers, each field's work, and the
@@ -214,7 +214,7 @@ fn prepare_passes(
         let mut widest = 0;
         for draw in &work.draws[..count] {
             widest = widest.max(draw[2]);
-            for word in [draw[0], draw[1], draw[2], 0] {
+            for word in *draw {
                 list.extend(word.to_le_bytes());
             }
         }

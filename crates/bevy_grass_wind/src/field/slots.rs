@@ -17,10 +17,12 @@ use super::stream::FieldStats;
 
 pub use super::build::NO_SLOT;
 
-/// The bytes of one blade's pose in a field's instances: its bend now and under the
-/// previous frame's winds (for the motion vectors), its height share now and then, and
-/// which chunk and frame it was made for.
-pub const INSTANCE_BYTES: u64 = 48;
+/// The bytes of one blade's pose in a field's instances: its bend now (four `f32`s), the
+/// change from it to the bend under the previous frame's winds (four floats of 24 bits,
+/// an `f32` rounded to 15 bits of mantissa, for the motion vectors) and its height share
+/// now and then (two 16-bit fractions). Whether a blade was posed the frame before is
+/// the CPU's to say (the slot held the same chunk), so the pose names no chunk or frame.
+pub const INSTANCE_BYTES: u64 = 32;
 
 /// How much GPU memory the field pass may take. Read each frame; a field made while a
 /// value was smaller keeps its buffers until it is built again.
@@ -29,7 +31,7 @@ pub const INSTANCE_BYTES: u64 = 48;
 pub struct FieldPassSettings {
     /// The most bytes of poses one field may keep: its slots are this over
     /// (blades a chunk × [`INSTANCE_BYTES`]), at least 1, at most 65,535 and at most its
-    /// chunks. Default 128 MiB (wgpu's default limit on a storage buffer binding): 310
+    /// chunks. Default 128 MiB (wgpu's default limit on a storage buffer binding): 466
     /// chunks of the sandbox's meadow (9,000 blades each). Chunks in view beyond that
     /// are not drawn, the farthest first, and this is reported once.
     pub max_instance_bytes: u64,
@@ -57,8 +59,12 @@ pub struct FieldSlots {
     of_cell: HashMap<(u32, u32), u32>,
     map: Vec<u32>,
     free: Vec<u32>,
-    /// This frame's chunks to pose: slot, chunk number, blades (its first ones).
-    pub(crate) draws: Vec<[u32; 3]>,
+    /// How many blades of the chunk in each slot were posed the frame before (0 for a
+    /// slot given since).
+    posed_before: Vec<u32>,
+    /// This frame's chunks to pose: slot, chunk number, blades (its first ones), and how
+    /// many of them were posed in that slot the frame before.
+    pub(crate) draws: Vec<[u32; 4]>,
     /// Chunks in view this frame that found no slot.
     pub overflow: u32,
     reported: bool,
@@ -91,6 +97,7 @@ impl FieldSlots {
             instances,
             ground,
             of_cell: HashMap::new(),
+            posed_before: vec![0; map.len()],
             map,
             free: (0..capacity).rev().collect(),
             draws: Vec::new(),
@@ -244,6 +251,7 @@ fn update_slots(
     for cell in gone {
         if let Some(slot) = slots.of_cell.remove(&cell) {
             slots.map[slot as usize] = NO_SLOT;
+            slots.posed_before[slot as usize] = 0;
             slots.free.push(slot);
             changed = true;
         }
@@ -274,8 +282,102 @@ fn update_slots(
     slots.draws.clear();
     for (&cell, &slot) in &slots.of_cell {
         let blades = cells.get(&cell).copied().unwrap_or(0);
-        slots.draws.push([slot, layout.chunk_number(cell), blades]);
+        let before = std::mem::replace(&mut slots.posed_before[slot as usize], blades);
+        slots
+            .draws
+            .push([slot, layout.chunk_number(cell), blades, before]);
     }
     slots.draws.sort_unstable();
     changed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use grass_wind::scatter::FieldSpec;
+
+    fn slots(capacity: u32) -> FieldSlots {
+        FieldSlots {
+            slots: Handle::default(),
+            instances: Handle::default(),
+            ground: Handle::default(),
+            of_cell: HashMap::new(),
+            map: vec![NO_SLOT; capacity as usize],
+            posed_before: vec![0; capacity as usize],
+            free: (0..capacity).rev().collect(),
+            draws: Vec::new(),
+            overflow: 0,
+            reported: false,
+        }
+    }
+
+    fn layout() -> FieldLayout {
+        FieldLayout {
+            spec: FieldSpec {
+                half_extents: Vec2::splat(4.0),
+                chunk_size: 2.0,
+                ..FieldSpec::default()
+            },
+            centre: Vec3::ZERO,
+            heights: None,
+            density: None,
+            material: Handle::default(),
+            gpu_bytes: 0,
+            valid: true,
+        }
+    }
+
+    /// Each frame's draws: (cell's chunk number, blades, blades posed in its slot the
+    /// frame before).
+    fn frame(
+        slots: &mut FieldSlots,
+        layout: &FieldLayout,
+        cells: &[((u32, u32), u32)],
+    ) -> Vec<(u32, u32, u32)> {
+        let cells: HashMap<(u32, u32), u32> = cells.iter().copied().collect();
+        update_slots(slots, layout, &cells, &[Vec3::ZERO]);
+        let mut draws: Vec<(u32, u32, u32)> =
+            slots.draws.iter().map(|d| (d[1], d[2], d[3])).collect();
+        draws.sort_unstable();
+        draws
+    }
+
+    #[test]
+    fn a_pose_has_a_previous_one_only_where_its_slot_held_its_chunk_the_frame_before() {
+        let layout = layout();
+        let mut slots = slots(2);
+        let (a, b, c) = ((0, 0), (1, 0), (2, 0));
+        let (na, nb, nc) = (0, 1, 2);
+        // New in view: nothing posed before.
+        assert_eq!(frame(&mut slots, &layout, &[(a, 40)]), [(na, 40, 0)]);
+        // Kept: its blades were posed; a second chunk is new.
+        assert_eq!(
+            frame(&mut slots, &layout, &[(a, 40), (b, 10)]),
+            [(na, 40, 40), (nb, 10, 0)]
+        );
+        // More of a kept chunk's blades drawn: only the first 10 were posed before.
+        assert_eq!(
+            frame(&mut slots, &layout, &[(a, 40), (b, 40)]),
+            [(na, 40, 40), (nb, 40, 10)]
+        );
+        // `a` leaves and `c` takes its slot in the same frame: `c` has no previous pose.
+        let free = slots.slot(a).expect("a slot");
+        assert_eq!(
+            frame(&mut slots, &layout, &[(b, 40), (c, 40)]),
+            [(nb, 40, 40), (nc, 40, 0)]
+        );
+        assert_eq!(slots.slot(c), Some(free));
+        // Gone a frame and back: posed afresh.
+        frame(&mut slots, &layout, &[(b, 40)]);
+        assert_eq!(
+            frame(&mut slots, &layout, &[(b, 40), (c, 40)]),
+            [(nb, 40, 40), (nc, 40, 0)]
+        );
+        // Beyond the slots: not posed, counted.
+        assert_eq!(
+            frame(&mut slots, &layout, &[(a, 40), (b, 40), (c, 40)]),
+            [(nb, 40, 40), (nc, 40, 40)]
+        );
+        assert_eq!(slots.overflow, 1);
+    }
 }

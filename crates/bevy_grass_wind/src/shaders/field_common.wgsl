@@ -91,19 +91,54 @@ struct FieldData {
 @group(#{MATERIAL_BIND_GROUP}) @binding(104) var<storage, read> field_data: FieldData;
 
 // One blade's pose, made by the field pass once a frame for each blade of a chunk in
-// view (bevy_grass_wind::field::INSTANCE_BYTES, 48 bytes).
+// view (bevy_grass_wind::field::INSTANCE_BYTES, 32 bytes).
 struct FieldInstance {
     // The bend, MODEL.md's β⃗_i = c_i · wind + lean: the wind part (x, y) and the lean
     // (z, w), each on the blade's (x_axis, x_axis × up), across its up; this frame's.
     now: vec4<f32>,
-    // The same under the previous frame's winds (this frame's where the blade was not
-    // posed the frame before), for the motion vectors.
-    before: vec4<f32>,
-    // The share of the height left by a cut, this frame (x) and the previous (y).
-    share: vec2<f32>,
-    // The chunk's number + 1 it was made for (0: never made) and the frame it was made in.
-    chunk: u32,
-    frame: u32,
+    // The same under the previous frame's winds, less this frame's, for the motion
+    // vectors: four floats of 24 bits (an f32 rounded to 15 bits of mantissa, so good to
+    // 1.5e-5 of a frame's change), packed by pack_change. 0 where the blade was not
+    // posed the frame before.
+    before: vec3<u32>,
+    // The share of the height left by a cut, this frame (low half) and the previous
+    // (high half), as pack2x16unorm has them.
+    share: u32,
+}
+
+// The top 24 bits of `x`'s f32, rounded to nearest.
+fn float24(x: f32) -> u32 {
+    return (bitcast<u32>(x) + 0x80u) >> 8u;
+}
+
+fn from_float24(bits: u32) -> f32 {
+    return bitcast<f32>(bits << 8u);
+}
+
+// Four floats of 24 bits in three words.
+fn pack_change(v: vec4<f32>) -> vec3<u32> {
+    let a = float24(v.x);
+    let b = float24(v.y);
+    let c = float24(v.z);
+    let d = float24(v.w);
+    return vec3<u32>(a | (b << 24u), (b >> 8u) | (c << 16u), (c >> 16u) | (d << 8u));
+}
+
+fn unpack_change(w: vec3<u32>) -> vec4<f32> {
+    let a = w.x & 0xffffffu;
+    let b = (w.x >> 24u) | ((w.y & 0xffffu) << 8u);
+    let c = (w.y >> 16u) | ((w.z & 0xffu) << 16u);
+    let d = w.z >> 8u;
+    return vec4<f32>(from_float24(a), from_float24(b), from_float24(c), from_float24(d));
+}
+
+// The bend under the previous frame's winds, and both frames' height shares.
+fn instance_before(instance: FieldInstance) -> vec4<f32> {
+    return instance.now + unpack_change(instance.before);
+}
+
+fn instance_shares(instance: FieldInstance) -> vec2<f32> {
+    return unpack2x16unorm(instance.share);
 }
 
 // The chunk number in each slot (u32 max: none); a chunk's mesh tag is its slot.
@@ -543,7 +578,7 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
     let index = u32(place.x);
     let made = make_blade(vec2<u32>(chunk % field.columns, chunk / field.columns), index);
     let instance = field_instances[slot * field.per_chunk + index];
-    if made.exists == 0u || instance.chunk != chunk + 1u {
+    if made.exists == 0u {
         return out;
     }
     let blade = made.blade;
@@ -559,12 +594,13 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
     let plant = field_plant(made.key);
     let half = scale * field_half_width(plant, blade.width, s);
     let twist = field.twist * (2.0 * seed_unit(made.key, 12u) - 1.0) * s;
-    let now = ribbon_spine(blade, plant, instance.now, instance.share.x, joint);
+    let shares = instance_shares(instance);
+    let now = ribbon_spine(blade, plant, instance.now, shares.x, joint);
     let across = ribbon_across(blade, now.along, twist);
     out.position = blade.root + now.offset + across * (side * half);
     out.previous = out.position;
     if previous {
-        let then = ribbon_spine(blade, plant, instance.before, instance.share.y, joint);
+        let then = ribbon_spine(blade, plant, instance_before(instance), shares.y, joint);
         out.previous = blade.root + then.offset + ribbon_across(blade, then.along, twist) * (side * half);
     }
     // Turned out towards each edge by the rounding: the blade shades as a curved leaf.

@@ -1,10 +1,11 @@
 // The field pass: once a frame, before anything is drawn, each blade of each chunk in
 // view (of a camera or of a shadow) is made from the seed and posed by the model, and its
 // pose written to the field's instances, where every pass that draws it reads it.
-#import bevy_grass_wind::field::{make_blade, blade_pose, field_data, field_instances, FieldInstance}
+#import bevy_grass_wind::field::{make_blade, blade_pose, field_data, field_instances, FieldInstance, pack_change}
 
 // What to pose: the frame's number (from 1), how many chunks, and each chunk's slot, its
-// number and how many of its blades are drawn (its first ones).
+// number, how many of its blades are drawn (its first ones) and how many of them were
+// posed in that slot for that chunk the frame before (0 for a slot given this frame).
 struct PassList {
     frame: u32,
     count: u32,
@@ -31,17 +32,16 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let chunk = entry.y;
     let made = make_blade(vec2<u32>(chunk % field.columns, chunk / field.columns), index);
     var instance: FieldInstance;
-    instance.chunk = chunk + 1u;
-    instance.frame = pass_list.frame;
+    instance.share = pack2x16unorm(vec2<f32>(1.0, 1.0));
     if made.exists != 0u {
         let pose = blade_pose(made.blade);
         instance.now = pose.bend;
-        instance.share = vec2<f32>(pose.share, pose.share);
-        instance.before = pose.bend;
-        if old.chunk == instance.chunk && old.frame + 1u == instance.frame {
-            instance.before = old.now;
-            instance.share.y = old.share.x;
+        var then = pose.share;
+        if index < entry.w {
+            instance.before = pack_change(old.now - pose.bend);
+            then = unpack2x16unorm(old.share).x;
         }
+        instance.share = pack2x16unorm(vec2<f32>(pose.share, then));
     }
     field_instances[k] = instance;
 }
