@@ -335,3 +335,78 @@ fn the_ground_takes_the_fields_colour_far_off() {
     );
     assert!(near > 5 && turning > 5 && far > 3 && outside > 1);
 }
+
+#[test]
+fn a_camera_of_lower_detail_fades_the_field_out_nearer() {
+    use bevy_grass_wind::field::FieldCamera;
+    let test = "field_render::a_camera_of_lower_detail_fades_the_field_out_nearer";
+    if !vulkan_driver() {
+        return not_run(test, NO_DRIVER);
+    }
+    // The blade's root is 5.04 units from the camera, and the field fades out from 6 to
+    // 7: at a detail of 0.9 the camera sees it 5.6 away and draws it; at 0.5, 10.1 away,
+    // past the fade.
+    let field = GrassField {
+        fade_start: Some(6.0),
+        fade_distance: 1.0,
+        ..one_blade(7, FieldCurve::Power)
+    };
+    let (mut app, target) = render_app(field, 1.0);
+    let world = app.world_mut();
+    let camera = world
+        .query_filtered::<Entity, With<Camera3d>>()
+        .single(world)
+        .expect("one camera");
+    world.entity_mut(camera).insert(FieldCamera { detail: 0.9 });
+    // A second camera by the blade, in full detail, looking away into an image of its
+    // own: it keeps the chunk spawned (the first camera's own range, 3.5 at 0.5, would
+    // not), so the first camera's view gets the chunk and its shader must fade it.
+    let other = Image::new_target_texture(
+        64,
+        64,
+        TextureFormat::Rgba8Unorm,
+        Some(TextureFormat::Rgba8UnormSrgb),
+    );
+    let other = world.resource_mut::<Assets<Image>>().add(other);
+    world.spawn((
+        Camera3d::default(),
+        Camera {
+            order: 1,
+            ..default()
+        },
+        RenderTarget::Image(other.into()),
+        Transform::from_xyz(0.0, 0.6, -2.0).looking_to(Vec3::NEG_Z, Vec3::Y),
+    ));
+    let lit = |data: &[u8]| {
+        data.chunks_exact(4)
+            .filter(|px| px[0] > 128 && px[1] > 128 && px[2] > 128)
+            .count()
+    };
+    assert!(
+        !lit_pixels(&mut app, &target).is_empty(),
+        "at a detail of 0.9 the blade is drawn"
+    );
+    let set = |app: &mut App, detail: f32| {
+        app.world_mut()
+            .entity_mut(camera)
+            .insert(FieldCamera { detail });
+    };
+    set(&mut app, 0.5);
+    let faded = grass_wind_tests::first_screenshot(&mut app, &target, 30, 10, |d| Some(lit(d)))
+        .expect("a screenshot");
+    assert_eq!(faded, 0, "at a detail of 0.5 the blade is past the fade");
+    let table = app
+        .world()
+        .resource::<bevy_grass_wind::field::FieldCameras>();
+    assert_eq!(
+        table.cameras.len(),
+        1,
+        "the camera of lower detail is listed"
+    );
+    assert_eq!(table.floor, 0.5);
+    set(&mut app, 0.9);
+    let back = grass_wind_tests::first_screenshot(&mut app, &target, 30, 10, |d| Some(lit(d)))
+        .expect("a screenshot");
+    assert!(back > 0, "at 0.9 again the blade is drawn again");
+    eprintln!("{test}: lit pixels at detail 0.5: {faded}, at 0.9: {back}");
+}

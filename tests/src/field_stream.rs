@@ -339,3 +339,85 @@ fn a_field_made_invalid_loses_its_slots_and_the_pass_poses_nothing_for_it() {
     assert_eq!(world.query::<&FieldChunkCell>().iter(world).count(), 0);
     assert_eq!(world.resource::<FieldStats>().posed_blades, 0);
 }
+
+#[test]
+fn a_camera_of_lower_detail_keeps_fewer_chunks_and_the_far_level_culls_nearer() {
+    use bevy::camera::visibility::VisibilityRange;
+    use bevy_grass_wind::field::{FieldCamera, FieldCameras, FieldLod};
+    let mut app = app(1.0);
+    // A field fading out from 40 to 50 m, its far level from 10 to 12 m.
+    app.world_mut().spawn(GrassField {
+        spec: FieldSpec {
+            half_extents: Vec2::splat(200.0),
+            density: 2.0,
+            chunk_size: 6.0,
+            ..FieldSpec::default()
+        },
+        fade_start: Some(40.0),
+        fade_distance: 10.0,
+        lod: Some(FieldLod {
+            distance: 10.0,
+            margin: 2.0,
+            ..FieldLod::default()
+        }),
+        ..GrassField::default()
+    });
+    let camera = app
+        .world_mut()
+        .spawn((Camera3d::default(), Transform::from_xyz(0.0, 2.0, 0.0)))
+        .id();
+    let chunks = |app: &mut App| {
+        app.update();
+        app.update();
+        let world = app.world_mut();
+        let mut q = world.query::<(&FieldChunkCell, &FieldLevel, Option<&VisibilityRange>)>();
+        let cells: std::collections::HashSet<(u32, u32)> =
+            q.iter(world).map(|(c, _, _)| c.0).collect();
+        let far_start = q
+            .iter(world)
+            .filter(|(_, l, _)| l.0 == 1)
+            .map(|(_, _, r)| {
+                r.expect("a far chunk is culled by distance")
+                    .start_margin
+                    .start
+            })
+            .fold(f32::INFINITY, f32::min);
+        let far_end = q
+            .iter(world)
+            .filter(|(_, l, _)| l.0 == 1)
+            .map(|(_, _, r)| r.expect("culled").end_margin.end)
+            .fold(0.0, f32::max);
+        (cells.len(), far_start, far_end)
+    };
+    let (full, full_start, full_end) = chunks(&mut app);
+    app.world_mut()
+        .entity_mut(camera)
+        .insert(FieldCamera { detail: 0.25 });
+    let (quarter, quarter_start, quarter_end) = chunks(&mut app);
+    // The chunks within 50 m, then within 12.5 m (each plus a blade and a chunk of reach).
+    assert!(
+        quarter * 6 < full,
+        "{quarter} chunks at a quarter of the detail against {full}"
+    );
+    assert_eq!(app.world().resource::<FieldCameras>().floor, 0.25);
+    // The far level's culling starts at a quarter of its distance (less the chunk's
+    // reach); it ends where it did.
+    let slack = (Vec3::new(6.0, 0.0, 6.0).length() + 1.0) * 0.5;
+    assert!(
+        full_start > 10.0 - slack - 1.0 && full_start <= 10.0,
+        "{full_start}"
+    );
+    assert!(
+        quarter_start <= (2.5 - slack + 1.0).max(0.0),
+        "{quarter_start}"
+    );
+    assert_eq!(quarter_end, full_end);
+    // A refused detail draws in full.
+    app.world_mut()
+        .entity_mut(camera)
+        .insert(FieldCamera { detail: 2.0 });
+    let (again, again_start, _) = chunks(&mut app);
+    assert_eq!(again, full);
+    assert_eq!(again_start, full_start);
+    assert!(app.world().resource::<FieldCameras>().cameras.is_empty());
+}

@@ -9,8 +9,8 @@ use bevy::prelude::*;
 use bevy::render::render_resource::encase::StorageBuffer;
 use bevy::render::storage::ShaderBuffer;
 use bevy_grass_wind::field::{
-    BladeId, FieldChunks, FieldLayout, FieldMaterial, FieldSlots, FieldTrample, FieldWinds,
-    INSTANCE_BYTES,
+    BladeId, FieldCameras, FieldChunks, FieldLayout, FieldMaterial, FieldSlots, FieldTrample,
+    FieldWinds, INSTANCE_BYTES,
 };
 use bevy_grass_wind::grass_wind::gpu::FieldBlade;
 use bevy_grass_wind::shader::{
@@ -375,6 +375,10 @@ impl Gpu {
         // The material binds the field's slots and poses.
         assert_eq!(ext.slots, slots.slots);
         assert_eq!(ext.instances, slots.instances);
+        // And the cameras of lower detail, as the plugin lists them.
+        let table = world.resource::<FieldCameras>();
+        assert_eq!(ext.cameras, table.buffer);
+        let camera_bytes = FieldCameras::bytes(&table.cameras);
         let buffers = world.resource::<Assets<ShaderBuffer>>();
         let ground_bytes = buffers
             .get(&ext.ground)
@@ -405,6 +409,7 @@ impl Gpu {
         let slot_map: Vec<u8> = (0..chunk_count).flat_map(|c| c.to_le_bytes()).collect();
         let slot_buffer = self.buffer("slots", &slot_map, storage);
         let ground = self.buffer("ground", &ground_bytes, storage);
+        let cameras = self.buffer("cameras", &camera_bytes, storage);
         let instances = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("instances"),
             size: (count.max(1) as u64) * INSTANCE_BYTES,
@@ -489,6 +494,7 @@ impl Gpu {
                 (104, &ground),
                 (107, &slot_buffer),
                 (108, &instances),
+                (110, &cameras),
             ],
         );
         {

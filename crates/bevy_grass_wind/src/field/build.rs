@@ -380,13 +380,7 @@ fn field_material(
             unlit: !field.lit,
             ..default()
         },
-        extension: GrassFieldMaterial {
-            ground,
-            params,
-            // Made by the field pass's slots when they first see the field.
-            slots: Handle::default(),
-            instances: Handle::default(),
-        },
+        extension: GrassFieldMaterial::new(ground, params),
     })
 }
 

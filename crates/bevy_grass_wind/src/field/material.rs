@@ -35,6 +35,24 @@ pub struct GrassFieldMaterial {
     /// [`FieldParams::per_chunk`] a slot, written by the field pass each frame.
     #[storage(108, read_only)]
     pub instances: Handle<ShaderBuffer>,
+    /// The cameras that draw the fields at less than full detail
+    /// ([`FieldCameras`](super::FieldCameras)), shared by every field.
+    #[storage(110, read_only)]
+    pub cameras: Handle<ShaderBuffer>,
+}
+
+impl GrassFieldMaterial {
+    /// A field's material extension from its buffer and settings; its slots, poses and
+    /// cameras are given by the field pass's slots when they first see the field.
+    pub fn new(ground: Handle<ShaderBuffer>, params: FieldParams) -> Self {
+        Self {
+            ground,
+            params,
+            slots: Handle::default(),
+            instances: Handle::default(),
+            cameras: Handle::default(),
+        }
+    }
 }
 
 /// A field's settings as the shader reads them.

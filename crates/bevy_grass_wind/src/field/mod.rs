@@ -30,6 +30,7 @@
 
 mod anchor;
 mod build;
+mod cameras;
 mod component;
 mod ground;
 mod layout;
@@ -51,6 +52,7 @@ mod winds;
 
 pub use anchor::FieldBladeAnchor;
 pub use build::{FieldChunkBlades, FieldChunkCell, FieldChunkOf, FieldChunks, FieldLevel};
+pub use cameras::{FieldCamera, FieldCameras, MAX_FIELD_CAMERAS};
 pub use component::{
     FieldCurve, FieldDryness, FieldHeightmap, FieldLod, FieldShadows, GrassField, HeightFn,
 };

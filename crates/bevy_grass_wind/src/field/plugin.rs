@@ -9,6 +9,7 @@ use crate::plugin::{GrassWindSchedule, GrassWindSystems};
 
 use super::anchor::{FieldBladeAnchor, anchor_field_blades};
 use super::build::build_fields;
+use super::cameras::{FieldCamera, FieldCameras, cull_chunks_for_detail, upload_field_cameras};
 use super::component::{GrassField, cover_fields};
 use super::ground::{FieldGround, FieldGroundMaterial};
 use super::material::{FieldMaterial, GrassFieldMaterial};
@@ -75,9 +76,17 @@ impl Plugin for GrassFieldPlugin {
                     .in_set(GrassWindSystems::Winds)
                     .before(crate::frame::update_wind_frame),
             )
+            .init_resource::<FieldCameras>()
+            .register_type::<FieldCamera>()
             .add_systems(
                 PostUpdate,
-                assign_slots.after(VisibilitySystems::MarkNewlyHiddenEntitiesInvisible),
+                (
+                    (upload_field_cameras, cull_chunks_for_detail)
+                        .chain()
+                        .after(TransformSystems::Propagate)
+                        .before(VisibilitySystems::CheckVisibility),
+                    assign_slots.after(VisibilitySystems::MarkNewlyHiddenEntitiesInvisible),
+                ),
             )
             .add_systems(
                 schedule,

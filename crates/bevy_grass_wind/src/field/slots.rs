@@ -90,6 +90,7 @@ impl FieldSlots {
         if let Some(mut material) = assets.materials.get_mut(&layout.material) {
             material.extension.slots = slots.clone();
             material.extension.instances = instances.clone();
+            material.extension.cameras = assets.cameras.buffer.clone();
             ground = material.extension.ground.clone();
         }
         Self {
@@ -136,6 +137,7 @@ fn words(map: &[u32]) -> Vec<u8> {
 pub(crate) struct SlotAssets<'w> {
     buffers: ResMut<'w, Assets<ShaderBuffer>>,
     materials: ResMut<'w, Assets<FieldMaterial>>,
+    cameras: Res<'w, super::cameras::FieldCameras>,
 }
 
 /// Gives each chunk in view (of a camera or a shadow, as Bevy's visibility says this

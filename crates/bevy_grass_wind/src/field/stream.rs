@@ -6,6 +6,7 @@ use bevy::platform::collections::{HashMap, HashSet};
 use bevy::prelude::*;
 
 use super::build::spawn_chunk;
+use super::cameras::FieldCamera;
 use super::component::GrassField;
 use super::layout::FieldLayout;
 use super::mesh::FieldMeshes;
@@ -23,7 +24,7 @@ pub const UNFADED_RANGE: f32 = 250.0;
 pub struct FieldStream {
     chunks: HashMap<(u32, u32), Vec<Entity>>,
     /// The cameras' ground positions the chunks were chosen for; `None` before the first.
-    eyes: Option<Vec<Vec2>>,
+    eyes: Option<Vec<(Vec2, f32)>>,
     reported: bool,
 }
 
@@ -88,7 +89,11 @@ fn draw_range(field: &GrassField) -> Option<f32> {
 
 /// The cells within `range` (plus the chunk's own reach) of any of `eyes`; every cell
 /// with no range.
-fn cells_near(layout: &FieldLayout, eyes: &[Vec2], range: Option<f32>) -> HashSet<(u32, u32)> {
+fn cells_near(
+    layout: &FieldLayout,
+    eyes: &[(Vec2, f32)],
+    range: Option<f32>,
+) -> HashSet<(u32, u32)> {
     let spec = &layout.spec;
     let (cx, cz) = spec.grid();
     let mut cells = HashSet::new();
@@ -100,9 +105,10 @@ fn cells_near(layout: &FieldLayout, eyes: &[Vec2], range: Option<f32>) -> HashSe
         }
         return cells;
     };
-    let reach = range + spec.tallest() + spec.chunk_size;
     let centre = Vec2::new(layout.centre.x, layout.centre.z);
-    for &eye in eyes {
+    // A camera of lower detail (`FieldCamera`) draws within as much less.
+    for &(eye, detail) in eyes {
+        let reach = range * detail + spec.tallest() + spec.chunk_size;
         let at = eye - centre + spec.half_extents;
         let lo = ((at - reach) / spec.chunk_size).floor().max(Vec2::ZERO);
         let hi = ((at + reach) / spec.chunk_size).floor();
@@ -133,7 +139,7 @@ pub(crate) fn stream_chunks(
         Ref<FieldLayout>,
         Option<&mut FieldStream>,
     )>,
-    cameras: Query<(&Camera, &GlobalTransform), With<Camera3d>>,
+    cameras: Query<(&Camera, &GlobalTransform, Option<&FieldCamera>), With<Camera3d>>,
     mut field_meshes: ResMut<FieldMeshes>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut stats: ResMut<FieldStats>,
@@ -146,12 +152,13 @@ pub(crate) fn stream_chunks(
         instance_bytes: stats.instance_bytes,
         ..FieldStats::default()
     };
-    let eyes: Vec<Vec2> = cameras
+    let eyes: Vec<(Vec2, f32)> = cameras
         .iter()
-        .filter(|(camera, _)| camera.is_active)
-        .map(|(_, t)| t.translation())
-        .filter(|p| p.is_finite())
-        .map(|p| Vec2::new(p.x, p.z))
+        .filter(|(camera, t, _)| camera.is_active && t.translation().is_finite())
+        .map(|(_, t, view)| {
+            let detail = view.and_then(|v| v.checked_detail().ok()).unwrap_or(1.0);
+            (t.translation().xz(), detail)
+        })
         .collect();
     for (entity, field, layout, stream) in &mut fields {
         let mut fresh = FieldStream::default();
@@ -196,7 +203,7 @@ pub(crate) fn stream_chunks(
 fn stream_field(
     commands: &mut Commands,
     (entity, field, layout, stream): (Entity, &GrassField, &FieldLayout, &mut FieldStream),
-    eyes: &[Vec2],
+    eyes: &[(Vec2, f32)],
     (field_meshes, meshes): (&mut FieldMeshes, &mut Assets<Mesh>),
 ) {
     if !layout.valid {
@@ -229,7 +236,7 @@ fn stream_field(
                 || old
                     .iter()
                     .zip(eyes)
-                    .any(|(a, b)| a.distance(*b) > layout.spec.chunk_size * 0.25)
+                    .any(|(a, b)| a.1 != b.1 || a.0.distance(b.0) > layout.spec.chunk_size * 0.25)
         }
     };
     if !moved {

@@ -58,11 +58,23 @@ impl Fades {
     /// so culling never hides a blade the shader would draw. Abrupt (Bevy's dither is
     /// not used: the shader thins blade by blade). `None`: never culled by distance.
     pub(crate) fn culling(&self, level: u32, slack: f32) -> Option<VisibilityRange> {
+        self.culling_at(level, slack, 1.0)
+    }
+
+    /// [`culling`](Self::culling) for cameras of which the least detail is `detail`
+    /// (`FieldCamera`, in (0, 1]): the far level is drawn from that share of its distance
+    /// on; the ends stay, for the cameras drawing in full.
+    pub(crate) fn culling_at(
+        &self,
+        level: u32,
+        slack: f32,
+        detail: f32,
+    ) -> Option<VisibilityRange> {
         let (from, to) = match (level, self.lod, self.fade) {
             (0, Some((_, end)), _) | (0, None, Some((_, end))) => (0.0, end + slack),
             (0, None, None) => return None,
             (_, Some((start, _)), fade) => (
-                (start - slack).max(0.0),
+                (start * detail - slack).max(0.0),
                 fade.map_or(1e30, |(_, end)| end + slack),
             ),
             (_, None, _) => return None,

@@ -27,7 +27,7 @@ fn vertex(vertex: Vertex) -> VertexOutput {
     // A shadow view (its LOD origin is the camera it serves, not its own position): a
     // blade past the field's shadow range casts none.
     if any(view.world_position != view.lod_view_world_position)
-        && !field_casts_shadow(distance(view.lod_view_world_position, v.root), v.shadow) {
+        && !field_casts_shadow(v.distance, v.shadow) {
         drawn = false;
     }
 #endif

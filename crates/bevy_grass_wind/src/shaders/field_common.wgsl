@@ -150,6 +150,29 @@ fn instance_shares(instance: FieldInstance) -> vec2<f32> {
 @group(#{MATERIAL_BIND_GROUP}) @binding(108) var<storage, read> field_instances: array<FieldInstance>;
 #endif
 
+// The cameras that draw the fields at less than their full detail
+// (bevy_grass_wind::field::FieldCameras): how many, then each one's position and detail.
+struct FieldCameras {
+    count: u32,
+    entries: array<vec4<f32>>,
+}
+
+@group(#{MATERIAL_BIND_GROUP}) @binding(110) var<storage, read> field_cameras: FieldCameras;
+
+// The detail the fields are drawn at for a view from `eye` (FieldCameras::detail_at):
+// the first listed camera there, else 1 (so also for a shadow map of a point or spot
+// light, which measures from no camera).
+fn camera_detail(eye: vec3<f32>) -> f32 {
+    let count = min(field_cameras.count, arrayLength(&field_cameras.entries));
+    for (var i = 0u; i < count; i++) {
+        let entry = field_cameras.entries[i];
+        if all(entry.xyz == eye) {
+            return entry.w;
+        }
+    }
+    return 1.0;
+}
+
 // grass_wind::scatter::seed, in WGSL: u32 arithmetic is exact, so the same draws.
 fn seed_hash(v: u32) -> u32 {
     var x = v;
@@ -373,8 +396,11 @@ struct FieldVertex {
     previous: vec3<f32>,
     normal: vec3<f32>,
     color: vec4<f32>,
-    // The blade's root, which its shadow's distance is measured from.
+    // The blade's root.
     root: vec3<f32>,
+    // Its distance from the camera, over the camera's detail: what its level of detail,
+    // its fade and its shadow are measured by.
+    distance: f32,
     // Where in the field's shadow range its shadow goes (0 at the start, 1 at the end).
     shadow: f32,
     // Where on the ribbon: across it (0 one edge, 1 the other) and along it (0 root, 1 tip).
@@ -565,8 +591,8 @@ fn ribbon_across(blade: FieldBlade, along: vec3<f32>, twist: f32) -> vec3<f32> {
 
 // The vertex at `place` (as the mesh names it) of the chunk in slot `slot`, seen from
 // `eye` (the camera's position, which the blade's level, thinning and fade are measured
-// from); its previous position is laid out only where `previous` is true (the motion
-// vector prepass).
+// from, over the camera's detail); its previous position is laid out only where
+// `previous` is true (the motion vector prepass).
 fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> FieldVertex {
     let field = field_data.params;
     var out: FieldVertex;
@@ -582,7 +608,8 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
         return out;
     }
     let blade = made.blade;
-    let scale = field_blade_scale(distance(eye, blade.root), u32(place.z), index, made.key);
+    let d = distance(eye, blade.root) / camera_detail(eye);
+    let scale = field_blade_scale(d, u32(place.z), index, made.key);
     if scale <= 0.0 {
         return out;
     }
@@ -609,6 +636,7 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
     out.uv = vec2<f32>(side * 0.5 + 0.5, s);
     out.color = field_color(made, plant, s) * vec4<f32>(vec3<f32>(blade.shade), 1.0);
     out.root = blade.root;
+    out.distance = d;
     out.shadow = seed_unit(made.key, 9u);
     return out;
 }
