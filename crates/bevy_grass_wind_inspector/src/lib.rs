@@ -133,9 +133,17 @@ fn pick_blade(
     let Some(cursor) = windows.iter().find_map(Window::cursor_position) else {
         return;
     };
+    // The frontmost camera under the cursor (a minimap's, over the main view).
     let Some(ray) = cameras
         .iter()
-        .find_map(|(camera, transform)| camera.viewport_to_world(transform, cursor).ok())
+        .filter(|(camera, _)| {
+            camera.is_active
+                && camera
+                    .logical_viewport_rect()
+                    .is_some_and(|r| r.contains(cursor))
+        })
+        .max_by_key(|(camera, _)| camera.order)
+        .and_then(|(camera, transform)| camera.viewport_to_world(transform, cursor).ok())
     else {
         return;
     };

@@ -65,6 +65,10 @@ pub struct Args {
     /// time, the way the camera faces: a trail for a screenshot.
     #[arg(long, value_name = "SPEED", default_value = "0", value_parser = parse_walk)]
     pub walk: f32,
+    /// A minimap in the top right corner: a camera 30 m above the walker looking down,
+    /// drawing the fields at half their detail (`FieldCamera { detail: 0.5 }`).
+    #[arg(long)]
+    pub minimap: bool,
 }
 
 fn parse_style(s: &str) -> Result<String, String> {

@@ -13,25 +13,38 @@ pub const WIDTH: u32 = 1280;
 pub const HEIGHT: u32 = 720;
 
 /// Spawns the orbiting camera; `offscreen` renders it to an image ([`OffscreenTarget`]);
-/// `walk` (m/s) moves its focus on by itself, the way it faces.
+/// `walk` (m/s) moves its focus on by itself, the way it faces; `minimap` adds a
+/// [`Minimap`] in the top right corner.
 pub struct CameraPlugin {
     pub offscreen: bool,
     pub walk: f32,
+    pub minimap: bool,
 }
 
 impl Plugin for CameraPlugin {
     fn build(&self, app: &mut App) {
-        let offscreen = self.offscreen;
+        let (offscreen, minimap) = (self.offscreen, self.minimap);
         app.init_resource::<OrbitCamera>()
             .add_systems(
                 Startup,
-                move |commands: Commands,
+                move |mut commands: Commands,
                       orbit: Res<OrbitCamera>,
-                      images: ResMut<Assets<Image>>| {
-                    spawn_camera(commands, orbit, images, offscreen);
+                      images: ResMut<Assets<Image>>,
+                      windows: Query<&Window>| {
+                    let target = spawn_camera(&mut commands, &orbit, images, offscreen);
+                    if minimap {
+                        let width = windows
+                            .iter()
+                            .next()
+                            .map_or(WIDTH, |w| w.resolution.physical_width());
+                        spawn_minimap(&mut commands, &orbit, target, width);
+                    }
                 },
             )
-            .add_systems(Update, orbit_camera.run_if(keyboard_is_free));
+            .add_systems(
+                Update,
+                (orbit_camera.run_if(keyboard_is_free), follow_minimap).chain(),
+            );
         let walk = self.walk;
         if walk > 0.0 {
             app.add_systems(
@@ -85,12 +98,13 @@ impl OrbitCamera {
 #[derive(Component)]
 pub struct MainCamera;
 
+/// The main camera; the image it renders to, when offscreen.
 fn spawn_camera(
-    mut commands: Commands,
-    orbit: Res<OrbitCamera>,
+    commands: &mut Commands,
+    orbit: &OrbitCamera,
     mut images: ResMut<Assets<Image>>,
     offscreen: bool,
-) {
+) -> Option<Handle<Image>> {
     let mut camera = commands.spawn((Camera3d::default(), orbit.transform(), MainCamera));
     if offscreen {
         let image = Image::new_target_texture(
@@ -101,8 +115,10 @@ fn spawn_camera(
         );
         let handle = images.add(image);
         camera.insert(RenderTarget::Image(handle.clone().into()));
-        commands.insert_resource(OffscreenTarget(handle));
+        commands.insert_resource(OffscreenTarget(handle.clone()));
+        return Some(handle);
     }
+    None
 }
 
 fn orbit_camera(
@@ -148,6 +164,61 @@ fn orbit_camera(
     if orbit.is_changed() {
         for mut t in &mut cameras {
             *t = orbit.transform();
+        }
+    }
+}
+
+/// A second camera, `MINIMAP` pixels square in the top right corner of the main
+/// camera's target, `MINIMAP_HEIGHT` above the walker, looking down: it draws the fields
+/// at half their detail (every distance of their levels of detail, fade and shadows
+/// halved for it), so the grass under it costs less than the main view's.
+#[derive(Component)]
+pub struct Minimap;
+
+/// The minimap's side, in pixels.
+pub const MINIMAP: u32 = 280;
+/// How high above the walker the minimap looks down from.
+pub const MINIMAP_HEIGHT: f32 = 30.0;
+
+fn minimap_transform(orbit: &OrbitCamera) -> Transform {
+    let forward = Vec3::new(-orbit.yaw.sin(), 0.0, -orbit.yaw.cos());
+    Transform::from_translation(orbit.focus + Vec3::Y * MINIMAP_HEIGHT)
+        .looking_at(orbit.focus, forward)
+}
+
+/// The minimap, on the main camera's `target` (the window where `None`) of `width`
+/// pixels.
+fn spawn_minimap(
+    commands: &mut Commands,
+    orbit: &OrbitCamera,
+    target: Option<Handle<Image>>,
+    width: u32,
+) {
+    use bevy::camera::Viewport;
+    let mut camera = commands.spawn((
+        Camera3d::default(),
+        Camera {
+            order: 1,
+            viewport: Some(Viewport {
+                physical_position: UVec2::new(width.saturating_sub(MINIMAP + 16), 60),
+                physical_size: UVec2::splat(MINIMAP),
+                ..default()
+            }),
+            ..default()
+        },
+        bevy_grass_wind::field::FieldCamera { detail: 0.5 },
+        minimap_transform(orbit),
+        Minimap,
+    ));
+    if let Some(target) = target {
+        camera.insert(RenderTarget::Image(target.into()));
+    }
+}
+
+fn follow_minimap(orbit: Res<OrbitCamera>, mut minimap: Query<&mut Transform, With<Minimap>>) {
+    if orbit.is_changed() {
+        for mut t in &mut minimap {
+            *t = minimap_transform(&orbit);
         }
     }
 }

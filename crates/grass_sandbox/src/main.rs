@@ -147,6 +147,7 @@ fn main() -> ExitCode {
             CameraPlugin {
                 offscreen,
                 walk: args.walk,
+                minimap: args.minimap,
             },
             scene_size(&args, style),
             GustsPlugin,

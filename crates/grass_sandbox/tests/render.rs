@@ -221,6 +221,34 @@ fn a_style_dresses_the_meadow() {
 }
 
 #[test]
+fn a_minimap_shows_the_meadow_from_above_in_the_corner() {
+    if !vulkan_driver() {
+        return not_run("minimap render test", NO_DRIVER);
+    }
+    let (path, output) = screenshot("minimap.png", "3.7", false, &["--minimap"]);
+    assert_ran(&output, &path, "--minimap");
+    let pic = load(&path);
+    check_scene(&pic, "--minimap");
+    // The minimap's square, 280 pixels a side, 16 from the right and 60 from the top
+    // (where the main view shows sky): the meadow seen from above, 12.6 m of it in a
+    // view 25 m across (a quarter of the square), green.
+    let (x0, y0, side) = (pic.width - 16 - 280, 60, 280);
+    let at = |x: usize, y: usize| pic.rgb[y * pic.width + x];
+    let green = (y0..y0 + side)
+        .flat_map(|y| (x0..x0 + side).map(move |x| (x, y)))
+        .filter(|&(x, y)| is_green(at(x, y)))
+        .count() as f64
+        / (side * side) as f64;
+    // Beside it, at the same height, the main view's sky.
+    let sky = (y0..y0 + 40).filter(|&y| is_sky(at(x0 - 30, y))).count();
+    assert!(
+        green > 0.15 && sky > 30,
+        "--minimap: {:.1}% of the minimap green, {sky} of 40 sky pixels beside it",
+        green * 100.0
+    );
+}
+
+#[test]
 fn a_recording_is_frames_and_an_animated_gif_of_the_wind() {
     if !vulkan_driver() {
         return not_run("record render test", NO_DRIVER);
