@@ -6,7 +6,17 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use bevy::prelude::*;
-use bevy_grass_wind::field::{FieldStyle, FieldStyleError, GrassField, GrassFieldStyle};
+use bevy_grass_wind::field::{
+    FieldGround, FieldGroundMaterial, FieldGroundOf, FieldStyle, FieldStyleError, GrassField,
+    GrassFieldStyle,
+};
+
+/// A default field in `style`.
+fn styled_field(style: &FieldStyle) -> GrassField {
+    let mut field = GrassField::default();
+    style.apply(&mut field);
+    field
+}
 
 fn styles_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/styles")
@@ -104,6 +114,37 @@ fn a_field_follows_its_style_on_disk() {
     start.spec.seed = 99;
     start.spec.half_extents = Vec2::splat(3.0);
     let field = app.world_mut().spawn((start, GrassFieldStyle(handle))).id();
+    // A ground that follows the field.
+    let soil = StandardMaterial {
+        base_color: Color::srgb(0.2, 0.1, 0.0),
+        ..default()
+    };
+    let ground = app
+        .world_mut()
+        .resource_mut::<Assets<FieldGroundMaterial>>()
+        .add(FieldGroundMaterial {
+            base: soil.clone(),
+            extension: FieldGround::for_field(&GrassField::default(), Vec3::ZERO),
+        });
+    app.world_mut()
+        .spawn((MeshMaterial3d(ground.clone()), FieldGroundOf(field)));
+    let ground_follows = |app: &App, what: &str| {
+        let world = app.world();
+        let material = world
+            .resource::<Assets<FieldGroundMaterial>>()
+            .get(&ground)
+            .expect("the ground");
+        let field = world.get::<GrassField>(field).expect("a field");
+        assert_eq!(
+            material.extension,
+            FieldGround::for_field(field, Vec3::ZERO),
+            "{what}: the ground follows the field"
+        );
+        assert_eq!(
+            material.base.base_color, soil.base_color,
+            "{what}: the soil kept"
+        );
+    };
     let look = |app: &App| FieldStyle::of(app.world().get::<GrassField>(field).expect("a field"));
     let same = |a: &FieldStyle, b: &FieldStyle| {
         FieldStyle {
@@ -117,6 +158,8 @@ fn a_field_follows_its_style_on_disk() {
     until(&mut app, "wheat applied", &|app| {
         same(&look(app), &wheat_style)
     });
+    app.update();
+    ground_follows(&app, "wheat");
     // The style sets the look and leaves the rest of the field.
     let now = app.world().get::<GrassField>(field).expect("a field");
     assert_eq!(now.spec.seed, 99);
@@ -127,6 +170,13 @@ fn a_field_follows_its_style_on_disk() {
     until(&mut app, "lawn applied", &|app| {
         same(&look(app), &lawn_style)
     });
+    app.update();
+    ground_follows(&app, "lawn");
+    assert_ne!(
+        FieldGround::for_field(&styled_field(&wheat_style), Vec3::ZERO),
+        FieldGround::for_field(&styled_field(&lawn_style), Vec3::ZERO),
+        "the two styles' grounds differ"
+    );
 
     // Broken on disk: reported on the field, the look kept.
     std::fs::write(&live, "(\n  name: \"bad\",\n  width: (0.01, -3.0),\n)\n").expect("write");

@@ -4,7 +4,8 @@
 use bevy::light::CascadeShadowConfigBuilder;
 use bevy::prelude::*;
 use bevy_grass_wind::field::{
-    FieldGround, FieldGroundMaterial, FieldLod, FieldStyle, GrassField, GrassFieldStyle,
+    FieldGround, FieldGroundMaterial, FieldGroundOf, FieldLod, FieldStyle, GrassField,
+    GrassFieldStyle,
 };
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::patch::{BladeLook, GrassPatch, Scatter};
@@ -129,8 +130,16 @@ pub fn setup_scene(
             meadow.spec.density = 0.0;
         }
     }
+    let ground_for = FieldGround::for_field(&meadow, Vec3::ZERO);
+    let field = if let Some((name, _)) = &sandbox.style {
+        let handle = server.load::<FieldStyle>(format!("styles://{name}.style.ron"));
+        commands.spawn((meadow, GrassFieldStyle(handle))).id()
+    } else {
+        commands.spawn(meadow).id()
+    };
     // Ground, under the whole meadow: soil near the camera, the meadow's colour far off,
-    // where its blades thin out and fade.
+    // where its blades thin out and fade (and it follows the meadow's colours as its
+    // style or the panel changes them).
     let ground = (sandbox.half * 2.0 + 20.0).max(80.0);
     commands.spawn((
         Mesh3d(meshes.add(Plane3d::default().mesh().size(ground, ground))),
@@ -140,16 +149,10 @@ pub fn setup_scene(
                 perceptual_roughness: 0.95,
                 ..default()
             },
-            extension: FieldGround::for_field(&meadow, Vec3::ZERO),
+            extension: ground_for,
         })),
+        FieldGroundOf(field),
     ));
-
-    if let Some((name, _)) = &sandbox.style {
-        let handle = server.load::<FieldStyle>(format!("styles://{name}.style.ron"));
-        commands.spawn((meadow, GrassFieldStyle(handle)));
-    } else {
-        commands.spawn(meadow);
-    }
 
     // A patch of CPU-posed blades by the camera (the meadow's flowers are its own
     // blades: flowers on CPU blades are the `attachments` example's).

@@ -93,6 +93,36 @@ impl FieldGround {
     }
 }
 
+/// Keeps the [`FieldGround`] of this entity's `MeshMaterial3d<FieldGroundMaterial>` the
+/// one [`FieldGround::for_field`] makes for the field on the entity named, whenever the
+/// field changes (a style applied or hot-reloaded, the panel's tuning): the ground's
+/// far colour, its colour under the blades and its distances follow the field's. The
+/// material's base (the soil) is left as it is.
+#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
+#[reflect(Component, Debug, PartialEq)]
+pub struct FieldGroundOf(pub Entity);
+
+/// Gives each [`FieldGroundOf`] ground its field's [`FieldGround`] where it differs.
+pub(crate) fn follow_field_grounds(
+    grounds: Query<(&FieldGroundOf, &MeshMaterial3d<FieldGroundMaterial>)>,
+    fields: Query<(&GrassField, &super::layout::FieldLayout)>,
+    mut materials: ResMut<Assets<FieldGroundMaterial>>,
+) {
+    for (of, material) in &grounds {
+        let Ok((field, layout)) = fields.get(of.0) else {
+            continue;
+        };
+        let want = FieldGround::for_field(field, layout.centre);
+        if materials
+            .get(&material.0)
+            .is_some_and(|m| m.extension != want)
+            && let Some(mut m) = materials.get_mut(&material.0)
+        {
+            m.extension = want;
+        }
+    }
+}
+
 impl MaterialExtension for FieldGround {
     fn fragment_shader() -> ShaderRef {
         FIELD_GROUND_SHADER_PATH.into()

@@ -57,7 +57,7 @@ pub use component::{
     FieldCurve, FieldDryness, FieldHeightmap, FieldLod, FieldShadows, GrassField, HeightFn,
 };
 pub use grass_wind::scatter::BladeId;
-pub use ground::{FieldGround, FieldGroundMaterial, FieldGroundSettings};
+pub use ground::{FieldGround, FieldGroundMaterial, FieldGroundOf, FieldGroundSettings};
 pub use layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
 pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 pub use plugin::{GrassFieldPlugin, GrassFieldSystems};

@@ -11,7 +11,7 @@ use super::anchor::{FieldBladeAnchor, anchor_field_blades};
 use super::build::build_fields;
 use super::cameras::{FieldCamera, FieldCameras, cull_chunks_for_detail, upload_field_cameras};
 use super::component::{GrassField, cover_fields};
-use super::ground::{FieldGround, FieldGroundMaterial};
+use super::ground::{FieldGround, FieldGroundMaterial, FieldGroundOf, follow_field_grounds};
 use super::material::{FieldMaterial, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
 use super::slots::{FieldPassSettings, assign_slots};
@@ -30,6 +30,7 @@ impl Plugin for GrassFieldPlugin {
         app.add_plugins(MaterialPlugin::<FieldMaterial>::default())
             .add_plugins(MaterialPlugin::<FieldGroundMaterial>::default())
             .register_type::<FieldGround>()
+            .register_type::<FieldGroundOf>()
             .register_type::<GrassFieldMaterial>()
             .register_type::<GrassField>()
             .register_type::<FieldTrampleSettings>()
@@ -92,6 +93,7 @@ impl Plugin for GrassFieldPlugin {
                 schedule,
                 (
                     build_fields,
+                    follow_field_grounds,
                     stream_chunks,
                     upload_winds,
                     upload_trample,
