@@ -260,9 +260,8 @@ fn clump_centre(key: u32, x: i32, z: i32) -> vec2<f32> {
 // FieldClumps::place: a blade drawn at `p`, drawn towards the nearest of the four
 // centres around it.
 fn clump_place(p: vec2<f32>) -> vec2<f32> {
-    let field = field_data.params;
-    let key = seed_hash(field.field_key ^ 0x510e527fu);
-    let q = p / field.clump_size;
+    let key = seed_hash(field_data.params.field_key ^ 0x510e527fu);
+    let q = p / field_data.params.clump_size;
     let f = floor(q);
     let x = i32(f.x);
     let z = i32(f.y);
@@ -279,7 +278,7 @@ fn clump_place(p: vec2<f32>) -> vec2<f32> {
             near = d;
         }
     }
-    return best + (p - best) * (1.0 - field.clump_pull);
+    return best + (p - best) * (1.0 - field_data.params.clump_pull);
 }
 
 fn pick(r: vec2<f32>, key: u32, channel: u32) -> f32 {
@@ -288,57 +287,56 @@ fn pick(r: vec2<f32>, key: u32, channel: u32) -> f32 {
 
 // FieldSpec::blade: blade `index` of the chunk at `cell`.
 fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
-    let field = field_data.params;
     var made: MadeBlade;
     made.exists = 0u;
-    let chunk = seed_hash(cell.y ^ seed_hash(cell.x ^ seed_hash(field.field_key)));
+    let chunk = seed_hash(cell.y ^ seed_hash(cell.x ^ seed_hash(field_data.params.field_key)));
     let key = seed_hash(index ^ seed_hash(chunk ^ 0x68e31da4u));
     made.key = key;
-    let c = field.strata;
+    let c = field_data.params.strata;
     let s = index % (c * c);
-    let side = field.chunk_size / f32(c);
-    let lo = -field.half_extents + vec2<f32>(cell) * field.chunk_size;
+    let side = field_data.params.chunk_size / f32(c);
+    let lo = -field_data.params.half_extents + vec2<f32>(cell) * field_data.params.chunk_size;
     let across = vec2<f32>(f32(s % c) + seed_unit(key, 0u), f32(s / c) + seed_unit(key, 1u));
     var p = lo + across * side;
-    if field.clump_size > 0.0 {
+    if field_data.params.clump_size > 0.0 {
         p = clump_place(p);
-        if p.x < -field.half_extents.x || p.y < -field.half_extents.y {
+        if p.x < -field_data.params.half_extents.x || p.y < -field_data.params.half_extents.y {
             return made;
         }
     }
-    if p.x > field.half_extents.x || p.y > field.half_extents.y || index >= field.per_chunk {
+    if p.x > field_data.params.half_extents.x || p.y > field_data.params.half_extents.y || index >= field_data.params.per_chunk {
         return made;
     }
     made.place = p;
     // The density's scale (the density map's, times the patches'): FieldSpec::blade_from.
     var keep = 1.0;
-    if field.density_size.x > 0u {
-        keep = grid_at(field.ground_size.x * field.ground_size.y, field.density_size, p);
+    if field_data.params.density_size.x > 0u {
+        keep = grid_at(field_data.params.ground_size.x * field_data.params.ground_size.y, field_data.params.density_size, p);
     }
     var tall = 1.0;
     var wide = 1.0;
     var dark = 1.0;
-    if field.patch_size > 0.0 {
-        let q = p / field.patch_size;
-        let k = field.field_key;
+    if field_data.params.patch_size > 0.0 {
+        let q = p / field_data.params.patch_size;
+        let k = field_data.params.field_key;
         let n = 2.0 * patch_noise(seed_hash(k ^ 0x1b873593u), q) - 1.0;
-        tall = 1.0 + field.patch_height * n;
-        wide = 1.0 + field.patch_width * n;
-        dark = 1.0 + field.patch_shade * (2.0 * patch_noise(seed_hash(k ^ 0x2f1bc7a1u), q) - 1.0);
-        keep *= clamp((patch_noise(seed_hash(k ^ 0x6a09e667u), q) - field.patch_bare) / 0.1, 0.0, 1.0);
+        tall = 1.0 + field_data.params.patch_height * n;
+        wide = 1.0 + field_data.params.patch_width * n;
+        dark = 1.0 + field_data.params.patch_shade * (2.0 * patch_noise(seed_hash(k ^ 0x2f1bc7a1u), q) - 1.0);
+        keep *= clamp((patch_noise(seed_hash(k ^ 0x6a09e667u), q) - field_data.params.patch_bare) / 0.1, 0.0, 1.0);
     }
-    if (field.density_size.x > 0u || field.patch_size > 0.0) && seed_unit(key, 2u) >= keep {
+    if (field_data.params.density_size.x > 0u || field_data.params.patch_size > 0.0) && seed_unit(key, 2u) >= keep {
         return made;
     }
     var y = 0.0;
     var up = vec3<f32>(0.0, 1.0, 0.0);
-    if field.ground_size.x > 0u {
-        let step = field.normal_step;
+    if field_data.params.ground_size.x > 0u {
+        let step = field_data.params.normal_step;
         y = ground_height(p);
         let dx = ground_height(p + vec2<f32>(step, 0.0)) - ground_height(p - vec2<f32>(step, 0.0));
         let dz = ground_height(p + vec2<f32>(0.0, step)) - ground_height(p - vec2<f32>(0.0, step));
         let normal = vec3<f32>(-dx, 2.0 * step, -dz);
-        if field.follow_normal != 0u && dot(normal, normal) > 0.0 {
+        if field_data.params.follow_normal != 0u && dot(normal, normal) > 0.0 {
             up = normalize(normal);
         }
     }
@@ -346,14 +344,14 @@ fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
     // stands straight whatever it is), so WGSL's sine and cosine are good enough here.
     let yaw = seed_unit(key, 3u) * TAU;
     made.blade = FieldBlade(
-        field.centre + vec3<f32>(p.x, y, p.y),
+        field_data.params.centre + vec3<f32>(p.x, y, p.y),
         up,
         arc_from_y(vec3<f32>(cos(yaw), 0.0, -sin(yaw)), up),
-        pick(field.height, key, 4u) * tall,
-        pick(field.width, key, 5u) * wide,
-        pick(field.stiffness, key, 6u),
-        pick(field.exponent, key, 7u),
-        pick(field.shade, key, 8u) * dark,
+        pick(field_data.params.height, key, 4u) * tall,
+        pick(field_data.params.width, key, 5u) * wide,
+        pick(field_data.params.stiffness, key, 6u),
+        pick(field_data.params.exponent, key, 7u),
+        pick(field_data.params.shade, key, 8u) * dark,
     );
     made.exists = 1u;
     return made;
@@ -432,14 +430,13 @@ fn shrink(u: f32, p: f32) -> f32 {
 // `key`, drawn at `level` by a camera `d` from its root: GrassField::blade_scale, which
 // says how. Blade by blade, from its own draw, so no fragment is discarded.
 fn field_blade_scale(d: f32, level: u32, index: u32, key: u32) -> f32 {
-    let field = field_data.params;
     let u = seed_unit(key, 10u);
-    var scale = shrink(u, band_progress(d, field.fade_start, field.fade_end) * (1.0 + SHRINK));
-    if field.lod == 0u {
+    var scale = shrink(u, band_progress(d, field_data.params.fade_start, field_data.params.fade_end) * (1.0 + SHRINK));
+    if field_data.params.lod == 0u {
         return select(0.0, scale, level == 0u);
     }
-    let p = band_progress(d, field.lod_start, field.lod_end);
-    if index < field.far_blades {
+    let p = band_progress(d, field_data.params.lod_start, field_data.params.lod_end);
+    if index < field_data.params.far_blades {
         if (u < p) != (level == 1u) {
             return 0.0;
         }
@@ -448,10 +445,10 @@ fn field_blade_scale(d: f32, level: u32, index: u32, key: u32) -> f32 {
     } else {
         scale *= shrink(u, p * (1.0 + SHRINK));
     }
-    if field.per_chunk == 0u {
+    if field_data.params.per_chunk == 0u {
         return scale;
     }
-    let share = f32(field.far_blades) / f32(field.per_chunk);
+    let share = f32(field_data.params.far_blades) / f32(field_data.params.per_chunk);
     return scale / (share + (1.0 - share) * (1.0 - p));
 }
 
@@ -459,8 +456,7 @@ fn field_blade_scale(d: f32, level: u32, index: u32, key: u32) -> f32 {
 // is `u`, casts a shadow (FieldShadows: Full and Off have no range; Near thins the
 // shadows out blade by blade between 3/4 of its distance and all of it).
 fn field_casts_shadow(d: f32, u: f32) -> bool {
-    let field = field_data.params;
-    return d < field.shadow_start + (field.shadow_end - field.shadow_start) * u;
+    return d < field_data.params.shadow_start + (field_data.params.shadow_end - field_data.params.shadow_start) * u;
 }
 
 // A point of a blade's ribbon: the joint's offset from the root, and the unit direction
@@ -474,8 +470,7 @@ struct Spine {
 // the joints up to it from the root, as the CPU sums them, and the segments on either
 // side of it for the ribbon's direction there.
 fn spine(blade: FieldBlade, bend: vec4<f32>, share: f32, joint: u32) -> Spine {
-    let field = field_data.params;
-    let n = field.segments;
+    let n = field_data.params.segments;
     let z = cross(blade.x_axis, blade.up);
     let lean = TrampleBend(blade.x_axis * bend.x + z * bend.y, blade.x_axis * bend.z + z * bend.w);
     let length = blade.height * share / f32(n);
@@ -484,7 +479,7 @@ fn spine(blade: FieldBlade, bend: vec4<f32>, share: f32, joint: u32) -> Spine {
     var before = vec3<f32>(0.0);
     var after = vec3<f32>(0.0);
     for (var s = 1u; s <= n; s++) {
-        let step = trampled_offset(lean, blade.up, length, influence_coefficient(s, n, field.curve, blade.exponent));
+        let step = trampled_offset(lean, blade.up, length, influence_coefficient(s, n, field_data.params.curve, blade.exponent));
         if s <= joint {
             out.offset += step;
             before = step;
@@ -504,12 +499,11 @@ fn spine(blade: FieldBlade, bend: vec4<f32>, share: f32, joint: u32) -> Spine {
 // What the blade keyed `key` is (GrassField::blade_plant): 0 grass, 1 a flower, 2 a seed
 // head.
 fn field_plant(key: u32) -> u32 {
-    let field = field_data.params;
     let u = seed_unit(key, 13u);
-    if u < field.flowers {
+    if u < field_data.params.flowers {
         return 1u;
     }
-    if u < field.flowers + field.seed_heads {
+    if u < field_data.params.flowers + field_data.params.seed_heads {
         return 2u;
     }
     return 0u;
@@ -518,10 +512,9 @@ fn field_plant(key: u32) -> u32 {
 // Half the ribbon's width at `s` of its length, of a blade of root width `width` that is
 // `plant` (GrassField::ribbon_half_width).
 fn field_half_width(plant: u32, width: f32, s: f32) -> f32 {
-    let field = field_data.params;
-    let n = f32(field.segments);
+    let n = f32(field_data.params.segments);
     if plant == 1u && s * n > n - 1.5 {
-        return field.flower_size * 0.5;
+        return field_data.params.flower_size * 0.5;
     }
     if plant == 2u && s > 0.6 {
         let t = (s - 0.6) / (1.0 - 0.6);
@@ -530,33 +523,32 @@ fn field_half_width(plant: u32, width: f32, s: f32) -> f32 {
     if plant != 0u {
         return width * 0.5 * 0.5;
     }
-    return width * 0.5 * (1.0 - s * (1.0 - field.tip_width));
+    return width * 0.5 * (1.0 - s * (1.0 - field_data.params.tip_width));
 }
 
 // The colour at `s` of its length (0 root, 1 tip) of the made blade `made`, which is
 // `plant`, before its shade: GrassField::blade_color.
 fn field_color(made: MadeBlade, plant: u32, s: f32) -> vec4<f32> {
-    let field = field_data.params;
     let key = made.key;
-    let n = f32(field.segments);
+    let n = f32(field_data.params.segments);
     if plant == 2u && s > 0.6 {
-        return field.seed_color;
+        return field_data.params.seed_color;
     }
     // The colour patches turn the tip (and a flower's head) towards their colour.
     var turn = 0.0;
-    if field.hue_size > 0.0 {
-        turn = field.hue_amount * patch_noise(seed_hash(field.field_key ^ 0x3c6ef372u), made.place / field.hue_size);
+    if field_data.params.hue_size > 0.0 {
+        turn = field_data.params.hue_amount * patch_noise(seed_hash(field_data.params.field_key ^ 0x3c6ef372u), made.place / field_data.params.hue_size);
     }
     if plant == 1u && s * n > n - 1.5 {
-        return mix(field.flower_color, field.hue_color, turn);
+        return mix(field_data.params.flower_color, field_data.params.hue_color, turn);
     }
-    let tip = mix(field.tip_color, field.hue_color, turn * field.hue_grass);
-    let green = mix(field.root_color, tip, s);
-    if field.dead > 0.0 && seed_unit(key, 11u) < field.dead {
-        return mix(field.dry_color * vec4<f32>(0.7, 0.7, 0.7, 1.0), field.dry_color, s);
+    let tip = mix(field_data.params.tip_color, field_data.params.hue_color, turn * field_data.params.hue_grass);
+    let green = mix(field_data.params.root_color, tip, s);
+    if field_data.params.dead > 0.0 && seed_unit(key, 11u) < field_data.params.dead {
+        return mix(field_data.params.dry_color * vec4<f32>(0.7, 0.7, 0.7, 1.0), field_data.params.dry_color, s);
     }
-    if field.dry_tips > 0.0 && s > 1.0 - field.dry_tips {
-        return mix(green, field.dry_color, (s - (1.0 - field.dry_tips)) / field.dry_tips);
+    if field_data.params.dry_tips > 0.0 && s > 1.0 - field_data.params.dry_tips {
+        return mix(green, field_data.params.dry_color, (s - (1.0 - field_data.params.dry_tips)) / field_data.params.dry_tips);
     }
     return green;
 }
@@ -565,13 +557,12 @@ fn field_color(made: MadeBlade, plant: u32, s: f32) -> vec4<f32> {
 // but one, which stands `flower_size` (at most a segment) below its tip, so its head
 // is as long as it is wide.
 fn ribbon_spine(blade: FieldBlade, plant: u32, bend: vec4<f32>, share: f32, joint: u32) -> Spine {
-    let field = field_data.params;
-    let n = field.segments;
+    let n = field_data.params.segments;
     if plant != 1u || joint + 1u != n || n < 2u {
         return spine(blade, bend, share, joint);
     }
     let tip = spine(blade, bend, share, n);
-    let head = min(field.flower_size, blade.height * share / f32(n));
+    let head = min(field_data.params.flower_size, blade.height * share / f32(n));
     return Spine(tip.offset - tip.along * head, tip.along);
 }
 
@@ -594,7 +585,6 @@ fn ribbon_across(blade: FieldBlade, along: vec3<f32>, twist: f32) -> vec3<f32> {
 // from, over the camera's detail); its previous position is laid out only where
 // `previous` is true (the motion vector prepass).
 fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> FieldVertex {
-    let field = field_data.params;
     var out: FieldVertex;
     out.exists = 0u;
     let chunk = field_slots[slot];
@@ -602,8 +592,8 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
         return out;
     }
     let index = u32(place.x);
-    let made = make_blade(vec2<u32>(chunk % field.columns, chunk / field.columns), index);
-    let instance = field_instances[slot * field.per_chunk + index];
+    let made = make_blade(vec2<u32>(chunk % field_data.params.columns, chunk / field_data.params.columns), index);
+    let instance = field_instances[slot * field_data.params.per_chunk + index];
     if made.exists == 0u {
         return out;
     }
@@ -617,10 +607,10 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
     let k = u32(place.y);
     let joint = k / 2u;
     let side = f32(k % 2u) * 2.0 - 1.0;
-    let s = f32(joint) / f32(field.segments);
+    let s = f32(joint) / f32(field_data.params.segments);
     let plant = field_plant(made.key);
     let half = scale * field_half_width(plant, blade.width, s);
-    let twist = field.twist * (2.0 * seed_unit(made.key, 12u) - 1.0) * s;
+    let twist = field_data.params.twist * (2.0 * seed_unit(made.key, 12u) - 1.0) * s;
     let shares = instance_shares(instance);
     let now = ribbon_spine(blade, plant, instance.now, shares.x, joint);
     let across = ribbon_across(blade, now.along, twist);
@@ -632,7 +622,7 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
     }
     // Turned out towards each edge by the rounding: the blade shades as a curved leaf.
     let flat = cross(across, now.along);
-    out.normal = normalize(flat * cos(field.rounding) + across * (side * sin(field.rounding)));
+    out.normal = normalize(flat * cos(field_data.params.rounding) + across * (side * sin(field_data.params.rounding)));
     out.uv = vec2<f32>(side * 0.5 + 0.5, s);
     out.color = field_color(made, plant, s) * vec4<f32>(vec3<f32>(blade.shade), 1.0);
     out.root = blade.root;

@@ -26,11 +26,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if index >= entry.z {
         return;
     }
-    let field = field_data.params;
-    let k = entry.x * field.per_chunk + index;
+    let k = entry.x * field_data.params.per_chunk + index;
     let old = field_instances[k];
     let chunk = entry.y;
-    let made = make_blade(vec2<u32>(chunk % field.columns, chunk / field.columns), index);
+    let made = make_blade(vec2<u32>(chunk % field_data.params.columns, chunk / field_data.params.columns), index);
     var instance: FieldInstance;
     instance.share = pack2x16unorm(vec2<f32>(1.0, 1.0));
     if made.exists != 0u {
