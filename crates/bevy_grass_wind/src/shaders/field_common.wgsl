@@ -499,6 +499,10 @@ fn spine(blade: FieldBlade, bend: vec4<f32>, share: f32, joint: u32) -> Spine {
 // What the blade keyed `key` is (GrassField::blade_plant): 0 grass, 1 a flower, 2 a seed
 // head.
 fn field_plant(key: u32) -> u32 {
+    // No plants (the default): no draw to make.
+    if field_data.params.flowers + field_data.params.seed_heads <= 0.0 {
+        return 0u;
+    }
     let u = seed_unit(key, 13u);
     if u < field_data.params.flowers {
         return 1u;
@@ -610,7 +614,10 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
     let s = f32(joint) / f32(field_data.params.segments);
     let plant = field_plant(made.key);
     let half = scale * field_half_width(plant, blade.width, s);
-    let twist = field_data.params.twist * (2.0 * seed_unit(made.key, 12u) - 1.0) * s;
+    var twist = 0.0;
+    if field_data.params.twist != 0.0 {
+        twist = field_data.params.twist * (2.0 * seed_unit(made.key, 12u) - 1.0) * s;
+    }
     let shares = instance_shares(instance);
     let now = ribbon_spine(blade, plant, instance.now, shares.x, joint);
     let across = ribbon_across(blade, now.along, twist);
