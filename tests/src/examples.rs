@@ -8,7 +8,6 @@ use std::time::Duration;
 
 use bevy::camera::RenderTarget;
 use bevy::prelude::*;
-use bevy::render::render_resource::TextureFormat;
 use bevy::time::TimeUpdateStrategy;
 use bevy_grass_wind::field::GrassField;
 use bevy_grass_wind::prelude::*;
@@ -199,13 +198,7 @@ fn green_share(example: impl Plugin, density: f32) -> f32 {
                 }
             },
         );
-    let image = Image::new_target_texture(
-        WIDTH,
-        HEIGHT,
-        TextureFormat::Rgba8Unorm,
-        Some(TextureFormat::Rgba8UnormSrgb),
-    );
-    let target = app.world_mut().resource_mut::<Assets<Image>>().add(image);
+    let target = grass_wind_tests::render_target(app.world_mut(), WIDTH, HEIGHT);
     app.finish();
     app.cleanup();
     // Startup spawns the example's camera: draw it into the image.

@@ -10,9 +10,8 @@
 use std::time::Duration;
 
 use crate::common::render_env::{NO_DRIVER, not_run, vulkan_driver};
-use bevy::camera::{Projection, RenderTarget, ScalingMode};
+use bevy::camera::RenderTarget;
 use bevy::prelude::*;
-use bevy::render::render_resource::TextureFormat;
 use bevy::time::TimeUpdateStrategy;
 use bevy_grass_wind::field::{
     BladeId, FieldCurve, FieldLayout, GrassField, GrassFieldPlugin, GrassFields,
@@ -61,23 +60,9 @@ fn render_app(field: GrassField, time: f64) -> (App, Handle<Image>) {
         .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
             16,
         )));
-    let image = Image::new_target_texture(
-        SIZE,
-        SIZE,
-        TextureFormat::Rgba8Unorm,
-        Some(TextureFormat::Rgba8UnormSrgb),
-    );
-    let handle = app.world_mut().resource_mut::<Assets<Image>>().add(image);
+    let handle = grass_wind_tests::render_target(app.world_mut(), SIZE, SIZE);
     app.world_mut().spawn((
-        Camera3d::default(),
-        RenderTarget::Image(handle.clone().into()),
-        Projection::Orthographic(OrthographicProjection {
-            scaling_mode: ScalingMode::Fixed {
-                width: 2.6,
-                height: 2.6,
-            },
-            ..OrthographicProjection::default_3d()
-        }),
+        grass_wind_tests::ortho_camera(&handle, 2.6, 2.6),
         Transform::from_xyz(0.0, 0.6, 5.0).looking_at(Vec3::new(0.0, 0.6, 0.0), Vec3::Y),
     ));
     app.world_mut().spawn(Wind::default());
@@ -246,13 +231,7 @@ fn the_ground_takes_the_fields_colour_far_off() {
     app.add_plugins(grass_wind_tests::windowless_plugins())
         .add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
         .insert_resource(ClearColor(Color::BLACK));
-    let image = Image::new_target_texture(
-        SIZE,
-        SIZE,
-        TextureFormat::Rgba8Unorm,
-        Some(TextureFormat::Rgba8UnormSrgb),
-    );
-    let target = app.world_mut().resource_mut::<Assets<Image>>().add(image);
+    let target = grass_wind_tests::render_target(app.world_mut(), SIZE, SIZE);
     let camera = app
         .world_mut()
         .spawn((
@@ -361,13 +340,7 @@ fn a_camera_of_lower_detail_fades_the_field_out_nearer() {
     // A second camera by the blade, in full detail, looking away into an image of its
     // own: it keeps the chunk spawned (the first camera's own range, 3.5 at 0.5, would
     // not), so the first camera's view gets the chunk and its shader must fade it.
-    let other = Image::new_target_texture(
-        64,
-        64,
-        TextureFormat::Rgba8Unorm,
-        Some(TextureFormat::Rgba8UnormSrgb),
-    );
-    let other = world.resource_mut::<Assets<Image>>().add(other);
+    let other = grass_wind_tests::render_target(world, 64, 64);
     world.spawn((
         Camera3d::default(),
         Camera {

@@ -115,10 +115,8 @@ fn strip(shadows: FieldShadows, z: f32) -> (GrassField, Transform) {
 
 #[test]
 fn near_shadows_thin_out_blade_by_blade_with_the_distance_from_the_camera() {
-    use bevy::camera::{Projection, RenderTarget, ScalingMode};
     use bevy::core_pipeline::tonemapping::Tonemapping;
     use bevy::light::{CascadeShadowConfigBuilder, DirectionalLightShadowMap};
-    use bevy::render::render_resource::TextureFormat;
     use bevy_grass_wind::field::GrassFieldPlugin;
     use bevy_grass_wind::prelude::*;
     let test =
@@ -138,27 +136,13 @@ fn near_shadows_thin_out_blade_by_blade_with_the_distance_from_the_camera() {
         .add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
         .insert_resource(ClearColor(Color::BLACK))
         .insert_resource(DirectionalLightShadowMap { size: 4096 });
-    let image = Image::new_target_texture(
-        W,
-        H,
-        TextureFormat::Rgba8Unorm,
-        Some(TextureFormat::Rgba8UnormSrgb),
-    );
-    let target = app.world_mut().resource_mut::<Assets<Image>>().add(image);
+    let target = grass_wind_tests::render_target(app.world_mut(), W, H);
     let eye = Vec3::new(0.0, 12.0, 0.0);
     let camera = app
         .world_mut()
         .spawn((
-            Camera3d::default(),
+            grass_wind_tests::ortho_camera(&target, 64.0, 16.0),
             Tonemapping::None,
-            RenderTarget::Image(target.clone().into()),
-            Projection::Orthographic(OrthographicProjection {
-                scaling_mode: ScalingMode::Fixed {
-                    width: 64.0,
-                    height: 16.0,
-                },
-                ..OrthographicProjection::default_3d()
-            }),
             Transform::from_translation(eye).looking_at(Vec3::ZERO, Vec3::NEG_Z),
         ))
         .id();

@@ -154,6 +154,32 @@ pub fn first_screenshot<T>(
     None
 }
 
+/// A `width` × `height` RGBA image a camera can render to (sRGB when viewed), added to
+/// `world`'s images.
+pub fn render_target(world: &mut World, width: u32, height: u32) -> Handle<Image> {
+    let image = Image::new_target_texture(
+        width,
+        height,
+        bevy::render::render_resource::TextureFormat::Rgba8Unorm,
+        Some(bevy::render::render_resource::TextureFormat::Rgba8UnormSrgb),
+    );
+    world.resource_mut::<Assets<Image>>().add(image)
+}
+
+/// A 3D camera rendering to `target` through an orthographic projection `width` ×
+/// `height` units across.
+pub fn ortho_camera(target: &Handle<Image>, width: f32, height: f32) -> impl Bundle {
+    use bevy::camera::{Projection, RenderTarget, ScalingMode};
+    (
+        Camera3d::default(),
+        RenderTarget::Image(target.clone().into()),
+        Projection::Orthographic(OrthographicProjection {
+            scaling_mode: ScalingMode::Fixed { width, height },
+            ..OrthographicProjection::default_3d()
+        }),
+    )
+}
+
 /// Bevy's default plugins without a window or winit, for headless apps: those that render
 /// into an image, and, with `RenderPlugin` given no backend, those that build render
 /// assets without a GPU.
