@@ -376,7 +376,7 @@ fn a_camera_of_lower_detail_fades_the_field_out_nearer() {
         1,
         "the camera of lower detail is listed"
     );
-    assert_eq!(table.floor, 0.5);
+    assert_eq!(table.floor(), 0.5);
     set(&mut app, 0.9);
     let back = grass_wind_tests::first_screenshot(&mut app, &target, 30, 10, |d| Some(lit(d)))
         .expect("a screenshot");

@@ -399,7 +399,7 @@ fn a_camera_of_lower_detail_keeps_fewer_chunks_and_the_far_level_culls_nearer() 
         quarter * 6 < full,
         "{quarter} chunks at a quarter of the detail against {full}"
     );
-    assert_eq!(app.world().resource::<FieldCameras>().floor, 0.25);
+    assert_eq!(app.world().resource::<FieldCameras>().floor(), 0.25);
     // The far level's culling starts at a quarter of its distance (less the chunk's
     // reach); it ends where it did.
     let slack = (Vec3::new(6.0, 0.0, 6.0).length() + 1.0) * 0.5;

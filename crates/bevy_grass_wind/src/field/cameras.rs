@@ -59,29 +59,33 @@ impl FieldCamera {
 
 /// The cameras that draw the fields at less than their full detail, as the fields'
 /// vertex shaders read them (their material's binding 110), kept by the field plugin.
-#[derive(Resource, Debug, Clone)]
+#[derive(Resource, Debug, Clone, Default)]
 pub struct FieldCameras {
     /// How many cameras, as a `u32` padded to 16 bytes, then [`MAX_FIELD_CAMERAS`]
     /// `vec4<f32>`s: each camera's position and detail.
     pub buffer: Handle<ShaderBuffer>,
     /// This frame's cameras with a detail under 1: where each is and its detail.
     pub cameras: Vec<(Vec3, f32)>,
-    /// The least detail of any active camera (1 with none under it): the chunks'
-    /// distance culling follows it, so no camera misses a blade it draws.
-    pub floor: f32,
-}
-
-impl Default for FieldCameras {
-    fn default() -> Self {
-        Self {
-            buffer: Handle::default(),
-            cameras: Vec::new(),
-            floor: 1.0,
-        }
-    }
+    /// Their entities, in the same order.
+    entities: Vec<Entity>,
 }
 
 impl FieldCameras {
+    /// The least detail of any active camera (1 with none under it): the chunks'
+    /// distance culling follows it, so no camera misses a blade it draws.
+    pub fn floor(&self) -> f32 {
+        self.cameras.iter().map(|(_, d)| *d).fold(1.0, f32::min)
+    }
+
+    /// The detail camera `entity` draws the fields at, as listed last (1 for a camera
+    /// not listed: in full, refused or past [`MAX_FIELD_CAMERAS`]).
+    pub fn detail_of(&self, entity: Entity) -> f32 {
+        self.entities
+            .iter()
+            .position(|e| *e == entity)
+            .map_or(1.0, |i| self.cameras[i].1)
+    }
+
     /// The detail the fields are drawn at for a view from `eye`, as the vertex shader
     /// finds it: the first listed camera there, else 1.
     pub fn detail_at(&self, eye: Vec3) -> f32 {
@@ -140,7 +144,7 @@ pub(crate) fn upload_field_cameras(
         }
     }
     let cameras: Vec<(Vec3, f32)> = listed.iter().map(|(_, at, d)| (*at, *d)).collect();
-    let floor = cameras.iter().map(|(_, d)| *d).fold(1.0, f32::min);
+    let entities: Vec<Entity> = listed.iter().map(|(e, _, _)| *e).collect();
     if table.buffer == Handle::default() {
         table.buffer = buffers.add(ShaderBuffer::new(
             &FieldCameras::bytes(&cameras),
@@ -151,9 +155,9 @@ pub(crate) fn upload_field_cameras(
     {
         buffer.data = Some(FieldCameras::bytes(&cameras));
     }
-    if table.cameras != cameras || table.floor != floor {
+    if table.cameras != cameras || table.entities != entities {
         table.cameras = cameras;
-        table.floor = floor;
+        table.entities = entities;
     }
 }
 
@@ -176,7 +180,7 @@ pub(crate) fn cull_chunks_for_detail(
         Option<&FieldChunkDetail>,
     )>,
 ) {
-    let floor = table.floor;
+    let floor = table.floor();
     for (entity, of, level, aabb, applied) in &chunks {
         if applied.map_or(1.0, |a| a.0) == floor {
             continue;

@@ -6,7 +6,7 @@ use bevy::platform::collections::{HashMap, HashSet};
 use bevy::prelude::*;
 
 use super::build::spawn_chunk;
-use super::cameras::FieldCamera;
+use super::cameras::FieldCameras;
 use super::component::GrassField;
 use super::layout::FieldLayout;
 use super::mesh::FieldMeshes;
@@ -129,6 +129,10 @@ fn cells_near(
     cells
 }
 
+/// The 3D cameras the chunks are streamed for.
+type Cameras<'w, 's> =
+    Query<'w, 's, (Entity, &'static Camera, &'static GlobalTransform), With<Camera3d>>;
+
 /// Spawns the chunks that come within a field's draw range of a camera and despawns those
 /// that leave it (with a chunk's hysteresis, so a camera on a boundary does not churn).
 pub(crate) fn stream_chunks(
@@ -139,7 +143,7 @@ pub(crate) fn stream_chunks(
         Ref<FieldLayout>,
         Option<&mut FieldStream>,
     )>,
-    cameras: Query<(&Camera, &GlobalTransform, Option<&FieldCamera>), With<Camera3d>>,
+    (cameras, details): (Cameras, Res<FieldCameras>),
     mut field_meshes: ResMut<FieldMeshes>,
     mut meshes: ResMut<Assets<Mesh>>,
     mut stats: ResMut<FieldStats>,
@@ -154,11 +158,9 @@ pub(crate) fn stream_chunks(
     };
     let eyes: Vec<(Vec2, f32)> = cameras
         .iter()
-        .filter(|(camera, t, _)| camera.is_active && t.translation().is_finite())
-        .map(|(_, t, view)| {
-            let detail = view.and_then(|v| v.checked_detail().ok()).unwrap_or(1.0);
-            (t.translation().xz(), detail)
-        })
+        .filter(|(_, camera, t)| camera.is_active && t.translation().is_finite())
+        // Each camera's detail as the shaders last had it (`FieldCamera`).
+        .map(|(entity, _, t)| (t.translation().xz(), details.detail_of(entity)))
         .collect();
     for (entity, field, layout, stream) in &mut fields {
         let mut fresh = FieldStream::default();
