@@ -145,8 +145,6 @@ fn far_chunks_draw_a_subset_of_the_same_blades_through_the_same_joints() {
         2 * (cx * cz) as usize,
         "a near and a far entity a chunk"
     );
-    // Every chunk mesh holds every draw of the chunk; those the rim drops are not drawn.
-    let count = layout.spec.blades_per_chunk();
     for cell in (0..cz).flat_map(|z| (0..cx).map(move |x| (x, z))) {
         let near: Vec<_> = chunks.iter().filter(|c| c.1 == cell && c.0 == 0).collect();
         let far: Vec<_> = chunks.iter().filter(|c| c.1 == cell && c.0 == 1).collect();
@@ -161,22 +159,18 @@ fn far_chunks_draw_a_subset_of_the_same_blades_through_the_same_joints() {
         assert!(chunk.min.cmpge(min).all() && chunk.max.cmple(max).all());
         let near_places = places(meshes.get(&near.3).expect("near mesh"));
         let far_places = places(meshes.get(&far.3).expect("far mesh"));
-        // Near: every blade, every joint, level 0.
-        assert_eq!(near_places.len() as u32, count * 2 * 7);
-        assert!(
-            near_places
-                .iter()
-                .all(|p| p.0 < count && p.1 <= 6 && p.2 == 0)
-        );
-        // Far: the first 30% of the blades (rounded), through joints 0, 3 and 6 of the
-        // same blade: points of the near drawing, so nothing moves at the switch.
-        let far_count = ((f64::from(count) * 0.3).round() as u32).max(1);
-        assert_eq!(far_places.len() as u32, far_count * 2 * 3);
+        // Near: one blade's ribbon through every joint, level 0 (drawn once for each blade
+        // the field cull keeps).
+        assert_eq!(near_places.len(), 2 * 7);
+        assert!(near_places.iter().all(|p| p.0 == 0 && p.2 == 0));
+        let mut joints: Vec<u32> = near_places.iter().map(|p| p.1).collect();
+        joints.sort_unstable();
+        assert_eq!(joints, (0..14).map(|k| k / 2).collect::<Vec<_>>());
+        // Far: through joints 0, 3 and 6 of the same blade: points of the near drawing, so
+        // nothing moves at the switch.
+        assert_eq!(far_places.len(), 2 * 3);
         for p in &far_places {
-            assert!(
-                p.0 < far_count && [0, 3, 6].contains(&p.1) && p.2 == 1,
-                "{p:?}"
-            );
+            assert!(p.0 == 0 && [0, 3, 6].contains(&p.1) && p.2 == 1, "{p:?}");
             assert!(near_places.contains(&(p.0, p.1, 0)));
         }
         // Culling never hides a blade the shader would draw: the near chunk is kept

@@ -365,7 +365,7 @@ fn a_camera_of_lower_detail_fades_the_field_out_nearer() {
             .insert(FieldCamera { detail });
     };
     set(&mut app, 0.5);
-    let faded = grass_wind_tests::first_screenshot(&mut app, &target, 30, 10, |d| Some(lit(d)))
+    let faded = grass_wind_tests::first_screenshot(&mut app, &target, 60, 10, |d| Some(lit(d)))
         .expect("a screenshot");
     assert_eq!(faded, 0, "at a detail of 0.5 the blade is past the fade");
     let table = app
@@ -378,7 +378,7 @@ fn a_camera_of_lower_detail_fades_the_field_out_nearer() {
     );
     assert_eq!(table.floor(), 0.5);
     set(&mut app, 0.9);
-    let back = grass_wind_tests::first_screenshot(&mut app, &target, 30, 10, |d| Some(lit(d)))
+    let back = grass_wind_tests::first_screenshot(&mut app, &target, 60, 10, |d| Some(lit(d)))
         .expect("a screenshot");
     assert!(back > 0, "at 0.9 again the blade is drawn again");
     eprintln!("{test}: lit pixels at detail 0.5: {faded}, at 0.9: {back}");

@@ -222,6 +222,7 @@ fn chunks_in_view_beyond_the_instance_budget_are_left_out_farthest_first() {
     // Room for the poses of 5 chunks of 9,000 blades.
     app.insert_resource(FieldPassSettings {
         max_instance_bytes: 5 * 9_000 * INSTANCE_BYTES,
+        ..default()
     });
     let field = app
         .world_mut()

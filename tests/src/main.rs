@@ -7,6 +7,7 @@ mod beside_inspector;
 mod common;
 mod examples;
 mod field;
+mod field_cull;
 mod field_render;
 mod field_shadows;
 mod field_stream;

@@ -56,6 +56,9 @@ pub const FIELD_PASS_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/fie
 /// [`WIND_GROUP_DEF`] 0 and the def `FIELD_PASS`.
 pub const FIELD_PASS_WGSL: &str = include_str!("shaders/field_pass.wgsl");
 
+/// The asset path of the field cull's compute shader, which keeps each view's blades.
+pub const FIELD_CULL_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field_cull.wgsl";
+
 /// Adds the model and the field's shaders to the app's shaders.
 pub(crate) fn load_field_shaders(app: &mut bevy::app::App) {
     bevy::shader::load_shader_library!(app, "shaders/model.wgsl");
@@ -64,4 +67,5 @@ pub(crate) fn load_field_shaders(app: &mut bevy::app::App) {
     bevy::asset::embedded_asset!(app, "shaders/field_fragment.wgsl");
     bevy::asset::embedded_asset!(app, "shaders/field_ground.wgsl");
     bevy::asset::embedded_asset!(app, "shaders/field_pass.wgsl");
+    bevy::asset::embedded_asset!(app, "shaders/field_cull.wgsl");
 }

@@ -9,6 +9,7 @@ use bevy::camera::visibility::NoAutoAabb;
 use bevy::ecs::system::SystemParam;
 use bevy::light::NotShadowCaster;
 use bevy::mesh::MeshTag;
+use bevy::render::batching::NoAutomaticBatching;
 use bevy::platform::collections::{HashMap, HashSet};
 use bevy::prelude::*;
 use bevy::render::render_resource::ShaderType;
@@ -454,7 +455,8 @@ pub(crate) fn spawn_chunk(
     }
     let mut spawned = Vec::with_capacity(levels.len());
     for (level, blades, joints) in levels {
-        let mesh = field_meshes.get(meshes, blades, joints, level);
+        // One blade's ribbon, drawn once for each blade the field cull keeps.
+        let mesh = field_meshes.get(meshes, 1, joints, level);
         let mut chunk = commands.spawn((
             FieldChunkOf(entity),
             FieldChunkCell(cell),
@@ -468,6 +470,8 @@ pub(crate) fn spawn_chunk(
             NoAutoAabb,
             Transform::IDENTITY,
             Visibility::default(),
+            // Its own draw, of its own blades.
+            NoAutomaticBatching,
         ));
         if let Some(range) = fades.culling(level, slack) {
             chunk.insert(range);

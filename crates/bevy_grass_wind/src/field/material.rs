@@ -39,11 +39,16 @@ pub struct GrassFieldMaterial {
     /// ([`FieldCameras`](super::FieldCameras)), shared by every field.
     #[storage(110, read_only)]
     pub cameras: Handle<ShaderBuffer>,
+    /// The blades each view draws this frame, kept by the field cull
+    /// ([`FieldDrawn`](super::FieldDrawn)), shared by every field.
+    #[storage(111, read_only)]
+    pub drawn: Handle<ShaderBuffer>,
 }
 
 impl GrassFieldMaterial {
     /// A field's material extension from its buffer and settings; its slots, poses and
-    /// cameras are given by the field pass's slots when they first see the field.
+    /// cameras are given by the field pass's slots when they first see the field, and
+    /// the kept blades by the field plugin.
     pub fn new(ground: Handle<ShaderBuffer>, params: FieldParams) -> Self {
         Self {
             ground,
@@ -51,6 +56,7 @@ impl GrassFieldMaterial {
             slots: Handle::default(),
             instances: Handle::default(),
             cameras: Handle::default(),
+            drawn: Handle::default(),
         }
     }
 }

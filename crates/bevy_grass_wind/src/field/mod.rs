@@ -7,8 +7,12 @@
 //! a shadow) by the same model as the CPU (`bevy_grass_wind::model`, see
 //! [`crate::shader`]), once a blade, into its field's instances ([`FieldSlots`]); every
 //! pass that draws the blade only lays its ribbon out from that pose, and the motion
-//! vectors come from the previous frame's. Only the chunks within the field's draw range of a camera are
-//! spawned ([`FieldStream`]). Each frame the CPU uploads only the winds, a few KiB
+//! vectors come from the previous frame's. Then a second compute pass, the field cull,
+//! keeps for each view (each camera and each of its shadow maps) the blades it draws (in
+//! its frustum, kept by its fade, level of detail and shadow range), compacted
+//! ([`FieldDrawn`]), and each chunk is drawn for the view by one indirect draw of as many
+//! instances of one blade's ribbon ([`DrawFieldChunk`]). Only the chunks within the
+//! field's draw range of a camera are spawned ([`FieldStream`]). Each frame the CPU uploads only the winds, a few KiB
 //! whatever the number of blades, and the trample map's cells that changed near each
 //! camera ([`FieldTrample`]).
 //! [`GrassFields`] answers where a drawn blade is, with the same numbers the shader used,
@@ -32,6 +36,9 @@ mod anchor;
 mod build;
 mod cameras;
 mod component;
+mod cull;
+mod draw;
+mod drawn;
 mod ground;
 mod layout;
 mod look;
@@ -53,6 +60,9 @@ mod winds;
 pub use anchor::FieldBladeAnchor;
 pub use build::{FieldChunkBlades, FieldChunkCell, FieldChunkOf, FieldChunks, FieldLevel};
 pub use cameras::{FieldCamera, FieldCameras, MAX_FIELD_CAMERAS};
+pub use cull::FieldDraws;
+pub use draw::{DrawField, DrawFieldChunk, DrawFieldDepthOnly, DrawFieldPrepass};
+pub use drawn::{COUNTS_EVERY, DRAWN_BYTES, FieldDrawn, MAX_FIELD_VIEWS};
 pub use component::{
     FieldCurve, FieldDryness, FieldHeightmap, FieldLod, FieldShadows, GrassField, HeightFn,
 };

@@ -16,7 +16,7 @@ use bevy::render::render_resource::binding_types::{
 use bevy::render::render_resource::{
     BindGroup, BindGroupEntry, BindGroupLayoutDescriptor, BindGroupLayoutEntries,
     BufferInitDescriptor, BufferUsages, CachedComputePipelineId, ComputePassDescriptor,
-    ComputePipelineDescriptor, DownlevelFlags, PipelineCache, ShaderStages,
+    ComputePipelineDescriptor, DownlevelFlags, PipelineCache, ShaderStages, WgpuFeatures,
 };
 use bevy::render::renderer::{
     RenderAdapter, RenderDevice, RenderGraph, RenderGraphSystems, RenderQueue,
@@ -25,6 +25,7 @@ use bevy::render::storage::{GpuShaderBuffer, ShaderBuffer};
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
 use bevy::shader::ShaderDefVal;
 
+use super::cull::{FieldCullPipeline, FieldDraws, dispatch_cull};
 use super::slots::FieldSlots;
 use super::trample::FieldTrample;
 use super::winds::FieldWinds;
@@ -92,15 +93,20 @@ pub(crate) fn unsupported(adapter: &RenderAdapter, device: &RenderDevice) -> Opt
         .contains(DownlevelFlags::COMPUTE_SHADERS);
     refusal(
         compute,
+        device.features().contains(WgpuFeatures::INDIRECT_FIRST_INSTANCE),
         device.limits().max_storage_buffers_per_shader_stage,
     )
 }
 
 /// Why an adapter cannot run the field pass, if it cannot: no compute shaders (WebGL2),
-/// or too few storage buffers a stage.
-fn refusal(compute: bool, storage_buffers: u32) -> Option<String> {
+/// no indirect draws from a first instance (each chunk's draw starts at its blades in
+/// the view's share of the kept blades), or too few storage buffers a stage.
+fn refusal(compute: bool, first_instance: bool, storage_buffers: u32) -> Option<String> {
     if !compute {
         return Some("it has no compute shaders (WebGL2, say)".into());
+    }
+    if !first_instance {
+        return Some("it cannot start an indirect draw at a first instance".into());
     }
     (storage_buffers < PASS_STORAGE_BUFFERS).then(|| {
         format!(
@@ -249,9 +255,12 @@ fn prepare_passes(
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn run_passes(
     passes: Res<FieldPasses>,
     pipeline: Option<Res<FieldPassPipeline>>,
+    cull: Option<Res<FieldCullPipeline>>,
+    draws: Res<FieldDraws>,
     pipeline_cache: Res<PipelineCache>,
     device: Res<RenderDevice>,
     queue: Res<RenderQueue>,
@@ -285,6 +294,19 @@ fn run_passes(
     if let Some(span) = span {
         span.end(&mut encoder);
     }
+    let span = diagnostics
+        .as_ref()
+        .map(|d| d.time_span(&mut encoder, "grass field cull"));
+    {
+        let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
+            label: Some("grass field cull"),
+            timestamp_writes: None,
+        });
+        dispatch_cull(&mut pass, &draws, cull.as_deref(), &pipeline_cache);
+    }
+    if let Some(span) = span {
+        span.end(&mut encoder);
+    }
     queue.submit([encoder.finish()]);
 }
 
@@ -294,10 +316,11 @@ mod tests {
 
     #[test]
     fn an_adapter_without_compute_or_storage_buffers_is_named_with_the_limit() {
-        assert!(refusal(false, 8).expect("refused").contains("compute"));
-        let why = refusal(true, 4).expect("refused");
+        assert!(refusal(false, true, 8).expect("refused").contains("compute"));
+        assert!(refusal(true, false, 8).expect("refused").contains("first instance"));
+        let why = refusal(true, true, 4).expect("refused");
         assert!(why.contains('4') && why.contains('8'), "{why}");
-        assert_eq!(refusal(true, 8), None);
+        assert_eq!(refusal(true, true, 8), None);
         assert_eq!(refusal(true, 16), None);
     }
 }

@@ -11,6 +11,7 @@ use super::anchor::{FieldBladeAnchor, anchor_field_blades};
 use super::build::build_fields;
 use super::cameras::{FieldCamera, FieldCameras, cull_chunks_for_detail, upload_field_cameras};
 use super::component::{GrassField, cover_fields};
+use super::drawn::{read_field_counts, size_field_drawn};
 use super::ground::{FieldGround, FieldGroundMaterial, FieldGroundOf, follow_field_grounds};
 use super::material::{FieldMaterial, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
@@ -41,6 +42,8 @@ impl Plugin for GrassFieldPlugin {
             .init_resource::<FieldMeshes>();
         super::render::build(app);
         super::pass::build(app);
+        super::cull::build(app);
+        super::draw::build(app);
         #[cfg(feature = "presets")]
         super::style::build(app);
     }
@@ -86,7 +89,10 @@ impl Plugin for GrassFieldPlugin {
                         .chain()
                         .after(TransformSystems::Propagate)
                         .before(VisibilitySystems::CheckVisibility),
-                    assign_slots.after(VisibilitySystems::MarkNewlyHiddenEntitiesInvisible),
+                    (size_field_drawn, assign_slots)
+                        .chain()
+                        .after(VisibilitySystems::MarkNewlyHiddenEntitiesInvisible),
+                    read_field_counts,
                 ),
             )
             .add_systems(

@@ -59,8 +59,8 @@ pub struct FieldStats {
     /// Blade draws in the spawned chunks' near level (draws the rim or the density
     /// drops included).
     pub blade_draws: u64,
-    /// GPU memory of the fields: their settings and ground buffers and their chunk
-    /// meshes (vertices and indices), in bytes. Their slots and instances are in
+    /// GPU memory of the fields: their settings and ground buffers and their meshes
+    /// (one blade's ribbon a level, vertices and indices), in bytes. Their slots and instances are in
     /// [`instance_bytes`](Self::instance_bytes); the winds and the trample map, shared by
     /// every field, are in neither.
     pub gpu_bytes: u64,
@@ -72,6 +72,15 @@ pub struct FieldStats {
     pub unposed_chunks: u64,
     /// GPU memory of the fields' slots and instances (the field pass's poses), in bytes.
     pub instance_bytes: u64,
+    /// Blades drawn, over every view (each camera and each shadow map counts the blades
+    /// it draws), as the field cull's counters said when last read back (every
+    /// [`COUNTS_EVERY`](super::COUNTS_EVERY) frames).
+    pub drawn_blades: u64,
+    /// Blades a view kept and had no room for
+    /// ([`FieldPassSettings::instances_per_view`](super::FieldPassSettings)), not drawn.
+    pub undrawn_blades: u64,
+    /// GPU memory of the kept blades ([`FieldDrawn`](super::FieldDrawn)), in bytes.
+    pub drawn_bytes: u64,
 }
 
 /// Bytes of a chunk mesh of `blades` ribbons through `joints` joints (two vertices a
@@ -154,6 +163,9 @@ pub(crate) fn stream_chunks(
         posed_blades: stats.posed_blades,
         unposed_chunks: stats.unposed_chunks,
         instance_bytes: stats.instance_bytes,
+        drawn_blades: stats.drawn_blades,
+        undrawn_blades: stats.undrawn_blades,
+        drawn_bytes: stats.drawn_bytes,
         ..FieldStats::default()
     };
     let eyes: Vec<(Vec2, f32)> = cameras
@@ -188,10 +200,10 @@ pub(crate) fn stream_chunks(
             new.fields += 1;
             new.chunks += stream.chunk_count();
             new.blade_draws += stream.chunk_count() as u64 * u64::from(per_chunk);
-            new.gpu_bytes += layout.gpu_bytes as u64 + mesh_bytes(per_chunk, segments as usize + 1);
+            // One blade's ribbon a level, shared by every chunk of the field.
+            new.gpu_bytes += layout.gpu_bytes as u64 + mesh_bytes(1, segments as usize + 1);
             if let Some(lod) = Fades::of(field).lod.and(field.lod) {
-                let far = lod.far_blades(per_chunk);
-                new.gpu_bytes += mesh_bytes(far, lod.far_joints(segments).len());
+                new.gpu_bytes += mesh_bytes(1, lod.far_joints(segments).len());
             }
         }
         if is_new {

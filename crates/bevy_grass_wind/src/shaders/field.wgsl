@@ -1,15 +1,15 @@
 // The vertex shader of a GPU grass field's chunks, for the main pass (lit by the
 // standard material's fragment shader) and for the prepass and shadows (so the blades
-// cast the shadows they are drawn with): each blade laid out from the pose the field
-// pass made for it this frame (no wind is evaluated here), and from the previous
-// frame's pose for the motion vectors.
-#import bevy_pbr::{mesh_functions, mesh_view_bindings::view, view_transformations::position_world_to_clip}
+// cast the shadows they are drawn with): each blade the field cull kept for the view
+// laid out from the pose the field pass made for it this frame (no wind is evaluated
+// here), and from the previous frame's pose for the motion vectors.
+#import bevy_pbr::{mesh_view_bindings::view, view_transformations::position_world_to_clip}
 #ifdef PREPASS_PIPELINE
 #import bevy_pbr::prepass_io::{Vertex, VertexOutput}
 #else
 #import bevy_pbr::forward_io::{Vertex, VertexOutput}
 #endif
-#import bevy_grass_wind::field::{field_vertex, field_casts_shadow}
+#import bevy_grass_wind::field::{field_vertex, field_casts_shadow, field_drawn, field_data}
 
 @vertex
 fn vertex(vertex: Vertex) -> VertexOutput {
@@ -19,7 +19,11 @@ fn vertex(vertex: Vertex) -> VertexOutput {
 #else
     let previous = false;
 #endif
-    let v = field_vertex(mesh_functions::get_tag(vertex.instance_index), vertex.position, previous, view.lod_view_world_position);
+    // The blade the field cull kept for this view at this instance: its slot and index.
+    let pose = field_drawn[vertex.instance_index];
+    let per_chunk = max(field_data.params.per_chunk, 1u);
+    let place = vec3<f32>(f32(pose % per_chunk), vertex.position.y, vertex.position.z);
+    let v = field_vertex(pose / per_chunk, place, previous, view.lod_view_world_position);
     out.world_position = vec4<f32>(v.position, 1.0);
     out.position = position_world_to_clip(v.position);
     var drawn = v.exists != 0u;
@@ -60,7 +64,8 @@ fn vertex(vertex: Vertex) -> VertexOutput {
     out.uv = v.uv;
 #endif
 #ifdef VERTEX_OUTPUT_INSTANCE_INDEX
-    out.instance_index = vertex.instance_index;
+    // Not a mesh's: the instance is a blade, and the fragment shader reads no mesh.
+    out.instance_index = 0u;
 #endif
     return out;
 }

@@ -1,6 +1,6 @@
 // A GPU grass field's blades, their poses and their vertices. Each vertex of a chunk's
-// mesh names its blade (position.x, its index in the chunk, whose slot is the mesh tag)
-// and its place on the ribbon (position.y: two vertices a joint, 2 × joint + side, so a
+// mesh (one blade's ribbon, drawn once for each blade the field cull kept) names its
+// place on the ribbon (position.y: two vertices a joint, 2 × joint + side, so a
 // far mesh drawn through fewer joints names the same ones) and its level of detail
 // (position.z: 0 near, 1 far). The blade is made here from the field's seed, its chunk and
 // its index, as grass_wind::scatter::FieldSpec::blade makes it on the CPU. The model (the
@@ -141,13 +141,23 @@ fn instance_shares(instance: FieldInstance) -> vec2<f32> {
     return unpack2x16unorm(instance.share);
 }
 
-// The chunk number in each slot (u32 max: none); a chunk's mesh tag is its slot.
+// The chunk number in each slot (u32 max: none).
 @group(#{MATERIAL_BIND_GROUP}) @binding(107) var<storage, read> field_slots: array<u32>;
 // The instances, per_chunk a slot, blade by blade.
 #ifdef FIELD_PASS
 @group(#{MATERIAL_BIND_GROUP}) @binding(108) var<storage, read_write> field_instances: array<FieldInstance>;
 #else
 @group(#{MATERIAL_BIND_GROUP}) @binding(108) var<storage, read> field_instances: array<FieldInstance>;
+#endif
+
+// The blades each view draws this frame, compacted by the field cull (field_cull.wgsl):
+// each its place in the instances (slot × per_chunk + its index in the chunk). A chunk's
+// draw for a view is one blade's ribbon, an instance a kept blade, whose instance index
+// is its place here.
+#ifdef FIELD_CULL
+@group(#{MATERIAL_BIND_GROUP}) @binding(111) var<storage, read_write> field_drawn: array<u32>;
+#else
+@group(#{MATERIAL_BIND_GROUP}) @binding(111) var<storage, read> field_drawn: array<u32>;
 #endif
 
 // The cameras that draw the fields at less than their full detail

@@ -6,6 +6,7 @@
     pbr_fragment::pbr_input_from_standard_material,
     pbr_functions::{alpha_discard, apply_pbr_lighting, main_pass_post_lighting_processing},
     pbr_types,
+    mesh_types,
     forward_io::{VertexOutput, FragmentOutput},
     mesh_view_bindings::{lights, view},
 }
@@ -14,6 +15,9 @@
 @fragment
 fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> FragmentOutput {
     var pbr_input = pbr_input_from_standard_material(in, is_front);
+    // A field's instance is a blade, not a mesh: its flags are the field's (it receives
+    // shadows), not those of a mesh at its index.
+    pbr_input.flags = mesh_types::MESH_FLAGS_SHADOW_RECEIVER_BIT;
     pbr_input.material.base_color = alpha_discard(pbr_input.material, pbr_input.material.base_color);
 #ifdef VERTEX_UVS_A
     pbr_input.diffuse_occlusion *= mix(field_data.params.root_ambient, 1.0, in.uv.y);

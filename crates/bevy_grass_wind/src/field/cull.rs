@@ -1,0 +1,451 @@
+//! The field cull, in the render world: once a frame, after the field pass, a compute
+//! pass keeps, for each view (a camera, or a shadow map, which measures its blades from
+//! the camera it serves) and each chunk in view of any, the blades that view draws: those
+//! that exist, that the camera's fade, level of detail and shadow range keep, and whose
+//! bound is in the view's frustum. It writes them, compacted, into the view's share of
+//! [`FieldDrawn`](super::FieldDrawn), and each chunk's indirect draw for the view (one
+//! blade's ribbon, an instance a kept blade) into the draws' buffer, which `draw`'s
+//! render command draws from. Its GPU time is "grass field cull" in Bevy's render
+//! diagnostics.
+
+use bevy::camera::primitives::Frustum;
+use bevy::platform::collections::HashMap;
+use bevy::prelude::*;
+use bevy::render::camera::ExtractedCamera;
+use bevy::render::mesh::allocator::MeshAllocator;
+use bevy::render::render_asset::RenderAssets;
+use bevy::render::render_resource::binding_types::{
+    storage_buffer_read_only_sized, storage_buffer_sized,
+};
+use bevy::render::render_resource::{
+    BindGroup, BindGroupEntry, BindGroupLayoutDescriptor, BindGroupLayoutEntries, Buffer,
+    BufferDescriptor, BufferInitDescriptor, BufferUsages, CachedComputePipelineId, ComputePass,
+    ComputePipelineDescriptor, PipelineCache, ShaderStages,
+};
+use bevy::render::renderer::{RenderDevice, RenderQueue};
+use bevy::render::storage::{GpuShaderBuffer, ShaderBuffer};
+use bevy::render::sync_world::MainEntity;
+use bevy::render::view::{ExtractedView, RenderShadowLodOrigin};
+use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
+use bevy::shader::ShaderDefVal;
+
+use super::build::{FieldChunkOf, FieldLevel};
+use super::cameras::FieldCameras;
+use super::drawn::{FieldDrawn, MAX_FIELD_VIEWS};
+use super::slots::{FieldSlots, NO_SLOT};
+use crate::shader::FIELD_CULL_SHADER_PATH;
+
+/// The bytes of one chunk's indirect draw for one view: index count, instance count,
+/// first index, base vertex, first instance.
+const ARGS_BYTES: u64 = 20;
+
+/// The field cull's pipeline, made at start-up.
+#[derive(Resource)]
+pub(crate) struct FieldCullPipeline {
+    layout: BindGroupLayoutDescriptor,
+    pipeline: CachedComputePipelineId,
+}
+
+/// One field, as extracted for the cull.
+struct CullField {
+    ground: AssetId<ShaderBuffer>,
+    slots: AssetId<ShaderBuffer>,
+    capacity: u32,
+    draws: Vec<[u32; 4]>,
+    /// The near and the far level's mesh (one blade's ribbon each).
+    meshes: [Option<AssetId<Mesh>>; 2],
+}
+
+/// What the field cull works on this frame, as extracted.
+#[derive(Resource, Default)]
+struct FieldCullWork {
+    fields: Vec<(Entity, CullField)>,
+    /// Each chunk entity in view of any: its field, slot and level.
+    chunks: Vec<(MainEntity, Entity, u32, u32)>,
+    drawn: Option<(AssetId<ShaderBuffer>, AssetId<ShaderBuffer>, u32, u32)>,
+    cameras: Option<AssetId<ShaderBuffer>>,
+}
+
+/// The draws the field cull makes this frame, in the render world, which
+/// [`DrawFieldChunk`](super::DrawFieldChunk) reads: the draws' buffer, each view's row in
+/// it, and each chunk entity's draw in a row.
+#[derive(Resource, Default)]
+pub struct FieldDraws {
+    views: HashMap<Entity, u32>,
+    /// Each chunk entity's draw in a row, and its field.
+    chunks: HashMap<MainEntity, (u32, Entity)>,
+    /// Draws a view has: two (near, far) for each slot of every field.
+    stride: u32,
+    args: Option<Buffer>,
+    /// Bind groups and dispatch sizes (chunks, views), made in `PrepareBindGroups`.
+    ready: Vec<(BindGroup, [u32; 2])>,
+    /// This frame's views and lists, until the bind groups are made.
+    pending: Vec<(usize, Buffer)>,
+    /// The fields whose cull runs this frame.
+    culled: Vec<Entity>,
+    views_buffer: Option<Buffer>,
+}
+
+impl FieldDraws {
+    /// The draws' buffer: five `u32`s a draw (index count, instance count, first index,
+    /// base vertex, first instance), a row of draws a view.
+    pub fn args(&self) -> Option<&Buffer> {
+        self.args.as_ref()
+    }
+
+    /// Where in [`args`](Self::args) the draw of `chunk` for `view` (render-world
+    /// entities) is, if the cull made one this frame.
+    pub fn offset(&self, view: Entity, chunk: MainEntity) -> Option<u64> {
+        let row = *self.views.get(&view)?;
+        let (draw, _) = *self.chunks.get(&chunk)?;
+        Some((u64::from(row) * u64::from(self.stride) + u64::from(draw)) * ARGS_BYTES)
+    }
+}
+
+/// Adds the field cull to the render world, where there is one.
+pub(crate) fn build(app: &mut App) {
+    let Some(render_app) = app.get_sub_app_mut(RenderApp) else {
+        return;
+    };
+    render_app
+        .init_resource::<FieldCullWork>()
+        .init_resource::<FieldDraws>()
+        .add_systems(RenderStartup, init_pipeline)
+        .add_systems(ExtractSchedule, extract_cull)
+        .add_systems(
+            Render,
+            (
+                prepare_cull.in_set(RenderSystems::PrepareResources),
+                bind_cull.in_set(RenderSystems::PrepareBindGroups),
+            ),
+        );
+}
+
+fn init_pipeline(
+    mut commands: Commands,
+    asset_server: Res<AssetServer>,
+    pipeline_cache: Res<PipelineCache>,
+    adapter: Res<bevy::render::renderer::RenderAdapter>,
+    device: Res<RenderDevice>,
+) {
+    if super::pass::unsupported(&adapter, &device).is_some() {
+        return;
+    }
+    let read = || storage_buffer_read_only_sized(false, None);
+    let write = || storage_buffer_sized(false, None);
+    let layout = BindGroupLayoutDescriptor::new(
+        "grass field cull",
+        &BindGroupLayoutEntries::with_indices(
+            ShaderStages::COMPUTE,
+            (
+                (104, read()),
+                (107, read()),
+                (110, read()),
+                (111, write()),
+                (112, read()),
+                (113, read()),
+                (114, write()),
+                (115, write()),
+            ),
+        ),
+    );
+    let pipeline = pipeline_cache.queue_compute_pipeline(ComputePipelineDescriptor {
+        label: Some("grass field cull".into()),
+        layout: vec![layout.clone()],
+        shader: asset_server.load(FIELD_CULL_SHADER_PATH),
+        shader_defs: vec![
+            ShaderDefVal::UInt("MATERIAL_BIND_GROUP".into(), 0),
+            ShaderDefVal::UInt("GRASS_WIND_GROUP".into(), 0),
+            "FIELD_CULL".into(),
+        ],
+        entry_point: Some("main".into()),
+        ..default()
+    });
+    commands.insert_resource(FieldCullPipeline { layout, pipeline });
+}
+
+fn extract_cull(
+    fields: Extract<Query<(Entity, &FieldSlots)>>,
+    chunks: Extract<Query<(Entity, &FieldChunkOf, &bevy::mesh::MeshTag, &FieldLevel, &Mesh3d)>>,
+    drawn: Extract<Option<Res<FieldDrawn>>>,
+    cameras: Extract<Option<Res<FieldCameras>>>,
+    mut work: ResMut<FieldCullWork>,
+) {
+    work.drawn = drawn.as_ref().map(|d| {
+        (
+            d.buffer.id(),
+            d.counts.id(),
+            d.instances_per_view,
+            d.views,
+        )
+    });
+    work.cameras = cameras.as_ref().map(|c| c.buffer.id());
+    let mut of_field: HashMap<Entity, CullField> = fields
+        .iter()
+        .filter(|(_, slots)| !slots.draws.is_empty())
+        .map(|(entity, slots)| {
+            (
+                entity,
+                CullField {
+                    ground: slots.ground.id(),
+                    slots: slots.slots.id(),
+                    capacity: slots.capacity(),
+                    draws: slots.draws.clone(),
+                    meshes: [None, None],
+                },
+            )
+        })
+        .collect();
+    work.chunks.clear();
+    for (entity, of, tag, level, mesh) in &chunks {
+        let Some(field) = of_field.get_mut(&of.0) else {
+            continue;
+        };
+        if tag.0 == NO_SLOT || level.0 > 1 {
+            continue;
+        }
+        field.meshes[level.0 as usize] = Some(mesh.0.id());
+        work.chunks.push((MainEntity::from(entity), of.0, tag.0, level.0));
+    }
+    work.fields = of_field.drain().collect();
+    work.fields.sort_by_key(|(entity, _)| *entity);
+}
+
+/// A view's row for the shader: its frustum's half-spaces (the far one left out, as
+/// Bevy's visibility leaves it out) and the point its blades are measured from, with 1
+/// for a shadow map.
+fn view_row(frustum: &Frustum, eye: Vec3, shadow: bool) -> [Vec4; 7] {
+    let mut row = [Vec4::ZERO; 7];
+    for (i, half) in frustum.half_spaces.iter().enumerate() {
+        row[i] = half.normal_d();
+    }
+    row[5] = Vec4::new(0.0, 0.0, 0.0, f32::MAX);
+    row[6] = eye.extend(if shadow { 1.0 } else { 0.0 });
+    row
+}
+
+#[allow(clippy::too_many_arguments)]
+fn prepare_cull(
+    work: Res<FieldCullWork>,
+    mut draws: ResMut<FieldDraws>,
+    views: Query<(
+        Entity,
+        &ExtractedView,
+        Option<&ExtractedCamera>,
+        Option<&Frustum>,
+    )>,
+    lod_origin: Option<Res<RenderShadowLodOrigin>>,
+    allocator: Res<MeshAllocator>,
+    buffers: Res<RenderAssets<GpuShaderBuffer>>,
+    device: Res<RenderDevice>,
+    queue: Res<RenderQueue>,
+) {
+    let draws = &mut *draws;
+    draws.views.clear();
+    draws.chunks.clear();
+    draws.pending.clear();
+    let Some((_, counts, per_view, room)) = work.drawn else {
+        return;
+    };
+    if work.fields.is_empty() {
+        return;
+    }
+    // The views, the cameras first, each with the point its blades are measured from
+    // (as Bevy's view uniforms have it: a camera's own place; a shadow map of a
+    // camera's, that camera's; another shadow map's, the shadow LOD origin).
+    let mut rows: Vec<(bool, Entity, [Vec4; 7])> = Vec::new();
+    for (entity, view, camera, frustum) in &views {
+        let Some(frustum) = frustum else {
+            continue;
+        };
+        let own = view.world_from_view.translation();
+        let eye = if camera.is_some() {
+            own
+        } else if view.retained_view_entity.auxiliary_entity != MainEntity::from(Entity::PLACEHOLDER)
+        {
+            views
+                .get(view.retained_view_entity.auxiliary_entity.entity())
+                .map(|(_, v, ..)| v.world_from_view.translation())
+                .unwrap_or_else(|_| lod_origin.as_ref().map_or(own, |o| o.0))
+        } else {
+            lod_origin.as_ref().map_or(own, |o| o.0)
+        };
+        rows.push((camera.is_none(), entity, view_row(frustum, eye, eye != own)));
+    }
+    rows.sort_by_key(|(shadow, entity, _)| (*shadow, *entity));
+    rows.truncate(room.min(MAX_FIELD_VIEWS) as usize);
+    if rows.is_empty() {
+        return;
+    }
+    let mut words: Vec<u8> = Vec::with_capacity(rows.len() * 112);
+    for (i, (_, entity, row)) in rows.iter().enumerate() {
+        draws.views.insert(*entity, i as u32);
+        for v in row {
+            for x in v.to_array() {
+                words.extend(x.to_le_bytes());
+            }
+        }
+    }
+    draws.views_buffer = Some(device.create_buffer_with_data(&BufferInitDescriptor {
+        label: Some("grass field cull views"),
+        contents: &words,
+        usage: BufferUsages::STORAGE,
+    }));
+    // Each field's draws start where the previous field's end.
+    let mut bases = HashMap::new();
+    let mut stride = 0u32;
+    for (entity, field) in &work.fields {
+        bases.insert(*entity, stride);
+        stride += 2 * field.capacity;
+    }
+    draws.stride = stride;
+    let size = u64::from(stride) * rows.len() as u64 * ARGS_BYTES;
+    if draws.args.as_ref().is_none_or(|b| b.size() < size) {
+        draws.args = Some(device.create_buffer(&BufferDescriptor {
+            label: Some("grass field draws"),
+            size: size.next_power_of_two(),
+            usage: BufferUsages::STORAGE | BufferUsages::INDIRECT,
+            mapped_at_creation: false,
+        }));
+    }
+    for &(chunk, field, slot, level) in &work.chunks {
+        if let Some(base) = bases.get(&field) {
+            draws.chunks.insert(chunk, (base + slot * 2 + level, field));
+        }
+    }
+    // The counters start each frame at 0.
+    if let Some(counts) = buffers.get(counts) {
+        queue.write_buffer(&counts.buffer, 0, &[0; 4 * (MAX_FIELD_VIEWS as usize + 1)]);
+    }
+    for (i, (entity, field)) in work.fields.iter().enumerate() {
+        let mesh = |level: usize| -> [u32; 4] {
+            let Some(id) = field.meshes[level] else {
+                return [0; 4];
+            };
+            match (allocator.mesh_index_slice(&id), allocator.mesh_vertex_slice(&id)) {
+                (Some(indices), Some(vertices)) => [
+                    indices.range.end - indices.range.start,
+                    indices.range.start,
+                    vertices.range.start,
+                    0,
+                ],
+                _ => [0; 4],
+            }
+        };
+        let count = field.draws.len().min(65_535);
+        let header = [rows.len() as u32, per_view, bases[entity], stride];
+        let mut list: Vec<u32> = Vec::with_capacity(12 + count * 4);
+        list.extend(header);
+        list.extend(mesh(0));
+        list.extend(mesh(1));
+        for draw in &field.draws[..count] {
+            list.extend(draw);
+        }
+        let list = device.create_buffer_with_data(&BufferInitDescriptor {
+            label: Some("grass field cull list"),
+            contents: &list.iter().flat_map(|w| w.to_le_bytes()).collect::<Vec<u8>>(),
+            usage: BufferUsages::STORAGE,
+        });
+        draws.pending.push((i, list));
+    }
+}
+
+fn bind_cull(
+    work: Res<FieldCullWork>,
+    mut draws: ResMut<FieldDraws>,
+    pipeline: Option<Res<FieldCullPipeline>>,
+    pipeline_cache: Res<PipelineCache>,
+    buffers: Res<RenderAssets<GpuShaderBuffer>>,
+    device: Res<RenderDevice>,
+) {
+    let draws = &mut *draws;
+    draws.ready.clear();
+    draws.culled.clear();
+    bind_fields(draws, &work, pipeline.as_deref(), &pipeline_cache, &buffers, &device);
+    // A chunk whose field's cull does not run this frame has no draw: its old one is
+    // last frame's.
+    let culled = std::mem::take(&mut draws.culled);
+    draws.chunks.retain(|_, (_, field)| culled.contains(field));
+    draws.culled = culled;
+}
+
+fn bind_fields(
+    draws: &mut FieldDraws,
+    work: &FieldCullWork,
+    pipeline: Option<&FieldCullPipeline>,
+    pipeline_cache: &PipelineCache,
+    buffers: &RenderAssets<GpuShaderBuffer>,
+    device: &RenderDevice,
+) {
+    let (Some(pipeline), Some((drawn, counts, _, _)), Some(cameras)) =
+        (pipeline, work.drawn, work.cameras)
+    else {
+        return;
+    };
+    if pipeline_cache.get_compute_pipeline(pipeline.pipeline).is_none() {
+        return;
+    }
+    let (Some(drawn), Some(counts), Some(cameras), Some(views), Some(args)) = (
+        buffers.get(drawn),
+        buffers.get(counts),
+        buffers.get(cameras),
+        draws.views_buffer.as_ref(),
+        draws.args.as_ref(),
+    ) else {
+        return;
+    };
+    let layout = pipeline_cache.get_bind_group_layout(&pipeline.layout);
+    let rows = draws.views.len() as u32;
+    let (mut ready, mut culled) = (Vec::new(), Vec::new());
+    for (i, list) in &draws.pending {
+        let (entity, field) = &work.fields[*i];
+        let (Some(ground), Some(slots)) = (buffers.get(field.ground), buffers.get(field.slots))
+        else {
+            continue;
+        };
+        let entries = [
+            entry(104, &ground.buffer),
+            entry(107, &slots.buffer),
+            entry(110, &cameras.buffer),
+            entry(111, &drawn.buffer),
+            entry(112, views),
+            entry(113, list),
+            entry(114, &counts.buffer),
+            entry(115, args),
+        ];
+        let bind_group = device.create_bind_group("grass field cull", &layout, &entries);
+        ready.push((bind_group, [field.draws.len().min(65_535) as u32, rows]));
+        culled.push(*entity);
+    }
+    draws.ready = ready;
+    draws.culled = culled;
+}
+
+fn entry(binding: u32, buffer: &Buffer) -> BindGroupEntry<'_> {
+    BindGroupEntry {
+        binding,
+        resource: buffer.as_entire_binding(),
+    }
+}
+
+/// Runs the field cull in `pass`, where its pipeline is ready; whether it ran.
+pub(crate) fn dispatch_cull(
+    pass: &mut ComputePass,
+    draws: &FieldDraws,
+    pipeline: Option<&FieldCullPipeline>,
+    pipeline_cache: &PipelineCache,
+) -> bool {
+    let Some(compute) = pipeline.and_then(|p| pipeline_cache.get_compute_pipeline(p.pipeline))
+    else {
+        return false;
+    };
+    pass.set_pipeline(compute);
+    for (bind_group, [chunks, views]) in &draws.ready {
+        if *chunks == 0 || *views == 0 {
+            continue;
+        }
+        pass.set_bind_group(0, bind_group, &[]);
+        pass.dispatch_workgroups(*chunks, *views, 1);
+    }
+    true
+}

@@ -1,0 +1,134 @@
+// The field cull: once a frame, after the field pass, for each view (a camera or a shadow
+// map) and each chunk in view of any, every blade of the chunk is made from the seed and
+// kept where that view draws it: it exists, the camera's fade, level of detail and
+// shadow range keep it, and its bound is in the view's frustum. The kept blades of each
+// level are written, compacted, to the view's share of `field_drawn`, and the chunk's
+// draw for the view (an indexed indirect draw: one blade's ribbon, an instance a kept
+// blade) to `cull_args`. The vertex shader finds its blade there by its instance index.
+#import bevy_grass_wind::field::{make_blade, field_data, field_slots, field_drawn, camera_detail, field_blade_scale, field_casts_shadow, seed_unit}
+
+// A view: its frustum's six half-spaces (normal, d: inside where normal · p + d > 0), and
+// the point its blades are measured from (the camera's position, also for the camera's
+// shadow maps), w: 1 for a shadow map.
+struct CullView {
+    planes: array<vec4<f32>, 6>,
+    eye: vec4<f32>,
+}
+
+// What to cull: the views (x), the instances a view may draw (y), the field's first draw
+// among a view's (z) and the draws a view has (w); the near and the far ribbon's mesh
+// (index count, first index, base vertex); each chunk's slot, number, blades (its first
+// ones), and a word the cull does not read.
+struct CullList {
+    header: vec4<u32>,
+    near: vec4<u32>,
+    far: vec4<u32>,
+    entries: array<vec4<u32>>,
+}
+
+@group(0) @binding(112) var<storage, read> cull_views: array<CullView>;
+@group(0) @binding(113) var<storage, read> cull_list: CullList;
+// The instances each view asked for this frame (some may not have fitted), then, after
+// the last view's, those that found no room.
+@group(0) @binding(114) var<storage, read_write> cull_counts: array<atomic<u32>>;
+// Five words a draw: index count, instance count, first index, base vertex, first
+// instance.
+@group(0) @binding(115) var<storage, read_write> cull_args: array<u32>;
+
+// The counters' last word: instances that found no room (bevy_grass_wind::field::MAX_FIELD_VIEWS).
+const OVERFLOW: u32 = 16u;
+const NONE: u32 = 0xffffffffu;
+
+var<workgroup> kept: array<atomic<u32>, 2>;
+var<workgroup> cursor: array<atomic<u32>, 2>;
+var<workgroup> first: array<u32, 2>;
+
+// The level view `view` draws blade `index` of the chunk at `cell` at: 0 near, 1 far, 2
+// not drawn.
+fn level_of(view: CullView, cell: vec2<u32>, index: u32) -> u32 {
+    let made = make_blade(cell, index);
+    if made.exists == 0u {
+        return 2u;
+    }
+    let eye = view.eye.xyz;
+    let d = distance(eye, made.blade.root) / camera_detail(eye);
+    if view.eye.w != 0.0 && !field_casts_shadow(d, seed_unit(made.key, 9u)) {
+        return 2u;
+    }
+    var level = 0u;
+    var scale = field_blade_scale(d, 0u, index, made.key);
+    if scale <= 0.0 {
+        level = 1u;
+        scale = field_blade_scale(d, 1u, index, made.key);
+        if scale <= 0.0 {
+            return 2u;
+        }
+    }
+    // However the blade bends, its ribbon is within its height of its root, and half
+    // its width (widened by the scale) across.
+    let radius = made.blade.height + made.blade.width * max(scale, 1.0);
+    let centre = vec4<f32>(made.blade.root, 1.0);
+    for (var i = 0u; i < 6u; i++) {
+        if dot(view.planes[i], centre) + radius <= 0.0 {
+            return 2u;
+        }
+    }
+    return level;
+}
+
+@compute @workgroup_size(64)
+fn main(@builtin(local_invocation_index) lane: u32, @builtin(workgroup_id) group: vec3<u32>) {
+    let entry = cull_list.entries[group.x];
+    let v = group.y;
+    let view = cull_views[v];
+    let slot = entry.x;
+    let blades = select(entry.z, 0u, field_slots[slot] != entry.y);
+    let cell = vec2<u32>(entry.y % field_data.params.columns, entry.y / field_data.params.columns);
+    if lane < 2u {
+        atomicStore(&kept[lane], 0u);
+        atomicStore(&cursor[lane], 0u);
+    }
+    workgroupBarrier();
+    for (var i = lane; i < blades; i += 64u) {
+        let level = level_of(view, cell, i);
+        if level < 2u {
+            atomicAdd(&kept[level], 1u);
+        }
+    }
+    workgroupBarrier();
+    if lane < 2u {
+        let wanted = atomicLoad(&kept[lane]);
+        let capacity = cull_list.header.y;
+        var count = 0u;
+        var base = NONE;
+        if wanted > 0u {
+            let start = atomicAdd(&cull_counts[v], wanted);
+            if start + wanted <= capacity {
+                count = wanted;
+                base = v * capacity + start;
+            } else {
+                atomicAdd(&cull_counts[OVERFLOW], wanted);
+            }
+        }
+        first[lane] = base;
+        var mesh = cull_list.near;
+        if lane == 1u {
+            mesh = cull_list.far;
+        }
+        let a = ((v * cull_list.header.w) + cull_list.header.z + slot * 2u + lane) * 5u;
+        cull_args[a] = mesh.x;
+        cull_args[a + 1u] = count;
+        cull_args[a + 2u] = mesh.y;
+        cull_args[a + 3u] = mesh.z;
+        cull_args[a + 4u] = select(base, 0u, base == NONE);
+    }
+    workgroupBarrier();
+    let per_chunk = field_data.params.per_chunk;
+    for (var i = lane; i < blades; i += 64u) {
+        let level = level_of(view, cell, i);
+        if level < 2u && first[level] != NONE {
+            let k = atomicAdd(&cursor[level], 1u);
+            field_drawn[first[level] + k] = slot * per_chunk + i;
+        }
+    }
+}
