@@ -23,7 +23,7 @@ use bevy::render::gpu_readback::{Readback, ReadbackComplete};
 use bevy::render::storage::ShaderBuffer;
 use bevy::time::TimeUpdateStrategy;
 use bevy_grass_wind::field::{
-    BladeId, COUNTS_EVERY, FieldDrawn, FieldLayout, FieldLod, FieldSlots, FieldStats, GrassField,
+    BladeId, COUNTS_EVERY, FieldDrawn, FieldPassSettings, FieldLayout, FieldLod, FieldSlots, FieldStats, GrassField,
     GrassFieldPlugin, MAX_FIELD_VIEWS,
 };
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
@@ -31,8 +31,9 @@ use bevy_grass_wind::prelude::*;
 
 /// A 16 × 16 field with a level of detail and a fade, seen by a perspective camera from
 /// one side, looking across it: part of it is out of the view, part thinned, part far.
-fn app() -> (App, Entity, Entity) {
+fn app(settings: FieldPassSettings) -> (App, Entity, Entity) {
     let mut app = App::new();
+    app.insert_resource(settings);
     app.add_plugins(grass_wind_tests::windowless_plugins())
         .add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
         .insert_resource(GrassClock::Manual(2.0))
@@ -115,23 +116,12 @@ fn the_blades_kept_for_a_camera_are_those_the_cpu_says_it_sees() {
     if !vulkan_driver() {
         return not_run(test, NO_DRIVER);
     }
-    let (mut app, camera, field) = app();
+    let (mut app, camera, field) = app(FieldPassSettings::default());
     // Until the field is built, its chunks in view have slots, and the cull's pipeline
     // is ready and has run.
-    let mut words = Vec::new();
-    for _ in 0..40 {
-        for _ in 0..10 {
-            app.update();
-        }
-        let drawn = app.world().resource::<FieldDrawn>().clone();
-        words = read_words(&mut app, &[drawn.buffer.clone(), drawn.counts.clone()]);
-        if words[1][0] > 0 {
-            break;
-        }
-    }
+    let (kept, counts) = kept_and_counts(&mut app);
+    let (kept, counts) = (&kept, &counts);
     let drawn = app.world().resource::<FieldDrawn>().clone();
-    let (kept, counts) = (&words[0], &words[1]);
-    assert!(counts[0] > 0, "the cull kept no blade for the camera");
     assert_eq!(counts.len(), MAX_FIELD_VIEWS as usize + 1);
     assert_eq!(counts[MAX_FIELD_VIEWS as usize], 0, "every kept blade found room");
     // No light casts shadows here: the camera is the only view.
@@ -235,4 +225,64 @@ fn the_blades_kept_for_a_camera_are_those_the_cpu_says_it_sees() {
         gpu_set.len(),
         edge.len()
     );
+}
+
+/// The counters after the cull has kept blades: read back until it has.
+fn kept_and_counts(app: &mut App) -> (Vec<u32>, Vec<u32>) {
+    for _ in 0..40 {
+        for _ in 0..10 {
+            app.update();
+        }
+        let drawn = app.world().resource::<FieldDrawn>().clone();
+        let mut words = read_words(app, &[drawn.buffer.clone(), drawn.counts.clone()]);
+        if words[1][0] > 0 {
+            let counts = words.pop().expect("counts");
+            return (words.pop().expect("kept"), counts);
+        }
+    }
+    panic!("the cull kept no blade for the camera");
+}
+
+#[test]
+fn blades_past_a_views_room_are_left_out_counted_and_the_rest_drawn() {
+    let test = "field_cull::blades_past_a_views_room_are_left_out_counted_and_the_rest_drawn";
+    if !vulkan_driver() {
+        return not_run(test, NO_DRIVER);
+    }
+    // The camera keeps some 1,850 blades (the test above): room for 600.
+    let (mut app, _, field) = app(FieldPassSettings {
+        instances_per_view: 600,
+        ..default()
+    });
+    let (kept, counts) = kept_and_counts(&mut app);
+    let unplaced = counts[MAX_FIELD_VIEWS as usize];
+    assert!(counts[0] > 600, "asked for {}", counts[0]);
+    assert!(unplaced > 0 && unplaced <= counts[0], "{unplaced} unplaced of {}", counts[0]);
+    // The chunks that fitted took the room from its start, in turn; the first that did
+    // not fit, and each after it, drew nothing (and wrote nothing).
+    let placed = counts[0] - unplaced;
+    assert!(placed <= 600);
+    let world = app.world();
+    let layout = world.get::<FieldLayout>(field).expect("built");
+    let slots = world.get::<FieldSlots>(field).expect("slots");
+    let per_chunk = layout.spec.blades_per_chunk();
+    let (cx, cz) = layout.spec.grid();
+    let in_use: Vec<u32> = (0..cz)
+        .flat_map(|z| (0..cx).map(move |x| (x, z)))
+        .filter_map(|cell| slots.slot(cell))
+        .collect();
+    let mut seen = BTreeSet::new();
+    for &k in &kept[..placed as usize] {
+        assert!(in_use.contains(&(k / per_chunk)), "a kept blade of a slot in use: {k}");
+        assert!(seen.insert(k), "each placed blade once");
+    }
+    for _ in 0..=COUNTS_EVERY + 5 {
+        app.update();
+    }
+    // Which chunks fit depends on the order the GPU reaches them in, which may differ
+    // from frame to frame; how many blades were asked for does not.
+    let stats = app.world().resource::<FieldStats>().clone();
+    assert_eq!(stats.drawn_blades + stats.undrawn_blades, u64::from(counts[0]));
+    assert!(stats.drawn_blades <= 600 && stats.undrawn_blades > 0, "{stats:?}");
+    eprintln!("{test}: {} asked for, room for 600: {placed} drawn, {unplaced} not", counts[0]);
 }

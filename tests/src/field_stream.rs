@@ -97,13 +97,13 @@ fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
     let first = check(&mut app, Vec3::new(100.0, 2.0, -300.0));
     assert!(first < 400, "{first} chunks spawned");
     // The stats count them: 9,000 draws a chunk (250 a m², 6 m chunks), and the GPU
-    // memory is the settings and ground (368 bytes) and one mesh of 9,000 ribbons of 7
-    // joints (2 vertices a joint of 36 bytes: place, colour and place on the ribbon; 6
-    // indices of 4 bytes a segment).
+    // memory is the settings and ground (368 bytes) and one mesh of one ribbon of 7
+    // joints, drawn for each kept blade (2 vertices a joint of 36 bytes: place, colour
+    // and place on the ribbon; 6 indices of 4 bytes a segment), whatever the field's size.
     let stats = app.world().resource::<FieldStats>().clone();
     assert_eq!((stats.fields, stats.chunks), (1, first));
     assert_eq!(stats.blade_draws, first as u64 * 9_000);
-    assert_eq!(stats.gpu_bytes, 368 + 9_000 * 14 * 36 + 9_000 * 36 * 4);
+    assert_eq!(stats.gpu_bytes, 368 + 14 * 36 + 36 * 4);
     // The field pass's slots: 128 MiB over 9,000 poses of 32 bytes (466 slots), a u32
     // each and their poses.
     assert_eq!(stats.instance_bytes, 466 * 4 + 466 * 9_000 * 32);

@@ -78,8 +78,8 @@ pub(crate) fn drawn_room(settings: &FieldPassSettings) -> ((u32, u32), Option<St
     ((per_view, views), (!why.is_empty()).then(|| why.join("; ")))
 }
 
-/// Makes [`FieldDrawn`] from the settings, and again when they change, and gives every
-/// field's material its buffer.
+/// Makes [`FieldDrawn`] from the settings once there is a field, and again when they
+/// change, and gives every field's material its buffer.
 pub(crate) fn size_field_drawn(
     mut commands: Commands,
     settings: Option<Res<FieldPassSettings>>,
@@ -87,6 +87,10 @@ pub(crate) fn size_field_drawn(
     mut buffers: ResMut<Assets<ShaderBuffer>>,
     mut materials: ResMut<Assets<FieldMaterial>>,
 ) {
+    if drawn.is_none() && materials.is_empty() {
+        // No field yet: no memory taken.
+        return;
+    }
     let settings = settings.map(|s| *s).unwrap_or_default();
     let ((per_view, views), refused) = drawn_room(&settings);
     let handle = match drawn {
