@@ -16,15 +16,15 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use crate::common::render_env::{NO_DRIVER, not_run, vulkan_driver};
-use bevy::camera::primitives::{Frustum, Sphere};
 use bevy::camera::RenderTarget;
+use bevy::camera::primitives::{Frustum, Sphere};
 use bevy::prelude::*;
 use bevy::render::gpu_readback::{Readback, ReadbackComplete};
 use bevy::render::storage::ShaderBuffer;
 use bevy::time::TimeUpdateStrategy;
 use bevy_grass_wind::field::{
-    BladeId, COUNTS_EVERY, FieldDrawn, FieldPassSettings, FieldLayout, FieldLod, FieldSlots, FieldStats, GrassField,
-    GrassFieldPlugin, MAX_FIELD_VIEWS,
+    BladeId, COUNTS_EVERY, FieldDrawn, FieldLayout, FieldLod, FieldPassSettings, FieldSlots,
+    FieldStats, GrassField, GrassFieldPlugin, MAX_FIELD_VIEWS,
 };
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::prelude::*;
@@ -78,12 +78,12 @@ fn app(settings: FieldPassSettings) -> (App, Entity, Entity) {
 
 /// The words of a buffer, read back once.
 fn read_words(app: &mut App, buffers: &[Handle<ShaderBuffer>]) -> Vec<Vec<u32>> {
-    let slots: Vec<Arc<Mutex<Option<Vec<u32>>>>> =
-        buffers.iter().map(|_| Arc::default()).collect();
+    let slots: Vec<Arc<Mutex<Option<Vec<u32>>>>> = buffers.iter().map(|_| Arc::default()).collect();
     for (buffer, slot) in buffers.iter().zip(&slots) {
         let slot = slot.clone();
-        app.world_mut().spawn(Readback::buffer(buffer.clone())).observe(
-            move |event: On<ReadbackComplete>, mut commands: Commands| {
+        app.world_mut()
+            .spawn(Readback::buffer(buffer.clone()))
+            .observe(move |event: On<ReadbackComplete>, mut commands: Commands| {
                 let words = event
                     .data
                     .chunks_exact(4)
@@ -95,8 +95,7 @@ fn read_words(app: &mut App, buffers: &[Handle<ShaderBuffer>]) -> Vec<Vec<u32>> 
                     *slot = Some(words);
                 }
                 commands.entity(event.entity).despawn();
-            },
-        );
+            });
     }
     for _ in 0..100 {
         app.update();
@@ -123,7 +122,10 @@ fn the_blades_kept_for_a_camera_are_those_the_cpu_says_it_sees() {
     let (kept, counts) = (&kept, &counts);
     let drawn = app.world().resource::<FieldDrawn>().clone();
     assert_eq!(counts.len(), MAX_FIELD_VIEWS as usize + 1);
-    assert_eq!(counts[MAX_FIELD_VIEWS as usize], 0, "every kept blade found room");
+    assert_eq!(
+        counts[MAX_FIELD_VIEWS as usize], 0,
+        "every kept blade found room"
+    );
     // No light casts shadows here: the camera is the only view.
     assert!(counts[1..MAX_FIELD_VIEWS as usize].iter().all(|&n| n == 0));
     // The GPU's: the camera's share, each its place in the instances.
@@ -193,9 +195,18 @@ fn the_blades_kept_for_a_camera_are_those_the_cpu_says_it_sees() {
             }
         }
     }
-    let missing: Vec<_> = cpu.difference(&gpu_set).filter(|b| !edge.contains(*b)).collect();
-    let extra: Vec<_> = gpu_set.difference(&cpu).filter(|b| !edge.contains(*b)).collect();
-    let edge_differ = cpu.symmetric_difference(&gpu_set).filter(|b| edge.contains(*b)).count();
+    let missing: Vec<_> = cpu
+        .difference(&gpu_set)
+        .filter(|b| !edge.contains(*b))
+        .collect();
+    let extra: Vec<_> = gpu_set
+        .difference(&cpu)
+        .filter(|b| !edge.contains(*b))
+        .collect();
+    let edge_differ = cpu
+        .symmetric_difference(&gpu_set)
+        .filter(|b| edge.contains(*b))
+        .count();
     assert!(
         missing.is_empty() && extra.is_empty(),
         "the CPU keeps {} blades and the GPU {}: {} kept by the CPU only ({:?}…), {} by the GPU only ({:?}…)",
@@ -207,7 +218,10 @@ fn the_blades_kept_for_a_camera_are_those_the_cpu_says_it_sees() {
         &extra[..extra.len().min(4)]
     );
     // The view, the fade and the LOD each took blades out, so each rule was tested.
-    assert!(out_of_view > 100 && thinned > 100, "out of view {out_of_view}, thinned {thinned}");
+    assert!(
+        out_of_view > 100 && thinned > 100,
+        "out of view {out_of_view}, thinned {thinned}"
+    );
     assert!(cpu.len() > 500, "kept {}", cpu.len());
     // The counters reach FieldStats every COUNTS_EVERY frames: the same scene, the same
     // count.
@@ -257,7 +271,11 @@ fn blades_past_a_views_room_are_left_out_counted_and_the_rest_drawn() {
     let (kept, counts) = kept_and_counts(&mut app);
     let unplaced = counts[MAX_FIELD_VIEWS as usize];
     assert!(counts[0] > 600, "asked for {}", counts[0]);
-    assert!(unplaced > 0 && unplaced <= counts[0], "{unplaced} unplaced of {}", counts[0]);
+    assert!(
+        unplaced > 0 && unplaced <= counts[0],
+        "{unplaced} unplaced of {}",
+        counts[0]
+    );
     // The chunks that fitted took the room from its start, in turn; the first that did
     // not fit, and each after it, drew nothing (and wrote nothing).
     let placed = counts[0] - unplaced;
@@ -273,7 +291,10 @@ fn blades_past_a_views_room_are_left_out_counted_and_the_rest_drawn() {
         .collect();
     let mut seen = BTreeSet::new();
     for &k in &kept[..placed as usize] {
-        assert!(in_use.contains(&(k / per_chunk)), "a kept blade of a slot in use: {k}");
+        assert!(
+            in_use.contains(&(k / per_chunk)),
+            "a kept blade of a slot in use: {k}"
+        );
         assert!(seen.insert(k), "each placed blade once");
     }
     for _ in 0..=COUNTS_EVERY + 5 {
@@ -282,7 +303,16 @@ fn blades_past_a_views_room_are_left_out_counted_and_the_rest_drawn() {
     // Which chunks fit depends on the order the GPU reaches them in, which may differ
     // from frame to frame; how many blades were asked for does not.
     let stats = app.world().resource::<FieldStats>().clone();
-    assert_eq!(stats.drawn_blades + stats.undrawn_blades, u64::from(counts[0]));
-    assert!(stats.drawn_blades <= 600 && stats.undrawn_blades > 0, "{stats:?}");
-    eprintln!("{test}: {} asked for, room for 600: {placed} drawn, {unplaced} not", counts[0]);
+    assert_eq!(
+        stats.drawn_blades + stats.undrawn_blades,
+        u64::from(counts[0])
+    );
+    assert!(
+        stats.drawn_blades <= 600 && stats.undrawn_blades > 0,
+        "{stats:?}"
+    );
+    eprintln!(
+        "{test}: {} asked for, room for 600: {placed} drawn, {unplaced} not",
+        counts[0]
+    );
 }

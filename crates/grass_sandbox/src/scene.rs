@@ -4,8 +4,8 @@
 use bevy::light::CascadeShadowConfigBuilder;
 use bevy::prelude::*;
 use bevy_grass_wind::field::{
-    FieldGround, FieldPassSettings, FieldGroundMaterial, FieldGroundOf, FieldLod, FieldStyle, GrassField,
-    GrassFieldStyle,
+    FieldGround, FieldGroundMaterial, FieldGroundOf, FieldLod, FieldPassSettings, FieldStyle,
+    GrassField, GrassFieldStyle,
 };
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::patch::{BladeLook, GrassPatch, Scatter};

@@ -128,7 +128,7 @@ fn init_pipeline(
     adapter: Res<bevy::render::renderer::RenderAdapter>,
     device: Res<RenderDevice>,
 ) {
-    if super::pass::unsupported(&adapter, &device).is_some() {
+    if super::support::unsupported(&adapter, &device).is_some() {
         return;
     }
     let read = || storage_buffer_read_only_sized(false, None);
@@ -164,21 +164,25 @@ fn init_pipeline(
     commands.insert_resource(FieldCullPipeline { layout, pipeline });
 }
 
+/// A chunk entity as the cull reads it: its field, slot, level and mesh.
+type CullChunk<'a> = (
+    Entity,
+    &'a FieldChunkOf,
+    &'a bevy::mesh::MeshTag,
+    &'a FieldLevel,
+    &'a Mesh3d,
+);
+
 fn extract_cull(
     fields: Extract<Query<(Entity, &FieldSlots)>>,
-    chunks: Extract<Query<(Entity, &FieldChunkOf, &bevy::mesh::MeshTag, &FieldLevel, &Mesh3d)>>,
+    chunks: Extract<Query<CullChunk>>,
     drawn: Extract<Option<Res<FieldDrawn>>>,
     cameras: Extract<Option<Res<FieldCameras>>>,
     mut work: ResMut<FieldCullWork>,
 ) {
-    work.drawn = drawn.as_ref().map(|d| {
-        (
-            d.buffer.id(),
-            d.counts.id(),
-            d.instances_per_view,
-            d.views,
-        )
-    });
+    work.drawn = drawn
+        .as_ref()
+        .map(|d| (d.buffer.id(), d.counts.id(), d.instances_per_view, d.views));
     work.cameras = cameras.as_ref().map(|c| c.buffer.id());
     let mut of_field: HashMap<Entity, CullField> = fields
         .iter()
@@ -205,7 +209,8 @@ fn extract_cull(
             continue;
         }
         field.meshes[level.0 as usize] = Some(mesh.0.id());
-        work.chunks.push((MainEntity::from(entity), of.0, tag.0, level.0));
+        work.chunks
+            .push((MainEntity::from(entity), of.0, tag.0, level.0));
     }
     work.fields = of_field.drain().collect();
     work.fields.sort_by_key(|(entity, _)| *entity);
@@ -261,7 +266,8 @@ fn prepare_cull(
         let own = view.world_from_view.translation();
         let eye = if camera.is_some() {
             own
-        } else if view.retained_view_entity.auxiliary_entity != MainEntity::from(Entity::PLACEHOLDER)
+        } else if view.retained_view_entity.auxiliary_entity
+            != MainEntity::from(Entity::PLACEHOLDER)
         {
             views
                 .get(view.retained_view_entity.auxiliary_entity.entity())
@@ -322,7 +328,10 @@ fn prepare_cull(
             let Some(id) = field.meshes[level] else {
                 return [0; 4];
             };
-            match (allocator.mesh_index_slice(&id), allocator.mesh_vertex_slice(&id)) {
+            match (
+                allocator.mesh_index_slice(&id),
+                allocator.mesh_vertex_slice(&id),
+            ) {
                 (Some(indices), Some(vertices)) => [
                     indices.range.end - indices.range.start,
                     indices.range.start,
@@ -343,7 +352,10 @@ fn prepare_cull(
         }
         let list = device.create_buffer_with_data(&BufferInitDescriptor {
             label: Some("grass field cull list"),
-            contents: &list.iter().flat_map(|w| w.to_le_bytes()).collect::<Vec<u8>>(),
+            contents: &list
+                .iter()
+                .flat_map(|w| w.to_le_bytes())
+                .collect::<Vec<u8>>(),
             usage: BufferUsages::STORAGE,
         });
         draws.pending.push((i, list));
@@ -361,7 +373,14 @@ fn bind_cull(
     let draws = &mut *draws;
     draws.ready.clear();
     draws.culled.clear();
-    bind_fields(draws, &work, pipeline.as_deref(), &pipeline_cache, &buffers, &device);
+    bind_fields(
+        draws,
+        &work,
+        pipeline.as_deref(),
+        &pipeline_cache,
+        &buffers,
+        &device,
+    );
     // A chunk whose field's cull does not run this frame has no draw: its old one is
     // last frame's.
     let culled = std::mem::take(&mut draws.culled);
@@ -382,7 +401,10 @@ fn bind_fields(
     else {
         return;
     };
-    if pipeline_cache.get_compute_pipeline(pipeline.pipeline).is_none() {
+    if pipeline_cache
+        .get_compute_pipeline(pipeline.pipeline)
+        .is_none()
+    {
         return;
     }
     let (Some(drawn), Some(counts), Some(cameras), Some(views), Some(args)) = (

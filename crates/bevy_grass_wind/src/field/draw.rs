@@ -13,12 +13,12 @@ use bevy::core_pipeline::prepass::Opaque3dPrepass;
 use bevy::ecs::query::ROQueryItem;
 use bevy::ecs::system::SystemParamItem;
 use bevy::ecs::system::lifetimeless::SRes;
-use bevy::material::labels::DrawFunctionLabel;
 use bevy::material::MaterialProperties;
+use bevy::material::labels::DrawFunctionLabel;
 use bevy::pbr::{
-    DeferredOpaqueDrawFunction, MainPassOpaqueDrawFunction, PrepassOpaqueDepthOnlyDrawFunction,
-    PrepassOpaqueDrawFunction, PreparedMaterial, RenderMeshInstances, SetMaterialBindGroup,
-    SetMeshBindGroup, SetMeshViewBindGroup, SetMeshViewBindingArrayBindGroup,
+    DeferredOpaqueDrawFunction, MainPassOpaqueDrawFunction, PreparedMaterial,
+    PrepassOpaqueDepthOnlyDrawFunction, PrepassOpaqueDrawFunction, RenderMeshInstances,
+    SetMaterialBindGroup, SetMeshBindGroup, SetMeshViewBindGroup, SetMeshViewBindingArrayBindGroup,
     SetPrepassEmptyMaterialBindGroup, SetPrepassViewBindGroup, SetPrepassViewEmptyBindGroup,
     Shadow, ShadowsDepthOnlyDrawFunction, ShadowsDrawFunction,
 };
@@ -28,8 +28,8 @@ use bevy::render::mesh::allocator::MeshAllocator;
 use bevy::render::mesh::{RenderMesh, RenderMeshBufferInfo};
 use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_phase::{
-    AddRenderCommand, DrawFunctionId, DrawFunctions, PhaseItem, RenderCommand,
-    RenderCommandResult, SetItemPipeline, TrackedRenderPass,
+    AddRenderCommand, DrawFunctionId, DrawFunctions, PhaseItem, RenderCommand, RenderCommandResult,
+    SetItemPipeline, TrackedRenderPass,
 };
 use bevy::render::{Render, RenderApp, RenderSystems};
 
@@ -59,10 +59,8 @@ impl<P: PhaseItem> RenderCommand<P> for DrawFieldChunk {
         pass: &mut TrackedRenderPass<'w>,
     ) -> RenderCommandResult {
         let (draws, allocator) = (draws.into_inner(), allocator.into_inner());
-        let (Some(offset), Some(args)) = (
-            draws.offset(view, item.main_entity()),
-            draws.args(),
-        ) else {
+        let (Some(offset), Some(args)) = (draws.offset(view, item.main_entity()), draws.args())
+        else {
             return RenderCommandResult::Skip;
         };
         let Some(id) = instances.mesh_asset_id(item.main_entity()) else {
@@ -73,9 +71,10 @@ impl<P: PhaseItem> RenderCommand<P> for DrawFieldChunk {
         else {
             return RenderCommandResult::Skip;
         };
-        let (Some(vertices), Some(indices)) =
-            (allocator.mesh_vertex_slice(&id), allocator.mesh_index_slice(&id))
-        else {
+        let (Some(vertices), Some(indices)) = (
+            allocator.mesh_vertex_slice(&id),
+            allocator.mesh_index_slice(&id),
+        ) else {
             return RenderCommandResult::Skip;
         };
         pass.set_vertex_buffer(0, vertices.buffer.slice(..));
@@ -146,14 +145,26 @@ fn use_field_draws(
     shadow: Res<DrawFunctions<Shadow>>,
 ) {
     let swaps = [
-        (MainPassOpaqueDrawFunction.intern(), main.read().id::<DrawField>()),
-        (PrepassOpaqueDrawFunction.intern(), prepass.read().id::<DrawFieldPrepass>()),
+        (
+            MainPassOpaqueDrawFunction.intern(),
+            main.read().id::<DrawField>(),
+        ),
+        (
+            PrepassOpaqueDrawFunction.intern(),
+            prepass.read().id::<DrawFieldPrepass>(),
+        ),
         (
             PrepassOpaqueDepthOnlyDrawFunction.intern(),
             prepass.read().id::<DrawFieldDepthOnly>(),
         ),
-        (DeferredOpaqueDrawFunction.intern(), deferred.read().id::<DrawFieldPrepass>()),
-        (ShadowsDrawFunction.intern(), shadow.read().id::<DrawFieldPrepass>()),
+        (
+            DeferredOpaqueDrawFunction.intern(),
+            deferred.read().id::<DrawFieldPrepass>(),
+        ),
+        (
+            ShadowsDrawFunction.intern(),
+            shadow.read().id::<DrawFieldPrepass>(),
+        ),
         (
             ShadowsDepthOnlyDrawFunction.intern(),
             shadow.read().id::<DrawFieldDepthOnly>(),
@@ -162,7 +173,10 @@ fn use_field_draws(
     let main_id = swaps[0].1;
     for (id, material) in materials.iter_mut() {
         if id.type_id() != TypeId::of::<FieldMaterial>()
-            || material.properties.get_draw_function(MainPassOpaqueDrawFunction) == Some(main_id)
+            || material
+                .properties
+                .get_draw_function(MainPassOpaqueDrawFunction)
+                == Some(main_id)
         {
             continue;
         }
@@ -173,7 +187,10 @@ fn use_field_draws(
 /// `properties` with each draw function named in `swaps` replaced.
 fn with_draws(
     properties: &MaterialProperties,
-    swaps: &[(bevy::material::labels::InternedDrawFunctionLabel, DrawFunctionId)],
+    swaps: &[(
+        bevy::material::labels::InternedDrawFunctionLabel,
+        DrawFunctionId,
+    )],
 ) -> MaterialProperties {
     let mut draw_functions = properties.draw_functions.clone();
     for (label, function) in draw_functions.iter_mut() {

@@ -146,37 +146,34 @@ pub(crate) fn read_field_counts(mut commands: Commands, drawn: Option<ResMut<Fie
     if drawn.frames % COUNTS_EVERY != 1 {
         return;
     }
-    commands.spawn(Readback::buffer(drawn.counts.clone())).observe(
-        |event: On<ReadbackComplete>,
-         mut commands: Commands,
-         mut stats: ResMut<FieldStats>,
-         mut drawn: ResMut<FieldDrawn>| {
-            let words: Vec<u32> = event
-                .data
-                .chunks_exact(4)
-                .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]))
-                .collect();
-            commands.entity(event.entity).despawn();
-            let counts = counts_of(&words, drawn.views, drawn.instances_per_view);
-            if counts.unplaced > 0 && !drawn.reported {
-                warn!(
-                    "GPU grass fields: a view asked to draw {} blades and has room for {} \
+    commands
+        .spawn(Readback::buffer(drawn.counts.clone()))
+        .observe(
+            |event: On<ReadbackComplete>,
+             mut commands: Commands,
+             mut stats: ResMut<FieldStats>,
+             mut drawn: ResMut<FieldDrawn>| {
+                let words: Vec<u32> = event
+                    .data
+                    .chunks_exact(4)
+                    .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]))
+                    .collect();
+                commands.entity(event.entity).despawn();
+                let counts = counts_of(&words, drawn.views, drawn.instances_per_view);
+                if counts.unplaced > 0 && !drawn.reported {
+                    warn!(
+                        "GPU grass fields: a view asked to draw {} blades and has room for {} \
                      (FieldPassSettings::instances_per_view): {} blades were not drawn",
-                    counts.most, drawn.instances_per_view, counts.unplaced
-                );
-                drawn.reported = true;
-            }
-            let new = (counts.drawn, counts.unplaced, drawn.gpu_bytes());
-            if (
-                stats.drawn_blades,
-                stats.undrawn_blades,
-                stats.drawn_bytes,
-            ) != new
-            {
-                (stats.drawn_blades, stats.undrawn_blades, stats.drawn_bytes) = new;
-            }
-        },
-    );
+                        counts.most, drawn.instances_per_view, counts.unplaced
+                    );
+                    drawn.reported = true;
+                }
+                let new = (counts.drawn, counts.unplaced, drawn.gpu_bytes());
+                if (stats.drawn_blades, stats.undrawn_blades, stats.drawn_bytes) != new {
+                    (stats.drawn_blades, stats.undrawn_blades, stats.drawn_bytes) = new;
+                }
+            },
+        );
 }
 
 /// What the counters say: the blades drawn over every view, those that found no room,

@@ -52,6 +52,7 @@ mod slots;
 mod stream;
 #[cfg(feature = "presets")]
 mod style;
+mod support;
 mod thin;
 mod trample;
 mod variety;
@@ -60,12 +61,12 @@ mod winds;
 pub use anchor::FieldBladeAnchor;
 pub use build::{FieldChunkBlades, FieldChunkCell, FieldChunkOf, FieldChunks, FieldLevel};
 pub use cameras::{FieldCamera, FieldCameras, MAX_FIELD_CAMERAS};
-pub use cull::FieldDraws;
-pub use draw::{DrawField, DrawFieldChunk, DrawFieldDepthOnly, DrawFieldPrepass};
-pub use drawn::{COUNTS_EVERY, DRAWN_BYTES, FieldDrawn, MAX_FIELD_VIEWS};
 pub use component::{
     FieldCurve, FieldDryness, FieldHeightmap, FieldLod, FieldShadows, GrassField, HeightFn,
 };
+pub use cull::FieldDraws;
+pub use draw::{DrawField, DrawFieldChunk, DrawFieldDepthOnly, DrawFieldPrepass};
+pub use drawn::{COUNTS_EVERY, DRAWN_BYTES, FieldDrawn, MAX_FIELD_VIEWS};
 pub use grass_wind::scatter::BladeId;
 pub use ground::{FieldGround, FieldGroundMaterial, FieldGroundOf, FieldGroundSettings};
 pub use layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};

@@ -16,7 +16,7 @@ use bevy::render::render_resource::binding_types::{
 use bevy::render::render_resource::{
     BindGroup, BindGroupEntry, BindGroupLayoutDescriptor, BindGroupLayoutEntries,
     BufferInitDescriptor, BufferUsages, CachedComputePipelineId, ComputePassDescriptor,
-    ComputePipelineDescriptor, DownlevelFlags, PipelineCache, ShaderStages, WgpuFeatures,
+    ComputePipelineDescriptor, PipelineCache, ShaderStages,
 };
 use bevy::render::renderer::{
     RenderAdapter, RenderDevice, RenderGraph, RenderGraphSystems, RenderQueue,
@@ -82,40 +82,6 @@ pub(crate) fn build(app: &mut App) {
         );
 }
 
-/// The storage buffers the field pass binds in its one stage.
-const PASS_STORAGE_BUFFERS: u32 = 8;
-
-/// Why `adapter` cannot run the field pass, if it cannot.
-pub(crate) fn unsupported(adapter: &RenderAdapter, device: &RenderDevice) -> Option<String> {
-    let compute = adapter
-        .get_downlevel_capabilities()
-        .flags
-        .contains(DownlevelFlags::COMPUTE_SHADERS);
-    refusal(
-        compute,
-        device.features().contains(WgpuFeatures::INDIRECT_FIRST_INSTANCE),
-        device.limits().max_storage_buffers_per_shader_stage,
-    )
-}
-
-/// Why an adapter cannot run the field pass, if it cannot: no compute shaders (WebGL2),
-/// no indirect draws from a first instance (each chunk's draw starts at its blades in
-/// the view's share of the kept blades), or too few storage buffers a stage.
-fn refusal(compute: bool, first_instance: bool, storage_buffers: u32) -> Option<String> {
-    if !compute {
-        return Some("it has no compute shaders (WebGL2, say)".into());
-    }
-    if !first_instance {
-        return Some("it cannot start an indirect draw at a first instance".into());
-    }
-    (storage_buffers < PASS_STORAGE_BUFFERS).then(|| {
-        format!(
-            "it binds {storage_buffers} storage buffers a shader stage, and the field pass \
-             needs {PASS_STORAGE_BUFFERS}"
-        )
-    })
-}
-
 fn init_pipeline(
     mut commands: Commands,
     asset_server: Res<AssetServer>,
@@ -123,7 +89,7 @@ fn init_pipeline(
     adapter: Res<RenderAdapter>,
     device: Res<RenderDevice>,
 ) {
-    if unsupported(&adapter, &device).is_some() {
+    if super::support::unsupported(&adapter, &device).is_some() {
         // Said once by the field plugin, which spawns no chunk then.
         return;
     }
@@ -308,19 +274,4 @@ fn run_passes(
         span.end(&mut encoder);
     }
     queue.submit([encoder.finish()]);
-}
-
-#[cfg(test)]
-mod tests {
-    use super::refusal;
-
-    #[test]
-    fn an_adapter_without_compute_or_storage_buffers_is_named_with_the_limit() {
-        assert!(refusal(false, true, 8).expect("refused").contains("compute"));
-        assert!(refusal(true, false, 8).expect("refused").contains("first instance"));
-        let why = refusal(true, true, 4).expect("refused");
-        assert!(why.contains('4') && why.contains('8'), "{why}");
-        assert_eq!(refusal(true, true, 8), None);
-        assert_eq!(refusal(true, 16), None);
-    }
 }

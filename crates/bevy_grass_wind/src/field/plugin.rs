@@ -55,7 +55,7 @@ impl Plugin for GrassFieldPlugin {
             world.get_resource::<RenderAdapter>(),
             world.get_resource::<RenderDevice>(),
             world.get_resource::<RenderAdapterInfo>(),
-        ) && let Some(why) = super::pass::unsupported(adapter, device)
+        ) && let Some(why) = super::support::unsupported(adapter, device)
         {
             warn!(
                 "GPU grass fields are not drawn on this adapter ({}): {why}. Blades posed on \
