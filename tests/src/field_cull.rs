@@ -219,12 +219,12 @@ fn by_id(
     set
 }
 
+/// A blade by its id: its cell's X and Z and its index.
+type Key = (u32, u32, u32);
+
 /// The blades on one side only, less those at an edge: (the CPU's only, the GPU's only,
 /// at an edge and on one side only).
-fn differences(
-    cpu: &Oracle,
-    gpu: &BTreeSet<(u32, u32, u32)>,
-) -> (Vec<(u32, u32, u32)>, Vec<(u32, u32, u32)>, usize) {
+fn differences(cpu: &Oracle, gpu: &BTreeSet<Key>) -> (Vec<Key>, Vec<Key>, usize) {
     let missing = cpu
         .kept
         .difference(gpu)
