@@ -481,3 +481,23 @@ fn an_anchor_poses_as_the_drawn_blade_and_carries_attachments() {
     let root = world.get::<BladePose>(anchor).expect("posed").joints()[0];
     assert!(root.x > 20.0, "the anchor's root at {root}");
 }
+
+#[test]
+fn without_a_renderer_the_cull_counters_are_asked_for_once() {
+    use bevy::render::gpu_readback::Readback;
+    let mut app = app(1.0);
+    app.world_mut().spawn(small_field());
+    for _ in 0..(3 * bevy_grass_wind::field::COUNTS_EVERY + 2) {
+        app.update();
+    }
+    let world = app.world_mut();
+    assert!(
+        world
+            .get_resource::<bevy_grass_wind::field::FieldDrawn>()
+            .is_some(),
+        "a field has its kept blades' buffer"
+    );
+    // No answer comes without a GPU: one readback waits, and no other is asked for.
+    let waiting = world.query::<&Readback>().iter(world).count();
+    assert_eq!(waiting, 1);
+}

@@ -45,6 +45,9 @@ pub struct FieldDrawn {
     pub views: u32,
     frames: u32,
     reported: bool,
+    /// A readback asked for and not yet answered (none is asked for meanwhile: an app
+    /// without a renderer asks once).
+    reading: bool,
 }
 
 impl FieldDrawn {
@@ -119,6 +122,7 @@ pub(crate) fn size_field_drawn(
                 views,
                 frames: 0,
                 reported: false,
+                reading: false,
             });
             buffer
         }
@@ -143,9 +147,10 @@ pub(crate) fn read_field_counts(mut commands: Commands, drawn: Option<ResMut<Fie
         return;
     };
     drawn.frames = drawn.frames.wrapping_add(1);
-    if drawn.frames % COUNTS_EVERY != 1 {
+    if drawn.frames % COUNTS_EVERY != 1 || drawn.reading {
         return;
     }
+    drawn.reading = true;
     commands
         .spawn(Readback::buffer(drawn.counts.clone()))
         .observe(
@@ -159,6 +164,7 @@ pub(crate) fn read_field_counts(mut commands: Commands, drawn: Option<ResMut<Fie
                     .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]))
                     .collect();
                 commands.entity(event.entity).despawn();
+                drawn.reading = false;
                 let counts = counts_of(&words, drawn.views, drawn.instances_per_view);
                 if counts.unplaced > 0 && !drawn.reported {
                     warn!(
