@@ -34,6 +34,17 @@ pub(crate) fn show(ui: &mut egui::Ui, world: &mut World) {
             "posed by the field pass: {} blades",
             fields.posed_blades
         ));
+        ui.label(format!(
+            "drawn, over every view: {} blades ({:.1} MB kept)",
+            fields.drawn_blades,
+            fields.drawn_bytes as f64 / 1e6
+        ));
+        if fields.undrawn_blades > 0 {
+            ui.label(format!(
+                "{} blades kept and not drawn (no room in their view)",
+                fields.undrawn_blades
+            ));
+        }
         if fields.unposed_chunks > 0 {
             ui.label(format!(
                 "{} chunks in view not drawn (no slot left)",
