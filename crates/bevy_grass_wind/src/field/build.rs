@@ -456,7 +456,7 @@ pub(crate) fn spawn_chunk(
     let mut spawned = Vec::with_capacity(levels.len());
     for (level, blades, joints) in levels {
         // One blade's ribbon, drawn once for each blade the field cull keeps.
-        let mesh = field_meshes.get(meshes, 1, joints, level);
+        let mesh = field_meshes.get(meshes, joints, level);
         let mut chunk = commands.spawn((
             FieldChunkOf(entity),
             FieldChunkCell(cell),

@@ -443,23 +443,24 @@ fn bind_fields(
     draws.culled = culled;
 }
 
-fn entry(binding: u32, buffer: &Buffer) -> BindGroupEntry<'_> {
+/// A bind group entry of all of `buffer`.
+pub(crate) fn entry(binding: u32, buffer: &Buffer) -> BindGroupEntry<'_> {
     BindGroupEntry {
         binding,
         resource: buffer.as_entire_binding(),
     }
 }
 
-/// Runs the field cull in `pass`, where its pipeline is ready; whether it ran.
+/// Runs the field cull in `pass`, where its pipeline is ready.
 pub(crate) fn dispatch_cull(
     pass: &mut ComputePass,
     draws: &FieldDraws,
     pipeline: Option<&FieldCullPipeline>,
     pipeline_cache: &PipelineCache,
-) -> bool {
+) {
     let Some(compute) = pipeline.and_then(|p| pipeline_cache.get_compute_pipeline(p.pipeline))
     else {
-        return false;
+        return;
     };
     pass.set_pipeline(compute);
     for (bind_group, [chunks, views]) in &draws.ready {
@@ -469,5 +470,4 @@ pub(crate) fn dispatch_cull(
         pass.set_bind_group(0, bind_group, &[]);
         pass.dispatch_workgroups(*chunks, *views, 1);
     }
-    true
 }

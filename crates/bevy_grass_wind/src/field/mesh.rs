@@ -1,54 +1,45 @@
-//! A chunk's mesh: ribbons whose vertices name their blade and place, which the field's
-//! shader reads.
+//! A field's mesh for a level: one blade's ribbon, whose vertices name their place on it,
+//! which the field's shader reads. Every chunk of the field draws it once for each blade
+//! the field cull keeps.
 
 use bevy::asset::RenderAssetUsages;
 use bevy::mesh::{Indices, PrimitiveTopology};
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 
-/// Each chunk size's mesh, shared by every chunk of that many blades drawn through the
-/// same joints at the same level: two vertices a joint, each naming its blade, its place
-/// on the ribbon and its level.
+/// Each ribbon's mesh, shared by every chunk drawn through the same joints at the same
+/// level: two vertices a joint, each naming its place on the ribbon and its level.
 #[derive(Resource, Default)]
-pub(crate) struct FieldMeshes(HashMap<(u32, Vec<u32>, u32), Handle<Mesh>>);
+pub(crate) struct FieldMeshes(HashMap<(Vec<u32>, u32), Handle<Mesh>>);
 
 impl FieldMeshes {
     pub(crate) fn get(
         &mut self,
         meshes: &mut Assets<Mesh>,
-        blades: u32,
         joints: &[u32],
         level: u32,
     ) -> Handle<Mesh> {
         self.0
-            .entry((blades, joints.to_vec(), level))
-            .or_insert_with(|| meshes.add(chunk_mesh(blades, joints, level)))
+            .entry((joints.to_vec(), level))
+            .or_insert_with(|| meshes.add(ribbon_mesh(joints, level)))
             .clone()
     }
 }
 
-/// A mesh of `blades` ribbons through `joints` (of the field's, 0 the root): vertex
-/// positions are (blade, 2 × joint + side, level), which the shader reads.
-pub(crate) fn chunk_mesh(blades: u32, joints: &[u32], level: u32) -> Mesh {
-    let per_blade = 2 * joints.len() as u32;
-    let vertices = (blades * per_blade) as usize;
-    let mut places = Vec::with_capacity(vertices);
-    for b in 0..blades {
-        for &j in joints {
-            for side in 0..2 {
-                places.push([b as f32, (2 * j + side) as f32, level as f32]);
-            }
-        }
-    }
-    let segments = per_blade / 2 - 1;
-    let mut indices = Vec::with_capacity((blades * segments * 6) as usize);
-    for b in 0..blades {
-        let base = b * per_blade;
-        for j in 0..segments {
-            let v = base + 2 * j;
-            indices.extend_from_slice(&[v, v + 1, v + 2, v + 1, v + 3, v + 2]);
-        }
-    }
+/// One blade's ribbon through `joints` (of the field's, 0 the root): vertex positions
+/// are (0, 2 × joint + side, level), which the shader reads (the blade is the instance's).
+pub(crate) fn ribbon_mesh(joints: &[u32], level: u32) -> Mesh {
+    let vertices = 2 * joints.len();
+    let places: Vec<[f32; 3]> = joints
+        .iter()
+        .flat_map(|&j| (0..2).map(move |side| [0.0, (2 * j + side) as f32, level as f32]))
+        .collect();
+    let indices: Vec<u32> = (0..joints.len().saturating_sub(1) as u32)
+        .flat_map(|j| {
+            let v = 2 * j;
+            [v, v + 1, v + 2, v + 1, v + 3, v + 2]
+        })
+        .collect();
     let mut mesh = Mesh::new(
         PrimitiveTopology::TriangleList,
         RenderAssetUsages::RENDER_WORLD,

@@ -14,9 +14,9 @@ use bevy::render::render_resource::binding_types::{
     storage_buffer_read_only_sized, storage_buffer_sized,
 };
 use bevy::render::render_resource::{
-    BindGroup, BindGroupEntry, BindGroupLayoutDescriptor, BindGroupLayoutEntries,
-    BufferInitDescriptor, BufferUsages, CachedComputePipelineId, ComputePassDescriptor,
-    ComputePipelineDescriptor, PipelineCache, ShaderStages,
+    BindGroup, BindGroupLayoutDescriptor, BindGroupLayoutEntries, BufferInitDescriptor,
+    BufferUsages, CachedComputePipelineId, ComputePassDescriptor, ComputePipelineDescriptor,
+    PipelineCache, ShaderStages,
 };
 use bevy::render::renderer::{
     RenderAdapter, RenderDevice, RenderGraph, RenderGraphSystems, RenderQueue,
@@ -25,7 +25,7 @@ use bevy::render::storage::{GpuShaderBuffer, ShaderBuffer};
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
 use bevy::shader::ShaderDefVal;
 
-use super::cull::{FieldCullPipeline, FieldDraws, dispatch_cull};
+use super::cull::{FieldCullPipeline, FieldDraws, dispatch_cull, entry};
 use super::slots::FieldSlots;
 use super::trample::FieldTrample;
 use super::winds::FieldWinds;
@@ -195,24 +195,15 @@ fn prepare_passes(
             contents: &list,
             usage: BufferUsages::STORAGE,
         });
-        fn entry(binding: u32, buffer: &GpuShaderBuffer) -> BindGroupEntry<'_> {
-            BindGroupEntry {
-                binding,
-                resource: buffer.buffer.as_entire_binding(),
-            }
-        }
         let entries = [
-            entry(100, shared[0]),
-            entry(101, shared[1]),
-            entry(102, shared[2]),
-            entry(103, shared[3]),
-            entry(104, ground),
-            entry(106, shared[4]),
-            entry(108, instances),
-            BindGroupEntry {
-                binding: 109,
-                resource: list.as_entire_binding(),
-            },
+            entry(100, &shared[0].buffer),
+            entry(101, &shared[1].buffer),
+            entry(102, &shared[2].buffer),
+            entry(103, &shared[3].buffer),
+            entry(104, &ground.buffer),
+            entry(106, &shared[4].buffer),
+            entry(108, &instances.buffer),
+            entry(109, &list),
         ];
         let bind_group = device.create_bind_group("grass field pass", &layout, &entries);
         passes

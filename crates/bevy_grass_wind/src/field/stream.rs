@@ -83,11 +83,11 @@ pub struct FieldStats {
     pub drawn_bytes: u64,
 }
 
-/// Bytes of a chunk mesh of `blades` ribbons through `joints` joints (two vertices a
-/// joint of a position, a colour and a place on the ribbon, six indices a segment).
-fn mesh_bytes(blades: u32, joints: usize) -> u64 {
-    let vertices = u64::from(blades) * 2 * joints as u64;
-    let indices = u64::from(blades) * (joints.saturating_sub(1) as u64) * 6;
+/// Bytes of a ribbon's mesh through `joints` joints (two vertices a joint of a position,
+/// a colour and a place on the ribbon, six indices a segment).
+fn mesh_bytes(joints: usize) -> u64 {
+    let vertices = 2 * joints as u64;
+    let indices = (joints.saturating_sub(1) as u64) * 6;
     vertices * (12 + 16 + 8) + indices * 4
 }
 
@@ -201,9 +201,9 @@ pub(crate) fn stream_chunks(
             new.chunks += stream.chunk_count();
             new.blade_draws += stream.chunk_count() as u64 * u64::from(per_chunk);
             // One blade's ribbon a level, shared by every chunk of the field.
-            new.gpu_bytes += layout.gpu_bytes as u64 + mesh_bytes(1, segments as usize + 1);
+            new.gpu_bytes += layout.gpu_bytes as u64 + mesh_bytes(segments as usize + 1);
             if let Some(lod) = Fades::of(field).lod.and(field.lod) {
-                new.gpu_bytes += mesh_bytes(1, lod.far_joints(segments).len());
+                new.gpu_bytes += mesh_bytes(lod.far_joints(segments).len());
             }
         }
         if is_new {
