@@ -398,3 +398,40 @@ fn tilted_blades_under_waves_and_local_winds_are_the_model() {
         "the winds differ from blade to blade: {lengths:?}"
     );
 }
+
+/// The oracle itself against MODEL.md's tilted trampled blade, so that a test holding the
+/// crates to the oracle under trampling holds them to MODEL.md: a = min(‖a⃗‖, 1) = 0.5,
+/// taken before the projection across û.
+#[test]
+fn the_oracle_gives_model_mds_tilted_trampled_blade() {
+    let l = (0.4f64 * 0.4 + 1.0).sqrt();
+    let up = [0.4 / l, 1.0 / l, 0.0];
+    let joints = oracle::trampled_joints_3d(
+        [0.0; 3],
+        up,
+        1.0,
+        4,
+        &|s| s,
+        1.0,
+        [0.5, 0.0, 0.0],
+        [0.3, 0.0, 0.4],
+        1.0,
+        0.8,
+    );
+    let want = [
+        [0.0, 0.0, 0.0],
+        [0.168462227, 0.141217633, 0.119071651],
+        [0.350825454, 0.265721873, 0.236299411],
+        [0.545493169, 0.372324631, 0.351366056],
+        [0.750764563, 0.459989336, 0.463965143],
+    ];
+    assert_eq!(joints.len(), want.len());
+    for (i, (got, want)) in joints.iter().zip(want).enumerate() {
+        for c in 0..3 {
+            assert!(
+                (got[c] - want[c]).abs() < 1e-9,
+                "joint {i}: oracle {got:?}, MODEL.md {want:?}"
+            );
+        }
+    }
+}

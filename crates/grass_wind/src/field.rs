@@ -7,7 +7,7 @@
 
 #[cfg(feature = "bevy_reflect")]
 use bevy_reflect::std_traits::ReflectDefault;
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 use crate::check::{
     check_direction, check_falloff, check_half_extents, check_position, check_radius,
@@ -183,6 +183,10 @@ pub struct ResolvedWind {
     pub origin: Vec3,
     /// The unit horizontal direction (zero for a radial wind).
     pub direction: Vec3,
+    /// The same direction normalized in `f64`, which felt times use: far from the world
+    /// origin (r·d)/c needs more digits than an `f32` direction keeps (at 16 km, 1e-9 of
+    /// the distance is 1.6e-5 m).
+    pub direction_f64: DVec3,
     /// The strength s.
     pub strength: f64,
     /// The steady part m.
@@ -254,14 +258,18 @@ impl WindModel {
     pub fn resolve(&self, origin: Vec3) -> Result<ResolvedWind, ModelError> {
         self.validate()?;
         check_position(origin)?;
-        let direction = if self.is_radial() {
-            Vec3::ZERO
+        let (direction, direction_f64) = if self.is_radial() {
+            (Vec3::ZERO, DVec3::ZERO)
         } else {
-            horizontal(self.direction).normalize()
+            (
+                horizontal(self.direction).normalize(),
+                horizontal(self.direction).as_dvec3().normalize(),
+            )
         };
         Ok(ResolvedWind {
             origin,
             direction,
+            direction_f64,
             strength: self.strength,
             mean: self.mean,
             wave_speed: self.wave_speed,
@@ -290,15 +298,12 @@ impl ResolvedWind {
     #[inline]
     pub fn felt_time(&self, position: Vec3, t: f64) -> f64 {
         let c = self.wave_speed;
-        if c > 0.0 {
-            let along = if self.is_radial() {
-                horizontal(position - self.origin).length()
-            } else {
-                position.dot(self.direction)
-            };
-            t - f64::from(along) / c
-        } else {
+        if c <= 0.0 {
             t
+        } else if self.is_radial() {
+            t - f64::from(horizontal(position - self.origin).length()) / c
+        } else {
+            t - position.as_dvec3().dot(self.direction_f64) / c
         }
     }
 

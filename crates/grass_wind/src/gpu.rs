@@ -8,6 +8,13 @@
 //! The shader forms a blade's x = x₀ − (r·d)/c/Δt, j = ⌊x⌋, u = x − j, and reads
 //! Hash(j₀ + j) and Hash(j₀ + j + 1) from the table.
 //!
+//! Far from the world origin (r·d)/(c·Δt) is a large number that `f32` keeps only to a
+//! few thousandths of a step (at 4 km with c = 1 m/s, ~27,000 steps), so a field's
+//! blades take their felt time from a local origin o near them instead
+//! ([`GpuWinds::local_layers`]): the CPU forms x₀(o) = (t − (o·d)/c)/Δt − j₀ in `f64`
+//! and uploads it as whole steps and a fraction, and the shader adds
+//! −((r − o)·d)/(c·Δt) from the small r − o.
+//!
 //! The layout is plain little-endian `f32`/`u32` words in the order of the fields below,
 //! which is the order of the WGSL structs of the same names (`model.wgsl` in
 //! `bevy_grass_wind`): 16-byte aligned, as both uniform and storage buffers need.
@@ -27,7 +34,7 @@
 //! # Ok::<(), grass_wind::ModelError>(())
 //! ```
 
-use glam::{Quat, Vec3};
+use glam::{DVec3, Quat, Vec3};
 
 use crate::field::{RegionShape, WindSet};
 
@@ -77,14 +84,33 @@ pub struct GpuLayer {
     pub weight: f32,
     /// Its step Δt, in seconds.
     pub step: f32,
-    /// x₀ = t/Δt − j₀: the frame's time in steps from the table's first step.
+    /// x₀ = t/Δt − j₀ − `whole_steps`: the frame's time in steps from the table's first
+    /// step, less the whole steps kept apart (for a point at `origin`).
     pub time_in_steps: f32,
     /// The index of Hash(j₀) in [`GpuWinds::hashes`].
     pub first_hash: u32,
     /// How many hashes the layer's table holds (lookups are clamped to them).
     pub hash_count: u32,
-    /// Padding to 16-byte alignment.
-    pub _pad: [u32; 3],
+    /// Whole steps of x₀ kept apart from `time_in_steps`, so that it stays a fraction
+    /// however long the table: 0 in [`GpuWinds::layers`], ⌊x₀(o)⌋ in
+    /// [`GpuWinds::local_layers`].
+    pub whole_steps: i32,
+    /// The ground point (X, Z) the felt time is taken from: the world origin in
+    /// [`GpuWinds::layers`], the local origin o in [`GpuWinds::local_layers`]. A point
+    /// at r feels x = `whole_steps` + `time_in_steps` − ((r − o)·d)/(c·Δt).
+    pub origin: [f32; 2],
+}
+
+/// The most whole steps [`GpuWinds::local_layers`] keeps apart, either way.
+const WHOLE_STEPS_LIMIT: f64 = (1u32 << 30) as f64;
+
+/// What a layer's time is made from, in `f64`, for [`GpuWinds::local_layers`].
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct LayerTime {
+    /// x₀ = t/Δt − j₀ at the world origin.
+    steps: f64,
+    /// d/(c·Δt) for a wind with waves along a direction, else zero: x₀(o) = x₀ − o · this.
+    per_metre: DVec3,
 }
 
 /// The winds of a frame, packed: what is uploaded each frame.
@@ -96,6 +122,8 @@ pub struct GpuWinds {
     pub layers: Vec<GpuLayer>,
     /// Every layer's hash table, one after the other.
     pub hashes: Vec<f32>,
+    /// Each layer's time in `f64`, for the local origins.
+    times: Vec<LayerTime>,
 }
 
 impl GpuWinds {
@@ -112,6 +140,7 @@ impl GpuWinds {
         self.winds.clear();
         self.layers.clear();
         self.hashes.clear();
+        self.times.clear();
         for (wind, table) in set.iter().take(MAX_WINDS) {
             let (region, extents, falloff, radial) = match wind.region {
                 None => (REGION_NONE, [0.0; 3], 0.0, 0),
@@ -124,19 +153,28 @@ impl GpuWinds {
                 }
             };
             let first_layer = self.layers.len() as u32;
+            let waves_along = wind.wave_speed > 0.0 && !wind.is_radial();
             for layer in table.layers() {
                 let first_hash = self.hashes.len() as u32;
                 self.hashes.extend(layer.hashes.iter().map(|&h| h as f32));
+                // In f64, then rounded: the difference of two large numbers is exact
+                // enough here and small enough for f32.
+                let steps = t / layer.step - layer.first;
                 self.layers.push(GpuLayer {
                     weight: layer.weight as f32,
                     step: layer.step as f32,
-                    // In f64, then rounded: the difference of two large numbers is exact
-                    // enough here and small enough for f32.
-                    time_in_steps: (t / layer.step - layer.first) as f32,
+                    time_in_steps: steps as f32,
                     first_hash,
                     hash_count: layer.hashes.len() as u32,
-                    _pad: [0; 3],
+                    whole_steps: 0,
+                    origin: [0.0; 2],
                 });
+                let per_metre = if waves_along {
+                    wind.direction_f64 / (wind.wave_speed * layer.step)
+                } else {
+                    DVec3::ZERO
+                };
+                self.times.push(LayerTime { steps, per_metre });
             }
             self.winds.push(GpuWind {
                 origin: wind.origin.to_array(),
@@ -188,24 +226,33 @@ impl GpuWinds {
         out
     }
 
+    /// Every layer of [`layers`](Self::layers) again, appended to `out` in the same
+    /// order, with the frame's time taken from the local origin `origin` (MODEL.md's
+    /// o; its height is unused, as the waves run along the ground): x₀(o) = (t −
+    /// (o·d)/c)/Δt − j₀ in `f64`, split into [`GpuLayer::whole_steps`] and a fraction.
+    /// Winds without waves, and radial winds (whose waves run from their own centre),
+    /// get x₀ itself, split the same way.
+    pub fn local_layers(&self, origin: Vec3, out: &mut Vec<GpuLayer>) {
+        let o = DVec3::new(f64::from(origin.x), 0.0, f64::from(origin.z));
+        out.extend(self.layers.iter().zip(&self.times).map(|(layer, time)| {
+            let steps = time.steps - o.dot(time.per_metre);
+            // The lookup clamps to the table (far shorter than 2^30 steps), so whole
+            // steps beyond ±2^30 read the same edge, and the shader's sum of them and
+            // the fraction's steps cannot overflow an i32.
+            let whole = steps.floor().clamp(-WHOLE_STEPS_LIMIT, WHOLE_STEPS_LIMIT);
+            GpuLayer {
+                time_in_steps: (steps - whole) as f32,
+                whole_steps: whole as i32,
+                origin: [origin.x, origin.z],
+                ..*layer
+            }
+        }));
+    }
+
     /// The layers as bytes, for a buffer of WGSL `array<GpuLayer>`.
     pub fn layer_bytes(&self) -> Vec<u8> {
         let mut out = Vec::with_capacity(self.layers.len() * 32);
-        for l in &self.layers {
-            words(
-                &mut out,
-                &[
-                    f(l.weight),
-                    f(l.step),
-                    f(l.time_in_steps),
-                    l.first_hash,
-                    l.hash_count,
-                    0,
-                    0,
-                    0,
-                ],
-            );
-        }
+        layer_bytes(&self.layers, &mut out);
         out
     }
 
@@ -217,6 +264,27 @@ impl GpuWinds {
     /// The bytes uploaded in all.
     pub fn size(&self) -> usize {
         self.winds.len() * 80 + self.layers.len() * 32 + self.hashes.len() * 4
+    }
+}
+
+/// `layers` as bytes appended to `out`, for a buffer of WGSL `array<GpuLayer>` (32 bytes
+/// a layer).
+pub fn layer_bytes(layers: &[GpuLayer], out: &mut Vec<u8>) {
+    out.reserve(layers.len() * 32);
+    for l in layers {
+        words(
+            out,
+            &[
+                f(l.weight),
+                f(l.step),
+                f(l.time_in_steps),
+                l.first_hash,
+                l.hash_count,
+                l.whole_steps as u32,
+                f(l.origin[0]),
+                f(l.origin[1]),
+            ],
+        );
     }
 }
 
@@ -324,6 +392,77 @@ mod tests {
         assert_eq!(packed.size(), 160 + 128 + 4 * packed.hashes.len());
         // A few KiB at most, whatever the blade count.
         assert!(packed.size() < 4096, "{}", packed.size());
+    }
+
+    /// x, the felt time in steps from a layer's table start, as the shader forms it from
+    /// `layer` for a point at `r` under `wind` (f32 operations, in the shader's order).
+    fn shader_steps(layer: &GpuLayer, wind: &GpuWind, r: Vec3) -> f64 {
+        let d = Vec3::from(wind.direction);
+        let o = Vec3::new(layer.origin[0], 0.0, layer.origin[1]);
+        let shift = (r - o).dot(d) / wind.wave_speed;
+        let y = layer.time_in_steps - shift / layer.step;
+        f64::from(layer.whole_steps) + f64::from(y)
+    }
+
+    #[test]
+    fn a_local_origin_keeps_felt_times_exact_16_km_from_the_world_origin() {
+        use crate::field::horizontal;
+        // Waves of 1 m/s along a direction that f32 cannot hold exactly: at 16 km,
+        // (r·d)/(c·Δt) is ~100,000 steps of the 0.15 s layer.
+        let model = WindModel::default()
+            .with_direction(Vec3::new(1.0, 0.0, 0.35))
+            .with_wave_speed(1.0);
+        let t = 86_400.0;
+        let centre = Vec3::new(-15_500.0, 0.0, 4_000.0);
+        let (lo, hi) = (centre - Vec3::splat(8.0), centre + Vec3::splat(8.0));
+        let mut set = WindSet::default();
+        let resolved = model.resolve(Vec3::ZERO).expect("a wind");
+        set.push(&model, Vec3::ZERO, resolved.felt_time_range(lo, hi, t))
+            .expect("a wind");
+        let packed = GpuWinds::pack(&set, t);
+        let corner = lo;
+        let mut local = Vec::new();
+        packed.local_layers(corner, &mut local);
+        assert_eq!(local.len(), packed.layers.len());
+        let wind = &packed.winds[0];
+        let d = horizontal(model.direction).as_dvec3().normalize();
+        let (mut worst_local, mut worst_world) = (0.0f64, 0.0f64);
+        for (k, ((layer, world), (_, table))) in local
+            .iter()
+            .zip(&packed.layers)
+            .zip(
+                set.iter()
+                    .flat_map(|(w, t)| t.layers().map(move |l| (w, l))),
+            )
+            .enumerate()
+        {
+            assert_eq!(layer.origin, [corner.x, corner.z]);
+            // MODEL.md: x₀(o) = (t − (o·d)/c)/Δt − j₀, in f64.
+            let x0 = (t - corner.as_dvec3().dot(d)) / table.step - table.first;
+            let got = f64::from(layer.whole_steps) + f64::from(layer.time_in_steps);
+            assert!(
+                (got - x0).abs() < 1e-6,
+                "layer {k}: x₀(o) {got} against {x0}"
+            );
+            assert!((0.0..1.0).contains(&layer.time_in_steps));
+            for (i, j) in [(0.0, 0.0), (3.7, 11.2), (15.9, 0.4), (9.1, 15.99)] {
+                let r = corner + Vec3::new(i, 0.0, j);
+                // The felt time's steps, exactly: (t − (r·d)/c)/Δt − j₀.
+                let want = (t - r.as_dvec3().dot(d)) / table.step - table.first;
+                worst_local = worst_local.max((shader_steps(layer, wind, r) - want).abs());
+                worst_world = worst_world.max((shader_steps(world, wind, r) - want).abs());
+            }
+        }
+        // A hundred-thousandth of a step from the local origin; from the world origin,
+        // f32 keeps ~100,000 steps only to thousandths (what drew joints 1e-3 · H off).
+        assert!(
+            worst_local < 2e-5,
+            "from the local origin: {worst_local:e} steps off"
+        );
+        assert!(
+            worst_world > 1e-3,
+            "from the world origin: {worst_world:e} steps off"
+        );
     }
 
     #[test]

@@ -182,8 +182,9 @@ pub fn trampled_joints(
         }
     };
     let (w_dir, w_len) = unit(w);
-    let (a_dir, a_len) = unit(a);
-    let (b, a) = (w_len.min(1.0), a_len.min(1.0));
+    let (a_dir, _) = unit(a);
+    // MODEL.md: a = min(‖a⃗‖, 1), the trample's own length, before the projection.
+    let (b, a) = (w_len.min(1.0), trample.as_dvec3().length().min(1.0));
     let n = shape.segments();
     let length = f64::from(shape.height()) * f64::from(share) / f64::from(n);
     let k = f64::from(shape.stiffness());

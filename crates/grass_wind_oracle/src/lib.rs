@@ -412,9 +412,16 @@ impl TrampleOracle {
     }
 }
 
-/// World joints of a trampled blade (MODEL.md's β⃗_i): rooted at `root` with unit up axis
-/// `up`, height `h` · `share`, `n` segments, influence `inf`, stiffness `k`, under the
-/// wind vector `w` and the trample vector `a` (both horizontal), flatten `lambda`.
+/// World joints of a trampled blade, read from MODEL.md's "Interaction" section: rooted
+/// at `root` with unit up axis û = `up`, height `h` · `share`, `n` segments, influence
+/// `inf`, stiffness `k`, under the wind vector w⃗ = `w` and the trample vector a⃗ = `a`
+/// (both horizontal), flatten λ = `lambda`.
+///
+/// MODEL.md: a = min(‖a⃗‖, 1) (the length of a⃗ itself, before any projection); w⃗⊥ =
+/// w⃗ − û(w⃗·û) with ŵ⊥ its direction, â⊥ likewise; segment i bends by β⃗_i = (π/2) ·
+/// [(1 − a) · k · Influence(S_i) · min(‖w⃗⊥‖, 1) · ŵ⊥ + a · λ · â⊥], at α_i =
+/// min(‖β⃗_i‖, π/2) toward ĝ_i = β⃗_i/‖β⃗_i‖, and joint_i = joint_{i−1} + L · (sin α_i ·
+/// ĝ_i + cos α_i · û), L = H·h/N.
 #[allow(clippy::too_many_arguments)]
 pub fn trampled_joints_3d(
     root: V3,
@@ -428,38 +435,33 @@ pub fn trampled_joints_3d(
     share: f64,
     lambda: f64,
 ) -> Vec<V3> {
-    let across = |v: V3| sub(v, scale(up, dot(v, up)));
-    let unit = |v: V3| {
+    // The direction of v, or zero for a zero vector.
+    let direction = |v: V3| {
         let l = length(v);
-        if l > 0.0 {
-            (scale(v, 1.0 / l), l)
-        } else {
-            ([0.0; 3], 0.0)
-        }
+        if l > 0.0 { scale(v, 1.0 / l) } else { [0.0; 3] }
     };
-    let (w_hat, w_len) = unit(across(w));
-    let (a_hat, a_len) = unit(across(a));
-    let a_mag = a_len.min(1.0);
-    let l = h * share / f64::from(n);
-    let half_pi = std::f64::consts::FRAC_PI_2;
-    let mut joint = root;
-    let mut out = vec![root];
+    let depth = length(a).min(1.0);
+    let w_perp = sub(w, scale(up, dot(w, up)));
+    let a_perp = sub(a, scale(up, dot(a, up)));
+    let w_hat = direction(w_perp);
+    let a_hat = direction(a_perp);
+    let wind_part = length(w_perp).min(1.0);
+    let segment = h * share / f64::from(n);
+    let mut joints = vec![root];
     for i in 1..=n {
-        let s = f64::from(i) / f64::from(n);
+        let s_i = f64::from(i) / f64::from(n);
         let beta = scale(
             add(
-                scale(w_hat, (1.0 - a_mag) * k * inf(s) * w_len.min(1.0)),
-                scale(a_hat, a_mag * lambda),
+                scale(w_hat, (1.0 - depth) * k * inf(s_i) * wind_part),
+                scale(a_hat, depth * lambda),
             ),
-            half_pi,
+            std::f64::consts::FRAC_PI_2,
         );
-        let (g, m) = unit(beta);
-        let alpha = m.min(half_pi);
-        joint = add(
-            joint,
-            scale(add(scale(g, alpha.sin()), scale(up, alpha.cos())), l),
-        );
-        out.push(joint);
+        let alpha = length(beta).min(std::f64::consts::FRAC_PI_2);
+        let g = direction(beta);
+        let step = add(scale(g, alpha.sin()), scale(up, alpha.cos()));
+        let last = joints[joints.len() - 1];
+        joints.push(add(last, scale(step, segment)));
     }
-    out
+    joints
 }

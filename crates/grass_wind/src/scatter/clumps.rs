@@ -157,28 +157,39 @@ mod tests {
         };
         clumps.validate(8.0).expect("valid");
         let field = seed::field_key(9);
+        let mut pulled_beside = 0;
         for i in 0..5000 {
             let p = Vec2::new(i as f32 * 0.0137 - 30.0, (i as f32 * 0.71).sin() * 20.0);
             let moved = clumps.place(field, p);
             assert!(moved.distance(p) <= clumps.shift(), "{p} → {moved}");
             // Along the line from the centre: the nearest of the four.
-            let f = (p / clumps.size).floor();
+            // Brute force, from the definition: every centre of its square and of the
+            // three beside it on p's side, the nearest (the first on a tie) ...
+            let q = p / clumps.size;
+            let f = q.floor();
             let (x, z) = (f.x as i32, f.y as i32);
-            let centres: Vec<Vec2> = (-1..=1)
-                .flat_map(|dz| (-1..=1).map(move |dx| (x + dx, z + dz)))
+            let dx = if q.x - f.x < 0.5 { -1 } else { 1 };
+            let dz = if q.y - f.y < 0.5 { -1 } else { 1 };
+            let nearest = [(x, z), (x + dx, z), (x, z + dz), (x + dx, z + dz)]
+                .into_iter()
                 .map(|(x, z)| clumps.centre(field, x, z))
-                .collect();
-            let own = clumps.centre(field, x, z);
-            let c = centres
-                .iter()
-                .copied()
-                .find(|c| (*c + (p - *c) * 0.4 - moved).length() < 1e-5)
-                .expect("drawn towards a centre around it");
+                .fold(None::<Vec2>, |best, c| match best {
+                    Some(b) if b.distance_squared(p) <= c.distance_squared(p) => Some(b),
+                    _ => Some(c),
+                })
+                .expect("four centres");
+            // ... drawn towards it by the pull.
+            let want = nearest + (p - nearest) * (1.0 - clumps.pull);
             assert!(
-                c.distance(p) <= own.distance(p) + 1e-6,
-                "{p}: to {c}, not nearer than its own square's {own}"
+                (moved - want).length() < 1e-6,
+                "{p}: {moved}, nearest gives {want}"
             );
+            if nearest != clumps.centre(field, x, z) {
+                pulled_beside += 1;
+            }
         }
+        // Often to a centre beside its own square: the neighbours are looked at.
+        assert!(pulled_beside > 500, "{pulled_beside} of 5000");
         // Each centre in its square.
         for (x, z) in [(0, 0), (-3, 7), (100, -100)] {
             let c = clumps.centre(field, x, z) / clumps.size - Vec2::new(x as f32, z as f32);

@@ -40,8 +40,14 @@ pub struct Grid {
     values: Vec<f32>,
 }
 
+/// The largest magnitude a [`Grid`] holds.
+pub const GRID_LIMIT: f32 = 1e30;
+
 impl Grid {
-    /// A grid of `width` × `height` values, row by row. Non-finite values read as 0.
+    /// A grid of `width` × `height` values, row by row. Non-finite values read as 0, and
+    /// values beyond ±[`GRID_LIMIT`] are held there, so that no interpolation between
+    /// two of them overflows to a NaN (which the CPU and a GPU would each read their
+    /// own way).
     ///
     /// # Errors
     /// When a side is 0 or `values` does not hold `width × height` values.
@@ -62,9 +68,11 @@ impl Grid {
             ));
         }
         for v in &mut values {
-            if !v.is_finite() {
-                *v = 0.0;
-            }
+            *v = if v.is_finite() {
+                v.clamp(-GRID_LIMIT, GRID_LIMIT)
+            } else {
+                0.0
+            };
         }
         Ok(Self {
             width,
@@ -179,6 +187,12 @@ mod tests {
         assert_eq!(g.sample(Vec2::new(0.25, 0.75)), 2.0);
         // The NaN reads as 0.
         assert_eq!(g.sample(Vec2::new(0.75, 0.75)), 0.0);
+        // The largest values are held, so reading between them gives no NaN.
+        let wide = Grid::new(2, 1, vec![-f32::MAX, f32::MAX]).expect("a 2x1 grid");
+        for x in [0.0, 0.3, 0.5, 0.6, 0.75, 1.0] {
+            let v = wide.sample(Vec2::new(x, 0.5));
+            assert!(v.is_finite() && v.abs() <= GRID_LIMIT, "{x}: {v}");
+        }
         assert_eq!(g.sample(Vec2::new(0.5, 0.25)), 0.5);
         assert_eq!(g.sample(Vec2::new(0.25, 0.5)), 1.0);
         // Held at the edges, and past them.

@@ -39,7 +39,7 @@ use core::ops::Range;
 use glam::{Vec2, Vec3};
 
 pub use clumps::{CLUMP_REACH, FieldClumps};
-pub use grid::{Grid, Ground};
+pub use grid::{GRID_LIMIT, Grid, Ground};
 pub use patches::{BARE_EDGE, FieldPatches, PatchAt, noise};
 
 use crate::check::{

@@ -45,13 +45,32 @@ fn cover(bounds: Bounds, (i, k): (i32, i32)) -> Bounds {
     })
 }
 
-/// What a stamp did: how many cells it looked at and whether the move was a teleport.
+/// The most cells one stamp or cut may look at (its footprint's bounding box, in
+/// cells): with [`MAX_MAP_CELLS`], the budget that bounds a tick's work and the map's
+/// memory whatever the accepted values. At the default cell of 0.25 m every accepted
+/// footprint fits (a 256 m sweep of radius 64 m covers 1.5 million cells at most); at
+/// 0.01 m a disc of radius 7 m is the widest that does.
+pub const MAX_STAMP_CELLS: usize = 1 << 21;
+
+/// The most cells the map holds (about 120 MB): past it a stamp or cut still deepens
+/// the cells it holds, but keeps no new one, and says how many it left out.
+pub const MAX_MAP_CELLS: usize = 1 << 21;
+
+/// What a stamp did: how many cells it looked at, whether the move was a teleport, and
+/// what the budget ([`MAX_STAMP_CELLS`], [`MAX_MAP_CELLS`]) left out.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct StampReport {
-    /// Cells looked at.
+    /// Cells looked at (never more than [`MAX_STAMP_CELLS`]).
     pub cells: usize,
     /// The move was longer than [`MAX_SWEEP`]: only the disc at its end was stamped.
     pub teleported: bool,
+    /// The swept footprint's cells when they passed [`MAX_STAMP_CELLS`] (else 0): only
+    /// the disc at the move's end was stamped, or nothing if `refused`.
+    pub over_budget: usize,
+    /// Even the disc at the move's end passes [`MAX_STAMP_CELLS`]: nothing was stamped.
+    pub refused: bool,
+    /// New cells not kept because the map holds [`MAX_MAP_CELLS`].
+    pub dropped: usize,
 }
 
 /// The cells that changed since the log was last taken ([`TrampleCells::take_changes`]):
@@ -208,10 +227,29 @@ impl TrampleCells {
         cells
     }
 
+    /// Moves every stamp and cut time `by` seconds later, so that each trail keeps its
+    /// age on a clock that reads `by` more (a saved map put back on another clock).
+    pub fn shift_times(&mut self, by: f64) {
+        if by == 0.0 || !by.is_finite() {
+            return;
+        }
+        for cell in self.cells.values_mut() {
+            cell.stamped += by;
+            cell.cut += by;
+        }
+        if let Some(log) = &mut self.log {
+            log.everything();
+        }
+    }
+
     /// Puts cells back (from [`cells`](Self::cells) of a saved map), replacing any stored
-    /// at the same place. A cell with a value out of range is skipped.
+    /// at the same place. A cell with a value out of range is skipped, and so is a new
+    /// cell once the map holds [`MAX_MAP_CELLS`].
     pub fn insert_cells(&mut self, cells: impl IntoIterator<Item = ((i32, i32), TrampleCell)>) {
         for (key, cell) in cells {
+            if self.cells.len() >= MAX_MAP_CELLS && !self.cells.contains_key(&key) {
+                continue;
+            }
             let valid = (0.0..=1.0).contains(&cell.depth)
                 && cell.direction.is_finite()
                 && cell.stamped.is_finite()
@@ -248,8 +286,8 @@ impl TrampleCells {
 
     /// The cells a swept disc from `from` to `to` (ground X, Z) of `radius` covers, with
     /// the distance δ of each centre from the segment and the unit vector from the
-    /// segment's nearest point to the centre. Work is bounded by [`MAX_RADIUS`] and
-    /// [`MAX_SWEEP`].
+    /// segment's nearest point to the centre. Work is bounded by [`MAX_STAMP_CELLS`]: a
+    /// sweep past it stamps only the disc where it ends, and a disc past it nothing.
     fn footprint(
         cell_size: f32,
         from: Vec2,
@@ -268,11 +306,25 @@ impl TrampleCells {
         }
         let h = f64::from(cell_size);
         let rho = f64::from(radius);
+        // The footprint's box of cells, from `a` to `b`.
+        let cells_of = |a: glam::DVec2| {
+            let (lo, hi) = (a.min(b) - rho, a.max(b) + rho);
+            let (i0, i1) = ((lo.x / h - 0.5).ceil(), (hi.x / h - 0.5).floor());
+            let (k0, k1) = ((lo.y / h - 0.5).ceil(), (hi.y / h - 0.5).floor());
+            let count = (i1 - i0 + 1.0).max(0.0) * (k1 - k0 + 1.0).max(0.0);
+            ([i0, i1, k0, k1], count)
+        };
+        let (mut bounds, mut count) = cells_of(a);
+        if count > MAX_STAMP_CELLS as f64 {
+            report.over_budget = count.min(usize::MAX as f64) as usize;
+            (a, (bounds, count)) = (b, cells_of(b));
+            if count > MAX_STAMP_CELLS as f64 {
+                report.refused = true;
+                return report;
+            }
+        }
         let motion = b - a;
-        let lo = a.min(b) - rho;
-        let hi = a.max(b) + rho;
-        let (i0, i1) = ((lo.x / h - 0.5).ceil(), (hi.x / h - 0.5).floor());
-        let (k0, k1) = ((lo.y / h - 0.5).ceil(), (hi.y / h - 0.5).floor());
+        let [i0, i1, k0, k1] = bounds;
         if !(i0.abs() < 2e9 && i1.abs() < 2e9 && k0.abs() < 2e9 && k1.abs() < 2e9) {
             return report;
         }
@@ -324,10 +376,14 @@ impl TrampleCells {
         let params = self.params;
         let (cells, bounds, log) = (&mut self.cells, &mut self.bounds, &mut self.log);
         let bits = |e: Vec2| (e.x.to_bits(), e.y.to_bits());
-        let report = Self::footprint(params.cell_size, from, to, radius, |key, share, e| {
+        let mut dropped = 0;
+        let mut report = Self::footprint(params.cell_size, from, to, radius, |key, share, e| {
             let f = f64::from(strength) * (1.0 - smooth(share));
-            let current = cells.get(&key).map_or(0.0, |c| c.trample(t, &params));
-            if f > current {
+            let stored = cells.get(&key);
+            let current = stored.map_or(0.0, |c| c.trample(t, &params));
+            if f > current && stored.is_none() && cells.len() >= MAX_MAP_CELLS {
+                dropped += 1;
+            } else if f > current {
                 *bounds = cover(*bounds, key);
                 note(log, key);
                 let cell = cells.entry(key).or_default();
@@ -343,6 +399,7 @@ impl TrampleCells {
                 }
             }
         });
+        report.dropped = dropped;
         self.reach = reach_of(self.bounds, params.cell_size);
         report
     }
@@ -357,9 +414,13 @@ impl TrampleCells {
         }
         let params = self.params;
         let (cells, bounds, log) = (&mut self.cells, &mut self.bounds, &mut self.log);
-        let report = Self::footprint(params.cell_size, from, to, radius, |key, _, _| {
-            let current = cells.get(&key).map_or(1.0, |c| c.height_share(t, &params));
-            if f64::from(keep) < current {
+        let mut dropped = 0;
+        let mut report = Self::footprint(params.cell_size, from, to, radius, |key, _, _| {
+            let stored = cells.get(&key);
+            let current = stored.map_or(1.0, |c| c.height_share(t, &params));
+            if f64::from(keep) < current && stored.is_none() && cells.len() >= MAX_MAP_CELLS {
+                dropped += 1;
+            } else if f64::from(keep) < current {
                 *bounds = cover(*bounds, key);
                 note(log, key);
                 let cell = cells.entry(key).or_default();
@@ -367,6 +428,7 @@ impl TrampleCells {
                 cell.cut = t;
             }
         });
+        report.dropped = dropped;
         self.reach = reach_of(self.bounds, params.cell_size);
         report
     }

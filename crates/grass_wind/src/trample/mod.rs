@@ -19,7 +19,9 @@ use glam::Vec2;
 mod cells;
 pub mod gpu;
 
-pub use cells::{CHANGE_LOG_LIMIT, CellChanges, StampReport, TrampleCells};
+pub use cells::{
+    CHANGE_LOG_LIMIT, CellChanges, MAX_MAP_CELLS, MAX_STAMP_CELLS, StampReport, TrampleCells,
+};
 
 use crate::check::positive_finite;
 use crate::error::ModelError;
@@ -33,6 +35,10 @@ pub const MAX_RADIUS: f32 = 64.0;
 /// The farthest a trampler may move in one tick and still sweep its path; a longer move
 /// is a teleport, which stamps only the disc where it arrives.
 pub const MAX_SWEEP: f32 = 256.0;
+
+/// The shortest recovery and regrowth times accepted, in seconds: a shorter one (a
+/// subnormal number a GPU flushes to zero among them) would divide by nothing.
+pub const MIN_PERIOD: f64 = 1e-3;
 
 /// The smallest and largest cell sides accepted.
 pub const CELL_SIZE_RANGE: (f32, f32) = (0.01, 16.0);
@@ -72,7 +78,7 @@ impl TrampleParams {
                 format!("must be in [{lo}, {hi}]"),
             ));
         }
-        positive_finite("recovery", self.recovery)?;
+        check_period("recovery", self.recovery)?;
         if !(0.0..=1.0).contains(&self.flatten) {
             return Err(ModelError::new(
                 "flatten",
@@ -80,9 +86,22 @@ impl TrampleParams {
                 "must be in [0, 1]",
             ));
         }
-        positive_finite("regrow", self.regrow)?;
+        check_period("regrow", self.regrow)?;
         Ok(())
     }
+}
+
+/// Checks a recovery or regrowth time: finite and at least [`MIN_PERIOD`].
+fn check_period(field: &'static str, value: f64) -> Result<(), ModelError> {
+    positive_finite(field, value)?;
+    if value < MIN_PERIOD {
+        return Err(ModelError::new(
+            field,
+            value,
+            format!("must be at least {MIN_PERIOD} s"),
+        ));
+    }
+    Ok(())
 }
 
 /// Checks a trampler's radius ρ ∈ (0, [`MAX_RADIUS`]] and strength q ∈ (0, 1].
@@ -275,6 +294,35 @@ mod tests {
         }
     }
 
+    /// MODEL.md's tilted trampled blade: a = min(‖a⃗‖, 1) = 0.5 is taken before the
+    /// projection across û (its ‖a⃗⊥‖ would put the tip about 1e-2 · H off).
+    #[test]
+    fn the_tilted_trampled_blade_of_model_md() {
+        let shape = BladeShape::new(1.0, 4).unwrap();
+        let up = Vec3::new(0.4, 1.0, 0.0).normalize();
+        let mut joints = Vec::new();
+        trampled_joints(
+            &shape,
+            Vec3::ZERO,
+            up,
+            Vec3::new(0.5, 0.0, 0.0),
+            Vec3::new(0.3, 0.0, 0.4),
+            1.0,
+            0.8,
+            |_, j, _| joints.push(j),
+        );
+        let want = [
+            [0.168462227, 0.141217633, 0.119071651],
+            [0.350825454, 0.265721873, 0.236299411],
+            [0.545493169, 0.372324631, 0.351366056],
+            [0.750764563, 0.459989336, 0.463965143],
+        ];
+        assert_eq!(joints.len(), 4);
+        for (got, want) in joints.iter().zip(want) {
+            close(*got, want, 2e-6);
+        }
+    }
+
     #[test]
     fn without_a_trample_the_bend_is_the_model() {
         let shape = BladeShape::new(2.0, 5)
@@ -360,6 +408,81 @@ mod tests {
         }
     }
 
+    /// The worst values the checks accept (cells of 0.01 m, a radius of 64 m, a move of
+    /// exactly MAX_SWEEP) stay inside the budget: the cells a stamp looks at and the
+    /// cells the map holds are counted, never the time.
+    #[test]
+    fn the_worst_accepted_stamps_stay_within_the_budget() {
+        let fine = TrampleParams {
+            cell_size: CELL_SIZE_RANGE.0,
+            ..Default::default()
+        };
+        let mut map = TrampleCells::new(fine).unwrap();
+        let (from, to) = (Vec2::ZERO, Vec2::new(MAX_SWEEP, 0.0));
+        // A disc of 64 m is 1.6e8 cells of 0.01 m: refused whole, standing or moving.
+        for (from, to) in [(from, to), (to, to)] {
+            let report = map.stamp(from, to, MAX_RADIUS, 1.0, 0.0);
+            assert!(report.refused, "{report:?}");
+            assert!(report.over_budget > MAX_STAMP_CELLS, "{report:?}");
+            assert_eq!(report.cells, 0);
+            assert!(map.is_empty());
+            let cut = map.cut(from, to, MAX_RADIUS, 0.5, 0.0);
+            assert!(cut.refused && cut.cells == 0, "{cut:?}");
+        }
+        // A sweep of 256 m with a radius of 5 m would look at 1.4e8 cells: only the disc
+        // where it ends is stamped (7.9e5 cells), and that is said.
+        let report = map.stamp(from, to, 5.0, 1.0, 0.0);
+        assert!(
+            !report.refused && report.over_budget > MAX_STAMP_CELLS,
+            "{report:?}"
+        );
+        assert!(
+            report.cells > 0 && report.cells <= MAX_STAMP_CELLS,
+            "{report:?}"
+        );
+        // Half way out of the disc, pressed outward at half depth.
+        let pressed = map.trample_at(Vec3::new(MAX_SWEEP + 2.5, 0.0, 0.0), 0.0);
+        assert!((pressed.x - 0.5).abs() < 1e-3, "{pressed}");
+        assert_eq!(map.trample_at(Vec3::new(100.0, 0.0, 0.0), 0.0), Vec3::ZERO);
+        // At the default cells the widest accepted sweep fits the budget whole.
+        let mut map = TrampleCells::new(TrampleParams::default()).unwrap();
+        let diagonal = Vec2::splat(MAX_SWEEP / 2f32.sqrt() * 0.999);
+        let report = map.stamp(Vec2::ZERO, diagonal, MAX_RADIUS, 1.0, 0.0);
+        assert_eq!(report.over_budget, 0, "{report:?}");
+        assert!(
+            report.cells <= MAX_STAMP_CELLS && report.dropped == 0,
+            "{report:?}"
+        );
+        // Many stamps fill the map to its limit and no further: the cells held are
+        // counted, and the ones left out said.
+        let mut map = TrampleCells::new(TrampleParams::default()).unwrap();
+        let (mut dropped, mut looked) = (0, 0);
+        for n in 0..24 {
+            let at = Vec2::new(n as f32 * 200.0, 0.0);
+            let report = map.stamp(
+                at,
+                at + Vec2::new(0.0, MAX_SWEEP * 0.99),
+                MAX_RADIUS,
+                1.0,
+                0.0,
+            );
+            assert!(report.cells <= MAX_STAMP_CELLS, "{report:?}");
+            dropped += report.dropped;
+            looked += report.cells;
+            assert!(map.len() <= MAX_MAP_CELLS, "{} cells", map.len());
+        }
+        assert_eq!(map.len(), MAX_MAP_CELLS, "the map fills to its limit");
+        assert!(
+            dropped > 0 && looked > MAX_MAP_CELLS,
+            "{dropped} dropped of {looked}"
+        );
+        // A cell it holds still deepens: the first disc again, deeper than it recovered to.
+        let before = map.trample_at(Vec3::new(0.1, 0.0, 0.1), 2.0);
+        let report = map.stamp(Vec2::ZERO, Vec2::ZERO, 1.0, 1.0, 2.0);
+        assert_eq!(report.dropped, 0, "{report:?}");
+        assert!(map.trample_at(Vec3::new(0.1, 0.0, 0.1), 2.0).length() > before.length());
+    }
+
     #[test]
     fn bad_values_are_refused_and_bounded() {
         for (radius, strength) in [
@@ -398,6 +521,15 @@ mod tests {
             },
             TrampleParams {
                 recovery: f64::INFINITY,
+                ..Default::default()
+            },
+            // Below a millisecond (a subnormal among them, which a GPU flushes to 0).
+            TrampleParams {
+                recovery: 9e-4,
+                ..Default::default()
+            },
+            TrampleParams {
+                regrow: 1e-310,
                 ..Default::default()
             },
             TrampleParams {
