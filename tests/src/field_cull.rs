@@ -40,7 +40,10 @@ fn app(settings: FieldPassSettings) -> (App, Entity, Entity) {
 }
 
 /// The same, with a sun casting shadows in two cascades and the field's shadows these.
-fn app_with(settings: FieldPassSettings, shadows: Option<FieldShadows>) -> (App, Entity, Entity) {
+pub(crate) fn app_with(
+    settings: FieldPassSettings,
+    shadows: Option<FieldShadows>,
+) -> (App, Entity, Entity) {
     let mut app = App::new();
     app.insert_resource(settings);
     app.add_plugins(grass_wind_tests::windowless_plugins())
@@ -103,7 +106,7 @@ fn app_with(settings: FieldPassSettings, shadows: Option<FieldShadows>) -> (App,
 }
 
 /// The words of a buffer, read back once.
-fn read_words(app: &mut App, buffers: &[Handle<ShaderBuffer>]) -> Vec<Vec<u32>> {
+pub(crate) fn read_words(app: &mut App, buffers: &[Handle<ShaderBuffer>]) -> Vec<Vec<u32>> {
     let slots: Vec<Arc<Mutex<Option<Vec<u32>>>>> = buffers.iter().map(|_| Arc::default()).collect();
     for (buffer, slot) in buffers.iter().zip(&slots) {
         let slot = slot.clone();

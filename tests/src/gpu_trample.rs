@@ -476,3 +476,95 @@ fn window_settings_out_of_range_are_refused_and_the_copy_kept() {
         "the trail is copied"
     );
 }
+
+/// The trample buffer the field pass reads, read back from the real render world, against
+/// the copy the main world says the GPU holds: equal after a trail is stamped, after the
+/// windows change size (2 × 256² cells to 3 × 128²), and after a change that keeps the
+/// buffer's byte size (256² × 2 to 128² × 8 cells), where the old buffer is reused and
+/// must not keep the old trail's records.
+#[test]
+fn the_gpu_trample_buffer_is_the_cpus_copy_after_every_settings_change() {
+    use crate::common::render_env::{NO_DRIVER, not_run, vulkan_driver};
+    use bevy_grass_wind::field::FieldPassSettings;
+    if !vulkan_driver() {
+        return not_run(
+            "gpu_trample::the_gpu_trample_buffer_is_the_cpus_copy_after_every_settings_change",
+            NO_DRIVER,
+        );
+    }
+    let (mut app, _camera, _field) =
+        crate::field_cull::app_with(FieldPassSettings::default(), None);
+    let walker = app
+        .world_mut()
+        .spawn((
+            GrassTrampler::default(),
+            Transform::from_xyz(-1.0, 0.0, 0.5),
+        ))
+        .id();
+    let mut t = 2.0;
+    let mut step = |app: &mut App, n: u32| {
+        for _ in 0..n {
+            t += STEP;
+            app.insert_resource(GrassClock::Manual(t));
+            let x = (t - 2.0) as f32;
+            app.world_mut()
+                .entity_mut(walker)
+                .insert(Transform::from_xyz(-1.0 + x, 0.0, 0.5));
+            app.update();
+        }
+    };
+    let check = |app: &mut App, what: &str| {
+        let trample = app.world().resource::<FieldTrample>();
+        let (handle, want) = (trample.buffer.clone(), trample.buffer_bytes());
+        let want: Vec<u32> = want
+            .chunks_exact(4)
+            .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]))
+            .collect();
+        let got = crate::field_cull::read_words(app, &[handle]).remove(0);
+        assert_eq!(got.len(), want.len(), "{what}: the buffer's size");
+        let differ = got.iter().zip(&want).filter(|(a, b)| a != b).count();
+        assert_eq!(
+            differ, 0,
+            "{what}: {differ} words differ from the CPU's copy"
+        );
+        let records = app.world().resource::<FieldTrample>().records();
+        assert!(
+            records.iter().any(|r| *r != [0u32; 8]),
+            "{what}: the window holds the trail"
+        );
+    };
+    step(&mut app, 30);
+    check(&mut app, "stamped");
+    for (settings, what) in [
+        (
+            FieldTrampleSettings {
+                window_cells: 128,
+                cameras: 3,
+            },
+            "a smaller buffer",
+        ),
+        (
+            FieldTrampleSettings {
+                window_cells: 256,
+                cameras: 2,
+            },
+            "back to the defaults",
+        ),
+        (
+            FieldTrampleSettings {
+                window_cells: 128,
+                cameras: 8,
+            },
+            "the same byte size",
+        ),
+    ] {
+        let before = app.world().resource::<FieldTrample>().gpu_bytes();
+        app.insert_resource(settings);
+        step(&mut app, 3);
+        let after = app.world().resource::<FieldTrample>().gpu_bytes();
+        if what == "the same byte size" {
+            assert_eq!(before, after, "{what}");
+        }
+        check(&mut app, what);
+    }
+}

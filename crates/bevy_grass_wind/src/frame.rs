@@ -63,8 +63,7 @@ impl WindFrame {
 
     /// The pose `blade` at `transform` would have at `time`, as the systems compute it.
     ///
-    /// Without trampling: [`TrampleMap::pose_at`](crate::trample::TrampleMap::pose_at)
-    /// adds it.
+    /// Without trampling: the trample map's `TrampleMap::pose_at` (in `trample`) adds it.
     pub fn pose_at(&self, blade: &Blade, transform: &GlobalTransform, time: f64) -> BladePose {
         self.pose_with(blade, transform, time, None)
     }
@@ -119,7 +118,7 @@ pub(crate) struct WindInputs<'w, 's> {
 
 /// Ground where blades stand that the plugin does not pose as [`Blade`]s, such as a GPU
 /// field's rectangle (the field plugin keeps one on every
-/// [`GrassField`](crate::field::GrassField)): each tick's wind tables cover the times
+/// `GrassField` of the `field` module): each tick's wind tables cover the times
 /// felt over it, as they cover every blade's root, so what is drawn there is the model.
 ///
 /// A box in world space, `min` to `max`; only X and Z matter (a wind's felt time depends

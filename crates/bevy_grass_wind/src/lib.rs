@@ -93,6 +93,7 @@ mod pose;
 mod poses;
 #[cfg(feature = "presets")]
 pub mod presets;
+mod schedule;
 mod settings;
 #[cfg(feature = "render")]
 pub mod shader;
@@ -103,8 +104,9 @@ pub use attachments::{BladeAttachment, BladeAttachments};
 pub use blade::Blade;
 pub use frame::{WindCover, WindFrame};
 pub use grass_wind::{self, Influence, NoiseLayer, RegionShape, WindModel, WindNoise, WindRegion};
-pub use plugin::{GrassWindPlugin, GrassWindSchedule, GrassWindSystems};
+pub use plugin::GrassWindPlugin;
 pub use pose::{BladeFault, BladePose};
+pub use schedule::{GrassWindSchedule, GrassWindSystems};
 pub use settings::{GrassClock, GrassWindSettings, Solver, UnknownSolver};
 pub use wind::Wind;
 

@@ -1,4 +1,5 @@
-//! [`GrassWindPlugin`]: the plugin, its system sets and the schedule they run in.
+//! [`GrassWindPlugin`]: the plugin, which puts its systems in the sets and the schedule of
+//! [`schedule`](crate::schedule).
 
 use bevy::ecs::schedule::{InternedScheduleLabel, ScheduleLabel};
 use bevy::prelude::*;
@@ -8,6 +9,7 @@ use crate::blade::Blade;
 use crate::frame::{WindCover, WindFrame, update_wind_frame};
 use crate::pose::BladePose;
 use crate::poses::{prepare_blades, update_poses};
+use crate::schedule::{GrassWindSchedule, GrassWindSystems};
 use crate::settings::{GrassClock, GrassWindSettings, Solver};
 use crate::wind::Wind;
 
@@ -41,21 +43,6 @@ impl GrassWindPlugin {
     /// The schedule the systems run in.
     pub fn schedule(&self) -> InternedScheduleLabel {
         self.schedule
-    }
-}
-
-/// The schedule [`GrassWindPlugin`] runs its systems in, for the plugins that run
-/// beside them (patch meshes, the panel's timing) to follow.
-#[derive(Resource, Debug, Clone, Copy, PartialEq, Eq)]
-pub struct GrassWindSchedule(pub InternedScheduleLabel);
-
-impl GrassWindSchedule {
-    /// The schedule of the plugin added to `app`, or `PostUpdate`, its default, if none
-    /// was added yet.
-    pub fn of(app: &App) -> InternedScheduleLabel {
-        app.world()
-            .get_resource::<GrassWindSchedule>()
-            .map_or_else(|| PostUpdate.intern(), |s| s.0)
     }
 }
 
@@ -106,18 +93,4 @@ impl Plugin for GrassWindPlugin {
         #[cfg(feature = "avian")]
         crate::avian::build(app, self.schedule);
     }
-}
-
-/// The plugin's system sets, in the order they run. All run after
-/// [`TransformSystems::Propagate`].
-#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum GrassWindSystems {
-    /// Reads the clock and every [`Wind`], and tabulates each wind's hashes for the tick
-    /// into [`WindFrame`].
-    Winds,
-    /// Takes in changed [`Blade`]s (checks them, reports faults, caches their
-    /// constants), then writes every [`BladePose`] that needs it, in parallel.
-    Poses,
-    /// Moves every [`BladeAttachment`] to its point on its blade.
-    Attachments,
 }

@@ -22,7 +22,7 @@ pub const MODEL_IMPORT_PATH: &str = "bevy_grass_wind::model";
 /// The WGSL source of `bevy_grass_wind::field`: a field's blades and vertices
 /// (`make_blade`, `blade_pose`, `field_vertex`, `field_blade_scale`), which the field pass
 /// and the field's vertex shader import. It reads the field's settings
-/// ([`FieldParams`](crate::field::FieldParams)) and ground (binding 104), its slots (107)
+/// (`FieldParams` of the `field` module) and ground (binding 104), its slots (107)
 /// and its instances (108) from the group `MATERIAL_BIND_GROUP` names; `blade_pose` reads
 /// the winds too.
 pub const FIELD_COMMON_WGSL: &str = include_str!("shaders/field_common.wgsl");

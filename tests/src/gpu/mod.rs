@@ -15,6 +15,7 @@
 //! `GRASS_WIND_REQUIRE_RENDER=1` (which `.ci/run` sets) that is a failure.
 
 mod colors;
+mod far;
 mod look;
 mod readback;
 mod thinning;

@@ -72,10 +72,10 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     for (var j = 0u; j <= shape.y; j++) {
         let a = field_vertex(chunk, vec3<f32>(f32(index), f32(2u * j), 0.0), true, b.root);
         let c = field_vertex(chunk, vec3<f32>(f32(index), f32(2u * j + 1u), 0.0), true, b.root);
-        joints[i * 33u + j] = vec4<f32>(0.5 * (a.position + c.position), f32(a.exists));
+        joints[i * 33u + j] = vec4<f32>(0.5 * (a.offset + c.offset), f32(a.exists));
         joints[shape.x * 77u + i * 33u + j] = a.color;
         joints[shape.x * 110u + i * 33u + j] = vec4<f32>(0.5 * (c.position - a.position), dot(a.normal, c.normal));
-        joints[(shape.x + i) * 33u + j] = vec4<f32>(0.5 * (a.previous + c.previous), f32(a.exists));
+        joints[(shape.x + i) * 33u + j] = vec4<f32>(0.5 * (a.previous_offset + c.previous_offset), f32(a.exists));
     }
 }
 "#;
@@ -105,19 +105,46 @@ impl Drawn {
         ((id.cell.0 + id.cell.1 * self.columns) * self.per_chunk + id.index) as usize
     }
 
+    /// Draw `k`'s joints relative to its root, as the shader lays them out.
     fn joints_of(joints: &[Vec4], k: usize) -> Option<Vec<Vec3>> {
         let joints = joints.get(k * MAX_JOINTS..(k + 1) * MAX_JOINTS)?;
         (joints[0].w == 1.0).then(|| joints.iter().map(|j| j.xyz()).collect())
     }
 
-    /// The joints the GPU drew blade `id` through, if it drew it.
+    /// Draw `k`'s root, as the shader made it.
+    fn root_of(&self, k: usize) -> Vec3 {
+        self.made[3 * k].xyz()
+    }
+
+    /// The joints the GPU drew blade `id` through, if it drew it: its root plus
+    /// [`offsets`](Self::offsets), as the vertex shader adds them.
     pub(crate) fn joints(&self, id: BladeId) -> Option<Vec<Vec3>> {
+        let k = self.draw(id);
+        let root = self.root_of(k);
+        Some(
+            Self::joints_of(&self.joints, k)?
+                .into_iter()
+                .map(|j| root + j)
+                .collect(),
+        )
+    }
+
+    /// The joints the GPU drew blade `id` through relative to its root (the spine before
+    /// its f32 world position is added), if it drew it.
+    pub(crate) fn offsets(&self, id: BladeId) -> Option<Vec<Vec3>> {
         Self::joints_of(&self.joints, self.draw(id))
     }
 
     /// Where the GPU says blade `id`'s joints were the frame before (the motion vectors').
     pub(crate) fn previous(&self, id: BladeId) -> Option<Vec<Vec3>> {
-        Self::joints_of(&self.previous, self.draw(id))
+        let k = self.draw(id);
+        let root = self.root_of(k);
+        Some(
+            Self::joints_of(&self.previous, k)?
+                .into_iter()
+                .map(|j| root + j)
+                .collect(),
+        )
     }
 
     /// The blade the GPU made for draw `id`, if it exists there.
@@ -176,9 +203,11 @@ impl Drawn {
 }
 
 /// The buffers the field pass reads the frame's winds and trample map from, as the
-/// plugin wrote them at one tick: bindings 100, 101, 102, 103 and 106.
+/// plugin wrote them at one tick: bindings 100, 101, 102, 103 and 106; and the winds
+/// themselves, from which the plugin makes each chunk's layers (binding 101 of the field
+/// pass: [`FieldWinds::local_layer_bytes`]).
 #[derive(Clone)]
-pub(crate) struct FrameBytes([Vec<u8>; 5]);
+pub(crate) struct FrameBytes([Vec<u8>; 5], FieldWinds);
 
 impl FrameBytes {
     /// The winds and the trample map `app` uploaded at its last tick.
@@ -191,13 +220,16 @@ impl FrameBytes {
         };
         let winds = world.resource::<FieldWinds>();
         let trample = world.resource::<FieldTrample>();
-        Self([
-            bytes(&winds.winds),
-            bytes(&winds.layers),
-            bytes(&winds.hashes),
-            bytes(&winds.count),
-            trample.buffer_bytes(),
-        ])
+        Self(
+            [
+                bytes(&winds.winds),
+                bytes(&winds.layers),
+                bytes(&winds.hashes),
+                bytes(&winds.count),
+                trample.buffer_bytes(),
+            ],
+            winds.clone(),
+        )
     }
 }
 
@@ -422,7 +454,7 @@ impl Gpu {
         let mut kept = Vec::new();
         for (frame, bytes) in frames.iter().enumerate() {
             let mut list = Vec::new();
-            for word in [frame as u32 + 1, chunk_count, 0, 0] {
+            for word in [frame as u32 + 1, chunk_count, bytes.1.layer_count(), 0] {
                 list.extend(word.to_le_bytes());
             }
             // Each chunk stays in its slot: from the second frame on, every blade of it
@@ -439,11 +471,22 @@ impl Gpu {
                 .map(|b| self.buffer("frame", b, storage))
                 .collect();
             let list = self.buffer("pass list", &list, storage);
+            // The frame's layers, then each chunk's from its centre, as the plugin's
+            // field pass binds them.
+            let mut layers = bytes.1.local_layer_bytes(layout, 0..chunk_count);
+            let frame_layers = bytes.1.layer_count() as usize * 32;
+            assert_eq!(
+                layers[..frame_layers],
+                bytes.0[1][..frame_layers],
+                "the pass's layers open with the frame's, as uploaded"
+            );
+            layers.resize(layers.len().max(32), 0);
+            let layers = self.buffer("layers", &layers, storage);
             let bind_group = self.bind(
                 &self.pass,
                 &[
                     (100, &shared[0]),
-                    (101, &shared[1]),
+                    (101, &layers),
                     (102, &shared[2]),
                     (103, &shared[3]),
                     (104, &ground),
@@ -457,7 +500,7 @@ impl Gpu {
             pass.set_bind_group(0, &bind_group, &[]);
             pass.dispatch_workgroups(per_chunk.div_ceil(64), chunk_count, 1);
             drop(pass);
-            kept.push((shared, list));
+            kept.push((shared, list, layers));
         }
         // Distances up to past the farthest band's end.
         let p = &ext.params;

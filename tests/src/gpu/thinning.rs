@@ -102,3 +102,67 @@ fn each_blade_is_thinned_widened_and_faded_as_the_cpu_says() {
         }
     }
 }
+
+/// A density image of floats at the ends of f32 (−MAX and MAX side by side, whose
+/// difference overflows): the grid holds its values within ±1e30, so reading between
+/// them gives no NaN, and the GPU keeps exactly the blades the CPU keeps, no more.
+#[test]
+fn a_density_of_extreme_floats_keeps_the_same_blades_on_the_gpu_and_the_cpu() {
+    use bevy::asset::RenderAssetUsages;
+    use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat};
+    use bevy_grass_wind::prelude::Wind;
+    let Some(gpu) = Gpu::for_test(
+        "gpu::thinning::a_density_of_extreme_floats_keeps_the_same_blades_on_the_gpu_and_the_cpu",
+    ) else {
+        return;
+    };
+    let (w, h) = (8u32, 4u32);
+    let data: Vec<u8> = (0..w * h)
+        .flat_map(|k| {
+            let v = match k % 3 {
+                0 => -f32::MAX,
+                1 => f32::MAX,
+                _ => 0.5,
+            };
+            v.to_le_bytes()
+        })
+        .collect();
+    let image = Image::new(
+        Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+        TextureDimension::D2,
+        data,
+        TextureFormat::R32Float,
+        RenderAssetUsages::all(),
+    );
+    let mut app = crate::field::windless_app(2.0, ());
+    app.world_mut().spawn(Wind::default());
+    let map = app.world_mut().resource_mut::<Assets<Image>>().add(image);
+    let field = app
+        .world_mut()
+        .spawn(GrassField {
+            density_map: Some(map),
+            ..super::small_field(77, 3)
+        })
+        .id();
+    app.update();
+    app.update();
+    let layout = app.world().get::<FieldLayout>(field).expect("built");
+    let ids: Vec<BladeId> = layout.blades().into_iter().map(|(id, _)| id).collect();
+    let every = {
+        let spec = &layout.spec;
+        let (cx, cz) = spec.grid();
+        u64::from(cx * cz) * u64::from(spec.blades_per_chunk())
+    };
+    // Some kept, some not: the density means something here.
+    assert!(
+        ids.len() > 100 && (ids.len() as u64) < every * 9 / 10,
+        "{} of {every}",
+        ids.len()
+    );
+    let drawn = gpu.field_joints(&app, field);
+    assert_eq!(drawn.ids(), ids, "the GPU keeps the CPU's blades");
+}

@@ -36,15 +36,12 @@ mod anchor;
 mod build;
 mod cameras;
 mod component;
-mod cull;
-mod draw;
 mod drawn;
 mod ground;
 mod layout;
 mod look;
 mod material;
 mod mesh;
-mod pass;
 mod plugin;
 mod query;
 mod render;
@@ -64,8 +61,6 @@ pub use cameras::{FieldCamera, FieldCameras, MAX_FIELD_CAMERAS};
 pub use component::{
     FieldCurve, FieldDryness, FieldHeightmap, FieldLod, FieldShadows, GrassField, HeightFn,
 };
-pub use cull::FieldDraws;
-pub use draw::{DrawField, DrawFieldChunk, DrawFieldDepthOnly, DrawFieldPrepass};
 pub use drawn::{COUNTS_EVERY, DRAWN_BYTES, FieldDrawn, MAX_FIELD_VIEWS};
 pub use grass_wind::scatter::BladeId;
 pub use ground::{FieldGround, FieldGroundMaterial, FieldGroundOf, FieldGroundSettings};
@@ -73,6 +68,7 @@ pub use layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
 pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
 pub use query::{FieldBladeRef, GrassFields};
+pub use render::{DrawField, DrawFieldChunk, DrawFieldDepthOnly, DrawFieldPrepass, FieldDraws};
 pub use slots::{FieldPassSettings, FieldSlots, INSTANCE_BYTES, NO_SLOT};
 pub use stream::{FieldStats, FieldStream, FieldsUnsupported, MAX_UNFADED_CHUNKS, UNFADED_RANGE};
 #[cfg(feature = "presets")]

@@ -5,7 +5,7 @@ use bevy::pbr::MaterialPlugin;
 use bevy::prelude::*;
 use bevy::render::renderer::{RenderAdapter, RenderAdapterInfo, RenderDevice};
 
-use crate::plugin::{GrassWindSchedule, GrassWindSystems};
+use crate::schedule::{GrassWindSchedule, GrassWindSystems};
 
 use super::anchor::{FieldBladeAnchor, anchor_field_blades};
 use super::build::build_fields;
@@ -41,9 +41,6 @@ impl Plugin for GrassFieldPlugin {
             .init_resource::<FieldPassSettings>()
             .init_resource::<FieldMeshes>();
         super::render::build(app);
-        super::pass::build(app);
-        super::cull::build(app);
-        super::draw::build(app);
         #[cfg(feature = "presets")]
         super::style::build(app);
     }
@@ -102,7 +99,9 @@ impl Plugin for GrassFieldPlugin {
                     follow_field_grounds,
                     stream_chunks,
                     upload_winds,
-                    upload_trample,
+                    // Before the asset events of the frame: a trample buffer made anew
+                    // reaches the render world in the frame its first writes do.
+                    upload_trample.before(bevy::asset::AssetEventSystems),
                     anchor_field_blades,
                 )
                     .chain()

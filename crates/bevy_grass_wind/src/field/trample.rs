@@ -5,8 +5,11 @@
 
 use bevy::asset::RenderAssetUsages;
 use bevy::prelude::*;
+use bevy::render::renderer::RenderDevice;
 use bevy::render::storage::ShaderBuffer;
-use grass_wind::trample::gpu::{MAX_WINDOWS, RECORD_BYTES, Record, TrampleWindows};
+use grass_wind::trample::gpu::{
+    MAX_WINDOWS, RECORD_BYTES, Record, TrampleWindows, VIEW_BYTES, WINDOW_SIDE_RANGE,
+};
 
 use crate::frame::WindFrame;
 use crate::trample::TrampleMap;
@@ -62,12 +65,13 @@ pub struct FieldTrample {
 impl FromWorld for FieldTrample {
     fn from_world(world: &mut World) -> Self {
         let settings = *world.get_resource_or_init::<FieldTrampleSettings>();
-        let (windows, settings) = match windows_for(settings) {
+        let limit = binding_limit(world.get_resource::<RenderDevice>());
+        let (windows, settings) = match windows_for(settings, limit) {
             Ok(w) => (w, settings),
             Err(e) => {
                 warn!("FieldTrampleSettings: {e}; the defaults are used");
                 let d = FieldTrampleSettings::default();
-                (windows_for(d).expect("the defaults are valid"), d)
+                (windows_for(d, limit).expect("the defaults are valid"), d)
             }
         };
         let mut buffers = world.resource_mut::<Assets<ShaderBuffer>>();
@@ -89,8 +93,40 @@ impl FromWorld for FieldTrample {
     }
 }
 
-fn windows_for(settings: FieldTrampleSettings) -> Result<TrampleWindows, grass_wind::ModelError> {
-    TrampleWindows::new(settings.window_cells, settings.cameras as usize)
+/// The largest storage binding the adapter takes, in bytes, where there is one.
+fn binding_limit(device: Option<&RenderDevice>) -> Option<u64> {
+    device.map(|d| d.limits().max_storage_buffer_binding_size)
+}
+
+/// The most cells along a window's side with which `cameras` windows fit in a storage
+/// binding of `limit` bytes (at least the smallest side).
+fn side_within(limit: u64, cameras: u32) -> u32 {
+    let per_cell = (RECORD_BYTES as u64) * u64::from(cameras.max(1));
+    let cells = limit.saturating_sub(VIEW_BYTES as u64) / per_cell;
+    ((cells as f64).sqrt().floor() as u32).max(WINDOW_SIDE_RANGE.0)
+}
+
+/// The windows `settings` ask for; where their buffer would pass the adapter's largest
+/// storage binding (`limit`), with fewer cells a side, said once with the value and the
+/// limit (a larger buffer would stop the app at wgpu's validation).
+fn windows_for(
+    settings: FieldTrampleSettings,
+    limit: Option<u64>,
+) -> Result<TrampleWindows, grass_wind::ModelError> {
+    let windows = TrampleWindows::new(settings.window_cells, settings.cameras as usize)?;
+    let Some(limit) = limit.filter(|&l| windows.buffer_size() as u64 > l) else {
+        return Ok(windows);
+    };
+    let side = side_within(limit, settings.cameras).min(settings.window_cells);
+    warn!(
+        "FieldTrampleSettings: window_cells {} for {} cameras needs a buffer of {} bytes, more \
+         than the adapter's largest storage binding of {limit} bytes; {side} cells a side are \
+         used",
+        settings.window_cells,
+        settings.cameras,
+        windows.buffer_size()
+    );
+    TrampleWindows::new(side, settings.cameras as usize)
 }
 
 impl FieldTrample {
@@ -137,13 +173,14 @@ pub(crate) fn upload_trample(
     cameras: Query<(Entity, &Camera, &GlobalTransform), With<Camera3d>>,
     mut buffers: ResMut<Assets<ShaderBuffer>>,
     mut reported: Local<Option<FieldTrampleSettings>>,
+    device: Option<Res<RenderDevice>>,
 ) {
     let Some(mut map) = map else {
         return;
     };
     let trample = &mut *trample;
     if *settings != trample.settings && *reported != Some(*settings) {
-        match windows_for(*settings) {
+        match windows_for(*settings, binding_limit(device.as_deref())) {
             Ok(windows) => {
                 // A new size: a new, zeroed buffer, which the field pass binds;
                 // the new copy starts empty and writes every cell in its windows.
@@ -190,4 +227,39 @@ pub(crate) fn upload_trample(
     trample.view_changed = true;
     trample.last_records = trample.windows.take_written();
     trample.last_upload = trample.last_records * RECORD_BYTES + trample.view_bytes.len();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The largest accepted windows (2048 cells a side for 8 cameras: 1 GiB) on an
+    /// adapter whose storage bindings hold 128 MiB: cut to what fits, so no buffer passes
+    /// the limit; windows that fit are kept as asked.
+    #[test]
+    fn windows_are_cut_to_the_adapters_largest_binding() {
+        let limit = 128 << 20;
+        let settings = FieldTrampleSettings {
+            window_cells: 2048,
+            cameras: 8,
+        };
+        let full = windows_for(settings, None).expect("valid");
+        assert!(full.buffer_size() as u64 > 1 << 30);
+        let cut = windows_for(settings, Some(limit)).expect("valid");
+        assert!(cut.buffer_size() as u64 <= limit, "{}", cut.buffer_size());
+        let side = side_within(limit, 8);
+        assert_eq!(side, 724, "√(128 MiB / 256 B)");
+        let one_more = TrampleWindows::new(side + 1, 8).expect("valid");
+        assert!(
+            one_more.buffer_size() as u64 > limit,
+            "the largest that fits"
+        );
+        let kept = windows_for(FieldTrampleSettings::default(), Some(limit)).expect("valid");
+        assert_eq!(
+            kept.buffer_size(),
+            windows_for(FieldTrampleSettings::default(), None)
+                .expect("valid")
+                .buffer_size()
+        );
+    }
 }

@@ -3,8 +3,9 @@
 use bevy::asset::RenderAssetUsages;
 use bevy::prelude::*;
 use bevy::render::storage::ShaderBuffer;
-use grass_wind::gpu::{GpuWinds, MAX_WINDS};
+use grass_wind::gpu::{GpuLayer, GpuWinds, MAX_WINDS, layer_bytes};
 
+use super::layout::FieldLayout;
 use crate::frame::WindFrame;
 
 /// The buffers every field's shader reads the winds from, rewritten each tick from
@@ -46,6 +47,51 @@ impl FromWorld for FieldWinds {
             packed: GpuWinds::default(),
             last_upload: 0,
         }
+    }
+}
+
+impl FieldWinds {
+    /// How many layers the tick's winds have, all winds together.
+    pub fn layer_count(&self) -> u32 {
+        self.packed.layers.len() as u32
+    }
+
+    /// The winds, their hashes and their count as this tick packed them (bindings 100,
+    /// 102 and 103 of the field pass), taken straight from the main world at extraction
+    /// so that they are always of the same tick as the layers, whatever order Bevy's
+    /// asset events run in.
+    pub(crate) fn frame_bytes(&self) -> [Vec<u8>; 3] {
+        let mut count = Vec::with_capacity(16);
+        for word in [self.packed.winds.len() as u32, 0, 0, 0] {
+            count.extend(word.to_le_bytes());
+        }
+        [self.packed.wind_bytes(), self.packed.hash_bytes(), count]
+    }
+
+    /// The layers the field pass binds (at 101) to pose `layout`'s chunks `chunks` (each
+    /// a chunk's number, in the order of the pass's entries): the tick's layers, then
+    /// for each chunk the same layers with the felt time taken from the chunk's centre
+    /// (MODEL.md's local origin: [`GpuWinds::local_layers`]), 32 bytes a layer. A blade
+    /// then forms its felt time from its offset to its chunk's centre, at most half a
+    /// chunk's diagonal, so its pose is as exact 16 km from the world origin as beside
+    /// it.
+    pub fn local_layer_bytes(
+        &self,
+        layout: &FieldLayout,
+        chunks: impl IntoIterator<Item = u32>,
+    ) -> Vec<u8> {
+        let spec = &layout.spec;
+        let columns = spec.grid().0.max(1);
+        let mut layers: Vec<GpuLayer> = self.packed.layers.clone();
+        for chunk in chunks {
+            let cell = Vec2::new((chunk % columns) as f32, (chunk / columns) as f32);
+            let middle = -spec.half_extents + (cell + 0.5) * spec.chunk_size;
+            let origin = layout.centre + Vec3::new(middle.x, 0.0, middle.y);
+            self.packed.local_layers(origin, &mut layers);
+        }
+        let mut bytes = Vec::new();
+        layer_bytes(&layers, &mut bytes);
+        bytes
     }
 }
 

@@ -2,7 +2,7 @@
 
 use bevy::prelude::*;
 
-use crate::plugin::{GrassWindSchedule, GrassWindSystems};
+use crate::schedule::{GrassWindSchedule, GrassWindSystems};
 
 use super::components::{BladeLook, GrassPatch, InPatch, PatchBlades};
 use super::mesh::{create_patch_mesh, write_patch_meshes};

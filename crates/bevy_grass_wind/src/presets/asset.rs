@@ -4,7 +4,7 @@ use bevy::asset::{AssetLoadFailedEvent, AssetLoader, LoadContext, io::Reader};
 use bevy::prelude::*;
 
 use super::{GrassPreset, PresetError};
-use crate::plugin::GrassWindSchedule;
+use crate::schedule::GrassWindSchedule;
 
 /// Loads `.ron` presets as [`GrassPreset`] assets.
 #[derive(Default, TypePath)]
@@ -73,7 +73,7 @@ impl Plugin for GrassPresetPlugin {
         let schedule = GrassWindSchedule::of(app);
         app.add_systems(
             schedule,
-            apply_active_preset.before(crate::plugin::GrassWindSystems::Winds),
+            apply_active_preset.before(crate::schedule::GrassWindSystems::Winds),
         );
     }
 }

@@ -335,7 +335,9 @@ fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
         dark = 1.0 + field_data.params.patch_shade * (2.0 * patch_noise(seed_hash(k ^ 0x2f1bc7a1u), q) - 1.0);
         keep *= clamp((patch_noise(seed_hash(k ^ 0x6a09e667u), q) - field_data.params.patch_bare) / 0.1, 0.0, 1.0);
     }
-    if (field_data.params.density_size.x > 0u || field_data.params.patch_size > 0.0) && seed_unit(key, 2u) >= keep {
+    // As the CPU: a blade is kept only where its draw is below the scale, so a scale
+    // that is not a number keeps none (the grids hold no value that could make one).
+    if (field_data.params.density_size.x > 0u || field_data.params.patch_size > 0.0) && !(seed_unit(key, 2u) < keep) {
         return made;
     }
     var y = 0.0;
@@ -402,6 +404,10 @@ struct FieldVertex {
     position: vec3<f32>,
     // Where the vertex was under the previous frame's winds.
     previous: vec3<f32>,
+    // The same two, relative to the root (before the root's f32 world position is added,
+    // so exact however far the field is from the world origin).
+    offset: vec3<f32>,
+    previous_offset: vec3<f32>,
     normal: vec3<f32>,
     color: vec4<f32>,
     // The blade's root.
@@ -631,11 +637,14 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
     let shares = instance_shares(instance);
     let now = ribbon_spine(blade, plant, instance.now, shares.x, joint);
     let across = ribbon_across(blade, now.along, twist);
-    out.position = blade.root + now.offset + across * (side * half);
+    out.offset = now.offset + across * (side * half);
+    out.position = blade.root + out.offset;
+    out.previous_offset = out.offset;
     out.previous = out.position;
     if previous {
         let then = ribbon_spine(blade, plant, instance_before(instance), shares.y, joint);
-        out.previous = blade.root + then.offset + ribbon_across(blade, then.along, twist) * (side * half);
+        out.previous_offset = then.offset + ribbon_across(blade, then.along, twist) * (side * half);
+        out.previous = blade.root + out.previous_offset;
     }
     // Turned out towards each edge by the rounding: the blade shades as a curved leaf.
     let flat = cross(across, now.along);

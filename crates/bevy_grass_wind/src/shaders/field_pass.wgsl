@@ -2,14 +2,17 @@
 // view (of a camera or of a shadow) is made from the seed and posed by the model, and its
 // pose written to the field's instances, where every pass that draws it reads it.
 #import bevy_grass_wind::field::{make_blade, blade_pose, field_data, field_instances, FieldInstance, pack_change}
+#import bevy_grass_wind::model::grass_layer_base
 
-// What to pose: the frame's number (from 1), how many chunks, and each chunk's slot, its
-// number, how many of its blades are drawn (its first ones) and how many of them were
-// posed in that slot for that chunk the frame before (0 for a slot given this frame).
+// What to pose: the frame's number (from 1), how many chunks, how many layers the winds
+// have, and each chunk's slot, its number, how many of its blades are drawn (its first
+// ones) and how many of them were posed in that slot for that chunk the frame before (0
+// for a slot given this frame). The layers bound with it are the frame's, then each
+// chunk's copy of them taken from its local origin, in the order of the entries.
 struct PassList {
     frame: u32,
     count: u32,
-    pad_x: u32,
+    layers: u32,
     pad_y: u32,
     entries: array<vec4<u32>>,
 }
@@ -22,6 +25,7 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let entry = pass_list.entries[id.y];
+    grass_layer_base = pass_list.layers * (id.y + 1u);
     let index = id.x;
     if index >= entry.z {
         return;

@@ -3,7 +3,9 @@
 // frame's winds as `grass_wind::gpu::GpuWinds` packs them.
 //
 // The shader never evaluates Hash and never sees the absolute time: each layer carries
-// x0 = t/Δt − j0 (`time_in_steps`) and its table Hash(j0), Hash(j0 + 1), … (built on the CPU in f64).
+// x0 = t/Δt − j0 (`whole_steps` + `time_in_steps`) and its table Hash(j0), Hash(j0 + 1),
+// … (built on the CPU in f64), x0 taken from a local origin near the blades (MODEL.md's
+// GPU section) where the field pass sets `grass_layer_base`.
 // Sine and cosine come from the fast solver's polynomial (only +, −, ×), not WGSL's
 // `sin`/`cos`, whose error bound is too loose to match the CPU.
 //
@@ -32,16 +34,18 @@ struct GpuWind {
     pad_z: u32,
 }
 
-// One layer of a wind with the frame's time in it (grass_wind::gpu::GpuLayer).
+// One layer of a wind with the frame's time in it (grass_wind::gpu::GpuLayer): a point
+// r feels x = whole_steps + time_in_steps − ((r − o)·d)/(c·Δt), o = (origin_x, 0,
+// origin_z), steps from the table's first.
 struct GpuLayer {
     weight: f32,
     step: f32,
     time_in_steps: f32,
     first_hash: u32,
     hash_count: u32,
-    pad_x: u32,
-    pad_y: u32,
-    pad_z: u32,
+    whole_steps: i32,
+    origin_x: f32,
+    origin_z: f32,
 }
 
 // One cell of the trample map (grass_wind::trample::gpu::record): times relative to
@@ -82,6 +86,11 @@ struct TrampleBuffer {
     view: TrampleView,
     cells: array<TrampleRecord>,
 }
+
+// Where the layers this invocation reads start in `grass_layers`: 0 for the frame's own
+// (taken from the world origin); the field pass points it at its chunk's copies, taken
+// from the chunk's local origin (GpuWinds::local_layers).
+var<private> grass_layer_base: u32 = 0u;
 
 const REGION_NONE: u32 = 0u;
 const REGION_SPHERE: u32 = 1u;
@@ -135,23 +144,35 @@ fn influence_coefficient(i: u32, n: u32, curve: u32, p: f32) -> f32 {
     return HALF_PI * influence;
 }
 
-// One layer's term weight · F at `shift` seconds before the frame's time.
+// One layer's term weight · F at `shift` seconds before the layer's time (for a point
+// `shift` · c along the wind from the layer's origin).
 //
 // The CPU's table covers every felt time of every field with a step of margin at each
 // end, so x stays inside it. A range wider than a table holds (MAX_TABLE_STEPS) is held
 // at the table's edge: x is clamped to it, as `WindTable` does on the CPU, so F is held
-// at the end value, never read with a fraction from another step.
+// at the end value, never read with a fraction from another step. The whole steps are
+// added as integers, so a long table loses no precision at its far end.
 fn layer_term(layer: GpuLayer, shift: f32) -> f32 {
     if layer.hash_count < 2u {
         return 0.0;
     }
-    let top = f32(layer.hash_count - 1u);
-    let x = clamp(layer.time_in_steps - shift / layer.step, 0.0, top);
-    let j = min(floor(x), top - 1.0);
-    let u = x - j;
-    let k = u32(j);
-    let a = grass_hashes[layer.first_hash + k];
-    let b = grass_hashes[layer.first_hash + k + 1u];
+    let top = i32(layer.hash_count) - 1;
+    let y = layer.time_in_steps - shift / layer.step;
+    let below = floor(y);
+    // Clamped before the conversion to what an i32 holds beside whole_steps (which the
+    // CPU keeps within ±2^30): the sum cannot overflow, and past the table either way
+    // is its edge.
+    var k = layer.whole_steps + i32(clamp(below, -1e9, 1e9));
+    var u = y - below;
+    if k < 0 {
+        k = 0;
+        u = 0.0;
+    } else if k >= top {
+        k = top - 1;
+        u = 1.0;
+    }
+    let a = grass_hashes[layer.first_hash + u32(k)];
+    let b = grass_hashes[layer.first_hash + u32(k) + 1u];
     let s = u * u * (3.0 - 2.0 * u);
     return layer.weight * (a + (b - a) * s);
 }
@@ -187,20 +208,23 @@ fn wind_vector(wind: GpuWind, position: vec3<f32>) -> vec3<f32> {
             }
         }
     }
-    // Spatial waves: the point feels the wind of (r·d)/c seconds ago.
-    var shift = 0.0;
-    if wind.wave_speed > 0.0 {
-        var along: f32;
-        if wind.radial != 0u {
-            along = length(vec3<f32>(offset.x, 0.0, offset.z));
-        } else {
-            along = dot(position, wind.direction);
-        }
-        shift = along / wind.wave_speed;
-    }
+    // Spatial waves: the point feels the wind of (r·d)/c seconds ago, the (o·d)/c of its
+    // layers' origin o already in their time, so only the small r − o is formed here.
     var omega = 0.0;
     for (var l = 0u; l < wind.layer_count; l++) {
-        omega += layer_term(grass_layers[wind.first_layer + l], shift);
+        let layer = grass_layers[grass_layer_base + wind.first_layer + l];
+        var shift = 0.0;
+        if wind.wave_speed > 0.0 {
+            var along: f32;
+            if wind.radial != 0u {
+                along = length(vec3<f32>(offset.x, 0.0, offset.z));
+            } else {
+                let from_origin = position - vec3<f32>(layer.origin_x, 0.0, layer.origin_z);
+                along = dot(from_origin, wind.direction);
+            }
+            shift = along / wind.wave_speed;
+        }
+        omega += layer_term(layer, shift);
     }
     omega = clamp(omega, -1.0, 1.0);
     let value = wind.strength * clamp(wind.mean + omega, -1.0, 1.0);
@@ -342,7 +366,8 @@ fn trample_bend(wind: vec3<f32>, push: vec3<f32>, up: vec3<f32>, stiffness: f32,
     if tl > 0.0 {
         t_dir = t / tl;
     }
-    let a = min(tl, 1.0);
+    // MODEL.md: a = min(‖a⃗‖, 1), the trample's own length, before the projection.
+    let a = min(length(push), 1.0);
     return TrampleBend(w_dir * ((1.0 - a) * stiffness * min(wl, 1.0)), t_dir * (a * flatten * HALF_PI));
 }
 

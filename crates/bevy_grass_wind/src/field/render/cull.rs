@@ -3,7 +3,7 @@
 //! the camera it serves) and each chunk in view of any, the blades that view draws: those
 //! that exist, that the camera's fade, level of detail and shadow range keep, and whose
 //! bound is in the view's frustum. It writes them, compacted, into the view's share of
-//! [`FieldDrawn`](super::FieldDrawn), and each chunk's indirect draw for the view (one
+//! [`FieldDrawn`](crate::field::FieldDrawn), and each chunk's indirect draw for the view (one
 //! blade's ribbon, an instance a kept blade) into the draws' buffer, which `draw`'s
 //! render command draws from. Its GPU time is "grass field cull" in Bevy's render
 //! diagnostics.
@@ -29,10 +29,10 @@ use bevy::render::view::{ExtractedView, RenderShadowLodOrigin};
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
 use bevy::shader::ShaderDefVal;
 
-use super::build::{FieldChunkOf, FieldLevel};
-use super::cameras::FieldCameras;
-use super::drawn::{FieldDrawn, MAX_FIELD_VIEWS};
-use super::slots::{FieldSlots, NO_SLOT};
+use crate::field::build::{FieldChunkOf, FieldLevel};
+use crate::field::cameras::FieldCameras;
+use crate::field::drawn::{FieldDrawn, MAX_FIELD_VIEWS};
+use crate::field::slots::{FieldSlots, NO_SLOT};
 use crate::shader::FIELD_CULL_SHADER_PATH;
 
 /// The bytes of one chunk's indirect draw for one view: index count, instance count,
@@ -67,7 +67,7 @@ struct FieldCullWork {
 }
 
 /// The draws the field cull makes this frame, in the render world, which
-/// [`DrawFieldChunk`](super::DrawFieldChunk) reads: the draws' buffer, each view's row in
+/// [`DrawFieldChunk`](crate::field::DrawFieldChunk) reads: the draws' buffer, each view's row in
 /// it, and each chunk entity's draw in a row.
 #[derive(Resource, Default)]
 pub struct FieldDraws {
@@ -128,7 +128,7 @@ fn init_pipeline(
     adapter: Res<bevy::render::renderer::RenderAdapter>,
     device: Res<RenderDevice>,
 ) {
-    if super::support::unsupported(&adapter, &device).is_some() {
+    if crate::field::support::unsupported(&adapter, &device).is_some() {
         return;
     }
     let read = || storage_buffer_read_only_sized(false, None);

@@ -34,7 +34,7 @@ use bevy::render::render_phase::{
 use bevy::render::{Render, RenderApp, RenderSystems};
 
 use super::cull::FieldDraws;
-use super::material::FieldMaterial;
+use crate::field::material::FieldMaterial;
 
 /// The last command of a field chunk's draw: as many instances of its level's blade
 /// ribbon as the field cull kept for the view, from the cull's draws. Skipped where the

@@ -26,13 +26,17 @@ use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, R
 use bevy::shader::ShaderDefVal;
 
 use super::cull::{FieldCullPipeline, FieldDraws, dispatch_cull, entry};
-use super::slots::FieldSlots;
-use super::trample::FieldTrample;
-use super::winds::FieldWinds;
+use crate::field::layout::FieldLayout;
+use crate::field::slots::FieldSlots;
+use crate::field::trample::FieldTrample;
+use crate::field::winds::FieldWinds;
 use crate::shader::FIELD_PASS_SHADER_PATH;
 
 /// The blades a workgroup of the field pass poses.
 const WORKGROUP: u32 = 64;
+
+/// The most chunks one field's pass poses a frame (a dispatch's rows).
+const MAX_ENTRIES: usize = 65_535;
 
 /// The pipeline of the field pass, made at start-up.
 #[derive(Resource)]
@@ -47,13 +51,22 @@ struct FieldWork {
     instances: AssetId<ShaderBuffer>,
     /// Slot, chunk number, blades, blades posed there the frame before.
     draws: Vec<[u32; 4]>,
+    /// The layers the pass binds for these chunks: the frame's, then each chunk's from
+    /// its local origin ([`FieldWinds::local_layer_bytes`]).
+    layers: Vec<u8>,
 }
 
 /// What the field pass does this frame: the shared buffers, each field's work, and the
 /// frame's number (from 1).
 #[derive(Resource, Default)]
 struct FieldPasses {
-    winds: Option<[AssetId<ShaderBuffer>; 5]>,
+    /// The winds, their hashes and their count (bindings 100, 102 and 103), of the same
+    /// tick as the layers.
+    winds: Option<[Vec<u8>; 3]>,
+    /// The trample map (binding 106).
+    trample: Option<AssetId<ShaderBuffer>>,
+    /// How many layers the frame's winds have.
+    layers: u32,
     fields: Vec<FieldWork>,
     frame: u32,
     /// Bind groups and dispatch sizes, made in `PrepareBindGroups`.
@@ -89,7 +102,7 @@ fn init_pipeline(
     adapter: Res<RenderAdapter>,
     device: Res<RenderDevice>,
 ) {
-    if super::support::unsupported(&adapter, &device).is_some() {
+    if crate::field::support::unsupported(&adapter, &device).is_some() {
         // Said once by the field plugin, which spawns no chunk then.
         return;
     }
@@ -126,28 +139,31 @@ fn init_pipeline(
 }
 
 fn extract_passes(
-    fields: Extract<Query<&FieldSlots>>,
+    fields: Extract<Query<(&FieldSlots, &FieldLayout)>>,
     winds: Extract<Option<Res<FieldWinds>>>,
     trample: Extract<Option<Res<FieldTrample>>>,
     mut passes: ResMut<FieldPasses>,
 ) {
     passes.frame = passes.frame.wrapping_add(1).max(1);
-    passes.winds = winds.as_ref().zip(trample.as_ref()).map(|(w, t)| {
-        [
-            w.winds.id(),
-            w.layers.id(),
-            w.hashes.id(),
-            w.count.id(),
-            t.buffer.id(),
-        ]
-    });
+    passes.trample = trample.as_ref().map(|t| t.buffer.id());
+    let Some(winds) = winds.as_deref() else {
+        passes.winds = None;
+        passes.fields.clear();
+        return;
+    };
+    passes.winds = Some(winds.frame_bytes());
+    passes.layers = winds.layer_count();
     passes.fields = fields
         .iter()
-        .filter(|slots| !slots.draws.is_empty())
-        .map(|slots| FieldWork {
-            ground: slots.ground.id(),
-            instances: slots.instances.id(),
-            draws: slots.draws.clone(),
+        .filter(|(slots, _)| !slots.draws.is_empty())
+        .map(|(slots, layout)| {
+            let draws: Vec<[u32; 4]> = slots.draws.iter().take(MAX_ENTRIES).copied().collect();
+            FieldWork {
+                ground: slots.ground.id(),
+                instances: slots.instances.id(),
+                layers: winds.local_layer_bytes(layout, draws.iter().map(|d| d[1])),
+                draws,
+            }
         })
         .collect();
 }
@@ -161,16 +177,32 @@ fn prepare_passes(
 ) {
     let passes = &mut *passes;
     passes.ready.clear();
-    let (Some(pipeline), Some(shared)) = (pipeline, passes.winds) else {
+    let (Some(pipeline), Some(winds), Some(trample)) = (
+        pipeline,
+        passes.winds.as_ref(),
+        passes.trample.and_then(|id| buffers.get(id)),
+    ) else {
         return;
     };
-    let Some(shared) = shared
-        .iter()
-        .map(|id| buffers.get(*id))
-        .collect::<Option<Vec<_>>>()
-    else {
+    if passes.fields.is_empty() {
         return;
+    }
+    // The frame's winds, hashes and count, once for every field; a binding is never
+    // empty (a wind is 80 bytes, the count 16).
+    let buffer = |label: &'static str, bytes: &[u8], least: usize| {
+        let mut contents = bytes.to_vec();
+        contents.resize(contents.len().max(least), 0);
+        device.create_buffer_with_data(&BufferInitDescriptor {
+            label: Some(label),
+            contents: &contents,
+            usage: BufferUsages::STORAGE,
+        })
     };
+    let shared = [
+        buffer("grass field pass winds", &winds[0], 80),
+        buffer("grass field pass hashes", &winds[1], 16),
+        buffer("grass field pass wind count", &winds[2], 16),
+    ];
     let layout = pipeline_cache.get_bind_group_layout(&pipeline.layout);
     for work in &passes.fields {
         let (Some(ground), Some(instances)) =
@@ -178,9 +210,9 @@ fn prepare_passes(
         else {
             continue;
         };
-        let count = work.draws.len().min(65_535);
+        let count = work.draws.len();
         let mut list = Vec::with_capacity(16 + count * 16);
-        for word in [passes.frame, count as u32, 0, 0] {
+        for word in [passes.frame, count as u32, passes.layers, 0] {
             list.extend(word.to_le_bytes());
         }
         let mut widest = 0;
@@ -195,13 +227,14 @@ fn prepare_passes(
             contents: &list,
             usage: BufferUsages::STORAGE,
         });
+        let layers = buffer("grass field pass layers", &work.layers, 32);
         let entries = [
-            entry(100, &shared[0].buffer),
-            entry(101, &shared[1].buffer),
-            entry(102, &shared[2].buffer),
-            entry(103, &shared[3].buffer),
+            entry(100, &shared[0]),
+            entry(101, &layers),
+            entry(102, &shared[1]),
+            entry(103, &shared[2]),
             entry(104, &ground.buffer),
-            entry(106, &shared[4].buffer),
+            entry(106, &trample.buffer),
             entry(108, &instances.buffer),
             entry(109, &list),
         ];

@@ -11,7 +11,7 @@ use bevy::render::storage::{GpuShaderBuffer, ShaderBuffer};
 use bevy::render::{ExtractSchedule, MainWorld, Render, RenderApp, RenderSystems};
 use grass_wind::trample::gpu::{RECORD_BYTES, Record, VIEW_BYTES};
 
-use super::trample::FieldTrample;
+use crate::field::trample::FieldTrample;
 
 /// The view and the records waiting to be written, by record index (the last write of
 /// each wins).
@@ -19,6 +19,10 @@ use super::trample::FieldTrample;
 struct TrampleWrites {
     buffer: AssetId<ShaderBuffer>,
     generation: u64,
+    /// A new generation's buffer is to be cleared before its first writes: Bevy reuses
+    /// a buffer of the same byte size as it was (with the old windows' records), while
+    /// the main world's copy starts from untouched grass.
+    clear: bool,
     view: Option<Vec<u8>>,
     records: BTreeMap<u32, Record>,
 }
@@ -43,9 +47,11 @@ fn extract_trample_writes(mut main: ResMut<MainWorld>, mut pending: ResMut<Tramp
     };
     let trample = trample.bypass_change_detection();
     if trample.generation != pending.generation {
-        // A new buffer: what was meant for the old one is moot.
+        // A new buffer: what was meant for the old one is moot, and what the old one
+        // held is cleared.
         pending.records.clear();
         pending.generation = trample.generation;
+        pending.clear = true;
     }
     pending.buffer = trample.buffer.id();
     if std::mem::take(&mut trample.view_changed) {
@@ -59,7 +65,7 @@ fn write_trample_records(
     buffers: Res<RenderAssets<GpuShaderBuffer>>,
     queue: Res<RenderQueue>,
 ) {
-    if pending.records.is_empty() && pending.view.is_none() {
+    if pending.records.is_empty() && pending.view.is_none() && !pending.clear {
         return;
     }
     let Some(gpu) = buffers.get(pending.buffer) else {
@@ -67,6 +73,10 @@ fn write_trample_records(
         return;
     };
     let size = gpu.buffer.size();
+    if std::mem::take(&mut pending.clear) {
+        // Written in order: the zeros land before the view and the records.
+        queue.write_buffer(&gpu.buffer, 0, &vec![0; size as usize]);
+    }
     if let Some(view) = pending.view.take()
         && view.len() as u64 <= size
     {

@@ -1,0 +1,28 @@
+//! The fields' render world, in a room of its own: everything here runs in Bevy's render
+//! sub-app and meets the main world only at extraction.
+//!
+//! - `records`: the trample map's changed cells, written into the GPU buffer in place;
+//! - `pass`: the field pass, a compute pass that poses every blade of every chunk in
+//!   view once a frame, from each chunk's local origin;
+//! - `cull`: the field cull, a compute pass that keeps each view's blades, compacted,
+//!   with one indirect draw a chunk;
+//! - `draw`: the render commands that draw a chunk from the cull's indirect draws.
+
+mod cull;
+mod draw;
+mod pass;
+mod records;
+
+use bevy::prelude::*;
+
+pub use cull::FieldDraws;
+pub use draw::{DrawField, DrawFieldChunk, DrawFieldDepthOnly, DrawFieldPrepass};
+
+/// Adds the render-world systems of the fields, where there is a render world: the
+/// trample records' writes, the field pass, the field cull and the draws.
+pub(crate) fn build(app: &mut App) {
+    records::build(app);
+    pass::build(app);
+    cull::build(app);
+    draw::build(app);
+}
