@@ -57,8 +57,38 @@ fn a_rolling_ball_tramples_a_trail_as_wide_as_itself() {
         Some(1.5)
     );
     assert_eq!(footprint_radius(&ColliderAabb::INVALID), None);
+    // Wider than a trampler may be: the radius as it is, for the trampler to refuse.
     assert_eq!(
         footprint_radius(&ColliderAabb::new(Vec3::ZERO, Vec3::splat(1e6))),
-        Some(64.0)
+        Some(1e6)
+    );
+}
+
+/// A collider wider than 128 m is refused (a radius past 64 m), not clamped to 64 m: it
+/// tramples nothing, where a clamped one would have stamped a 64 m disc.
+#[test]
+fn a_collider_wider_than_a_trampler_may_be_tramples_nothing() {
+    let mut app = grass_wind_tests::headless_app(
+        1.0 / 60.0,
+        (GrassWindPlugin::default(), PhysicsPlugins::default()),
+    );
+    let wide = app
+        .world_mut()
+        .spawn((
+            RigidBody::Kinematic,
+            Collider::cuboid(130.0, 1.0, 20.0),
+            ColliderTrampler::default(),
+            Transform::from_xyz(0.0, 0.5, 0.0),
+        ))
+        .id();
+    for _ in 0..5 {
+        app.update();
+    }
+    let world = app.world();
+    let trampler = world.get::<GrassTrampler>(wide).expect("required");
+    assert!((trampler.radius - 65.0).abs() < 0.1, "{trampler:?}");
+    assert!(
+        world.resource::<TrampleMap>().is_empty(),
+        "refused: nothing trampled"
     );
 }

@@ -389,13 +389,14 @@ fn a_map_saved_and_loaded_answers_the_same_and_trails_recover_to_an_empty_map() 
         (map.save(), map.trample_at(probe))
     };
     assert!(before.length() > 0.1);
+    let settings = *app.world().resource::<TrampleSettings>();
     let mut map = app.world_mut().resource_mut::<TrampleMap>();
     map.clear();
     assert_eq!(map.trample_at(probe), Vec2::ZERO);
-    map.load(&saved).expect("loads");
+    map.load(&saved, &settings).expect("loads");
     assert_eq!(map.trample_at(probe), before);
-    assert!(map.load(b"not a map").is_err());
-    assert!(map.load(&saved[..saved.len() - 3]).is_err());
+    assert!(map.load(b"not a map", &settings).is_err());
+    assert!(map.load(&saved[..saved.len() - 3], &settings).is_err());
     assert_eq!(map.trample_at(probe), before, "a failed load keeps the map");
 
     // The walker leaves; paused grass keeps its trail; then it recovers in T_r.

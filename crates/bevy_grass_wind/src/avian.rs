@@ -26,15 +26,17 @@
 
 use avian3d::prelude::{Collider, ColliderAabb, SimpleCollider};
 use bevy::prelude::*;
-use grass_wind::trample::MAX_RADIUS;
 
 use crate::trample::GrassTrampler;
 
 /// Makes a collider trample: each tick its [`GrassTrampler`]'s radius is set to half the
-/// larger side of its [`Collider`]'s world box across X and Z, at its `GlobalTransform`
-/// (at most 64 m), and its strength to `strength`. A collider whose box is empty or not
-/// finite keeps the radius it had. To stop trampling (a body in the air, say), remove the component and its
-/// [`GrassTrampler`].
+/// larger side of its [`Collider`]'s world box across X and Z, at its `GlobalTransform`,
+/// and its strength to `strength`. A collider wider than 128 m (a radius past
+/// [`MAX_RADIUS`](grass_wind::trample::MAX_RADIUS)) is refused as any such trampler is:
+/// it tramples nothing, said once. A collider whose box is empty or not finite keeps the
+/// radius it had. To stop trampling (a body in the air, say), remove the component and
+/// its [`GrassTrampler`]: put back, it stamps from where it lands, with no line from
+/// where it left.
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug)]
 #[require(GrassTrampler)]
@@ -50,11 +52,12 @@ impl Default for ColliderTrampler {
 }
 
 /// The footprint radius of a collider's world box: half its larger side across X and
-/// Z, at most [`MAX_RADIUS`]; `None` for a box that is empty or not finite.
+/// Z (a radius past [`MAX_RADIUS`](grass_wind::trample::MAX_RADIUS) is the trampler's
+/// to refuse); `None` for a box that is empty or not finite.
 pub fn footprint_radius(aabb: &ColliderAabb) -> Option<f32> {
     let size = aabb.max - aabb.min;
     let radius = 0.5 * size.x.max(size.z);
-    (radius.is_finite() && radius > 0.0).then(|| radius.min(MAX_RADIUS))
+    (radius.is_finite() && radius > 0.0).then_some(radius)
 }
 
 /// Sizes each collider trampler's footprint from its collider's box.

@@ -35,9 +35,16 @@
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 use grass_wind::ModelError;
-use grass_wind::trample::{TrampleCell, TrampleCells, TrampleParams, check_cutter, check_trampler};
+use grass_wind::trample::{
+    MAX_MAP_CELLS, MAX_STAMP_CELLS, StampReport, TrampleCells, TrampleParams, check_cutter,
+    check_trampler,
+};
 
 use crate::frame::WindFrame;
+
+pub mod file;
+
+pub use file::TrampleLoadError;
 
 /// Tramples the grass under its entity: each tick, the disc of `radius` it swept since
 /// the last tick, at depth up to `strength` (MODEL.md's ρ and q).
@@ -135,29 +142,11 @@ impl TrampleSettings {
 pub struct TrampleMap {
     pub(crate) cells: TrampleCells,
     pub(crate) time: f64,
+    /// Whether a tick has set the map's time.
+    ticked: bool,
+    /// A map loaded before the first tick: its times move on by the first tick's time.
+    shift_at_first_tick: bool,
 }
-
-/// Why saved cells could not be loaded.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum TrampleLoadError {
-    /// Not a saved map, or of another version.
-    #[error("not a saved trample map (the header is missing or of another version)")]
-    Header,
-    /// Shorter than its cells.
-    #[error("the saved trample map is cut short: {0} bytes, {1} needed")]
-    Short(usize, usize),
-    /// Saved with another cell size than the settings in use.
-    #[error("the saved trample map has cells of {saved} m, the settings {current} m")]
-    CellSize {
-        /// The saved map's cell size.
-        saved: f32,
-        /// The settings' cell size.
-        current: f32,
-    },
-}
-
-const MAGIC: &[u8; 8] = b"GWTRAMP1";
-const CELL_BYTES: usize = 4 + 4 + 8 + 4 + 4 + 8 + 4 + 8;
 
 impl TrampleMap {
     /// a⃗ at `point` (its X and Z): the trample vector, horizontal (X, Z), of length up to 1.
@@ -208,90 +197,40 @@ impl TrampleMap {
     pub fn clear(&mut self) {
         self.cells.clear();
     }
-
-    /// The cells as bytes, to persist a trail (little-endian, sorted, versioned).
-    pub fn save(&self) -> Vec<u8> {
-        let cells = self.cells.cells();
-        let mut out = Vec::with_capacity(16 + cells.len() * CELL_BYTES);
-        out.extend_from_slice(MAGIC);
-        out.extend_from_slice(&self.cells.params().cell_size.to_le_bytes());
-        out.extend_from_slice(&(cells.len() as u32).to_le_bytes());
-        for ((i, k), c) in cells {
-            out.extend_from_slice(&i.to_le_bytes());
-            out.extend_from_slice(&k.to_le_bytes());
-            out.extend_from_slice(&c.depth.to_le_bytes());
-            out.extend_from_slice(&c.direction.x.to_le_bytes());
-            out.extend_from_slice(&c.direction.y.to_le_bytes());
-            out.extend_from_slice(&c.stamped.to_le_bytes());
-            out.extend_from_slice(&c.keep.to_le_bytes());
-            out.extend_from_slice(&c.cut.to_le_bytes());
-        }
-        out
-    }
-
-    /// Puts saved cells back (from [`save`](Self::save)), replacing the map's. A saved
-    /// cell out of range is skipped.
-    ///
-    /// # Errors
-    /// When the bytes are not a saved map or were saved with another cell size; the map
-    /// is then left as it was.
-    pub fn load(&mut self, bytes: &[u8]) -> Result<(), TrampleLoadError> {
-        if bytes.len() < 16 || &bytes[..8] != MAGIC {
-            return Err(TrampleLoadError::Header);
-        }
-        let f32_at =
-            |at: usize| f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap_or_default());
-        let i32_at =
-            |at: usize| i32::from_le_bytes(bytes[at..at + 4].try_into().unwrap_or_default());
-        let f64_at =
-            |at: usize| f64::from_le_bytes(bytes[at..at + 8].try_into().unwrap_or_default());
-        let saved = f32_at(8);
-        let current = self.cells.params().cell_size;
-        if saved != current {
-            return Err(TrampleLoadError::CellSize { saved, current });
-        }
-        let count = u32::from_le_bytes(bytes[12..16].try_into().unwrap_or_default()) as usize;
-        let needed = count
-            .checked_mul(CELL_BYTES)
-            .and_then(|n| n.checked_add(16))
-            .unwrap_or(usize::MAX);
-        if bytes.len() < needed {
-            return Err(TrampleLoadError::Short(bytes.len(), needed));
-        }
-        let cells = (0..count).map(|n| {
-            let at = 16 + n * CELL_BYTES;
-            (
-                (i32_at(at), i32_at(at + 4)),
-                TrampleCell {
-                    depth: f64_at(at + 8),
-                    direction: Vec2::new(f32_at(at + 16), f32_at(at + 20)),
-                    stamped: f64_at(at + 24),
-                    keep: f32_at(at + 32),
-                    cut: f64_at(at + 36),
-                },
-            )
-        });
-        self.cells.clear();
-        self.cells.insert_cells(cells);
-        Ok(())
-    }
 }
 
 /// Faults reported once per entity (and the settings' once per value).
 #[derive(Default)]
 pub(crate) struct Reported {
-    entities: HashMap<Entity, String>,
+    /// The fault last reported for each entity, and which of the budget's limits it was
+    /// told of (each once, whatever the values).
+    entities: HashMap<Entity, (String, [bool; LIMITS])>,
     /// The settings' fault last reported (a message: NaN settings never equal
     /// themselves).
     settings: Option<String>,
 }
 
+/// The limits a stamp is told of (a teleport, a footprint past the budget, a full map),
+/// for a trampler and for a cutter.
+const LIMITS: usize = 6;
+
 impl Reported {
+    /// Warns of `message` unless it is the last one said for `entity`.
     fn once(&mut self, entity: Entity, message: impl FnOnce() -> String) {
         let message = message();
-        if self.entities.get(&entity) != Some(&message) {
+        let said = self.entities.entry(entity).or_default();
+        if said.0 != message {
             warn!("{message}");
-            self.entities.insert(entity, message);
+            said.0 = message;
+        }
+    }
+
+    /// Warns of `message` the first time `entity` meets limit `limit`.
+    fn limit(&mut self, entity: Entity, limit: usize, message: impl FnOnce() -> String) {
+        let said = self.entities.entry(entity).or_default();
+        if !said.1[limit] {
+            warn!("{}", message());
+            said.1[limit] = true;
         }
     }
 }
@@ -344,7 +283,17 @@ pub(crate) fn stamp_tramplers(
     }
     let t = frame.time();
     let map = &mut *map;
+    if map.shift_at_first_tick {
+        map.cells.shift_times(t - map.time);
+        map.shift_at_first_tick = false;
+    }
     map.time = t;
+    map.ticked = true;
+    // The once-per-entity warnings forget the entities that are gone.
+    if !reported.entities.is_empty() {
+        reported.entities.retain(|e, _| tramplers.contains(*e));
+    }
+    let h = map.cells.params().cell_size;
     for (entity, transform, mut trail, trampler, cutter) in &mut tramplers {
         let here = transform.translation();
         let here = Vec2::new(here.x, here.z);
@@ -363,15 +312,17 @@ pub(crate) fn stamp_tramplers(
                     let report = map
                         .cells
                         .stamp(from, here, trampler.radius, trampler.strength, t);
-                    if report.teleported {
-                        reported.once(entity, || {
-                            format!(
-                                "GrassTrampler on {entity}: it moved {} m in one tick (more than {} m); only where it arrived is trampled",
-                                from.distance(here),
-                                grass_wind::trample::MAX_SWEEP
-                            )
-                        });
-                    }
+                    let what = || format!("GrassTrampler on {entity}");
+                    report_stamp(
+                        &mut reported,
+                        entity,
+                        &report,
+                        false,
+                        what,
+                        (from, here),
+                        trampler.radius,
+                        h,
+                    );
                 }
                 Err(e) => reported.once(entity, || {
                     format!("GrassTrampler on {entity}: {e}; it tramples nothing")
@@ -381,7 +332,18 @@ pub(crate) fn stamp_tramplers(
         if let Some(cutter) = cutter {
             match check_cutter(cutter.radius, cutter.keep) {
                 Ok(()) => {
-                    map.cells.cut(from, here, cutter.radius, cutter.keep, t);
+                    let report = map.cells.cut(from, here, cutter.radius, cutter.keep, t);
+                    let what = || format!("GrassCutter on {entity}");
+                    report_stamp(
+                        &mut reported,
+                        entity,
+                        &report,
+                        true,
+                        what,
+                        (from, here),
+                        cutter.radius,
+                        h,
+                    );
                 }
                 Err(e) => reported.once(entity, || {
                     format!("GrassCutter on {entity}: {e}; it cuts nothing")
@@ -392,8 +354,75 @@ pub(crate) fn stamp_tramplers(
     map.cells.sweep(t);
 }
 
+/// Says once for `entity` what the budget left out of its stamp or cut `report`: a
+/// move too long (a teleport), a footprint past [`MAX_STAMP_CELLS`], new cells past
+/// [`MAX_MAP_CELLS`]; each message names the value and the limit.
+#[allow(clippy::too_many_arguments)]
+fn report_stamp(
+    reported: &mut Reported,
+    entity: Entity,
+    report: &StampReport,
+    cutter: bool,
+    what: impl Fn() -> String,
+    (from, to): (Vec2, Vec2),
+    radius: f32,
+    cell_size: f32,
+) {
+    let kind = if cutter { 3 } else { 0 };
+    if report.refused {
+        reported.limit(entity, kind + 1, || {
+            format!(
+                "{}: its footprint of radius {radius} m covers {} cells of {cell_size} m, more \
+                 than the {MAX_STAMP_CELLS} a stamp may touch; it stamps nothing",
+                what(),
+                report.over_budget
+            )
+        });
+    } else if report.over_budget > 0 {
+        reported.limit(entity, kind + 1, || {
+            format!(
+                "{}: its sweep of {} m covers {} cells of {cell_size} m, more than the \
+                 {MAX_STAMP_CELLS} a stamp may touch; only where it arrived is stamped",
+                what(),
+                from.distance(to),
+                report.over_budget
+            )
+        });
+    } else if report.teleported {
+        reported.limit(entity, kind, || {
+            format!(
+                "{}: it moved {} m in one tick (more than {} m); only where it arrived is \
+                 stamped",
+                what(),
+                from.distance(to),
+                grass_wind::trample::MAX_SWEEP
+            )
+        });
+    }
+    if report.dropped > 0 {
+        reported.limit(entity, kind + 2, || {
+            format!(
+                "{}: the trample map holds its limit of {MAX_MAP_CELLS} cells; {} new cells \
+                 were left out",
+                what(),
+                report.dropped
+            )
+        });
+    }
+}
+
+/// A trampler or cutter taken off its entity forgets where it was, so that put back
+/// later (a body landing again) it stamps no line from where it left.
+fn forget_trail<T: Component>(removed: On<Remove, T>, mut trails: Query<&mut TrampleTrail>) {
+    if let Ok(mut trail) = trails.get_mut(removed.entity) {
+        trail.0 = None;
+    }
+}
+
 /// Registers the types and adds the resources; the system is added by the plugin.
 pub(crate) fn build(app: &mut App) {
+    app.add_observer(forget_trail::<GrassTrampler>)
+        .add_observer(forget_trail::<GrassCutter>);
     app.register_type::<GrassTrampler>()
         .register_type::<GrassCutter>()
         .register_type::<TrampleTrail>()
