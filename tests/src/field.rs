@@ -45,8 +45,20 @@ pub(crate) fn windless_app_with<M>(
     plugins: impl bevy::app::Plugins<M>,
     assets: AssetPlugin,
 ) -> App {
+    windless_app_before(time, plugins, assets, |_| {})
+}
+
+/// [`windless_app_with`], with `before` run on the app before any plugin is added (to
+/// register asset sources).
+pub(crate) fn windless_app_before<M>(
+    time: f64,
+    plugins: impl bevy::app::Plugins<M>,
+    assets: AssetPlugin,
+    before: impl FnOnce(&mut App),
+) -> App {
     grass_wind_tests::init_pools();
     let mut app = App::new();
+    before(&mut app);
     app.add_plugins(
         grass_wind_tests::windowless_plugins()
             .set(RenderPlugin {

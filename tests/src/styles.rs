@@ -205,3 +205,128 @@ fn a_field_follows_its_style_on_disk() {
     });
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A style is checked against the field it dresses, not the default one: its density of
+/// 2,000 a unit² suits the default field's 8 m chunks (128,000 blades a chunk) but not a
+/// field of 16 m chunks (512,000, past the limit), which is kept as it was, with the
+/// error on it; and a density of 0 is refused when the style is read.
+#[test]
+fn a_style_is_checked_against_the_field_it_dresses() {
+    let dense = FieldStyle {
+        density: Some(2_000.0),
+        ..FieldStyle::default()
+    };
+    dense.validate().expect("valid on the default field");
+    let mut app = crate::field::windless_app(1.0, ());
+    let handle = app
+        .world_mut()
+        .resource_mut::<Assets<FieldStyle>>()
+        .add(dense.clone());
+    let mut wide = GrassField::default();
+    wide.spec.chunk_size = 16.0;
+    wide.spec.half_extents = Vec2::splat(16.0);
+    let before = wide.clone();
+    let field = app
+        .world_mut()
+        .spawn((wide, GrassFieldStyle(handle.clone())))
+        .id();
+    let fits = app
+        .world_mut()
+        .spawn((GrassField::default(), GrassFieldStyle(handle)))
+        .id();
+    for _ in 0..3 {
+        app.update();
+    }
+    let world = app.world();
+    assert_eq!(
+        world.get::<GrassField>(field),
+        Some(&before),
+        "the 16 m field is kept as it was"
+    );
+    let error = &world
+        .get::<FieldStyleError>(field)
+        .expect("said on the field")
+        .0;
+    assert!(
+        error.contains("blades a chunk") && error.contains("262144"),
+        "{error}"
+    );
+    assert_eq!(
+        world.get::<GrassField>(fits).expect("a field").spec.density,
+        2_000.0,
+        "the 8 m field takes it"
+    );
+    assert!(world.get::<FieldStyleError>(fits).is_none());
+
+    let error =
+        FieldStyle::from_ron("(name: \"bare\", density: Some(0.0))", "bare").expect_err("refused");
+    assert!(
+        error.to_string().contains("density") && error.to_string().contains("> 0"),
+        "{error}"
+    );
+}
+
+/// The panel's style action, in an app with a `styles` asset source (as the sandbox
+/// has): the field takes the file at once, then follows it as it changes on disk,
+/// because the style is loaded by its path there, not added as an asset with none.
+#[test]
+fn a_style_the_panel_applies_follows_its_file() {
+    use bevy::asset::io::AssetSourceBuilder;
+    use bevy_grass_wind_inspector::{STYLES_SOURCE, apply_field_style};
+    let dir = std::env::temp_dir().join(format!("grass-wind-panel-style-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("a temp dir");
+    let read = |name: &str| std::fs::read(styles_dir().join(format!("{name}.style.ron")));
+    let (wheat, lawn) = (read("wheat").expect("wheat"), read("lawn").expect("lawn"));
+    let lawn_style = FieldStyle::from_bytes(&lawn, "lawn").expect("lawn");
+    let live = dir.join("live.style.ron");
+    std::fs::write(&live, &wheat).expect("write");
+    let source = dir.to_string_lossy().into_owned();
+    let mut app = crate::field::windless_app_before(
+        1.0,
+        (),
+        AssetPlugin {
+            watch_for_changes_override: Some(true),
+            ..default()
+        },
+        move |app| {
+            app.register_asset_source(
+                STYLES_SOURCE,
+                AssetSourceBuilder::platform_default(&source, None),
+            );
+        },
+    );
+    let field = app.world_mut().spawn(GrassField::default()).id();
+    apply_field_style(app.world_mut(), field, &live).expect("applied");
+    let handle = app
+        .world()
+        .get::<GrassFieldStyle>(field)
+        .expect("the field's style")
+        .0
+        .clone();
+    assert_eq!(
+        handle.path().map(|p| p.to_string()),
+        Some(format!("{STYLES_SOURCE}://live.style.ron")),
+        "loaded by its path"
+    );
+    until(&mut app, "the style loaded", &|app| {
+        app.world()
+            .resource::<AssetServer>()
+            .is_loaded_with_dependencies(&handle)
+    });
+    std::fs::write(&live, &lawn).expect("write");
+    let same = |a: &FieldStyle, b: &FieldStyle| {
+        FieldStyle {
+            name: String::new(),
+            ..a.clone()
+        } == FieldStyle {
+            name: String::new(),
+            ..b.clone()
+        }
+    };
+    until(&mut app, "the change on disk applied", &|app| {
+        let field = app.world().get::<GrassField>(field).expect("a field");
+        same(&FieldStyle::of(field), &lawn_style)
+    });
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -110,20 +110,39 @@ pub fn style_files(dir: &Path) -> Vec<PathBuf> {
     files
 }
 
+/// The asset source the panel loads style files from by path, so that a field follows
+/// its style's file on disk: the sandbox registers it over its `styles` folder.
+pub const STYLES_SOURCE: &str = "styles";
+
 /// Reads the field style file at `path` and dresses the [`GrassField`] on `field` in it
-/// at once; the entity's [`GrassFieldStyle`] then holds the style (where Bevy's asset
-/// storage for styles exists: `GrassFieldPlugin` adds it), so the field follows it as
-/// it changes. A broken file, or an entity with no field, changes nothing.
+/// at once, checked against that field ([`FieldStyle::dress`]). Where the app has an
+/// asset source named [`STYLES_SOURCE`] (the sandbox's, over its styles folder), the
+/// entity's [`GrassFieldStyle`] then loads the file by its path there, so the field
+/// follows the file as it changes on disk; elsewhere it holds the style as read. A broken
+/// file, a style that does not suit the field, or an entity with no field changes
+/// nothing.
 pub fn apply_field_style(world: &mut World, field: Entity, path: &Path) -> Result<(), String> {
     let style = FieldStyle::load_file(path).map_err(|e| e.to_string())?;
     let Some(mut grass) = world.get_mut::<GrassField>(field) else {
         return Err(format!("{field} has no GrassField"));
     };
-    style.apply(&mut grass);
-    if let Some(mut styles) = world.get_resource_mut::<Assets<FieldStyle>>() {
-        let handle = styles.add(style);
-        world.entity_mut(field).insert(GrassFieldStyle(handle));
-    }
+    let dressed = style
+        .dress(&grass)
+        .map_err(|e| format!("{}: {e} on this field", path.display()))?;
+    *grass = dressed;
+    let by_path = world.get_resource::<AssetServer>().and_then(|server| {
+        server.get_source(STYLES_SOURCE).ok()?;
+        let name = path.file_name()?.to_string_lossy().into_owned();
+        Some(server.load::<FieldStyle>(format!("{STYLES_SOURCE}://{name}")))
+    });
+    let handle = match by_path {
+        Some(handle) => handle,
+        None => match world.get_resource_mut::<Assets<FieldStyle>>() {
+            Some(mut styles) => styles.add(style),
+            None => return Ok(()),
+        },
+    };
+    world.entity_mut(field).insert(GrassFieldStyle(handle));
     Ok(())
 }
 

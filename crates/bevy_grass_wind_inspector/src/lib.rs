@@ -59,9 +59,9 @@ use state::{start_timing, stop_timing};
 pub use undo::{MAX_UNDO, Snapshot, UndoHistory};
 
 pub use actions::{
-    BladeTarget, apply_blade_settings, apply_field_style, direction_degrees, load_preset,
-    preset_files, ron_text, rust_code, save_preset, scrub_to, set_direction_degrees, step_time,
-    style_files, wind_time,
+    BladeTarget, STYLES_SOURCE, apply_blade_settings, apply_field_style, direction_degrees,
+    load_preset, preset_files, ron_text, rust_code, save_preset, scrub_to, set_direction_degrees,
+    step_time, style_files, wind_time,
 };
 
 /// Adds the panel. Needs bevy_egui's `EguiPlugin` and [`bevy_grass_wind::GrassWindPlugin`].

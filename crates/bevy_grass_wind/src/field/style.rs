@@ -238,10 +238,37 @@ impl FieldStyle {
         spec.clumps = self.clumps;
     }
 
+    /// `field` dressed in the style, checked as the field it makes (its chunks and its
+    /// rectangle with the style's blades): a style may suit one field and not another.
+    ///
+    /// # Errors
+    /// The first value the dressed field refuses, and its limit.
+    pub fn dress(&self, field: &GrassField) -> Result<GrassField, ModelError> {
+        let mut dressed = field.clone();
+        self.apply(&mut dressed);
+        dressed.spec.validate()?;
+        dressed.validate_look()?;
+        Ok(dressed)
+    }
+
     /// Checks every value: the blades' as [`FieldSpec::validate`] checks them (on the
     /// default field's rectangle and chunks), the colours, the tip's width and the
-    /// roughness. The error names the first bad value and its limit.
+    /// roughness; a density, if given, must be above 0. The error names the first bad
+    /// value and its limit. A style valid here may still not suit a field of other
+    /// chunks or another rectangle: [`dress`](Self::dress) checks it against the field
+    /// it dresses, as the plugin does before applying it.
     pub fn validate(&self) -> Result<(), ModelError> {
+        // A style's density dresses a field that keeps its rectangle: none at all would
+        // leave a meadow sized by its density (the sandbox's) endless.
+        if let Some(density) = self.density
+            && !(density > 0.0)
+        {
+            return Err(ModelError::new(
+                "density",
+                density,
+                "must be > 0 (blades a unit², or leave it out to keep the field's)",
+            ));
+        }
         let mut spec = FieldSpec::default();
         self.apply_spec(&mut spec);
         spec.validate()?;
@@ -415,9 +442,27 @@ pub(crate) fn apply_field_styles(
         if !(style.is_changed() || changed.contains(&id)) {
             continue;
         }
-        if let Some(style) = styles.get(id) {
-            style.apply(&mut field);
-            commands.entity(entity).remove::<FieldStyleError>();
+        let name = style
+            .0
+            .path()
+            .map_or_else(|| "a style".to_owned(), |p| p.to_string());
+        let Some(style) = styles.get(id) else {
+            continue;
+        };
+        // Checked against the field it dresses (its chunks, its rectangle), not the
+        // default one: a style that does not suit it leaves it as it was.
+        match style.dress(&field) {
+            Ok(dressed) => {
+                if dressed != *field {
+                    *field = dressed;
+                }
+                commands.entity(entity).remove::<FieldStyleError>();
+            }
+            Err(e) => {
+                let error = format!("{name}: {e} on this field; its look is kept");
+                warn!("field style not applied on {entity}: {error}");
+                commands.entity(entity).insert(FieldStyleError(error));
+            }
         }
     }
 }
