@@ -29,10 +29,14 @@ pub struct Args {
     #[arg(long, value_name = "PATH")]
     pub screenshot: Option<PathBuf>,
     /// Render `--frames` frames 1/15 s of wind time apart, save each as a PNG in this
-    /// folder and all of them as an animated GIF (`record.gif`), and exit. Offscreen as
-    /// `--screenshot` is.
+    /// folder as it comes and all of them as an animated GIF (`record.gif`), and exit.
+    /// Offscreen as `--screenshot` is. A folder holding an earlier recording is refused
+    /// (before anything renders) unless `--force` is given.
     #[arg(long, value_name = "DIR", conflicts_with = "screenshot")]
     pub record: Option<PathBuf>,
+    /// With `--record`, write over an earlier recording in its folder.
+    #[arg(long, requires = "record")]
+    pub force: bool,
     /// Render the meadow in each shipped style (as `--style NAME --screenshot`, with
     /// `--frames`, `--start-time` and `--blades`) and lay the pictures out three a row at
     /// half size into this PNG, in the styles' order by name; then exit.
@@ -71,12 +75,16 @@ pub struct Args {
     pub minimap: bool,
 }
 
-fn parse_style(s: &str) -> Result<String, String> {
-    let plain = !s.is_empty()
+/// Whether `s` is a style's name: 1 to 64 letters, digits, `_` and `-`.
+pub fn is_style_name(s: &str) -> bool {
+    !s.is_empty()
         && s.len() <= 64
         && s.chars()
-            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
-    if plain {
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+}
+
+fn parse_style(s: &str) -> Result<String, String> {
+    if is_style_name(s) {
         Ok(s.to_owned())
     } else {
         Err(format!(
@@ -156,7 +164,8 @@ fn assets_dir(name: &str) -> PathBuf {
     std::fs::canonicalize(&dir).unwrap_or(dir)
 }
 
-/// The names of the styles in the styles folder, sorted.
+/// The names of the styles in the styles folder, sorted: the files `NAME.style.ron`
+/// whose NAME is a style's name (a copy such as `meadow.old.style.ron` is not one).
 pub fn style_names() -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir(styles_dir())
         .into_iter()
@@ -164,7 +173,9 @@ pub fn style_names() -> Vec<String> {
         .flatten()
         .filter_map(|e| {
             let name = e.file_name().to_string_lossy().into_owned();
-            name.strip_suffix(".style.ron").map(str::to_owned)
+            name.strip_suffix(".style.ron")
+                .filter(|n| is_style_name(n))
+                .map(str::to_owned)
         })
         .collect();
     names.sort();

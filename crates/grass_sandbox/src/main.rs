@@ -79,6 +79,22 @@ fn main() -> ExitCode {
     if let Some(out) = &args.style_grid {
         return grid::style_grid(out, &args);
     }
+    if let Some(Err(e)) = args.screenshot.as_deref().map(screenshot::check_path) {
+        eprintln!("error: {e}");
+        return ExitCode::from(2);
+    }
+    // The recording's folder is checked before anything renders.
+    let recorder = match args
+        .record
+        .as_deref()
+        .map(|dir| record::Recorder::new(dir, args.force))
+    {
+        Some(Err(e)) => {
+            eprintln!("error: --record {e}");
+            return ExitCode::from(2);
+        }
+        recorder => recorder.and_then(Result::ok),
+    };
     let capture = args.screenshot.is_some() || args.record.is_some();
     let offscreen = capture && (args.offscreen || !has_display());
     if !capture && !has_display() {
@@ -103,7 +119,7 @@ fn main() -> ExitCode {
     let mut app = App::new();
     // Styles follow their files on disk too, from their own folder.
     app.register_asset_source(
-        "styles",
+        bevy_grass_wind_inspector::STYLES_SOURCE,
         AssetSourceBuilder::platform_default(&styles_dir().display().to_string(), None),
     );
     if offscreen {
@@ -187,9 +203,9 @@ fn main() -> ExitCode {
             gpu_times: args.gpu_times,
         });
     }
-    if let Some(dir) = args.record {
+    if let Some(recorder) = recorder {
         app.add_plugins(record::RecordPlugin {
-            dir,
+            recorder: std::sync::Mutex::new(Some(recorder)),
             frames: args.frames,
             paused: args.paused,
         });

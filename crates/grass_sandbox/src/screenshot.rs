@@ -1,19 +1,22 @@
 //! `--screenshot`: render a fixed number of frames once the pipelines are compiled, save
-//! the view as a PNG, and exit.
+//! the view as a PNG, and exit. The picture is written to a temporary file beside the
+//! path and renamed over it, so a save that fails leaves any earlier picture as it was;
+//! a path that is not a `.png` is refused at start-up.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU8, Ordering};
 use std::time::Duration;
 
 use bevy::diagnostic::DiagnosticsStore;
 use bevy::prelude::*;
 use bevy::render::render_resource::PipelineCache;
-use bevy::render::view::screenshot::{Screenshot, save_to_disk};
+use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
 use bevy::render::{Render, RenderApp, RenderSystems};
 use bevy::time::TimeUpdateStrategy;
 
 use crate::camera::OffscreenTarget;
+use crate::record::Rgba;
 
 /// Takes the screenshot to `path` after `frames` frames.
 pub struct ScreenshotPlugin {
@@ -38,6 +41,7 @@ impl Plugin for ScreenshotPlugin {
             frames: self.frames,
             frame: 0,
             taken: false,
+            saved: Arc::default(),
             waited: 0,
             warming: 0,
             paused: self.paused,
@@ -56,10 +60,64 @@ struct ScreenshotPlan {
     frames: u32,
     frame: u32,
     taken: bool,
+    /// What became of the picture: [`PENDING`], [`WRITTEN`] or [`FAILED`].
+    saved: Arc<AtomicU8>,
     waited: u32,
     warming: u32,
     paused: bool,
     gpu_times: bool,
+}
+
+const PENDING: u8 = 0;
+const WRITTEN: u8 = 1;
+const FAILED: u8 = 2;
+
+/// Checks a screenshot's path at start-up: a `.png` file in a folder that exists.
+pub fn check_path(path: &Path) -> Result<(), String> {
+    let png = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !png {
+        return Err(format!(
+            "--screenshot {}: the picture is written as PNG; give a path ending in .png",
+            path.display()
+        ));
+    }
+    let folder = path.parent().filter(|p| !p.as_os_str().is_empty());
+    if folder.is_some_and(|f| !f.is_dir()) {
+        return Err(format!(
+            "--screenshot {}: no folder {}",
+            path.display(),
+            folder
+                .map(Path::display)
+                .map(|d| d.to_string())
+                .unwrap_or_default()
+        ));
+    }
+    if path.is_dir() {
+        return Err(format!(
+            "--screenshot {}: a folder, not a file",
+            path.display()
+        ));
+    }
+    Ok(())
+}
+
+/// Writes `frame` as a PNG at `path` through a temporary file beside it, renamed over
+/// `path` once written: a write that fails leaves what was at `path` as it was.
+pub fn write_png_over(path: &Path, frame: &Rgba) -> Result<(), String> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let temporary = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
+    let written = frame.save_png(&temporary).and_then(|()| {
+        std::fs::rename(&temporary, path).map_err(|e| format!("{}: {e}", path.display()))
+    });
+    if written.is_err() {
+        let _ = std::fs::remove_file(&temporary);
+    }
+    written
 }
 
 /// Set by the render world once no pipeline has been waiting to compile for a few
@@ -134,10 +192,29 @@ fn take_screenshot(
             Some(target) => Screenshot::image(target.0.clone()),
             None => Screenshot::primary_window(),
         };
-        let _ = std::fs::remove_file(&plan.path);
+        let (path, saved) = (plan.path.clone(), plan.saved.clone());
         commands
             .spawn(shot)
-            .observe(save_to_disk(plan.path.clone()));
+            .observe(move |captured: On<ScreenshotCaptured>| {
+                let frame = captured.image.clone().try_into_dynamic().map(|image| {
+                    let rgba = image.to_rgba8();
+                    Rgba {
+                        width: rgba.width(),
+                        height: rgba.height(),
+                        data: rgba.into_raw(),
+                    }
+                });
+                let written = frame
+                    .map_err(|e| e.to_string())
+                    .and_then(|frame| write_png_over(&path, &frame));
+                match written {
+                    Ok(()) => saved.store(WRITTEN, Ordering::Release),
+                    Err(e) => {
+                        error!("the screenshot was not written: {e}");
+                        saved.store(FAILED, Ordering::Release);
+                    }
+                }
+            });
         plan.taken = true;
         if let Some(started) = plan.started {
             let seconds = started.elapsed().as_secs_f64();
@@ -153,12 +230,16 @@ fn take_screenshot(
         }
     } else if plan.taken {
         plan.waited += 1;
-        if plan.path.exists() {
-            // The file appears when it is written; one more frame lets the writer finish.
-            if plan.waited > 2 {
+        match plan.saved.load(Ordering::Acquire) {
+            WRITTEN => {
                 exit.write(AppExit::Success);
             }
-        } else if plan.waited > 600 {
+            FAILED => {
+                exit.write(AppExit::from_code(3));
+            }
+            _ => {}
+        }
+        if plan.saved.load(Ordering::Acquire) == PENDING && plan.waited > 600 {
             error!("the screenshot was not written after 600 frames");
             exit.write(AppExit::from_code(3));
         }
@@ -183,5 +264,50 @@ fn print_render_times(store: Option<&DiagnosticsStore>) {
     }
     for (path, average, samples) in lines {
         println!("{path}: {average:.3} (average of {samples} frames)");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_failed_save_keeps_the_earlier_picture_and_leaves_no_temporary_file() {
+        let dir = std::env::temp_dir().join(format!("grass-shot-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).expect("a folder");
+        let path = dir.join("out.png");
+        let good = Rgba {
+            width: 4,
+            height: 2,
+            data: vec![200; 4 * 2 * 4],
+        };
+        write_png_over(&path, &good).expect("written");
+        assert_eq!(Rgba::load_png(&path).expect("read"), good);
+        // A frame whose pixels are short of its size cannot be encoded.
+        let bad = Rgba {
+            width: 4,
+            height: 2,
+            data: vec![7; 5],
+        };
+        assert!(write_png_over(&path, &bad).is_err());
+        assert_eq!(
+            Rgba::load_png(&path).expect("kept"),
+            good,
+            "the earlier picture"
+        );
+        let left: Vec<_> = std::fs::read_dir(&dir).expect("a folder").collect();
+        assert_eq!(left.len(), 1, "no temporary file left: {left:?}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn a_path_that_is_not_a_png_in_a_folder_is_refused_at_start_up() {
+        assert!(check_path(Path::new("out.png")).is_ok());
+        assert!(check_path(Path::new("OUT.PNG")).is_ok());
+        for bad in ["out.jpg", "out", "/no/such/folder/out.png"] {
+            let error = check_path(Path::new(bad)).expect_err(bad);
+            assert!(error.contains(bad), "{error}");
+        }
     }
 }

@@ -24,6 +24,11 @@ use serde::Serialize;
 /// The most rows `grass-wind wind` prints.
 const MAX_ROWS: u64 = 10_000_000;
 
+/// The most segments (blades × segments) `bench` poses: each takes about 12 bytes of
+/// poses and transforms, so the benchmark's memory stays near 1.2 GB at most (each
+/// count alone is checked too).
+const MAX_BENCH_SEGMENTS: u64 = 100_000_000;
+
 /// Blade poses and the wind of the blade-and-wind model.
 #[derive(Debug, Parser)]
 #[command(name = "grass-wind", version, about, long_about = None)]
@@ -316,6 +321,14 @@ fn wind(args: &WindArgs, out: &mut impl Write) -> Result<(), Fault> {
 }
 
 fn bench(args: &BenchArgs, out: &mut impl Write) -> Result<(), Fault> {
+    let total = args.blades as u64 * u64::from(args.segments);
+    if total > MAX_BENCH_SEGMENTS {
+        return Err(Fault::input(format!(
+            "blades × segments = {} × {} = {total} is invalid: must be at most \
+             {MAX_BENCH_SEGMENTS} (the benchmark's memory budget, about 1.2 GB)",
+            args.blades, args.segments
+        )));
+    }
     let threads = args.threads.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });

@@ -190,6 +190,12 @@ fn bad_values_exit_2_with_one_line_naming_value_and_limit() {
             &["wind", "--from", "0", "--to", "inf", "--step", "1"],
             &["inf", "finite"],
         ),
+        // Each count is accepted alone; their product passes the memory budget
+        // (10,240,000,000 segments: about 123 GB), and nothing is built.
+        (
+            &["bench", "--blades", "10000000", "--segments", "1024"],
+            &["blades × segments", "10240000000", "100000000"],
+        ),
     ];
     for (args, words) in cases {
         let out = run(args);
