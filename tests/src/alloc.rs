@@ -172,6 +172,64 @@ fn a_running_tick_allocates_nothing() {
     assert!(poses.iter(app.world()).all(|p| p.tip().is_some()));
 }
 
+/// Trampling and cutting too: a walker that tramples and a mower that cuts, each going
+/// round a circle (so the map keeps gaining and forgetting cells), over blades they
+/// bend and cut. Once the map has held a lap's cells, a tick allocates nothing more.
+#[test]
+fn a_running_tick_allocates_nothing_while_tramplers_and_cutters_move() {
+    use bevy_grass_wind::trample::{GrassCutter, GrassTrampler, TrampleMap};
+    let baseline = baseline(400);
+    let mut app = grass_app();
+    app.world_mut().spawn(Wind::default().with_wave_speed(4.0));
+    spawn_blades(&mut app, 12, 600, |i| 2 + i % 5, Influence::Linear, 1_000);
+    let walker = app
+        .world_mut()
+        .spawn((GrassTrampler::default(), Transform::default()))
+        .id();
+    let mower = app
+        .world_mut()
+        .spawn((GrassCutter::default(), Transform::default()))
+        .id();
+    let mut grass = grass_schedule(&mut app);
+    // Round a circle of 4 units every 3 s (the recovery time), the mower half a lap
+    // behind, at 60 ticks a second.
+    let mut tick = |world: &mut World, i: usize| {
+        let t = 1.0 + i as f64 / 60.0;
+        *world.resource_mut::<GrassClock>() = GrassClock::Manual(t);
+        for (entity, phase) in [(walker, 0.0), (mower, std::f64::consts::PI)] {
+            let a = t * std::f64::consts::TAU / 3.0 + phase;
+            let at = Vec3::new(4.0 * a.cos() as f32, 0.0, 4.0 * a.sin() as f32);
+            *world.get_mut::<GlobalTransform>(entity).expect("placed") =
+                GlobalTransform::from_translation(at);
+        }
+        grass.run(world);
+    };
+    // Ten laps to fill the map's table, then 400 ticks counted.
+    for i in 0..1_800 {
+        tick(app.world_mut(), i);
+    }
+    let cells = app.world().resource::<TrampleMap>().len();
+    assert!(cells > 300, "the trail holds {cells} cells");
+    let before = allocations();
+    for i in 1_800..2_200 {
+        tick(app.world_mut(), i);
+    }
+    let counted = allocations() - before;
+    assert_eq!(
+        counted, baseline,
+        "400 ticks with a trampler and a cutter allocated {counted} times; the schedule \
+         alone {baseline}"
+    );
+    let map = app.world().resource::<TrampleMap>();
+    assert!(map.len() > 300, "still trampling: {} cells", map.len());
+    let mut poses = app.world_mut().query::<&BladePose>();
+    assert!(
+        poses
+            .iter(app.world())
+            .all(|p| p.tip().is_some_and(|t| t.is_finite()))
+    );
+}
+
 /// A long session: 1,000 blades (a few with attachments) and three winds (one with
 /// spatial waves and two layers, one local and radial, one local box with falloff),
 /// `ticks` ticks with the clock stepped by hand at 60 per second: no allocation after

@@ -163,8 +163,23 @@ fn assert_all_finite(world: &mut World, what: &str) {
             .collect()
     };
     // Each wind's floats (80 bytes: words 0–2, 4–8, 8–13); each layer's (words 0–2);
-    // every hash.
-    for (i, wind) in words(&winds.winds).chunks_exact(20).enumerate() {
+    // every hash. The scene always has winds with layers, so none of these is empty.
+    let count = buffers
+        .get(&winds.count)
+        .and_then(|b| b.data.clone())
+        .and_then(|d| {
+            d.get(..4)
+                .map(|w| u32::from_le_bytes([w[0], w[1], w[2], w[3]]))
+        })
+        .unwrap_or(0) as usize;
+    assert!(count > 0, "{what}: no GPU wind uploaded");
+    let layers = winds.layer_count() as usize;
+    assert!(layers > 0, "{what}: no GPU layer uploaded");
+    assert!(
+        words(&winds.hashes).len() >= 2 * layers,
+        "{what}: fewer GPU hashes than the layers need"
+    );
+    for (i, wind) in words(&winds.winds).chunks_exact(20).take(count).enumerate() {
         for k in [0, 1, 2, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13] {
             assert!(
                 wind[k].is_finite(),
@@ -173,7 +188,11 @@ fn assert_all_finite(world: &mut World, what: &str) {
             );
         }
     }
-    for (i, layer) in words(&winds.layers).chunks_exact(8).enumerate() {
+    for (i, layer) in words(&winds.layers)
+        .chunks_exact(8)
+        .take(layers)
+        .enumerate()
+    {
         assert!(
             layer[..3].iter().all(|v| v.is_finite()),
             "{what}: GPU layer {i}"
@@ -543,8 +562,8 @@ fn bad_values_everywhere_never_panic_leave_a_nan_or_repeat_a_report() {
                 .map_or(0, |c| c.entities().len());
             assert_eq!(chunks, 0, "{name}: a refused field spawned chunks");
         }
-        // A faulty blade is reported (once, above), and stands straight along its
-        // transform's up (or has no pose).
+        // A faulty blade is reported (once, above, and by one warning in all), and
+        // stands straight along its transform's up (or has no pose).
         if let Some(pose) = app.world().get::<BladePose>(s.blade)
             && pose.fault().is_some()
         {
@@ -552,6 +571,11 @@ fn bad_values_everywhere_never_panic_leave_a_nan_or_repeat_a_report() {
             assert!(
                 logged.iter().any(|w| w.contains(&named)),
                 "{name}: not reported: {logged:?}"
+            );
+            assert!(
+                logged.len() <= 1,
+                "{name}: {} warnings for one blade fault: {logged:?}",
+                logged.len()
             );
         }
         if let Some(pose) = app.world().get::<BladePose>(s.blade)

@@ -182,8 +182,9 @@ const HEIGHT: u32 = 180;
 /// Runs a windowed example offscreen: its plugin on Bevy's renderer without a window,
 /// its fields thinned to `density` (lavapipe rasterises on the CPU), its camera drawing
 /// into an image. The share of pixels that are grass green, in the first picture that
-/// shows any.
-fn green_share(example: impl Plugin, density: f32) -> f32 {
+/// shows any, and how many pixels a picture 20 frames later (a third of a second of
+/// wind) has changed: a field the wind moves is not a still picture.
+fn green_share(example: impl Plugin, density: f32) -> (f32, usize) {
     let mut app = App::new();
     app.add_plugins(windowless_plugins())
         .add_plugins(example)
@@ -213,14 +214,23 @@ fn green_share(example: impl Plugin, density: f32) -> f32 {
         .entity_mut(cameras[0])
         .insert(RenderTarget::Image(target.clone().into()));
 
-    first_screenshot(&mut app, &target, 300, 15, |data| {
+    let Some((share, first)) = first_screenshot(&mut app, &target, 300, 15, |data| {
         let green = data
             .chunks_exact(4)
             .filter(|px| px[1] > px[0] + 10 && px[1] > px[2] + 10)
             .count();
-        (green > 0).then(|| green as f32 / (WIDTH * HEIGHT) as f32)
-    })
-    .unwrap_or(0.0)
+        (green > 0).then(|| (green as f32 / (WIDTH * HEIGHT) as f32, data.to_vec()))
+    }) else {
+        return (0.0, 0);
+    };
+    let later =
+        first_screenshot(&mut app, &target, 40, 20, |data| Some(data.to_vec())).unwrap_or_default();
+    let changed = first
+        .chunks_exact(4)
+        .zip(later.chunks_exact(4))
+        .filter(|(a, b)| a != b)
+        .count();
+    (share, changed)
 }
 
 #[test]
@@ -244,8 +254,16 @@ fn the_windowed_examples_draw_grass_offscreen() {
         ),
         ("trample", green_share(trample::TrampleExample, 15.0)),
     ] {
-        println!("{name}: {:.1}% of the picture is grass", share * 100.0);
+        let (share, changed) = share;
+        println!(
+            "{name}: {:.1}% of the picture is grass; {changed} pixels changed 20 frames on",
+            share * 100.0
+        );
         assert!(share > 0.02, "{name}: {:.2}% grass", share * 100.0);
+        assert!(
+            changed > 50,
+            "{name}: a still picture ({changed} pixels changed)"
+        );
     }
 }
 

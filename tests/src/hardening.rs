@@ -144,9 +144,15 @@ fn the_same_inputs_give_the_same_bits_whatever_the_spawn_order_or_the_threads() 
         poses_of(&shuffled, &blades, &times),
         "shuffled spawn order"
     );
-    // The first 300 alone are posed on one thread, in one task: the same bits.
-    let few = poses_of(&forward[..300], &blades[..300], &times);
-    assert_eq!(few[..], a[..300], "one thread against several tasks");
+    // Every 17th blade, from the whole range (so from every task of the runs above),
+    // posed alone on one thread in one task (under 1,024 of them): the same bits.
+    let picked: Vec<usize> = (0..blades.len()).step_by(17).collect();
+    assert!(picked.len() < 1_024 && picked.last() > Some(&(blades.len() - 20)));
+    let alone: Vec<_> = picked.iter().map(|&k| blades[k]).collect();
+    let few = poses_of(&(0..alone.len()).collect::<Vec<_>>(), &alone, &times);
+    for (j, &k) in picked.iter().enumerate() {
+        assert_eq!(few[j], a[k], "blade {k}: one thread against several tasks");
+    }
 }
 
 #[test]

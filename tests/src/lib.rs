@@ -201,13 +201,54 @@ pub mod render_env {
         std::env::var("GRASS_WIND_REQUIRE_RENDER").is_ok_and(|v| v == "1")
     }
 
+    use std::collections::BTreeMap;
+    use std::sync::{Mutex, Once};
+
+    /// The render tests that did not run in this process, by why.
+    static NOT_RUN: Mutex<BTreeMap<String, usize>> = Mutex::new(BTreeMap::new());
+
     /// Reports a test that cannot run here; fails instead where rendering is required.
+    /// When the test binary exits, one line sums up how many did not run, and why.
     pub fn not_run(test: &str, why: &str) {
         assert!(
             !required(),
             "{test} must run (GRASS_WIND_REQUIRE_RENDER=1) but {why}"
         );
         eprintln!("{test} did not run: {why}");
+        static AT_EXIT: Once = Once::new();
+        AT_EXIT.call_once(|| {
+            // SAFETY: `summary` is an `extern "C"` function with no arguments that never
+            // unwinds, as `atexit` requires; registering it has no other effect.
+            #[allow(unsafe_code)]
+            unsafe {
+                libc::atexit(summary);
+            }
+        });
+        if let Ok(mut counts) = NOT_RUN.lock() {
+            *counts.entry(why.to_owned()).or_default() += 1;
+        }
+    }
+
+    /// The line printed at exit: how many render tests did not run, and why.
+    pub fn summary_line() -> Option<String> {
+        let counts = NOT_RUN.lock().ok()?;
+        let total: usize = counts.values().sum();
+        (total > 0).then(|| {
+            let why: Vec<String> = counts.iter().map(|(w, n)| format!("{n}: {w}")).collect();
+            format!(
+                "{total} render tests did not run here (they passed without checking \
+                 anything; GRASS_WIND_REQUIRE_RENDER=1 makes them fail instead): {}",
+                why.join("; ")
+            )
+        })
+    }
+
+    extern "C" fn summary() {
+        let _ = std::panic::catch_unwind(|| {
+            if let Some(line) = summary_line() {
+                eprintln!("\n{line}");
+            }
+        });
     }
 
     /// Whether a Vulkan driver is installed (its ICD manifest).

@@ -22,6 +22,8 @@ mod panel_style;
 mod panel_trample;
 mod plugin;
 mod presets;
+mod render_env;
 mod styles;
 mod systems;
 mod trample;
+mod trample_hold;

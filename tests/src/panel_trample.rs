@@ -50,7 +50,7 @@ fn the_trample_section_sets_the_settings_undoes_them_and_clears_the_trails() {
     assert!(cells > 0);
     h.run();
     assert!(
-        h.query_by_label_contains(&format!("cells in use: {cells}"))
+        h.query_by_label(&format!("cells in use: {cells}"))
             .is_some()
     );
     h.get_by_label("clear trails").click();
