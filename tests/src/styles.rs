@@ -18,6 +18,17 @@ fn styled_field(style: &FieldStyle) -> GrassField {
     field
 }
 
+/// Whether two styles are the same look, whatever their names.
+fn same(a: &FieldStyle, b: &FieldStyle) -> bool {
+    FieldStyle {
+        name: String::new(),
+        ..a.clone()
+    } == FieldStyle {
+        name: String::new(),
+        ..b.clone()
+    }
+}
+
 fn styles_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/styles")
 }
@@ -146,15 +157,6 @@ fn a_field_follows_its_style_on_disk() {
         );
     };
     let look = |app: &App| FieldStyle::of(app.world().get::<GrassField>(field).expect("a field"));
-    let same = |a: &FieldStyle, b: &FieldStyle| {
-        FieldStyle {
-            name: String::new(),
-            ..a.clone()
-        } == FieldStyle {
-            name: String::new(),
-            ..b.clone()
-        }
-    };
     until(&mut app, "wheat applied", &|app| {
         same(&look(app), &wheat_style)
     });
@@ -315,15 +317,6 @@ fn a_style_the_panel_applies_follows_its_file() {
             .is_loaded_with_dependencies(&handle)
     });
     std::fs::write(&live, &lawn).expect("write");
-    let same = |a: &FieldStyle, b: &FieldStyle| {
-        FieldStyle {
-            name: String::new(),
-            ..a.clone()
-        } == FieldStyle {
-            name: String::new(),
-            ..b.clone()
-        }
-    };
     until(&mut app, "the change on disk applied", &|app| {
         let field = app.world().get::<GrassField>(field).expect("a field");
         same(&FieldStyle::of(field), &lawn_style)

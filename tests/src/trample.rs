@@ -20,12 +20,13 @@ fn app() -> App {
 }
 
 /// Runs one tick at wind time `t`.
-fn tick(app: &mut App, t: f64) {
+pub(crate) fn tick(app: &mut App, t: f64) {
     app.insert_resource(GrassClock::Manual(t));
     app.update();
 }
 
-fn place(app: &mut App, entity: Entity, x: f32, z: f32) {
+/// Puts `entity` at (x, 0, z).
+pub(crate) fn place(app: &mut App, entity: Entity, x: f32, z: f32) {
     app.world_mut()
         .entity_mut(entity)
         .insert(Transform::from_xyz(x, 0.0, z));

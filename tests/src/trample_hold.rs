@@ -12,6 +12,7 @@ use grass_wind::trample::{MAX_MAP_CELLS, MAX_RADIUS, MAX_STAMP_CELLS, MAX_SWEEP}
 
 use crate::bad_input::Warnings;
 use crate::common::*;
+use crate::trample::{place, tick};
 
 const STEP: f64 = 1.0 / 60.0;
 
@@ -21,17 +22,6 @@ fn app_at(t: f64, settings: TrampleSettings) -> App {
     app.insert_resource(GrassClock::Manual(t));
     app.insert_resource(settings);
     app
-}
-
-fn tick(app: &mut App, t: f64) {
-    app.insert_resource(GrassClock::Manual(t));
-    app.update();
-}
-
-fn place(app: &mut App, entity: Entity, x: f32, z: f32) {
-    app.world_mut()
-        .entity_mut(entity)
-        .insert(Transform::from_xyz(x, 0.0, z));
 }
 
 /// A walk of 30 ticks along X from the origin, ending at `t_end`; the map it left.
@@ -98,7 +88,7 @@ fn the_worst_accepted_values_stay_within_the_budget_and_are_said_once() {
     // The 64 m discs stamped nothing; the sweeper only the disc where each move ended
     // (a disc of 5 m is under 1e6 cells of 0.01 m).
     assert!(
-        map.len() > 0 && map.len() < 2 * 1_000_000,
+        !map.is_empty() && map.len() < 2 * 1_000_000,
         "{} cells",
         map.len()
     );

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
 use crate::args::{Args, style_names};
-use crate::record::Rgba;
+use crate::rgba::Rgba;
 
 /// The grid's columns.
 pub const GRID_COLUMNS: u32 = 3;

@@ -16,6 +16,7 @@ mod grid;
 mod gusts;
 mod hud;
 mod record;
+mod rgba;
 mod scene;
 mod screenshot;
 

@@ -16,7 +16,7 @@ use bevy::render::{Render, RenderApp, RenderSystems};
 use bevy::time::TimeUpdateStrategy;
 
 use crate::camera::OffscreenTarget;
-use crate::record::Rgba;
+use crate::rgba::Rgba;
 
 /// Takes the screenshot to `path` after `frames` frames.
 pub struct ScreenshotPlugin {
@@ -196,17 +196,8 @@ fn take_screenshot(
         commands
             .spawn(shot)
             .observe(move |captured: On<ScreenshotCaptured>| {
-                let frame = captured.image.clone().try_into_dynamic().map(|image| {
-                    let rgba = image.to_rgba8();
-                    Rgba {
-                        width: rgba.width(),
-                        height: rgba.height(),
-                        data: rgba.into_raw(),
-                    }
-                });
-                let written = frame
-                    .map_err(|e| e.to_string())
-                    .and_then(|frame| write_png_over(&path, &frame));
+                let written =
+                    Rgba::of_image(&captured.image).and_then(|frame| write_png_over(&path, &frame));
                 match written {
                     Ok(()) => saved.store(WRITTEN, Ordering::Release),
                     Err(e) => {

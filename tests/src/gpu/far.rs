@@ -37,22 +37,11 @@ fn oracle_offsets(
     curve: bevy_grass_wind::field::FieldCurve,
     t: f64,
 ) -> Vec<Vec3> {
-    let v = crate::common::oracle_point;
-    let root = v(blade.root);
-    let w = oracle::wind_sum(winds, root, t);
-    let influence = crate::common::influence_curve(curve.with_exponent(blade.exponent));
-    oracle::joints_3d(
-        root,
-        v(blade.up),
-        f64::from(blade.height),
-        segments,
-        &*influence,
-        f64::from(blade.stiffness),
-        w,
-    )
-    .into_iter()
-    .map(|j| crate::common::from_oracle([j[0] - root[0], j[1] - root[1], j[2] - root[2]]))
-    .collect()
+    let root = crate::common::oracle_point(blade.root);
+    super::oracle_joints_f64(winds, blade, segments, curve, t)
+        .into_iter()
+        .map(|j| crate::common::from_oracle([j[0] - root[0], j[1] - root[1], j[2] - root[2]]))
+        .collect()
 }
 
 /// A small sloped field of 5 segments centred at `at`.

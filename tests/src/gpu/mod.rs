@@ -200,14 +200,15 @@ fn field_app(t: f64) -> (App, Vec<Entity>) {
     (app, fields)
 }
 
-/// Every joint the oracle gives blade `blade` of a field of `segments` and `curve` at `t`.
-fn oracle_joints(
+/// Every joint the oracle gives blade `blade` of a field of `segments` and `curve` at `t`,
+/// in f64.
+fn oracle_joints_f64(
     winds: &[oracle::ModelWind],
     blade: &FieldBlade,
     segments: u32,
     curve: FieldCurve,
     t: f64,
-) -> Vec<Vec3> {
+) -> Vec<oracle::V3> {
     let v = crate::common::oracle_point;
     let root = v(blade.root);
     let w = oracle::wind_sum(winds, root, t);
@@ -221,9 +222,20 @@ fn oracle_joints(
         f64::from(blade.stiffness),
         w,
     )
-    .into_iter()
-    .map(crate::common::from_oracle)
-    .collect()
+}
+
+/// [`oracle_joints_f64`] in f32.
+fn oracle_joints(
+    winds: &[oracle::ModelWind],
+    blade: &FieldBlade,
+    segments: u32,
+    curve: FieldCurve,
+    t: f64,
+) -> Vec<Vec3> {
+    oracle_joints_f64(winds, blade, segments, curve, t)
+        .into_iter()
+        .map(crate::common::from_oracle)
+        .collect()
 }
 
 #[test]

@@ -261,7 +261,7 @@ impl FieldStyle {
         // A style's density dresses a field that keeps its rectangle: none at all would
         // leave a meadow sized by its density (the sandbox's) endless.
         if let Some(density) = self.density
-            && !(density > 0.0)
+            && (density.is_nan() || density <= 0.0)
         {
             return Err(ModelError::new(
                 "density",

@@ -165,6 +165,7 @@ impl FieldTrample {
 
 /// Follows the map and the cameras: the records that changed this tick are marked for
 /// upload, and the view is written. Nothing is done while nothing is trampled.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn upload_trample(
     frame: Res<WindFrame>,
     map: Option<ResMut<TrampleMap>>,

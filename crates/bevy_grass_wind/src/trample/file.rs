@@ -189,7 +189,7 @@ fn check_cell(
         return Err(("its keep share", cell.keep.to_string(), "must be in [0, 1]"));
     }
     let length = cell.direction.length();
-    if !((length - 1.0).abs() <= UNIT_TOLERANCE) {
+    if length.is_nan() || (length - 1.0).abs() > UNIT_TOLERANCE {
         return Err((
             "its direction's length",
             length.to_string(),
