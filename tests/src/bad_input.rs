@@ -475,7 +475,7 @@ fn bad_values_everywhere_never_panic_leave_a_nan_or_repeat_a_report() {
     ) {
         return;
     }
-    let mut faulted = 0;
+    let (mut faulted, mut forced) = (0, 0);
     for (name, set) in cases() {
         let mut app = crate::field::app_with(2.5, GrassPatchPlugin);
         let (warnings, _guard) = Warnings::capture(&mut app);
@@ -562,6 +562,18 @@ fn bad_values_everywhere_never_panic_leave_a_nan_or_repeat_a_report() {
                 .map_or(0, |c| c.entities().len());
             assert_eq!(chunks, 0, "{name}: a refused field spawned chunks");
         }
+        // A value the blade's own checks refuse is never cleaned up in silence: the
+        // blade is faulty, for that value.
+        if let Some(Err(refused)) = app.world().get::<Blade>(s.blade).map(Blade::shape) {
+            forced += 1;
+            let pose = app.world().get::<BladePose>(s.blade).expect("posed");
+            let fault = pose.fault().map(|f| f.error().field.clone());
+            assert_eq!(
+                fault.as_deref(),
+                Some(refused.field.as_str()),
+                "{name}: refused ({refused}) but not a fault of it"
+            );
+        }
         // A faulty blade is reported (once, above, and by one warning in all), and
         // stands straight along its transform's up (or has no pose).
         if let Some(pose) = app.world().get::<BladePose>(s.blade)
@@ -634,6 +646,10 @@ fn bad_values_everywhere_never_panic_leave_a_nan_or_repeat_a_report() {
         );
     }
     // The sweep did reach the faults it is about (heights, stiffness, curves, segments
-    // and transforms out of range).
+    // and transforms out of range), and every value the blade's checks refuse faulted it.
     assert!(faulted >= 25, "only {faulted} cases faulted the blade");
+    assert!(
+        forced >= 20,
+        "only {forced} cases were refused by the blade's checks"
+    );
 }
