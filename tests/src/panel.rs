@@ -299,6 +299,33 @@ fn stats_and_plots_show_what_the_world_holds() {
         "the stats name the world's blades"
     );
     assert!(h.query_by_label("segments: 32").is_some());
+    // The Plots draw ω(t) and each of the wind's layers, as their legend names them,
+    // with the weight and step the wind has; a changed layer shows its new values.
+    let legend = |h: &Harness<'_, Panel>, label: &str| h.query_by_label(label).is_some();
+    assert!(legend(&h, "ω(t)"), "the ω(t) line");
+    let layers = wind(&h).noise.layers;
+    assert_eq!(layers.len(), 2, "the seed's two layers");
+    for (i, layer) in layers.iter().enumerate() {
+        let label = format!("layer {i}: {:.2}·F(t, {:.2})", layer.weight(), layer.step());
+        assert!(legend(&h, &label), "the plot of {label}");
+    }
+    {
+        let world = h.state_mut().app.world_mut();
+        let mut winds = world.query::<&mut Wind>();
+        let mut w = winds.single_mut(world).expect("one wind");
+        w.noise.layers[1] = NoiseLayer::new(0.35, 0.6).expect("a layer");
+    }
+    h.run();
+    assert!(
+        legend(&h, "layer 1: 0.35·F(t, 0.60)"),
+        "the changed layer plotted"
+    );
+    let old = format!(
+        "layer 1: {:.2}·F(t, {:.2})",
+        layers[1].weight(),
+        layers[1].step()
+    );
+    assert!(!legend(&h, &old), "{old} is no longer plotted");
 }
 
 /// What the panel can change in the world: the winds, the blades, the virtual clock's
