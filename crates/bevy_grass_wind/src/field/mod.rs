@@ -32,28 +32,22 @@
 //!     .run();
 //! ```
 
-mod anchor;
-mod build;
-mod cameras;
-mod component;
-mod drawn;
-mod ground;
-mod layout;
-mod look;
-mod material;
-mod mesh;
+mod blades;
 mod plugin;
-mod query;
+mod queries;
 mod render;
-mod slots;
-mod stream;
+mod spec;
+mod streaming;
+
+// The modules by their own names, as the field's other modules (and its render world)
+// reach them: the spec and look, the blades made on the CPU, what follows the cameras,
+// the CPU's answers.
+use blades::{build, layout};
+use queries::{anchor, query};
 #[cfg(feature = "presets")]
-mod style;
-mod support;
-mod thin;
-mod trample;
-mod variety;
-mod winds;
+use spec::style;
+use spec::{component, ground, material, mesh, thin, variety};
+use streaming::{cameras, drawn, slots, stream, support, trample, winds};
 
 pub use anchor::FieldBladeAnchor;
 pub use build::{FieldChunkBlades, FieldChunkCell, FieldChunkOf, FieldChunks, FieldLevel};

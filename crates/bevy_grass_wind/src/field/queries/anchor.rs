@@ -9,15 +9,15 @@ use grass_wind::scatter::BladeId;
 
 use crate::blade::Blade;
 
-use super::component::GrassField;
-use super::layout::FieldLayout;
-use super::query::blade_ref;
+use crate::field::component::GrassField;
+use crate::field::layout::FieldLayout;
+use crate::field::query::blade_ref;
 
 /// Makes its entity the CPU twin of blade `id` of the field on entity `field`: the
 /// plugin gives it that blade's [`Blade`] and transform (again whenever the field is
 /// rebuilt), so its [`BladePose`](crate::BladePose) each tick is the pose the shader
 /// draws (within 1e-4 of the blade's height, as
-/// [`GrassFields::pose`](super::GrassFields::pose) is) and a
+/// [`GrassFields::pose`](crate::field::GrassFields::pose) is) and a
 /// [`BladeAttachment`](crate::BladeAttachment) on it follows the drawn blade.
 ///
 /// The entity should have no parent (its transform is written in world space). An id

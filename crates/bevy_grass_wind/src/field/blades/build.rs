@@ -1,6 +1,6 @@
 //! Building a field: its layout (spec, centre, ground), the ground's buffer and the
 //! material; done again when the field changes. Its chunks (one entity, one draw and one
-//! box each) are spawned near the cameras by [`stream_chunks`](super::stream).
+//! box each) are spawned near the cameras by [`stream_chunks`](crate::field::stream).
 
 use bevy::asset::AssetLoadFailedEvent;
 use bevy::asset::RenderAssetUsages;
@@ -18,12 +18,12 @@ use std::sync::Arc;
 
 use grass_wind::scatter::{Grid, seed};
 
-use super::component::{FieldDryness, FieldShadows, GrassField};
-use super::layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
-use super::material::{FieldMaterial, FieldParams, GrassFieldMaterial};
-use super::mesh::FieldMeshes;
-use super::thin::Fades;
-use super::variety::{FieldLight, FieldPlants};
+use crate::field::component::{FieldDryness, FieldShadows, GrassField};
+use crate::field::layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
+use crate::field::material::{FieldMaterial, FieldParams, GrassFieldMaterial};
+use crate::field::mesh::FieldMeshes;
+use crate::field::thin::Fades;
+use crate::field::variety::{FieldLight, FieldPlants};
 
 /// The mesh tag of a chunk with no slot: drawn nowhere (the field pass gives a chunk in
 /// view its slot, `FieldSlots`).

@@ -11,9 +11,9 @@ use bevy::prelude::*;
 use bevy::render::gpu_readback::{Readback, ReadbackComplete};
 use bevy::render::storage::ShaderBuffer;
 
-use super::material::FieldMaterial;
-use super::slots::FieldPassSettings;
-use super::stream::FieldStats;
+use crate::field::material::FieldMaterial;
+use crate::field::slots::FieldPassSettings;
+use crate::field::stream::FieldStats;
 
 /// The most views (cameras and shadow maps together) the field cull keeps blades for;
 /// a view past them draws no field blade, and this is reported once.

@@ -82,7 +82,7 @@ impl Default for FieldPlants {
     }
 }
 
-/// What a blade of a field is ([`GrassField::blade_plant`](super::GrassField::blade_plant)).
+/// What a blade of a field is ([`GrassField::blade_plant`](crate::field::GrassField::blade_plant)).
 #[derive(Reflect, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum FieldPlant {
     /// A blade of grass.

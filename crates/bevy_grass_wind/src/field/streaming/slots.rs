@@ -10,12 +10,12 @@ use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 use bevy::render::storage::ShaderBuffer;
 
-use super::build::{FieldChunkBlades, FieldChunkCell, FieldChunkOf};
-use super::layout::FieldLayout;
-use super::material::FieldMaterial;
-use super::stream::FieldStats;
+use crate::field::build::{FieldChunkBlades, FieldChunkCell, FieldChunkOf};
+use crate::field::layout::FieldLayout;
+use crate::field::material::FieldMaterial;
+use crate::field::stream::FieldStats;
 
-pub use super::build::NO_SLOT;
+pub use crate::field::build::NO_SLOT;
 
 /// The bytes of one blade's pose in a field's instances: its bend now (four `f32`s), the
 /// change from it to the bend under the previous frame's winds (four floats of 24 bits,
@@ -37,12 +37,12 @@ pub struct FieldPassSettings {
     pub max_instance_bytes: u64,
     /// The blades one view (a camera, or one of its shadow maps) may draw a frame, over
     /// every field: the field cull keeps them in the view's share of
-    /// [`FieldDrawn`](super::FieldDrawn), [`DRAWN_BYTES`](super::DRAWN_BYTES) each.
+    /// [`FieldDrawn`](crate::field::FieldDrawn), [`DRAWN_BYTES`](crate::field::DRAWN_BYTES) each.
     /// Blades past it are not drawn, and this is reported once. Default 524,288 (2 MiB a
     /// view).
     pub instances_per_view: u32,
     /// The views the field cull has room for, 1 to
-    /// [`MAX_FIELD_VIEWS`](super::MAX_FIELD_VIEWS): cameras first, then shadow maps (a
+    /// [`MAX_FIELD_VIEWS`](crate::field::MAX_FIELD_VIEWS): cameras first, then shadow maps (a
     /// directional light's cascades are a camera's views). Default 12: two cameras, each
     /// with a sun of four cascades, and two more. A view past them draws no field.
     pub views: u32,
@@ -150,7 +150,7 @@ fn words(map: &[u32]) -> Vec<u8> {
 pub(crate) struct SlotAssets<'w> {
     buffers: ResMut<'w, Assets<ShaderBuffer>>,
     materials: ResMut<'w, Assets<FieldMaterial>>,
-    cameras: Res<'w, super::cameras::FieldCameras>,
+    cameras: Res<'w, crate::field::cameras::FieldCameras>,
 }
 
 /// Gives each chunk in view (of a camera or a shadow, as Bevy's visibility says this

@@ -12,9 +12,9 @@ use bevy::platform::collections::HashSet;
 use bevy::prelude::*;
 use bevy::render::storage::ShaderBuffer;
 
-use super::build::{FieldChunkOf, FieldLevel};
-use super::component::GrassField;
-use super::thin::Fades;
+use crate::field::build::{FieldChunkOf, FieldLevel};
+use crate::field::component::GrassField;
+use crate::field::thin::Fades;
 
 /// The most cameras with a detail under 1 that the fields tell apart; past these, a camera
 /// draws in full (reported once).

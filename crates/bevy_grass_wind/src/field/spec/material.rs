@@ -28,19 +28,19 @@ pub struct GrassFieldMaterial {
     /// The field's settings, as written at the head of [`ground`](Self::ground).
     pub params: FieldParams,
     /// The chunk number in each slot, a `u32` each (`u32::MAX`: none): a chunk's mesh tag
-    /// is its slot ([`FieldSlots`](super::FieldSlots)).
+    /// is its slot ([`FieldSlots`](crate::field::FieldSlots)).
     #[storage(107, read_only)]
     pub slots: Handle<ShaderBuffer>,
-    /// The blades' poses, [`INSTANCE_BYTES`](super::INSTANCE_BYTES) each,
+    /// The blades' poses, [`INSTANCE_BYTES`](crate::field::INSTANCE_BYTES) each,
     /// [`FieldParams::per_chunk`] a slot, written by the field pass each frame.
     #[storage(108, read_only)]
     pub instances: Handle<ShaderBuffer>,
     /// The cameras that draw the fields at less than full detail
-    /// ([`FieldCameras`](super::FieldCameras)), shared by every field.
+    /// ([`FieldCameras`](crate::field::FieldCameras)), shared by every field.
     #[storage(110, read_only)]
     pub cameras: Handle<ShaderBuffer>,
     /// The blades each view draws this frame, kept by the field cull
-    /// ([`FieldDrawn`](super::FieldDrawn)), shared by every field.
+    /// ([`FieldDrawn`](crate::field::FieldDrawn)), shared by every field.
     #[storage(111, read_only)]
     pub drawn: Handle<ShaderBuffer>,
 }

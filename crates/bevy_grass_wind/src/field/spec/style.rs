@@ -11,8 +11,8 @@ use grass_wind::ModelError;
 use grass_wind::scatter::{FieldClumps, FieldPatches, FieldSpec};
 use serde::{Deserialize, Serialize};
 
-use super::component::{FieldDryness, GrassField};
-use super::variety::{FieldHues, FieldLight, FieldPlants};
+use crate::field::component::{FieldDryness, GrassField};
+use crate::field::variety::{FieldHues, FieldLight, FieldPlants};
 use crate::presets::PresetError;
 
 /// The look of a field: its blades' shapes and colours. Every value is optional in the

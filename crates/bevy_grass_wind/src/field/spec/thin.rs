@@ -8,7 +8,7 @@
 use bevy::camera::visibility::VisibilityRange;
 use grass_wind::scatter::{BladeId, channel, seed};
 
-use super::component::GrassField;
+use crate::field::component::GrassField;
 
 /// The share of a band's progress over which a blade shrinks from its full width to
 /// nothing once the band reaches its draw (the shader's `SHRINK`).

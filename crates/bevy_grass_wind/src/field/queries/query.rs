@@ -10,8 +10,8 @@ use crate::frame::WindFrame;
 use crate::pose::BladePose;
 use crate::trample::TrampleMap;
 
-use super::component::GrassField;
-use super::layout::FieldLayout;
+use crate::field::component::GrassField;
+use crate::field::layout::FieldLayout;
 
 /// One blade of a field: what it is, where it stands, and its pose this tick.
 #[derive(Debug, Clone, PartialEq)]
@@ -32,7 +32,7 @@ pub struct FieldBladeRef {
 /// and their poses this tick, trampled and cut by the [`TrampleMap`]
 /// ([`TrampleMap::pose_at`]'s numbers), which the shader computes too (within 1e-4 of
 /// the blade's height) wherever a camera's trample window reaches
-/// ([`FieldTrampleSettings`](super::FieldTrampleSettings)).
+/// ([`FieldTrampleSettings`](crate::field::FieldTrampleSettings)).
 ///
 /// Each answer makes the blades near the question from the field's seed, as the GPU makes
 /// them: nothing is stored, so a field of any size answers as fast.

@@ -1,12 +1,12 @@
 //! A field's look, checked, and the colour, ribbon and turn the shader gives each point
-//! of a blade, said on the CPU (the parts of the look are [`variety`](super::variety)'s).
+//! of a blade, said on the CPU (the parts of the look are [`variety`](crate::field::variety)'s).
 
 use bevy::prelude::*;
 use grass_wind::ModelError;
 use grass_wind::scatter::{BladeId, channel, seed};
 
-use super::component::GrassField;
-use super::variety::{
+use crate::field::component::GrassField;
+use crate::field::variety::{
     EAR_START, EAR_WIDTH, FieldPlant, HUE_SALT, PLANT_CHANNEL, STEM_WIDTH, TWIST_CHANNEL,
 };
 

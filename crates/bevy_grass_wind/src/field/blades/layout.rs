@@ -6,10 +6,10 @@ use bevy::prelude::*;
 use grass_wind::gpu::FieldBlade;
 use grass_wind::scatter::{BladeId, FieldChunk, FieldSpec, Grid, Ground};
 
-use super::material::FieldMaterial;
+use crate::field::material::FieldMaterial;
 
 /// A built field: what its blades are made from (its spec, centre and ground), for
-/// gameplay's questions ([`GrassFields`](super::GrassFields)) and for the chunks that
+/// gameplay's questions ([`GrassFields`](crate::field::GrassFields)) and for the chunks that
 /// draw it. No blade is stored: each is made from the seed when asked for, as the GPU
 /// makes it.
 #[derive(Component, Clone, Debug, PartialEq)]

@@ -7,7 +7,7 @@ use bevy::prelude::*;
 use grass_wind::Influence;
 use grass_wind::scatter::FieldSpec;
 
-use super::variety::{FieldHues, FieldLight, FieldPlants};
+use crate::field::variety::{FieldHues, FieldLight, FieldPlants};
 use crate::frame::WindCover;
 
 /// A field of grass drawn by the GPU: a rectangle around its entity's position (its
@@ -36,7 +36,7 @@ pub struct GrassField {
     /// The ground's height at each point, relative to the field's centre; `None` for
     /// flat ground. Blades stand along its normal when `spec.follow_normal` is set. It is
     /// sampled once, when the field is built, on a grid of
-    /// [`HEIGHT_FN_SPACING`](super::HEIGHT_FN_SPACING) of a chunk, which the shader and
+    /// [`HEIGHT_FN_SPACING`](crate::field::HEIGHT_FN_SPACING) of a chunk, which the shader and
     /// the CPU both read. (Not seen by reflection: a function cannot be.)
     #[reflect(ignore, clone)]
     pub heights: Option<HeightFn>,

@@ -5,12 +5,12 @@
 use bevy::platform::collections::{HashMap, HashSet};
 use bevy::prelude::*;
 
-use super::build::spawn_chunk;
-use super::cameras::FieldCameras;
-use super::component::GrassField;
-use super::layout::FieldLayout;
-use super::mesh::FieldMeshes;
-use super::thin::Fades;
+use crate::field::build::spawn_chunk;
+use crate::field::cameras::FieldCameras;
+use crate::field::component::GrassField;
+use crate::field::layout::FieldLayout;
+use crate::field::mesh::FieldMeshes;
+use crate::field::thin::Fades;
 
 /// A field with no fade and more chunks than this is drawn within
 /// [`UNFADED_RANGE`] of each camera (reported once): set its `fade_start` to say how far.
@@ -43,7 +43,7 @@ impl FieldStream {
 /// Present where the adapter cannot run the field pass (no compute shaders, as on
 /// WebGL2, or fewer than 8 storage buffers a shader stage), with why: no field chunk is
 /// spawned, so nothing is drawn for the fields and nothing fails; their layouts are
-/// still built, so [`GrassFields`](super::GrassFields) and anchors still answer, and CPU
+/// still built, so [`GrassFields`](crate::field::GrassFields) and anchors still answer, and CPU
 /// blades still draw.
 #[derive(Resource, Clone, Debug, PartialEq, Eq)]
 pub struct FieldsUnsupported(pub String);
@@ -68,18 +68,18 @@ pub struct FieldStats {
     /// or a shadow (each posed once, however many passes draw it).
     pub posed_blades: u64,
     /// Chunks in view last frame that found no slot and were not drawn
-    /// ([`FieldPassSettings`](super::FieldPassSettings)).
+    /// ([`FieldPassSettings`](crate::field::FieldPassSettings)).
     pub unposed_chunks: u64,
     /// GPU memory of the fields' slots and instances (the field pass's poses), in bytes.
     pub instance_bytes: u64,
     /// Blades drawn, over every view (each camera and each shadow map counts the blades
     /// it draws), as the field cull's counters said when last read back (every
-    /// [`COUNTS_EVERY`](super::COUNTS_EVERY) frames).
+    /// [`COUNTS_EVERY`](crate::field::COUNTS_EVERY) frames).
     pub drawn_blades: u64,
     /// Blades a view kept and had no room for
-    /// ([`FieldPassSettings::instances_per_view`](super::FieldPassSettings)), not drawn.
+    /// ([`FieldPassSettings::instances_per_view`](crate::field::FieldPassSettings)), not drawn.
     pub undrawn_blades: u64,
-    /// GPU memory of the kept blades ([`FieldDrawn`](super::FieldDrawn)), in bytes.
+    /// GPU memory of the kept blades ([`FieldDrawn`](crate::field::FieldDrawn)), in bytes.
     pub drawn_bytes: u64,
 }
 

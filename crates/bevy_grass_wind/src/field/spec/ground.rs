@@ -8,7 +8,7 @@ use bevy::prelude::*;
 use bevy::render::render_resource::{AsBindGroup, ShaderType};
 use bevy::shader::ShaderRef;
 
-use super::component::GrassField;
+use crate::field::component::GrassField;
 use crate::shader::FIELD_GROUND_SHADER_PATH;
 
 /// A ground's material: the standard material (its base colour the soil's), turning to
@@ -105,7 +105,7 @@ pub struct FieldGroundOf(pub Entity);
 /// Gives each [`FieldGroundOf`] ground its field's [`FieldGround`] where it differs.
 pub(crate) fn follow_field_grounds(
     grounds: Query<(&FieldGroundOf, &MeshMaterial3d<FieldGroundMaterial>)>,
-    fields: Query<(&GrassField, &super::layout::FieldLayout)>,
+    fields: Query<(&GrassField, &crate::field::layout::FieldLayout)>,
     mut materials: ResMut<Assets<FieldGroundMaterial>>,
 ) {
     for (of, material) in &grounds {

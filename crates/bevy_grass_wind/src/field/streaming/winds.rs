@@ -5,7 +5,7 @@ use bevy::prelude::*;
 use bevy::render::storage::ShaderBuffer;
 use grass_wind::gpu::{GpuLayer, GpuWinds, MAX_WINDS, layer_bytes};
 
-use super::layout::FieldLayout;
+use crate::field::layout::FieldLayout;
 use crate::frame::WindFrame;
 
 /// The buffers every field's shader reads the winds from, rewritten each tick from
