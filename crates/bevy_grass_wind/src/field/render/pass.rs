@@ -151,7 +151,7 @@ fn extract_passes(
         passes.fields.clear();
         return;
     };
-    passes.winds = Some(winds.frame_bytes());
+    passes.winds = Some(winds.frame_bytes().clone());
     passes.layers = winds.layer_count();
     passes.fields = fields
         .iter()

@@ -24,6 +24,9 @@ pub struct FieldWinds {
     /// written in place.
     capacity: [usize; 3],
     packed: GpuWinds,
+    /// This tick's winds, hashes and count as bytes, unpadded: what the assets above
+    /// hold, and what the field pass takes at extraction.
+    frame: [Vec<u8>; 3],
     /// The bytes uploaded last tick.
     pub last_upload: usize,
 }
@@ -45,6 +48,7 @@ impl FromWorld for FieldWinds {
             count: add(16),
             capacity,
             packed: GpuWinds::default(),
+            frame: Default::default(),
             last_upload: 0,
         }
     }
@@ -60,12 +64,8 @@ impl FieldWinds {
     /// 102 and 103 of the field pass), taken straight from the main world at extraction
     /// so that they are always of the same tick as the layers, whatever order Bevy's
     /// asset events run in.
-    pub(crate) fn frame_bytes(&self) -> [Vec<u8>; 3] {
-        let mut count = Vec::with_capacity(16);
-        for word in [self.packed.winds.len() as u32, 0, 0, 0] {
-            count.extend(word.to_le_bytes());
-        }
-        [self.packed.wind_bytes(), self.packed.hash_bytes(), count]
+    pub(crate) fn frame_bytes(&self) -> &[Vec<u8>; 3] {
+        &self.frame
     }
 
     /// The layers the field pass binds (at 101) to pose `layout`'s chunks `chunks` (each
@@ -105,10 +105,15 @@ pub(crate) fn upload_winds(
     let field_winds = &mut *field_winds;
     field_winds.packed.repack(frame.winds(), frame.time());
     let packed = &field_winds.packed;
+    let mut count = Vec::with_capacity(16);
+    for word in [packed.winds.len() as u32, 0, 0, 0] {
+        count.extend(word.to_le_bytes());
+    }
+    field_winds.frame = [packed.wind_bytes(), packed.hash_bytes(), count];
     let data = [
-        packed.wind_bytes(),
+        field_winds.frame[0].clone(),
         packed.layer_bytes(),
-        packed.hash_bytes(),
+        field_winds.frame[1].clone(),
     ];
     let handles = [
         field_winds.winds.clone(),
@@ -128,12 +133,8 @@ pub(crate) fn upload_winds(
             buffer.data = Some(bytes);
         }
     }
-    let mut count = Vec::with_capacity(16);
-    for word in [packed.winds.len() as u32, 0, 0, 0] {
-        count.extend(word.to_le_bytes());
-    }
     if let Some(mut buffer) = buffers.get_mut(&field_winds.count) {
-        buffer.data = Some(count);
+        buffer.data = Some(field_winds.frame[2].clone());
     }
-    field_winds.last_upload = packed.size() + 16;
+    field_winds.last_upload = field_winds.packed.size() + 16;
 }
