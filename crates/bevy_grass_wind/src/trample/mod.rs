@@ -1,4 +1,4 @@
-//! Trampling and cutting: grass that remembers what walked through it, as MODEL.md's
+//! Trampling and cutting: grass that remembers what walked through it, as docs/model.md's
 //! "Interaction" section has it.
 //!
 //! Put a [`GrassTrampler`] (or a [`GrassCutter`]) on any entity with a `Transform`: each
@@ -47,14 +47,14 @@ pub mod file;
 pub use file::TrampleLoadError;
 
 /// Tramples the grass under its entity: each tick, the disc of `radius` it swept since
-/// the last tick, at depth up to `strength` (MODEL.md's ρ and q).
+/// the last tick, at depth up to `strength` (docs/model.md's ρ and q).
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug)]
 #[require(Transform, TrampleTrail)]
 pub struct GrassTrampler {
     /// The footprint's radius ρ ∈ (0, 64] in world units.
     pub radius: f32,
-    /// The depth q ∈ (0, 1] at the footprint's centre.
+    /// The depth q ∈ (0, 1] at the footprint's center.
     pub strength: f32,
 }
 
@@ -68,7 +68,7 @@ impl Default for GrassTrampler {
 }
 
 /// Cuts the grass under its entity to the share `keep` of its height, over the disc of
-/// `radius` it swept since the last tick (MODEL.md's ρ and κ).
+/// `radius` it swept since the last tick (docs/model.md's ρ and κ).
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug)]
 #[require(Transform, TrampleTrail)]
@@ -94,7 +94,7 @@ impl Default for GrassCutter {
 #[reflect(Component, Default, Debug)]
 pub struct TrampleTrail(pub Option<Vec2>);
 
-/// The trample map's settings: MODEL.md's cell side h, recovery T_r, flatten λ and
+/// The trample map's settings: docs/model.md's cell side h, recovery T_r, flatten λ and
 /// regrowth T_g. A change that is out of range is reported and not taken; a new cell
 /// size starts an empty map.
 #[derive(Resource, Reflect, Clone, Copy, Debug, PartialEq)]
@@ -199,8 +199,9 @@ impl TrampleMap {
     }
 }
 
-/// Faults reported once per entity (and the settings' once per value).
-#[derive(Default)]
+/// Faults reported once per entity (and the settings' once per value). A resource, so
+/// that what it holds can be counted: it forgets each entity once the entity is gone.
+#[derive(Resource, Default)]
 pub(crate) struct Reported {
     /// The fault last reported for each entity, and which of the budget's limits it was
     /// told of (each once, whatever the values).
@@ -256,8 +257,13 @@ pub(crate) fn stamp_tramplers(
     settings: Res<TrampleSettings>,
     mut map: ResMut<TrampleMap>,
     mut tramplers: Tramplers,
-    mut reported: Local<Reported>,
+    mut reported: ResMut<Reported>,
 ) {
+    // The once-per-entity warnings forget the entities that are gone, also when the
+    // last trampler has gone.
+    if !reported.entities.is_empty() {
+        reported.entities.retain(|e, _| tramplers.contains(*e));
+    }
     if tramplers.is_empty() && map.is_empty() && !settings.is_changed() {
         // Nothing to do: the map is not marked changed, so no pose is redone.
         map.bypass_change_detection().time = frame.time();
@@ -289,10 +295,6 @@ pub(crate) fn stamp_tramplers(
     }
     map.time = t;
     map.ticked = true;
-    // The once-per-entity warnings forget the entities that are gone.
-    if !reported.entities.is_empty() {
-        reported.entities.retain(|e, _| tramplers.contains(*e));
-    }
     let h = map.cells.params().cell_size;
     for (entity, transform, mut trail, trampler, cutter) in &mut tramplers {
         let here = transform.translation();
@@ -428,5 +430,50 @@ pub(crate) fn build(app: &mut App) {
         .register_type::<TrampleTrail>()
         .register_type::<TrampleSettings>()
         .init_resource::<TrampleSettings>()
-        .init_resource::<TrampleMap>();
+        .init_resource::<TrampleMap>()
+        .init_resource::<Reported>();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::GrassWindPlugin;
+
+    /// The warnings' memory of a trampler ends with it: bad tramplers spawned, warned
+    /// of and despawned leave nothing behind (as many again would be kept otherwise).
+    #[test]
+    fn warnings_forget_despawned_entities() {
+        let mut app = App::new();
+        app.add_plugins((MinimalPlugins, TransformPlugin, GrassWindPlugin::default()));
+        let bad: Vec<Entity> = (0..50)
+            .map(|i| {
+                let trampler = GrassTrampler {
+                    radius: f32::NAN,
+                    ..default()
+                };
+                app.world_mut()
+                    .spawn((trampler, Transform::from_xyz(i as f32, 0.0, 0.0)))
+                    .id()
+            })
+            .collect();
+        app.update();
+        assert_eq!(app.world().resource::<Reported>().entities.len(), 50);
+        // One good trampler stays for the first half; then none is left at all.
+        let good = app
+            .world_mut()
+            .spawn((GrassTrampler::default(), Transform::default()))
+            .id();
+        for e in &bad[..25] {
+            app.world_mut().despawn(*e);
+        }
+        app.update();
+        assert_eq!(app.world().resource::<Reported>().entities.len(), 25);
+        for e in &bad[25..] {
+            app.world_mut().despawn(*e);
+        }
+        app.world_mut().despawn(good);
+        app.world_mut().resource_mut::<TrampleMap>().clear();
+        app.update();
+        assert!(app.world().resource::<Reported>().entities.is_empty());
+    }
 }
