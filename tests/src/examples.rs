@@ -43,6 +43,10 @@ mod local_winds;
 #[path = "../../crates/bevy_grass_wind/examples/trample.rs"]
 mod trample;
 
+#[allow(dead_code)]
+#[path = "../../crates/bevy_grass_wind/examples/styles.rs"]
+mod styles;
+
 /// Updates until the app asks to exit; the seconds of `Time` it ran.
 fn run_to_exit(app: &mut App, most: u32) -> f64 {
     for _ in 0..most {
@@ -97,7 +101,7 @@ fn the_server_answers_gameplay_with_the_models_wind_and_pose() {
     assert!(t > 2.5, "asked at {t}");
     assert!(report.ticks >= 145, "{} ticks", report.ticks);
     assert!(feet.x > 15.0, "the player walked to x = {}", feet.x);
-    // The same winds as MODEL.md has them: waves at 6 m/s, and the pad's radial
+    // The same winds as docs/model.md has them: waves at 6 m/s, and the pad's radial
     // downwash (sphere of 6 m, 2 m falloff, steady 0.9, strength 0.8).
     let winds = [
         oracle::ModelWind {
@@ -184,18 +188,29 @@ const HEIGHT: u32 = 180;
 /// into an image. The share of pixels that are grass green, in the first picture that
 /// shows any, and how many pixels a picture 20 frames later (a third of a second of
 /// wind) has changed: a field the wind moves is not a still picture.
-fn green_share(example: impl Plugin, density: f32) -> (f32, usize) {
+fn green_share(example: impl Plugin, density: f32, assets: Option<&str>) -> (f32, usize) {
     let mut app = App::new();
-    app.add_plugins(windowless_plugins())
+    let plugins = windowless_plugins();
+    let plugins = match assets {
+        Some(path) => plugins.set(AssetPlugin {
+            file_path: path.into(),
+            ..default()
+        }),
+        None => plugins,
+    };
+    app.add_plugins(plugins)
         .add_plugins(example)
         .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
             16,
         )))
         .add_systems(
             Update,
-            move |mut fields: Query<&mut GrassField, Added<GrassField>>| {
+            // Also once a style has set its own density.
+            move |mut fields: Query<&mut GrassField, Changed<GrassField>>| {
                 for mut field in &mut fields {
-                    field.spec.density = density;
+                    if field.spec.density > density {
+                        field.spec.density = density;
+                    }
                 }
             },
         );
@@ -214,12 +229,16 @@ fn green_share(example: impl Plugin, density: f32) -> (f32, usize) {
         .entity_mut(cameras[0])
         .insert(RenderTarget::Image(target.clone().into()));
 
-    let Some((share, first)) = first_screenshot(&mut app, &target, 300, 15, |data| {
+    let green = |data: &[u8]| {
         let green = data
             .chunks_exact(4)
             .filter(|px| px[1] > px[0] + 10 && px[1] > px[2] + 10)
             .count();
-        (green > 0).then(|| (green as f32 / (WIDTH * HEIGHT) as f32, data.to_vec()))
+        green as f32 / (WIDTH * HEIGHT) as f32
+    };
+    let Some((share, first)) = first_screenshot(&mut app, &target, 300, 15, |data| {
+        let share = green(data);
+        (share > 0.0).then(|| (share, data.to_vec()))
     }) else {
         return (0.0, 0);
     };
@@ -230,7 +249,9 @@ fn green_share(example: impl Plugin, density: f32) -> (f32, usize) {
         .zip(later.chunks_exact(4))
         .filter(|(a, b)| a != b)
         .count();
-    (share, changed)
+    // The first picture may be drawn while pipelines are still being made (a chunk or
+    // two of grass): the later one is the whole field.
+    (share.max(green(&later)), changed)
 }
 
 #[test]
@@ -243,16 +264,20 @@ fn the_windowed_examples_draw_grass_offscreen() {
         return;
     }
     for (name, share) in [
-        ("field", green_share(field::FieldExample, 15.0)),
+        ("field", green_share(field::FieldExample, 15.0, None)),
         (
             "attachments",
-            green_share(attachments::AttachmentsExample, 100.0),
+            green_share(attachments::AttachmentsExample, 100.0, None),
         ),
         (
             "local_winds",
-            green_share(local_winds::LocalWindsExample, 15.0),
+            green_share(local_winds::LocalWindsExample, 15.0, None),
         ),
-        ("trample", green_share(trample::TrampleExample, 15.0)),
+        ("trample", green_share(trample::TrampleExample, 15.0, None)),
+        (
+            "styles",
+            green_share(styles::StylesExample, 15.0, Some(&styles::assets())),
+        ),
     ] {
         let (share, changed) = share;
         println!(
@@ -312,4 +337,74 @@ fn the_trample_examples_walker_lays_the_grass_it_crossed() {
     }
     assert!(laid > 20, "{laid} blades laid down");
     assert_eq!(laid_far, 0, "{laid_far} blades laid away from the path");
+}
+
+/// The `styles` example dresses its field in the first shipped style once it loads, and
+/// Space turns it to the next: the field then has that style's look.
+#[test]
+fn the_styles_example_steps_through_the_shipped_styles() {
+    crate::common::init_pools();
+    let mut app = App::new();
+    app.add_plugins(
+        windowless_plugins()
+            .set(bevy::render::RenderPlugin {
+                render_creation: bevy::render::settings::WgpuSettings {
+                    backends: None,
+                    ..default()
+                }
+                .into(),
+                ..default()
+            })
+            .set(AssetPlugin {
+                file_path: styles::assets(),
+                ..default()
+            }),
+    )
+    .add_plugins(styles::StylesExample);
+    app.finish();
+    app.cleanup();
+    let file = |n: usize| {
+        let path = format!(
+            "{}/styles/{}.style.ron",
+            styles::assets(),
+            styles::STYLES[n]
+        );
+        bevy_grass_wind::field::FieldStyle::load_file(path).expect("a shipped style")
+    };
+    // Each style dresses the example's 16 m field as the plugin does.
+    let dressed = |n: usize| GrassField::from_style(Vec2::splat(16.0), &file(n)).expect("it suits");
+    let wait_for = |app: &mut App, want: &GrassField, what: &str| {
+        for _ in 0..600 {
+            app.update();
+            let world = app.world_mut();
+            let field = world
+                .query::<&GrassField>()
+                .single(world)
+                .expect("one field");
+            if field.spec == want.spec && field.tip_color == want.tip_color {
+                return;
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        panic!("the field never took the {what} style");
+    };
+    assert_ne!(dressed(0).spec, dressed(1).spec, "two styles that differ");
+    wait_for(&mut app, &dressed(0), styles::STYLES[0]);
+    // Space, as the window would send it: pressed for one frame, then released.
+    for state in [
+        bevy::input::ButtonState::Pressed,
+        bevy::input::ButtonState::Released,
+    ] {
+        app.world_mut()
+            .write_message(bevy::input::keyboard::KeyboardInput {
+                key_code: KeyCode::Space,
+                logical_key: bevy::input::keyboard::Key::Space,
+                state,
+                text: None,
+                repeat: false,
+                window: Entity::PLACEHOLDER,
+            });
+        app.update();
+    }
+    wait_for(&mut app, &dressed(1), styles::STYLES[1]);
 }

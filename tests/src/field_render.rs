@@ -37,7 +37,7 @@ fn one_blade(seed: u64, curve: FieldCurve) -> GrassField {
             exponent: 2.0..2.0,
             shade: 1.0..1.0,
             follow_normal: false,
-            patches: None,
+            variation: None,
             clumps: None,
         },
         curve,
@@ -275,7 +275,7 @@ fn the_ground_takes_the_fields_colour_far_off() {
         .expect("the camera");
     let encode = |v: f32| (Srgba::from(LinearRgba::rgb(v, 0.0, 0.0)).red * 255.0).round();
     let (mut near, mut turning, mut far, mut outside, mut worst) = (0, 0, 0, 0, 0.0f32);
-    // Down the middle column, each row's pixel centre against the ground's colour there.
+    // Down the middle column, each row's pixel center against the ground's colour there.
     let x = SIZE / 2;
     for y in (0..SIZE).step_by(3) {
         let Ok(ray) = cam.viewport_to_world(at, Vec2::new(x as f32 + 0.5, y as f32 + 0.5)) else {

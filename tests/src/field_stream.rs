@@ -72,7 +72,7 @@ fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
         let reach = 50.0;
         for &(cell, _, aabb) in &found {
             let (lo, hi) = layout.spec.chunk_rect(cell);
-            let near = (eye.xz() - layout.centre.xz()).clamp(lo, hi);
+            let near = (eye.xz() - layout.center.xz()).clamp(lo, hi);
             let d = near.distance(eye.xz());
             assert!(d <= reach + 1.0 + 2.0 * 6.0, "chunk {cell:?} {d} m away");
             let (min, max) = layout.chunk_box(cell);

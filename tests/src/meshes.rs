@@ -60,7 +60,7 @@ fn index_count(mesh: &Mesh) -> usize {
     }
 }
 
-/// Checks the mesh against the blades' poses: two vertices a joint, centred on it (in
+/// Checks the mesh against the blades' poses: two vertices a joint, centerd on it (in
 /// the patch's frame), the look's width tapering to the tip, unit normals across the
 /// ribbon, colours root to tip; each blade once, in whatever order the mesh has them
 /// (found by their roots).

@@ -1,4 +1,4 @@
-//! CPU blades in a headless app held to the oracle crate (MODEL.md's formulas in f64,
+//! CPU blades in a headless app held to the oracle crate (docs/model.md's formulas in f64,
 //! written apart from the crates) in the cases the other tests leave out: a steady part
 //! whose sum with the gusts crosses ±1 under a strength below 1, stiffness below 1 with
 //! a curve that reaches the angle clamp, falloffs at a quarter and three quarters of
@@ -261,18 +261,18 @@ fn a_falloff_is_linear_across_its_band_in_spheres_and_boxes() {
 }
 
 #[test]
-fn a_radial_wind_pushes_away_from_its_centre_by_its_value() {
-    let centre = Vec3::new(2.0, 0.0, -1.0);
+fn a_radial_wind_pushes_away_from_its_center_by_its_value() {
+    let center = Vec3::new(2.0, 0.0, -1.0);
     let winds = [TestWind {
         wind: Wind::steady(0.9)
             .with_strength(0.5)
             .with_region(WindRegion::sphere(6.0, 2.0).radial()),
-        at: centre,
+        at: center,
         model: oracle::ModelWind {
             mean: 0.9,
             strength: 0.5,
             layers: vec![],
-            origin: v(centre),
+            origin: v(center),
             region: Some(oracle::ModelRegion {
                 shape: oracle::ModelShape::Sphere(6.0),
                 falloff: 2.0,
@@ -295,7 +295,7 @@ fn a_radial_wind_pushes_away_from_its_centre_by_its_value() {
                 6,
                 Influence::Power(1.5),
                 1.0,
-                Transform::from_translation(centre + *o),
+                Transform::from_translation(center + *o),
             )
         })
         .collect();
@@ -303,19 +303,19 @@ fn a_radial_wind_pushes_away_from_its_centre_by_its_value() {
     let app_frame = {
         let mut app = headless_app(1.0 / 60.0, GrassWindPlugin::default());
         app.world_mut()
-            .spawn((winds[0].wind.clone(), Transform::from_translation(centre)));
+            .spawn((winds[0].wind.clone(), Transform::from_translation(center)));
         app.update();
         app.world().resource::<WindFrame>().clone()
     };
     for (i, o) in offsets.iter().enumerate() {
-        // s · m · weight, away from the centre: 0.45 well inside, 0.45 · 0.5 at depth 1.
+        // s · m · weight, away from the center: 0.45 well inside, 0.45 · 0.5 at depth 1.
         let weight = ((6.0 - o.length()) / 2.0).min(1.0);
         let want = if o.length() > 0.0 {
             o.normalize() * 0.45 * weight
         } else {
             Vec3::ZERO
         };
-        let got = app_frame.wind_at(centre + *o, 0.0);
+        let got = app_frame.wind_at(center + *o, 0.0);
         assert!(
             (got - want).length() < 1e-6,
             "offset {o}: {got}, want {want}"
@@ -399,8 +399,8 @@ fn tilted_blades_under_waves_and_local_winds_are_the_model() {
     );
 }
 
-/// The oracle itself against MODEL.md's tilted trampled blade, so that a test holding the
-/// crates to the oracle under trampling holds them to MODEL.md: a = min(‖a⃗‖, 1) = 0.5,
+/// The oracle itself against docs/model.md's tilted trampled blade, so that a test holding the
+/// crates to the oracle under trampling holds them to docs/model.md: a = min(‖a⃗‖, 1) = 0.5,
 /// taken before the projection across û.
 #[test]
 fn the_oracle_gives_model_mds_tilted_trampled_blade() {
@@ -430,7 +430,7 @@ fn the_oracle_gives_model_mds_tilted_trampled_blade() {
         for c in 0..3 {
             assert!(
                 (got[c] - want[c]).abs() < 1e-9,
-                "joint {i}: oracle {got:?}, MODEL.md {want:?}"
+                "joint {i}: oracle {got:?}, docs/model.md {want:?}"
             );
         }
     }

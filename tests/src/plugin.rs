@@ -1,4 +1,4 @@
-//! The plugin in headless apps, held to an independent implementation of MODEL.md.
+//! The plugin in headless apps, held to an independent implementation of docs/model.md.
 
 use crate::common::*;
 use bevy::ecs::schedule::ScheduleLabel;
@@ -236,7 +236,7 @@ fn two_winds_add_as_vectors() {
 #[test]
 fn local_wind_falls_off_toward_its_edge() {
     let mut app = app();
-    // A fan at (10, 0, 0): full strength within 2 of its centre, fading to 0 at 6.
+    // A fan at (10, 0, 0): full strength within 2 of its center, fading to 0 at 6.
     app.world_mut().spawn((
         Wind::steady(1.0).with_region(WindRegion::sphere(6.0, 4.0)),
         Transform::from_xyz(10.0, 0.0, 0.0),

@@ -7,7 +7,7 @@
 //! ```
 
 use bevy::prelude::*;
-use bevy_grass_wind::field::{BladeId, FieldBladeAnchor, GrassField, GrassFieldPlugin};
+use bevy_grass_wind::field::BladeId;
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::patch::{BladeLook, GrassPatch, GrassPatchPlugin, InPatch};
 use bevy_grass_wind::prelude::*;
@@ -24,14 +24,10 @@ pub struct AttachmentsExample;
 
 impl Plugin for AttachmentsExample {
     fn build(&self, app: &mut App) {
-        app.add_plugins((
-            GrassWindPlugin::default(),
-            GrassFieldPlugin,
-            GrassPatchPlugin,
-        ))
-        .insert_resource(ClearColor(Color::srgb(0.55, 0.72, 0.9)))
-        .add_systems(Startup, setup)
-        .add_systems(Update, flap);
+        app.add_plugins((GrassWindPlugin::default(), GrassPatchPlugin))
+            .insert_resource(ClearColor(Color::srgb(0.55, 0.72, 0.9)))
+            .add_systems(Startup, setup)
+            .add_systems(Update, flap);
     }
 }
 

@@ -7,7 +7,6 @@
 //! ```
 
 use bevy::prelude::*;
-use bevy_grass_wind::field::{GrassField, GrassFieldPlugin};
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::prelude::*;
 
@@ -23,7 +22,7 @@ pub struct LocalWindsExample;
 
 impl Plugin for LocalWindsExample {
     fn build(&self, app: &mut App) {
-        app.add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
+        app.add_plugins(GrassWindPlugin::default())
             .insert_resource(ClearColor(Color::srgb(0.55, 0.72, 0.9)))
             .add_systems(Startup, setup)
             .add_systems(Update, (toggle_fan, fire_blast, blow_blasts).chain());

@@ -6,13 +6,13 @@
 //! cargo run --release --example trample
 //! ```
 //!
-//! GPU fields do not read the trample map yet; CPU blades (this patch, attachments,
-//! `FieldBladeAnchor`s) do.
+//! The map is one for the world: CPU blades (this patch, attachments) and GPU fields
+//! (and their `FieldBladeAnchor`s) all read it, so a field under the walker is trampled
+//! the same way.
 
 use bevy::prelude::*;
 use bevy_grass_wind::patch::{BladeLook, GrassPatch, GrassPatchPlugin, Scatter};
 use bevy_grass_wind::prelude::*;
-use bevy_grass_wind::trample::{GrassCutter, GrassTrampler, TrampleMap};
 
 fn main() {
     App::new()

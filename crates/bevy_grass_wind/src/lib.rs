@@ -57,7 +57,7 @@
 //! |---|---|---|
 //! | [`GrassWindPlugin`] | | the clock, the wind frame, the poses, attachments |
 //! | [`patch::GrassPatchPlugin`] | `render` | [`patch::GrassPatch`] meshes of CPU-posed blades |
-//! | [`field::GrassFieldPlugin`] | `render` | [`field::GrassField`]s of GPU-drawn blades |
+//! | [`field::GrassFieldPlugin`] | `render` | [`field::GrassField`]s of GPU-drawn blades (added by [`GrassWindPlugin`] where the app has Bevy's PBR) |
 //! | [`presets::GrassPresetPlugin`] | `presets` | RON presets as assets, applied when loaded or changed |
 //!
 //! The other plugins run in the schedule given to [`GrassWindPlugin`].
@@ -66,8 +66,9 @@
 //!
 //! | flag | what it adds |
 //! |---|---|
-//! | `render` | [`patch`]: blades drawn as ribbons in patch meshes, lit by Bevy's PBR; [`shader`]: the model in WGSL |
-//! | `presets` | [`presets`]: [`presets::GrassPreset`] files (RON) as Bevy assets |
+//! | `render` (default) | [`field`]: GPU fields of any size; [`patch`]: blades drawn as ribbons in patch meshes, lit by Bevy's PBR; [`shader`]: the model in WGSL |
+//! | `presets` (default) | [`presets`]: [`presets::GrassPreset`] files (RON) as Bevy assets; with `render`, field styles ([`field::FieldStyle`]) |
+//! | `avian` | [`avian`]: an avian3d collider with a `ColliderTrampler` tramples the grass |
 //!
 //! # Modules
 //!
@@ -125,6 +126,15 @@ pub mod render {
 
 /// The types a game uses: `use bevy_grass_wind::prelude::*;`.
 pub mod prelude {
+    #[cfg(feature = "render")]
+    pub use crate::field::{
+        FieldBladeAnchor, FieldGround, FieldSoil, GrassField, GrassFieldPlugin, GrassFields,
+    };
+    #[cfg(all(feature = "render", feature = "presets"))]
+    pub use crate::field::{FieldStyle, GrassFieldStyle};
+    #[cfg(feature = "presets")]
+    pub use crate::presets::{GrassPreset, GrassPresetPlugin};
+    pub use crate::trample::{GrassCutter, GrassTrampler, TrampleMap};
     pub use crate::{
         Blade, BladeAttachment, BladePose, GrassClock, GrassWindPlugin, GrassWindSettings,
         GrassWindSystems, Influence, NoiseLayer, Solver, Wind, WindFrame, WindModel, WindNoise,

@@ -19,9 +19,15 @@ use crate::wind::Wind;
 /// By default the systems run in `PostUpdate`, after transform propagation, so a pose
 /// uses the blade's transform of the same frame. [`GrassWindPlugin::new`] picks another
 /// schedule; the crate's other plugins (patches, presets) and the panel follow it.
+///
+/// With the `render` feature, in an app that already has Bevy's PBR plugin (add
+/// `DefaultPlugins` first), it adds [`GrassFieldPlugin`](crate::field::GrassFieldPlugin)
+/// too, so [`GrassField`](crate::field::GrassField)s draw;
+/// [`without_fields`](Self::without_fields) leaves it out.
 #[derive(Debug, Clone)]
 pub struct GrassWindPlugin {
     schedule: InternedScheduleLabel,
+    fields: bool,
 }
 
 impl Default for GrassWindPlugin {
@@ -37,7 +43,21 @@ impl GrassWindPlugin {
     pub fn new(schedule: impl ScheduleLabel) -> Self {
         Self {
             schedule: schedule.intern(),
+            fields: true,
         }
+    }
+
+    /// The plugin without GPU fields: it does not add
+    /// [`GrassFieldPlugin`](crate::field::GrassFieldPlugin) (feature `render`), which it
+    /// otherwise adds to an app that has Bevy's PBR plugin (added before this one).
+    pub fn without_fields(mut self) -> Self {
+        self.fields = false;
+        self
+    }
+
+    /// Whether the plugin adds the GPU fields' plugin where the app can draw them.
+    pub fn adds_fields(&self) -> bool {
+        self.fields
     }
 
     /// The schedule the systems run in.
@@ -92,5 +112,9 @@ impl Plugin for GrassWindPlugin {
             );
         #[cfg(feature = "avian")]
         crate::avian::build(app, self.schedule);
+        #[cfg(feature = "render")]
+        if self.fields && app.is_plugin_added::<bevy::pbr::PbrPlugin>() {
+            app.add_plugins(crate::field::GrassFieldPlugin);
+        }
     }
 }

@@ -391,7 +391,7 @@ pub(crate) fn pose_blade(pose: &mut BladePose, wind: Vec3, solver: Solver, time:
     }
 }
 
-/// One blade's pose under the wind and a trample (MODEL.md's β⃗_i): `trample` is a⃗ at its
+/// One blade's pose under the wind and a trample (docs/model.md's β⃗_i): `trample` is a⃗ at its
 /// root, `share` the height share h, `flatten` λ. In `f64`, whatever the solver. A faulty
 /// blade stays straight.
 pub(crate) fn pose_trampled(

@@ -7,7 +7,7 @@ use grass_wind::WindModel;
 /// to). `Wind::default()` is the model exactly: direction +X, strength 1, the seed's two
 /// layers, no spatial wave, blowing everywhere.
 ///
-/// With a [`region`](WindModel::region) it is a local wind centred on its entity's
+/// With a [`region`](WindModel::region) it is a local wind centerd on its entity's
 /// position (a fan, a blast, a rotor's downwash); without one its position is unused.
 /// Several winds add as vectors. With no `Wind` at all, blades stand straight.
 ///

@@ -8,7 +8,6 @@
 
 use bevy::prelude::*;
 use bevy_egui::{EguiContext, EguiPlugin, EguiPrimaryContextPass, PrimaryEguiContext, egui};
-use bevy_grass_wind::field::{GrassField, GrassFieldPlugin};
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::prelude::*;
 use bevy_grass_wind_inspector::{InspectorState, panel_ui};
@@ -26,7 +25,7 @@ pub struct OwnPanelExample;
 
 impl Plugin for OwnPanelExample {
     fn build(&self, app: &mut App) {
-        app.add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
+        app.add_plugins(GrassWindPlugin::default())
             // The panel's own state: undo history, typed values, the presets folder.
             .insert_resource(InspectorState::new("assets/presets".into()))
             .init_resource::<Game>()

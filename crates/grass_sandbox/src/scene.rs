@@ -117,7 +117,7 @@ pub fn setup_scene(
             shade: 0.75..1.15,
             chunk_size: 6.0,
             follow_normal: false,
-            patches: None,
+            variation: None,
             clumps: None,
         },
         // From 8 m to 16 m, the far level takes over: 40% of the blades, widened to keep

@@ -169,7 +169,7 @@ pub fn check_falloff(falloff: f32) -> Result<f32, ModelError> {
     }
 }
 
-/// A wind's position (the centre of its region): finite.
+/// A wind's position (the center of its region): finite.
 pub fn check_position(position: Vec3) -> Result<Vec3, ModelError> {
     if position.is_finite() {
         Ok(position)

@@ -16,7 +16,7 @@ use crate::check::{
 use crate::error::ModelError;
 use crate::wind::{WindNoise, WindTable, validate_mean_strength, wind_value};
 
-/// The shape of a local wind's region, centred on the wind's position.
+/// The shape of a local wind's region, centerd on the wind's position.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "bevy_reflect", derive(bevy_reflect::Reflect))]
 #[cfg_attr(feature = "bevy_reflect", reflect(Debug, PartialEq))]
@@ -56,7 +56,7 @@ pub struct WindRegion {
         serde(default, deserialize_with = "crate::checked::falloff")
     )]
     pub falloff: f32,
-    /// Blow away from the centre (a blast, a rotor's downwash, a walker parting the
+    /// Blow away from the center (a blast, a rotor's downwash, a walker parting the
     /// grass) instead of along the wind's direction.
     #[cfg_attr(feature = "serde", serde(default))]
     pub radial: bool,
@@ -81,13 +81,13 @@ impl WindRegion {
         }
     }
 
-    /// The same region blowing away from its centre.
+    /// The same region blowing away from its center.
     pub fn radial(mut self) -> Self {
         self.radial = true;
         self
     }
 
-    /// The wind's weight at `offset` from the centre: 1 well inside, 0 outside.
+    /// The wind's weight at `offset` from the center: 1 well inside, 0 outside.
     pub fn weight(&self, offset: Vec3) -> f32 {
         let depth = match self.shape {
             RegionShape::Sphere { radius } => radius - offset.length(),
@@ -179,7 +179,7 @@ impl Default for WindModel {
 /// [`WindNoise`] or a [`WindTable`] of it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ResolvedWind {
-    /// The wind's position (the centre of its region).
+    /// The wind's position (the center of its region).
     pub origin: Vec3,
     /// The unit horizontal direction (zero for a radial wind).
     pub direction: Vec3,
@@ -234,7 +234,7 @@ impl WindModel {
         self
     }
 
-    /// Whether this wind blows away from its centre.
+    /// Whether this wind blows away from its center.
     pub fn is_radial(&self) -> bool {
         self.region.is_some_and(|r| r.radial)
     }
@@ -248,7 +248,7 @@ impl WindModel {
             region.validate()?;
         }
         if !self.is_radial() {
-            // A radial wind blows away from its centre: its direction is unused.
+            // A radial wind blows away from its center: its direction is unused.
             check_direction(self.direction, false)?;
         }
         Ok(())
@@ -288,13 +288,13 @@ impl WindModel {
 }
 
 impl ResolvedWind {
-    /// Whether this wind blows away from its centre.
+    /// Whether this wind blows away from its center.
     pub fn is_radial(&self) -> bool {
         self.region.is_some_and(|r| r.radial)
     }
 
     /// The time a point at `position` feels: t − (r·d)/c with waves, t without.
-    /// A radial wind's waves run outward from its centre.
+    /// A radial wind's waves run outward from its center.
     #[inline]
     pub fn felt_time(&self, position: Vec3, t: f64) -> f64 {
         let c = self.wave_speed;

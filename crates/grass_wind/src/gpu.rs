@@ -51,7 +51,7 @@ pub const REGION_BOX: u32 = 2;
 /// One wind, resolved for the frame (80 bytes).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct GpuWind {
-    /// The wind's position, the centre of its region.
+    /// The wind's position, the center of its region.
     pub origin: [f32; 3],
     /// [`REGION_NONE`], [`REGION_SPHERE`] or [`REGION_BOX`].
     pub region: u32,
@@ -67,7 +67,7 @@ pub struct GpuWind {
     pub mean: f32,
     /// The wave speed c (0: no spatial waves).
     pub wave_speed: f32,
-    /// 1 when the wind blows away from its centre, else 0.
+    /// 1 when the wind blows away from its center, else 0.
     pub radial: u32,
     /// The index of its first layer in [`GpuWinds::layers`].
     pub first_layer: u32,
@@ -227,10 +227,10 @@ impl GpuWinds {
     }
 
     /// Every layer of [`layers`](Self::layers) again, appended to `out` in the same
-    /// order, with the frame's time taken from the local origin `origin` (MODEL.md's
+    /// order, with the frame's time taken from the local origin `origin` (docs/model.md's
     /// o; its height is unused, as the waves run along the ground): x₀(o) = (t −
     /// (o·d)/c)/Δt − j₀ in `f64`, split into [`GpuLayer::whole_steps`] and a fraction.
-    /// Winds without waves, and radial winds (whose waves run from their own centre),
+    /// Winds without waves, and radial winds (whose waves run from their own center),
     /// get x₀ itself, split the same way.
     pub fn local_layers(&self, origin: Vec3, out: &mut Vec<GpuLayer>) {
         let o = DVec3::new(f64::from(origin.x), 0.0, f64::from(origin.z));
@@ -413,8 +413,8 @@ mod tests {
             .with_direction(Vec3::new(1.0, 0.0, 0.35))
             .with_wave_speed(1.0);
         let t = 86_400.0;
-        let centre = Vec3::new(-15_500.0, 0.0, 4_000.0);
-        let (lo, hi) = (centre - Vec3::splat(8.0), centre + Vec3::splat(8.0));
+        let center = Vec3::new(-15_500.0, 0.0, 4_000.0);
+        let (lo, hi) = (center - Vec3::splat(8.0), center + Vec3::splat(8.0));
         let mut set = WindSet::default();
         let resolved = model.resolve(Vec3::ZERO).expect("a wind");
         set.push(&model, Vec3::ZERO, resolved.felt_time_range(lo, hi, t))
@@ -437,7 +437,7 @@ mod tests {
             .enumerate()
         {
             assert_eq!(layer.origin, [corner.x, corner.z]);
-            // MODEL.md: x₀(o) = (t − (o·d)/c)/Δt − j₀, in f64.
+            // docs/model.md: x₀(o) = (t − (o·d)/c)/Δt − j₀, in f64.
             let x0 = (t - corner.as_dvec3().dot(d)) / table.step - table.first;
             let got = f64::from(layer.whole_steps) + f64::from(layer.time_in_steps);
             assert!(

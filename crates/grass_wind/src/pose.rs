@@ -152,7 +152,7 @@ impl BladeShape {
     }
 }
 
-/// A blade's joints under the wind and a trample, MODEL.md's β⃗_i, in `f64`: segment i
+/// A blade's joints under the wind and a trample, docs/model.md's β⃗_i, in `f64`: segment i
 /// bends by (π/2) · [(1 − a) · k · Influence(S_i) · min(‖w⃗⊥‖, 1) · ŵ⊥ + a · λ · â⊥], at
 /// α_i = min(‖β⃗_i‖, π/2) toward β⃗_i's direction, with segments of length H · h / N.
 ///
@@ -183,7 +183,7 @@ pub fn trampled_joints(
     };
     let (w_dir, w_len) = unit(w);
     let (a_dir, _) = unit(a);
-    // MODEL.md: a = min(‖a⃗‖, 1), the trample's own length, before the projection.
+    // docs/model.md: a = min(‖a⃗‖, 1), the trample's own length, before the projection.
     let (b, a) = (w_len.min(1.0), trample.as_dvec3().length().min(1.0));
     let n = shape.segments();
     let length = f64::from(shape.height()) * f64::from(share) / f64::from(n);

@@ -1,5 +1,5 @@
 //! The `grass-wind` command, run as a user runs it, held to an independent
-//! implementation of MODEL.md.
+//! implementation of docs/model.md.
 
 use std::process::{Command, Output};
 

@@ -1,4 +1,4 @@
-//! The model of MODEL.md written again from its formulas, plainly and apart from the
+//! The model of docs/model.md written again from its formulas, plainly and apart from the
 //! crates, for tests to hold them to: the integration tests and the CLI's tests use it.
 //! No Bevy and no glam here, so it shares no code with what it checks.
 
@@ -102,19 +102,19 @@ pub enum ModelShape {
 }
 
 /// A local wind's region: full strength deeper than `falloff` inside the shape, fading
-/// linearly to 0 at its surface; `radial` blows away from the centre.
+/// linearly to 0 at its surface; `radial` blows away from the center.
 #[derive(Clone, Copy, Debug)]
 pub struct ModelRegion {
     /// The shape.
     pub shape: ModelShape,
     /// The falloff band, inside the surface.
     pub falloff: f64,
-    /// Blows away from the centre (horizontally).
+    /// Blows away from the center (horizontally).
     pub radial: bool,
 }
 
 impl ModelRegion {
-    /// The weight at `offset` from the centre.
+    /// The weight at `offset` from the center.
     pub fn weight(&self, offset: V3) -> f64 {
         let depth = match self.shape {
             ModelShape::Sphere(r) => r - length(offset),
@@ -132,7 +132,7 @@ impl ModelRegion {
     }
 }
 
-/// One wind in the world, as MODEL.md's "From the model to a 3-D scene" has it.
+/// One wind in the world, as docs/model.md's "From the model to a 3-D scene" has it.
 #[derive(Clone, Debug)]
 pub struct ModelWind {
     /// The direction it blows toward (its Y is dropped and the rest normalised).
@@ -145,7 +145,7 @@ pub struct ModelWind {
     pub layers: Vec<(f64, f64)>,
     /// Wave speed c (0: none).
     pub wave_speed: f64,
-    /// Its position (a region's centre).
+    /// Its position (a region's center).
     pub origin: V3,
     /// Its region, for a local wind.
     pub region: Option<ModelRegion>,
@@ -174,7 +174,7 @@ impl ModelWind {
     }
 
     /// The time a point at `p` feels at `t`: t − (r·d)/c, or for a radial wind
-    /// t − (horizontal distance from its centre)/c; t without waves.
+    /// t − (horizontal distance from its center)/c; t without waves.
     pub fn felt_time(&self, p: V3, t: f64) -> f64 {
         if self.wave_speed <= 0.0 {
             return t;
@@ -257,7 +257,7 @@ pub fn joints_3d(
 /// A cell of [`TrampleOracle`]: (p, e, τ, κ, τ_c); κ = 1 when never cut.
 pub type OracleCell = (f64, [f64; 2], f64, f64, f64);
 
-/// MODEL.md's "Interaction: trampling and cutting", from its formulas: square cells of
+/// docs/model.md's "Interaction: trampling and cutting", from its formulas: square cells of
 /// side `h`, recovery `t_r`, regrowth `t_g`, kept in a sorted map.
 #[derive(Clone, Debug)]
 pub struct TrampleOracle {
@@ -304,8 +304,8 @@ impl TrampleOracle {
         1.0 - (1.0 - cell.3) * Self::recovery(t - cell.4, self.t_g)
     }
 
-    /// Every cell whose centre lies within `rho` of the segment `c0`–`c1`: its key, δ
-    /// and the unit vector from the nearest point to the centre.
+    /// Every cell whose center lies within `rho` of the segment `c0`–`c1`: its key, δ
+    /// and the unit vector from the nearest point to the center.
     fn swept(&self, c0: [f64; 2], c1: [f64; 2], rho: f64) -> Vec<((i64, i64), f64, [f64; 2])> {
         let mut out = Vec::new();
         let m = [c1[0] - c0[0], c1[1] - c0[1]];
@@ -412,12 +412,12 @@ impl TrampleOracle {
     }
 }
 
-/// World joints of a trampled blade, read from MODEL.md's "Interaction" section: rooted
+/// World joints of a trampled blade, read from docs/model.md's "Interaction" section: rooted
 /// at `root` with unit up axis û = `up`, height `h` · `share`, `n` segments, influence
 /// `inf`, stiffness `k`, under the wind vector w⃗ = `w` and the trample vector a⃗ = `a`
 /// (both horizontal), flatten λ = `lambda`.
 ///
-/// MODEL.md: a = min(‖a⃗‖, 1) (the length of a⃗ itself, before any projection); w⃗⊥ =
+/// docs/model.md: a = min(‖a⃗‖, 1) (the length of a⃗ itself, before any projection); w⃗⊥ =
 /// w⃗ − û(w⃗·û) with ŵ⊥ its direction, â⊥ likewise; segment i bends by β⃗_i = (π/2) ·
 /// [(1 − a) · k · Influence(S_i) · min(‖w⃗⊥‖, 1) · ŵ⊥ + a · λ · â⊥], at α_i =
 /// min(‖β⃗_i‖, π/2) toward ĝ_i = β⃗_i/‖β⃗_i‖, and joint_i = joint_{i−1} + L · (sin α_i ·

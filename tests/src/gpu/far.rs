@@ -1,8 +1,8 @@
-//! Fields far from the world origin, read back through the field pass: MODEL.md's GPU
-//! section takes each blade's felt time from a local origin (its chunk's centre), so a
+//! Fields far from the world origin, read back through the field pass: docs/model.md's GPU
+//! section takes each blade's felt time from a local origin (its chunk's center), so a
 //! wind with spatial waves of 1 m/s, whose (r·d)/c at 16 km is 16,000 s (over 100,000
 //! steps of its 0.15 s layer), bends a blade there as exactly as one beside the origin:
-//! every drawn joint within 1e-4 · H of the oracle crate (MODEL.md's formulas in f64).
+//! every drawn joint within 1e-4 · H of the oracle crate (docs/model.md's formulas in f64).
 
 use bevy::prelude::*;
 use bevy_grass_wind::field::{FieldLayout, GrassField, HeightFn};
@@ -27,7 +27,7 @@ fn wind() -> (Wind, oracle::ModelWind) {
     )
 }
 
-/// Blade `blade`'s joints relative to its root, from the oracle in f64 (MODEL.md's
+/// Blade `blade`'s joints relative to its root, from the oracle in f64 (docs/model.md's
 /// formulas, the hash computed), so that nothing is rounded to the field's f32 world
 /// position.
 fn oracle_offsets(
@@ -44,7 +44,7 @@ fn oracle_offsets(
         .collect()
 }
 
-/// A small sloped field of 5 segments centred at `at`.
+/// A small sloped field of 5 segments centerd at `at`.
 fn field() -> GrassField {
     GrassField {
         spec: FieldSpec {

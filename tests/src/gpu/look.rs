@@ -7,7 +7,7 @@ use bevy::prelude::*;
 use bevy_grass_wind::field::{
     FieldHues, FieldLayout, FieldLight, FieldPlant, FieldPlants, GrassField,
 };
-use bevy_grass_wind::grass_wind::scatter::{FieldClumps, FieldPatches};
+use bevy_grass_wind::grass_wind::scatter::{FieldClumps, FieldVariation};
 
 use super::Gpu;
 
@@ -19,7 +19,7 @@ fn dressed(seed: u64) -> GrassField {
         size: 0.8,
         pull: 0.5,
     });
-    field.spec.patches = Some(FieldPatches {
+    field.spec.variation = Some(FieldVariation {
         size: 2.0,
         height: 0.3,
         shade: 0.2,

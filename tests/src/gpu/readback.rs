@@ -4,203 +4,20 @@
 
 use std::borrow::Cow;
 
+use super::drawn::{Drawn, MAX_JOINTS};
+use super::shaders::{READBACK_WGSL, device, shader_module};
 use crate::common::render_env;
 use bevy::prelude::*;
 use bevy::render::render_resource::encase::StorageBuffer;
 use bevy::render::storage::ShaderBuffer;
 use bevy_grass_wind::field::{
-    BladeId, FieldCameras, FieldChunks, FieldLayout, FieldMaterial, FieldSlots, FieldTrample,
-    FieldWinds, INSTANCE_BYTES,
+    FieldCameras, FieldChunks, FieldLayout, FieldMaterial, FieldSlots, FieldTrample, FieldWinds,
+    INSTANCE_BYTES,
 };
 use bevy_grass_wind::grass_wind::gpu::FieldBlade;
-use bevy_grass_wind::shader::{
-    FIELD_COMMON_WGSL, FIELD_IMPORT_PATH, FIELD_PASS_WGSL, MODEL_IMPORT_PATH, MODEL_WGSL,
-};
-use naga_oil::compose::{
-    ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderDefValue,
-};
+use bevy_grass_wind::shader::FIELD_PASS_WGSL;
+use naga_oil::compose::ShaderDefValue;
 use wgpu::util::DeviceExt;
-
-/// Joints a blade may have in the output: 32 segments and the root.
-pub(crate) const MAX_JOINTS: usize = 33;
-
-/// The readback pass: each invocation is one draw of one chunk (every chunk of the
-/// field in its own slot, every draw of a chunk, as the chunk meshes name them). It lays
-/// out the blade's ribbon with the field's own `field_vertex`, from the pose the field
-/// pass made, and writes each joint (the middle of its two ribbon vertices) now and in
-/// the previous frame, the blade the shader made (three `vec4`s: root and H, up and
-/// width, k, p, shade and whether it exists), each joint's colour, and the scale the field's
-/// `field_blade_scale` gives its width at 16 distances from its root (0, z, 2z, … with z
-/// the bits of `shape.z`), at the near level then the far one (eight `vec4`s), and each
-/// joint's half edge (from the middle of the ribbon to its second vertex) with the dot
-/// of the two vertices' normals.
-const READBACK_WGSL: &str = r#"
-#import bevy_grass_wind::field::{field_vertex, field_blade_scale, make_blade, field_data}
-
-// The joints, 33 a draw, then the previous joints, 33 a draw, then the made blades, 3 a
-// draw, then the scales, 8 a draw, then the joints' colours, 33 a draw, then their half
-// edges and normals' dots, 33 a draw (one buffer: a stage may bind only 8 storage
-// buffers).
-@group(0) @binding(0) var<storage, read_write> joints: array<vec4<f32>>;
-// x: the draws (chunks × draws a chunk), y: the field's segments, z: the distances' step.
-@group(0) @binding(1) var<storage, read> shape: vec4<u32>;
-
-@compute @workgroup_size(64)
-fn main(@builtin(global_invocation_id) id: vec3<u32>) {
-    let i = id.x;
-    if i >= shape.x {
-        return;
-    }
-    let field = field_data.params;
-    let chunk = i / field.per_chunk;
-    let index = i % field.per_chunk;
-    let m = make_blade(vec2<u32>(chunk % field.columns, chunk / field.columns), index);
-    let b = m.blade;
-    let made = shape.x * 66u + i * 3u;
-    joints[made] = vec4<f32>(b.root, b.height);
-    joints[made + 1u] = vec4<f32>(b.up, b.width);
-    joints[made + 2u] = vec4<f32>(b.stiffness, b.exponent, b.shade, f32(m.exists));
-    for (var q = 0u; q < 8u; q++) {
-        var v: vec4<f32>;
-        for (var c = 0u; c < 4u; c++) {
-            let d = f32((q % 4u) * 4u + c) * bitcast<f32>(shape.z);
-            v[c] = field_blade_scale(d, q / 4u, index, m.key);
-        }
-        joints[shape.x * 69u + i * 8u + q] = v;
-    }
-    // Seen from its own root: drawn in full at the near level.
-    for (var j = 0u; j <= shape.y; j++) {
-        let a = field_vertex(chunk, vec3<f32>(f32(index), f32(2u * j), 0.0), true, b.root);
-        let c = field_vertex(chunk, vec3<f32>(f32(index), f32(2u * j + 1u), 0.0), true, b.root);
-        joints[i * 33u + j] = vec4<f32>(0.5 * (a.offset + c.offset), f32(a.exists));
-        joints[shape.x * 77u + i * 33u + j] = a.color;
-        joints[shape.x * 110u + i * 33u + j] = vec4<f32>(0.5 * (c.position - a.position), dot(a.normal, c.normal));
-        joints[(shape.x + i) * 33u + j] = vec4<f32>(0.5 * (a.previous_offset + c.previous_offset), f32(a.exists));
-    }
-}
-"#;
-
-/// What the GPU made and drew for every draw of every chunk of a field.
-pub(crate) struct Drawn {
-    per_chunk: u32,
-    columns: u32,
-    /// `MAX_JOINTS` a draw; `w` 1 where the blade exists.
-    joints: Vec<Vec4>,
-    /// The same, under the previous frame's winds.
-    previous: Vec<Vec4>,
-    /// Three a draw, as `READBACK_WGSL` writes them.
-    made: Vec<Vec4>,
-    /// Eight a draw: the width's scale at each of `distances`, near level then far.
-    scales: Vec<Vec4>,
-    /// The distances from the root the scales were taken at.
-    pub(crate) distances: [f32; 16],
-    /// `MAX_JOINTS` a draw: the colour the shader gives each joint (before lighting).
-    colors: Vec<Vec4>,
-    /// `MAX_JOINTS` a draw: each joint's half edge and its normals' dot.
-    edges: Vec<Vec4>,
-}
-
-impl Drawn {
-    fn draw(&self, id: BladeId) -> usize {
-        ((id.cell.0 + id.cell.1 * self.columns) * self.per_chunk + id.index) as usize
-    }
-
-    /// Draw `k`'s joints relative to its root, as the shader lays them out.
-    fn joints_of(joints: &[Vec4], k: usize) -> Option<Vec<Vec3>> {
-        let joints = joints.get(k * MAX_JOINTS..(k + 1) * MAX_JOINTS)?;
-        (joints[0].w == 1.0).then(|| joints.iter().map(|j| j.xyz()).collect())
-    }
-
-    /// Draw `k`'s root, as the shader made it.
-    fn root_of(&self, k: usize) -> Vec3 {
-        self.made[3 * k].xyz()
-    }
-
-    /// The joints the GPU drew blade `id` through, if it drew it: its root plus
-    /// [`offsets`](Self::offsets), as the vertex shader adds them.
-    pub(crate) fn joints(&self, id: BladeId) -> Option<Vec<Vec3>> {
-        let k = self.draw(id);
-        let root = self.root_of(k);
-        Some(
-            Self::joints_of(&self.joints, k)?
-                .into_iter()
-                .map(|j| root + j)
-                .collect(),
-        )
-    }
-
-    /// The joints the GPU drew blade `id` through relative to its root (the spine before
-    /// its f32 world position is added), if it drew it.
-    pub(crate) fn offsets(&self, id: BladeId) -> Option<Vec<Vec3>> {
-        Self::joints_of(&self.joints, self.draw(id))
-    }
-
-    /// Where the GPU says blade `id`'s joints were the frame before (the motion vectors').
-    pub(crate) fn previous(&self, id: BladeId) -> Option<Vec<Vec3>> {
-        let k = self.draw(id);
-        let root = self.root_of(k);
-        Some(
-            Self::joints_of(&self.previous, k)?
-                .into_iter()
-                .map(|j| root + j)
-                .collect(),
-        )
-    }
-
-    /// The blade the GPU made for draw `id`, if it exists there.
-    pub(crate) fn blade(&self, id: BladeId) -> Option<FieldBlade> {
-        let k = self.draw(id);
-        let m = self.made.get(3 * k..3 * k + 3)?;
-        (m[2].w == 1.0).then(|| FieldBlade {
-            root: m[0].xyz(),
-            up: m[1].xyz(),
-            yaw: 0.0,
-            height: m[0].w,
-            width: m[1].w,
-            stiffness: m[2].x,
-            exponent: m[2].y,
-            shade: m[2].z,
-        })
-    }
-
-    /// The scale of blade `id`'s width the shader gives at `level` (0 near, 1 far) seen
-    /// from each of [`distances`](Self::distances).
-    pub(crate) fn scales(&self, id: BladeId, level: u32) -> [f32; 16] {
-        let k = self.draw(id) * 8 + level as usize * 4;
-        let mut out = [0.0; 16];
-        for (q, v) in self.scales[k..k + 4].iter().enumerate() {
-            out[4 * q..4 * q + 4].copy_from_slice(&v.to_array());
-        }
-        out
-    }
-
-    /// The colour the shader gave each joint of blade `id` (its shade included).
-    /// Each joint's half edge (xyz) and the dot of its two vertices' normals (w).
-    pub(crate) fn edges(&self, id: BladeId) -> &[Vec4] {
-        let k = self.draw(id) * MAX_JOINTS;
-        &self.edges[k..k + MAX_JOINTS]
-    }
-
-    pub(crate) fn colors(&self, id: BladeId) -> &[Vec4] {
-        let k = self.draw(id) * MAX_JOINTS;
-        &self.colors[k..k + MAX_JOINTS]
-    }
-
-    /// Every draw the GPU made a blade for.
-    pub(crate) fn ids(&self) -> Vec<BladeId> {
-        let draws = self.made.len() / 3;
-        (0..draws as u32)
-            .map(|k| {
-                let chunk = k / self.per_chunk;
-                BladeId {
-                    cell: (chunk % self.columns, chunk / self.columns),
-                    index: k % self.per_chunk,
-                }
-            })
-            .filter(|&id| self.blade(id).is_some())
-            .collect()
-    }
-}
 
 /// The buffers the field pass reads the frame's winds and trample map from, as the
 /// plugin wrote them at one tick: bindings 100, 101, 102, 103 and 106; and the winds
@@ -231,53 +48,6 @@ impl FrameBytes {
             winds.clone(),
         )
     }
-}
-
-/// The device of the machine's first adapter, or why there is none.
-fn device() -> Result<(wgpu::Device, wgpu::Queue, String), String> {
-    let instance =
-        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-    let adapter =
-        bevy::tasks::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
-            .map_err(|e| format!("no GPU adapter: {e}"))?;
-    let name = adapter.get_info().name;
-    let (device, queue) =
-        bevy::tasks::block_on(adapter.request_device(&wgpu::DeviceDescriptor::default()))
-            .map_err(|e| format!("no device on {name}: {e}"))?;
-    Ok((device, queue, name))
-}
-
-/// `source` with the model and the field's module imported into it by name, as the
-/// plugin's shaders import them, with the shader defs `defs` (every bind group at 0).
-fn shader_module(source: &str, path: &str, defs: &[(&str, ShaderDefValue)]) -> wgpu::naga::Module {
-    let defs = || {
-        defs.iter()
-            .map(|(name, value)| ((*name).to_owned(), *value))
-            .collect()
-    };
-    let mut composer = Composer::default();
-    for (module, file, name) in [
-        (MODEL_WGSL, "model.wgsl", MODEL_IMPORT_PATH),
-        (FIELD_COMMON_WGSL, "field_common.wgsl", FIELD_IMPORT_PATH),
-    ] {
-        let added = composer.add_composable_module(ComposableModuleDescriptor {
-            source: module,
-            file_path: file,
-            as_name: Some(name.to_owned()),
-            shader_defs: defs(),
-            ..Default::default()
-        });
-        if let Err(e) = added {
-            panic!("{file}: {}", e.emit_to_string(&composer));
-        }
-    }
-    let made = composer.make_naga_module(NagaModuleDescriptor {
-        source,
-        file_path: path,
-        shader_defs: defs(),
-        ..Default::default()
-    });
-    made.unwrap_or_else(|e| panic!("{path}: {}", e.emit_to_string(&composer)))
 }
 
 /// A GPU, the field pass's and the readback's pipelines, and the adapter's name.
@@ -471,7 +241,7 @@ impl Gpu {
                 .map(|b| self.buffer("frame", b, storage))
                 .collect();
             let list = self.buffer("pass list", &list, storage);
-            // The frame's layers, then each chunk's from its centre, as the plugin's
+            // The frame's layers, then each chunk's from its center, as the plugin's
             // field pass binds them.
             let mut layers = bytes.1.local_layer_bytes(layout, 0..chunk_count);
             let frame_layers = bytes.1.layer_count() as usize * 32;

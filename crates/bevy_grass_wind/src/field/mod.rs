@@ -57,7 +57,9 @@ pub use component::{
 };
 pub use drawn::{COUNTS_EVERY, DRAWN_BYTES, FieldDrawn, MAX_FIELD_VIEWS};
 pub use grass_wind::scatter::BladeId;
-pub use ground::{FieldGround, FieldGroundMaterial, FieldGroundOf, FieldGroundSettings};
+pub use ground::{
+    FieldGround, FieldGroundMaterial, FieldGroundOf, FieldGroundSettings, FieldSoil, MAX_SOIL_QUADS,
+};
 pub use layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
 pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 pub use plugin::{GrassFieldPlugin, GrassFieldSystems};

@@ -12,7 +12,10 @@ use super::build::build_fields;
 use super::cameras::{FieldCamera, FieldCameras, cull_chunks_for_detail, upload_field_cameras};
 use super::component::{GrassField, cover_fields};
 use super::drawn::{read_field_counts, size_field_drawn};
-use super::ground::{FieldGround, FieldGroundMaterial, FieldGroundOf, follow_field_grounds};
+use super::ground::{
+    FieldGround, FieldGroundMaterial, FieldGroundOf, FieldSoil, follow_field_grounds,
+    make_field_soils,
+};
 use super::material::{FieldMaterial, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
 use super::slots::{FieldPassSettings, assign_slots};
@@ -23,15 +26,36 @@ use super::winds::{FieldWinds, upload_winds};
 /// Draws every [`GrassField`](super::GrassField) on the GPU. Needs
 /// [`GrassWindPlugin`](crate::GrassWindPlugin) (whose schedule it runs in) and Bevy's PBR
 /// rendering.
+///
+/// [`GrassWindPlugin`](crate::GrassWindPlugin) adds it by itself in an app that has
+/// Bevy's PBR plugin (unless built [`without_fields`](crate::GrassWindPlugin::without_fields)).
+/// Adding it by hand as well does no harm: only the first one added does anything.
 pub struct GrassFieldPlugin;
 
+/// Whether a [`GrassFieldPlugin`] has been built, and finished: a second one added does
+/// nothing.
+#[derive(Resource, Default)]
+struct FieldPluginAdded {
+    finished: bool,
+}
+
 impl Plugin for GrassFieldPlugin {
+    fn is_unique(&self) -> bool {
+        // Added by GrassWindPlugin and perhaps by the game too: the second is a no-op.
+        false
+    }
+
     fn build(&self, app: &mut App) {
+        if app.world().contains_resource::<FieldPluginAdded>() {
+            return;
+        }
+        app.init_resource::<FieldPluginAdded>();
         crate::shader::load_field_shaders(app);
         app.add_plugins(MaterialPlugin::<FieldMaterial>::default())
             .add_plugins(MaterialPlugin::<FieldGroundMaterial>::default())
             .register_type::<FieldGround>()
             .register_type::<FieldGroundOf>()
+            .register_type::<FieldSoil>()
             .register_type::<GrassFieldMaterial>()
             .register_type::<GrassField>()
             .register_type::<FieldTrampleSettings>()
@@ -46,6 +70,13 @@ impl Plugin for GrassFieldPlugin {
     }
 
     fn finish(&self, app: &mut App) {
+        {
+            let mut added = app.world_mut().resource_mut::<FieldPluginAdded>();
+            if added.finished {
+                return;
+            }
+            added.finished = true;
+        }
         // An adapter that cannot run the field pass (WebGL2) draws no field: said once.
         let world = app.world();
         if let (Some(adapter), Some(device), Some(info)) = (
@@ -96,6 +127,7 @@ impl Plugin for GrassFieldPlugin {
                 schedule,
                 (
                     build_fields,
+                    make_field_soils,
                     follow_field_grounds,
                     stream_chunks,
                     upload_winds,

@@ -11,7 +11,7 @@ use super::components::{BladeLook, InPatch};
 
 /// Fills an area with blades, deterministically from a seed: a patch of grass in a line.
 ///
-/// Blades stand at random points of a rectangle (in the X–Z plane, around a centre),
+/// Blades stand at random points of a rectangle (in the X–Z plane, around a center),
 /// turned by a random yaw, with height, segments, stiffness and colour drawn from the
 /// given ranges.
 #[derive(Debug, Clone, PartialEq)]

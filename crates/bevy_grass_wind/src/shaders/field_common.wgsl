@@ -18,7 +18,7 @@
 struct FieldParams {
     root_color: vec4<f32>,
     tip_color: vec4<f32>,
-    centre: vec3<f32>,
+    center: vec3<f32>,
     segments: u32,
     half_extents: vec2<f32>,
     chunk_size: f32,
@@ -78,7 +78,7 @@ struct FieldParams {
     translucency: f32,
 }
 
-// The field's settings, then its ground's heights above the centre (ground_size, 0 × 0
+// The field's settings, then its ground's heights above the center (ground_size, 0 × 0
 // for flat ground), then its density scale (density_size, 0 × 0 for none):
 // grass_wind::scatter::Grid's values. (One storage buffer: with these settings in a
 // uniform buffer of their own, Mesa 22.3's lavapipe, the software driver CI renders
@@ -93,7 +93,7 @@ struct FieldData {
 // One blade's pose, made by the field pass once a frame for each blade of a chunk in
 // view (bevy_grass_wind::field::INSTANCE_BYTES, 32 bytes).
 struct FieldInstance {
-    // The bend, MODEL.md's β⃗_i = c_i · wind + lean: the wind part (x, y) and the lean
+    // The bend, docs/model.md's β⃗_i = c_i · wind + lean: the wind part (x, y) and the lean
     // (z, w), each on the blade's (x_axis, x_axis × up), across its up; this frame's.
     now: vec4<f32>,
     // The same under the previous frame's winds, less this frame's, for the motion
@@ -217,7 +217,7 @@ fn grid_sample(offset: u32, size: vec2<u32>, uv: vec2<f32>) -> f32 {
     return near + (far - near) * fz;
 }
 
-// Grid::at: the value at ground position `p` (relative to the centre).
+// Grid::at: the value at ground position `p` (relative to the center).
 fn grid_at(offset: u32, size: vec2<u32>, p: vec2<f32>) -> f32 {
     let half = field_data.params.half_extents;
     return grid_sample(offset, size, (p + half) / (2.0 * half));
@@ -234,7 +234,7 @@ struct MadeBlade {
     exists: u32,
     // The blade's key, for its other draws.
     key: u32,
-    // Where it stands on the ground, relative to the field's centre.
+    // Where it stands on the ground, relative to the field's center.
     place: vec2<f32>,
 }
 
@@ -259,8 +259,8 @@ fn patch_noise(key: u32, q: vec2<f32>) -> f32 {
     return near + (far - near) * s.y;
 }
 
-// FieldClumps::centre: the centre of clump square (x, z).
-fn clump_centre(key: u32, x: i32, z: i32) -> vec2<f32> {
+// FieldClumps::center: the center of clump square (x, z).
+fn clump_center(key: u32, x: i32, z: i32) -> vec2<f32> {
     let bits = seed_hash(key ^ seed_hash(bitcast<u32>(x) ^ seed_hash(bitcast<u32>(z))));
     let u = f32(bits & 0xffffu) * (1.0 / 65536.0);
     let v = f32(bits >> 16u) * (1.0 / 65536.0);
@@ -268,7 +268,7 @@ fn clump_centre(key: u32, x: i32, z: i32) -> vec2<f32> {
 }
 
 // FieldClumps::place: a blade drawn at `p`, drawn towards the nearest of the four
-// centres around it.
+// centers around it.
 fn clump_place(p: vec2<f32>) -> vec2<f32> {
     let key = seed_hash(field_data.params.field_key ^ 0x510e527fu);
     let q = p / field_data.params.clump_size;
@@ -277,11 +277,11 @@ fn clump_place(p: vec2<f32>) -> vec2<f32> {
     let z = i32(f.y);
     let dx = select(1, -1, q.x - f.x < 0.5);
     let dz = select(1, -1, q.y - f.y < 0.5);
-    var best = clump_centre(key, x, z);
+    var best = clump_center(key, x, z);
     var near = dot(best - p, best - p);
     let others = array<vec2<i32>, 3>(vec2<i32>(x + dx, z), vec2<i32>(x, z + dz), vec2<i32>(x + dx, z + dz));
     for (var k = 0u; k < 3u; k++) {
-        let c = clump_centre(key, others[k].x, others[k].y);
+        let c = clump_center(key, others[k].x, others[k].y);
         let d = dot(c - p, c - p);
         if d < near {
             best = c;
@@ -356,7 +356,7 @@ fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
     // stands straight whatever it is), so WGSL's sine and cosine are good enough here.
     let yaw = seed_unit(key, 3u) * TAU;
     made.blade = FieldBlade(
-        field_data.params.centre + vec3<f32>(p.x, y, p.y),
+        field_data.params.center + vec3<f32>(p.x, y, p.y),
         up,
         arc_from_y(vec3<f32>(cos(yaw), 0.0, -sin(yaw)), up),
         pick(field_data.params.height, key, 4u) * tall,
@@ -377,7 +377,7 @@ struct BladePose {
 }
 
 // The model for one blade: the winds at its root, and the trample map there. Trampled or
-// cut (MODEL.md's Interaction), each segment bends by its own β⃗_i = c_i · wind + lean;
+// cut (docs/model.md's Interaction), each segment bends by its own β⃗_i = c_i · wind + lean;
 // else by c_i · k · b along the wind across the blade, which is the same with no lean.
 fn blade_pose(blade: FieldBlade) -> BladePose {
     let wind = wind_at(blade.root);

@@ -67,9 +67,9 @@ fn level_of(view: CullView, cell: vec2<u32>, index: u32) -> u32 {
     // However the blade bends, its ribbon is within its height of its root, and half
     // its width (widened by the scale) across.
     let radius = made.blade.height + made.blade.width * max(scale, 1.0);
-    let centre = vec4<f32>(made.blade.root, 1.0);
+    let center = vec4<f32>(made.blade.root, 1.0);
     for (var i = 0u; i < 6u; i++) {
-        if dot(view.planes[i], centre) + radius <= 0.0 {
+        if dot(view.planes[i], center) + radius <= 0.0 {
             return 2u;
         }
     }

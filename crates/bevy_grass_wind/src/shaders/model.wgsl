@@ -4,7 +4,7 @@
 //
 // The shader never evaluates Hash and never sees the absolute time: each layer carries
 // x0 = t/Δt − j0 (`whole_steps` + `time_in_steps`) and its table Hash(j0), Hash(j0 + 1),
-// … (built on the CPU in f64), x0 taken from a local origin near the blades (MODEL.md's
+// … (built on the CPU in f64), x0 taken from a local origin near the blades (docs/model.md's
 // GPU section) where the field pass sets `grass_layer_base`.
 // Sine and cosine come from the fast solver's polynomial (only +, −, ×), not WGSL's
 // `sin`/`cos`, whose error bound is too loose to match the CPU.
@@ -320,7 +320,7 @@ fn trample_cell(w: u32, li: i32, lk: i32) -> vec3<f32> {
 }
 
 // The trample vector a⃗ (X, Z) and the height share h at ground point `p`, bilinear
-// over the four cell centres around it, from the first window that holds all four;
+// over the four cell centers around it, from the first window that holds all four;
 // untouched grass, (0, 0, 1), outside every window.
 fn trample_at(p: vec3<f32>) -> vec3<f32> {
     let count = min(trample.view.windows, 8u);
@@ -344,7 +344,7 @@ fn trample_at(p: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(0.0, 0.0, 1.0);
 }
 
-// A trampled blade's bend (MODEL.md's β⃗_i): β⃗_i = c_i · wind + lean, c_i =
+// A trampled blade's bend (docs/model.md's β⃗_i): β⃗_i = c_i · wind + lean, c_i =
 // (π/2) · Influence(S_i).
 struct TrampleBend {
     wind: vec3<f32>,
@@ -366,7 +366,7 @@ fn trample_bend(wind: vec3<f32>, push: vec3<f32>, up: vec3<f32>, stiffness: f32,
     if tl > 0.0 {
         t_dir = t / tl;
     }
-    // MODEL.md: a = min(‖a⃗‖, 1), the trample's own length, before the projection.
+    // docs/model.md: a = min(‖a⃗‖, 1), the trample's own length, before the projection.
     let a = min(length(push), 1.0);
     return TrampleBend(w_dir * ((1.0 - a) * stiffness * min(wl, 1.0)), t_dir * (a * flatten * HALF_PI));
 }

@@ -31,7 +31,7 @@ pub(crate) fn show(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorSt
     }
     // The style's file where it has one, else its name.
     let styled = world.get::<GrassFieldStyle>(entity).and_then(|s| {
-        s.path().map(|p| p.to_string()).or_else(|| {
+        s.0.path().map(|p| p.to_string()).or_else(|| {
             let styles = world.get_resource::<Assets<FieldStyle>>()?;
             Some(styles.get(s.id())?.name.clone())
         })
@@ -96,7 +96,7 @@ fn tune(ui: &mut egui::Ui, field: &mut GrassField) {
         );
     let mut clumped = field.spec.clumps.is_some();
     ui.checkbox(&mut clumped, "clumps")
-        .on_hover_text("Gather the blades into tufts around centres drawn from the seed.");
+        .on_hover_text("Gather the blades into tufts around centers drawn from the seed.");
     match (clumped, field.spec.clumps) {
         (true, None) => field.spec.clumps = Some(FieldClumps::default()),
         (false, Some(_)) => field.spec.clumps = None,
@@ -110,7 +110,7 @@ fn tune(ui: &mut egui::Ui, field: &mut GrassField) {
             "clump pull",
         ))
         .on_hover_text(
-            "The share of its distance each blade is drawn towards its clump's centre \
+            "The share of its distance each blade is drawn towards its clump's center \
                  (0 to 0.95).",
         );
     }

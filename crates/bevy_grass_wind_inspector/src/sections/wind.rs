@@ -193,9 +193,9 @@ fn wind_controls(ui: &mut egui::Ui, model: &mut WindModel) {
             "The band, in units, inside the region's edge over which the wind fades from \
                  full to nothing, 0 to 10 (0: a hard edge).",
         );
-        ui.checkbox(&mut region.radial, "radial (away from the centre)")
+        ui.checkbox(&mut region.radial, "radial (away from the center)")
             .on_hover_text(
-                "A radial wind blows away from the region's centre, as a walker parts the \
+                "A radial wind blows away from the region's center, as a walker parts the \
                  grass, instead of along its direction.",
             );
     }

@@ -1,6 +1,6 @@
 //! Where a blade stands: its stratum's square and its own draws across it, then, where
-//! the field has [`FieldClumps`], drawn towards the centre of its clump. The clumps'
-//! centres come from the same integer hash as the blades ([`seed`](super::seed)) and the
+//! the field has [`FieldClumps`], drawn towards the center of its clump. The clumps'
+//! centers come from the same integer hash as the blades ([`seed`](super::seed)) and the
 //! pull is a few `f32` operations, which `field_common.wgsl`'s `clump_place` repeats, so
 //! the GPU's blades stand where the CPU's do (within 1e-6: a GPU may fuse a multiply and
 //! an add).
@@ -10,13 +10,13 @@ use glam::Vec2;
 use super::{BladeId, FieldSpec, channel, seed};
 use crate::error::ModelError;
 
-/// How far, in clump sizes, a blade may stand from its clump's centre: its own square's
-/// centre is among the four looked at, so the nearest is within √2 of a size (rounded
+/// How far, in clump sizes, a blade may stand from its clump's center: its own square's
+/// center is among the four looked at, so the nearest is within √2 of a size (rounded
 /// up).
 pub const CLUMP_REACH: f32 = 1.4143;
 
-/// Clumps: blades gathered into tufts around centres scattered from the seed, one in
-/// each square of [`size`](Self::size). Each blade is drawn towards the nearest centre
+/// Clumps: blades gathered into tufts around centers scattered from the seed, one in
+/// each square of [`size`](Self::size). Each blade is drawn towards the nearest center
 /// by [`pull`](Self::pull) of its distance, so the tufts stand apart with thinner ground
 /// between them. Off (`None` on [`FieldSpec::clumps`]) it costs nothing.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,10 +25,10 @@ pub const CLUMP_REACH: f32 = 1.4143;
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
 pub struct FieldClumps {
-    /// The spacing of the clumps' centres, in units: finite, over 0, and at most half a
+    /// The spacing of the clumps' centers, in units: finite, over 0, and at most half a
     /// chunk's side.
     pub size: f32,
-    /// The share of its distance each blade is drawn towards its centre, in [0, 1).
+    /// The share of its distance each blade is drawn towards its center, in [0, 1).
     pub pull: f32,
 }
 
@@ -67,10 +67,10 @@ impl FieldClumps {
         self.pull * self.size * CLUMP_REACH
     }
 
-    /// The centre of clump square (x, z) of the field whose key is `field`
-    /// ([`seed::field_key`]), relative to the field's centre: `(x + u, z + v) · size`,
+    /// The center of clump square (x, z) of the field whose key is `field`
+    /// ([`seed::field_key`]), relative to the field's center: `(x + u, z + v) · size`,
     /// with u and v in [0, 1) from the hash.
-    pub fn centre(&self, field: u32, x: i32, z: i32) -> Vec2 {
+    pub fn center(&self, field: u32, x: i32, z: i32) -> Vec2 {
         let key = seed::hash(field ^ 0x510E_527F);
         let bits = seed::hash(key ^ seed::hash(x as u32 ^ seed::hash(z as u32)));
         let u = (bits & 0xFFFF) as f32 * (1.0 / 65_536.0);
@@ -78,8 +78,8 @@ impl FieldClumps {
         Vec2::new(x as f32 + u, z as f32 + v) * self.size
     }
 
-    /// Where a blade drawn at `p` (relative to the field's centre) stands: drawn towards
-    /// the nearest of the centres of its square and of the three squares beside it on
+    /// Where a blade drawn at `p` (relative to the field's center) stands: drawn towards
+    /// the nearest of the centers of its square and of the three squares beside it on
     /// `p`'s side (the first of them on a tie), by [`pull`](Self::pull).
     pub fn place(&self, field: u32, p: Vec2) -> Vec2 {
         let q = p / self.size;
@@ -87,14 +87,14 @@ impl FieldClumps {
         let (x, z) = (f.x as i32, f.y as i32);
         let dx = if q.x - f.x < 0.5 { -1 } else { 1 };
         let dz = if q.y - f.y < 0.5 { -1 } else { 1 };
-        let mut best = self.centre(field, x, z);
+        let mut best = self.center(field, x, z);
         let mut near = best.distance_squared(p);
         for (cx, cz) in [
             (x.wrapping_add(dx), z),
             (x, z.wrapping_add(dz)),
             (x.wrapping_add(dx), z.wrapping_add(dz)),
         ] {
-            let c = self.centre(field, cx, cz);
+            let c = self.center(field, cx, cz);
             let d = c.distance_squared(p);
             if d < near {
                 (best, near) = (c, d);
@@ -105,7 +105,7 @@ impl FieldClumps {
 }
 
 impl FieldSpec {
-    /// Where blade `id` stands on the ground, relative to the field's centre: drawn in
+    /// Where blade `id` stands on the ground, relative to the field's center: drawn in
     /// its stratum, then into its clump. `None` where the id is past the grid or the
     /// chunk's draws, or the place is outside the rectangle; whether the density keeps
     /// the blade is not asked.
@@ -150,7 +150,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn blades_gather_to_the_nearest_centre_and_move_no_further_than_the_shift() {
+    fn blades_gather_to_the_nearest_center_and_move_no_further_than_the_shift() {
         let clumps = FieldClumps {
             size: 0.5,
             pull: 0.6,
@@ -162,8 +162,8 @@ mod tests {
             let p = Vec2::new(i as f32 * 0.0137 - 30.0, (i as f32 * 0.71).sin() * 20.0);
             let moved = clumps.place(field, p);
             assert!(moved.distance(p) <= clumps.shift(), "{p} → {moved}");
-            // Along the line from the centre: the nearest of the four.
-            // Brute force, from the definition: every centre of its square and of the
+            // Along the line from the center: the nearest of the four.
+            // Brute force, from the definition: every center of its square and of the
             // three beside it on p's side, the nearest (the first on a tie) ...
             let q = p / clumps.size;
             let f = q.floor();
@@ -172,30 +172,30 @@ mod tests {
             let dz = if q.y - f.y < 0.5 { -1 } else { 1 };
             let nearest = [(x, z), (x + dx, z), (x, z + dz), (x + dx, z + dz)]
                 .into_iter()
-                .map(|(x, z)| clumps.centre(field, x, z))
+                .map(|(x, z)| clumps.center(field, x, z))
                 .fold(None::<Vec2>, |best, c| match best {
                     Some(b) if b.distance_squared(p) <= c.distance_squared(p) => Some(b),
                     _ => Some(c),
                 })
-                .expect("four centres");
+                .expect("four centers");
             // ... drawn towards it by the pull.
             let want = nearest + (p - nearest) * (1.0 - clumps.pull);
             assert!(
                 (moved - want).length() < 1e-6,
                 "{p}: {moved}, nearest gives {want}"
             );
-            if nearest != clumps.centre(field, x, z) {
+            if nearest != clumps.center(field, x, z) {
                 pulled_beside += 1;
             }
         }
-        // Often to a centre beside its own square: the neighbours are looked at.
+        // Often to a center beside its own square: the neighbours are looked at.
         assert!(pulled_beside > 500, "{pulled_beside} of 5000");
-        // Each centre in its square.
+        // Each center in its square.
         for (x, z) in [(0, 0), (-3, 7), (100, -100)] {
-            let c = clumps.centre(field, x, z) / clumps.size - Vec2::new(x as f32, z as f32);
+            let c = clumps.center(field, x, z) / clumps.size - Vec2::new(x as f32, z as f32);
             assert!(c.cmpge(Vec2::ZERO).all() && c.cmplt(Vec2::ONE).all(), "{c}");
         }
-        assert_ne!(clumps.centre(field, 1, 1), clumps.centre(field + 1, 1, 1));
+        assert_ne!(clumps.center(field, 1, 1), clumps.center(field + 1, 1, 1));
         // No pull: where it was drawn.
         let none = FieldClumps {
             pull: 0.0,

@@ -6,14 +6,14 @@ use crate::error::ModelError;
 
 /// The ground a field stands on.
 pub enum Ground<'a> {
-    /// The plane through the field's centre.
+    /// The plane through the field's center.
     Flat,
-    /// Heights above the field's centre at ground positions (X, Z) relative to it.
+    /// Heights above the field's center at ground positions (X, Z) relative to it.
     Heights(&'a dyn Fn(Vec2) -> f32),
 }
 
 impl Ground<'_> {
-    /// The height and unit normal at `p` (relative to the field's centre); the normal from
+    /// The height and unit normal at `p` (relative to the field's center); the normal from
     /// central differences over `step`.
     pub(crate) fn at(&self, p: Vec2, step: f32) -> (f32, Vec3) {
         match self {
@@ -32,7 +32,7 @@ impl Ground<'_> {
 
 /// Values on a regular grid laid over a field's rectangle, such as an image's pixels (a
 /// heightmap, a density map): column 0 at −X, row 0 at −Z, each value at its cell's
-/// centre, read bilinearly between centres and held at the edges.
+/// center, read bilinearly between centers and held at the edges.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Grid {
     width: u32,
@@ -87,7 +87,7 @@ impl Grid {
     }
 
     /// The value at `uv` ((0, 0) the −X −Z corner, (1, 1) the +X +Z one), bilinear
-    /// between cell centres, held at the edges; a non-finite `uv` reads the first value.
+    /// between cell centers, held at the edges; a non-finite `uv` reads the first value.
     pub fn sample(&self, uv: Vec2) -> f32 {
         let uv = if uv.is_finite() { uv } else { Vec2::ZERO };
         let size = Vec2::new(self.width as f32, self.height as f32);
@@ -102,7 +102,7 @@ impl Grid {
     }
 
     /// The lowest and highest value [`at`](Self::at) gives over the ground between `lo`
-    /// and `hi` (relative to the centre of a rectangle of `half_extents`): the range of
+    /// and `hi` (relative to the center of a rectangle of `half_extents`): the range of
     /// the values it reads between there.
     pub fn range_over(&self, half_extents: Vec2, lo: Vec2, hi: Vec2) -> (f32, f32) {
         let size = Vec2::new(self.width as f32, self.height as f32);
@@ -147,7 +147,7 @@ impl Grid {
         Self { values, ..*self }
     }
 
-    /// `f` sampled at the centres of a `width` × `height` grid over a rectangle of
+    /// `f` sampled at the centers of a `width` × `height` grid over a rectangle of
     /// `half_extents` (a side of 0 counts as 1).
     pub fn sampled(half_extents: Vec2, width: u32, height: u32, f: &dyn Fn(Vec2) -> f32) -> Self {
         let (width, height) = (width.max(1), height.max(1));
@@ -167,7 +167,7 @@ impl Grid {
         }
     }
 
-    /// The value at ground position `p`, relative to the centre of a rectangle of
+    /// The value at ground position `p`, relative to the center of a rectangle of
     /// `half_extents` that the grid covers.
     pub fn at(&self, half_extents: Vec2, p: Vec2) -> f32 {
         self.sample((p + half_extents) / (2.0 * half_extents))
@@ -179,7 +179,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_grid_reads_bilinearly_between_cell_centres_and_holds_at_edges() {
+    fn a_grid_reads_bilinearly_between_cell_centers_and_holds_at_edges() {
         // 2 x 2: 0 1 / 2 3 (row 0 at -Z).
         let g = Grid::new(2, 2, vec![0.0, 1.0, 2.0, f32::NAN]).expect("a 2x2 grid");
         assert_eq!(g.sample(Vec2::new(0.25, 0.25)), 0.0);

@@ -31,8 +31,8 @@
 mod clumps;
 mod grid;
 mod nearest;
-mod patches;
 pub mod seed;
+mod variation;
 
 use core::ops::Range;
 
@@ -40,7 +40,15 @@ use glam::{Vec2, Vec3};
 
 pub use clumps::{CLUMP_REACH, FieldClumps};
 pub use grid::{GRID_LIMIT, Grid, Ground};
-pub use patches::{BARE_EDGE, FieldPatches, PatchAt, noise};
+pub use variation::{BARE_EDGE, FieldVariation, VariationAt, noise};
+
+/// [`FieldVariation`] under its former name ("patch" now means only a mesh of CPU
+/// blades).
+#[deprecated(since = "0.1.0", note = "renamed `FieldVariation`")]
+pub type FieldPatches = FieldVariation;
+/// [`VariationAt`] under its former name.
+#[deprecated(since = "0.1.0", note = "renamed `VariationAt`")]
+pub type PatchAt = VariationAt;
 
 use crate::check::{
     check_exponent, check_height, check_segments, check_stiffness, positive_finite,
@@ -99,7 +107,7 @@ pub mod channel {
 #[cfg_attr(feature = "bevy_reflect", derive(bevy_reflect::Reflect))]
 #[cfg_attr(feature = "bevy_reflect", reflect(Debug, PartialEq))]
 pub struct FieldSpec {
-    /// Half the rectangle's size along X and Z, around the field's centre.
+    /// Half the rectangle's size along X and Z, around the field's center.
     pub half_extents: Vec2,
     /// Blades per square unit.
     pub density: f32,
@@ -121,8 +129,9 @@ pub struct FieldSpec {
     pub chunk_size: f32,
     /// Whether blades stand along the ground's normal (else straight up).
     pub follow_normal: bool,
-    /// Patches of taller, darker or bare grass across the field; `None` for none.
-    pub patches: Option<FieldPatches>,
+    /// Variation across the field: patches of taller, darker or bare grass; `None` for
+    /// none.
+    pub variation: Option<FieldVariation>,
     /// Blades gathered into clumps; `None` for none.
     pub clumps: Option<FieldClumps>,
 }
@@ -141,7 +150,7 @@ impl Default for FieldSpec {
             shade: 0.8..1.2,
             chunk_size: 8.0,
             follow_normal: true,
-            patches: None,
+            variation: None,
             clumps: None,
         }
     }
@@ -201,8 +210,8 @@ impl FieldSpec {
             ));
         }
         check_segments(self.segments)?;
-        if let Some(patches) = &self.patches {
-            patches.validate()?;
+        if let Some(variation) = &self.variation {
+            variation.validate()?;
         }
         if let Some(clumps) = &self.clumps {
             clumps.validate(self.chunk_size)?;
@@ -295,7 +304,7 @@ impl FieldSpec {
         (n.sqrt().floor() as u32).clamp(1, MAX_STRATA)
     }
 
-    /// The chunk at ground position `p` (relative to the centre), if inside the field.
+    /// The chunk at ground position `p` (relative to the center), if inside the field.
     pub fn cell_at(&self, p: Vec2) -> Option<(u32, u32)> {
         let at = (p + self.half_extents) / self.chunk_size;
         let (cx, cz) = self.grid();
@@ -303,12 +312,12 @@ impl FieldSpec {
             .then(|| ((at.x as u32).min(cx - 1), (at.y as u32).min(cz - 1)))
     }
 
-    /// The −X −Z corner of the chunk at `cell`, relative to the centre.
+    /// The −X −Z corner of the chunk at `cell`, relative to the center.
     pub fn chunk_origin(&self, cell: (u32, u32)) -> Vec2 {
         -self.half_extents + Vec2::new(cell.0 as f32, cell.1 as f32) * self.chunk_size
     }
 
-    /// Blade `id` of the field centred at `centre`: drawn from the seed, on `ground`,
+    /// Blade `id` of the field centerd at `center`: drawn from the seed, on `ground`,
     /// kept where its draw falls below the `density` scale (as in
     /// [`chunks_with`](Self::chunks_with)). `None` where the id is past the grid or the
     /// chunk's draws, the blade stands outside the rectangle, or the scale drops it.
@@ -319,7 +328,7 @@ impl FieldSpec {
     pub fn blade(
         &self,
         id: BladeId,
-        centre: Vec3,
+        center: Vec3,
         ground: &Ground,
         density: &dyn Fn(Vec2) -> f32,
     ) -> Option<FieldBlade> {
@@ -329,14 +338,14 @@ impl FieldSpec {
             return None;
         }
         let key = self.blade_key(id);
-        self.blade_from(key, id, centre, ground, density)
+        self.blade_from(key, id, center, ground, density)
     }
 
     pub(crate) fn blade_from(
         &self,
         key: u32,
         id: BladeId,
-        centre: Vec3,
+        center: Vec3,
         ground: &Ground,
         density: &dyn Fn(Vec2) -> f32,
     ) -> Option<FieldBlade> {
@@ -345,8 +354,8 @@ impl FieldSpec {
         // The draw is < 1, so a scale of 1 or more keeps every blade; NaN keeps none.
         let mut scale = density(p);
         let patch = self
-            .patches
-            .map(|patches| patches.at(seed::field_key(self.seed), p));
+            .variation
+            .map(|variation| variation.at(seed::field_key(self.seed), p));
         if let Some(patch) = patch {
             scale *= patch.keep;
         }
@@ -357,7 +366,7 @@ impl FieldSpec {
         let (y, normal) = ground.at(p, self.normal_step());
         let (tall, wide, dark) = patch.map_or((1.0, 1.0, 1.0), |p| (p.height, p.width, p.shade));
         Some(FieldBlade {
-            root: centre + Vec3::new(p.x, y, p.y),
+            root: center + Vec3::new(p.x, y, p.y),
             up: if self.follow_normal { normal } else { Vec3::Y },
             yaw: unit(channel::YAW) * core::f32::consts::TAU,
             height: pick(&self.height, channel::HEIGHT) * tall,
@@ -382,22 +391,22 @@ impl FieldSpec {
         (self.chunk_size / 64.0).max(1e-3)
     }
 
-    /// Every chunk of the field centred at `centre`, in grid order (X fastest), with its
+    /// Every chunk of the field centerd at `center`, in grid order (X fastest), with its
     /// blades. A spec that does not [`validate`](Self::validate) gives no chunk. Made
     /// blade by blade, so for a small field: a large one is asked for by chunk
     /// ([`chunk_with`](Self::chunk_with)) or by blade.
-    pub fn chunks(&self, centre: Vec3, ground: &Ground) -> Vec<FieldChunk> {
-        self.chunks_with(centre, ground, &|_| 1.0)
+    pub fn chunks(&self, center: Vec3, ground: &Ground) -> Vec<FieldChunk> {
+        self.chunks_with(center, ground, &|_| 1.0)
     }
 
     /// [`chunks`](Self::chunks), the density scaled at each ground position (relative to
-    /// the centre) by `density`, clamped to [0, 1] (NaN counts as 0): a blade is kept
+    /// the center) by `density`, clamped to [0, 1] (NaN counts as 0): a blade is kept
     /// where its own draw in [0, 1) falls below the scale. Every blade is drawn whatever
     /// the scale, so painting the scale down somewhere removes blades there and moves no
     /// other.
     pub fn chunks_with(
         &self,
-        centre: Vec3,
+        center: Vec3,
         ground: &Ground,
         density: &dyn Fn(Vec2) -> f32,
     ) -> Vec<FieldChunk> {
@@ -408,22 +417,22 @@ impl FieldSpec {
         let mut chunks = Vec::with_capacity(cx as usize * cz as usize);
         for z in 0..cz {
             for x in 0..cx {
-                chunks.push(self.chunk_with((x, z), centre, ground, density));
+                chunks.push(self.chunk_with((x, z), center, ground, density));
             }
         }
         chunks
     }
 
     /// The chunk at `cell`.
-    pub fn chunk(&self, cell: (u32, u32), centre: Vec3, ground: &Ground) -> FieldChunk {
-        self.chunk_with(cell, centre, ground, &|_| 1.0)
+    pub fn chunk(&self, cell: (u32, u32), center: Vec3, ground: &Ground) -> FieldChunk {
+        self.chunk_with(cell, center, ground, &|_| 1.0)
     }
 
     /// The chunk at `cell`, its density scaled as in [`chunks_with`](Self::chunks_with).
     pub fn chunk_with(
         &self,
         cell: (u32, u32),
-        centre: Vec3,
+        center: Vec3,
         ground: &Ground,
         density: &dyn Fn(Vec2) -> f32,
     ) -> FieldChunk {
@@ -439,7 +448,7 @@ impl FieldSpec {
         for index in 0..count {
             let id = BladeId { cell, index };
             let key = seed::blade_key(chunk, index);
-            if let Some(blade) = self.blade_from(key, id, centre, ground, density) {
+            if let Some(blade) = self.blade_from(key, id, center, ground, density) {
                 indices.push(index);
                 blades.push(blade);
             }
@@ -455,7 +464,7 @@ impl FieldSpec {
         // Every joint lies within H of its root, whatever the wind.
         let (min, max) = if blades.is_empty() {
             let (lo, hi) = self.chunk_rect(cell);
-            let c = centre + Vec3::new((lo.x + hi.x) * 0.5, 0.0, (lo.y + hi.y) * 0.5);
+            let c = center + Vec3::new((lo.x + hi.x) * 0.5, 0.0, (lo.y + hi.y) * 0.5);
             (c, c)
         } else {
             (min - Vec3::splat(tallest), max + Vec3::splat(tallest))
@@ -469,30 +478,30 @@ impl FieldSpec {
         }
     }
 
-    /// The chunk's rectangle within the field (relative to the centre): cut at the rim.
+    /// The chunk's rectangle within the field (relative to the center): cut at the rim.
     pub fn chunk_rect(&self, cell: (u32, u32)) -> (Vec2, Vec2) {
         let lo = self.chunk_origin(cell);
         let hi = (lo + Vec2::splat(self.chunk_size)).min(self.half_extents);
         (lo, hi.max(lo))
     }
 
-    /// The tallest a blade may be: the height range's end, times the patches' most.
+    /// The tallest a blade may be: the height range's end, times the variation's most.
     pub fn tallest(&self) -> f32 {
-        self.height.end * self.patches.map_or(1.0, |p| 1.0 + p.height)
+        self.height.end * self.variation.map_or(1.0, |p| 1.0 + p.height)
     }
 
     /// A box that holds every joint of every blade the chunk at `cell` may have, bent by
     /// any wind, where its ground lies between `ground.0` and `ground.1` above the
-    /// centre (its blades drawn into clumps up to [`clump_shift`](Self::clump_shift)
+    /// center (its blades drawn into clumps up to [`clump_shift`](Self::clump_shift)
     /// beyond its rectangle): made without its blades.
-    pub fn chunk_box(&self, cell: (u32, u32), centre: Vec3, ground: (f32, f32)) -> (Vec3, Vec3) {
+    pub fn chunk_box(&self, cell: (u32, u32), center: Vec3, ground: (f32, f32)) -> (Vec3, Vec3) {
         let (lo, hi) = self.chunk_rect(cell);
         let shift = Vec2::splat(self.clump_shift());
         let (lo, hi) = (lo - shift, hi + shift);
         let tall = self.tallest();
         (
-            centre + Vec3::new(lo.x, ground.0, lo.y) - Vec3::splat(tall),
-            centre + Vec3::new(hi.x, ground.1, hi.y) + Vec3::splat(tall),
+            center + Vec3::new(lo.x, ground.0, lo.y) - Vec3::splat(tall),
+            center + Vec3::new(hi.x, ground.1, hi.y) + Vec3::splat(tall),
         )
     }
 }
@@ -659,18 +668,18 @@ mod tests {
     }
 
     fn nearest_of(spec: &FieldSpec) {
-        let centre = Vec3::new(100.0, 1.0, -50.0);
+        let center = Vec3::new(100.0, 1.0, -50.0);
         let hills = |p: Vec2| 0.2 * (p.x * 0.7).sin();
         let ground = Ground::Heights(&hills);
-        // A hole in the middle: the nearest blade to its centre is on its rim.
+        // A hole in the middle: the nearest blade to its center is on its rim.
         let hole = |p: Vec2| if p.length() < 2.0 { 0.0 } else { 1.0 };
         let all: Vec<(BladeId, FieldBlade)> = spec
-            .chunks_with(centre, &ground, &hole)
+            .chunks_with(center, &ground, &hole)
             .iter()
             .flat_map(|c| (0..c.blades.len()).map(move |k| (c.id(k), c.blades[k])))
             .collect();
         assert!(spec.strata() > 1, "{} strata", spec.strata());
-        let flat = |b: &FieldBlade| Vec2::new(b.root.x - centre.x, b.root.z - centre.z);
+        let flat = |b: &FieldBlade| Vec2::new(b.root.x - center.x, b.root.z - center.z);
         let points = [
             Vec2::ZERO,
             Vec2::new(1.0, -0.5),
@@ -685,7 +694,7 @@ mod tests {
         let walk =
             (0..150).map(|i| Vec2::new(i as f32 * 0.093 - 7.0, (i as f32 * 0.37).sin() * 5.0));
         for p in points.into_iter().chain(walk) {
-            let found = spec.nearest(p, centre, &ground, &hole).expect("a blade");
+            let found = spec.nearest(p, center, &ground, &hole).expect("a blade");
             let best = all
                 .iter()
                 .map(|(_, b)| flat(b).distance(p))
@@ -693,9 +702,9 @@ mod tests {
             assert_eq!(flat(&found.1).distance(p), best, "at {p}");
             assert!(all.contains(&found), "at {p}");
         }
-        let none = spec.nearest(Vec2::ZERO, centre, &ground, &|_| 0.0);
+        let none = spec.nearest(Vec2::ZERO, center, &ground, &|_| 0.0);
         assert_eq!(none, None);
-        assert_eq!(spec.nearest(Vec2::NAN, centre, &ground, &hole), None);
+        assert_eq!(spec.nearest(Vec2::NAN, center, &ground, &hole), None);
     }
 
     #[test]

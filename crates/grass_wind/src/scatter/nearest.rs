@@ -6,7 +6,7 @@ use super::{BladeId, FieldSpec, Ground, NEAREST_RINGS, seed};
 use crate::gpu::FieldBlade;
 
 impl FieldSpec {
-    /// The blade whose root is nearest ground position `p` (relative to the centre) by
+    /// The blade whose root is nearest ground position `p` (relative to the center) by
     /// ground distance, made from the strata around it alone: those within
     /// [`NEAREST_RINGS`] rings of the stratum nearest `p` (and as many more as the
     /// clumps' [`shift`](super::FieldClumps::shift) spans). `None` where none stands
@@ -14,7 +14,7 @@ impl FieldSpec {
     pub fn nearest(
         &self,
         p: Vec2,
-        centre: Vec3,
+        center: Vec3,
         ground: &Ground,
         density: &dyn Fn(Vec2) -> f32,
     ) -> Option<(BladeId, FieldBlade)> {
@@ -48,8 +48,8 @@ impl FieldSpec {
             while index < n {
                 let id = BladeId { cell, index };
                 let key = seed::blade_key(chunk, index);
-                if let Some(blade) = self.blade_from(key, id, centre, ground, density) {
-                    let root = Vec2::new(blade.root.x - centre.x, blade.root.z - centre.z);
+                if let Some(blade) = self.blade_from(key, id, center, ground, density) {
+                    let root = Vec2::new(blade.root.x - center.x, blade.root.z - center.z);
                     let d = root.distance_squared(p);
                     if best.as_ref().is_none_or(|b| (d, id) < (b.0, b.1)) {
                         *best = Some((d, id, blade));

@@ -12,15 +12,15 @@ use crate::error::ModelError;
 /// The width, in noise, over which blades thin out at a bare patch's edge.
 pub const BARE_EDGE: f32 = 0.1;
 
-/// Patches across a field: a value noise of [`size`](Self::size) that scales heights
+/// Variation across a field, in patches: a value noise of [`size`](Self::size) that scales heights
 /// and shades, and leaves the lowest share of it bare. Off (`None` on
-/// [`FieldSpec::patches`](super::FieldSpec::patches)) it costs nothing.
+/// [`FieldSpec::variation`](super::FieldSpec::variation)) it costs nothing.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "bevy_reflect", derive(bevy_reflect::Reflect))]
 #[cfg_attr(feature = "bevy_reflect", reflect(Debug, PartialEq))]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "serde", serde(default))]
-pub struct FieldPatches {
+pub struct FieldVariation {
     /// The patches' size: the noise's lattice spacing, in units (finite, over 0).
     pub size: f32,
     /// How much heights vary from patch to patch: a factor from 1 − `height` to
@@ -36,7 +36,7 @@ pub struct FieldPatches {
     pub bare: f32,
 }
 
-impl Default for FieldPatches {
+impl Default for FieldVariation {
     fn default() -> Self {
         Self {
             size: 6.0,
@@ -51,7 +51,7 @@ impl Default for FieldPatches {
 /// What the patches do to a blade at a place: its height's, width's and shade's
 /// factors, and the scale of the density there (1 full, 0 bare).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PatchAt {
+pub struct VariationAt {
     /// The height's factor.
     pub height: f32,
     /// The shade's factor.
@@ -62,21 +62,21 @@ pub struct PatchAt {
     pub keep: f32,
 }
 
-impl FieldPatches {
+impl FieldVariation {
     /// Checks every value; the error names the first bad one and its limit.
     pub fn validate(&self) -> Result<(), ModelError> {
         if !(self.size.is_finite() && self.size > 0.0) {
             return Err(ModelError::new(
-                "patches.size",
+                "variation.size",
                 self.size,
                 "must be finite and > 0",
             ));
         }
         for (name, v) in [
-            ("patches.height", self.height),
-            ("patches.shade", self.shade),
-            ("patches.width", self.width),
-            ("patches.bare", self.bare),
+            ("variation.height", self.height),
+            ("variation.shade", self.shade),
+            ("variation.width", self.width),
+            ("variation.bare", self.bare),
         ] {
             if !(0.0..1.0).contains(&v) {
                 return Err(ModelError::new(name, v, "must be in [0, 1)"));
@@ -85,13 +85,13 @@ impl FieldPatches {
         Ok(())
     }
 
-    /// The patches at ground position `p` (relative to the field's centre) of the field
+    /// The patches at ground position `p` (relative to the field's center) of the field
     /// whose key is `field` ([`seed::field_key`]).
-    pub fn at(&self, field: u32, p: Vec2) -> PatchAt {
+    pub fn at(&self, field: u32, p: Vec2) -> VariationAt {
         let q = p / self.size;
         let n = |salt: u32| noise(seed::hash(field ^ salt), q);
         let tall = 2.0 * n(0x1B87_3593) - 1.0;
-        PatchAt {
+        VariationAt {
             height: 1.0 + self.height * tall,
             shade: 1.0 + self.shade * (2.0 * n(0x2F1B_C7A1) - 1.0),
             width: 1.0 + self.width * tall,
@@ -148,7 +148,7 @@ mod tests {
 
     #[test]
     fn patches_bound_heights_and_shades_and_bare_their_share() {
-        let patches = FieldPatches {
+        let patches = FieldVariation {
             size: 4.0,
             height: 0.3,
             shade: 0.2,
@@ -176,23 +176,23 @@ mod tests {
         let share = bare as f32 / n as f32;
         assert!((0.05..0.35).contains(&share), "{share} bare");
         for bad in [
-            FieldPatches {
+            FieldVariation {
                 size: 0.0,
                 ..patches
             },
-            FieldPatches {
+            FieldVariation {
                 size: f32::NAN,
                 ..patches
             },
-            FieldPatches {
+            FieldVariation {
                 height: 1.0,
                 ..patches
             },
-            FieldPatches {
+            FieldVariation {
                 bare: -0.1,
                 ..patches
             },
-            FieldPatches {
+            FieldVariation {
                 width: 1.5,
                 ..patches
             },

@@ -108,7 +108,7 @@ impl CellChanges {
     }
 }
 
-/// The trample map: cells keyed by (i, k), cell (i, k) centred at ((i + ½)h, (k + ½)h).
+/// The trample map: cells keyed by (i, k), cell (i, k) centerd at ((i + ½)h, (k + ½)h).
 /// A cell is stored only while it differs from untouched grass.
 #[derive(Debug, Clone, Default)]
 pub struct TrampleCells {
@@ -285,8 +285,8 @@ impl TrampleCells {
     }
 
     /// The cells a swept disc from `from` to `to` (ground X, Z) of `radius` covers, with
-    /// the distance δ of each centre from the segment and the unit vector from the
-    /// segment's nearest point to the centre. Work is bounded by [`MAX_STAMP_CELLS`]: a
+    /// the distance δ of each center from the segment and the unit vector from the
+    /// segment's nearest point to the center. Work is bounded by [`MAX_STAMP_CELLS`]: a
     /// sweep past it stamps only the disc where it ends, and a disc past it nothing.
     fn footprint(
         cell_size: f32,
@@ -332,14 +332,14 @@ impl TrampleCells {
         for i in i0 as i32..=i1 as i32 {
             for k in k0 as i32..=k1 as i32 {
                 report.cells += 1;
-                let centre = glam::DVec2::new((f64::from(i) + 0.5) * h, (f64::from(k) + 0.5) * h);
+                let center = glam::DVec2::new((f64::from(i) + 0.5) * h, (f64::from(k) + 0.5) * h);
                 let s = if length_squared > 0.0 {
-                    ((centre - a).dot(motion) / length_squared).clamp(0.0, 1.0)
+                    ((center - a).dot(motion) / length_squared).clamp(0.0, 1.0)
                 } else {
                     0.0
                 };
                 let nearest = a + motion * s;
-                let offset = centre - nearest;
+                let offset = center - nearest;
                 let delta = offset.length();
                 if delta >= rho {
                     continue;
@@ -463,7 +463,7 @@ impl TrampleCells {
         ])
     }
 
-    /// a⃗(r, t): the bilinear interpolation of T(t) · e over the four cell centres around
+    /// a⃗(r, t): the bilinear interpolation of T(t) · e over the four cell centers around
     /// the ground point `r`, as a horizontal world vector (X, 0, Z); its length may
     /// exceed 1 only by rounding (a = min(‖a⃗‖, 1)).
     pub fn trample_at(&self, r: Vec3, t: f64) -> Vec3 {

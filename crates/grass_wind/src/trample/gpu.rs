@@ -254,10 +254,10 @@ impl TrampleWindows {
         }
     }
 
-    /// Follows the map and the cameras to time `t`: `centres` are the cameras' ground
+    /// Follows the map and the cameras to time `t`: `centers` are the cameras' ground
     /// points (X, Z), one window each, in order (those past the room, and any not
     /// finite, have none). Turns the map's change log on if it is off.
-    pub fn update(&mut self, map: &mut TrampleCells, centres: &[Vec2], t: f64) {
+    pub fn update(&mut self, map: &mut TrampleCells, centers: &[Vec2], t: f64) {
         if !map.logs_changes() {
             map.log_changes(true);
         }
@@ -270,13 +270,13 @@ impl TrampleWindows {
             changes.all = true;
         }
         // The windows: a window moves when its camera is more than an eighth of a side
-        // from its centre, by whole cells, so most ticks move none.
+        // from its center, by whole cells, so most ticks move none.
         let half = (self.side / 2) as i32;
         let slack = i64::from(self.side / 8);
         let mut moved = Vec::new();
         for w in 0..self.origins.len() {
-            let centre = centres.get(w).copied().filter(|c| c.is_finite());
-            let origin = centre.map(|c| {
+            let center = centers.get(w).copied().filter(|c| c.is_finite());
+            let origin = center.map(|c| {
                 let cell = |x: f32| (f64::from(x) / f64::from(h)).floor().clamp(-1e9, 1e9) as i32;
                 let (ci, ck) = (cell(c.x), cell(c.y));
                 match self.origins[w] {

@@ -1,4 +1,4 @@
-//! Trampling and cutting: MODEL.md's "Interaction" section. Grass remembers what walked
+//! Trampling and cutting: docs/model.md's "Interaction" section. Grass remembers what walked
 //! through it in a map of square ground cells; each cell holds a trample (depth, direction,
 //! stamp time) and a cut (keep share, cut time), and both recover with time.
 //!
@@ -43,7 +43,7 @@ pub const MIN_PERIOD: f64 = 1e-3;
 /// The smallest and largest cell sides accepted.
 pub const CELL_SIZE_RANGE: (f32, f32) = (0.01, 16.0);
 
-/// The settings of the map: MODEL.md's h, T_r, λ and T_g.
+/// The settings of the map: docs/model.md's h, T_r, λ and T_g.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrampleParams {
     /// The side h of a cell, in world units (default 0.25).
@@ -222,7 +222,7 @@ mod tests {
     use crate::blade::BladeShape;
     use glam::Vec3;
 
-    /// MODEL.md's walk: radius 0.4, strength 1, from (0, 0) to (2, 0) over 60 ticks of
+    /// docs/model.md's walk: radius 0.4, strength 1, from (0, 0) to (2, 0) over 60 ticks of
     /// 1/60 s; the first tick, at t = 0, stamps the disc at (0, 0).
     fn walked() -> TrampleCells {
         let mut map = TrampleCells::new(TrampleParams::default()).unwrap();
@@ -294,7 +294,7 @@ mod tests {
         }
     }
 
-    /// MODEL.md's tilted trampled blade: a = min(‖a⃗‖, 1) = 0.5 is taken before the
+    /// docs/model.md's tilted trampled blade: a = min(‖a⃗‖, 1) = 0.5 is taken before the
     /// projection across û (its ‖a⃗⊥‖ would put the tip about 1e-2 · H off).
     #[test]
     fn the_tilted_trampled_blade_of_model_md() {

@@ -1,4 +1,4 @@
-//! Building a field: its layout (spec, centre, ground), the ground's buffer and the
+//! Building a field: its layout (spec, center, ground), the ground's buffer and the
 //! material; done again when the field changes. Its chunks (one entity, one draw and one
 //! box each) are spawned near the cameras by [`stream_chunks`](crate::field::stream).
 
@@ -262,12 +262,12 @@ pub(crate) fn build_fields(
 /// scale from its density map.
 fn field_layout(
     field: &GrassField,
-    centre: Vec3,
+    center: Vec3,
     heightmap: Option<Grid>,
     density: Option<Grid>,
 ) -> FieldLayout {
-    let centre = if centre.is_finite() {
-        centre
+    let center = if center.is_finite() {
+        center
     } else {
         Vec3::ZERO
     };
@@ -291,7 +291,7 @@ fn field_layout(
         + density.as_ref().map_or(0, |g| g.values().len());
     FieldLayout {
         spec: spec.clone(),
-        centre,
+        center,
         heights: heights.map(Arc::new),
         density: density.map(Arc::new),
         material: Handle::default(),
@@ -315,7 +315,7 @@ fn field_material(
     let params = FieldParams {
         root_color: field.root_color.to_linear().to_vec4(),
         tip_color: field.tip_color.to_linear().to_vec4(),
-        centre: layout.centre,
+        center: layout.center,
         segments: spec.segments,
         half_extents: spec.half_extents,
         chunk_size: spec.chunk_size,
@@ -345,11 +345,11 @@ fn field_material(
         dry_color: dry.color.to_linear().to_vec4(),
         dry_tips: dry.tips,
         dead: dry.dead,
-        patch_size: spec.patches.map_or(0.0, |p| p.size),
-        patch_height: spec.patches.map_or(0.0, |p| p.height),
-        patch_shade: spec.patches.map_or(0.0, |p| p.shade),
-        patch_bare: spec.patches.map_or(0.0, |p| p.bare),
-        patch_width: spec.patches.map_or(0.0, |p| p.width),
+        patch_size: spec.variation.map_or(0.0, |p| p.size),
+        patch_height: spec.variation.map_or(0.0, |p| p.height),
+        patch_shade: spec.variation.map_or(0.0, |p| p.shade),
+        patch_bare: spec.variation.map_or(0.0, |p| p.bare),
+        patch_width: spec.variation.map_or(0.0, |p| p.width),
         clump_size: spec.clumps.map_or(0.0, |c| c.size),
         clump_pull: spec.clumps.map_or(0.0, |c| c.pull),
         twist: field.twist,

@@ -8,7 +8,7 @@ use grass_wind::scatter::{BladeId, FieldChunk, FieldSpec, Grid, Ground};
 
 use crate::field::material::FieldMaterial;
 
-/// A built field: what its blades are made from (its spec, centre and ground), for
+/// A built field: what its blades are made from (its spec, center and ground), for
 /// gameplay's questions ([`GrassFields`](crate::field::GrassFields)) and for the chunks that
 /// draw it. No blade is stored: each is made from the seed when asked for, as the GPU
 /// makes it.
@@ -16,9 +16,9 @@ use crate::field::material::FieldMaterial;
 pub struct FieldLayout {
     /// The spec the field was built from.
     pub spec: FieldSpec,
-    /// Where the field's centre is (its entity's translation when built).
-    pub centre: Vec3,
-    /// The ground's heights above the centre, from the heightmap or the height function
+    /// Where the field's center is (its entity's translation when built).
+    pub center: Vec3,
+    /// The ground's heights above the center, from the heightmap or the height function
     /// (sampled, [`HEIGHT_FN_SPACING`]); `None` for flat ground.
     pub heights: Option<Arc<Grid>>,
     /// The density scale from the density map, if any.
@@ -60,13 +60,13 @@ impl FieldLayout {
         if !self.valid {
             return None;
         }
-        self.with_ground(|ground, density| self.spec.blade(id, self.centre, ground, density))
+        self.with_ground(|ground, density| self.spec.blade(id, self.center, ground, density))
     }
 
     /// The chunk at `cell`, with its blades.
     pub fn chunk(&self, cell: (u32, u32)) -> FieldChunk {
         self.with_ground(|ground, density| {
-            let mut chunk = self.spec.chunk_with(cell, self.centre, ground, density);
+            let mut chunk = self.spec.chunk_with(cell, self.center, ground, density);
             if !self.valid {
                 chunk.blades.clear();
                 chunk.indices.clear();
@@ -98,8 +98,8 @@ impl FieldLayout {
         if !self.valid {
             return None;
         }
-        let p = Vec2::new(point.x - self.centre.x, point.z - self.centre.z);
-        self.with_ground(|ground, density| self.spec.nearest(p, self.centre, ground, density))
+        let p = Vec2::new(point.x - self.center.x, point.z - self.center.z);
+        self.with_ground(|ground, density| self.spec.nearest(p, self.center, ground, density))
     }
 
     /// A box that holds every blade the chunk at `cell` may have, bent by any wind.
@@ -109,7 +109,7 @@ impl FieldLayout {
             .heights
             .as_deref()
             .map_or((0.0, 0.0), |g| g.range_over(self.spec.half_extents, lo, hi));
-        self.spec.chunk_box(cell, self.centre, range)
+        self.spec.chunk_box(cell, self.center, range)
     }
 
     /// A chunk's number, its mesh tag: X + Z × columns.

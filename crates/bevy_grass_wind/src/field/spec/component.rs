@@ -33,7 +33,7 @@ pub struct GrassField {
     pub tip_color: Color,
     /// How much of the width is left at the tip (0 a point, 1 no taper).
     pub tip_width: f32,
-    /// The ground's height at each point, relative to the field's centre; `None` for
+    /// The ground's height at each point, relative to the field's center; `None` for
     /// flat ground. Blades stand along its normal when `spec.follow_normal` is set. It is
     /// sampled once, when the field is built, on a grid of
     /// [`HEIGHT_FN_SPACING`](crate::field::HEIGHT_FN_SPACING) of a chunk, which the shader and
@@ -178,6 +178,32 @@ impl Default for GrassField {
 }
 
 impl GrassField {
+    /// A field `size` wide (X) and deep (Z), centered on its entity, every other setting
+    /// the default. (A size that is not finite and over 0 is refused when the field is
+    /// built, with a warning, and nothing is drawn.)
+    pub fn new(size: Vec2) -> Self {
+        Self {
+            spec: FieldSpec {
+                half_extents: size / 2.0,
+                ..default()
+            },
+            ..default()
+        }
+    }
+
+    /// The field with the ground's height at each point given by `f` (relative to the
+    /// field's center), as [`heights`](Self::heights) says.
+    pub fn with_heights(mut self, f: impl Fn(Vec2) -> f32 + Send + Sync + 'static) -> Self {
+        self.heights = Some(HeightFn::new(f));
+        self
+    }
+
+    /// The field with `density` blades a square unit.
+    pub fn with_density(mut self, density: f32) -> Self {
+        self.spec.density = density;
+        self
+    }
+
     /// The field's level of detail, checked: its own values ([`FieldLod::validate`]), and
     /// a fade that starts no sooner than the LOD band ends: a fade starting inside the
     /// band (or before it) is refused, so the far level's blades are whole when they
@@ -207,7 +233,7 @@ impl GrassField {
 
 /// A heightmap: an image laid over a field's rectangle (column 0 at −X, row 0 at −Z),
 /// its first channel's stored value (0 to 1) times [`height`](Self::height) the ground's
-/// height above the field's centre, read bilinearly.
+/// height above the field's center, read bilinearly.
 ///
 /// The image must keep its pixels in the main world (Bevy's default for loaded images,
 /// `RenderAssetUsages::MAIN_WORLD`).
@@ -341,7 +367,7 @@ impl FieldCurve {
 }
 
 /// A ground height function: height at a ground position (X, Z) relative to the field's
-/// centre.
+/// center.
 #[derive(Clone)]
 pub struct HeightFn(pub Arc<dyn Fn(Vec2) -> f32 + Send + Sync>);
 
@@ -378,16 +404,16 @@ pub(crate) fn cover_fields(
     mut fields: Query<(&GrassField, &GlobalTransform, &mut WindCover), FieldMoved>,
 ) {
     for (field, transform, mut cover) in &mut fields {
-        let centre = transform.translation();
-        let centre = if centre.is_finite() {
-            centre
+        let center = transform.translation();
+        let center = if center.is_finite() {
+            center
         } else {
             Vec3::ZERO
         };
         let half = field.spec.half_extents;
         let half = Vec3::new(half.x, 0.0, half.y);
         let new = if half.is_finite() && half.cmpge(Vec3::ZERO).all() {
-            WindCover::new(centre - half, centre + half)
+            WindCover::new(center - half, center + half)
         } else {
             WindCover::default()
         };

@@ -9,6 +9,7 @@ use bevy::render::render_resource::{AsBindGroup, ShaderType};
 use bevy::shader::ShaderRef;
 
 use crate::field::component::GrassField;
+use crate::field::layout::FieldLayout;
 use crate::shader::FIELD_GROUND_SHADER_PATH;
 
 /// A ground's material: the standard material (its base colour the soil's), turning to
@@ -46,12 +47,12 @@ pub struct FieldGroundSettings {
 }
 
 impl FieldGround {
-    /// The ground for `field`, centred at `centre`: its far colour the blades' colour
+    /// The ground for `field`, centerd at `center`: its far colour the blades' colour
     /// two thirds of the way up at their mean shade, turning from where the far level
     /// of detail starts (20 units without one) to where the fade ends (40 units on
     /// without one); under the blades, half of their root colour at 0.6 of its
     /// brightness.
-    pub fn for_field(field: &GrassField, centre: Vec3) -> Self {
+    pub fn for_field(field: &GrassField, center: Vec3) -> Self {
         let spec = &field.spec;
         let root = field.root_color.to_linear().to_vec4();
         let tip = field.tip_color.to_linear().to_vec4();
@@ -62,7 +63,7 @@ impl FieldGround {
             .fade_start
             .map_or(near + 40.0, |f| f + field.fade_distance)
             .max(near + 1.0);
-        let at = Vec2::new(centre.x, centre.z);
+        let at = Vec2::new(center.x, center.z);
         Self {
             settings: FieldGroundSettings {
                 far_color: color.clamp(Vec4::ZERO, Vec4::ONE),
@@ -112,7 +113,7 @@ pub(crate) fn follow_field_grounds(
         let Ok((field, layout)) = fields.get(of.0) else {
             continue;
         };
-        let want = FieldGround::for_field(field, layout.centre);
+        let want = FieldGround::for_field(field, layout.center);
         if materials
             .get(&material.0)
             .is_some_and(|m| m.extension != want)
@@ -126,5 +127,119 @@ pub(crate) fn follow_field_grounds(
 impl MaterialExtension for FieldGround {
     fn fragment_shader() -> ShaderRef {
         FIELD_GROUND_SHADER_PATH.into()
+    }
+}
+
+/// Ground under the [`GrassField`] on the same entity, made by the plugin: a mesh over
+/// the field's rectangle raised by the heights its blades stand on (its heightmap or
+/// height function, as the field reads them), drawn with a [`FieldGroundMaterial`] of
+/// this soil color that follows the field ([`FieldGroundOf`]). Made again whenever the
+/// field is built again. An entity of its own, placed where the field is.
+#[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
+pub struct FieldSoil {
+    /// The soil's color where no blade covers it.
+    pub color: Color,
+    /// The material's roughness.
+    pub roughness: f32,
+}
+
+impl Default for FieldSoil {
+    fn default() -> Self {
+        Self {
+            color: Color::srgb(0.23, 0.19, 0.11),
+            roughness: 0.95,
+        }
+    }
+}
+
+/// The most quads a side of a [`FieldSoil`]'s mesh has.
+pub const MAX_SOIL_QUADS: u32 = 256;
+
+impl FieldLayout {
+    /// A mesh of the field's ground, relative to its center: its rectangle in
+    /// `quads` × `quads` quads (1 to [`MAX_SOIL_QUADS`]), each vertex at the height the
+    /// field's blades stand on there, with smooth normals.
+    pub fn ground_mesh(&self, quads: u32) -> Mesh {
+        let quads = quads.clamp(1, MAX_SOIL_QUADS);
+        let half = self.spec.half_extents;
+        let half = if half.is_finite() {
+            half.max(Vec2::ZERO)
+        } else {
+            Vec2::ZERO
+        };
+        let mut mesh = Plane3d::default()
+            .mesh()
+            .size(2.0 * half.x, 2.0 * half.y)
+            .subdivisions(quads - 1)
+            .build();
+        if let Some(grid) = &self.heights
+            && let Some(bevy::mesh::VertexAttributeValues::Float32x3(positions)) =
+                mesh.attribute_mut(Mesh::ATTRIBUTE_POSITION)
+        {
+            for p in positions.iter_mut() {
+                p[1] = grid.at(half, Vec2::new(p[0], p[2]));
+            }
+            mesh.compute_normals();
+        }
+        mesh
+    }
+}
+
+/// The entity that is a [`FieldSoil`]'s ground, and its field's. (Not the field's child:
+/// the field's own transform places its blades, and the ground is placed the same way.)
+#[derive(Component)]
+pub(crate) struct SoilOf(Entity);
+
+/// The fields with a soil whose layout or soil changed.
+type ChangedSoils<'w, 's> = Query<
+    'w,
+    's,
+    (
+        Entity,
+        &'static GrassField,
+        &'static FieldLayout,
+        &'static FieldSoil,
+    ),
+    Or<(Changed<FieldLayout>, Changed<FieldSoil>)>,
+>;
+
+/// Makes (or makes again) the ground of every field with a [`FieldSoil`] whose layout
+/// is new or changed, or whose soil changed; removes the ground of a field that has no
+/// soil any more.
+pub(crate) fn make_field_soils(
+    mut commands: Commands,
+    fields: ChangedSoils,
+    soiled: Query<(), With<FieldSoil>>,
+    soils: Query<(Entity, &SoilOf)>,
+    mut meshes: ResMut<Assets<Mesh>>,
+    mut materials: ResMut<Assets<FieldGroundMaterial>>,
+) {
+    for (soil, of) in &soils {
+        if !soiled.contains(of.0) || fields.contains(of.0) {
+            // Gone, or made again below.
+            commands.entity(soil).despawn();
+        }
+    }
+    for (entity, field, layout, soil) in &fields {
+        let quads = layout
+            .heights
+            .as_ref()
+            .map_or(1, |g| g.size().0.max(g.size().1));
+        let material = FieldGroundMaterial {
+            base: StandardMaterial {
+                base_color: soil.color,
+                perceptual_roughness: soil.roughness,
+                ..default()
+            },
+            extension: FieldGround::for_field(field, layout.center),
+        };
+        commands.spawn((
+            SoilOf(entity),
+            Mesh3d(meshes.add(layout.ground_mesh(quads))),
+            MeshMaterial3d(materials.add(material)),
+            FieldGroundOf(entity),
+            Transform::from_translation(layout.center),
+        ));
     }
 }

@@ -20,7 +20,7 @@ pub type FieldMaterial = ExtendedMaterial<StandardMaterial, GrassFieldMaterial>;
 #[derive(Asset, AsBindGroup, Reflect, Debug, Clone)]
 pub struct GrassFieldMaterial {
     /// The field's settings ([`params`](Self::params), as a storage buffer lays them
-    /// out), then its ground: its heights above the centre, then its density scale, as
+    /// out), then its ground: its heights above the center, then its density scale, as
     /// `f32`s ([`FieldParams::ground_size`], [`FieldParams::density_size`]); one 0 when
     /// it has neither.
     #[storage(104, read_only)]
@@ -68,8 +68,8 @@ pub struct FieldParams {
     pub root_color: Vec4,
     /// The colour at the tip, linear RGBA.
     pub tip_color: Vec4,
-    /// The field's centre, where its entity was when it was built.
-    pub centre: Vec3,
+    /// The field's center, where its entity was when it was built.
+    pub center: Vec3,
     /// Segments per blade.
     pub segments: u32,
     /// `FieldSpec::half_extents`.

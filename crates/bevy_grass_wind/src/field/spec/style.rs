@@ -8,7 +8,7 @@
 use bevy::asset::{AssetLoadFailedEvent, AssetLoader, LoadContext, io::Reader};
 use bevy::prelude::*;
 use grass_wind::ModelError;
-use grass_wind::scatter::{FieldClumps, FieldPatches, FieldSpec};
+use grass_wind::scatter::{FieldClumps, FieldSpec, FieldVariation};
 use serde::{Deserialize, Serialize};
 
 use crate::field::component::{FieldDryness, GrassField};
@@ -43,7 +43,8 @@ pub struct FieldStyle {
     /// The material's roughness, in [0, 1].
     pub roughness: f32,
     /// Patches of taller, darker or bare grass across the field; `None` for none.
-    pub patches: Option<FieldPatches>,
+    #[serde(alias = "patches")]
+    pub variation: Option<FieldVariation>,
     /// The colour of dry grass, sRGB ([`FieldDryness`]).
     pub dry_color: (f32, f32, f32),
     /// The share of each living blade's length, from its tip, gone dry, in [0, 1].
@@ -135,7 +136,7 @@ impl FieldStyle {
             tip_color: srgb(field.tip_color),
             tip_width: field.tip_width,
             roughness: field.roughness,
-            patches: spec.patches,
+            variation: spec.variation,
             dry_color: srgb(field.dryness.color),
             dry_tips: field.dryness.tips,
             dead: field.dryness.dead,
@@ -234,7 +235,7 @@ impl FieldStyle {
         spec.stiffness = self.stiffness.0..self.stiffness.1;
         spec.exponent = self.exponent.0..self.exponent.1;
         spec.shade = self.shade.0..self.shade.1;
-        spec.patches = self.patches;
+        spec.variation = self.variation;
         spec.clumps = self.clumps;
     }
 
@@ -397,9 +398,22 @@ impl AssetLoader for FieldStyleLoader {
     }
 }
 
+impl GrassField {
+    /// A field `size` wide (X) and deep (Z), centered on its entity, dressed in `style`
+    /// ([`FieldStyle::dress`]).
+    ///
+    /// # Errors
+    /// The first value the dressed field refuses (the size, or a style that does not suit
+    /// it), and its limit.
+    pub fn from_style(size: Vec2, style: &FieldStyle) -> Result<Self, ModelError> {
+        style.dress(&Self::new(size))
+    }
+}
+
 /// The style of the [`GrassField`] on the same entity: applied to it once loaded, and
 /// again whenever the style changes.
-#[derive(Component, Clone, Debug, Default, PartialEq, Deref)]
+#[derive(Component, Reflect, Clone, Debug, Default, PartialEq, Deref)]
+#[reflect(Component, Default, Debug, PartialEq, Clone)]
 pub struct GrassFieldStyle(pub Handle<FieldStyle>);
 
 /// Why the field's style could not be applied (its last load error); removed when a
@@ -409,7 +423,8 @@ pub struct FieldStyleError(pub String);
 
 pub(crate) fn build(app: &mut App) {
     app.init_asset::<FieldStyle>()
-        .init_asset_loader::<FieldStyleLoader>();
+        .init_asset_loader::<FieldStyleLoader>()
+        .register_type::<GrassFieldStyle>();
 }
 
 /// Applies each field's style when it is set, loads or changes; keeps a load error on

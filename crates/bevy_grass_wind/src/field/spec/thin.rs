@@ -54,7 +54,7 @@ impl Fades {
     }
 
     /// The culling range of a chunk at `level` (0 near, 1 far) whose blades' roots lie
-    /// within `slack` of its box's centre: it is drawn wherever any of its blades is,
+    /// within `slack` of its box's center: it is drawn wherever any of its blades is,
     /// so culling never hides a blade the shader would draw. Abrupt (Bevy's dither is
     /// not used: the shader thins blade by blade). `None`: never culled by distance.
     pub(crate) fn culling(&self, level: u32, slack: f32) -> Option<VisibilityRange> {

@@ -273,9 +273,9 @@ fn update_slots(
     }
     let distance = |cell: (u32, u32)| {
         let (min, max) = layout.chunk_box(cell);
-        let centre = (min + max) * 0.5;
+        let center = (min + max) * 0.5;
         eyes.iter()
-            .map(|e| e.distance_squared(centre))
+            .map(|e| e.distance_squared(center))
             .fold(f32::INFINITY, f32::min)
     };
     let mut new: Vec<((u32, u32), f32)> = cells
@@ -333,7 +333,7 @@ mod tests {
                 chunk_size: 2.0,
                 ..FieldSpec::default()
             },
-            centre: Vec3::ZERO,
+            center: Vec3::ZERO,
             heights: None,
             density: None,
             material: Handle::default(),

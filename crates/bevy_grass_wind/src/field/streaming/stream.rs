@@ -114,11 +114,11 @@ fn cells_near(
         }
         return cells;
     };
-    let centre = Vec2::new(layout.centre.x, layout.centre.z);
+    let center = Vec2::new(layout.center.x, layout.center.z);
     // A camera of lower detail (`FieldCamera`) draws within as much less.
     for &(eye, detail) in eyes {
         let reach = range * detail + spec.tallest() + spec.chunk_size;
-        let at = eye - centre + spec.half_extents;
+        let at = eye - center + spec.half_extents;
         let lo = ((at - reach) / spec.chunk_size).floor().max(Vec2::ZERO);
         let hi = ((at + reach) / spec.chunk_size).floor();
         if !(lo.is_finite() && hi.is_finite()) || hi.x < 0.0 || hi.y < 0.0 {
@@ -128,8 +128,8 @@ fn cells_near(
         for z in lo.y as u32..=hi.y as u32 {
             for x in lo.x as u32..=hi.x as u32 {
                 let (a, b) = spec.chunk_rect((x, z));
-                let nearest = (eye - centre).clamp(a, b);
-                if nearest.distance(eye - centre) <= reach {
+                let nearest = (eye - center).clamp(a, b);
+                if nearest.distance(eye - center) <= reach {
                     cells.insert((x, z));
                 }
             }

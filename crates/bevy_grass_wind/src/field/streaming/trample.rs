@@ -213,7 +213,7 @@ pub(crate) fn upload_trample(
         .map(|(entity, camera, at)| (camera.order, entity, at.translation()))
         .collect();
     cameras.sort_by_key(|&(order, entity, _)| (order, entity));
-    let centres: Vec<Vec2> = cameras
+    let centers: Vec<Vec2> = cameras
         .iter()
         .take(MAX_WINDOWS)
         .map(|&(_, _, at)| Vec2::new(at.x, at.z))
@@ -222,7 +222,7 @@ pub(crate) fn upload_trample(
     // The map is read, and its change log taken: not a change of the map (no pose is
     // redone for it).
     let cells = &mut map.bypass_change_detection().cells;
-    trample.windows.update(cells, &centres, t);
+    trample.windows.update(cells, &centers, t);
     trample.idle = cells.is_empty();
     trample.view_bytes = trample.windows.view(t).bytes();
     trample.view_changed = true;

@@ -70,9 +70,9 @@ impl FieldWinds {
 
     /// The layers the field pass binds (at 101) to pose `layout`'s chunks `chunks` (each
     /// a chunk's number, in the order of the pass's entries): the tick's layers, then
-    /// for each chunk the same layers with the felt time taken from the chunk's centre
-    /// (MODEL.md's local origin: [`GpuWinds::local_layers`]), 32 bytes a layer. A blade
-    /// then forms its felt time from its offset to its chunk's centre, at most half a
+    /// for each chunk the same layers with the felt time taken from the chunk's center
+    /// (docs/model.md's local origin: [`GpuWinds::local_layers`]), 32 bytes a layer. A blade
+    /// then forms its felt time from its offset to its chunk's center, at most half a
     /// chunk's diagonal, so its pose is as exact 16 km from the world origin as beside
     /// it.
     pub fn local_layer_bytes(
@@ -86,7 +86,7 @@ impl FieldWinds {
         for chunk in chunks {
             let cell = Vec2::new((chunk % columns) as f32, (chunk / columns) as f32);
             let middle = -spec.half_extents + (cell + 0.5) * spec.chunk_size;
-            let origin = layout.centre + Vec3::new(middle.x, 0.0, middle.y);
+            let origin = layout.center + Vec3::new(middle.x, 0.0, middle.y);
             self.packed.local_layers(origin, &mut layers);
         }
         let mut bytes = Vec::new();
