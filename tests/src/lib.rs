@@ -1,7 +1,39 @@
 //! Helpers for the integration tests (and the sandbox's): headless apps, windowless
 //! render apps, whether a driver is there. The oracle, the model written again from
-//! MODEL.md's formulas, is the test binary's (`common`), so this library builds without
+//! docs/model.md's formulas, is the test binary's (`common`), so this library builds without
 //! it.
+
+/// The pages of `docs/`, each a doctest: every Rust block on them compiles (and those not
+/// marked `no_run` run), so a page cannot show code the crates no longer take.
+#[cfg(doctest)]
+pub mod docs {
+    #[doc = include_str!("../../docs/getting-started.md")]
+    pub struct GettingStarted;
+    #[doc = include_str!("../../docs/blades-and-winds.md")]
+    pub struct BladesAndWinds;
+    #[doc = include_str!("../../docs/fields.md")]
+    pub struct Fields;
+    #[doc = include_str!("../../docs/queries.md")]
+    pub struct Queries;
+    #[doc = include_str!("../../docs/trampling.md")]
+    pub struct Trampling;
+    #[doc = include_str!("../../docs/styles.md")]
+    pub struct Styles;
+    #[doc = include_str!("../../docs/panel.md")]
+    pub struct Panel;
+    #[doc = include_str!("../../docs/rendering.md")]
+    pub struct Rendering;
+    #[doc = include_str!("../../docs/performance.md")]
+    pub struct Performance;
+    #[doc = include_str!("../../docs/determinism.md")]
+    pub struct Determinism;
+    #[doc = include_str!("../../docs/testing.md")]
+    pub struct Testing;
+    #[doc = include_str!("../../docs/cli.md")]
+    pub struct Cli;
+    #[doc = include_str!("../../docs/model.md")]
+    pub struct Model;
+}
 
 use std::time::Duration;
 

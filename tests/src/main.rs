@@ -5,6 +5,7 @@ mod avian;
 mod bad_input;
 mod beside_inspector;
 mod common;
+mod docs_model;
 mod examples;
 mod field;
 mod field_cull;
