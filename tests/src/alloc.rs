@@ -230,6 +230,63 @@ fn a_running_tick_allocates_nothing_while_tramplers_and_cutters_move() {
     );
 }
 
+/// A GPU field's systems too: its build, its chunks near a camera, the winds' and the
+/// trample map's uploads for the renderer, anchors. A tick hands the renderer fresh
+/// buffers, so it allocates a few times (21 a tick when this was written), but no more
+/// for a 4 km field than for an 80 m one: what a tick allocates does not grow with the
+/// field's blades.
+#[test]
+fn a_tick_with_a_gpu_field_allocates_a_few_times_whatever_its_size() {
+    use bevy_grass_wind::field::GrassField;
+    use bevy_grass_wind::trample::GrassTrampler;
+    let baseline = baseline(400);
+    let counts: Vec<u64> = [40.0f32, 2_000.0]
+        .iter()
+        .map(|&half| {
+            init_pools();
+            let mut app = App::new();
+            app.add_plugins(
+                grass_wind_tests::windowless_plugins().set(bevy::render::RenderPlugin {
+                    render_creation: bevy::render::settings::WgpuSettings {
+                        backends: None,
+                        ..default()
+                    }
+                    .into(),
+                    ..default()
+                }),
+            )
+            .add_plugins(GrassWindPlugin::new(Grass));
+            app.world_mut().insert_resource(GrassClock::Manual(0.0));
+            app.world_mut().spawn(Wind::default().with_wave_speed(4.0));
+            app.world_mut().spawn((
+                Camera3d::default(),
+                Transform::from_xyz(0.0, 2.0, 5.0).looking_at(Vec3::ZERO, Vec3::Y),
+            ));
+            // Drawn out to 25 m of the camera, well inside either field.
+            let mut field = GrassField::new(Vec2::splat(2.0 * half)).with_density(50.0);
+            field.fade_start = Some(20.0);
+            field.fade_distance = 5.0;
+            app.world_mut().spawn(field);
+            app.world_mut()
+                .spawn((GrassTrampler::default(), Transform::default()));
+            let mut grass = grass_schedule(&mut app);
+            count(app.world_mut(), &mut grass, 60, 400)
+        })
+        .collect();
+    let per_tick = |c: u64| c.saturating_sub(baseline) as f64 / 400.0;
+    eprintln!(
+        "allocations a tick over the schedule's own: {:.2} with an 80 m field, {:.2} with a 4 km one",
+        per_tick(counts[0]),
+        per_tick(counts[1])
+    );
+    assert_eq!(counts[0], counts[1], "the same for either size");
+    assert!(
+        per_tick(counts[0]) <= 32.0,
+        "a tick allocates {:.2} times",
+        per_tick(counts[0])
+    );
+}
+
 /// A long session: 1,000 blades (a few with attachments) and three winds (one with
 /// spatial waves and two layers, one local and radial, one local box with falloff),
 /// `ticks` ticks with the clock stepped by hand at 60 per second: no allocation after

@@ -71,6 +71,14 @@ fn between<'a>(text: &'a str, from: &str, to: &str) -> &'a str {
     &text[a..a + b]
 }
 
+/// The text of `text` after `from`.
+fn after<'a>(text: &'a str, from: &str) -> &'a str {
+    let a = text
+        .find(from)
+        .unwrap_or_else(|| panic!("docs/model.md: no {from:?}"));
+    &text[a + from.len()..]
+}
+
 /// Whether `got` rounds to `want`, given to `digits` decimals.
 fn agrees(got: f64, want: f64, digits: usize) -> bool {
     (got - want).abs() <= 0.5 * 10f64.powi(-(digits as i32)) + 1e-13
@@ -205,7 +213,7 @@ fn the_pages_trampled_blades_are_the_crates() {
     }
     assert_eq!(depths, 4, "the page's four trample vectors");
 
-    let blade = between(walk, "has joints (x, y, z):", "\u{0}").trim();
+    let blade = after(walk, "has joints (x, y, z):").trim();
     let want = tuples(blade);
     let root = Vec3::new(1.0, 0.0, 0.1);
     let shape = BladeShape::new(1.0, 4).expect("valid");
@@ -226,7 +234,7 @@ fn the_pages_trampled_blades_are_the_crates() {
     }
 
     let tilted = between(&text, "A tilted trampled blade", "Taking a from");
-    let joints = tuples(between(tilted, "the root:", "\u{0}"));
+    let joints = tuples(after(tilted, "the root:"));
     let up = Vec3::new(0.4, 1.0, 0.0).normalize();
     let mut got = Vec::new();
     trampled_joints(

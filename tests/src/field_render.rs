@@ -14,7 +14,8 @@ use bevy::camera::RenderTarget;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_grass_wind::field::{
-    BladeId, FieldCurve, FieldLayout, GrassField, GrassFieldPlugin, GrassFields,
+    BladeId, EditAction, FieldCurve, FieldLayout, GrassBrush, GrassEdit, GrassField,
+    GrassFieldPlugin, GrassFields,
 };
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::prelude::*;
@@ -150,6 +151,7 @@ fn the_drawn_tip_is_where_the_cpu_puts_it() {
         (3.7, FieldCurve::PowerPlusLinear, 0),
         (1.25, FieldCurve::Linear, 1),
         (3.7, FieldCurve::Power, 2),
+        (1.25, FieldCurve::Linear, 3),
     ] {
         // A seed whose blade faces the camera enough to be drawn wide.
         let mut seed = 1;
@@ -158,6 +160,24 @@ fn the_drawn_tip_is_where_the_cpu_puts_it() {
             match touch {
                 1 => drop(app.world_mut().spawn(trampler())),
                 2 => drop(app.world_mut().spawn(cutter())),
+                3 => {
+                    // Mowed to 0.45 of its height by a lasting edit.
+                    app.update();
+                    let world = app.world_mut();
+                    let field = world
+                        .query_filtered::<Entity, With<GrassField>>()
+                        .single(world)
+                        .expect("one field");
+                    world.write_message(GrassEdit {
+                        field,
+                        brush: GrassBrush::Circle {
+                            center: Vec3::ZERO,
+                            radius: 1.0,
+                            falloff: 0.0,
+                        },
+                        action: EditAction::Mow { keep: 0.45 },
+                    });
+                }
                 _ => {}
             }
             app.update();
@@ -184,7 +204,7 @@ fn the_drawn_tip_is_where_the_cpu_puts_it() {
             })
             .expect("lit pixels");
         let miss = drawn.distance(tip);
-        let what = ["", ", trampled", ", cut"][touch];
+        let what = ["", ", trampled", ", cut", ", mowed"][touch];
         eprintln!(
             "t = {time}, {curve:?}{what}: CPU tip at {tip}, drawn tip at {drawn} ({miss:.2} px), {} px lit",
             lit.len()

@@ -63,9 +63,10 @@ fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
             .get::<FieldLayout>(field)
             .expect("built")
             .clone();
-        // Nothing per blade is kept: the field's GPU memory is its settings (352 bytes as
-        // WGSL lays them out) and one float of flat ground, rounded up to 16 bytes.
-        assert_eq!(layout.gpu_bytes, 368);
+        // Nothing per blade is kept: the field's GPU memory is its settings (368 bytes as
+        // WGSL lays them out, the edits' place last) and one float of flat ground,
+        // rounded up to 16 bytes.
+        assert_eq!(layout.gpu_bytes, 384);
         assert!(!found.is_empty());
         // Every chunk a blade within the fade's end (50 m) could be drawn from is there,
         // and none far past it.
@@ -97,13 +98,13 @@ fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
     let first = check(&mut app, Vec3::new(100.0, 2.0, -300.0));
     assert!(first < 400, "{first} chunks spawned");
     // The stats count them: 9,000 draws a chunk (250 a m², 6 m chunks), and the GPU
-    // memory is the settings and ground (368 bytes) and one mesh of one ribbon of 7
+    // memory is the settings and ground (384 bytes) and one mesh of one ribbon of 7
     // joints, drawn for each kept blade (2 vertices a joint of 36 bytes: place, colour
     // and place on the ribbon; 6 indices of 4 bytes a segment), whatever the field's size.
     let stats = app.world().resource::<FieldStats>().clone();
     assert_eq!((stats.fields, stats.chunks), (1, first));
     assert_eq!(stats.blade_draws, first as u64 * 9_000);
-    assert_eq!(stats.gpu_bytes, 368 + 14 * 36 + 36 * 4);
+    assert_eq!(stats.gpu_bytes, 384 + 14 * 36 + 36 * 4);
     // The field pass's slots: 128 MiB over 9,000 poses of 32 bytes (466 slots), a u32
     // each and their poses.
     assert_eq!(stats.instance_bytes, 466 * 4 + 466 * 9_000 * 32);

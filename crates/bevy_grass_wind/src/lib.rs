@@ -128,7 +128,8 @@ pub mod render {
 pub mod prelude {
     #[cfg(feature = "render")]
     pub use crate::field::{
-        FieldBladeAnchor, FieldGround, FieldSoil, GrassField, GrassFieldPlugin, GrassFields,
+        EditAction, FieldBladeAnchor, FieldGround, FieldSoil, GrassBrush, GrassEdit, GrassField,
+        GrassFieldEdits, GrassFieldPlugin, GrassFields,
     };
     #[cfg(all(feature = "render", feature = "presets"))]
     pub use crate::field::{FieldStyle, GrassFieldStyle};

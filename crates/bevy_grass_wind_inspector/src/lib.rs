@@ -49,11 +49,13 @@ use bevy_egui::{EguiContext, EguiPlugin, EguiPrimaryContextPass, PrimaryEguiCont
 use bevy_grass_wind::{Blade, GrassWindSchedule, GrassWindSystems};
 
 mod actions;
+mod paint_tool;
 mod sections;
 mod state;
 mod typed;
 mod undo;
 
+pub use paint_tool::{PaintAction, PaintCursor, PaintTool};
 pub use state::{InspectorState, PickedBlade, PluginTiming};
 use state::{start_timing, stop_timing};
 pub use undo::{MAX_UNDO, Snapshot, UndoHistory};
@@ -84,7 +86,8 @@ impl Plugin for GrassWindInspectorPlugin {
         app.insert_resource(InspectorState::new(self.presets_dir.clone()))
             .init_resource::<PickedBlade>()
             .init_resource::<PluginTiming>()
-            .add_systems(Update, pick_blade)
+            .init_resource::<PaintCursor>()
+            .add_systems(Update, (pick_blade, track_paint_cursor))
             .add_systems(EguiPrimaryContextPass, panel);
     }
 
@@ -159,6 +162,45 @@ fn pick_blade(
         .map(|(e, _)| e);
 }
 
+/// Keeps [`PaintCursor`]: the ground point under the cursor (the frontmost camera's ray
+/// meeting the plane y = 0), pressed while the left button is held and egui does not
+/// have the pointer.
+fn track_paint_cursor(
+    buttons: Res<ButtonInput<MouseButton>>,
+    windows: Query<&Window, With<PrimaryWindow>>,
+    cameras: Query<(&Camera, &GlobalTransform)>,
+    mut egui: Query<&mut EguiContext, With<PrimaryEguiContext>>,
+    mut cursor: ResMut<PaintCursor>,
+) {
+    let egui_has_it = egui
+        .iter_mut()
+        .any(|mut c| c.get_mut().egui_wants_pointer_input());
+    let ground = windows
+        .iter()
+        .find_map(Window::cursor_position)
+        .and_then(|at| {
+            let (camera, transform) = cameras
+                .iter()
+                .filter(|(camera, _)| {
+                    camera.is_active
+                        && camera
+                            .logical_viewport_rect()
+                            .is_some_and(|r| r.contains(at))
+                })
+                .max_by_key(|(camera, _)| camera.order)?;
+            let ray = camera.viewport_to_world(transform, at).ok()?;
+            let distance = ray.intersect_plane(Vec3::ZERO, InfinitePlane3d::new(Vec3::Y))?;
+            Some(ray.get_point(distance))
+        });
+    let now = PaintCursor {
+        ground,
+        pressed: ground.is_some() && buttons.pressed(MouseButton::Left) && !egui_has_it,
+    };
+    if *cursor != now {
+        *cursor = now;
+    }
+}
+
 fn panel(world: &mut World) {
     let ctx = {
         let mut q = world.query_filtered::<&mut EguiContext, With<PrimaryEguiContext>>();
@@ -198,6 +240,7 @@ fn show_panel(ctx: &egui::Context, world: &mut World, state: &mut InspectorState
 pub fn panel_ui(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorState) {
     world.init_resource::<PickedBlade>();
     world.init_resource::<PluginTiming>();
+    world.init_resource::<PaintCursor>();
     let (undo_key, redo_key) = ui.ctx().input_mut(|i| {
         let shift = egui::Modifiers::COMMAND | egui::Modifiers::SHIFT;
         let redo = i.consume_shortcut(&egui::KeyboardShortcut::new(shift, egui::Key::Z));
@@ -240,9 +283,16 @@ pub fn panel_ui(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorState
         .show(ui, |ui| sections::plots::show(ui, world, state));
     egui::CollapsingHeader::new("Field").show(ui, |ui| sections::field::show(ui, world, state));
     egui::CollapsingHeader::new("Trample").show(ui, |ui| sections::trample::show(ui, world));
+    egui::CollapsingHeader::new("Paint").show(ui, |ui| sections::paint::show(ui, state));
+    // The ground pressed with the Paint tool on: edited now, in this step.
+    sections::paint::paint(world, state);
     egui::CollapsingHeader::new("Stats").show(ui, |ui| sections::stats::show(ui, world));
     egui::CollapsingHeader::new("Presets").show(ui, |ui| sections::presets::show(ui, world, state));
     let after = Snapshot::take(world, &state.blade);
-    let pointer_down = ui.ctx().input(|i| i.pointer.any_down());
+    // A stroke on the ground is one step, as a slider's drag is.
+    let pointer_down = ui.ctx().input(|i| i.pointer.any_down())
+        || world
+            .get_resource::<PaintCursor>()
+            .is_some_and(|c| c.pressed);
     state.history.record(before, &after, pointer_down);
 }

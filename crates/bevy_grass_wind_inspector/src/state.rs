@@ -8,6 +8,7 @@ use bevy_grass_wind::Blade;
 use bevy_grass_wind::presets::GrassPreset;
 
 use crate::actions::BladeTarget;
+use crate::paint_tool::PaintTool;
 use crate::undo::UndoHistory;
 
 /// The blade the user clicked in the scene.
@@ -63,6 +64,8 @@ pub struct InspectorState {
     pub preset_files: Option<Vec<PathBuf>>,
     /// The edits that can be undone and redone.
     pub history: UndoHistory,
+    /// The Paint tool's settings.
+    pub paint: PaintTool,
     /// The field styles folder the Field section lists (`styles` beside the presets
     /// folder).
     pub styles_dir: PathBuf,
@@ -91,6 +94,7 @@ impl InspectorState {
             plot_seconds: 8.0,
             preset_files: None,
             history: UndoHistory::default(),
+            paint: PaintTool::default(),
         }
     }
 }

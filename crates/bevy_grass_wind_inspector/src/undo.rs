@@ -1,11 +1,11 @@
 //! Undo and redo of the panel's edits: each step is what the panel's values were before
 //! an edit (every wind, the clock, pause and speed, the trample settings, every GPU
-//! field, the Blades section's values, and,
+//! field and its lasting edits, the Blades section's values, and,
 //! when the edit changed blades, every blade). A slider dragged over many frames is one
 //! step: a step closes when no pointer button is held.
 
 use bevy::prelude::*;
-use bevy_grass_wind::field::GrassField;
+use bevy_grass_wind::field::{GrassField, GrassFieldEdits};
 use bevy_grass_wind::trample::TrampleSettings;
 use bevy_grass_wind::{Blade, GrassClock, Wind, WindModel};
 
@@ -26,6 +26,8 @@ pub struct Snapshot {
     pub trample: Option<TrampleSettings>,
     /// Every GPU field, by entity.
     pub fields: Vec<(Entity, GrassField)>,
+    /// Every GPU field's lasting edits (the Paint tool's), by entity.
+    pub edits: Vec<(Entity, GrassFieldEdits)>,
 }
 
 impl Snapshot {
@@ -40,8 +42,13 @@ impl Snapshot {
         let mut fields: Vec<(Entity, GrassField)> =
             q.iter(world).map(|(e, f)| (e, f.clone())).collect();
         fields.sort_by_key(|(e, _)| *e);
+        let mut q = world.query::<(Entity, &GrassFieldEdits)>();
+        let mut edits: Vec<(Entity, GrassFieldEdits)> =
+            q.iter(world).map(|(e, m)| (e, m.clone())).collect();
+        edits.sort_by_key(|(e, _)| *e);
         Self {
             fields,
+            edits,
             winds,
             blades: None,
             panel_blade: panel_blade.clone(),
@@ -60,6 +67,7 @@ impl Snapshot {
             && self.time == other.time
             && self.trample == other.trample
             && self.fields == other.fields
+            && self.edits == other.edits
     }
 
     /// Puts the values back: winds by entity (a global wind spawned since is despawned,
@@ -111,6 +119,13 @@ impl Snapshot {
                 && *f != *field
             {
                 *f = field.clone();
+            }
+        }
+        for (e, edits) in &self.edits {
+            if let Some(mut m) = world.get_mut::<GrassFieldEdits>(*e)
+                && *m != *edits
+            {
+                *m = edits.clone();
             }
         }
         *panel_blade = self.panel_blade.clone();

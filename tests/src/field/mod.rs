@@ -3,6 +3,7 @@
 //! anchors that make a CPU twin of a drawn blade.
 
 mod anchors;
+mod edits;
 mod images;
 mod levels;
 mod reports;

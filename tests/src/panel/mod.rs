@@ -2,6 +2,7 @@
 //! found by their labels, sliders set and dragged, boxes ticked, buttons pressed, names
 //! typed. After each action the test reads the ECS world, not the panel's state.
 
+mod paint;
 mod sections;
 mod typed;
 mod winds;

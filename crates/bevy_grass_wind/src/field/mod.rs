@@ -33,6 +33,7 @@
 //! ```
 
 mod blades;
+mod edits;
 mod plugin;
 mod queries;
 mod render;
@@ -42,7 +43,7 @@ mod streaming;
 // The modules by their own names, as the field's other modules (and its render world)
 // reach them: the spec and look, the blades made on the CPU, what follows the cameras,
 // the CPU's answers.
-use blades::{build, layout};
+use blades::{buffer, build, layout};
 use queries::{anchor, query};
 #[cfg(feature = "presets")]
 use spec::style;
@@ -56,6 +57,7 @@ pub use component::{
     FieldCurve, FieldDryness, FieldHeightmap, FieldLod, FieldShadows, GrassField, HeightFn,
 };
 pub use drawn::{COUNTS_EVERY, DRAWN_BYTES, FieldDrawn, MAX_FIELD_VIEWS};
+pub use edits::{EditAction, GrassBrush, GrassEdit, GrassFieldEdits, apply_edit};
 pub use grass_wind::scatter::BladeId;
 pub use ground::{
     FieldGround, FieldGroundMaterial, FieldGroundOf, FieldGroundSettings, FieldSoil, MAX_SOIL_QUADS,

@@ -12,6 +12,7 @@ use super::build::build_fields;
 use super::cameras::{FieldCamera, FieldCameras, cull_chunks_for_detail, upload_field_cameras};
 use super::component::{GrassField, cover_fields};
 use super::drawn::{read_field_counts, size_field_drawn};
+use super::edits::{GrassEdit, apply_grass_edits, upload_field_edits};
 use super::ground::{
     FieldGround, FieldGroundMaterial, FieldGroundOf, FieldSoil, follow_field_grounds,
     make_field_soils,
@@ -56,6 +57,7 @@ impl Plugin for GrassFieldPlugin {
             .register_type::<FieldGround>()
             .register_type::<FieldGroundOf>()
             .register_type::<FieldSoil>()
+            .add_message::<GrassEdit>()
             .register_type::<GrassFieldMaterial>()
             .register_type::<GrassField>()
             .register_type::<FieldTrampleSettings>()
@@ -126,7 +128,9 @@ impl Plugin for GrassFieldPlugin {
             .add_systems(
                 schedule,
                 (
+                    apply_grass_edits,
                     build_fields,
+                    upload_field_edits,
                     make_field_soils,
                     follow_field_grounds,
                     stream_chunks,

@@ -76,6 +76,12 @@ struct FieldParams {
     rounding: f32,
     root_ambient: f32,
     translucency: f32,
+    // The lasting edits' mask (EditMask::gpu_floats): where it starts in `ground`, its
+    // hash table's slots (0: no edits), the most probes a lookup takes, 1 / cell.
+    edit_offset: u32,
+    edit_slots: u32,
+    edit_probes: u32,
+    edit_inv_cell: f32,
 }
 
 // The field's settings, then its ground's heights above the center (ground_size, 0 × 0
@@ -296,6 +302,37 @@ fn pick(r: vec2<f32>, key: u32, channel: u32) -> f32 {
 }
 
 // FieldSpec::blade: blade `index` of the chunk at `cell`.
+// The lasting edits at ground position `p` (relative to the center), as EditMask::at:
+// (the share of blades cleared, the share of height kept), whole 256ths. The cell is
+// floor(p × (1 / cell)), its tile the cell >> 4 (floor division), found in the hash table
+// of tiles by linear probing (tile_hash); an untouched cell is (0, 1).
+fn edit_at(p: vec2<f32>) -> vec2<f32> {
+    let slots = field_data.params.edit_slots;
+    if slots == 0u {
+        return vec2<f32>(0.0, 1.0);
+    }
+    let reach = vec2<f32>(8000000.0);
+    let cell = vec2<i32>(clamp(floor(p * field_data.params.edit_inv_cell), -reach, reach));
+    let tile = cell >> vec2<u32>(4u);
+    let local = cell & vec2<i32>(15);
+    var at = ((bitcast<u32>(tile.x) * 0x9e3779b1u) ^ (bitcast<u32>(tile.y) * 0x85ebca77u)) & (slots - 1u);
+    let base = field_data.params.edit_offset;
+    for (var probe = 0u; probe < field_data.params.edit_probes; probe++) {
+        let entry = base + at * 3u;
+        let number = field_data.ground[entry + 2u];
+        if number == 0.0 {
+            break;
+        }
+        if i32(field_data.ground[entry]) == tile.x && i32(field_data.ground[entry + 1u]) == tile.y {
+            let cells = base + slots * 3u + (u32(number) - 1u) * 256u;
+            let code = u32(field_data.ground[cells + u32(local.y * 16 + local.x)]);
+            return vec2<f32>(f32(code % 512u), f32(code / 512u)) * (1.0 / 256.0);
+        }
+        at = (at + 1u) & (slots - 1u);
+    }
+    return vec2<f32>(0.0, 1.0);
+}
+
 fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
     var made: MadeBlade;
     made.exists = 0u;
@@ -340,6 +377,11 @@ fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
     if (field_data.params.density_size.x > 0u || field_data.params.patch_size > 0.0) && !(seed_unit(key, 2u) < keep) {
         return made;
     }
+    // The lasting edits, as FieldSpec::blade_from reads them (channel CLEAR, 14).
+    let edit = edit_at(p);
+    if edit.x > 0.0 && seed_unit(key, 14u) < edit.x {
+        return made;
+    }
     var y = 0.0;
     var up = vec3<f32>(0.0, 1.0, 0.0);
     if field_data.params.ground_size.x > 0u {
@@ -359,7 +401,7 @@ fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
         field_data.params.center + vec3<f32>(p.x, y, p.y),
         up,
         arc_from_y(vec3<f32>(cos(yaw), 0.0, -sin(yaw)), up),
-        pick(field_data.params.height, key, 4u) * tall,
+        pick(field_data.params.height, key, 4u) * tall * edit.y,
         pick(field_data.params.width, key, 5u) * wide,
         pick(field_data.params.stiffness, key, 6u),
         pick(field_data.params.exponent, key, 7u),

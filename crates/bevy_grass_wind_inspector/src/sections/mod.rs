@@ -3,6 +3,7 @@
 
 pub(crate) mod blades;
 pub(crate) mod field;
+pub(crate) mod paint;
 pub(crate) mod plots;
 pub(crate) mod presets;
 pub(crate) mod stats;

@@ -29,6 +29,8 @@
 //! ```
 
 mod clumps;
+mod edited;
+mod edits;
 mod grid;
 mod nearest;
 pub mod seed;
@@ -39,6 +41,10 @@ use core::ops::Range;
 use glam::{Vec2, Vec3};
 
 pub use clumps::{CLUMP_REACH, FieldClumps};
+pub use edits::{
+    CLEAR_CHANNEL, DEFAULT_EDIT_CELL, EDIT_CELL_RANGE, EDIT_TILE, EditFileError, EditMask, EditOp,
+    EditReport, EditShape, MAX_EDIT_CELLS, MAX_EDIT_REACH, MAX_EDIT_TILES, tile_hash,
+};
 pub use grid::{GRID_LIMIT, Grid, Ground};
 pub use variation::{BARE_EDGE, FieldVariation, VariationAt, noise};
 
@@ -73,34 +79,7 @@ pub const BLADES_PER_STRATUM: u32 = 16;
 pub const NEAREST_RINGS: u32 = 64;
 
 /// Draw channels of a blade ([`seed::draw`]), the same in `field_common.wgsl`.
-pub mod channel {
-    /// Across its stratum along X.
-    pub const X: u32 = 0;
-    /// Across its stratum along Z.
-    pub const Z: u32 = 1;
-    /// Kept where below the density scale.
-    pub const KEEP: u32 = 2;
-    /// The turn about its axis.
-    pub const YAW: u32 = 3;
-    /// Height.
-    pub const HEIGHT: u32 = 4;
-    /// Width.
-    pub const WIDTH: u32 = 5;
-    /// Stiffness.
-    pub const STIFFNESS: u32 = 6;
-    /// Exponent.
-    pub const EXPONENT: u32 = 7;
-    /// Shade.
-    pub const SHADE: u32 = 8;
-    /// Where in a shadow's thinning range (`bevy_grass_wind`'s `FieldShadows::Near`) its
-    /// shadow goes.
-    pub const SHADOW: u32 = 9;
-    /// Where in a field's LOD band and fade (`bevy_grass_wind`'s `GrassField::blade_scale`)
-    /// it changes level or goes.
-    pub const LOD: u32 = 10;
-    /// Whether it is dead (`bevy_grass_wind`'s `FieldDryness::dead`).
-    pub const DRY: u32 = 11;
-}
+pub mod channel;
 
 /// What a field is filled with. Every range is drawn from evenly, per blade.
 #[derive(Debug, Clone, PartialEq)]
@@ -338,7 +317,7 @@ impl FieldSpec {
             return None;
         }
         let key = self.blade_key(id);
-        self.blade_from(key, id, center, ground, density)
+        self.blade_from(key, id, center, ground, density, None)
     }
 
     pub(crate) fn blade_from(
@@ -348,6 +327,7 @@ impl FieldSpec {
         center: Vec3,
         ground: &Ground,
         density: &dyn Fn(Vec2) -> f32,
+        edits: Option<&EditMask>,
     ) -> Option<FieldBlade> {
         let unit = |c: u32| seed::unit(seed::draw(key, c));
         let p = self.place(key, id)?;
@@ -362,6 +342,11 @@ impl FieldSpec {
         if scale.is_nan() || unit(channel::KEEP) >= scale {
             return None;
         }
+        // The lasting edits, as `make_blade` reads them: a share cleared, a share kept.
+        let (cleared, kept) = edits.map_or((0.0, 1.0), |e| e.at(p));
+        if cleared > 0.0 && unit(channel::CLEAR) < cleared {
+            return None;
+        }
         let pick = |r: &Range<f32>, c: u32| r.start + (r.end - r.start) * unit(c);
         let (y, normal) = ground.at(p, self.normal_step());
         let (tall, wide, dark) = patch.map_or((1.0, 1.0, 1.0), |p| (p.height, p.width, p.shade));
@@ -369,7 +354,7 @@ impl FieldSpec {
             root: center + Vec3::new(p.x, y, p.y),
             up: if self.follow_normal { normal } else { Vec3::Y },
             yaw: unit(channel::YAW) * core::f32::consts::TAU,
-            height: pick(&self.height, channel::HEIGHT) * tall,
+            height: pick(&self.height, channel::HEIGHT) * tall * kept,
             width: pick(&self.width, channel::WIDTH) * wide,
             stiffness: pick(&self.stiffness, channel::STIFFNESS),
             exponent: pick(&self.exponent, channel::EXPONENT),
@@ -436,46 +421,7 @@ impl FieldSpec {
         ground: &Ground,
         density: &dyn Fn(Vec2) -> f32,
     ) -> FieldChunk {
-        let chunk = seed::chunk_key(seed::field_key(self.seed), cell);
-        let (cx, cz) = self.grid();
-        let count = if cell.0 < cx && cell.1 < cz {
-            self.blades_per_chunk()
-        } else {
-            0
-        };
-        let mut indices = Vec::new();
-        let mut blades = Vec::new();
-        for index in 0..count {
-            let id = BladeId { cell, index };
-            let key = seed::blade_key(chunk, index);
-            if let Some(blade) = self.blade_from(key, id, center, ground, density) {
-                indices.push(index);
-                blades.push(blade);
-            }
-        }
-        let mut min = Vec3::splat(f32::INFINITY);
-        let mut max = Vec3::splat(f32::NEG_INFINITY);
-        let mut tallest = 0.0f32;
-        for blade in &blades {
-            min = min.min(blade.root);
-            max = max.max(blade.root);
-            tallest = tallest.max(blade.height);
-        }
-        // Every joint lies within H of its root, whatever the wind.
-        let (min, max) = if blades.is_empty() {
-            let (lo, hi) = self.chunk_rect(cell);
-            let c = center + Vec3::new((lo.x + hi.x) * 0.5, 0.0, (lo.y + hi.y) * 0.5);
-            (c, c)
-        } else {
-            (min - Vec3::splat(tallest), max + Vec3::splat(tallest))
-        };
-        FieldChunk {
-            cell,
-            indices,
-            blades,
-            min,
-            max,
-        }
+        self.chunk_from(cell, center, ground, density, None)
     }
 
     /// The chunk's rectangle within the field (relative to the center): cut at the rim.

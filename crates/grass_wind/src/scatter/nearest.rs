@@ -2,7 +2,7 @@
 
 use glam::{Vec2, Vec3};
 
-use super::{BladeId, FieldSpec, Ground, NEAREST_RINGS, seed};
+use super::{BladeId, EditMask, FieldSpec, Ground, NEAREST_RINGS, seed};
 use crate::gpu::FieldBlade;
 
 impl FieldSpec {
@@ -17,6 +17,30 @@ impl FieldSpec {
         center: Vec3,
         ground: &Ground,
         density: &dyn Fn(Vec2) -> f32,
+    ) -> Option<(BladeId, FieldBlade)> {
+        self.nearest_from(p, center, ground, density, None)
+    }
+
+    /// [`nearest`](Self::nearest) under a field's lasting edits: a cleared blade is passed
+    /// by ([`blade_edited`](Self::blade_edited)).
+    pub fn nearest_edited(
+        &self,
+        p: Vec2,
+        center: Vec3,
+        ground: &Ground,
+        density: &dyn Fn(Vec2) -> f32,
+        edits: &EditMask,
+    ) -> Option<(BladeId, FieldBlade)> {
+        self.nearest_from(p, center, ground, density, Some(edits))
+    }
+
+    fn nearest_from(
+        &self,
+        p: Vec2,
+        center: Vec3,
+        ground: &Ground,
+        density: &dyn Fn(Vec2) -> f32,
+        edits: Option<&EditMask>,
     ) -> Option<(BladeId, FieldBlade)> {
         if self.validate().is_err() || !p.is_finite() || self.blades_per_chunk() == 0 {
             return None;
@@ -48,7 +72,7 @@ impl FieldSpec {
             while index < n {
                 let id = BladeId { cell, index };
                 let key = seed::blade_key(chunk, index);
-                if let Some(blade) = self.blade_from(key, id, center, ground, density) {
+                if let Some(blade) = self.blade_from(key, id, center, ground, density, edits) {
                     let root = Vec2::new(blade.root.x - center.x, blade.root.z - center.z);
                     let d = root.distance_squared(p);
                     if best.as_ref().is_none_or(|b| (d, id) < (b.0, b.1)) {

@@ -12,13 +12,14 @@ use bevy::mesh::MeshTag;
 use bevy::platform::collections::{HashMap, HashSet};
 use bevy::prelude::*;
 use bevy::render::batching::NoAutomaticBatching;
-use bevy::render::render_resource::ShaderType;
 use bevy::render::storage::ShaderBuffer;
 use std::sync::Arc;
 
-use grass_wind::scatter::{Grid, seed};
+use grass_wind::scatter::{EditMask, Grid, seed};
 
+use crate::field::buffer::{buffer_len, ground_bytes};
 use crate::field::component::{FieldDryness, FieldShadows, GrassField};
+use crate::field::edits::GrassFieldEdits;
 use crate::field::layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
 use crate::field::material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 use crate::field::mesh::FieldMeshes;
@@ -109,6 +110,7 @@ type Fields<'w, 's> = Query<
         Ref<'static, GrassField>,
         Ref<'static, GlobalTransform>,
         Option<&'static FieldChunks>,
+        Option<&'static GrassFieldEdits>,
     ),
 >;
 
@@ -140,7 +142,7 @@ pub(crate) fn build_fields(
     for f in failed.read() {
         state.failed.insert(f.id, f.error.to_string());
     }
-    for (entity, field, transform, old_chunks) in &fields {
+    for (entity, field, transform, old_chunks, edits) in &fields {
         let uses = |h: Option<&Handle<Image>>| h.is_some_and(|h| changed.contains(&h.id()));
         let dirty = field.is_changed()
             || transform.is_changed()
@@ -188,7 +190,8 @@ pub(crate) fn build_fields(
             }
         }
         let [heightmap, density] = grids;
-        let mut layout = field_layout(&field, transform.translation(), heightmap, density);
+        let edits = edits.and_then(|e| e.shared());
+        let mut layout = field_layout(&field, transform.translation(), (heightmap, density), edits);
         if let Err(e) = field.spec.validate() {
             state.report(
                 entity,
@@ -263,8 +266,8 @@ pub(crate) fn build_fields(
 fn field_layout(
     field: &GrassField,
     center: Vec3,
-    heightmap: Option<Grid>,
-    density: Option<Grid>,
+    (heightmap, density): (Option<Grid>, Option<Grid>),
+    edits: Option<Arc<EditMask>>,
 ) -> FieldLayout {
     let center = if center.is_finite() {
         center
@@ -288,12 +291,14 @@ fn field_layout(
         (None, None) => None,
     };
     let floats = heights.as_ref().map_or(0, |g| g.values().len())
-        + density.as_ref().map_or(0, |g| g.values().len());
+        + density.as_ref().map_or(0, |g| g.values().len())
+        + edits.as_ref().map_or(0, |m| m.gpu_floats().0.len());
     FieldLayout {
         spec: spec.clone(),
         center,
         heights: heights.map(Arc::new),
         density: density.map(Arc::new),
+        edits,
         material: Handle::default(),
         gpu_bytes: buffer_len(floats),
         valid: spec.validate().is_ok(),
@@ -367,11 +372,16 @@ fn field_material(
         rounding: field.light.rounding,
         root_ambient: field.light.root_ambient,
         translucency: field.light.translucency,
+        // Set by `ground_bytes`, from the layout's edits.
+        edit_offset: 0,
+        edit_slots: 0,
+        edit_probes: 0,
+        edit_inv_cell: 0.0,
     };
-    let ground = assets.buffers.add(ShaderBuffer::new(
-        &ground_bytes(&params, layout),
-        RenderAssetUsages::RENDER_WORLD,
-    ));
+    let (params, bytes) = ground_bytes(&params, layout);
+    let ground = assets
+        .buffers
+        .add(ShaderBuffer::new(&bytes, RenderAssetUsages::RENDER_WORLD));
     assets.materials.add(FieldMaterial {
         base: StandardMaterial {
             base_color: Color::WHITE,
@@ -383,47 +393,6 @@ fn field_material(
         },
         extension: GrassFieldMaterial::new(ground, params),
     })
-}
-
-/// The field's buffer: its settings as a storage buffer lays them out, then its grids'
-/// values (at least one).
-pub(crate) fn ground_bytes(params: &FieldParams, layout: &FieldLayout) -> Vec<u8> {
-    let mut head = bevy::render::render_resource::encase::StorageBuffer::new(Vec::<u8>::new());
-    // A plain struct of numbers always encodes.
-    let _ = head.write(params);
-    let mut bytes = head.into_inner();
-    // The grids start where WGSL puts `FieldData::ground`: after the settings, padded to
-    // their 16-byte alignment.
-    bytes.resize(params_len(), 0);
-    let floats = layout.heights.iter().chain(&layout.density);
-    bytes.extend(
-        floats
-            .flat_map(|g| g.values())
-            .flat_map(|v| v.to_le_bytes()),
-    );
-    bytes.resize(buffer_len(floats_of(layout)), 0);
-    bytes
-}
-
-fn floats_of(layout: &FieldLayout) -> usize {
-    layout
-        .heights
-        .iter()
-        .chain(&layout.density)
-        .map(|g| g.values().len())
-        .sum()
-}
-
-/// The bytes of a field's buffer holding `floats` grid values: the settings, at least one
-/// value, rounded up to the settings' 16-byte alignment (WGSL's size of `FieldData`).
-fn buffer_len(floats: usize) -> usize {
-    (params_len() + floats.max(1) * 4).next_multiple_of(16)
-}
-
-/// The bytes of the settings in WGSL's layout: their size rounded up to their 16-byte
-/// alignment.
-fn params_len() -> usize {
-    (<FieldParams as ShaderType>::min_size().get() as usize).next_multiple_of(16)
 }
 
 /// Spawns the chunk at `cell` of a field (near and, with a LOD, far); returns its

@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use bevy::prelude::*;
 use grass_wind::gpu::FieldBlade;
-use grass_wind::scatter::{BladeId, FieldChunk, FieldSpec, Grid, Ground};
+use grass_wind::scatter::{BladeId, EditMask, FieldChunk, FieldSpec, Grid, Ground};
 
 use crate::field::material::FieldMaterial;
 
@@ -23,6 +23,9 @@ pub struct FieldLayout {
     pub heights: Option<Arc<Grid>>,
     /// The density scale from the density map, if any.
     pub density: Option<Arc<Grid>>,
+    /// The field's lasting edits ([`GrassFieldEdits`](crate::field::GrassFieldEdits)),
+    /// if it has any: the blades they clear or mow, the GPU's as the CPU's.
+    pub edits: Option<Arc<EditMask>>,
     /// The material every chunk of the field is drawn with.
     pub material: Handle<FieldMaterial>,
     /// The GPU memory the field takes, in bytes: its ground (heights and density),
@@ -60,13 +63,23 @@ impl FieldLayout {
         if !self.valid {
             return None;
         }
-        self.with_ground(|ground, density| self.spec.blade(id, self.center, ground, density))
+        self.with_ground(|ground, density| match &self.edits {
+            Some(edits) => self
+                .spec
+                .blade_edited(id, self.center, ground, density, edits),
+            None => self.spec.blade(id, self.center, ground, density),
+        })
     }
 
     /// The chunk at `cell`, with its blades.
     pub fn chunk(&self, cell: (u32, u32)) -> FieldChunk {
         self.with_ground(|ground, density| {
-            let mut chunk = self.spec.chunk_with(cell, self.center, ground, density);
+            let mut chunk = match &self.edits {
+                Some(edits) => self
+                    .spec
+                    .chunk_edited(cell, self.center, ground, density, edits),
+                None => self.spec.chunk_with(cell, self.center, ground, density),
+            };
             if !self.valid {
                 chunk.blades.clear();
                 chunk.indices.clear();
@@ -99,7 +112,12 @@ impl FieldLayout {
             return None;
         }
         let p = Vec2::new(point.x - self.center.x, point.z - self.center.z);
-        self.with_ground(|ground, density| self.spec.nearest(p, self.center, ground, density))
+        self.with_ground(|ground, density| match &self.edits {
+            Some(edits) => self
+                .spec
+                .nearest_edited(p, self.center, ground, density, edits),
+            None => self.spec.nearest(p, self.center, ground, density),
+        })
     }
 
     /// A box that holds every blade the chunk at `cell` may have, bent by any wind.

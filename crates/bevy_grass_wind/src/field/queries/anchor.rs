@@ -10,6 +10,7 @@ use grass_wind::scatter::BladeId;
 use crate::blade::Blade;
 
 use crate::field::component::GrassField;
+use crate::field::edits::GrassFieldEdits;
 use crate::field::layout::FieldLayout;
 use crate::field::query::blade_ref;
 
@@ -21,7 +22,9 @@ use crate::field::query::blade_ref;
 /// [`BladeAttachment`](crate::BladeAttachment) on it follows the drawn blade.
 ///
 /// The entity should have no parent (its transform is written in world space). An id
-/// the field does not have is reported once, and the entity left as it was.
+/// the field does not have, or no longer has (cleared by a
+/// [`GrassEdit`](crate::field::GrassEdit)), is reported once, and the entity left as it
+/// was; a mowed blade's twin is mowed too.
 ///
 /// ```no_run
 /// # use bevy::prelude::*;
@@ -52,7 +55,7 @@ impl FieldBladeAnchor {
 
 /// Gives each new or changed anchor, and each anchor whose field was rebuilt, its blade.
 pub(crate) fn anchor_field_blades(
-    fields: Query<(Ref<FieldLayout>, &GrassField)>,
+    fields: Query<(Ref<FieldLayout>, &GrassField, Ref<GrassFieldEdits>)>,
     mut anchors: Query<(
         Entity,
         Ref<FieldBladeAnchor>,
@@ -63,18 +66,20 @@ pub(crate) fn anchor_field_blades(
     mut reported: Local<HashMap<Entity, String>>,
 ) {
     for (entity, anchor, mut blade, mut transform, mut global) in &mut anchors {
-        let Ok((layout, field)) = fields.get(anchor.field) else {
+        let Ok((layout, field, edits)) = fields.get(anchor.field) else {
             // Not built yet, or not a field.
             continue;
         };
-        if !(anchor.is_changed() || layout.is_changed()) {
+        // An edit reaches the layout without building it again: it is asked again too.
+        if !(anchor.is_changed() || layout.is_changed() || edits.is_changed()) {
             continue;
         }
         let Some(data) = layout.blade(anchor.id) else {
             let (cx, cz) = layout.spec.grid();
             let message = format!(
                 "FieldBladeAnchor on {entity}: the field {} has no blade {:?} (it has {cx} x \
-                 {cz} chunks of {} draws, some dropped by the rim or the density)",
+                 {cz} chunks of {} draws, some dropped by the rim, the density or the \
+                 field's edits); the anchor is left where it was",
                 anchor.field,
                 anchor.id,
                 layout.spec.blades_per_chunk()

@@ -19,7 +19,7 @@ use crate::frame::WindCover;
 /// wind tables of each tick cover every blade the field draws.
 #[derive(Component, Reflect, Clone, Debug, PartialEq)]
 #[reflect(Component, Default, Debug)]
-#[require(Transform, Visibility, WindCover)]
+#[require(Transform, Visibility, WindCover, crate::field::GrassFieldEdits)]
 pub struct GrassField {
     /// The rectangle, the density, the seed, the segments and the ranges blades are
     /// drawn from.
@@ -78,6 +78,11 @@ pub struct GrassField {
     /// How the blades take the light (default flat blades, opaque, the ambient light
     /// even along them).
     pub light: FieldLight,
+    /// The side of a cell of the field's lasting edits
+    /// ([`GrassFieldEdits`](crate::field::GrassFieldEdits)), in units, in [1/64, 16]
+    /// (default 0.25). Taken when the first edit is made; the mask keeps it until it is
+    /// emptied.
+    pub edit_cell: f32,
 }
 
 /// Dry grass in a field: the tips of living blades gone to a dry colour, and a share of
@@ -173,6 +178,7 @@ impl Default for GrassField {
             hues: None,
             plants: FieldPlants::default(),
             light: FieldLight::default(),
+            edit_cell: grass_wind::scatter::DEFAULT_EDIT_CELL,
         }
     }
 }

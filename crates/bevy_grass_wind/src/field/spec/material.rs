@@ -168,6 +168,15 @@ pub struct FieldParams {
     pub root_ambient: f32,
     /// `FieldLight::translucency`.
     pub translucency: f32,
+    /// Where the lasting edits' mask starts in the field's buffer, in floats after the
+    /// settings (`EditMask::gpu_floats`).
+    pub edit_offset: u32,
+    /// The slots of its hash table of tiles (a power of two); 0: no edits.
+    pub edit_slots: u32,
+    /// The most probes a lookup in it takes.
+    pub edit_probes: u32,
+    /// One over its cell size.
+    pub edit_inv_cell: f32,
 }
 
 impl MaterialExtension for GrassFieldMaterial {

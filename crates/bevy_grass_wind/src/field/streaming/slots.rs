@@ -336,6 +336,7 @@ mod tests {
             center: Vec3::ZERO,
             heights: None,
             density: None,
+            edits: None,
             material: Handle::default(),
             gpu_bytes: 0,
             valid: true,

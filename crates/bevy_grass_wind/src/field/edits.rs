@@ -1,0 +1,259 @@
+//! Lasting edits to a field: [`GrassEdit`] messages clear, mow and restore its grass
+//! under a brush, into the field's own mask ([`GrassFieldEdits`]), which the CPU's
+//! answers ([`GrassFields`](crate::field::GrassFields)) and the GPU's blades both read.
+
+use std::sync::Arc;
+
+use bevy::prelude::*;
+use bevy::render::storage::ShaderBuffer;
+use grass_wind::scatter::{EditFileError, EditMask, EditOp, EditShape};
+
+use crate::field::buffer::ground_bytes;
+use crate::field::component::GrassField;
+use crate::field::layout::FieldLayout;
+use crate::field::material::FieldMaterial;
+
+/// A lasting change to a field's grass, sent as a Bevy message.
+#[derive(Message, Clone, Debug)]
+pub struct GrassEdit {
+    /// The field entity.
+    pub field: Entity,
+    /// Where on the ground it acts.
+    pub brush: GrassBrush,
+    /// What it does there.
+    pub action: EditAction,
+}
+
+/// Where an edit acts, in world X, Z.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GrassBrush {
+    /// A disc on the ground (world X, Z of `center`), full strength within
+    /// `radius - falloff` and fading to none at `radius`.
+    Circle {
+        /// The disc's center (its Y is not used, but must be finite).
+        center: Vec3,
+        /// Its radius, over 0.
+        radius: f32,
+        /// The width of its fading rim, in [0, radius].
+        falloff: f32,
+    },
+    /// A rectangle on the ground, turned by `yaw` radians about +Y.
+    Rect {
+        /// Its center (its Y is not used, but must be finite).
+        center: Vec3,
+        /// Half its size along its own X and Z.
+        half_extents: Vec2,
+        /// Its turn about +Y, in radians.
+        yaw: f32,
+    },
+}
+
+/// What an edit does under its brush.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum EditAction {
+    /// No blade stands where the brush is at full strength; thinned where it fades.
+    Clear,
+    /// Undo every edit under the brush.
+    Restore,
+    /// Blades keep `keep` ∈ [0, 1) of their height until restored; no regrowth.
+    Mow {
+        /// The share of the height kept.
+        keep: f32,
+    },
+}
+
+/// A field's lasting edits: its mask, in cells of the field's
+/// [`edit_cell`](GrassField::edit_cell) (default 0.25 units), held only where an edit
+/// is. On every [`GrassField`], kept by the plugin from the [`GrassEdit`] messages in the
+/// order they are sent; the same edits in the same order give the same mask, bit for
+/// bit. The field's blades (on the GPU and in [`GrassFields`](crate::field::GrassFields))
+/// follow it from the tick the edit is read.
+#[derive(Component, Clone, Debug, Default, PartialEq)]
+pub struct GrassFieldEdits {
+    mask: Arc<EditMask>,
+}
+
+impl GrassFieldEdits {
+    /// The mask.
+    pub fn mask(&self) -> &EditMask {
+        &self.mask
+    }
+
+    /// Whether the field has no edit.
+    pub fn is_empty(&self) -> bool {
+        self.mask.is_empty()
+    }
+
+    /// The mask as bytes, in a versioned format ([`EditMask::save`]).
+    pub fn save(&self) -> Vec<u8> {
+        self.mask.save()
+    }
+
+    /// Replaces the mask with the one `bytes` holds ([`EditMask::load`]).
+    ///
+    /// # Errors
+    /// Bytes that are not a whole, valid mask: the mask in use is kept.
+    pub fn load(&mut self, bytes: &[u8]) -> Result<(), EditFileError> {
+        self.mask = Arc::new(EditMask::load(bytes)?);
+        Ok(())
+    }
+
+    /// Forgets every edit.
+    pub fn clear(&mut self) {
+        self.mask = Arc::new(EditMask::new(self.mask.cell()).unwrap_or_default());
+    }
+
+    pub(crate) fn shared(&self) -> Option<Arc<EditMask>> {
+        (!self.mask.is_empty()).then(|| self.mask.clone())
+    }
+}
+
+/// The brush in the field's own coordinates (relative to its center), or what is wrong
+/// with it.
+fn local_shape(brush: &GrassBrush, center: Vec3) -> Result<EditShape, String> {
+    let to_local = |c: Vec3| Vec2::new(c.x - center.x, c.z - center.z);
+    match *brush {
+        GrassBrush::Circle {
+            center: c,
+            radius,
+            falloff,
+        } => {
+            if !c.is_finite() {
+                return Err(format!("its center {c} is not finite"));
+            }
+            Ok(EditShape::Circle {
+                center: to_local(c),
+                radius,
+                falloff,
+            })
+        }
+        GrassBrush::Rect {
+            center: c,
+            half_extents,
+            yaw,
+        } => {
+            if !c.is_finite() {
+                return Err(format!("its center {c} is not finite"));
+            }
+            Ok(EditShape::Rect {
+                center: to_local(c),
+                half_extents,
+                yaw,
+            })
+        }
+    }
+}
+
+fn op_of(action: EditAction) -> EditOp {
+    match action {
+        EditAction::Clear => EditOp::Clear,
+        EditAction::Restore => EditOp::Restore,
+        EditAction::Mow { keep } => EditOp::Mow { keep },
+    }
+}
+
+/// The fields an edit may change.
+type Editable<'w, 's> = Query<
+    'w,
+    's,
+    (
+        &'static GrassField,
+        Option<&'static FieldLayout>,
+        &'static GlobalTransform,
+        &'static mut GrassFieldEdits,
+    ),
+>;
+
+/// Applies the tick's [`GrassEdit`]s, in the order they were sent; a bad one is warned
+/// of, naming it, and changes nothing.
+pub(crate) fn apply_grass_edits(mut messages: MessageReader<GrassEdit>, mut fields: Editable) {
+    for edit in messages.read() {
+        if let Err(why) = apply_to(&mut fields, edit) {
+            warn!("{why}");
+        }
+    }
+}
+
+/// Applies `edit` now, as the plugin applies a [`GrassEdit`] message (a tool that edits
+/// in the same frame, such as the tuning panel's Paint tool, uses it): whether the mask
+/// changed, or why the edit was refused, in which case nothing changed. The blades follow
+/// when the field plugin's systems next run.
+///
+/// # Errors
+/// A bad brush or action, or an entity that is no field: the message names it.
+pub fn apply_edit(world: &mut World, edit: &GrassEdit) -> Result<bool, String> {
+    let mut state = bevy::ecs::system::SystemState::<Editable>::new(world);
+    let Ok(mut fields) = state.get_mut(world) else {
+        return Err("GrassEdit: the world has no fields to edit".into());
+    };
+    let changed = apply_to(&mut fields, edit);
+    state.apply(world);
+    changed
+}
+
+fn apply_to(fields: &mut Editable, edit: &GrassEdit) -> Result<bool, String> {
+    let Ok((field, layout, transform, mut edits)) = fields.get_mut(edit.field) else {
+        return Err(format!(
+            "GrassEdit of {}: that entity is no GrassField; the edit is dropped",
+            edit.field
+        ));
+    };
+    let center = layout.map_or(transform.translation(), |l| l.center);
+    let shape = local_shape(&edit.brush, center).map_err(|why| {
+        format!(
+            "GrassEdit of {} ({:?}): {why}; the field's edits are as they were",
+            edit.field, edit.brush
+        )
+    })?;
+    let mut mask = EditMask::clone(&edits.mask);
+    if mask.is_empty() && mask.cell() != field.edit_cell {
+        mask = EditMask::new(field.edit_cell).map_err(|e| {
+            format!(
+                "GrassEdit of {}: the field's {e}; the edit is dropped",
+                edit.field
+            )
+        })?;
+    }
+    let report = mask.apply(&shape, &op_of(edit.action)).map_err(|e| {
+        format!(
+            "GrassEdit of {} ({:?}, {:?}): {e}; the field's edits are as they were",
+            edit.field, edit.brush, edit.action
+        )
+    })?;
+    if report.changed > 0 {
+        edits.mask = Arc::new(mask);
+    }
+    Ok(report.changed > 0)
+}
+
+/// Gives each field whose edits changed its new mask: to its layout (the CPU's blades)
+/// and to its buffer (the GPU's), without building the field again.
+pub(crate) fn upload_field_edits(
+    mut fields: Query<(&GrassFieldEdits, &mut FieldLayout), Changed<GrassFieldEdits>>,
+    mut materials: ResMut<Assets<FieldMaterial>>,
+    mut buffers: ResMut<Assets<ShaderBuffer>>,
+) {
+    for (edits, mut layout) in &mut fields {
+        let shared = edits.shared();
+        let same = match (&layout.edits, &shared) {
+            (None, None) => true,
+            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+            _ => false,
+        };
+        if same {
+            continue;
+        }
+        // The chunks and slots stay: only the blades' answers and the buffer change.
+        let layout = layout.bypass_change_detection();
+        layout.edits = shared;
+        let Some(mut material) = materials.get_mut(&layout.material) else {
+            continue;
+        };
+        let (params, bytes) = ground_bytes(&material.extension.params, layout);
+        material.extension.params = params;
+        layout.gpu_bytes = bytes.len();
+        if let Some(mut buffer) = buffers.get_mut(&material.extension.ground) {
+            buffer.data = Some(bytes);
+        }
+    }
+}
