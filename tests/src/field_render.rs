@@ -181,6 +181,13 @@ fn the_drawn_tip_is_where_the_cpu_puts_it() {
                 _ => {}
             }
             app.update();
+            if touch == 3 {
+                // The CPU's blade is mowed: 0.45 of 1.2, in whole 256ths (115).
+                let world = app.world_mut();
+                let mut q = world.query::<&FieldLayout>();
+                let blades = q.single(world).expect("one field").blades();
+                assert_eq!(blades[0].1.height, 1.2 * (115.0 / 256.0));
+            }
             let (root, tip, across) = cpu_root_and_tip(&mut app);
             if across > 0.7 {
                 break (app, target, root, tip);

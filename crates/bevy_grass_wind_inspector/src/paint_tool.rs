@@ -62,8 +62,10 @@ impl PaintTool {
 }
 
 /// Where the cursor meets the ground, and whether it presses there (the left button held,
-/// egui not using the pointer): kept by the panel's plugin each frame from the window's
-/// cursor, read by the Paint tool. A game or a test may set it itself.
+/// egui not using the pointer): kept by [`GrassWindInspectorPlugin`](crate::GrassWindInspectorPlugin)
+/// each frame from the primary window's cursor, read by the Paint tool. A game that
+/// draws the panel itself ([`panel_ui`](crate::panel_ui)) without that plugin sets it
+/// from its own picking.
 #[derive(Resource, Debug, Clone, Copy, Default, PartialEq)]
 pub struct PaintCursor {
     /// The ground point (the plane y = 0) under the cursor, if any.

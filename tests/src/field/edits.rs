@@ -224,6 +224,28 @@ fn cleared_and_mowed_blades_are_as_the_brushes_say() {
     assert!((1..=16).contains(&tiles), "{tiles} tiles");
 }
 
+/// A field built again (its look changed) keeps its edits: the same blades stand.
+#[test]
+fn a_field_built_again_keeps_its_edits() {
+    let (mut app, field) = edited(&brushes());
+    let ids = all_ids(app.world().get::<FieldLayout>(field).expect("built"));
+    let before = answers(&mut app, field, &ids);
+    app.world_mut()
+        .get_mut::<GrassField>(field)
+        .expect("a field")
+        .tip_color = Color::srgb(0.9, 0.8, 0.2);
+    app.update();
+    assert!(
+        app.world()
+            .get::<FieldLayout>(field)
+            .expect("built")
+            .edits
+            .is_some(),
+        "the rebuilt layout has the edits"
+    );
+    assert_eq!(answers(&mut app, field, &ids), before);
+}
+
 #[test]
 fn nearest_blade_passes_cleared_grass_by_and_poses_are_mowed() {
     let edits = brushes();

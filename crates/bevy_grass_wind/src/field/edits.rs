@@ -4,6 +4,7 @@
 
 use std::sync::Arc;
 
+use bevy::asset::RenderAssetUsages;
 use bevy::prelude::*;
 use bevy::render::storage::ShaderBuffer;
 use grass_wind::scatter::{EditFileError, EditMask, EditOp, EditShape};
@@ -12,6 +13,7 @@ use crate::field::buffer::ground_bytes;
 use crate::field::component::GrassField;
 use crate::field::layout::FieldLayout;
 use crate::field::material::FieldMaterial;
+use crate::field::slots::FieldSlots;
 
 /// A lasting change to a field's grass, sent as a Bevy message.
 #[derive(Message, Clone, Debug)]
@@ -68,9 +70,17 @@ pub enum EditAction {
 /// order they are sent; the same edits in the same order give the same mask, bit for
 /// bit. The field's blades (on the GPU and in [`GrassFields`](crate::field::GrassFields))
 /// follow it from the tick the edit is read.
-#[derive(Component, Clone, Debug, Default, PartialEq)]
+#[derive(Component, Clone, Debug, Default)]
 pub struct GrassFieldEdits {
     mask: Arc<EditMask>,
+}
+
+impl PartialEq for GrassFieldEdits {
+    fn eq(&self, other: &Self) -> bool {
+        // The same mask shared (the panel compares its snapshots every frame) is equal
+        // without a look at its cells.
+        Arc::ptr_eq(&self.mask, &other.mask) || self.mask == other.mask
+    }
 }
 
 impl GrassFieldEdits {
@@ -228,12 +238,20 @@ fn apply_to(fields: &mut Editable, edit: &GrassEdit) -> Result<bool, String> {
 
 /// Gives each field whose edits changed its new mask: to its layout (the CPU's blades)
 /// and to its buffer (the GPU's), without building the field again.
+///
+/// A buffer of the same size is written in place (the same GPU buffer, so every bind
+/// group holding it sees the new mask). One of another size is a new buffer asset, given
+/// to the material and the field pass's slots together: a bind group made before it is
+/// ready waits for it, rather than keep the old buffer.
 pub(crate) fn upload_field_edits(
-    mut fields: Query<(&GrassFieldEdits, &mut FieldLayout), Changed<GrassFieldEdits>>,
+    mut fields: Query<
+        (&GrassFieldEdits, &mut FieldLayout, Option<&mut FieldSlots>),
+        Changed<GrassFieldEdits>,
+    >,
     mut materials: ResMut<Assets<FieldMaterial>>,
     mut buffers: ResMut<Assets<ShaderBuffer>>,
 ) {
-    for (edits, mut layout) in &mut fields {
+    for (edits, mut layout, slots) in &mut fields {
         let shared = edits.shared();
         let same = match (&layout.edits, &shared) {
             (None, None) => true,
@@ -251,8 +269,15 @@ pub(crate) fn upload_field_edits(
         };
         let (params, bytes) = ground_bytes(&material.extension.params, layout);
         material.extension.params = params;
+        let resized = layout.gpu_bytes != bytes.len();
         layout.gpu_bytes = bytes.len();
-        if let Some(mut buffer) = buffers.get_mut(&material.extension.ground) {
+        if resized {
+            let ground = buffers.add(ShaderBuffer::new(&bytes, RenderAssetUsages::RENDER_WORLD));
+            material.extension.ground = ground.clone();
+            if let Some(mut slots) = slots {
+                slots.ground = ground;
+            }
+        } else if let Some(mut buffer) = buffers.get_mut(&material.extension.ground) {
             buffer.data = Some(bytes);
         }
     }

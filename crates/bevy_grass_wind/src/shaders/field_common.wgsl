@@ -311,8 +311,8 @@ fn edit_at(p: vec2<f32>) -> vec2<f32> {
     if slots == 0u {
         return vec2<f32>(0.0, 1.0);
     }
-    let reach = vec2<f32>(8000000.0);
-    let cell = vec2<i32>(clamp(floor(p * field_data.params.edit_inv_cell), -reach, reach));
+    // Held to the cells just past either end of those an edit may reach, as the CPU.
+    let cell = vec2<i32>(clamp(floor(p * field_data.params.edit_inv_cell), vec2<f32>(-8000001.0), vec2<f32>(8000000.0)));
     let tile = cell >> vec2<u32>(4u);
     let local = cell & vec2<i32>(15);
     var at = ((bitcast<u32>(tile.x) * 0x9e3779b1u) ^ (bitcast<u32>(tile.y) * 0x85ebca77u)) & (slots - 1u);

@@ -27,8 +27,9 @@ pub(crate) fn show(ui: &mut egui::Ui, state: &mut InspectorState) {
 }
 
 /// One frame of painting: where the cursor presses the ground with the tool on, the
-/// field whose rectangle holds the point (else the first) is edited there, now, so the
-/// frame's undo step holds it. A refused edit is said in the panel's status.
+/// field whose rectangle holds the point is edited there, now, so the frame's undo step
+/// holds it (ground under no field is left alone). A refused edit is said in the panel's
+/// status.
 pub(crate) fn paint(world: &mut World, state: &mut InspectorState) {
     let tool = state.paint;
     let Some(PaintCursor {
@@ -49,12 +50,7 @@ pub(crate) fn paint(world: &mut World, state: &mut InspectorState) {
             (e, d.cmple(f.spec.half_extents).all())
         })
         .collect();
-    let Some(field) = fields
-        .iter()
-        .find(|(_, under)| *under)
-        .or(fields.first())
-        .map(|(e, _)| *e)
-    else {
+    let Some(field) = fields.iter().find(|(_, under)| *under).map(|(e, _)| *e) else {
         return;
     };
     if let Err(why) = apply_edit(world, &tool.edit(field, at)) {

@@ -292,7 +292,7 @@ fn field_layout(
     };
     let floats = heights.as_ref().map_or(0, |g| g.values().len())
         + density.as_ref().map_or(0, |g| g.values().len())
-        + edits.as_ref().map_or(0, |m| m.gpu_floats().0.len());
+        + edits.as_ref().map_or(0, |m| m.gpu_len());
     FieldLayout {
         spec: spec.clone(),
         center,

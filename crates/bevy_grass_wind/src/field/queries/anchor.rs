@@ -53,9 +53,21 @@ impl FieldBladeAnchor {
     }
 }
 
+/// The fields anchors stand in: their layouts, and their edits (which reach the layout
+/// without building it again).
+type AnchoredFields<'w, 's> = Query<
+    'w,
+    's,
+    (
+        Ref<'static, FieldLayout>,
+        &'static GrassField,
+        Option<Ref<'static, GrassFieldEdits>>,
+    ),
+>;
+
 /// Gives each new or changed anchor, and each anchor whose field was rebuilt, its blade.
 pub(crate) fn anchor_field_blades(
-    fields: Query<(Ref<FieldLayout>, &GrassField, Ref<GrassFieldEdits>)>,
+    fields: AnchoredFields,
     mut anchors: Query<(
         Entity,
         Ref<FieldBladeAnchor>,
@@ -71,7 +83,7 @@ pub(crate) fn anchor_field_blades(
             continue;
         };
         // An edit reaches the layout without building it again: it is asked again too.
-        if !(anchor.is_changed() || layout.is_changed() || edits.is_changed()) {
+        if !(anchor.is_changed() || layout.is_changed() || edits.is_some_and(|e| e.is_changed())) {
             continue;
         }
         let Some(data) = layout.blade(anchor.id) else {

@@ -34,7 +34,7 @@ pub enum EditFileError {
 impl EditMask {
     /// The mask as bytes (little-endian): `GWEDIT01`, the cell size (`f32`), the number
     /// of tiles (`u32`), then each tile in order of its (X, Z): its X and Z (`i32`) and
-    /// its [`EDIT_TILE`]² cells (`u32` codes `clear + 512 × keep` in 256ths, row by
+    /// its [`EDIT_TILE`](super::EDIT_TILE)² cells (`u32` codes `clear + 512 × keep` in 256ths, row by
     /// row).
     pub fn save(&self) -> Vec<u8> {
         let mut bytes = Vec::with_capacity(16 + self.tiles.len() * (8 + TILE_CELLS * 4));
@@ -55,7 +55,7 @@ impl EditMask {
     ///
     /// # Errors
     /// Anything that is not such a mask, whole: a wrong header, a cell size out of
-    /// range, tiles out of order or past [`MAX_EDIT_TILES`], a cell code that no edit
+    /// range, tiles out of order or past [`MAX_EDIT_TILES`](super::MAX_EDIT_TILES), a cell code that no edit
     /// makes, a tile with no edit in it, bytes missing or left over.
     pub fn load(bytes: &[u8]) -> Result<Self, EditFileError> {
         let header = |n: usize| EditFileError::Header(bytes[..bytes.len().min(n)].to_vec());
@@ -90,11 +90,13 @@ impl EditMask {
             if last.is_some_and(|l| l >= (x, z)) {
                 return Err(EditFileError::Order(x, z));
             }
+            // Tiles hold cells within MAX_EDIT_REACH of the center, and no farther.
             let reach = (MAX_EDIT_REACH as i32) >> 4;
-            if x.abs() > reach + 1 || z.abs() > reach + 1 {
+            let within = -reach - 1..=reach;
+            if !(within.contains(&x) && within.contains(&z)) {
                 return Err(EditFileError::Value(ModelError::new(
                     "tile position",
-                    f64::from(x.abs().max(z.abs())),
+                    format!("({x}, {z})"),
                     "must be within 8,000,000 cells of the field's center",
                 )));
             }

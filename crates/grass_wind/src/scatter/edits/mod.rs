@@ -110,7 +110,9 @@ impl EditMask {
     /// shader finds it: `floor(p × (1 / cell))` in `f32`.
     fn cell_of(&self, p: Vec2) -> (i32, i32) {
         let q = (p * self.inv_cell).floor();
-        let clamp = |v: f32| v.clamp(-MAX_EDIT_REACH, MAX_EDIT_REACH) as i32;
+        // Held to the cells just past either end of those an edit may reach (which no
+        // edit writes), so that ground farther out is never edited.
+        let clamp = |v: f32| v.clamp(-MAX_EDIT_REACH - 1.0, MAX_EDIT_REACH) as i32;
         (clamp(q.x), clamp(q.y))
     }
 
@@ -202,7 +204,18 @@ impl EditMask {
                 }
             }
         }
-        self.tiles.retain(|_, t| t.iter().any(|&c| c != UNTOUCHED));
+        // The tiles the edit touched that hold no edit any more go.
+        for tz in (z0 >> 4)..=((z1 - 1).max(z0) >> 4) {
+            for tx in (x0 >> 4)..=((x1 - 1).max(x0) >> 4) {
+                if self
+                    .tiles
+                    .get(&(tx, tz))
+                    .is_some_and(|t| t.iter().all(|&c| c == UNTOUCHED))
+                {
+                    self.tiles.remove(&(tx, tz));
+                }
+            }
+        }
         Ok(report)
     }
 
@@ -247,6 +260,14 @@ impl EditMask {
         }
         table.extend(cells);
         (table, slots as u32, probes)
+    }
+
+    /// The floats [`gpu_floats`](Self::gpu_floats) gives, without making them.
+    pub fn gpu_len(&self) -> usize {
+        if self.tiles.is_empty() {
+            return 0;
+        }
+        (self.tiles.len() * 2).next_power_of_two().max(2) * 3 + self.tiles.len() * TILE_CELLS
     }
 
     /// `1 / cell`, as the shader multiplies by it.
@@ -375,6 +396,82 @@ mod tests {
     }
 
     #[test]
+    fn a_mask_past_its_tiles_is_refused_and_crafted_files_too() {
+        let mut mask = EditMask::default();
+        // Squares of 170 m (under 2^20 cells each, 1,849 tiles made) side by side, until
+        // one would pass 16,384 tiles: refused, the mask as it was.
+        let square = |x: f32| EditShape::Rect {
+            center: Vec2::new(x, 0.0),
+            half_extents: Vec2::splat(85.0),
+            yaw: 0.0,
+        };
+        let mut refused = None;
+        for i in 0..20 {
+            let before = mask.clone();
+            match mask.apply(&square(i as f32 * 200.0), &EditOp::Clear) {
+                Ok(_) => assert!(mask.tiles() <= MAX_EDIT_TILES),
+                Err(e) => {
+                    assert_eq!(mask, before);
+                    refused = Some((i, e));
+                    break;
+                }
+            }
+        }
+        let (i, e) = refused.expect("the mask fills up");
+        assert!(i >= 6, "refused at the {i}th square");
+        assert_eq!(e.field, "edit mask tiles");
+        // A brush past the reach.
+        let far = circle(3e6, 0.0, 1.0, 0.0);
+        assert_eq!(
+            mask.apply(&far, &EditOp::Clear).unwrap_err().field,
+            "brush reach in cells"
+        );
+
+        let mut one = EditMask::default();
+        one.apply(&circle(0.0, 0.0, 1.0, 0.0), &EditOp::Clear)
+            .unwrap();
+        let good = one.save();
+        let tile = |bytes: &mut Vec<u8>, t: usize, x: i32, z: i32| {
+            let at = 16 + t * (8 + TILE_CELLS * 4);
+            bytes[at..at + 4].copy_from_slice(&x.to_le_bytes());
+            bytes[at + 4..at + 8].copy_from_slice(&z.to_le_bytes());
+        };
+        let mut min = good.clone();
+        tile(&mut min, 0, i32::MIN, 0);
+        assert!(matches!(EditMask::load(&min), Err(EditFileError::Value(_))));
+        // The same tile twice, in a file of two.
+        let tiles = one.tiles();
+        let mut twice = good.clone();
+        twice[12..16].copy_from_slice(&((tiles + 1) as u32).to_le_bytes());
+        twice.extend_from_slice(&good[good.len() - (8 + TILE_CELLS * 4)..]);
+        assert!(matches!(
+            EditMask::load(&twice),
+            Err(EditFileError::Order(_, _))
+        ));
+        let mut many = good.clone();
+        many[12..16].copy_from_slice(&(u32::MAX).to_le_bytes());
+        assert!(matches!(
+            EditMask::load(&many),
+            Err(EditFileError::TooMany(_))
+        ));
+        let mut cell = good.clone();
+        cell[8..12].copy_from_slice(&100.0f32.to_le_bytes());
+        assert!(matches!(
+            EditMask::load(&cell),
+            Err(EditFileError::Value(_))
+        ));
+        let mut empty = good.clone();
+        let at = 16 + 8;
+        for i in 0..TILE_CELLS {
+            empty[at + i * 4..at + i * 4 + 4].copy_from_slice(&UNTOUCHED.to_le_bytes());
+        }
+        assert!(matches!(
+            EditMask::load(&empty),
+            Err(EditFileError::Value(_))
+        ));
+    }
+
+    #[test]
     fn the_gpu_table_finds_every_tile() {
         let mut mask = EditMask::default();
         for i in 0..40 {
@@ -385,6 +482,7 @@ mod tests {
             .unwrap();
         }
         let (floats, slots, probes) = mask.gpu_floats();
+        assert_eq!(floats.len(), mask.gpu_len());
         assert!(slots.is_power_of_two() && slots as usize >= 2 * mask.tiles());
         for &(x, z) in mask.tiles.keys() {
             let mut at = tile_hash(x, z) & (slots - 1);
