@@ -24,7 +24,10 @@ fn a_rolling_ball_tramples_a_trail_as_wide_as_itself() {
             RigidBody::Dynamic,
             Collider::sphere(0.4),
             LinearVelocity(Vec3::new(3.0, 0.0, 0.0)),
-            ColliderTrampler { strength: 0.9 },
+            ColliderTrampler {
+                strength: 0.9,
+                ..default()
+            },
             Transform::from_xyz(0.0, 0.4, 0.0),
         ))
         .id();
@@ -90,5 +93,67 @@ fn a_collider_wider_than_a_trampler_may_be_tramples_nothing() {
     assert!(
         world.resource::<TrampleMap>().is_empty(),
         "refused: nothing trampled"
+    );
+}
+
+/// A body higher above the ground than its `max_height` leaves the grass as it was; come
+/// down, it tramples where it lands, with no line from where it was in the air.
+#[test]
+fn a_body_above_its_max_height_tramples_nothing_until_it_comes_down() {
+    let mut app = grass_wind_tests::headless_app(
+        1.0 / 60.0,
+        (GrassWindPlugin::default(), PhysicsPlugins::default()),
+    );
+    app.world_mut().spawn((
+        RigidBody::Static,
+        Collider::cuboid(200.0, 0.2, 200.0),
+        Transform::from_xyz(0.0, -0.1, 0.0),
+    ));
+    // A box 1 m a side, its lowest point 2 m up, flying along +X.
+    let body = app
+        .world_mut()
+        .spawn((
+            RigidBody::Kinematic,
+            Collider::cuboid(1.0, 1.0, 1.0),
+            ColliderTrampler {
+                max_height: Some(0.5),
+                ..default()
+            },
+            Transform::from_xyz(-5.0, 2.5, 0.0),
+        ))
+        .id();
+    for i in 0..30 {
+        app.world_mut()
+            .get_mut::<Transform>(body)
+            .expect("placed")
+            .translation
+            .x = -5.0 + i as f32 * 0.1;
+        app.update();
+    }
+    assert!(
+        app.world().resource::<TrampleMap>().is_empty(),
+        "in the air: nothing trampled"
+    );
+    assert!(app.world().get::<GrassTrampler>(body).is_none());
+    // Down on the ground at x = 3: it tramples there, and not along its flight.
+    app.world_mut()
+        .get_mut::<Transform>(body)
+        .expect("placed")
+        .translation = Vec3::new(3.0, 0.5, 0.0);
+    for _ in 0..5 {
+        app.update();
+    }
+    let world = app.world();
+    let trampler = world
+        .get::<GrassTrampler>(body)
+        .expect("back on the ground");
+    assert!((trampler.radius - 0.5).abs() < 0.05, "{trampler:?}");
+    let map = world.resource::<TrampleMap>();
+    assert!(!map.is_empty(), "on the ground: trampled");
+    assert_ne!(map.trample_at(Vec3::new(3.3, 0.0, 0.0)), Vec2::ZERO);
+    assert_eq!(
+        map.trample_at(Vec3::new(-2.0, 0.0, 0.0)),
+        Vec2::ZERO,
+        "no line from where it flew"
     );
 }
