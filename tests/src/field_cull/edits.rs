@@ -39,10 +39,27 @@ fn the_blades_kept_under_edits_are_those_the_cpu_keeps() {
             action,
         });
     }
+    // Small clears over the whole field, one in every tile of 4 m: the mask's table then
+    // holds tiles that share a slot, so the shader's lookup must probe past the first.
+    for x in -2..2 {
+        for z in -2..2 {
+            app.world_mut().write_message(GrassEdit {
+                field,
+                brush: circle(x as f32 * 4.0 + 2.5, z as f32 * 4.0 + 1.5, 0.6, 0.2),
+                action: EditAction::Clear,
+            });
+        }
+    }
     let (kept, counts) = kept_and_counts(&mut app);
     let world = app.world_mut();
     let layout = world.get::<FieldLayout>(field).expect("built").clone();
-    assert!(layout.edits.is_some(), "the layout has the edits");
+    let mask = layout.edits.as_ref().expect("the layout has the edits");
+    let (_, slots, probes) = mask.gpu_floats();
+    assert!(
+        probes >= 2,
+        "{} tiles in {slots} slots, at most {probes} probes: no lookup probes past the first",
+        mask.tiles()
+    );
     let spec = world.get::<GrassField>(field).expect("a field").clone();
     let slots = world.get::<FieldSlots>(field).expect("slots").clone();
     let of_slot = slots_in_use(&layout, &slots);
