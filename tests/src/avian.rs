@@ -7,8 +7,9 @@ use bevy_grass_wind::avian::{ColliderTrampler, footprint_radius};
 use bevy_grass_wind::prelude::*;
 use bevy_grass_wind::trample::{GrassTrampler, TrampleMap};
 
-#[test]
-fn a_rolling_ball_tramples_a_trail_as_wide_as_itself() {
+/// A headless app with the plugin and avian's physics, and static ground whose top is
+/// the plane y = 0.
+fn app_on_ground() -> App {
     let mut app = grass_wind_tests::headless_app(
         1.0 / 60.0,
         (GrassWindPlugin::default(), PhysicsPlugins::default()),
@@ -18,6 +19,12 @@ fn a_rolling_ball_tramples_a_trail_as_wide_as_itself() {
         Collider::cuboid(200.0, 0.2, 200.0),
         Transform::from_xyz(0.0, -0.1, 0.0),
     ));
+    app
+}
+
+#[test]
+fn a_rolling_ball_tramples_a_trail_as_wide_as_itself() {
+    let mut app = app_on_ground();
     let ball = app
         .world_mut()
         .spawn((
@@ -100,15 +107,7 @@ fn a_collider_wider_than_a_trampler_may_be_tramples_nothing() {
 /// down, it tramples where it lands, with no line from where it was in the air.
 #[test]
 fn a_body_above_its_max_height_tramples_nothing_until_it_comes_down() {
-    let mut app = grass_wind_tests::headless_app(
-        1.0 / 60.0,
-        (GrassWindPlugin::default(), PhysicsPlugins::default()),
-    );
-    app.world_mut().spawn((
-        RigidBody::Static,
-        Collider::cuboid(200.0, 0.2, 200.0),
-        Transform::from_xyz(0.0, -0.1, 0.0),
-    ));
+    let mut app = app_on_ground();
     // A box 1 m a side, its lowest point 2 m up, flying along +X.
     let body = app
         .world_mut()

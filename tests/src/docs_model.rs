@@ -84,12 +84,6 @@ fn agrees(got: f64, want: f64, digits: usize) -> bool {
     (got - want).abs() <= 0.5 * 10f64.powi(-(digits as i32)) + 1e-13
 }
 
-fn decimals(s: f64) -> usize {
-    // Every vector on the page is given to 9 or 12 decimals; say which by its size.
-    let text = format!("{s}");
-    text.split('.').nth(1).map_or(0, str::len)
-}
-
 #[test]
 fn the_pages_hash_and_wind_vectors_are_the_crates() {
     let text = vectors();
@@ -268,7 +262,6 @@ fn the_pages_numbers_are_read_as_given() {
         tuples("(0, −1.5) x (a) (2,3)".replace('−', "-").as_str()),
         vec![vec![0.0, -1.5], vec![2.0, 3.0]]
     );
-    assert_eq!(decimals(0.125), 3);
     assert!(agrees(0.1234567894, 0.123456789, 9));
     assert!(!agrees(0.123456791, 0.123456789, 9));
 }

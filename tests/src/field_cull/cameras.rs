@@ -32,15 +32,7 @@ fn the_blades_kept_for_a_camera_are_those_the_cpu_says_it_sees() {
     assert!(of_slot.len() > 4, "chunks in view: {}", of_slot.len());
     let gpu_set = by_id(&kept[..counts[0] as usize], &of_slot, per_chunk);
     // The CPU's, over the same chunks: the camera's frustum, the far plane left out.
-    let (frustum, eye) = {
-        let mut q = world.query::<(&Frustum, &GlobalTransform)>();
-        let (f, t) = q.get(world, camera).expect("the camera");
-        (*f, t.translation())
-    };
-    let planes: Vec<Vec4> = frustum.half_spaces[..5]
-        .iter()
-        .map(|h| h.normal_d())
-        .collect();
+    let (eye, planes) = camera_planes(world, camera);
     let cells: Vec<(u32, u32)> = of_slot.values().copied().collect();
     let cpu = oracle(&layout, &spec, &cells, eye, &planes, false);
     let (missing, extra, edge_differ) = differences(&cpu, &gpu_set);
@@ -115,10 +107,8 @@ fn two_cameras_each_keep_the_blades_the_cpu_says_they_see() {
     let cpu: Vec<Oracle> = [first, second]
         .iter()
         .map(|&camera| {
-            let mut q = world.query::<(&Frustum, &GlobalTransform)>();
-            let (f, t) = q.get(world, camera).expect("a camera");
-            let planes: Vec<Vec4> = f.half_spaces[..5].iter().map(|h| h.normal_d()).collect();
-            oracle(&layout, &spec, &cells, t.translation(), &planes, false)
+            let (eye, planes) = camera_planes(world, camera);
+            oracle(&layout, &spec, &cells, eye, &planes, false)
         })
         .collect();
     let overlap = cpu[0].kept.intersection(&cpu[1].kept).count();

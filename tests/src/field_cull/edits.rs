@@ -68,15 +68,7 @@ fn the_blades_kept_under_edits_are_those_the_cpu_keeps() {
         &of_slot,
         layout.spec.blades_per_chunk(),
     );
-    let (frustum, eye) = {
-        let mut q = world.query::<(&Frustum, &GlobalTransform)>();
-        let (f, t) = q.get(world, camera).expect("the camera");
-        (*f, t.translation())
-    };
-    let planes: Vec<Vec4> = frustum.half_spaces[..5]
-        .iter()
-        .map(|h| h.normal_d())
-        .collect();
+    let (eye, planes) = camera_planes(world, camera);
     let cells: Vec<(u32, u32)> = of_slot.values().copied().collect();
     let cpu = oracle(&layout, &spec, &cells, eye, &planes, false);
     let (missing, extra, edge_differ) = differences(&cpu, &gpu_set);

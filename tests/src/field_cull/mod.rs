@@ -252,6 +252,18 @@ fn differences(cpu: &Oracle, gpu: &BTreeSet<Key>) -> (Vec<Key>, Vec<Key>, usize)
     (missing, extra, edge)
 }
 
+/// A camera's eye and the half-spaces of its frustum the cull tests against (the far
+/// plane left out, as Bevy culls meshes).
+fn camera_planes(world: &mut World, camera: Entity) -> (Vec3, Vec<Vec4>) {
+    let mut q = world.query::<(&Frustum, &GlobalTransform)>();
+    let (frustum, at) = q.get(world, camera).expect("a camera");
+    let planes = frustum.half_spaces[..5]
+        .iter()
+        .map(|h| h.normal_d())
+        .collect();
+    (at.translation(), planes)
+}
+
 /// The slots in use, by slot: their cells.
 fn slots_in_use(
     layout: &FieldLayout,

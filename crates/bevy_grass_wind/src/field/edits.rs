@@ -121,37 +121,27 @@ impl GrassFieldEdits {
 /// The brush in the field's own coordinates (relative to its center), or what is wrong
 /// with it.
 fn local_shape(brush: &GrassBrush, center: Vec3) -> Result<EditShape, String> {
-    let to_local = |c: Vec3| Vec2::new(c.x - center.x, c.z - center.z);
-    match *brush {
+    let (GrassBrush::Circle { center: c, .. } | GrassBrush::Rect { center: c, .. }) = *brush;
+    if !c.is_finite() {
+        return Err(format!("its center {c} is not finite"));
+    }
+    let c = Vec2::new(c.x - center.x, c.z - center.z);
+    Ok(match *brush {
         GrassBrush::Circle {
+            radius, falloff, ..
+        } => EditShape::Circle {
             center: c,
             radius,
             falloff,
-        } => {
-            if !c.is_finite() {
-                return Err(format!("its center {c} is not finite"));
-            }
-            Ok(EditShape::Circle {
-                center: to_local(c),
-                radius,
-                falloff,
-            })
-        }
+        },
         GrassBrush::Rect {
+            half_extents, yaw, ..
+        } => EditShape::Rect {
             center: c,
             half_extents,
             yaw,
-        } => {
-            if !c.is_finite() {
-                return Err(format!("its center {c} is not finite"));
-            }
-            Ok(EditShape::Rect {
-                center: to_local(c),
-                half_extents,
-                yaw,
-            })
-        }
-    }
+        },
+    })
 }
 
 fn op_of(action: EditAction) -> EditOp {
@@ -215,6 +205,18 @@ fn apply_to(fields: &mut Editable, edit: &GrassEdit) -> Result<bool, String> {
             edit.field, edit.brush
         )
     })?;
+    let op = op_of(edit.action);
+    let refused = |e: grass_wind::ModelError| {
+        format!(
+            "GrassEdit of {} ({:?}, {:?}): {e}; the field's edits are as they were",
+            edit.field, edit.brush, edit.action
+        )
+    };
+    // A bad brush or action is refused before the mask is copied.
+    shape
+        .validate()
+        .and_then(|()| op.validate())
+        .map_err(refused)?;
     let mut mask = EditMask::clone(&edits.mask);
     if mask.is_empty() && mask.cell() != field.edit_cell {
         mask = EditMask::new(field.edit_cell).map_err(|e| {
@@ -224,12 +226,7 @@ fn apply_to(fields: &mut Editable, edit: &GrassEdit) -> Result<bool, String> {
             )
         })?;
     }
-    let report = mask.apply(&shape, &op_of(edit.action)).map_err(|e| {
-        format!(
-            "GrassEdit of {} ({:?}, {:?}): {e}; the field's edits are as they were",
-            edit.field, edit.brush, edit.action
-        )
-    })?;
+    let report = mask.apply(&shape, &op).map_err(refused)?;
     if report.changed > 0 {
         edits.mask = Arc::new(mask);
     }

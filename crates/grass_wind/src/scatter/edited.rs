@@ -17,13 +17,7 @@ impl FieldSpec {
         density: &dyn Fn(Vec2) -> f32,
         edits: &EditMask,
     ) -> Option<FieldBlade> {
-        let (cx, cz) = self.grid();
-        let n = self.blades_per_chunk();
-        if id.cell.0 >= cx || id.cell.1 >= cz || id.index >= n {
-            return None;
-        }
-        let key = self.blade_key(id);
-        self.blade_from(key, id, center, ground, density, Some(edits))
+        self.blade_of(id, center, ground, density, Some(edits))
     }
 
     /// [`chunk_with`](Self::chunk_with) under a field's lasting edits, as

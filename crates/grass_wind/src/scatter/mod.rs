@@ -311,13 +311,25 @@ impl FieldSpec {
         ground: &Ground,
         density: &dyn Fn(Vec2) -> f32,
     ) -> Option<FieldBlade> {
+        self.blade_of(id, center, ground, density, None)
+    }
+
+    /// Blade `id`, under `edits` if any; `None` past the grid or the chunk's draws.
+    pub(crate) fn blade_of(
+        &self,
+        id: BladeId,
+        center: Vec3,
+        ground: &Ground,
+        density: &dyn Fn(Vec2) -> f32,
+        edits: Option<&EditMask>,
+    ) -> Option<FieldBlade> {
         let (cx, cz) = self.grid();
         let n = self.blades_per_chunk();
         if id.cell.0 >= cx || id.cell.1 >= cz || id.index >= n {
             return None;
         }
         let key = self.blade_key(id);
-        self.blade_from(key, id, center, ground, density, None)
+        self.blade_from(key, id, center, ground, density, edits)
     }
 
     pub(crate) fn blade_from(

@@ -241,7 +241,7 @@ impl EditMask {
         if self.tiles.is_empty() {
             return (Vec::new(), 0, 0);
         }
-        let slots = (self.tiles.len() * 2).next_power_of_two().max(2);
+        let slots = self.table_slots();
         let mut table = vec![0.0f32; slots * 3];
         let mut probes = 1u32;
         let mut cells = Vec::with_capacity(self.tiles.len() * TILE_CELLS);
@@ -267,7 +267,13 @@ impl EditMask {
         if self.tiles.is_empty() {
             return 0;
         }
-        (self.tiles.len() * 2).next_power_of_two().max(2) * 3 + self.tiles.len() * TILE_CELLS
+        self.table_slots() * 3 + self.tiles.len() * TILE_CELLS
+    }
+
+    /// The slots of the shader's hash table of tiles: a power of two, at least twice the
+    /// tiles.
+    fn table_slots(&self) -> usize {
+        (self.tiles.len() * 2).next_power_of_two().max(2)
     }
 
     /// `1 / cell`, as the shader multiplies by it.
