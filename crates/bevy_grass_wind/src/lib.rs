@@ -128,8 +128,8 @@ pub mod render {
 pub mod prelude {
     #[cfg(feature = "render")]
     pub use crate::field::{
-        EditAction, FieldBladeAnchor, FieldGround, FieldSoil, GrassBrush, GrassEdit, GrassField,
-        GrassFieldEdits, GrassFieldPlugin, GrassFields,
+        DrawnBlade, DrawnBlades, EditAction, FieldBladeAnchor, FieldGround, FieldSoil, GrassBrush,
+        GrassEdit, GrassField, GrassFieldEdits, GrassFieldPlugin, GrassFields, ReadDrawnBlades,
     };
     #[cfg(all(feature = "render", feature = "presets"))]
     pub use crate::field::{FieldStyle, GrassFieldStyle};

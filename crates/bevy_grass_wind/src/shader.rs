@@ -59,6 +59,13 @@ pub const FIELD_PASS_WGSL: &str = include_str!("shaders/field_pass.wgsl");
 /// The asset path of the field cull's compute shader, which keeps each view's blades.
 pub const FIELD_CULL_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field_cull.wgsl";
 
+/// The asset path of the drawn blades' readback compute shader ([`ReadDrawnBlades`]),
+/// which lays out the blades a camera's main view drew by the field's own vertex
+/// function.
+///
+/// [`ReadDrawnBlades`]: crate::field::ReadDrawnBlades
+pub const FIELD_READ_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field_read.wgsl";
+
 /// Adds the model and the field's shaders to the app's shaders.
 pub(crate) fn load_field_shaders(app: &mut bevy::app::App) {
     bevy::shader::load_shader_library!(app, "shaders/model.wgsl");
@@ -68,4 +75,5 @@ pub(crate) fn load_field_shaders(app: &mut bevy::app::App) {
     bevy::asset::embedded_asset!(app, "shaders/field_ground.wgsl");
     bevy::asset::embedded_asset!(app, "shaders/field_pass.wgsl");
     bevy::asset::embedded_asset!(app, "shaders/field_cull.wgsl");
+    bevy::asset::embedded_asset!(app, "shaders/field_read.wgsl");
 }

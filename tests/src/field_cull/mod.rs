@@ -15,6 +15,7 @@
 //! (which `.ci/run` sets) that is a failure.
 
 mod cameras;
+mod drawn;
 mod edits;
 mod room;
 mod shadows;

@@ -205,7 +205,7 @@ fn field_app(t: f64) -> (App, Vec<Entity>) {
 
 /// Every joint the oracle gives blade `blade` of a field of `segments` and `curve` at `t`,
 /// in f64.
-fn oracle_joints_f64(
+pub(crate) fn oracle_joints_f64(
     winds: &[oracle::ModelWind],
     blade: &FieldBlade,
     segments: u32,

@@ -44,7 +44,7 @@ mod streaming;
 // reach them: the spec and look, the blades made on the CPU, what follows the cameras,
 // the CPU's answers.
 use blades::{buffer, build, layout};
-use queries::{anchor, query};
+use queries::{anchor, query, readback};
 #[cfg(feature = "presets")]
 use spec::style;
 use spec::{component, ground, material, mesh, thin, variety};
@@ -66,6 +66,7 @@ pub use layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
 pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
 pub use query::{FieldBladeRef, GrassFields};
+pub use readback::{DrawnBlade, DrawnBlades, MAX_DRAWN_READ_WORDS, ReadDrawnBlades};
 pub use render::{DrawField, DrawFieldChunk, DrawFieldDepthOnly, DrawFieldPrepass, FieldDraws};
 pub use slots::{FieldPassSettings, FieldSlots, INSTANCE_BYTES, NO_SLOT};
 pub use stream::{FieldStats, FieldStream, FieldsUnsupported, MAX_UNFADED_CHUNKS, UNFADED_RANGE};

@@ -19,6 +19,7 @@ use super::ground::{
 };
 use super::material::{FieldMaterial, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
+use super::readback::follow_drawn_readers;
 use super::slots::{FieldPassSettings, assign_slots};
 use super::stream::{FieldStats, FieldsUnsupported, stream_chunks};
 use super::trample::{FieldTrample, FieldTrampleSettings, upload_trample};
@@ -123,6 +124,7 @@ impl Plugin for GrassFieldPlugin {
                         .chain()
                         .after(VisibilitySystems::MarkNewlyHiddenEntitiesInvisible),
                     read_field_counts,
+                    follow_drawn_readers,
                 ),
             )
             .add_systems(

@@ -459,6 +459,8 @@ struct FieldVertex {
     distance: f32,
     // Where in the field's shadow range its shadow goes (0 at the start, 1 at the end).
     shadow: f32,
+    // The share of its width the blade is drawn at at this distance (field_blade_scale).
+    scale: f32,
     // Where on the ribbon: across it (0 one edge, 1 the other) and along it (0 root, 1 tip).
     uv: vec2<f32>,
     // 0 where the chunk has no such blade, the field pass did not pose it, or it is not
@@ -666,6 +668,7 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
         return out;
     }
     out.exists = 1u;
+    out.scale = scale;
     let k = u32(place.y);
     let joint = k / 2u;
     let side = f32(k % 2u) * 2.0 - 1.0;

@@ -18,7 +18,7 @@ use std::sync::Arc;
 use grass_wind::scatter::{EditMask, Grid, seed};
 
 use crate::field::buffer::{buffer_len, ground_bytes};
-use crate::field::component::{FieldDryness, FieldShadows, GrassField};
+use crate::field::component::{FieldDryness, FieldLod, FieldShadows, GrassField};
 use crate::field::edits::GrassFieldEdits;
 use crate::field::layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
 use crate::field::material::{FieldMaterial, FieldParams, GrassFieldMaterial};
@@ -395,6 +395,16 @@ fn field_material(
     })
 }
 
+/// A field's valid LOD, if it has one, and the joints (of its `segments`) each level's
+/// ribbon is drawn through: every joint near, [`FieldLod::far_joints`] far (none without
+/// a LOD).
+pub(crate) fn level_joints(field: &GrassField, segments: u32) -> (Option<FieldLod>, [Vec<u32>; 2]) {
+    // The LOD, if it is valid (as `Fades::lod` says).
+    let lod = Fades::of(field).lod.and(field.lod);
+    let far = lod.map_or_else(Vec::new, |lod| lod.far_joints(segments));
+    (lod, [(0..=segments).collect(), far])
+}
+
 /// Spawns the chunk at `cell` of a field (near and, with a LOD, far); returns its
 /// entities.
 pub(crate) fn spawn_chunk(
@@ -411,16 +421,12 @@ pub(crate) fn spawn_chunk(
         return Vec::new();
     }
     let fades = Fades::of(field);
-    // The LOD, if it is valid (as `fades.lod` says).
-    let lod = fades.lod.and(field.lod);
-    let segments = layout.spec.segments;
-    let all_joints: Vec<u32> = (0..=segments).collect();
-    let far_joints = lod.map(|lod| lod.far_joints(segments));
+    let (lod, [all_joints, far_joints]) = level_joints(field, layout.spec.segments);
     let (min, max) = layout.chunk_box(cell);
     let slack = (max - min).length() * 0.5;
     let mut levels = vec![(0, count, &all_joints)];
-    if let (Some(lod), Some(joints)) = (lod, far_joints.as_ref()) {
-        levels.push((1, lod.far_blades(count), joints));
+    if let Some(lod) = lod {
+        levels.push((1, lod.far_blades(count), &far_joints));
     }
     let mut spawned = Vec::with_capacity(levels.len());
     for (level, blades, joints) in levels {

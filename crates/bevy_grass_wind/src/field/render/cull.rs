@@ -84,6 +84,10 @@ pub struct FieldDraws {
     /// The fields whose cull runs this frame.
     culled: Vec<Entity>,
     views_buffer: Option<Buffer>,
+    /// Each camera's row (its main view's), and where its blades are measured from.
+    cameras: HashMap<MainEntity, (u32, Vec3)>,
+    /// Each field's first draw in a row.
+    bases: HashMap<Entity, u32>,
 }
 
 impl FieldDraws {
@@ -91,6 +95,21 @@ impl FieldDraws {
     /// base vertex, first instance), a row of draws a view.
     pub fn args(&self) -> Option<&Buffer> {
         self.args.as_ref()
+    }
+
+    /// The row of the main view of the camera `camera` (a main-world entity) and its
+    /// position, if the cull keeps blades for it this frame.
+    pub(super) fn camera_row(&self, camera: MainEntity) -> Option<(u32, Vec3)> {
+        self.cameras.get(&camera).copied()
+    }
+
+    /// The draws a row has, and field `field`'s first among them, if its cull runs
+    /// this frame.
+    pub(super) fn field_draws(&self, field: Entity) -> Option<(u32, u32)> {
+        self.culled
+            .contains(&field)
+            .then(|| Some((self.stride, *self.bases.get(&field)?)))
+            .flatten()
     }
 
     /// Where in [`args`](Self::args) the draw of `chunk` for `view` (render-world
@@ -249,6 +268,8 @@ fn prepare_cull(
     draws.views.clear();
     draws.chunks.clear();
     draws.pending.clear();
+    draws.cameras.clear();
+    draws.bases.clear();
     let Some((_, counts, per_view, room)) = work.drawn else {
         return;
     };
@@ -259,6 +280,7 @@ fn prepare_cull(
     // (as Bevy's view uniforms have it: a camera's own place; a shadow map of a
     // camera's, that camera's; another shadow map's, the shadow LOD origin).
     let mut rows: Vec<(bool, Entity, [Vec4; 7])> = Vec::new();
+    let mut cameras: Vec<(Entity, MainEntity, Vec3)> = Vec::new();
     for (entity, view, camera, frustum) in &views {
         let Some(frustum) = frustum else {
             continue;
@@ -277,6 +299,9 @@ fn prepare_cull(
             lod_origin.as_ref().map_or(own, |o| o.0)
         };
         rows.push((camera.is_none(), entity, view_row(frustum, eye, eye != own)));
+        if camera.is_some() {
+            cameras.push((entity, view.retained_view_entity.main_entity, own));
+        }
     }
     rows.sort_by_key(|(shadow, entity, _)| (*shadow, *entity));
     rows.truncate(room.min(MAX_FIELD_VIEWS) as usize);
@@ -286,6 +311,9 @@ fn prepare_cull(
     let mut words: Vec<u8> = Vec::with_capacity(rows.len() * 112);
     for (i, (_, entity, row)) in rows.iter().enumerate() {
         draws.views.insert(*entity, i as u32);
+        if let Some((_, main, eye)) = cameras.iter().find(|(e, ..)| e == entity) {
+            draws.cameras.insert(*main, (i as u32, *eye));
+        }
         for v in row {
             for x in v.to_array() {
                 words.extend(x.to_le_bytes());
@@ -305,6 +333,7 @@ fn prepare_cull(
         stride += 2 * field.capacity;
     }
     draws.stride = stride;
+    draws.bases.clone_from(&bases);
     let size = u64::from(stride) * rows.len() as u64 * ARGS_BYTES;
     if draws.args.as_ref().is_none_or(|b| b.size() < size) {
         draws.args = Some(device.create_buffer(&BufferDescriptor {

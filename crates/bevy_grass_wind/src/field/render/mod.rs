@@ -6,11 +6,13 @@
 //!   view once a frame, from each chunk's local origin;
 //! - `cull`: the field cull, a compute pass that keeps each view's blades, compacted,
 //!   with one indirect draw a chunk;
-//! - `draw`: the render commands that draw a chunk from the cull's indirect draws.
+//! - `draw`: the render commands that draw a chunk from the cull's indirect draws;
+//! - `read`: the drawn blades' readback, for the cameras with `ReadDrawnBlades`.
 
 mod cull;
 mod draw;
 mod pass;
+mod read;
 mod records;
 
 use bevy::prelude::*;
@@ -25,4 +27,5 @@ pub(crate) fn build(app: &mut App) {
     pass::build(app);
     cull::build(app);
     draw::build(app);
+    read::build(app);
 }

@@ -26,6 +26,7 @@ use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, R
 use bevy::shader::ShaderDefVal;
 
 use super::cull::{FieldCullPipeline, FieldDraws, dispatch_cull, entry};
+use super::read::{FieldReadPipeline, FieldReads, dispatch_reads, has_reads};
 use crate::field::layout::FieldLayout;
 use crate::field::slots::FieldSlots;
 use crate::field::trample::FieldTrample;
@@ -251,6 +252,7 @@ fn run_passes(
     pipeline: Option<Res<FieldPassPipeline>>,
     cull: Option<Res<FieldCullPipeline>>,
     draws: Res<FieldDraws>,
+    reads: (Res<FieldReads>, Option<Res<FieldReadPipeline>>),
     pipeline_cache: Res<PipelineCache>,
     device: Res<RenderDevice>,
     queue: Res<RenderQueue>,
@@ -296,6 +298,22 @@ fn run_passes(
     }
     if let Some(span) = span {
         span.end(&mut encoder);
+    }
+    let (reads, read_pipeline) = reads;
+    if has_reads(&reads) {
+        let span = diagnostics
+            .as_ref()
+            .map(|d| d.time_span(&mut encoder, "grass field readback"));
+        {
+            let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
+                label: Some("grass field readback"),
+                timestamp_writes: None,
+            });
+            dispatch_reads(&mut pass, &reads, read_pipeline.as_deref(), &pipeline_cache);
+        }
+        if let Some(span) = span {
+            span.end(&mut encoder);
+        }
     }
     queue.submit([encoder.finish()]);
 }
