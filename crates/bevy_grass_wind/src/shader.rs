@@ -56,7 +56,7 @@ pub const FIELD_PASS_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/fie
 /// [`WIND_GROUP_DEF`] 0 and the def `FIELD_PASS`.
 pub const FIELD_PASS_WGSL: &str = include_str!("shaders/field_pass.wgsl");
 
-/// The asset path of the field cull's compute shader, which keeps each view's blades.
+/// The asset path of the field cull's compute shader, which keeps each camera's blades.
 pub const FIELD_CULL_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field_cull.wgsl";
 
 /// The asset path of the drawn blades' readback compute shader ([`ReadDrawnBlades`]),

@@ -22,13 +22,13 @@ pub struct ScenePlugin {
 impl Plugin for ScenePlugin {
     fn build(&self, app: &mut App) {
         // Room for every blade of the meadow in each view, up to 2M a view (8 MiB), for
-        // ten views: the walker's camera and the minimap's, each with the sun's four
-        // cascades.
+        // two views: the walker's camera and the minimap's (the sun's cascades draw
+        // their camera's blades and take no room).
         let per_view = self.blades.clamp(1 << 19, 2_000_000) as u32;
         app.insert_resource(ClearColor(Color::srgb(0.53, 0.72, 0.92)))
             .insert_resource(FieldPassSettings {
                 instances_per_view: per_view,
-                views: 10,
+                views: 2,
                 ..default()
             })
             .insert_resource(Sandbox {

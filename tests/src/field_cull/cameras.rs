@@ -34,7 +34,7 @@ fn the_blades_kept_for_a_camera_are_those_the_cpu_says_it_sees() {
     // The CPU's, over the same chunks: the camera's frustum, the far plane left out.
     let (eye, planes) = camera_planes(world, camera);
     let cells: Vec<(u32, u32)> = of_slot.values().copied().collect();
-    let cpu = oracle(&layout, &spec, &cells, eye, &planes, false);
+    let cpu = oracle(&layout, &spec, &cells, eye, &planes, 0.0);
     let (missing, extra, edge_differ) = differences(&cpu, &gpu_set);
     assert!(
         missing.is_empty() && extra.is_empty(),
@@ -108,7 +108,7 @@ fn two_cameras_each_keep_the_blades_the_cpu_says_they_see() {
         .iter()
         .map(|&camera| {
             let (eye, planes) = camera_planes(world, camera);
-            oracle(&layout, &spec, &cells, eye, &planes, false)
+            oracle(&layout, &spec, &cells, eye, &planes, 0.0)
         })
         .collect();
     let overlap = cpu[0].kept.intersection(&cpu[1].kept).count();

@@ -289,7 +289,7 @@ fn a_camera_reads_back_the_blades_it_drew_as_the_cpu_keeps_and_poses_them() {
         let slots = world.get::<FieldSlots>(field).expect("slots").clone();
         let (eye, planes) = camera_planes(world, camera);
         let cells: Vec<(u32, u32)> = slots_in_use(&layout, &slots).values().copied().collect();
-        let cpu = oracle(&layout, &spec, &cells, eye, &planes, false);
+        let cpu = oracle(&layout, &spec, &cells, eye, &planes, 0.0);
         // Same blades: the CPU's, but for those within a hair of the frustum's edge.
         assert!(drawn.blades.iter().all(|b| b.field == field));
         let gpu: BTreeSet<Key> = drawn
@@ -432,7 +432,7 @@ fn a_camera_that_draws_more_than_its_first_room_holds_reads_them_all_once_it_has
     let slots = world.get::<FieldSlots>(field).expect("slots").clone();
     let (eye, planes) = camera_planes(world, camera);
     let cells: Vec<(u32, u32)> = slots_in_use(&layout, &slots).values().copied().collect();
-    let cpu = oracle(&layout, &spec, &cells, eye, &planes, false);
+    let cpu = oracle(&layout, &spec, &cells, eye, &planes, 0.0);
     let gpu: BTreeSet<Key> = drawn
         .blades
         .iter()

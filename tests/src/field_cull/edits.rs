@@ -70,7 +70,7 @@ fn the_blades_kept_under_edits_are_those_the_cpu_keeps() {
     );
     let (eye, planes) = camera_planes(world, camera);
     let cells: Vec<(u32, u32)> = of_slot.values().copied().collect();
-    let cpu = oracle(&layout, &spec, &cells, eye, &planes, false);
+    let cpu = oracle(&layout, &spec, &cells, eye, &planes, 0.0);
     let (missing, extra, edge_differ) = differences(&cpu, &gpu_set);
     assert!(
         missing.is_empty() && extra.is_empty(),
@@ -88,7 +88,7 @@ fn the_blades_kept_under_edits_are_those_the_cpu_keeps() {
         edits: None,
         ..layout.clone()
     };
-    let unedited = oracle(&plain, &spec, &cells, eye, &planes, false);
+    let unedited = oracle(&plain, &spec, &cells, eye, &planes, 0.0);
     let cleared = unedited.kept.len() - cpu.kept.len();
     assert!(cleared > 200, "the edits cleared {cleared} blades in view");
     eprintln!(

@@ -5,11 +5,11 @@
 //! detail keep it at some level (`GrassField::blade_scale`, the rules the thinning test
 //! checks against the shader), and a sphere about its root, its height plus its widened
 //! width across, meets the camera's frustum (each half-space of Bevy's `Frustum`, as its
-//! `intersects_sphere` tests them, the far plane left out as Bevy culls meshes). A
-//! shadow map keeps the blades whose shadows the field's shadow range keeps, measured
-//! from the camera, in its cascade's frustum (its near plane left out: Bevy pushes it to
-//! infinity for a directional light). Blades within a hair of the frustum's edge may
-//! fall either way in f32; they are counted and reported, and no other may differ.
+//! `intersects_sphere` tests them, the far plane left out as Bevy culls meshes), widened
+//! for a blade that casts a shadow by as far as the camera's lights throw it. A shadow
+//! map draws its camera's blades and culls none of its own. Blades within a hair of the
+//! frustum's edge may fall either way in f32; they are counted and reported, and no
+//! other may differ.
 //!
 //! Without a driver the test says it did not run; with `GRASS_WIND_REQUIRE_RENDER=1`
 //! (which `.ci/run` sets) that is a failure.
@@ -26,7 +26,7 @@ use std::time::Duration;
 
 use crate::common::render_env::{NO_DRIVER, not_run, vulkan_driver};
 use bevy::camera::RenderTarget;
-use bevy::camera::primitives::{CascadesFrusta, Frustum};
+use bevy::camera::primitives::Frustum;
 use bevy::light::CascadeShadowConfigBuilder;
 use bevy::prelude::*;
 use bevy::render::gpu_readback::{Readback, ReadbackComplete};
@@ -52,12 +52,17 @@ pub(crate) fn app_with(
 ) -> (App, Entity, Entity) {
     let mut app = App::new();
     app.insert_resource(settings);
-    app.add_plugins(grass_wind_tests::windowless_plugins())
-        .add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
-        .insert_resource(GrassClock::Manual(2.0))
-        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
-            16,
-        )));
+    // The render world stays in the app (not on a thread of its own), so the tests can
+    // read what the render world's systems made.
+    app.add_plugins(
+        grass_wind_tests::windowless_plugins()
+            .disable::<bevy::render::pipelined_rendering::PipelinedRenderingPlugin>(),
+    )
+    .add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
+    .insert_resource(GrassClock::Manual(2.0))
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
+        16,
+    )));
     if shadows.is_some() {
         app.world_mut().spawn((
             DirectionalLight {
@@ -144,9 +149,10 @@ pub(crate) fn read_words(app: &mut App, buffers: &[Handle<ShaderBuffer>]) -> Vec
     panic!("no readback in 100 frames");
 }
 
-/// What the CPU says a view keeps of the chunks in `cells`: the blades that exist, that
-/// the camera at `eye` keeps at some level (and, for a shadow map, whose shadow its
-/// range keeps), and whose sphere is inside each of `planes` (a frustum's half-spaces);
+/// What the CPU says a camera keeps of the chunks in `cells`: the blades that exist, that
+/// the camera at `eye` keeps at some level, and whose sphere is inside each of `planes`
+/// (a frustum's half-spaces), the sphere of a blade whose shadow the field's shadow range
+/// keeps widened by `reach` of its height (how far the camera's lights throw shadows);
 /// with the blades within a thousandth of their radius of an edge, and how many were out
 /// of view and how many thinned.
 struct Oracle {
@@ -162,10 +168,11 @@ fn oracle(
     cells: &[(u32, u32)],
     eye: Vec3,
     planes: &[Vec4],
-    shadow: bool,
+    reach: f32,
 ) -> Oracle {
     use bevy_grass_wind::grass_wind::scatter::{channel, seed};
     let range = spec.shadows.range().expect("a valid shadow range");
+    let casts_at_all = spec.shadows != FieldShadows::Off;
     let mut o = Oracle {
         kept: BTreeSet::new(),
         edge: BTreeSet::new(),
@@ -180,19 +187,22 @@ fn oracle(
                 continue;
             };
             let d = blade.root.distance(eye);
-            let casts = !shadow
-                || range.is_none_or(|(start, end)| {
+            let casts = casts_at_all
+                && range.is_none_or(|(start, end)| {
                     let u = seed::unit(seed::draw(spec.spec.blade_key(id), channel::SHADOW));
                     d < start + (end - start) * u
                 });
             let scale = (0..2)
                 .map(|level| spec.blade_scale(id, level, d))
                 .find(|&s| s > 0.0);
-            let (Some(scale), true) = (scale, casts) else {
+            let Some(scale) = scale else {
                 o.thinned += 1;
                 continue;
             };
-            let radius = blade.height + blade.width * scale.max(1.0);
+            let mut radius = blade.height + blade.width * scale.max(1.0);
+            if casts {
+                radius += reach * blade.height;
+            }
             let key = (cell.0, cell.1, index);
             let is_in = inside(blade.root, radius);
             if is_in != inside(blade.root, radius * 0.999)

@@ -1,101 +1,112 @@
-//! Shadow maps: each cascade keeps the blades whose shadows the CPU says it casts.
+//! Shadow maps draw the camera's blades: no cascade culls on its own (the cull keeps
+//! blades for the camera alone, whatever the number of cascades), each cascade's draw of
+//! each chunk is the camera's, and the camera keeps, beside the blades in its view, those
+//! out of it whose shadows its sun may throw into it.
 
 use super::*;
+use bevy::render::RenderApp;
+use bevy::render::camera::ExtractedCamera;
+use bevy::render::sync_world::MainEntity;
+use bevy::render::view::ExtractedView;
+use bevy_grass_wind::field::{FieldChunkOf, FieldDraws};
+
+/// How far the test's sun (at (3, 10, 2), looking at the origin) throws a blade's shadow,
+/// in the blade's heights, with the quarter more the cull keeps for sloped ground: its
+/// run over its fall.
+fn sun_reach() -> f32 {
+    let d = (Vec3::ZERO - Vec3::new(3.0, 10.0, 2.0)).normalize();
+    1.25 * d.xz().length() / d.y.abs()
+}
 
 #[test]
-fn each_shadow_map_keeps_the_blades_whose_shadows_the_cpu_says_it_casts() {
+fn each_shadow_map_draws_the_camera_s_blades_and_culls_none_of_its_own() {
     let test =
-        "field_cull::shadows::each_shadow_map_keeps_the_blades_whose_shadows_the_cpu_says_it_casts";
+        "field_cull::shadows::each_shadow_map_draws_the_camera_s_blades_and_culls_none_of_its_own";
     if !vulkan_driver() {
         return not_run(test, NO_DRIVER);
     }
     let (mut app, camera, field) =
         app_with(FieldPassSettings::default(), Some(FieldShadows::Near(8.0)));
     let (kept, counts) = kept_and_counts(&mut app);
-    // The camera, then its two cascades: three views.
-    assert!(counts[1] > 0 && counts[2] > 0, "{counts:?}");
-    assert!(counts[3..].iter().all(|&n| n == 0), "{counts:?}");
+    // The camera alone is culled for: its two cascades keep nothing of their own.
+    assert!(counts[0] > 0, "{counts:?}");
+    assert!(
+        counts[1..MAX_FIELD_VIEWS as usize].iter().all(|&n| n == 0),
+        "a shadow map culled on its own: {counts:?}"
+    );
+    // Each cascade's draw of each chunk is the camera's: the same blades.
+    let chunks: Vec<MainEntity> = {
+        let world = app.world_mut();
+        let mut q = world.query::<(Entity, &FieldChunkOf)>();
+        q.iter(world)
+            .filter(|(_, of)| of.0 == field)
+            .map(|(e, _)| MainEntity::from(e))
+            .collect()
+    };
+    {
+        let render = app.sub_app_mut(RenderApp).world_mut();
+        let mut q = render.query::<(Entity, &ExtractedView, Option<&ExtractedCamera>)>();
+        let views: Vec<(Entity, bool, MainEntity)> = q
+            .iter(render)
+            .map(|(e, v, c)| (e, c.is_some(), v.retained_view_entity.auxiliary_entity))
+            .collect();
+        let draws = render.resource::<FieldDraws>();
+        let own = views
+            .iter()
+            .find(|(_, is_camera, _)| *is_camera)
+            .expect("the camera's view")
+            .0;
+        let cascades: Vec<Entity> = views
+            .iter()
+            .filter(|(_, is_camera, of)| !is_camera && *of == MainEntity::from(camera))
+            .map(|(e, ..)| *e)
+            .collect();
+        assert_eq!(cascades.len(), 2, "the camera's two cascades");
+        let mut drawn = 0;
+        for &chunk in &chunks {
+            let mine = draws.offset(own, chunk);
+            for &cascade in &cascades {
+                assert_eq!(
+                    draws.offset(cascade, chunk),
+                    mine,
+                    "chunk {chunk:?}: a cascade draws other blades than its camera"
+                );
+            }
+            drawn += usize::from(mine.is_some());
+        }
+        assert!(drawn > 4, "{drawn} chunks drawn");
+    }
+    // The camera keeps what the CPU says it does, shadows that fall into view included.
     let world = app.world_mut();
-    let per_view = world.resource::<FieldDrawn>().instances_per_view as usize;
     let layout = world.get::<FieldLayout>(field).expect("built").clone();
     let spec = world.get::<GrassField>(field).expect("a field").clone();
     let slots = world.get::<FieldSlots>(field).expect("slots").clone();
     let per_chunk = layout.spec.blades_per_chunk();
     let of_slot = slots_in_use(&layout, &slots);
     let cells: Vec<(u32, u32)> = of_slot.values().copied().collect();
-    let eye = world
-        .get::<GlobalTransform>(camera)
-        .expect("placed")
-        .translation();
-    let cascades: Vec<Frustum> = {
-        let mut q = world.query::<&CascadesFrusta>();
-        let frusta = q.single(world).expect("one sun");
-        frusta
-            .frusta
-            .get(&camera)
-            .expect("the camera's cascades")
-            .clone()
-    };
-    assert_eq!(cascades.len(), 2);
-    let cpu: Vec<Oracle> = cascades
-        .iter()
-        .map(|f| {
-            let planes: Vec<Vec4> = f.half_spaces[..4].iter().map(|h| h.normal_d()).collect();
-            oracle(&layout, &spec, &cells, eye, &planes, true)
-        })
-        .collect();
-    // Each shadow map is one of the cascades, blade for blade; which one is Bevy's order.
-    let mut matched = Vec::new();
-    let mut edges = 0;
-    for v in 1..=2 {
-        let start = v * per_view;
-        let gpu = by_id(
-            &kept[start..start + counts[v] as usize],
-            &of_slot,
-            per_chunk,
-        );
-        let found = cpu.iter().position(|c| {
-            let (missing, extra, _) = differences(c, &gpu);
-            missing.is_empty() && extra.is_empty()
-        });
-        let Some(c) = found else {
-            let (missing, extra, _) = differences(&cpu[0], &gpu);
-            let (missing2, extra2, _) = differences(&cpu[1], &gpu);
-            panic!(
-                "shadow map {v} ({} blades) is neither cascade: {}/{} and {}/{} blades differ",
-                gpu.len(),
-                missing.len(),
-                extra.len(),
-                missing2.len(),
-                extra2.len()
-            );
-        };
-        edges += differences(&cpu[c], &gpu).2;
-        matched.push(c);
-    }
-    matched.sort_unstable();
-    assert_eq!(matched, [0, 1], "each cascade once");
-    // The shadow range took blades out that the camera draws: Near(8) casts no shadow
-    // past 8 from the camera, and the field is drawn to 12.
-    let unranged: Vec<usize> = cascades
-        .iter()
-        .map(|f| {
-            let planes: Vec<Vec4> = f.half_spaces[..4].iter().map(|h| h.normal_d()).collect();
-            oracle(&layout, &spec, &cells, eye, &planes, false)
-                .kept
-                .len()
-        })
-        .collect();
+    let (eye, planes) = camera_planes(world, camera);
+    let cpu = oracle(&layout, &spec, &cells, eye, &planes, sun_reach());
+    let gpu = by_id(&kept[..counts[0] as usize], &of_slot, per_chunk);
+    let (missing, extra, edges) = differences(&cpu, &gpu);
     assert!(
-        unranged[0] + unranged[1] > cpu[0].kept.len() + cpu[1].kept.len() + 100,
-        "the shadow range kept {} and {} of {unranged:?}",
-        cpu[0].kept.len(),
-        cpu[1].kept.len()
+        missing.is_empty() && extra.is_empty(),
+        "{} blades the CPU keeps were not kept, {} kept that it does not ({:?})",
+        missing.len(),
+        extra.len(),
+        extra.iter().take(4).collect::<Vec<_>>()
+    );
+    // Some blades out of the view are kept only for their shadows.
+    let in_view = oracle(&layout, &spec, &cells, eye, &planes, 0.0);
+    let for_shadows = cpu.kept.difference(&in_view.kept).count();
+    assert!(
+        for_shadows > 10,
+        "{for_shadows} blades kept for their shadows"
     );
     eprintln!(
-        "{test}: the cascades keep {} and {} blades, the CPU's own ({unranged:?} without the \
-         shadow range); {edges} at an edge kept by one side only",
-        cpu[0].kept.len(),
-        cpu[1].kept.len()
+        "{test}: the camera keeps {} blades, {for_shadows} of them only for their shadows \
+         (reach {:.3} of a blade's height), the CPU's own ({edges} at an edge on one side \
+         only); its 2 cascades draw the same",
+        cpu.kept.len(),
+        sun_reach()
     );
 }

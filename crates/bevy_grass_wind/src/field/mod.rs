@@ -8,10 +8,12 @@
 //! [`crate::shader`]), once a blade, into its field's instances ([`FieldSlots`]); every
 //! pass that draws the blade only lays its ribbon out from that pose, and the motion
 //! vectors come from the previous frame's. Then a second compute pass, the field cull,
-//! keeps for each view (each camera and each of its shadow maps) the blades it draws (in
-//! its frustum, kept by its fade, level of detail and shadow range), compacted
-//! ([`FieldDrawn`]), and each chunk is drawn for the view by one indirect draw of as many
-//! instances of one blade's ribbon ([`DrawFieldChunk`]). Only the chunks within the
+//! keeps for each camera the blades it draws (in its frustum, widened for the blades whose
+//! shadows may fall into it, kept by its fade and level of detail), compacted
+//! ([`FieldDrawn`]), and each chunk is drawn for the camera and for each of its shadow
+//! maps by one indirect draw of as many instances of one blade's ribbon
+//! ([`DrawFieldChunk`]). A camera with [`ReadDrawnBlades`] gets what it drew back as
+//! [`DrawnBlades`]. Only the chunks within the
 //! field's draw range of a camera are spawned ([`FieldStream`]). Each frame the CPU uploads only the winds, a few KiB
 //! whatever the number of blades, and the trample map's cells that changed near each
 //! camera ([`FieldTrample`]).

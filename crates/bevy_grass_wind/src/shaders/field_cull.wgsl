@@ -1,15 +1,18 @@
-// The field cull: once a frame, after the field pass, for each view (a camera or a shadow
-// map) and each chunk in view of any, every blade of the chunk is made from the seed and
-// kept where that view draws it: it exists, the camera's fade, level of detail and
-// shadow range keep it, and its bound is in the view's frustum. The kept blades of each
-// level are written, compacted, to the view's share of `field_drawn`, and the chunk's
-// draw for the view (an indexed indirect draw: one blade's ribbon, an instance a kept
-// blade) to `cull_args`. The vertex shader finds its blade there by its instance index.
+// The field cull: once a frame, after the field pass, for each camera and each chunk in
+// view of any camera, every blade of the chunk is made from the seed and kept where that
+// camera draws it: it exists, the camera's fade and level of detail keep it, and its
+// bound is in the camera's frustum, widened for a blade that casts a shadow by how far
+// its shadow may fall (so that shadows cast into view from outside it are kept). The kept
+// blades of each level are written, compacted, to the camera's share of `field_drawn`,
+// and the chunk's draw for the camera (an indexed indirect draw: one blade's ribbon, an
+// instance a kept blade) to `cull_args`. The camera's shadow maps draw the same draws:
+// what a shadow shows is what the camera keeps, and no shadow map culls on its own. The
+// vertex shader finds its blade there by its instance index.
 #import bevy_grass_wind::field::{make_blade, field_data, field_slots, field_drawn, camera_detail, field_blade_scale, field_casts_shadow, seed_unit}
 
-// A view: its frustum's six half-spaces (normal, d: inside where normal · p + d > 0), and
-// the point its blades are measured from (the camera's position, also for the camera's
-// shadow maps), w: 1 for a shadow map.
+// A camera: its frustum's six half-spaces (normal, d: inside where normal · p + d > 0),
+// and the point its blades are measured from (its position), w: how far a shadow cast
+// into its view may fall from the blade that casts it, in the blade's heights.
 struct CullView {
     planes: array<vec4<f32>, 6>,
     eye: vec4<f32>,
@@ -17,8 +20,9 @@ struct CullView {
 
 // What to cull: the views (x), the instances a view may draw (y), the field's first draw
 // among a view's (z) and the draws a view has (w); the near and the far ribbon's mesh
-// (index count, first index, base vertex); each chunk's slot, number, blades (its first
-// ones), and a word the cull does not read.
+// (index count, first index, base vertex, and for the near one 1 where the field casts
+// shadows); each chunk's slot, number, blades (its first ones), and a word the cull does
+// not read.
 struct CullList {
     header: vec4<u32>,
     near: vec4<u32>,
@@ -52,9 +56,6 @@ fn level_of(view: CullView, cell: vec2<u32>, index: u32) -> u32 {
     }
     let eye = view.eye.xyz;
     let d = distance(eye, made.blade.root) / camera_detail(eye);
-    if view.eye.w != 0.0 && !field_casts_shadow(d, seed_unit(made.key, 9u)) {
-        return 2u;
-    }
     var level = 0u;
     var scale = field_blade_scale(d, 0u, index, made.key);
     if scale <= 0.0 {
@@ -66,7 +67,12 @@ fn level_of(view: CullView, cell: vec2<u32>, index: u32) -> u32 {
     }
     // However the blade bends, its ribbon is within its height of its root, and half
     // its width (widened by the scale) across.
-    let radius = made.blade.height + made.blade.width * max(scale, 1.0);
+    var radius = made.blade.height + made.blade.width * max(scale, 1.0);
+    // A blade whose shadow the camera's shadow maps draw: as far again as its shadow
+    // may fall.
+    if cull_list.near.w != 0u && field_casts_shadow(d, seed_unit(made.key, 9u)) {
+        radius += view.eye.w * made.blade.height;
+    }
     let center = vec4<f32>(made.blade.root, 1.0);
     for (var i = 0u; i < 6u; i++) {
         if dot(view.planes[i], center) + radius <= 0.0 {

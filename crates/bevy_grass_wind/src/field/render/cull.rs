@@ -1,12 +1,14 @@
 //! The field cull, in the render world: once a frame, after the field pass, a compute
-//! pass keeps, for each view (a camera, or a shadow map, which measures its blades from
-//! the camera it serves) and each chunk in view of any, the blades that view draws: those
-//! that exist, that the camera's fade, level of detail and shadow range keep, and whose
-//! bound is in the view's frustum. It writes them, compacted, into the view's share of
-//! [`FieldDrawn`](crate::field::FieldDrawn), and each chunk's indirect draw for the view (one
-//! blade's ribbon, an instance a kept blade) into the draws' buffer, which `draw`'s
-//! render command draws from. Its GPU time is "grass field cull" in Bevy's render
-//! diagnostics.
+//! pass keeps, for each camera and each chunk in view of any, the blades that camera
+//! draws: those that exist, that the camera's fade and level of detail keep, and whose
+//! bound is in the camera's frustum, widened for the blades that cast shadows by as far
+//! as the camera's lights may throw them ([`shadow_reach`]). It writes them, compacted,
+//! into the camera's share of [`FieldDrawn`](crate::field::FieldDrawn), and each chunk's
+//! indirect draw for the camera (one blade's ribbon, an instance a kept blade) into the
+//! draws' buffer, which `draw`'s render command draws from. A shadow map draws the draws
+//! of the camera it serves: it culls nothing of its own, so the cull's work does not grow
+//! with the cascades, and a shadow shows what the camera's LOD and fade keep. Its GPU time
+//! is "grass field cull" in Bevy's render diagnostics.
 
 use bevy::camera::primitives::Frustum;
 use bevy::platform::collections::HashMap;
@@ -25,12 +27,13 @@ use bevy::render::render_resource::{
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 use bevy::render::storage::{GpuShaderBuffer, ShaderBuffer};
 use bevy::render::sync_world::MainEntity;
-use bevy::render::view::{ExtractedView, RenderShadowLodOrigin};
+use bevy::render::view::ExtractedView;
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
 use bevy::shader::ShaderDefVal;
 
 use crate::field::build::{FieldChunkOf, FieldLevel};
 use crate::field::cameras::FieldCameras;
+use crate::field::component::{FieldShadows, GrassField};
 use crate::field::drawn::{FieldDrawn, MAX_FIELD_VIEWS};
 use crate::field::slots::{FieldSlots, NO_SLOT};
 use crate::shader::FIELD_CULL_SHADER_PATH;
@@ -54,6 +57,8 @@ struct CullField {
     draws: Vec<[u32; 4]>,
     /// The near and the far level's mesh (one blade's ribbon each).
     meshes: [Option<AssetId<Mesh>>; 2],
+    /// Whether its blades cast shadows (its [`FieldShadows`] is not `Off`).
+    casts: bool,
 }
 
 /// What the field cull works on this frame, as extracted.
@@ -84,6 +89,8 @@ pub struct FieldDraws {
     /// The fields whose cull runs this frame.
     culled: Vec<Entity>,
     views_buffer: Option<Buffer>,
+    /// The rows this frame: one a camera.
+    rows: u32,
     /// Each camera's row (its main view's), and where its blades are measured from.
     cameras: HashMap<MainEntity, (u32, Vec3)>,
     /// Each field's first draw in a row.
@@ -193,7 +200,7 @@ type CullChunk<'a> = (
 );
 
 fn extract_cull(
-    fields: Extract<Query<(Entity, &FieldSlots)>>,
+    fields: Extract<Query<(Entity, &FieldSlots, &GrassField)>>,
     chunks: Extract<Query<CullChunk>>,
     drawn: Extract<Option<Res<FieldDrawn>>>,
     cameras: Extract<Option<Res<FieldCameras>>>,
@@ -205,8 +212,8 @@ fn extract_cull(
     work.cameras = cameras.as_ref().map(|c| c.buffer.id());
     let mut of_field: HashMap<Entity, CullField> = fields
         .iter()
-        .filter(|(_, slots)| !slots.draws.is_empty())
-        .map(|(entity, slots)| {
+        .filter(|(_, slots, _)| !slots.draws.is_empty())
+        .map(|(entity, slots, field)| {
             (
                 entity,
                 CullField {
@@ -215,6 +222,7 @@ fn extract_cull(
                     capacity: slots.capacity(),
                     draws: slots.draws.clone(),
                     meshes: [None, None],
+                    casts: field.shadows != FieldShadows::Off,
                 },
             )
         })
@@ -235,16 +243,39 @@ fn extract_cull(
     work.fields.sort_by_key(|(entity, _)| *entity);
 }
 
-/// A view's row for the shader: its frustum's half-spaces (the far one left out, as
-/// Bevy's visibility leaves it out) and the point its blades are measured from, with 1
-/// for a shadow map.
-fn view_row(frustum: &Frustum, eye: Vec3, shadow: bool) -> [Vec4; 7] {
+/// How far, in a blade's heights, a shadow a point or spot light casts into a camera's
+/// view may fall from the blade that casts it: blades that far out of the view are kept
+/// for the camera's shadow maps.
+pub const POINT_SHADOW_REACH: f32 = 2.0;
+
+/// The most [`shadow_reach`] gives: a light this low (under about 7° above the horizon)
+/// throws shadows longer than the cull keeps blades for.
+pub const MAX_SHADOW_REACH: f32 = 8.0;
+
+/// How far, in a blade's heights, a directional light shining along `direction` throws a
+/// blade's shadow on level ground (its run over its fall), with a quarter more for
+/// sloped ground, at most [`MAX_SHADOW_REACH`].
+pub fn shadow_reach(direction: Vec3) -> f32 {
+    let run = direction.xz().length();
+    let fall = direction.y.abs();
+    if !(run.is_finite() && fall.is_finite()) {
+        return MAX_SHADOW_REACH;
+    }
+    if run <= 0.0 {
+        return 0.0;
+    }
+    (1.25 * run / fall).min(MAX_SHADOW_REACH)
+}
+
+/// A camera's row for the shader: its frustum's half-spaces (the far one left out, as
+/// Bevy's visibility leaves it out), its position, and how far its lights throw shadows.
+fn view_row(frustum: &Frustum, eye: Vec3, reach: f32) -> [Vec4; 7] {
     let mut row = [Vec4::ZERO; 7];
     for (i, half) in frustum.half_spaces.iter().enumerate() {
         row[i] = half.normal_d();
     }
     row[5] = Vec4::new(0.0, 0.0, 0.0, f32::MAX);
-    row[6] = eye.extend(if shadow { 1.0 } else { 0.0 });
+    row[6] = eye.extend(reach);
     row
 }
 
@@ -258,7 +289,6 @@ fn prepare_cull(
         Option<&ExtractedCamera>,
         Option<&Frustum>,
     )>,
-    lod_origin: Option<Res<RenderShadowLodOrigin>>,
     allocator: Res<MeshAllocator>,
     buffers: Res<RenderAssets<GpuShaderBuffer>>,
     device: Res<RenderDevice>,
@@ -270,50 +300,72 @@ fn prepare_cull(
     draws.pending.clear();
     draws.cameras.clear();
     draws.bases.clear();
+    draws.rows = 0;
     let Some((_, counts, per_view, room)) = work.drawn else {
         return;
     };
     if work.fields.is_empty() {
         return;
     }
-    // The views, the cameras first, each with the point its blades are measured from
-    // (as Bevy's view uniforms have it: a camera's own place; a shadow map of a
-    // camera's, that camera's; another shadow map's, the shadow LOD origin).
-    let mut rows: Vec<(bool, Entity, [Vec4; 7])> = Vec::new();
-    let mut cameras: Vec<(Entity, MainEntity, Vec3)> = Vec::new();
+    // The cameras, each with the views that draw its blades: its own, and its shadow
+    // maps (a directional light's cascades name their camera; a point or spot light's
+    // shadow maps, which serve every camera, draw the first camera's blades).
+    let mut cameras: Vec<(Entity, MainEntity, Vec3, &Frustum)> = Vec::new();
+    let mut shadows: Vec<(Entity, Option<MainEntity>, Vec3)> = Vec::new();
     for (entity, view, camera, frustum) in &views {
         let Some(frustum) = frustum else {
             continue;
         };
-        let own = view.world_from_view.translation();
-        let eye = if camera.is_some() {
-            own
-        } else if view.retained_view_entity.auxiliary_entity
-            != MainEntity::from(Entity::PLACEHOLDER)
-        {
-            views
-                .get(view.retained_view_entity.auxiliary_entity.entity())
-                .map(|(_, v, ..)| v.world_from_view.translation())
-                .unwrap_or_else(|_| lod_origin.as_ref().map_or(own, |o| o.0))
-        } else {
-            lod_origin.as_ref().map_or(own, |o| o.0)
-        };
-        rows.push((camera.is_none(), entity, view_row(frustum, eye, eye != own)));
         if camera.is_some() {
-            cameras.push((entity, view.retained_view_entity.main_entity, own));
+            cameras.push((
+                entity,
+                view.retained_view_entity.main_entity,
+                view.world_from_view.translation(),
+                frustum,
+            ));
+        } else {
+            let aux = view.retained_view_entity.auxiliary_entity;
+            let of = (aux != MainEntity::from(Entity::PLACEHOLDER)).then_some(aux);
+            shadows.push((entity, of, view.world_from_view.forward().as_vec3()));
         }
     }
-    rows.sort_by_key(|(shadow, entity, _)| (*shadow, *entity));
-    rows.truncate(room.min(MAX_FIELD_VIEWS) as usize);
-    if rows.is_empty() {
+    cameras.sort_by_key(|(entity, ..)| *entity);
+    cameras.truncate(room.min(MAX_FIELD_VIEWS) as usize);
+    if cameras.is_empty() {
         return;
     }
+    let mut reach = vec![0.0f32; cameras.len()];
+    let mut shadow_rows = Vec::with_capacity(shadows.len());
+    for (entity, of, direction) in shadows {
+        let row = match of {
+            Some(camera) => cameras.iter().position(|(_, main, ..)| *main == camera),
+            None => Some(0),
+        };
+        let Some(row) = row else {
+            continue;
+        };
+        let throw = match of {
+            Some(_) => shadow_reach(direction),
+            None => POINT_SHADOW_REACH,
+        };
+        reach[row] = reach[row].max(throw);
+        shadow_rows.push((entity, row as u32));
+    }
+    let rows: Vec<(Entity, [Vec4; 7])> = cameras
+        .iter()
+        .zip(&reach)
+        .map(|((entity, _, eye, frustum), reach)| (*entity, view_row(frustum, *eye, *reach)))
+        .collect();
+    for (i, (_, main, eye, _)) in cameras.iter().enumerate() {
+        draws.cameras.insert(*main, (i as u32, *eye));
+    }
+    for (entity, row) in shadow_rows {
+        draws.views.insert(entity, row);
+    }
+    draws.rows = rows.len() as u32;
     let mut words: Vec<u8> = Vec::with_capacity(rows.len() * 112);
-    for (i, (_, entity, row)) in rows.iter().enumerate() {
+    for (i, (entity, row)) in rows.iter().enumerate() {
         draws.views.insert(*entity, i as u32);
-        if let Some((_, main, eye)) = cameras.iter().find(|(e, ..)| e == entity) {
-            draws.cameras.insert(*main, (i as u32, *eye));
-        }
         for v in row {
             for x in v.to_array() {
                 words.extend(x.to_le_bytes());
@@ -355,7 +407,7 @@ fn prepare_cull(
     for (i, (entity, field)) in work.fields.iter().enumerate() {
         let mesh = |level: usize| -> [u32; 4] {
             let Some(id) = field.meshes[level] else {
-                return [0; 4];
+                return [0, 0, 0, u32::from(field.casts && level == 0)];
             };
             match (
                 allocator.mesh_index_slice(&id),
@@ -365,9 +417,9 @@ fn prepare_cull(
                     indices.range.end - indices.range.start,
                     indices.range.start,
                     vertices.range.start,
-                    0,
+                    u32::from(field.casts && level == 0),
                 ],
-                _ => [0; 4],
+                _ => [0, 0, 0, u32::from(field.casts && level == 0)],
             }
         };
         let count = field.draws.len().min(65_535);
@@ -446,7 +498,7 @@ fn bind_fields(
         return;
     };
     let layout = pipeline_cache.get_bind_group_layout(&pipeline.layout);
-    let rows = draws.views.len() as u32;
+    let rows = draws.rows;
     let (mut ready, mut culled) = (Vec::new(), Vec::new());
     for (i, list) in &draws.pending {
         let (entity, field) = &work.fields[*i];

@@ -4,7 +4,7 @@
 //! - `records`: the trample map's changed cells, written into the GPU buffer in place;
 //! - `pass`: the field pass, a compute pass that poses every blade of every chunk in
 //!   view once a frame, from each chunk's local origin;
-//! - `cull`: the field cull, a compute pass that keeps each view's blades, compacted,
+//! - `cull`: the field cull, a compute pass that keeps each camera's blades, compacted,
 //!   with one indirect draw a chunk;
 //! - `draw`: the render commands that draw a chunk from the cull's indirect draws;
 //! - `read`: the drawn blades' readback, for the cameras with `ReadDrawnBlades`.

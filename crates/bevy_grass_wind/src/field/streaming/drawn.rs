@@ -1,8 +1,9 @@
-//! The blades each view draws: every frame the field cull (`cull`, in the render world)
-//! keeps, for each view (a camera or one of its shadow maps) and each chunk in view of
-//! any, the blades that view draws, compacted into that view's share of one buffer,
-//! [`FieldDrawn`], and each chunk's draw for the view is an indirect draw of as many
-//! instances of one blade's ribbon as it kept. Each view has room for
+//! The blades each camera draws: every frame the field cull (`cull`, in the render world)
+//! keeps, for each camera and each chunk in view of any, the blades that camera draws
+//! (and its shadow maps with it), compacted into that camera's share of one buffer,
+//! [`FieldDrawn`], and each chunk's draw for the camera and its shadow maps is an
+//! indirect draw of as many instances of one blade's ribbon as it kept. Each camera has
+//! room for
 //! [`FieldPassSettings::instances_per_view`] blades; what does not fit is not drawn, and
 //! is reported once, from the cull's counters, read back every [`COUNTS_EVERY`] frames.
 
@@ -15,8 +16,8 @@ use crate::field::material::FieldMaterial;
 use crate::field::slots::FieldPassSettings;
 use crate::field::stream::FieldStats;
 
-/// The most views (cameras and shadow maps together) the field cull keeps blades for;
-/// a view past them draws no field blade, and this is reported once.
+/// The most cameras the field cull keeps blades for (their shadow maps take no room); a
+/// camera past them draws no field blade.
 pub const MAX_FIELD_VIEWS: u32 = 16;
 
 /// Frames between two readbacks of the field cull's counters ([`FieldStats`]).

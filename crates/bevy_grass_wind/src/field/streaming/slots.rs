@@ -35,16 +35,16 @@ pub struct FieldPassSettings {
     /// chunks of the sandbox's meadow (9,000 blades each). Chunks in view beyond that
     /// are not drawn, the farthest first, and this is reported once.
     pub max_instance_bytes: u64,
-    /// The blades one view (a camera, or one of its shadow maps) may draw a frame, over
-    /// every field: the field cull keeps them in the view's share of
+    /// The blades one camera may draw a frame (its shadow maps draw the same ones), over
+    /// every field: the field cull keeps them in the camera's share of
     /// [`FieldDrawn`](crate::field::FieldDrawn), [`DRAWN_BYTES`](crate::field::DRAWN_BYTES) each.
     /// Blades past it are not drawn, and this is reported once. Default 524,288 (2 MiB a
     /// view).
     pub instances_per_view: u32,
-    /// The views the field cull has room for, 1 to
-    /// [`MAX_FIELD_VIEWS`](crate::field::MAX_FIELD_VIEWS): cameras first, then shadow maps (a
-    /// directional light's cascades are a camera's views). Default 12: two cameras, each
-    /// with a sun of four cascades, and two more. A view past them draws no field.
+    /// The cameras the field cull has room for, 1 to
+    /// [`MAX_FIELD_VIEWS`](crate::field::MAX_FIELD_VIEWS). Shadow maps take no room: each
+    /// draws the blades of the camera it serves (a point or spot light's, the first
+    /// camera's). Default 4. A camera past them draws no field.
     pub views: u32,
 }
 
@@ -53,7 +53,7 @@ impl Default for FieldPassSettings {
         Self {
             max_instance_bytes: 128 << 20,
             instances_per_view: 1 << 19,
-            views: 12,
+            views: 4,
         }
     }
 }

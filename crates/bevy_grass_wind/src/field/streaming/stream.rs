@@ -72,8 +72,8 @@ pub struct FieldStats {
     pub unposed_chunks: u64,
     /// GPU memory of the fields' slots and instances (the field pass's poses), in bytes.
     pub instance_bytes: u64,
-    /// Blades drawn, over every view (each camera and each shadow map counts the blades
-    /// it draws), as the field cull's counters said when last read back (every
+    /// Blades drawn, over every camera (its shadow maps draw the same ones and are not
+    /// counted again), as the field cull's counters said when last read back (every
     /// [`COUNTS_EVERY`](crate::field::COUNTS_EVERY) frames).
     pub drawn_blades: u64,
     /// Blades a view kept and had no room for
