@@ -7,7 +7,7 @@ use bevy::mesh::MeshTag;
 use bevy::prelude::*;
 use bevy_grass_wind::field::{
     BladeId, FieldChunkBlades, FieldChunkCell, FieldLayout, FieldLevel, FieldPassSettings,
-    FieldSlots, FieldStats, FieldsUnsupported, GrassField, GrassFields, INSTANCE_BYTES, NO_SLOT,
+    FieldSlots, FieldStats, FieldsUnsupported, GrassField, GrassFields, NO_SLOT, instance_bytes,
 };
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 
@@ -222,7 +222,7 @@ fn chunks_in_view_beyond_the_instance_budget_are_left_out_farthest_first() {
     let mut app = app(1.0);
     // Room for the poses of 5 chunks of 9,000 blades.
     app.insert_resource(FieldPassSettings {
-        max_instance_bytes: 5 * 9_000 * INSTANCE_BYTES,
+        max_instance_bytes: 5 * 9_000 * instance_bytes(FieldSpec::default().segments),
         ..default()
     });
     let field = app

@@ -12,7 +12,7 @@ use bevy::render::render_resource::encase::StorageBuffer;
 use bevy::render::storage::ShaderBuffer;
 use bevy_grass_wind::field::{
     FieldCameras, FieldChunks, FieldLayout, FieldMaterial, FieldSlots, FieldTrample, FieldWinds,
-    INSTANCE_BYTES,
+    instance_bytes,
 };
 use bevy_grass_wind::grass_wind::gpu::FieldBlade;
 use bevy_grass_wind::shader::FIELD_PASS_WGSL;
@@ -214,7 +214,7 @@ impl Gpu {
         let cameras = self.buffer("cameras", &camera_bytes, storage);
         let instances = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("instances"),
-            size: (count.max(1) as u64) * INSTANCE_BYTES,
+            size: (count.max(1) as u64) * instance_bytes(layout.spec.segments),
             usage: storage,
             mapped_at_creation: false,
         });

@@ -70,7 +70,7 @@ pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
 pub use query::{FieldBladeRef, GrassFields};
 pub use readback::{DrawnBlade, DrawnBlades, MAX_DRAWN_READ_WORDS, ReadDrawnBlades};
 pub use render::{DrawField, DrawFieldChunk, DrawFieldDepthOnly, DrawFieldPrepass, FieldDraws};
-pub use slots::{FieldPassSettings, FieldSlots, INSTANCE_BYTES, NO_SLOT};
+pub use slots::{FieldPassSettings, FieldSlots, INSTANCE_HEAD_BYTES, NO_SLOT, instance_bytes};
 pub use stream::{FieldStats, FieldStream, FieldsUnsupported, MAX_UNFADED_CHUNKS, UNFADED_RANGE};
 #[cfg(feature = "presets")]
 pub use style::{FieldStyle, FieldStyleError, FieldStyleLoader, GrassFieldStyle, StyleHues};

@@ -96,64 +96,57 @@ struct FieldData {
 
 @group(#{MATERIAL_BIND_GROUP}) @binding(104) var<storage, read> field_data: FieldData;
 
-// One blade's pose, made by the field pass once a frame for each blade of a chunk in
-// view (bevy_grass_wind::field::INSTANCE_BYTES, 32 bytes).
-struct FieldInstance {
-    // The bend, docs/model.md's β⃗_i = c_i · wind + lean: the wind part (x, y) and the lean
-    // (z, w), each on the blade's (x_axis, x_axis × up), across its up; this frame's.
-    now: vec4<f32>,
-    // The same under the previous frame's winds, less this frame's, for the motion
-    // vectors: four floats of 24 bits (an f32 rounded to 15 bits of mantissa, so good to
-    // 1.5e-5 of a frame's change), packed by pack_change. 0 where the blade was not
-    // posed the frame before.
-    before: vec3<u32>,
-    // The share of the height left by a cut, this frame (low half) and the previous
-    // (high half), as pack2x16unorm has them.
-    share: u32,
+// One blade's instance, made, posed and laid out by the field pass once a frame for each
+// blade of a chunk in view, in `instance_words()` words
+// (bevy_grass_wind::field::instance_bytes): every pass that draws the blade, and the
+// cull, read it and make nothing. Words 0 to 2: the root; 3: the height H (0: no blade
+// there); 4 to 6: the X axis; 7 to 9: the up axis; 10: the width; 11: the shade; 12: the
+// draw its level of detail and fade go by; 13: its shadow's; 14: its plant (bits 0 and
+// 1) and whether it is dead (bit 2); 15: how far the colour patches turn it; 16: its
+// twist's draw; 17: the share of its height a cut leaves, now (low half) and the frame
+// before (high half), as pack2x16unorm has them. Then the joints 1 to N relative to the
+// root, over H, three snorm16s a joint (pack2x16snorm's halves, in order), this frame's,
+// then the previous frame's (the same where the blade was not posed the frame before),
+// each from a word of its own.
+const INSTANCE_HEAD: u32 = 18u;
+
+// The words one region of joints takes: three halves a joint of N.
+fn joint_words() -> u32 {
+    return (3u * field_data.params.segments + 1u) / 2u;
 }
 
-// The top 24 bits of `x`'s f32, rounded to nearest.
-fn float24(x: f32) -> u32 {
-    return (bitcast<u32>(x) + 0x80u) >> 8u;
+// The words of one blade's instance.
+fn instance_words() -> u32 {
+    return INSTANCE_HEAD + 2u * joint_words();
 }
 
-fn from_float24(bits: u32) -> f32 {
-    return bitcast<f32>(bits << 8u);
+fn instance_vec3(at: u32) -> vec3<f32> {
+    return vec3<f32>(bitcast<f32>(field_instances[at]), bitcast<f32>(field_instances[at + 1u]), bitcast<f32>(field_instances[at + 2u]));
 }
 
-// Four floats of 24 bits in three words.
-fn pack_change(v: vec4<f32>) -> vec3<u32> {
-    let a = float24(v.x);
-    let b = float24(v.y);
-    let c = float24(v.z);
-    let d = float24(v.w);
-    return vec3<u32>(a | (b << 24u), (b >> 8u) | (c << 16u), (c >> 16u) | (d << 8u));
+// Half `q` of the joints' region starting at word `at`.
+fn joint_half(at: u32, q: u32) -> f32 {
+    let w = unpack2x16snorm(field_instances[at + q / 2u]);
+    return select(w.x, w.y, (q & 1u) == 1u);
 }
 
-fn unpack_change(w: vec3<u32>) -> vec4<f32> {
-    let a = w.x & 0xffffffu;
-    let b = (w.x >> 24u) | ((w.y & 0xffffu) << 8u);
-    let c = (w.y >> 16u) | ((w.z & 0xffu) << 16u);
-    let d = w.z >> 8u;
-    return vec4<f32>(from_float24(a), from_float24(b), from_float24(c), from_float24(d));
-}
-
-// The bend under the previous frame's winds, and both frames' height shares.
-fn instance_before(instance: FieldInstance) -> vec4<f32> {
-    return instance.now + unpack_change(instance.before);
-}
-
-fn instance_shares(instance: FieldInstance) -> vec2<f32> {
-    return unpack2x16unorm(instance.share);
+// Joint `j` (0 the root) of the region starting at word `at`, of a blade of height `h`,
+// relative to its root.
+fn stored_joint(at: u32, j: u32, h: f32) -> vec3<f32> {
+    if j == 0u {
+        return vec3<f32>(0.0);
+    }
+    let q = 3u * (j - 1u);
+    return h * vec3<f32>(joint_half(at, q), joint_half(at, q + 1u), joint_half(at, q + 2u));
 }
 
 // The chunk number in each slot (u32 max: none).
 @group(#{MATERIAL_BIND_GROUP}) @binding(107) var<storage, read> field_slots: array<u32>;
-// The instances, per_chunk a slot, blade by blade.
+// The instances, per_chunk a slot, blade by blade, instance_words() words each.
 #ifdef FIELD_PASS
-@group(#{MATERIAL_BIND_GROUP}) @binding(108) var<storage, read_write> field_instances: array<FieldInstance>;
+@group(#{MATERIAL_BIND_GROUP}) @binding(108) var<storage, read_write> field_instances: array<u32>;
 #else
-@group(#{MATERIAL_BIND_GROUP}) @binding(108) var<storage, read> field_instances: array<FieldInstance>;
+@group(#{MATERIAL_BIND_GROUP}) @binding(108) var<storage, read> field_instances: array<u32>;
 #endif
 
 // The blades each view draws this frame, compacted by the field cull (field_cull.wgsl):
@@ -490,7 +483,11 @@ fn shrink(u: f32, p: f32) -> f32 {
 // `key`, drawn at `level` by a camera `d` from its root: GrassField::blade_scale, which
 // says how. Blade by blade, from its own draw, so no fragment is discarded.
 fn field_blade_scale(d: f32, level: u32, index: u32, key: u32) -> f32 {
-    let u = seed_unit(key, 10u);
+    return field_blade_scale_at(d, level, index, seed_unit(key, 10u));
+}
+
+// The same, for the blade whose level-of-detail draw (channel 10) is `u`.
+fn field_blade_scale_at(d: f32, level: u32, index: u32, u: f32) -> f32 {
     var scale = shrink(u, band_progress(d, field_data.params.fade_start, field_data.params.fade_end) * (1.0 + SHRINK));
     if field_data.params.lod == 0u {
         return select(0.0, scale, level == 0u);
@@ -526,34 +523,30 @@ struct Spine {
     along: vec3<f32>,
 }
 
-// Joint `joint` of `blade` bent by `bend` (as BladePose has it) at `share` of its height:
-// the joints up to it from the root, as the CPU sums them, and the segments on either
-// side of it for the ribbon's direction there.
-fn spine(blade: FieldBlade, bend: vec4<f32>, share: f32, joint: u32) -> Spine {
-    let n = field_data.params.segments;
+// The bend `bend` (as BladePose has it) of `blade` as the model's wind and lean vectors.
+fn pose_bend(blade: FieldBlade, bend: vec4<f32>) -> TrampleBend {
     let z = cross(blade.x_axis, blade.up);
-    let lean = TrampleBend(blade.x_axis * bend.x + z * bend.y, blade.x_axis * bend.z + z * bend.w);
-    let length = blade.height * share / f32(n);
-    var out: Spine;
-    out.offset = vec3<f32>(0.0);
-    var before = vec3<f32>(0.0);
-    var after = vec3<f32>(0.0);
-    for (var s = 1u; s <= n; s++) {
-        let step = trampled_offset(lean, blade.up, length, influence_coefficient(s, n, field_data.params.curve, blade.exponent));
-        if s <= joint {
-            out.offset += step;
-            before = step;
-        } else {
-            after = step;
-            break;
-        }
+    return TrampleBend(blade.x_axis * bend.x + z * bend.y, blade.x_axis * bend.z + z * bend.w);
+}
+
+// Joint `joint` of the blade whose instance starts at `at`, of height `h`, standing along
+// `up`, from its joints now (`region` 0) or the frame before's (1): its offset, and the
+// direction of the segments on either side of it (read, not summed: O(1)).
+fn stored_spine(at: u32, region: u32, h: f32, up: vec3<f32>, joint: u32) -> Spine {
+    let n = field_data.params.segments;
+    let first = at + INSTANCE_HEAD + region * joint_words();
+    let here = stored_joint(first, joint, h);
+    var along = vec3<f32>(0.0);
+    if joint > 0u {
+        along += here - stored_joint(first, joint - 1u, h);
     }
-    var along = before + after;
+    if joint < n {
+        along += stored_joint(first, joint + 1u, h) - here;
+    }
     if dot(along, along) <= 0.0 {
-        along = blade.up;
+        along = up;
     }
-    out.along = normalize(along);
-    return out;
+    return Spine(here, normalize(along));
 }
 
 // What the blade keyed `key` is (GrassField::blade_plant): 0 grass, 1 a flower, 2 a seed
@@ -590,25 +583,35 @@ fn field_half_width(plant: u32, width: f32, s: f32) -> f32 {
     return width * 0.5 * (1.0 - s * (1.0 - field_data.params.tip_width));
 }
 
-// The colour at `s` of its length (0 root, 1 tip) of the made blade `made`, which is
-// `plant`, before its shade: GrassField::blade_color.
-fn field_color(made: MadeBlade, plant: u32, s: f32) -> vec4<f32> {
-    let key = made.key;
+// How far the colour patches turn the made blade `made` towards their colour (0 to
+// `hue_amount`).
+fn field_turn(made: MadeBlade) -> f32 {
+    if field_data.params.hue_size > 0.0 {
+        return field_data.params.hue_amount * patch_noise(seed_hash(field_data.params.field_key ^ 0x3c6ef372u), made.place / field_data.params.hue_size);
+    }
+    return 0.0;
+}
+
+// Whether the blade keyed `key` is dead (FieldDryness::dead).
+fn field_dead(key: u32) -> bool {
+    return field_data.params.dead > 0.0 && seed_unit(key, 11u) < field_data.params.dead;
+}
+
+// The colour at `s` of its length (0 root, 1 tip) of a blade that is `plant`, `dead` or
+// not, and turned `turn` by the colour patches, before its shade:
+// GrassField::blade_color.
+fn field_color(plant: u32, dead: bool, turn: f32, s: f32) -> vec4<f32> {
     let n = f32(field_data.params.segments);
     if plant == 2u && s > 0.6 {
         return field_data.params.seed_color;
     }
     // The colour patches turn the tip (and a flower's head) towards their colour.
-    var turn = 0.0;
-    if field_data.params.hue_size > 0.0 {
-        turn = field_data.params.hue_amount * patch_noise(seed_hash(field_data.params.field_key ^ 0x3c6ef372u), made.place / field_data.params.hue_size);
-    }
     if plant == 1u && s * n > n - 1.5 {
         return mix(field_data.params.flower_color, field_data.params.hue_color, turn);
     }
     let tip = mix(field_data.params.tip_color, field_data.params.hue_color, turn * field_data.params.hue_grass);
     let green = mix(field_data.params.root_color, tip, s);
-    if field_data.params.dead > 0.0 && seed_unit(key, 11u) < field_data.params.dead {
+    if dead {
         return mix(field_data.params.dry_color * vec4<f32>(0.7, 0.7, 0.7, 1.0), field_data.params.dry_color, s);
     }
     if field_data.params.dry_tips > 0.0 && s > 1.0 - field_data.params.dry_tips {
@@ -619,21 +622,21 @@ fn field_color(made: MadeBlade, plant: u32, s: f32) -> vec4<f32> {
 
 // The point of `plant`'s ribbon at `joint`: the spine's, except a flower's last joint
 // but one, which stands `flower_size` (at most a segment) below its tip, so its head
-// is as long as it is wide.
-fn ribbon_spine(blade: FieldBlade, plant: u32, bend: vec4<f32>, share: f32, joint: u32) -> Spine {
+// is as long as it is wide. `share`: the share of its height H a cut leaves.
+fn ribbon_spine(at: u32, region: u32, h: f32, up: vec3<f32>, plant: u32, share: f32, joint: u32) -> Spine {
     let n = field_data.params.segments;
     if plant != 1u || joint + 1u != n || n < 2u {
-        return spine(blade, bend, share, joint);
+        return stored_spine(at, region, h, up, joint);
     }
-    let tip = spine(blade, bend, share, n);
-    let head = min(field_data.params.flower_size, blade.height * share / f32(n));
+    let tip = stored_spine(at, region, h, up, n);
+    let head = min(field_data.params.flower_size, h * share / f32(n));
     return Spine(tip.offset - tip.along * head, tip.along);
 }
 
-// The unit direction across a ribbon whose spine runs along `along`, turned `twist`
-// radians about it.
-fn ribbon_across(blade: FieldBlade, along: vec3<f32>, twist: f32) -> vec3<f32> {
-    var across = blade.x_axis - along * dot(blade.x_axis, along);
+// The unit direction across a ribbon whose spine runs along `along`, of a blade whose X
+// axis is `x_axis`, turned `twist` radians about it.
+fn ribbon_across(x_axis: vec3<f32>, along: vec3<f32>, twist: f32) -> vec3<f32> {
+    var across = x_axis - along * dot(x_axis, along);
     if dot(across, across) <= 1e-12 {
         across = cross(along, vec3<f32>(0.0, 0.0, 1.0));
     }
@@ -646,8 +649,9 @@ fn ribbon_across(blade: FieldBlade, along: vec3<f32>, twist: f32) -> vec3<f32> {
 
 // The vertex at `place` (as the mesh names it) of the chunk in slot `slot`, seen from
 // `eye` (the camera's position, which the blade's level, thinning and fade are measured
-// from, over the camera's detail); its previous position is laid out only where
-// `previous` is true (the motion vector prepass).
+// from, over the camera's detail), laid out from the blade's instance alone: no blade is
+// made and no joint summed here. Its previous position is laid out only where `previous`
+// is true (the motion vector prepass).
 fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> FieldVertex {
     var out: FieldVertex;
     out.exists = 0u;
@@ -656,48 +660,53 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
         return out;
     }
     let index = u32(place.x);
-    let made = make_blade(vec2<u32>(chunk % field_data.params.columns, chunk / field_data.params.columns), index);
-    let instance = field_instances[slot * field_data.params.per_chunk + index];
-    if made.exists == 0u {
+    let at = (slot * field_data.params.per_chunk + index) * instance_words();
+    let h = bitcast<f32>(field_instances[at + 3u]);
+    if !(h > 0.0) {
         return out;
     }
-    let blade = made.blade;
-    let d = distance(eye, blade.root) / camera_detail(eye);
-    let scale = field_blade_scale(d, u32(place.z), index, made.key);
+    let root = instance_vec3(at);
+    let d = distance(eye, root) / camera_detail(eye);
+    let scale = field_blade_scale_at(d, u32(place.z), index, bitcast<f32>(field_instances[at + 12u]));
     if scale <= 0.0 {
         return out;
     }
     out.exists = 1u;
     out.scale = scale;
+    let x_axis = instance_vec3(at + 4u);
+    let up = instance_vec3(at + 7u);
+    let look = field_instances[at + 14u];
+    let plant = look & 3u;
     let k = u32(place.y);
     let joint = k / 2u;
     let side = f32(k % 2u) * 2.0 - 1.0;
     let s = f32(joint) / f32(field_data.params.segments);
-    let plant = field_plant(made.key);
-    let half = scale * field_half_width(plant, blade.width, s);
+    let half = scale * field_half_width(plant, bitcast<f32>(field_instances[at + 10u]), s);
     var twist = 0.0;
     if field_data.params.twist != 0.0 {
-        twist = field_data.params.twist * (2.0 * seed_unit(made.key, 12u) - 1.0) * s;
+        twist = field_data.params.twist * (2.0 * bitcast<f32>(field_instances[at + 16u]) - 1.0) * s;
     }
-    let shares = instance_shares(instance);
-    let now = ribbon_spine(blade, plant, instance.now, shares.x, joint);
-    let across = ribbon_across(blade, now.along, twist);
+    let shares = unpack2x16unorm(field_instances[at + 17u]);
+    let now = ribbon_spine(at, 0u, h, up, plant, shares.x, joint);
+    let across = ribbon_across(x_axis, now.along, twist);
     out.offset = now.offset + across * (side * half);
-    out.position = blade.root + out.offset;
+    out.position = root + out.offset;
     out.previous_offset = out.offset;
     out.previous = out.position;
     if previous {
-        let then = ribbon_spine(blade, plant, instance_before(instance), shares.y, joint);
-        out.previous_offset = then.offset + ribbon_across(blade, then.along, twist) * (side * half);
-        out.previous = blade.root + out.previous_offset;
+        let then = ribbon_spine(at, 1u, h, up, plant, shares.y, joint);
+        out.previous_offset = then.offset + ribbon_across(x_axis, then.along, twist) * (side * half);
+        out.previous = root + out.previous_offset;
     }
     // Turned out towards each edge by the rounding: the blade shades as a curved leaf.
     let flat = cross(across, now.along);
     out.normal = normalize(flat * cos(field_data.params.rounding) + across * (side * sin(field_data.params.rounding)));
     out.uv = vec2<f32>(side * 0.5 + 0.5, s);
-    out.color = field_color(made, plant, s) * vec4<f32>(vec3<f32>(blade.shade), 1.0);
-    out.root = blade.root;
+    let shade = bitcast<f32>(field_instances[at + 11u]);
+    let turn = bitcast<f32>(field_instances[at + 15u]);
+    out.color = field_color(plant, (look & 4u) != 0u, turn, s) * vec4<f32>(vec3<f32>(shade), 1.0);
+    out.root = root;
     out.distance = d;
-    out.shadow = seed_unit(made.key, 9u);
+    out.shadow = bitcast<f32>(field_instances[at + 13u]);
     return out;
 }

@@ -1,6 +1,6 @@
 // The field cull: once a frame, after the field pass, for each camera and each chunk in
-// view of any camera, every blade of the chunk is made from the seed and kept where that
-// camera draws it: it exists, the camera's fade and level of detail keep it, and its
+// view of any camera, every blade of the chunk is read from its instance (as the field
+// pass made it) and kept where that camera draws it: it exists, the camera's fade and level of detail keep it, and its
 // bound is in the camera's frustum, widened for a blade that casts a shadow by how far
 // its shadow may fall (so that shadows cast into view from outside it are kept). The kept
 // blades of each level are written, compacted, to the camera's share of `field_drawn`,
@@ -8,7 +8,10 @@
 // instance a kept blade) to `cull_args`. The camera's shadow maps draw the same draws:
 // what a shadow shows is what the camera keeps, and no shadow map culls on its own. The
 // vertex shader finds its blade there by its instance index.
-#import bevy_grass_wind::field::{make_blade, field_data, field_slots, field_drawn, camera_detail, field_blade_scale, field_casts_shadow, seed_unit}
+#import bevy_grass_wind::field::{
+    field_data, field_slots, field_drawn, field_instances, camera_detail, field_blade_scale_at,
+    field_casts_shadow, instance_words, instance_vec3
+}
 
 // A camera: its frustum's six half-spaces (normal, d: inside where normal · p + d > 0),
 // and the point its blades are measured from (its position), w: how far a shadow cast
@@ -47,33 +50,37 @@ var<workgroup> kept: array<atomic<u32>, 2>;
 var<workgroup> cursor: array<atomic<u32>, 2>;
 var<workgroup> first: array<u32, 2>;
 
-// The level view `view` draws blade `index` of the chunk at `cell` at: 0 near, 1 far, 2
-// not drawn.
-fn level_of(view: CullView, cell: vec2<u32>, index: u32) -> u32 {
-    let made = make_blade(cell, index);
-    if made.exists == 0u {
+// The level camera `view` draws blade `index` of the chunk in slot `slot` at: 0 near, 1
+// far, 2 not drawn.
+fn level_of(view: CullView, slot: u32, index: u32) -> u32 {
+    let at = (slot * field_data.params.per_chunk + index) * instance_words();
+    let height = bitcast<f32>(field_instances[at + 3u]);
+    if !(height > 0.0) {
         return 2u;
     }
+    let root = instance_vec3(at);
+    let width = bitcast<f32>(field_instances[at + 10u]);
+    let u = bitcast<f32>(field_instances[at + 12u]);
     let eye = view.eye.xyz;
-    let d = distance(eye, made.blade.root) / camera_detail(eye);
+    let d = distance(eye, root) / camera_detail(eye);
     var level = 0u;
-    var scale = field_blade_scale(d, 0u, index, made.key);
+    var scale = field_blade_scale_at(d, 0u, index, u);
     if scale <= 0.0 {
         level = 1u;
-        scale = field_blade_scale(d, 1u, index, made.key);
+        scale = field_blade_scale_at(d, 1u, index, u);
         if scale <= 0.0 {
             return 2u;
         }
     }
     // However the blade bends, its ribbon is within its height of its root, and half
     // its width (widened by the scale) across.
-    var radius = made.blade.height + made.blade.width * max(scale, 1.0);
+    var radius = height + width * max(scale, 1.0);
     // A blade whose shadow the camera's shadow maps draw: as far again as its shadow
     // may fall.
-    if cull_list.near.w != 0u && field_casts_shadow(d, seed_unit(made.key, 9u)) {
-        radius += view.eye.w * made.blade.height;
+    if cull_list.near.w != 0u && field_casts_shadow(d, bitcast<f32>(field_instances[at + 13u])) {
+        radius += view.eye.w * height;
     }
-    let center = vec4<f32>(made.blade.root, 1.0);
+    let center = vec4<f32>(root, 1.0);
     for (var i = 0u; i < 6u; i++) {
         if dot(view.planes[i], center) + radius <= 0.0 {
             return 2u;
@@ -89,14 +96,13 @@ fn main(@builtin(local_invocation_index) lane: u32, @builtin(workgroup_id) group
     let view = cull_views[v];
     let slot = entry.x;
     let blades = select(entry.z, 0u, field_slots[slot] != entry.y);
-    let cell = vec2<u32>(entry.y % field_data.params.columns, entry.y / field_data.params.columns);
     if lane < 2u {
         atomicStore(&kept[lane], 0u);
         atomicStore(&cursor[lane], 0u);
     }
     workgroupBarrier();
     for (var i = lane; i < blades; i += 64u) {
-        let level = level_of(view, cell, i);
+        let level = level_of(view, slot, i);
         if level < 2u {
             atomicAdd(&kept[level], 1u);
         }
@@ -131,7 +137,7 @@ fn main(@builtin(local_invocation_index) lane: u32, @builtin(workgroup_id) group
     workgroupBarrier();
     let per_chunk = field_data.params.per_chunk;
     for (var i = lane; i < blades; i += 64u) {
-        let level = level_of(view, cell, i);
+        let level = level_of(view, slot, i);
         if level < 2u && first[level] != NONE {
             let k = atomicAdd(&cursor[level], 1u);
             field_drawn[first[level] + k] = slot * per_chunk + i;

@@ -1,8 +1,13 @@
 // The field pass: once a frame, before anything is drawn, each blade of each chunk in
-// view (of a camera or of a shadow) is made from the seed and posed by the model, and its
-// pose written to the field's instances, where every pass that draws it reads it.
-#import bevy_grass_wind::field::{make_blade, blade_pose, field_data, field_instances, FieldInstance, pack_change}
-#import bevy_grass_wind::model::grass_layer_base
+// view of a camera is made from the seed, posed by the model and laid out, joint by
+// joint, into its instance (field_common.wgsl's instance layout), with the joints it had
+// the frame before; the cull and every pass that draws the blade read it there and make
+// nothing.
+#import bevy_grass_wind::field::{
+    make_blade, blade_pose, pose_bend, field_data, field_instances, field_plant, field_dead,
+    field_turn, seed_unit, instance_words, joint_words, INSTANCE_HEAD
+}
+#import bevy_grass_wind::model::{grass_layer_base, influence_coefficient, trampled_offset}
 
 // What to pose: the frame's number (from 1), how many chunks, how many layers the winds
 // have, and each chunk's slot, its number, how many of its blades are drawn (its first
@@ -19,6 +24,12 @@ struct PassList {
 
 @group(0) @binding(109) var<storage, read> pass_list: PassList;
 
+fn put_vec3(at: u32, v: vec3<f32>) {
+    field_instances[at] = bitcast<u32>(v.x);
+    field_instances[at + 1u] = bitcast<u32>(v.y);
+    field_instances[at + 2u] = bitcast<u32>(v.z);
+}
+
 @compute @workgroup_size(64)
 fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if id.y >= pass_list.count {
@@ -30,21 +41,67 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     if index >= entry.z {
         return;
     }
-    let k = entry.x * field_data.params.per_chunk + index;
-    let old = field_instances[k];
+    let at = (entry.x * field_data.params.per_chunk + index) * instance_words();
     let chunk = entry.y;
     let made = make_blade(vec2<u32>(chunk % field_data.params.columns, chunk / field_data.params.columns), index);
-    var instance: FieldInstance;
-    instance.share = pack2x16unorm(vec2<f32>(1.0, 1.0));
-    if made.exists != 0u {
-        let pose = blade_pose(made.blade);
-        instance.now = pose.bend;
-        var then = pose.share;
-        if index < entry.w {
-            instance.before = pack_change(old.now - pose.bend);
-            then = unpack2x16unorm(old.share).x;
-        }
-        instance.share = pack2x16unorm(vec2<f32>(pose.share, then));
+    if made.exists == 0u {
+        field_instances[at + 3u] = 0u;
+        return;
     }
-    field_instances[k] = instance;
+    let blade = made.blade;
+    let pose = blade_pose(blade);
+    let n = field_data.params.segments;
+    let words = joint_words();
+    let now = at + INSTANCE_HEAD;
+    let then = now + words;
+    // The frame before's joints and share, where the blade was posed there then: this
+    // frame's would-be previous pose is the one it was drawn at.
+    var share_then = pose.share;
+    let before = index < entry.w && bitcast<f32>(field_instances[at + 3u]) == blade.height;
+    if before {
+        share_then = unpack2x16unorm(field_instances[at + 17u]).x;
+        for (var w = 0u; w < words; w++) {
+            field_instances[then + w] = field_instances[now + w];
+        }
+    }
+    put_vec3(at, blade.root);
+    field_instances[at + 3u] = bitcast<u32>(blade.height);
+    put_vec3(at + 4u, blade.x_axis);
+    put_vec3(at + 7u, blade.up);
+    field_instances[at + 10u] = bitcast<u32>(blade.width);
+    field_instances[at + 11u] = bitcast<u32>(blade.shade);
+    field_instances[at + 12u] = bitcast<u32>(seed_unit(made.key, 10u));
+    field_instances[at + 13u] = bitcast<u32>(seed_unit(made.key, 9u));
+    field_instances[at + 14u] = field_plant(made.key) | select(0u, 4u, field_dead(made.key));
+    field_instances[at + 15u] = bitcast<u32>(field_turn(made));
+    field_instances[at + 16u] = bitcast<u32>(seed_unit(made.key, 12u));
+    field_instances[at + 17u] = pack2x16unorm(vec2<f32>(pose.share, share_then));
+    // The joints from the root, as the CPU sums them, over the height: three halves a
+    // joint.
+    let lean = pose_bend(blade, pose.bend);
+    let length = blade.height * pose.share / f32(n);
+    let inverse = 1.0 / blade.height;
+    var offset = vec3<f32>(0.0);
+    var halves = array<f32, 2>(0.0, 0.0);
+    var q = 0u;
+    for (var j = 1u; j <= n; j++) {
+        offset += trampled_offset(lean, blade.up, length, influence_coefficient(j, n, field_data.params.curve, blade.exponent));
+        let v = offset * inverse;
+        for (var c = 0u; c < 3u; c++) {
+            halves[q & 1u] = v[c];
+            if (q & 1u) == 1u {
+                field_instances[now + q / 2u] = pack2x16snorm(vec2<f32>(halves[0], halves[1]));
+            }
+            q++;
+        }
+    }
+    if (q & 1u) == 1u {
+        field_instances[now + q / 2u] = pack2x16snorm(vec2<f32>(halves[0], 0.0));
+    }
+    // Not posed the frame before: the previous pose is this one.
+    if !before {
+        for (var w = 0u; w < words; w++) {
+            field_instances[then + w] = field_instances[now + w];
+        }
+    }
 }

@@ -53,6 +53,7 @@ pub(crate) struct FieldCullPipeline {
 struct CullField {
     ground: AssetId<ShaderBuffer>,
     slots: AssetId<ShaderBuffer>,
+    instances: AssetId<ShaderBuffer>,
     capacity: u32,
     draws: Vec<[u32; 4]>,
     /// The near and the far level's mesh (one blade's ribbon each).
@@ -166,6 +167,7 @@ fn init_pipeline(
             (
                 (104, read()),
                 (107, read()),
+                (108, read()),
                 (110, read()),
                 (111, write()),
                 (112, read()),
@@ -219,6 +221,7 @@ fn extract_cull(
                 CullField {
                     ground: slots.ground.id(),
                     slots: slots.slots.id(),
+                    instances: slots.instances.id(),
                     capacity: slots.capacity(),
                     draws: slots.draws.clone(),
                     meshes: [None, None],
@@ -502,13 +505,17 @@ fn bind_fields(
     let (mut ready, mut culled) = (Vec::new(), Vec::new());
     for (i, list) in &draws.pending {
         let (entity, field) = &work.fields[*i];
-        let (Some(ground), Some(slots)) = (buffers.get(field.ground), buffers.get(field.slots))
-        else {
+        let (Some(ground), Some(slots), Some(instances)) = (
+            buffers.get(field.ground),
+            buffers.get(field.slots),
+            buffers.get(field.instances),
+        ) else {
             continue;
         };
         let entries = [
             entry(104, &ground.buffer),
             entry(107, &slots.buffer),
+            entry(108, &instances.buffer),
             entry(110, &cameras.buffer),
             entry(111, &drawn.buffer),
             entry(112, views),

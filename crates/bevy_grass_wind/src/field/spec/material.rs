@@ -31,7 +31,7 @@ pub struct GrassFieldMaterial {
     /// is its slot ([`FieldSlots`](crate::field::FieldSlots)).
     #[storage(107, read_only)]
     pub slots: Handle<ShaderBuffer>,
-    /// The blades' poses, [`INSTANCE_BYTES`](crate::field::INSTANCE_BYTES) each,
+    /// The blades' instances, [`instance_bytes`](crate::field::instance_bytes) each,
     /// [`FieldParams::per_chunk`] a slot, written by the field pass each frame.
     #[storage(108, read_only)]
     pub instances: Handle<ShaderBuffer>,

@@ -17,23 +17,35 @@ use crate::field::stream::FieldStats;
 
 pub use crate::field::build::NO_SLOT;
 
-/// The bytes of one blade's pose in a field's instances: its bend now (four `f32`s), the
-/// change from it to the bend under the previous frame's winds (four floats of 24 bits,
-/// an `f32` rounded to 15 bits of mantissa, for the motion vectors) and its height share
-/// now and then (two 16-bit fractions). Whether a blade was posed the frame before is
-/// the CPU's to say (the slot held the same chunk), so the pose names no chunk or frame.
-pub const INSTANCE_BYTES: u64 = 32;
+/// The bytes of a blade's instance before its joints: its root, height, X and up axes,
+/// width and shade (`f32`s), the draws its level of detail and its shadow go by
+/// (`f32`s), its plant and whether it is dead (bits), its colour patches' turn and its
+/// twist's draw (`f32`s), and the share of its height a cut leaves now and the frame
+/// before (two 16-bit fractions).
+pub const INSTANCE_HEAD_BYTES: u64 = 72;
+
+/// The bytes of one blade's instance in a field of `segments` segments, which the field
+/// pass makes, poses and lays out once a frame for each blade of a chunk in view, and
+/// which the cull and every pass that draws the blade only read:
+/// [`INSTANCE_HEAD_BYTES`], then its joints relative to its root over its height (three
+/// 16-bit signed fractions a joint, good to 1.5e-5 of the height), this frame's and the
+/// frame before's (each from a word of its own): 144 bytes at 6 segments, 112 at 3.
+/// Whether a blade was posed the frame before is the CPU's to say (the slot held the
+/// same chunk), so the instance names no chunk or frame.
+pub fn instance_bytes(segments: u32) -> u64 {
+    INSTANCE_HEAD_BYTES + 2 * 4 * (3 * u64::from(segments)).div_ceil(2)
+}
 
 /// How much GPU memory the field pass may take. Read each frame; a field made while a
 /// value was smaller keeps its buffers until it is built again.
 #[derive(Resource, Reflect, Clone, Copy, Debug, PartialEq, Eq)]
 #[reflect(Resource, Default, Debug)]
 pub struct FieldPassSettings {
-    /// The most bytes of poses one field may keep: its slots are this over
-    /// (blades a chunk × [`INSTANCE_BYTES`]), at least 1, at most 65,535 and at most its
-    /// chunks. Default 128 MiB (wgpu's default limit on a storage buffer binding): 466
-    /// chunks of the sandbox's meadow (9,000 blades each). Chunks in view beyond that
-    /// are not drawn, the farthest first, and this is reported once.
+    /// The most bytes of instances one field may keep: its slots are this over
+    /// (blades a chunk × [`instance_bytes`]), at least 1, at most 65,535 and at most its
+    /// chunks. Default 128 MiB (wgpu's default limit on a storage buffer binding): 103
+    /// chunks of the sandbox's meadow (9,000 blades of 6 segments each). Chunks in view
+    /// beyond that are not drawn, the farthest first, and this is reported once.
     pub max_instance_bytes: u64,
     /// The blades one camera may draw a frame (its shadow maps draw the same ones), over
     /// every field: the field cull keeps them in the camera's share of
@@ -64,7 +76,7 @@ impl Default for FieldPassSettings {
 pub struct FieldSlots {
     /// The chunk number in each slot, `u32` each ([`NO_SLOT`]: none), bound at 107.
     pub slots: Handle<ShaderBuffer>,
-    /// The poses, [`INSTANCE_BYTES`] each, blades a chunk × slots, bound at 108; only the
+    /// The instances, [`instance_bytes`] each, blades a chunk × slots, bound at 108; only the
     /// GPU writes them.
     pub instances: Handle<ShaderBuffer>,
     /// The field's ground and settings (the material's binding 104).
@@ -80,6 +92,8 @@ pub struct FieldSlots {
     pub(crate) draws: Vec<[u32; 4]>,
     /// Chunks in view this frame that found no slot.
     pub overflow: u32,
+    /// The bytes of one blade's instance ([`instance_bytes`]).
+    instance: u64,
     reported: bool,
 }
 
@@ -87,7 +101,8 @@ impl FieldSlots {
     fn new(layout: &FieldLayout, settings: &FieldPassSettings, assets: &mut SlotAssets) -> Self {
         let per_chunk = u64::from(layout.spec.blades_per_chunk().max(1));
         let (cx, cz) = layout.spec.grid();
-        let capacity = (settings.max_instance_bytes / (per_chunk * INSTANCE_BYTES))
+        let instance = instance_bytes(layout.spec.segments);
+        let capacity = (settings.max_instance_bytes / (per_chunk * instance))
             .clamp(1, 65_535)
             .min(u64::from(cx) * u64::from(cz)) as u32;
         let map = vec![NO_SLOT; capacity as usize];
@@ -96,7 +111,7 @@ impl FieldSlots {
             RenderAssetUsages::default(),
         ));
         let instances = assets.buffers.add(ShaderBuffer::with_size(
-            (u64::from(capacity) * per_chunk * INSTANCE_BYTES) as usize,
+            (u64::from(capacity) * per_chunk * instance) as usize,
             RenderAssetUsages::RENDER_WORLD,
         ));
         let mut ground = Handle::default();
@@ -114,6 +129,7 @@ impl FieldSlots {
             posed_before: vec![0; map.len()],
             map,
             free: (0..capacity).rev().collect(),
+            instance,
             draws: Vec::new(),
             overflow: 0,
             reported: false,
@@ -133,7 +149,7 @@ impl FieldSlots {
     /// The bytes of GPU memory the slots and the poses take.
     pub fn gpu_bytes(&self, per_chunk: u32) -> u64 {
         let slots = u64::from(self.capacity());
-        slots * 4 + slots * u64::from(per_chunk.max(1)) * INSTANCE_BYTES
+        slots * 4 + slots * u64::from(per_chunk.max(1)) * self.instance
     }
 
     /// The blades posed this frame.
