@@ -15,7 +15,13 @@ fn the_blades_kept_for_a_camera_are_those_the_cpu_says_it_sees() {
     let (kept, counts) = kept_and_counts(&mut app);
     let (kept, counts) = (&kept, &counts);
     let drawn = app.world().resource::<FieldDrawn>().clone();
-    assert_eq!(counts.len(), MAX_FIELD_VIEWS as usize + 1);
+    // Asked for and left out, then placed, each a view.
+    assert_eq!(counts.len(), 2 * MAX_FIELD_VIEWS as usize + 1);
+    assert_eq!(
+        counts[MAX_FIELD_VIEWS as usize + 1],
+        counts[0],
+        "every asked blade placed"
+    );
     assert_eq!(
         counts[MAX_FIELD_VIEWS as usize], 0,
         "every kept blade found room"
@@ -94,7 +100,7 @@ fn two_cameras_each_keep_the_blades_the_cpu_says_they_see() {
         .id();
     let (kept, counts) = kept_and_counts(&mut app);
     assert!(
-        counts[1] > 0 && counts[2..].iter().all(|&n| n == 0),
+        counts[1] > 0 && counts[2..MAX_FIELD_VIEWS as usize].iter().all(|&n| n == 0),
         "{counts:?}"
     );
     let world = app.world_mut();

@@ -287,7 +287,8 @@ fn slots_in_use(
         .collect()
 }
 
-/// The counters after the cull has kept blades: read back until it has.
+/// The kept blades (each its place in its field's instances) and the counters, after
+/// the cull has kept blades: read back until it has.
 fn kept_and_counts(app: &mut App) -> (Vec<u32>, Vec<u32>) {
     for _ in 0..40 {
         for _ in 0..10 {
@@ -297,7 +298,15 @@ fn kept_and_counts(app: &mut App) -> (Vec<u32>, Vec<u32>) {
         let mut words = read_words(app, &[drawn.buffer.clone(), drawn.counts.clone()]);
         if words[1][0] > 0 {
             let counts = words.pop().expect("counts");
-            return (words.pop().expect("kept"), counts);
+            // Two words a kept blade: its place, then the scale it is drawn at.
+            let kept = words
+                .pop()
+                .expect("kept")
+                .iter()
+                .step_by(2)
+                .copied()
+                .collect();
+            return (kept, counts);
         }
     }
     panic!("the cull kept no blade for the camera");

@@ -1,15 +1,16 @@
 // The vertex shader of a GPU grass field's chunks, for the main pass (lit by the
 // standard material's fragment shader) and for the prepass and shadows (so the blades
-// cast the shadows they are drawn with): each blade the field cull kept for the view
-// laid out from the pose the field pass made for it this frame (no wind is evaluated
-// here), and from the previous frame's pose for the motion vectors.
+// cast the shadows they are drawn with): each blade the field cull kept for the view's
+// camera laid out from the instance the field pass made for it this frame, and from the
+// previous frame's joints for the motion vectors. No blade is made, no wind evaluated
+// and no joint summed here.
 #import bevy_pbr::{mesh_view_bindings::view, view_transformations::position_world_to_clip}
 #ifdef PREPASS_PIPELINE
 #import bevy_pbr::prepass_io::{Vertex, VertexOutput}
 #else
 #import bevy_pbr::forward_io::{Vertex, VertexOutput}
 #endif
-#import bevy_grass_wind::field::{field_vertex, field_casts_shadow, field_drawn, field_data}
+#import bevy_grass_wind::field::kept_vertex
 
 @vertex
 fn vertex(vertex: Vertex) -> VertexOutput {
@@ -19,19 +20,25 @@ fn vertex(vertex: Vertex) -> VertexOutput {
 #else
     let previous = false;
 #endif
-    // The blade the field cull kept for this view at this instance: its slot and index.
-    let pose = field_drawn[vertex.instance_index];
-    let per_chunk = max(field_data.params.per_chunk, 1u);
-    let place = vec3<f32>(f32(pose % per_chunk), vertex.position.y, vertex.position.z);
-    let v = field_vertex(pose / per_chunk, place, previous, view.lod_view_world_position);
+#ifdef PREPASS_PIPELINE
+#ifdef NORMAL_PREPASS_OR_DEFERRED_PREPASS
+    let look = true;
+#else
+    let look = false;
+#endif
+#else
+    let look = true;
+#endif
+    // The blade the field cull kept for this view's camera at this instance, with the
+    // scale it is drawn at: laid out from its instance.
+    let v = kept_vertex(vertex.instance_index, vertex.position, previous, look);
     out.world_position = vec4<f32>(v.position, 1.0);
     out.position = position_world_to_clip(v.position);
     var drawn = v.exists != 0u;
 #ifdef PREPASS_PIPELINE
     // A shadow view (its LOD origin is the camera it serves, not its own position): a
     // blade past the field's shadow range casts none.
-    if any(view.world_position != view.lod_view_world_position)
-        && !field_casts_shadow(v.distance, v.shadow) {
+    if any(view.world_position != view.lod_view_world_position) && v.distance == 0.0 {
         drawn = false;
     }
 #endif

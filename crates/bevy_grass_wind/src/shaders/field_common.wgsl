@@ -149,10 +149,11 @@ fn stored_joint(at: u32, j: u32, h: f32) -> vec3<f32> {
 @group(#{MATERIAL_BIND_GROUP}) @binding(108) var<storage, read> field_instances: array<u32>;
 #endif
 
-// The blades each view draws this frame, compacted by the field cull (field_cull.wgsl):
-// each its place in the instances (slot × per_chunk + its index in the chunk). A chunk's
-// draw for a view is one blade's ribbon, an instance a kept blade, whose instance index
-// is its place here.
+// The blades each camera draws this frame, compacted by the field cull (field_cull.wgsl):
+// two words each, its place in the instances (slot × per_chunk + its index in the
+// chunk) and the scale it is drawn at (f32, its sign bit set where its shadow is not
+// drawn). A chunk's draw for a camera (and its shadow maps) is one blade's ribbon, an
+// instance a kept blade, whose instance index is its place here.
 #ifdef FIELD_CULL
 @group(#{MATERIAL_BIND_GROUP}) @binding(111) var<storage, read_write> field_drawn: array<u32>;
 #else
@@ -448,7 +449,8 @@ struct FieldVertex {
     // The blade's root.
     root: vec3<f32>,
     // Its distance from the camera, over the camera's detail: what its level of detail,
-    // its fade and its shadow are measured by.
+    // its fade and its shadow are measured by (field_vertex); from kept_vertex, 1 where
+    // its shadow is drawn and 0 where it is not.
     distance: f32,
     // Where in the field's shadow range its shadow goes (0 at the start, 1 at the end).
     shadow: f32,
@@ -665,18 +667,30 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
     if !(h > 0.0) {
         return out;
     }
-    let root = instance_vec3(at);
-    let d = distance(eye, root) / camera_detail(eye);
+    let d = distance(eye, instance_vec3(at)) / camera_detail(eye);
     let scale = field_blade_scale_at(d, u32(place.z), index, bitcast<f32>(field_instances[at + 12u]));
     if scale <= 0.0 {
         return out;
     }
+    out = lay_out(at, place, previous, scale, true);
+    out.distance = d;
+    return out;
+}
+
+// The vertex at `place` of the blade whose instance starts at `at`, drawn at `scale` of
+// its width (as the cull measured it for the view's camera); its previous position where
+// `previous` is true, and its normal, colour and place on the ribbon where `look` is
+// (the main pass and a normal prepass; a depth-only pass or a shadow map needs only
+// the position).
+fn lay_out(at: u32, place: vec3<f32>, previous: bool, scale: f32, look: bool) -> FieldVertex {
+    var out: FieldVertex;
     out.exists = 1u;
     out.scale = scale;
+    let h = bitcast<f32>(field_instances[at + 3u]);
+    let root = instance_vec3(at);
     let x_axis = instance_vec3(at + 4u);
     let up = instance_vec3(at + 7u);
-    let look = field_instances[at + 14u];
-    let plant = look & 3u;
+    let plant = field_instances[at + 14u] & 3u;
     let k = u32(place.y);
     let joint = k / 2u;
     let side = f32(k % 2u) * 2.0 - 1.0;
@@ -693,20 +707,37 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
     out.position = root + out.offset;
     out.previous_offset = out.offset;
     out.previous = out.position;
+    out.root = root;
+    out.shadow = bitcast<f32>(field_instances[at + 13u]);
     if previous {
         let then = ribbon_spine(at, 1u, h, up, plant, shares.y, joint);
         out.previous_offset = then.offset + ribbon_across(x_axis, then.along, twist) * (side * half);
         out.previous = root + out.previous_offset;
     }
-    // Turned out towards each edge by the rounding: the blade shades as a curved leaf.
-    let flat = cross(across, now.along);
-    out.normal = normalize(flat * cos(field_data.params.rounding) + across * (side * sin(field_data.params.rounding)));
-    out.uv = vec2<f32>(side * 0.5 + 0.5, s);
-    let shade = bitcast<f32>(field_instances[at + 11u]);
-    let turn = bitcast<f32>(field_instances[at + 15u]);
-    out.color = field_color(plant, (look & 4u) != 0u, turn, s) * vec4<f32>(vec3<f32>(shade), 1.0);
-    out.root = root;
-    out.distance = d;
-    out.shadow = bitcast<f32>(field_instances[at + 13u]);
+    if look {
+        // Turned out towards each edge by the rounding: the blade shades as a curved
+        // leaf.
+        let flat = cross(across, now.along);
+        out.normal = normalize(flat * cos(field_data.params.rounding) + across * (side * sin(field_data.params.rounding)));
+        out.uv = vec2<f32>(side * 0.5 + 0.5, s);
+        let look_bits = field_instances[at + 14u];
+        let shade = bitcast<f32>(field_instances[at + 11u]);
+        let turn = bitcast<f32>(field_instances[at + 15u]);
+        out.color = field_color(plant, (look_bits & 4u) != 0u, turn, s) * vec4<f32>(vec3<f32>(shade), 1.0);
+    }
+    return out;
+}
+
+// The blade the field cull kept for the view at `kept` (two words of field_drawn: its
+// place in the instances, and the scale it is drawn at, whose sign bit is set where its
+// shadow is not drawn), as `lay_out` lays out its vertex at `place`.
+fn kept_vertex(kept: u32, place: vec3<f32>, previous: bool, look: bool) -> FieldVertex {
+    let blade = field_drawn[2u * kept];
+    let bits = field_drawn[2u * kept + 1u];
+    let at = blade * instance_words();
+    let per_chunk = max(field_data.params.per_chunk, 1u);
+    var out = lay_out(at, vec3<f32>(f32(blade % per_chunk), place.y, place.z), previous, bitcast<f32>(bits & 0x7fffffffu), look);
+    // 1 where the blade's shadow is drawn, 0 where it is not.
+    out.distance = select(1.0, 0.0, (bits & 0x80000000u) != 0u);
     return out;
 }

@@ -1,10 +1,10 @@
 // The drawn blades' readback (bevy_grass_wind::field::ReadDrawnBlades): once a frame,
 // after the field cull, for each camera that asks and each field, every blade the cull
 // kept for the camera's main view is laid out joint by joint by the function the field's
-// vertex shader draws it with (field_vertex, both edges of the ribbon, whose middle is
+// vertex shader draws it with (kept_vertex, both edges of the ribbon, whose middle is
 // the spine), now and at the previous frame's pose, and written to the camera's buffer
 // with its field, its id, its level's scale and its root.
-#import bevy_grass_wind::field::{field_vertex, field_data, field_slots, field_drawn}
+#import bevy_grass_wind::field::{kept_vertex, field_data, field_slots, field_drawn}
 
 // The words of the list: 0 the camera's row among the cull's views, 1 the field's first
 // draw in a row, 2 the draws a row has, 3 the words `out.words` has room for, 4 and 5
@@ -49,13 +49,12 @@ fn main(@builtin(local_invocation_index) lane: u32, @builtin(workgroup_id) group
     let first = cull_args[a + 4u];
     let n = read_list[6u + level];
     let joints = 16u + select(0u, read_list[6], level == 1u);
-    let eye = vec3<f32>(bitcast<f32>(read_list[8]), bitcast<f32>(read_list[9]), bitcast<f32>(read_list[10]));
     let words = RECORD + 6u * n;
     let capacity = read_list[3];
     let per_chunk = max(field_data.params.per_chunk, 1u);
     let chunk = field_slots[slot];
     for (var i = lane; i < count; i += 64u) {
-        let k = field_drawn[first + i];
+        let k = field_drawn[2u * (first + i)];
         let index = k % per_chunk;
         if atomicLoad(&read_out.used) + words > capacity {
             atomicAdd(&read_out.left_out, 1u);
@@ -75,8 +74,8 @@ fn main(@builtin(local_invocation_index) lane: u32, @builtin(workgroup_id) group
         read_out.words[at + 10u] = level;
         for (var j = 0u; j < n; j++) {
             let joint = read_list[joints + j];
-            let one = field_vertex(k / per_chunk, vec3<f32>(f32(index), f32(2u * joint), f32(level)), true, eye);
-            let two = field_vertex(k / per_chunk, vec3<f32>(f32(index), f32(2u * joint + 1u), f32(level)), true, eye);
+            let one = kept_vertex(first + i, vec3<f32>(0.0, f32(2u * joint), f32(level)), true, false);
+            let two = kept_vertex(first + i, vec3<f32>(0.0, f32(2u * joint + 1u), f32(level)), true, false);
             if j == 0u {
                 read_out.words[at + 6u] = bitcast<u32>(one.scale);
                 put(at + 7u, one.root);

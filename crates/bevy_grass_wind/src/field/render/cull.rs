@@ -34,7 +34,8 @@ use bevy::shader::ShaderDefVal;
 use crate::field::build::{FieldChunkOf, FieldLevel};
 use crate::field::cameras::FieldCameras;
 use crate::field::component::{FieldShadows, GrassField};
-use crate::field::drawn::{FieldDrawn, MAX_FIELD_VIEWS};
+use crate::field::drawn::{COUNTER_WORDS, FieldDrawn, MAX_FIELD_VIEWS};
+use crate::field::layout::FieldLayout;
 use crate::field::slots::{FieldSlots, NO_SLOT};
 use crate::shader::FIELD_CULL_SHADER_PATH;
 
@@ -42,11 +43,12 @@ use crate::shader::FIELD_CULL_SHADER_PATH;
 /// first index, base vertex, first instance.
 const ARGS_BYTES: u64 = 20;
 
-/// The field cull's pipeline, made at start-up.
+/// The field cull's pipelines, made at start-up: its steps `count`, `place` and
+/// `write`.
 #[derive(Resource)]
 pub(crate) struct FieldCullPipeline {
     layout: BindGroupLayoutDescriptor,
-    pipeline: CachedComputePipelineId,
+    pipelines: [CachedComputePipelineId; 3],
 }
 
 /// One field, as extracted for the cull.
@@ -60,6 +62,8 @@ struct CullField {
     meshes: [Option<AssetId<Mesh>>; 2],
     /// Whether its blades cast shadows (its [`FieldShadows`] is not `Off`).
     casts: bool,
+    /// The center of each chunk of `draws`, which the cull places nearest first.
+    centers: Vec<Vec3>,
 }
 
 /// What the field cull works on this frame, as extracted.
@@ -85,8 +89,9 @@ pub struct FieldDraws {
     args: Option<Buffer>,
     /// Bind groups and dispatch sizes (chunks, views), made in `PrepareBindGroups`.
     ready: Vec<(BindGroup, [u32; 2])>,
-    /// This frame's views and lists, until the bind groups are made.
-    pending: Vec<(usize, Buffer)>,
+    /// This frame's lists, orders and counts of each field, until the bind groups are
+    /// made.
+    pending: Vec<(usize, [Buffer; 3])>,
     /// The fields whose cull runs this frame.
     culled: Vec<Entity>,
     views_buffer: Option<Buffer>,
@@ -174,22 +179,27 @@ fn init_pipeline(
                 (113, read()),
                 (114, write()),
                 (115, write()),
+                (116, write()),
+                (117, read()),
             ),
         ),
     );
-    let pipeline = pipeline_cache.queue_compute_pipeline(ComputePipelineDescriptor {
-        label: Some("grass field cull".into()),
-        layout: vec![layout.clone()],
-        shader: asset_server.load(FIELD_CULL_SHADER_PATH),
-        shader_defs: vec![
-            ShaderDefVal::UInt("MATERIAL_BIND_GROUP".into(), 0),
-            ShaderDefVal::UInt("GRASS_WIND_GROUP".into(), 0),
-            "FIELD_CULL".into(),
-        ],
-        entry_point: Some("main".into()),
-        ..default()
+    let shader = asset_server.load(FIELD_CULL_SHADER_PATH);
+    let pipelines = ["count", "place", "write"].map(|step| {
+        pipeline_cache.queue_compute_pipeline(ComputePipelineDescriptor {
+            label: Some(format!("grass field cull ({step})").into()),
+            layout: vec![layout.clone()],
+            shader: shader.clone(),
+            shader_defs: vec![
+                ShaderDefVal::UInt("MATERIAL_BIND_GROUP".into(), 0),
+                ShaderDefVal::UInt("GRASS_WIND_GROUP".into(), 0),
+                "FIELD_CULL".into(),
+            ],
+            entry_point: Some(step.into()),
+            ..default()
+        })
     });
-    commands.insert_resource(FieldCullPipeline { layout, pipeline });
+    commands.insert_resource(FieldCullPipeline { layout, pipelines });
 }
 
 /// A chunk entity as the cull reads it: its field, slot, level and mesh.
@@ -202,7 +212,7 @@ type CullChunk<'a> = (
 );
 
 fn extract_cull(
-    fields: Extract<Query<(Entity, &FieldSlots, &GrassField)>>,
+    fields: Extract<Query<(Entity, &FieldSlots, &GrassField, &FieldLayout)>>,
     chunks: Extract<Query<CullChunk>>,
     drawn: Extract<Option<Res<FieldDrawn>>>,
     cameras: Extract<Option<Res<FieldCameras>>>,
@@ -214,8 +224,8 @@ fn extract_cull(
     work.cameras = cameras.as_ref().map(|c| c.buffer.id());
     let mut of_field: HashMap<Entity, CullField> = fields
         .iter()
-        .filter(|(_, slots, _)| !slots.draws.is_empty())
-        .map(|(entity, slots, field)| {
+        .filter(|(_, slots, ..)| !slots.draws.is_empty())
+        .map(|(entity, slots, field, layout)| {
             (
                 entity,
                 CullField {
@@ -226,6 +236,11 @@ fn extract_cull(
                     draws: slots.draws.clone(),
                     meshes: [None, None],
                     casts: field.shadows != FieldShadows::Off,
+                    centers: slots
+                        .draws
+                        .iter()
+                        .map(|d| chunk_center(layout, d[1]))
+                        .collect(),
                 },
             )
         })
@@ -244,6 +259,31 @@ fn extract_cull(
     }
     work.fields = of_field.drain().collect();
     work.fields.sort_by_key(|(entity, _)| *entity);
+}
+
+/// The center of chunk number `chunk` of `layout`, at the height of the field's center.
+fn chunk_center(layout: &FieldLayout, chunk: u32) -> Vec3 {
+    let spec = &layout.spec;
+    let columns = spec.grid().0.max(1);
+    let cell = Vec2::new((chunk % columns) as f32, (chunk / columns) as f32);
+    let middle = -spec.half_extents + (cell + 0.5) * spec.chunk_size;
+    layout.center + Vec3::new(middle.x, 0.0, middle.y)
+}
+
+/// For each of `eyes`, the places of `centers` nearest first (ties in order): the order
+/// the cull gives chunks their room in.
+fn nearest_first(centers: &[Vec3], eyes: &[Vec3]) -> Vec<u32> {
+    let mut order = Vec::with_capacity(centers.len() * eyes.len());
+    for eye in eyes {
+        let mut ranked: Vec<(f32, u32)> = centers
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (c.distance_squared(*eye), i as u32))
+            .collect();
+        ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        order.extend(ranked.into_iter().map(|(_, i)| i));
+    }
+    order
 }
 
 /// How far, in a blade's heights, a shadow a point or spot light casts into a camera's
@@ -394,7 +434,7 @@ fn prepare_cull(
         draws.args = Some(device.create_buffer(&BufferDescriptor {
             label: Some("grass field draws"),
             size: size.next_power_of_two(),
-            usage: BufferUsages::STORAGE | BufferUsages::INDIRECT,
+            usage: BufferUsages::STORAGE | BufferUsages::INDIRECT | BufferUsages::COPY_SRC,
             mapped_at_creation: false,
         }));
     }
@@ -405,7 +445,7 @@ fn prepare_cull(
     }
     // The counters start each frame at 0.
     if let Some(counts) = buffers.get(counts) {
-        queue.write_buffer(&counts.buffer, 0, &[0; 4 * (MAX_FIELD_VIEWS as usize + 1)]);
+        queue.write_buffer(&counts.buffer, 0, &[0; 4 * COUNTER_WORDS]);
     }
     for (i, (entity, field)) in work.fields.iter().enumerate() {
         let mesh = |level: usize| -> [u32; 4] {
@@ -430,7 +470,8 @@ fn prepare_cull(
         let mut list: Vec<u32> = Vec::with_capacity(12 + count * 4);
         list.extend(header);
         list.extend(mesh(0));
-        list.extend(mesh(1));
+        let far = mesh(1);
+        list.extend([far[0], far[1], far[2], count as u32]);
         for draw in &field.draws[..count] {
             list.extend(draw);
         }
@@ -442,7 +483,24 @@ fn prepare_cull(
                 .collect::<Vec<u8>>(),
             usage: BufferUsages::STORAGE,
         });
-        draws.pending.push((i, list));
+        let eyes: Vec<Vec3> = rows.iter().map(|(_, row)| row[6].truncate()).collect();
+        let order = nearest_first(&field.centers[..count], &eyes);
+        let order = device.create_buffer_with_data(&BufferInitDescriptor {
+            label: Some("grass field cull order"),
+            contents: &order
+                .iter()
+                .chain(std::iter::once(&0))
+                .flat_map(|w| w.to_le_bytes())
+                .collect::<Vec<u8>>(),
+            usage: BufferUsages::STORAGE,
+        });
+        let wanted = device.create_buffer(&BufferDescriptor {
+            label: Some("grass field cull wanted"),
+            size: 16 * (count.max(1) * rows.len()) as u64,
+            usage: BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        draws.pending.push((i, [list, order, wanted]));
     }
 }
 
@@ -485,9 +543,10 @@ fn bind_fields(
     else {
         return;
     };
-    if pipeline_cache
-        .get_compute_pipeline(pipeline.pipeline)
-        .is_none()
+    if pipeline
+        .pipelines
+        .iter()
+        .any(|p| pipeline_cache.get_compute_pipeline(*p).is_none())
     {
         return;
     }
@@ -503,7 +562,7 @@ fn bind_fields(
     let layout = pipeline_cache.get_bind_group_layout(&pipeline.layout);
     let rows = draws.rows;
     let (mut ready, mut culled) = (Vec::new(), Vec::new());
-    for (i, list) in &draws.pending {
+    for (i, [list, order, wanted]) in &draws.pending {
         let (entity, field) = &work.fields[*i];
         let (Some(ground), Some(slots), Some(instances)) = (
             buffers.get(field.ground),
@@ -522,6 +581,8 @@ fn bind_fields(
             entry(113, list),
             entry(114, &counts.buffer),
             entry(115, args),
+            entry(116, wanted),
+            entry(117, order),
         ];
         let bind_group = device.create_bind_group("grass field cull", &layout, &entries);
         ready.push((bind_group, [field.draws.len().min(65_535) as u32, rows]));
@@ -539,23 +600,33 @@ pub(crate) fn entry(binding: u32, buffer: &Buffer) -> BindGroupEntry<'_> {
     }
 }
 
-/// Runs the field cull in `pass`, where its pipeline is ready.
+/// Runs the field cull in `pass`, where its pipelines are ready: for each field, its
+/// three steps in turn (each dispatch sees the one before's writes).
 pub(crate) fn dispatch_cull(
     pass: &mut ComputePass,
     draws: &FieldDraws,
     pipeline: Option<&FieldCullPipeline>,
     pipeline_cache: &PipelineCache,
 ) {
-    let Some(compute) = pipeline.and_then(|p| pipeline_cache.get_compute_pipeline(p.pipeline))
+    let Some(pipeline) = pipeline else {
+        return;
+    };
+    let [Some(count), Some(place), Some(write)] = pipeline
+        .pipelines
+        .map(|p| pipeline_cache.get_compute_pipeline(p))
     else {
         return;
     };
-    pass.set_pipeline(compute);
     for (bind_group, [chunks, views]) in &draws.ready {
         if *chunks == 0 || *views == 0 {
             continue;
         }
         pass.set_bind_group(0, bind_group, &[]);
+        pass.set_pipeline(count);
+        pass.dispatch_workgroups(*chunks, *views, 1);
+        pass.set_pipeline(place);
+        pass.dispatch_workgroups(*views, 1, 1);
+        pass.set_pipeline(write);
         pass.dispatch_workgroups(*chunks, *views, 1);
     }
 }

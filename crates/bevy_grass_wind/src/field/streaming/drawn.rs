@@ -4,8 +4,10 @@
 //! [`FieldDrawn`], and each chunk's draw for the camera and its shadow maps is an
 //! indirect draw of as many instances of one blade's ribbon as it kept. Each camera has
 //! room for
-//! [`FieldPassSettings::instances_per_view`] blades; what does not fit is not drawn, and
-//! is reported once, from the cull's counters, read back every [`COUNTS_EVERY`] frames.
+//! [`FieldPassSettings::instances_per_view`] blades, given to its chunks nearest first:
+//! from the first chunk that does not fit, no farther chunk is drawn (so a still camera
+//! draws the same blades frame after frame), and the blades left out are counted and
+//! reported once, from the cull's counters, read back every [`COUNTS_EVERY`] frames.
 
 use bevy::asset::RenderAssetUsages;
 use bevy::prelude::*;
@@ -20,12 +22,18 @@ use crate::field::stream::FieldStats;
 /// camera past them draws no field blade.
 pub const MAX_FIELD_VIEWS: u32 = 16;
 
+/// The words of the field cull's counters: the instances each of the
+/// [`MAX_FIELD_VIEWS`] views asked for, those that found no room, then the instances each
+/// view placed (the room it has used, which each field's cull goes on from).
+pub(crate) const COUNTER_WORDS: usize = 2 * MAX_FIELD_VIEWS as usize + 1;
+
 /// Frames between two readbacks of the field cull's counters ([`FieldStats`]).
 pub const COUNTS_EVERY: u32 = 30;
 
 /// The bytes of one kept blade in [`FieldDrawn::buffer`]: its place in its field's
-/// instances.
-pub const DRAWN_BYTES: u64 = 4;
+/// instances, and the share of its width it is drawn at (an `f32` whose sign bit is set
+/// where its shadow is not drawn), which the vertex shader draws it by.
+pub const DRAWN_BYTES: u64 = 8;
 
 /// The most bytes one storage buffer binding may take here (wgpu's default limit).
 const MAX_BINDING_BYTES: u64 = 128 << 20;
@@ -38,7 +46,8 @@ pub struct FieldDrawn {
     /// a view, bound at 111 in every field's material.
     pub buffer: Handle<ShaderBuffer>,
     /// The cull's counters, a `u32` each: the instances each of the
-    /// [`MAX_FIELD_VIEWS`] views asked for last frame, then those that found no room.
+    /// [`MAX_FIELD_VIEWS`] views asked for last frame, then those that found no room,
+    /// then those each view placed.
     pub counts: Handle<ShaderBuffer>,
     /// The blades a view may draw.
     pub instances_per_view: u32,
@@ -112,7 +121,7 @@ pub(crate) fn size_field_drawn(
             let counts = match old {
                 Some(old) => old.counts.clone(),
                 None => buffers.add(ShaderBuffer::new(
-                    &[0; 4 * (MAX_FIELD_VIEWS as usize + 1)],
+                    &[0; 4 * COUNTER_WORDS],
                     RenderAssetUsages::RENDER_WORLD,
                 )),
             };

@@ -50,8 +50,9 @@ pub struct FieldPassSettings {
     /// The blades one camera may draw a frame (its shadow maps draw the same ones), over
     /// every field: the field cull keeps them in the camera's share of
     /// [`FieldDrawn`](crate::field::FieldDrawn), [`DRAWN_BYTES`](crate::field::DRAWN_BYTES) each.
-    /// Blades past it are not drawn, and this is reported once. Default 524,288 (2 MiB a
-    /// view).
+    /// Its chunks are given room nearest first; from the first that does not fit, no
+    /// farther chunk is drawn, and this is reported once. Default 524,288 (4 MiB a
+    /// camera).
     pub instances_per_view: u32,
     /// The cameras the field cull has room for, 1 to
     /// [`MAX_FIELD_VIEWS`](crate::field::MAX_FIELD_VIEWS). Shadow maps take no room: each
@@ -338,8 +339,23 @@ mod tests {
             free: (0..capacity).rev().collect(),
             draws: Vec::new(),
             overflow: 0,
+            instance: instance_bytes(6),
             reported: false,
         }
+    }
+
+    #[test]
+    fn an_instance_holds_its_head_and_two_poses_of_three_halves_a_joint() {
+        // 18 words of head; each pose N joints of three 16-bit halves, in whole words.
+        for (segments, words) in [
+            (1, 18 + 2 * 2),
+            (3, 18 + 2 * 5),
+            (6, 18 + 2 * 9),
+            (7, 18 + 2 * 11),
+        ] {
+            assert_eq!(instance_bytes(segments), 4 * words, "{segments} segments");
+        }
+        assert_eq!(instance_bytes(6), 144);
     }
 
     fn layout() -> FieldLayout {
