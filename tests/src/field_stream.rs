@@ -105,9 +105,13 @@ fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
     assert_eq!((stats.fields, stats.chunks), (1, first));
     assert_eq!(stats.blade_draws, first as u64 * 9_000);
     assert_eq!(stats.gpu_bytes, 384 + 14 * 36 + 36 * 4);
-    // The field pass's slots: 128 MiB over 9,000 poses of 32 bytes (466 slots), a u32
-    // each and their poses.
-    assert_eq!(stats.instance_bytes, 466 * 4 + 466 * 9_000 * 32);
+    // The field pass's slots: 128 MiB over 9,000 instances of 144 bytes (103 slots), a
+    // u32 each and their instances. An instance of 6 segments: 18 words of head, then
+    // the joints now and the frame before, 6 × 3 halves (9 words) each.
+    let instance = 4 * (18 + 2 * 9);
+    let slots = (128u64 << 20) / (9_000 * instance);
+    assert_eq!(slots, 103);
+    assert_eq!(stats.instance_bytes, slots * 4 + slots * 9_000 * instance);
     // The chunks in the camera's view have a slot each, their mesh tag, and the field
     // pass poses those and no other.
     let world = app.world_mut();

@@ -59,11 +59,9 @@ pub const FIELD_PASS_WGSL: &str = include_str!("shaders/field_pass.wgsl");
 /// The asset path of the field cull's compute shader, which keeps each camera's blades.
 pub const FIELD_CULL_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field_cull.wgsl";
 
-/// The asset path of the drawn blades' readback compute shader ([`ReadDrawnBlades`]),
-/// which lays out the blades a camera's main view drew by the field's own vertex
-/// function.
-///
-/// [`ReadDrawnBlades`]: crate::field::ReadDrawnBlades
+/// The asset path of the drawn blades' readback compute shader (for the cameras with
+/// `field::ReadDrawnBlades`), which lays out the blades a camera's main view drew by the
+/// field's own vertex function.
 pub const FIELD_READ_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field_read.wgsl";
 
 /// Adds the model and the field's shaders to the app's shaders.

@@ -21,7 +21,7 @@ pub struct ScenePlugin {
 
 impl Plugin for ScenePlugin {
     fn build(&self, app: &mut App) {
-        // Room for every blade of the meadow in each view, up to 2M a view (8 MiB), for
+        // Room for every blade of the meadow in each view, up to 2M a view (16 MB), for
         // two views: the walker's camera and the minimap's (the sun's cascades draw
         // their camera's blades and take no room).
         let per_view = self.blades.clamp(1 << 19, 2_000_000) as u32;

@@ -2,7 +2,7 @@
 //! pass keeps, for each camera and each chunk in view of any, the blades that camera
 //! draws: those that exist, that the camera's fade and level of detail keep, and whose
 //! bound is in the camera's frustum, widened for the blades that cast shadows by as far
-//! as the camera's lights may throw them ([`shadow_reach`]). It writes them, compacted,
+//! as the camera's lights may throw them (`rows::shadow_reach`). It writes them, compacted,
 //! into the camera's share of [`FieldDrawn`](crate::field::FieldDrawn), and each chunk's
 //! indirect draw for the camera (one blade's ribbon, an instance a kept blade) into the
 //! draws' buffer, which `draw`'s render command draws from. A shadow map draws the draws
@@ -10,38 +10,33 @@
 //! with the cascades, and a shadow shows what the camera's LOD and fade keep. Its GPU time
 //! is "grass field cull" in Bevy's render diagnostics.
 
-use bevy::camera::primitives::Frustum;
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
-use bevy::render::camera::ExtractedCamera;
 use bevy::render::mesh::allocator::MeshAllocator;
 use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_resource::binding_types::{
     storage_buffer_read_only_sized, storage_buffer_sized,
 };
 use bevy::render::render_resource::{
-    BindGroup, BindGroupEntry, BindGroupLayoutDescriptor, BindGroupLayoutEntries, Buffer,
-    BufferDescriptor, BufferInitDescriptor, BufferUsages, CachedComputePipelineId, ComputePass,
+    BindGroupEntry, BindGroupLayoutDescriptor, BindGroupLayoutEntries, Buffer, BufferDescriptor,
+    BufferInitDescriptor, BufferUsages, CachedComputePipelineId, ComputePass,
     ComputePipelineDescriptor, PipelineCache, ShaderStages,
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 use bevy::render::storage::{GpuShaderBuffer, ShaderBuffer};
 use bevy::render::sync_world::MainEntity;
-use bevy::render::view::ExtractedView;
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
 use bevy::shader::ShaderDefVal;
 
+use super::draws::{ARGS_BYTES, FieldDraws};
+use super::rows::{CameraRows, ViewItem, camera_rows, chunk_center, nearest_first};
 use crate::field::build::{FieldChunkOf, FieldLevel};
 use crate::field::cameras::FieldCameras;
 use crate::field::component::{FieldShadows, GrassField};
-use crate::field::drawn::{COUNTER_WORDS, FieldDrawn, MAX_FIELD_VIEWS};
+use crate::field::drawn::{COUNTER_WORDS, FieldDrawn};
 use crate::field::layout::FieldLayout;
 use crate::field::slots::{FieldSlots, NO_SLOT};
 use crate::shader::FIELD_CULL_SHADER_PATH;
-
-/// The bytes of one chunk's indirect draw for one view: index count, instance count,
-/// first index, base vertex, first instance.
-const ARGS_BYTES: u64 = 20;
 
 /// The field cull's pipelines, made at start-up: its steps `count`, `place` and
 /// `write`.
@@ -74,64 +69,6 @@ struct FieldCullWork {
     chunks: Vec<(MainEntity, Entity, u32, u32)>,
     drawn: Option<(AssetId<ShaderBuffer>, AssetId<ShaderBuffer>, u32, u32)>,
     cameras: Option<AssetId<ShaderBuffer>>,
-}
-
-/// The draws the field cull makes this frame, in the render world, which
-/// [`DrawFieldChunk`](crate::field::DrawFieldChunk) reads: the draws' buffer, each view's row in
-/// it, and each chunk entity's draw in a row.
-#[derive(Resource, Default)]
-pub struct FieldDraws {
-    views: HashMap<Entity, u32>,
-    /// Each chunk entity's draw in a row, and its field.
-    chunks: HashMap<MainEntity, (u32, Entity)>,
-    /// Draws a view has: two (near, far) for each slot of every field.
-    stride: u32,
-    args: Option<Buffer>,
-    /// Bind groups and dispatch sizes (chunks, views), made in `PrepareBindGroups`.
-    ready: Vec<(BindGroup, [u32; 2])>,
-    /// This frame's lists, orders and counts of each field, until the bind groups are
-    /// made.
-    pending: Vec<(usize, [Buffer; 3])>,
-    /// The fields whose cull runs this frame.
-    culled: Vec<Entity>,
-    views_buffer: Option<Buffer>,
-    /// The rows this frame: one a camera.
-    rows: u32,
-    /// Each camera's row (its main view's), and where its blades are measured from.
-    cameras: HashMap<MainEntity, (u32, Vec3)>,
-    /// Each field's first draw in a row.
-    bases: HashMap<Entity, u32>,
-}
-
-impl FieldDraws {
-    /// The draws' buffer: five `u32`s a draw (index count, instance count, first index,
-    /// base vertex, first instance), a row of draws a view.
-    pub fn args(&self) -> Option<&Buffer> {
-        self.args.as_ref()
-    }
-
-    /// The row of the main view of the camera `camera` (a main-world entity) and its
-    /// position, if the cull keeps blades for it this frame.
-    pub(super) fn camera_row(&self, camera: MainEntity) -> Option<(u32, Vec3)> {
-        self.cameras.get(&camera).copied()
-    }
-
-    /// The draws a row has, and field `field`'s first among them, if its cull runs
-    /// this frame.
-    pub(super) fn field_draws(&self, field: Entity) -> Option<(u32, u32)> {
-        self.culled
-            .contains(&field)
-            .then(|| Some((self.stride, *self.bases.get(&field)?)))
-            .flatten()
-    }
-
-    /// Where in [`args`](Self::args) the draw of `chunk` for `view` (render-world
-    /// entities) is, if the cull made one this frame.
-    pub fn offset(&self, view: Entity, chunk: MainEntity) -> Option<u64> {
-        let row = *self.views.get(&view)?;
-        let (draw, _) = *self.chunks.get(&chunk)?;
-        Some((u64::from(row) * u64::from(self.stride) + u64::from(draw)) * ARGS_BYTES)
-    }
 }
 
 /// Adds the field cull to the render world, where there is one.
@@ -261,77 +198,11 @@ fn extract_cull(
     work.fields.sort_by_key(|(entity, _)| *entity);
 }
 
-/// The center of chunk number `chunk` of `layout`, at the height of the field's center.
-fn chunk_center(layout: &FieldLayout, chunk: u32) -> Vec3 {
-    let spec = &layout.spec;
-    let columns = spec.grid().0.max(1);
-    let cell = Vec2::new((chunk % columns) as f32, (chunk / columns) as f32);
-    let middle = -spec.half_extents + (cell + 0.5) * spec.chunk_size;
-    layout.center + Vec3::new(middle.x, 0.0, middle.y)
-}
-
-/// For each of `eyes`, the places of `centers` nearest first (ties in order): the order
-/// the cull gives chunks their room in.
-fn nearest_first(centers: &[Vec3], eyes: &[Vec3]) -> Vec<u32> {
-    let mut order = Vec::with_capacity(centers.len() * eyes.len());
-    for eye in eyes {
-        let mut ranked: Vec<(f32, u32)> = centers
-            .iter()
-            .enumerate()
-            .map(|(i, c)| (c.distance_squared(*eye), i as u32))
-            .collect();
-        ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        order.extend(ranked.into_iter().map(|(_, i)| i));
-    }
-    order
-}
-
-/// How far, in a blade's heights, a shadow a point or spot light casts into a camera's
-/// view may fall from the blade that casts it: blades that far out of the view are kept
-/// for the camera's shadow maps.
-pub const POINT_SHADOW_REACH: f32 = 2.0;
-
-/// The most [`shadow_reach`] gives: a light this low (under about 7° above the horizon)
-/// throws shadows longer than the cull keeps blades for.
-pub const MAX_SHADOW_REACH: f32 = 8.0;
-
-/// How far, in a blade's heights, a directional light shining along `direction` throws a
-/// blade's shadow on level ground (its run over its fall), with a quarter more for
-/// sloped ground, at most [`MAX_SHADOW_REACH`].
-pub fn shadow_reach(direction: Vec3) -> f32 {
-    let run = direction.xz().length();
-    let fall = direction.y.abs();
-    if !(run.is_finite() && fall.is_finite()) {
-        return MAX_SHADOW_REACH;
-    }
-    if run <= 0.0 {
-        return 0.0;
-    }
-    (1.25 * run / fall).min(MAX_SHADOW_REACH)
-}
-
-/// A camera's row for the shader: its frustum's half-spaces (the far one left out, as
-/// Bevy's visibility leaves it out), its position, and how far its lights throw shadows.
-fn view_row(frustum: &Frustum, eye: Vec3, reach: f32) -> [Vec4; 7] {
-    let mut row = [Vec4::ZERO; 7];
-    for (i, half) in frustum.half_spaces.iter().enumerate() {
-        row[i] = half.normal_d();
-    }
-    row[5] = Vec4::new(0.0, 0.0, 0.0, f32::MAX);
-    row[6] = eye.extend(reach);
-    row
-}
-
 #[allow(clippy::too_many_arguments)]
 fn prepare_cull(
     work: Res<FieldCullWork>,
     mut draws: ResMut<FieldDraws>,
-    views: Query<(
-        Entity,
-        &ExtractedView,
-        Option<&ExtractedCamera>,
-        Option<&Frustum>,
-    )>,
+    views: Query<ViewItem>,
     allocator: Res<MeshAllocator>,
     buffers: Res<RenderAssets<GpuShaderBuffer>>,
     device: Res<RenderDevice>,
@@ -350,59 +221,18 @@ fn prepare_cull(
     if work.fields.is_empty() {
         return;
     }
-    // The cameras, each with the views that draw its blades: its own, and its shadow
-    // maps (a directional light's cascades name their camera; a point or spot light's
-    // shadow maps, which serve every camera, draw the first camera's blades).
-    let mut cameras: Vec<(Entity, MainEntity, Vec3, &Frustum)> = Vec::new();
-    let mut shadows: Vec<(Entity, Option<MainEntity>, Vec3)> = Vec::new();
-    for (entity, view, camera, frustum) in &views {
-        let Some(frustum) = frustum else {
-            continue;
-        };
-        if camera.is_some() {
-            cameras.push((
-                entity,
-                view.retained_view_entity.main_entity,
-                view.world_from_view.translation(),
-                frustum,
-            ));
-        } else {
-            let aux = view.retained_view_entity.auxiliary_entity;
-            let of = (aux != MainEntity::from(Entity::PLACEHOLDER)).then_some(aux);
-            shadows.push((entity, of, view.world_from_view.forward().as_vec3()));
-        }
-    }
-    cameras.sort_by_key(|(entity, ..)| *entity);
-    cameras.truncate(room.min(MAX_FIELD_VIEWS) as usize);
-    if cameras.is_empty() {
+    let Some(CameraRows {
+        rows,
+        cameras,
+        shadows,
+    }) = camera_rows(views.iter(), room)
+    else {
         return;
-    }
-    let mut reach = vec![0.0f32; cameras.len()];
-    let mut shadow_rows = Vec::with_capacity(shadows.len());
-    for (entity, of, direction) in shadows {
-        let row = match of {
-            Some(camera) => cameras.iter().position(|(_, main, ..)| *main == camera),
-            None => Some(0),
-        };
-        let Some(row) = row else {
-            continue;
-        };
-        let throw = match of {
-            Some(_) => shadow_reach(direction),
-            None => POINT_SHADOW_REACH,
-        };
-        reach[row] = reach[row].max(throw);
-        shadow_rows.push((entity, row as u32));
-    }
-    let rows: Vec<(Entity, [Vec4; 7])> = cameras
-        .iter()
-        .zip(&reach)
-        .map(|((entity, _, eye, frustum), reach)| (*entity, view_row(frustum, *eye, *reach)))
-        .collect();
-    for (i, (_, main, eye, _)) in cameras.iter().enumerate() {
+    };
+    for (i, (main, eye)) in cameras.iter().enumerate() {
         draws.cameras.insert(*main, (i as u32, *eye));
     }
-    for (entity, row) in shadow_rows {
+    for (entity, row) in shadows {
         draws.views.insert(entity, row);
     }
     draws.rows = rows.len() as u32;

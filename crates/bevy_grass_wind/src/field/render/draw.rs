@@ -33,7 +33,7 @@ use bevy::render::render_phase::{
 };
 use bevy::render::{Render, RenderApp, RenderSystems};
 
-use super::cull::FieldDraws;
+use super::draws::FieldDraws;
 use crate::field::material::FieldMaterial;
 
 /// The last command of a field chunk's draw: as many instances of its level's blade

@@ -7,18 +7,21 @@
 //! - `cull`: the field cull, a compute pass that keeps each camera's blades, compacted,
 //!   with one indirect draw a chunk;
 //! - `draw`: the render commands that draw a chunk from the cull's indirect draws;
-//! - `read`: the drawn blades' readback, for the cameras with `ReadDrawnBlades`.
+//! - `read`: the drawn blades' readback, for the cameras with `ReadDrawnBlades`;
+//! - `rows`: the cameras the cull keeps blades for, and the shadow maps that draw them.
 
 mod cull;
 mod draw;
+mod draws;
 mod pass;
 mod read;
 mod records;
+mod rows;
 
 use bevy::prelude::*;
 
-pub use cull::FieldDraws;
 pub use draw::{DrawField, DrawFieldChunk, DrawFieldDepthOnly, DrawFieldPrepass};
+pub use draws::FieldDraws;
 
 /// Adds the render-world systems of the fields, where there is a render world: the
 /// trample records' writes, the field pass, the field cull and the draws.

@@ -25,7 +25,8 @@ use bevy::render::storage::{GpuShaderBuffer, ShaderBuffer};
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
 use bevy::shader::ShaderDefVal;
 
-use super::cull::{FieldCullPipeline, FieldDraws, dispatch_cull, entry};
+use super::cull::{FieldCullPipeline, dispatch_cull, entry};
+use super::draws::FieldDraws;
 use super::read::{FieldReadPipeline, FieldReads, dispatch_reads, has_reads};
 use crate::field::layout::FieldLayout;
 use crate::field::slots::FieldSlots;

@@ -22,7 +22,8 @@ use bevy::render::sync_world::MainEntity;
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
 use bevy::shader::ShaderDefVal;
 
-use super::cull::{FieldDraws, entry};
+use super::cull::entry;
+use super::draws::FieldDraws;
 use crate::field::build::level_joints;
 use crate::field::cameras::FieldCameras;
 use crate::field::component::GrassField;

@@ -1,0 +1,69 @@
+//! [`FieldDraws`]: what the field cull made this frame, which the draws, the readback
+//! and the tests read.
+
+use bevy::platform::collections::HashMap;
+use bevy::prelude::*;
+use bevy::render::render_resource::{BindGroup, Buffer};
+use bevy::render::sync_world::MainEntity;
+
+/// The bytes of one chunk's indirect draw for one view: index count, instance count,
+/// first index, base vertex, first instance.
+pub(super) const ARGS_BYTES: u64 = 20;
+
+/// The draws the field cull makes this frame, in the render world, which
+/// [`DrawFieldChunk`](crate::field::DrawFieldChunk) reads: the draws' buffer, each view's row in
+/// it, and each chunk entity's draw in a row.
+#[derive(Resource, Default)]
+pub struct FieldDraws {
+    pub(super) views: HashMap<Entity, u32>,
+    /// Each chunk entity's draw in a row, and its field.
+    pub(super) chunks: HashMap<MainEntity, (u32, Entity)>,
+    /// Draws a view has: two (near, far) for each slot of every field.
+    pub(super) stride: u32,
+    pub(super) args: Option<Buffer>,
+    /// Bind groups and dispatch sizes (chunks, views), made in `PrepareBindGroups`.
+    pub(super) ready: Vec<(BindGroup, [u32; 2])>,
+    /// This frame's lists, orders and counts of each field, until the bind groups are
+    /// made.
+    pub(super) pending: Vec<(usize, [Buffer; 3])>,
+    /// The fields whose cull runs this frame.
+    pub(super) culled: Vec<Entity>,
+    pub(super) views_buffer: Option<Buffer>,
+    /// The rows this frame: one a camera.
+    pub(super) rows: u32,
+    /// Each camera's row (its main view's), and where its blades are measured from.
+    pub(super) cameras: HashMap<MainEntity, (u32, Vec3)>,
+    /// Each field's first draw in a row.
+    pub(super) bases: HashMap<Entity, u32>,
+}
+
+impl FieldDraws {
+    /// The draws' buffer: five `u32`s a draw (index count, instance count, first index,
+    /// base vertex, first instance), a row of draws a view.
+    pub fn args(&self) -> Option<&Buffer> {
+        self.args.as_ref()
+    }
+
+    /// The row of the main view of the camera `camera` (a main-world entity) and its
+    /// position, if the cull keeps blades for it this frame.
+    pub(super) fn camera_row(&self, camera: MainEntity) -> Option<(u32, Vec3)> {
+        self.cameras.get(&camera).copied()
+    }
+
+    /// The draws a row has, and field `field`'s first among them, if its cull runs
+    /// this frame.
+    pub(super) fn field_draws(&self, field: Entity) -> Option<(u32, u32)> {
+        self.culled
+            .contains(&field)
+            .then(|| Some((self.stride, *self.bases.get(&field)?)))
+            .flatten()
+    }
+
+    /// Where in [`args`](Self::args) the draw of `chunk` for `view` (render-world
+    /// entities) is, if the cull made one this frame.
+    pub fn offset(&self, view: Entity, chunk: MainEntity) -> Option<u64> {
+        let row = *self.views.get(&view)?;
+        let (draw, _) = *self.chunks.get(&chunk)?;
+        Some((u64::from(row) * u64::from(self.stride) + u64::from(draw)) * ARGS_BYTES)
+    }
+}

@@ -1,0 +1,186 @@
+//! The cameras the field cull keeps blades for, as the rows of its views: each camera's
+//! frustum, its position and how far its lights throw shadows; which camera each shadow
+//! map draws the blades of; and the order a camera's chunks are given their room in.
+
+use bevy::camera::primitives::Frustum;
+use bevy::prelude::*;
+use bevy::render::camera::ExtractedCamera;
+use bevy::render::sync_world::MainEntity;
+use bevy::render::view::ExtractedView;
+
+use crate::field::drawn::MAX_FIELD_VIEWS;
+use crate::field::layout::FieldLayout;
+
+/// How far, in a blade's heights, a shadow a point or spot light casts into a camera's
+/// view may fall from the blade that casts it: blades that far out of the view are kept
+/// for the camera's shadow maps.
+pub const POINT_SHADOW_REACH: f32 = 2.0;
+
+/// The most [`shadow_reach`] gives: a light this low (under about 7° above the horizon)
+/// throws shadows longer than the cull keeps blades for.
+pub const MAX_SHADOW_REACH: f32 = 8.0;
+
+/// How far, in a blade's heights, a directional light shining along `direction` throws a
+/// blade's shadow on level ground (its run over its fall), with a quarter more for
+/// sloped ground, at most [`MAX_SHADOW_REACH`].
+pub fn shadow_reach(direction: Vec3) -> f32 {
+    let run = direction.xz().length();
+    let fall = direction.y.abs();
+    if !(run.is_finite() && fall.is_finite()) {
+        return MAX_SHADOW_REACH;
+    }
+    if run <= 0.0 {
+        return 0.0;
+    }
+    (1.25 * run / fall).min(MAX_SHADOW_REACH)
+}
+
+/// A camera's row for the shader: its frustum's half-spaces (the far one left out, as
+/// Bevy's visibility leaves it out), its position, and how far its lights throw shadows.
+fn view_row(frustum: &Frustum, eye: Vec3, reach: f32) -> [Vec4; 7] {
+    let mut row = [Vec4::ZERO; 7];
+    for (i, half) in frustum.half_spaces.iter().enumerate() {
+        row[i] = half.normal_d();
+    }
+    row[5] = Vec4::new(0.0, 0.0, 0.0, f32::MAX);
+    row[6] = eye.extend(reach);
+    row
+}
+
+/// The center of chunk number `chunk` of `layout`, at the height of the field's center.
+pub(super) fn chunk_center(layout: &FieldLayout, chunk: u32) -> Vec3 {
+    let spec = &layout.spec;
+    let columns = spec.grid().0.max(1);
+    let cell = Vec2::new((chunk % columns) as f32, (chunk / columns) as f32);
+    let middle = -spec.half_extents + (cell + 0.5) * spec.chunk_size;
+    layout.center + Vec3::new(middle.x, 0.0, middle.y)
+}
+
+/// For each of `eyes`, the places of `centers` nearest first (ties in order): the order
+/// the cull gives chunks their room in.
+pub(super) fn nearest_first(centers: &[Vec3], eyes: &[Vec3]) -> Vec<u32> {
+    let mut order = Vec::with_capacity(centers.len() * eyes.len());
+    for eye in eyes {
+        let mut ranked: Vec<(f32, u32)> = centers
+            .iter()
+            .enumerate()
+            .map(|(i, c)| (c.distance_squared(*eye), i as u32))
+            .collect();
+        ranked.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        order.extend(ranked.into_iter().map(|(_, i)| i));
+    }
+    order
+}
+
+/// A view as the cull reads it: its entity, its view, its camera (none for a shadow
+/// map) and its frustum.
+pub(super) type ViewItem<'a> = (
+    Entity,
+    &'a ExtractedView,
+    Option<&'a ExtractedCamera>,
+    Option<&'a Frustum>,
+);
+
+/// The cull's rows this frame: each camera's (its view entity and its row for the
+/// shader), each camera's main-world entity and position in the same order, and the row
+/// each shadow map draws.
+pub(super) struct CameraRows {
+    pub rows: Vec<(Entity, [Vec4; 7])>,
+    pub cameras: Vec<(MainEntity, Vec3)>,
+    pub shadows: Vec<(Entity, u32)>,
+}
+
+/// The cameras among `views` (at most `room` of them and [`MAX_FIELD_VIEWS`], by
+/// entity), each with the views that draw its blades: its own, and its shadow maps (a
+/// directional light's cascades name their camera; a point or spot light's shadow maps,
+/// which serve every camera, draw the first camera's blades); none without a camera.
+pub(super) fn camera_rows<'a>(
+    views: impl Iterator<Item = ViewItem<'a>>,
+    room: u32,
+) -> Option<CameraRows> {
+    let mut cameras: Vec<(Entity, MainEntity, Vec3, &Frustum)> = Vec::new();
+    let mut shadows: Vec<(Entity, Option<MainEntity>, Vec3)> = Vec::new();
+    for (entity, view, camera, frustum) in views {
+        let Some(frustum) = frustum else {
+            continue;
+        };
+        if camera.is_some() {
+            cameras.push((
+                entity,
+                view.retained_view_entity.main_entity,
+                view.world_from_view.translation(),
+                frustum,
+            ));
+        } else {
+            let aux = view.retained_view_entity.auxiliary_entity;
+            let of = (aux != MainEntity::from(Entity::PLACEHOLDER)).then_some(aux);
+            shadows.push((entity, of, view.world_from_view.forward().as_vec3()));
+        }
+    }
+    cameras.sort_by_key(|(entity, ..)| *entity);
+    cameras.truncate(room.min(MAX_FIELD_VIEWS) as usize);
+    if cameras.is_empty() {
+        return None;
+    }
+    let mut reach = vec![0.0f32; cameras.len()];
+    let mut shadow_rows = Vec::with_capacity(shadows.len());
+    for (entity, of, direction) in shadows {
+        let row = match of {
+            Some(camera) => cameras.iter().position(|(_, main, ..)| *main == camera),
+            None => Some(0),
+        };
+        let Some(row) = row else {
+            continue;
+        };
+        let throw = match of {
+            Some(_) => shadow_reach(direction),
+            None => POINT_SHADOW_REACH,
+        };
+        reach[row] = reach[row].max(throw);
+        shadow_rows.push((entity, row as u32));
+    }
+    Some(CameraRows {
+        rows: cameras
+            .iter()
+            .zip(&reach)
+            .map(|((entity, _, eye, frustum), reach)| (*entity, view_row(frustum, *eye, *reach)))
+            .collect(),
+        cameras: cameras
+            .iter()
+            .map(|(_, main, eye, _)| (*main, *eye))
+            .collect(),
+        shadows: shadow_rows,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_sun_throws_a_shadow_its_run_over_its_fall_and_a_quarter_more() {
+        // 45°: a blade's own height, and a quarter more.
+        assert!((shadow_reach(Vec3::new(1.0, -1.0, 0.0)) - 1.25).abs() < 1e-6);
+        // Straight down: no reach; along the ground or not a number: the most.
+        assert_eq!(shadow_reach(Vec3::NEG_Y), 0.0);
+        assert_eq!(shadow_reach(Vec3::X), MAX_SHADOW_REACH);
+        assert_eq!(
+            shadow_reach(Vec3::new(f32::NAN, -1.0, 0.0)),
+            MAX_SHADOW_REACH
+        );
+        // A low sun is held at the most.
+        assert_eq!(shadow_reach(Vec3::new(20.0, -1.0, 0.0)), MAX_SHADOW_REACH);
+    }
+
+    #[test]
+    fn chunks_are_ranked_nearest_first_for_each_eye_ties_in_order() {
+        let centers = [
+            Vec3::new(4.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(-1.0, 0.0, 0.0),
+            Vec3::new(9.0, 0.0, 0.0),
+        ];
+        let order = nearest_first(&centers, &[Vec3::ZERO, Vec3::new(10.0, 0.0, 0.0)]);
+        assert_eq!(order, [1, 2, 0, 3, 3, 0, 1, 2]);
+    }
+}
