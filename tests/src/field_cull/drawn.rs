@@ -12,7 +12,9 @@ use bevy::ecs::system::RunSystemOnce;
 use super::*;
 use crate::common::oracle;
 use bevy_grass_wind::field::{DrawnBlades, GrassFields, HeightFn, ReadDrawnBlades};
-use bevy_grass_wind::trample::{GrassCutter, GrassTrampler, TrampleSettings};
+use bevy_grass_wind::trample::TrampleSettings;
+
+use crate::gpu_trample::{Walker, step_walkers};
 
 /// The winds about `at`: the default noise along (1, 0, 0.35) with waves of 1 m/s, and a
 /// steady radial wind in a sphere beside the field's center; as the plugin and the oracle
@@ -51,18 +53,7 @@ fn winds(at: Vec3) -> Vec<(Wind, Vec3, oracle::ModelWind)> {
     ]
 }
 
-/// A trampler or a cutter crossing the field in front of the camera.
-struct Walker {
-    entity: Entity,
-    at: Vec2,
-    velocity: Vec2,
-    radius: f32,
-    amount: f32,
-    cutter: bool,
-    last: Option<Vec2>,
-}
-
-/// A trampler and a cutter about `at`.
+/// A trampler and a cutter crossing the field about `at` in front of the camera.
 fn walkers(app: &mut App, at: Vec3) -> Vec<Walker> {
     [
         (Vec2::new(-3.0, 1.5), Vec2::new(1.5, -0.4), 0.5, 1.0, false),
@@ -70,61 +61,22 @@ fn walkers(app: &mut App, at: Vec3) -> Vec<Walker> {
     ]
     .into_iter()
     .map(|(start, velocity, radius, amount, cutter)| {
-        let p = at.xz() + start;
-        let place = Transform::from_xyz(p.x, at.y, p.y);
-        let entity = if cutter {
-            app.world_mut().spawn((
-                GrassCutter {
-                    radius,
-                    keep: amount,
-                },
-                place,
-            ))
-        } else {
-            app.world_mut().spawn((
-                GrassTrampler {
-                    radius,
-                    strength: amount,
-                },
-                place,
-            ))
-        }
-        .id();
-        Walker {
-            entity,
-            at: p,
+        Walker::spawn(
+            app,
+            (at.xz() + start, at.y),
             velocity,
             radius,
             amount,
             cutter,
-            last: None,
-        }
+        )
     })
     .collect()
 }
 
-/// Moves the walkers on, stamps the oracle with the same f32 places the plugin reads,
-/// and runs the frame at `t`.
+/// Moves the walkers on by a frame of 1/20 s, stamps the oracle as the plugin stamps
+/// the map, and runs the frame at `t`.
 fn walk(app: &mut App, walkers: &mut [Walker], model: &mut oracle::TrampleOracle, t: f64, y: f32) {
-    for w in walkers.iter_mut() {
-        if w.last.is_some() {
-            w.at += w.velocity * 0.05;
-        }
-        app.world_mut()
-            .entity_mut(w.entity)
-            .insert(Transform::from_xyz(w.at.x, y, w.at.y));
-        let from = w.last.unwrap_or(w.at);
-        let (c0, c1) = (
-            [f64::from(from.x), f64::from(from.y)],
-            [f64::from(w.at.x), f64::from(w.at.y)],
-        );
-        if w.cutter {
-            model.cut(c0, c1, f64::from(w.radius), f64::from(w.amount), t);
-        } else {
-            model.stamp(c0, c1, f64::from(w.radius), f64::from(w.amount), t);
-        }
-        w.last = Some(w.at);
-    }
+    step_walkers(app, walkers, model, (t, 0.05), y);
     app.insert_resource(GrassClock::Manual(t));
     app.update();
 }
@@ -256,6 +208,29 @@ fn oracle_offsets(
     (offsets, a != [0.0, 0.0] || share != 1.0)
 }
 
+/// What the CPU says `camera` keeps of `field` (its chunks with slots), and the ids of
+/// the blades `drawn` holds.
+fn cpu_and_drawn(
+    app: &mut App,
+    camera: Entity,
+    field: Entity,
+    drawn: &DrawnBlades,
+) -> (Oracle, BTreeSet<Key>) {
+    let world = app.world_mut();
+    let layout = world.get::<FieldLayout>(field).expect("built").clone();
+    let spec = world.get::<GrassField>(field).expect("a field").clone();
+    let slots = world.get::<FieldSlots>(field).expect("slots").clone();
+    let (eye, planes) = camera_planes(world, camera);
+    let cells: Vec<(u32, u32)> = slots_in_use(&layout, &slots).values().copied().collect();
+    let cpu = oracle(&layout, &spec, &cells, eye, &planes, 0.0);
+    let gpu = drawn
+        .blades
+        .iter()
+        .map(|b| (b.id.cell.0, b.id.cell.1, b.id.index))
+        .collect();
+    (cpu, gpu)
+}
+
 #[test]
 fn a_camera_reads_back_the_blades_it_drew_as_the_cpu_keeps_and_poses_them() {
     let test =
@@ -283,20 +258,12 @@ fn a_camera_reads_back_the_blades_it_drew_as_the_cpu_keeps_and_poses_them() {
         }
         let left = t;
         let drawn = read_after(&mut app, camera, &mut t, 12, left);
+        let (cpu, gpu) = cpu_and_drawn(&mut app, camera, field, &drawn);
         let world = app.world_mut();
         let layout = world.get::<FieldLayout>(field).expect("built").clone();
         let spec = world.get::<GrassField>(field).expect("a field").clone();
-        let slots = world.get::<FieldSlots>(field).expect("slots").clone();
-        let (eye, planes) = camera_planes(world, camera);
-        let cells: Vec<(u32, u32)> = slots_in_use(&layout, &slots).values().copied().collect();
-        let cpu = oracle(&layout, &spec, &cells, eye, &planes, 0.0);
         // Same blades: the CPU's, but for those within a hair of the frustum's edge.
         assert!(drawn.blades.iter().all(|b| b.field == field));
-        let gpu: BTreeSet<Key> = drawn
-            .blades
-            .iter()
-            .map(|b| (b.id.cell.0, b.id.cell.1, b.id.index))
-            .collect();
         assert_eq!(gpu.len(), drawn.blades.len(), "each blade read once");
         let (missing, extra, edges) = differences(&cpu, &gpu);
         assert!(
@@ -426,18 +393,7 @@ fn a_camera_that_draws_more_than_its_first_room_holds_reads_them_all_once_it_has
     let mut t = 3.0;
     let (mut app, camera, field) = app_at(Vec3::ZERO, t, 400.0);
     let drawn = read_after(&mut app, camera, &mut t, 4, 0.0);
-    let world = app.world_mut();
-    let layout = world.get::<FieldLayout>(field).expect("built").clone();
-    let spec = world.get::<GrassField>(field).expect("a field").clone();
-    let slots = world.get::<FieldSlots>(field).expect("slots").clone();
-    let (eye, planes) = camera_planes(world, camera);
-    let cells: Vec<(u32, u32)> = slots_in_use(&layout, &slots).values().copied().collect();
-    let cpu = oracle(&layout, &spec, &cells, eye, &planes, 0.0);
-    let gpu: BTreeSet<Key> = drawn
-        .blades
-        .iter()
-        .map(|b| (b.id.cell.0, b.id.cell.1, b.id.index))
-        .collect();
+    let (cpu, gpu) = cpu_and_drawn(&mut app, camera, field, &drawn);
     // A readback starts with room for 2^18 words; each blade takes 11 and 6 a joint.
     let words: usize = drawn.blades.iter().map(|b| 11 + 6 * b.joints.len()).sum();
     assert!(words > 1 << 18, "{words} words: the first room was enough");

@@ -29,14 +29,87 @@ use crate::gpu::{Gpu, winds};
 const STEP: f64 = 1.0 / 60.0;
 
 /// A trampler or cutter walking a straight line, as the plugin and the oracle see it.
-struct Walker {
-    entity: Entity,
+pub(crate) struct Walker {
+    pub(crate) entity: Entity,
     at: Vec2,
     velocity: Vec2,
     radius: f32,
     amount: f32,
     cutter: bool,
     last: Option<Vec2>,
+}
+
+impl Walker {
+    /// A trampler (or, with `cutter`, a cutter) of `radius` and `amount` (strength, or
+    /// the share a cut keeps) spawned at `at` (on the ground, X and Z) at height `y`,
+    /// to walk on at `velocity`.
+    pub(crate) fn spawn(
+        app: &mut App,
+        (at, y): (Vec2, f32),
+        velocity: Vec2,
+        radius: f32,
+        amount: f32,
+        cutter: bool,
+    ) -> Self {
+        let place = Transform::from_xyz(at.x, y, at.y);
+        let entity = if cutter {
+            app.world_mut().spawn((
+                GrassCutter {
+                    radius,
+                    keep: amount,
+                },
+                place,
+            ))
+        } else {
+            app.world_mut().spawn((
+                GrassTrampler {
+                    radius,
+                    strength: amount,
+                },
+                place,
+            ))
+        }
+        .id();
+        Self {
+            entity,
+            at,
+            velocity,
+            radius,
+            amount,
+            cutter,
+            last: None,
+        }
+    }
+}
+
+/// Moves the walkers on by `dt` seconds (not on their first step), places them at height
+/// `y`, and stamps the oracle with the same f32 positions the plugin reads, at `t`.
+pub(crate) fn step_walkers(
+    app: &mut App,
+    walkers: &mut [Walker],
+    model: &mut oracle::TrampleOracle,
+    (t, dt): (f64, f32),
+    y: f32,
+) {
+    for w in walkers.iter_mut() {
+        if w.last.is_some() {
+            w.at += w.velocity * dt;
+        }
+        app.world_mut()
+            .entity_mut(w.entity)
+            .insert(Transform::from_xyz(w.at.x, y, w.at.y));
+        let from = w.last.unwrap_or(w.at);
+        let (c0, c1) = (
+            [f64::from(from.x), f64::from(from.y)],
+            [f64::from(w.at.x), f64::from(w.at.y)],
+        );
+        if w.cutter {
+            model.cut(c0, c1, f64::from(w.radius), f64::from(w.amount), t);
+        } else {
+            model.stamp(c0, c1, f64::from(w.radius), f64::from(w.amount), t);
+        }
+        w.last = Some(w.at);
+    }
 }
 
 /// A small field about `center` on sloped ground.
@@ -133,35 +206,14 @@ fn scene(t: f64) -> (App, Vec<Entity>, Vec<Walker>) {
     let walkers = plan
         .into_iter()
         .map(|(center, start, velocity, radius, amount, cutter)| {
-            let at = center.xz() + start;
-            let place = Transform::from_xyz(at.x, center.y, at.y);
-            let entity = if cutter {
-                app.world_mut().spawn((
-                    GrassCutter {
-                        radius,
-                        keep: amount,
-                    },
-                    place,
-                ))
-            } else {
-                app.world_mut().spawn((
-                    GrassTrampler {
-                        radius,
-                        strength: amount,
-                    },
-                    place,
-                ))
-            }
-            .id();
-            Walker {
-                entity,
-                at,
+            Walker::spawn(
+                &mut app,
+                (center.xz() + start, center.y),
                 velocity,
                 radius,
                 amount,
                 cutter,
-                last: None,
-            }
+            )
         })
         .collect();
     (app, fields, walkers)
@@ -176,25 +228,12 @@ fn tick(
     t: f64,
     first: bool,
 ) {
-    for w in walkers.iter_mut() {
-        if !first {
-            w.at += w.velocity * STEP as f32;
+    if first {
+        for w in walkers.iter_mut() {
+            w.last = None;
         }
-        app.world_mut()
-            .entity_mut(w.entity)
-            .insert(Transform::from_xyz(w.at.x, 0.0, w.at.y));
-        let from = w.last.unwrap_or(w.at);
-        let (c0, c1) = (
-            [f64::from(from.x), f64::from(from.y)],
-            [f64::from(w.at.x), f64::from(w.at.y)],
-        );
-        if w.cutter {
-            model.cut(c0, c1, f64::from(w.radius), f64::from(w.amount), t);
-        } else {
-            model.stamp(c0, c1, f64::from(w.radius), f64::from(w.amount), t);
-        }
-        w.last = Some(w.at);
     }
+    step_walkers(app, walkers, model, (t, STEP as f32), 0.0);
     app.insert_resource(GrassClock::Manual(t));
     app.update();
 }
