@@ -175,7 +175,8 @@ fn read_after(
 }
 
 /// Blade `blade`'s joints relative to its root at `t`, trampled and cut as `model` has
-/// it, from the oracle in f64; and whether it is trampled or cut.
+/// it, from the oracle in f64 (so that nothing is rounded to the f32 world position);
+/// and whether it is trampled or cut.
 fn oracle_offsets(
     winds: &[oracle::ModelWind],
     model: &oracle::TrampleOracle,
@@ -184,28 +185,14 @@ fn oracle_offsets(
     t: f64,
 ) -> (Vec<Vec3>, bool) {
     let root = crate::common::oracle_point(blade.root);
-    let ground = [root[0], root[2]];
-    let a = model.trample(ground, t);
-    let share = model.height_share(ground, t);
     let curve = GrassField::default().curve;
-    let influence = crate::common::influence_curve(curve.with_exponent(blade.exponent));
-    let joints = oracle::trampled_joints_3d(
-        root,
-        crate::common::oracle_point(blade.up),
-        f64::from(blade.height),
-        segments,
-        &*influence,
-        f64::from(blade.stiffness),
-        oracle::wind_sum(winds, root, t),
-        [a[0], 0.0, a[1]],
-        share,
-        0.8,
-    );
+    let (joints, touched) =
+        crate::gpu_trample::oracle_joints_f64(model, winds, blade, segments, curve, t);
     let offsets = joints
         .into_iter()
         .map(|j| crate::common::from_oracle([j[0] - root[0], j[1] - root[1], j[2] - root[2]]))
         .collect();
-    (offsets, a != [0.0, 0.0] || share != 1.0)
+    (offsets, touched)
 }
 
 /// What the CPU says `camera` keeps of `field` (its chunks with slots), and the ids of

@@ -238,15 +238,16 @@ fn tick(
     app.update();
 }
 
-/// The oracle's joints of field blade `blade` at `t`, trampled and cut.
-fn oracle_joints(
+/// The oracle's joints of field blade `blade` at `t`, trampled and cut, in f64; and
+/// whether it is trampled or cut.
+pub(crate) fn oracle_joints_f64(
     model: &oracle::TrampleOracle,
     winds: &[oracle::ModelWind],
     blade: &bevy_grass_wind::grass_wind::gpu::FieldBlade,
     segments: u32,
     curve: FieldCurve,
     t: f64,
-) -> (Vec<Vec3>, bool) {
+) -> (Vec<oracle::V3>, bool) {
     let root = oracle_point(blade.root);
     let ground = [root[0], root[2]];
     let a = model.trample(ground, t);
@@ -264,7 +265,19 @@ fn oracle_joints(
         share,
         0.8,
     );
-    let touched = a != [0.0, 0.0] || share != 1.0;
+    (joints, a != [0.0, 0.0] || share != 1.0)
+}
+
+/// [`oracle_joints_f64`] in f32.
+fn oracle_joints(
+    model: &oracle::TrampleOracle,
+    winds: &[oracle::ModelWind],
+    blade: &bevy_grass_wind::grass_wind::gpu::FieldBlade,
+    segments: u32,
+    curve: FieldCurve,
+    t: f64,
+) -> (Vec<Vec3>, bool) {
+    let (joints, touched) = oracle_joints_f64(model, winds, blade, segments, curve, t);
     (
         joints.into_iter().map(crate::common::from_oracle).collect(),
         touched,

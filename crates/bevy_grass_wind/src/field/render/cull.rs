@@ -19,16 +19,16 @@ use bevy::render::render_resource::binding_types::{
 };
 use bevy::render::render_resource::{
     BindGroupEntry, BindGroupLayoutDescriptor, BindGroupLayoutEntries, Buffer, BufferDescriptor,
-    BufferInitDescriptor, BufferUsages, CachedComputePipelineId, ComputePass,
-    ComputePipelineDescriptor, PipelineCache, ShaderStages,
+    BufferInitDescriptor, BufferUsages, CachedComputePipelineId, ComputePass, PipelineCache,
+    ShaderStages,
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 use bevy::render::storage::{GpuShaderBuffer, ShaderBuffer};
 use bevy::render::sync_world::MainEntity;
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
-use bevy::shader::ShaderDefVal;
 
 use super::draws::{ARGS_BYTES, FieldDraws};
+use super::queue_field_compute;
 use super::rows::{CameraRows, ViewItem, camera_rows, chunk_center, nearest_first};
 use crate::field::build::{FieldChunkOf, FieldLevel};
 use crate::field::cameras::FieldCameras;
@@ -123,18 +123,13 @@ fn init_pipeline(
     );
     let shader = asset_server.load(FIELD_CULL_SHADER_PATH);
     let pipelines = ["count", "place", "write"].map(|step| {
-        pipeline_cache.queue_compute_pipeline(ComputePipelineDescriptor {
-            label: Some(format!("grass field cull ({step})").into()),
-            layout: vec![layout.clone()],
-            shader: shader.clone(),
-            shader_defs: vec![
-                ShaderDefVal::UInt("MATERIAL_BIND_GROUP".into(), 0),
-                ShaderDefVal::UInt("GRASS_WIND_GROUP".into(), 0),
-                "FIELD_CULL".into(),
-            ],
-            entry_point: Some(step.into()),
-            ..default()
-        })
+        queue_field_compute(
+            &pipeline_cache,
+            shader.clone(),
+            format!("grass field cull ({step})"),
+            &layout,
+            ("FIELD_CULL", step),
+        )
     });
     commands.insert_resource(FieldCullPipeline { layout, pipelines });
 }

@@ -19,9 +19,37 @@ mod records;
 mod rows;
 
 use bevy::prelude::*;
+use bevy::render::render_resource::{
+    BindGroupLayoutDescriptor, CachedComputePipelineId, ComputePipelineDescriptor, PipelineCache,
+};
+use bevy::shader::ShaderDefVal;
 
 pub use draw::{DrawField, DrawFieldChunk, DrawFieldDepthOnly, DrawFieldPrepass};
 pub use draws::FieldDraws;
+
+/// Queues the compute pipeline `label` of the fields' render world: `entry` of the
+/// shader `shader`, its one bind group laid out as `layout` (bound at 0, as the field's
+/// bindings and the winds' are), with the shader def `def` set.
+fn queue_field_compute(
+    cache: &PipelineCache,
+    shader: Handle<Shader>,
+    label: String,
+    layout: &BindGroupLayoutDescriptor,
+    (def, entry): (&'static str, &'static str),
+) -> CachedComputePipelineId {
+    cache.queue_compute_pipeline(ComputePipelineDescriptor {
+        label: Some(label.into()),
+        layout: vec![layout.clone()],
+        shader,
+        shader_defs: vec![
+            ShaderDefVal::UInt("MATERIAL_BIND_GROUP".into(), 0),
+            ShaderDefVal::UInt("GRASS_WIND_GROUP".into(), 0),
+            def.into(),
+        ],
+        entry_point: Some(entry.into()),
+        ..default()
+    })
+}
 
 /// Adds the render-world systems of the fields, where there is a render world: the
 /// trample records' writes, the field pass, the field cull and the draws.

@@ -15,18 +15,17 @@ use bevy::render::render_resource::binding_types::{
 };
 use bevy::render::render_resource::{
     BindGroup, BindGroupLayoutDescriptor, BindGroupLayoutEntries, BufferInitDescriptor,
-    BufferUsages, CachedComputePipelineId, ComputePassDescriptor, ComputePipelineDescriptor,
-    PipelineCache, ShaderStages,
+    BufferUsages, CachedComputePipelineId, ComputePassDescriptor, PipelineCache, ShaderStages,
 };
 use bevy::render::renderer::{
     RenderAdapter, RenderDevice, RenderGraph, RenderGraphSystems, RenderQueue,
 };
 use bevy::render::storage::{GpuShaderBuffer, ShaderBuffer};
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
-use bevy::shader::ShaderDefVal;
 
 use super::cull::{FieldCullPipeline, dispatch_cull, entry};
 use super::draws::FieldDraws;
+use super::queue_field_compute;
 use super::read::{FieldReadPipeline, FieldReads, dispatch_reads, has_reads};
 use crate::field::layout::FieldLayout;
 use crate::field::slots::FieldSlots;
@@ -125,18 +124,13 @@ fn init_pipeline(
             ),
         ),
     );
-    let pipeline = pipeline_cache.queue_compute_pipeline(ComputePipelineDescriptor {
-        label: Some("grass field pass".into()),
-        layout: vec![layout.clone()],
-        shader: asset_server.load(FIELD_PASS_SHADER_PATH),
-        shader_defs: vec![
-            ShaderDefVal::UInt("MATERIAL_BIND_GROUP".into(), 0),
-            ShaderDefVal::UInt("GRASS_WIND_GROUP".into(), 0),
-            "FIELD_PASS".into(),
-        ],
-        entry_point: Some("main".into()),
-        ..default()
-    });
+    let pipeline = queue_field_compute(
+        &pipeline_cache,
+        asset_server.load(FIELD_PASS_SHADER_PATH),
+        "grass field pass".into(),
+        &layout,
+        ("FIELD_PASS", "main"),
+    );
     commands.insert_resource(FieldPassPipeline { layout, pipeline });
 }
 

@@ -13,17 +13,16 @@ use bevy::render::render_resource::binding_types::{
 };
 use bevy::render::render_resource::{
     BindGroup, BindGroupLayoutDescriptor, BindGroupLayoutEntries, BufferInitDescriptor,
-    BufferUsages, CachedComputePipelineId, ComputePass, ComputePipelineDescriptor, PipelineCache,
-    ShaderStages,
+    BufferUsages, CachedComputePipelineId, ComputePass, PipelineCache, ShaderStages,
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 use bevy::render::storage::{GpuShaderBuffer, ShaderBuffer};
 use bevy::render::sync_world::MainEntity;
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
-use bevy::shader::ShaderDefVal;
 
 use super::cull::entry;
 use super::draws::FieldDraws;
+use super::queue_field_compute;
 use crate::field::build::level_joints;
 use crate::field::cameras::FieldCameras;
 use crate::field::component::GrassField;
@@ -111,18 +110,13 @@ fn init_pipeline(
             ),
         ),
     );
-    let pipeline = pipeline_cache.queue_compute_pipeline(ComputePipelineDescriptor {
-        label: Some("grass field readback".into()),
-        layout: vec![layout.clone()],
-        shader: asset_server.load(FIELD_READ_SHADER_PATH),
-        shader_defs: vec![
-            ShaderDefVal::UInt("MATERIAL_BIND_GROUP".into(), 0),
-            ShaderDefVal::UInt("GRASS_WIND_GROUP".into(), 0),
-            "FIELD_READ".into(),
-        ],
-        entry_point: Some("main".into()),
-        ..default()
-    });
+    let pipeline = queue_field_compute(
+        &pipeline_cache,
+        asset_server.load(FIELD_READ_SHADER_PATH),
+        "grass field readback".into(),
+        &layout,
+        ("FIELD_READ", "main"),
+    );
     commands.insert_resource(FieldReadPipeline { layout, pipeline });
 }
 
