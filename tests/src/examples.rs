@@ -47,6 +47,10 @@ mod trample;
 #[path = "../../crates/bevy_grass_wind/examples/styles.rs"]
 mod styles;
 
+#[allow(dead_code)]
+#[path = "../../crates/bevy_grass_wind/examples/terrain.rs"]
+mod terrain;
+
 /// Updates until the app asks to exit; the seconds of `Time` it ran.
 fn run_to_exit(app: &mut App, most: u32) -> f64 {
     for _ in 0..most {
@@ -274,6 +278,7 @@ fn the_windowed_examples_draw_grass_offscreen() {
             green_share(local_winds::LocalWindsExample, 15.0, None),
         ),
         ("trample", green_share(trample::TrampleExample, 15.0, None)),
+        ("terrain", green_share(terrain::TerrainExample, 15.0, None)),
         (
             "styles",
             green_share(styles::StylesExample, 15.0, Some(&styles::assets())),
@@ -407,4 +412,72 @@ fn the_styles_example_steps_through_the_shipped_styles() {
         app.update();
     }
     wait_for(&mut app, &dressed(1), styles::STYLES[1]);
+}
+
+/// The `terrain` example's blades stand on its terrain: each root's height is the
+/// terrain's at the root (the noise's formula, evaluated here), to within what sampling
+/// the height function on its grid (1/32 of a chunk) can lose on hills of this size
+/// (away from the rim, where the grid's last row is clamped), and `GrassFields` answers
+/// the same roots.
+#[test]
+fn the_terrain_examples_blades_stand_on_its_terrain() {
+    use bevy::ecs::system::RunSystemOnce;
+    use bevy_grass_wind::field::{FieldLayout, GrassFields};
+    let mut app = crate::field::windless_app(1.0, ());
+    let field = app.world_mut().spawn(terrain::field()).id();
+    app.update();
+    let blades = app
+        .world()
+        .get::<FieldLayout>(field)
+        .expect("built")
+        .blades();
+    assert!(blades.len() > 50_000, "{} blades", blades.len());
+    // Within a quarter metre of the field's rim the grid's last row is clamped, and the
+    // blades there read it (the GPU reads the same grid): held apart, and reported.
+    let (mut worst, mut rim, mut sum, mut inner) = (0.0f32, 0.0f32, 0.0f32, 0usize);
+    let (mut low, mut high) = (f32::MAX, f32::MIN);
+    for (_, blade) in &blades {
+        let want = terrain::TERRAIN.height(blade.root.xz());
+        let error = (blade.root.y - want).abs();
+        if (blade.root - terrain::CENTER).xz().abs().max_element() > 14.75 {
+            rim = rim.max(error);
+            continue;
+        }
+        worst = worst.max(error);
+        sum += error;
+        inner += 1;
+        (low, high) = (low.min(want), high.max(want));
+    }
+    let mean = sum / inner as f32;
+    assert!(
+        high - low > 2.0,
+        "hills {low} to {high}: no terrain to follow"
+    );
+    assert!(
+        worst < 0.01 && mean < 0.002,
+        "worst {worst} m, mean {mean} m off the terrain"
+    );
+    // The CPU's answers stand on the same ground.
+    let ids: Vec<_> = blades
+        .iter()
+        .step_by(997)
+        .map(|(id, b)| (*id, b.root))
+        .collect();
+    let answers = app
+        .world_mut()
+        .run_system_once(move |fields: GrassFields| {
+            ids.iter()
+                .map(|(id, root)| (fields.blade(field, *id).expect("a blade").data.root, *root))
+                .collect::<Vec<_>>()
+        })
+        .expect("GrassFields runs");
+    for (answer, root) in answers {
+        assert_eq!(answer, root);
+    }
+    println!(
+        "terrain: {} blades on hills from {low:.2} to {high:.2} m, worst {worst:.4} m and \
+         mean {mean:.5} m off the terrain ({inner} inside the rim's quarter metre; at the \
+         rim, {rim:.4} m)",
+        blades.len()
+    );
 }
