@@ -84,18 +84,12 @@ fn walk(app: &mut App, walkers: &mut [Walker], model: &mut oracle::TrampleOracle
 /// A sloped 12 × 12 field at `at` of `density` blades a m² with a level of detail and a fade, a camera with
 /// `ReadDrawnBlades` looking across it from one side, and the winds.
 fn app_at(at: Vec3, t: f64, density: f32) -> (App, Entity, Entity) {
-    let mut app = App::new();
-    app.add_plugins(grass_wind_tests::windowless_plugins())
-        .add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
-        .insert_resource(GrassClock::Manual(t))
-        // Cuts last the whole test.
-        .insert_resource(TrampleSettings {
-            regrow: 200.0,
-            ..TrampleSettings::default()
-        })
-        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
-            16,
-        )));
+    let mut app = render_app(t);
+    // Cuts last the whole test.
+    app.insert_resource(TrampleSettings {
+        regrow: 200.0,
+        ..TrampleSettings::default()
+    });
     let target = grass_wind_tests::render_target(app.world_mut(), 96, 64);
     let camera = app
         .world_mut()

@@ -45,24 +45,30 @@ fn app(settings: FieldPassSettings) -> (App, Entity, Entity) {
     app_with(settings, None)
 }
 
-/// The same, with a sun casting shadows in two cascades and the field's shadows these.
-pub(crate) fn app_with(
-    settings: FieldPassSettings,
-    shadows: Option<FieldShadows>,
-) -> (App, Entity, Entity) {
+/// An app with the real renderer and the grass plugins, its clock at `t` and 16 ms a
+/// frame. The render world stays in the app (not on a thread of its own), so the tests
+/// can read what the render world's systems made.
+pub(crate) fn render_app(t: f64) -> App {
     let mut app = App::new();
-    app.insert_resource(settings);
-    // The render world stays in the app (not on a thread of its own), so the tests can
-    // read what the render world's systems made.
     app.add_plugins(
         grass_wind_tests::windowless_plugins()
             .disable::<bevy::render::pipelined_rendering::PipelinedRenderingPlugin>(),
     )
     .add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
-    .insert_resource(GrassClock::Manual(2.0))
+    .insert_resource(GrassClock::Manual(t))
     .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
         16,
     )));
+    app
+}
+
+/// The same, with a sun casting shadows in two cascades and the field's shadows these.
+pub(crate) fn app_with(
+    settings: FieldPassSettings,
+    shadows: Option<FieldShadows>,
+) -> (App, Entity, Entity) {
+    let mut app = render_app(2.0);
+    app.insert_resource(settings);
     if shadows.is_some() {
         app.world_mut().spawn((
             DirectionalLight {

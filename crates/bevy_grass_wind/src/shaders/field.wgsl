@@ -38,7 +38,7 @@ fn vertex(vertex: Vertex) -> VertexOutput {
 #ifdef PREPASS_PIPELINE
     // A shadow view (its LOD origin is the camera it serves, not its own position): a
     // blade past the field's shadow range casts none.
-    if any(view.world_position != view.lod_view_world_position) && v.distance == 0.0 {
+    if any(view.world_position != view.lod_view_world_position) && !v.casts {
         drawn = false;
     }
 #endif

@@ -449,9 +449,11 @@ struct FieldVertex {
     // The blade's root.
     root: vec3<f32>,
     // Its distance from the camera, over the camera's detail: what its level of detail,
-    // its fade and its shadow are measured by (field_vertex); from kept_vertex, 1 where
-    // its shadow is drawn and 0 where it is not.
+    // its fade and its shadow are measured by (field_vertex; kept_vertex leaves it 0,
+    // the cull having measured it).
     distance: f32,
+    // Whether its shadow is drawn (the field's shadow range keeps it).
+    casts: bool,
     // Where in the field's shadow range its shadow goes (0 at the start, 1 at the end).
     shadow: f32,
     // The share of its width the blade is drawn at at this distance (field_blade_scale).
@@ -674,6 +676,7 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
     }
     out = lay_out(at, place, previous, scale, true);
     out.distance = d;
+    out.casts = field_casts_shadow(d, out.shadow);
     return out;
 }
 
@@ -737,7 +740,6 @@ fn kept_vertex(kept: u32, place: vec3<f32>, previous: bool, look: bool) -> Field
     let at = blade * instance_words();
     let per_chunk = max(field_data.params.per_chunk, 1u);
     var out = lay_out(at, vec3<f32>(f32(blade % per_chunk), place.y, place.z), previous, bitcast<f32>(bits & 0x7fffffffu), look);
-    // 1 where the blade's shadow is drawn, 0 where it is not.
-    out.distance = select(1.0, 0.0, (bits & 0x80000000u) != 0u);
+    out.casts = (bits & 0x80000000u) == 0u;
     return out;
 }

@@ -9,8 +9,8 @@
 // The words of the list: 0 the camera's row among the cull's views, 1 the field's first
 // draw in a row, 2 the draws a row has, 3 the words `out.words` has room for, 4 and 5
 // the field entity's bits (low, high), 6 and 7 the joints of the near and the far level,
-// 8 to 10 the camera's position (f32 bits), 11 how many entries; from 16 the near
-// level's joints, then the far level's, then each entry's slot.
+// 8 how many entries; from 9 the near level's joints, then the far level's, then each
+// entry's slot.
 @group(0) @binding(116) var<storage, read> read_list: array<u32>;
 
 // The cull's draws (field_cull.wgsl): five words a draw, a row of draws a view.
@@ -39,16 +39,16 @@ fn put(at: u32, v: vec3<f32>) {
 
 @compute @workgroup_size(64)
 fn main(@builtin(local_invocation_index) lane: u32, @builtin(workgroup_id) group: vec3<u32>) {
-    if group.x >= read_list[11] {
+    if group.x >= read_list[8] {
         return;
     }
     let level = group.y;
-    let slot = read_list[16u + read_list[6] + read_list[7] + group.x];
+    let slot = read_list[9u + read_list[6] + read_list[7] + group.x];
     let a = (read_list[0] * read_list[2] + read_list[1] + slot * 2u + level) * 5u;
     let count = cull_args[a + 1u];
     let first = cull_args[a + 4u];
     let n = read_list[6u + level];
-    let joints = 16u + select(0u, read_list[6], level == 1u);
+    let joints = 9u + select(0u, read_list[6], level == 1u);
     let words = RECORD + 6u * n;
     let capacity = read_list[3];
     let per_chunk = max(field_data.params.per_chunk, 1u);

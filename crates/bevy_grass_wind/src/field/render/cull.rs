@@ -224,8 +224,8 @@ fn prepare_cull(
     else {
         return;
     };
-    for (i, (main, eye)) in cameras.iter().enumerate() {
-        draws.cameras.insert(*main, (i as u32, *eye));
+    for (i, main) in cameras.iter().enumerate() {
+        draws.cameras.insert(*main, i as u32);
     }
     for (entity, row) in shadows {
         draws.views.insert(entity, row);

@@ -31,8 +31,8 @@ pub struct FieldDraws {
     pub(super) views_buffer: Option<Buffer>,
     /// The rows this frame: one a camera.
     pub(super) rows: u32,
-    /// Each camera's row (its main view's), and where its blades are measured from.
-    pub(super) cameras: HashMap<MainEntity, (u32, Vec3)>,
+    /// Each camera's row (its main view's).
+    pub(super) cameras: HashMap<MainEntity, u32>,
     /// Each field's first draw in a row.
     pub(super) bases: HashMap<Entity, u32>,
 }
@@ -44,9 +44,9 @@ impl FieldDraws {
         self.args.as_ref()
     }
 
-    /// The row of the main view of the camera `camera` (a main-world entity) and its
-    /// position, if the cull keeps blades for it this frame.
-    pub(super) fn camera_row(&self, camera: MainEntity) -> Option<(u32, Vec3)> {
+    /// The row of the main view of the camera `camera` (a main-world entity), if the
+    /// cull keeps blades for it this frame.
+    pub(super) fn camera_row(&self, camera: MainEntity) -> Option<u32> {
         self.cameras.get(&camera).copied()
     }
 

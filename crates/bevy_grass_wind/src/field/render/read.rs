@@ -24,7 +24,6 @@ use super::cull::entry;
 use super::draws::FieldDraws;
 use super::queue_field_compute;
 use crate::field::build::level_joints;
-use crate::field::cameras::FieldCameras;
 use crate::field::component::GrassField;
 use crate::field::drawn::FieldDrawn;
 use crate::field::layout::FieldLayout;
@@ -58,9 +57,8 @@ pub(crate) struct FieldReads {
     /// Each asking camera's main-world entity, its buffer and its room for records.
     cameras: Vec<(MainEntity, AssetId<ShaderBuffer>, u32)>,
     fields: Vec<ReadField>,
-    /// The cull's kept blades ([`FieldDrawn`]) and the cameras' detail
-    /// ([`FieldCameras`]).
-    shared: Option<(AssetId<ShaderBuffer>, AssetId<ShaderBuffer>)>,
+    /// The cull's kept blades ([`FieldDrawn`]).
+    drawn: Option<AssetId<ShaderBuffer>>,
     /// The `GrassClock` time of this frame's poses, and of the previous frame's.
     time: f64,
     previous: f64,
@@ -102,7 +100,6 @@ fn init_pipeline(
                 (104, read()),
                 (107, read()),
                 (108, read()),
-                (110, read()),
                 (111, read()),
                 (115, read()),
                 (116, read()),
@@ -125,7 +122,6 @@ fn extract_reads(
     fields: Extract<Query<(Entity, &FieldSlots, &GrassField, &FieldLayout)>>,
     frame: Extract<Option<Res<WindFrame>>>,
     drawn: Extract<Option<Res<FieldDrawn>>>,
-    field_cameras: Extract<Option<Res<FieldCameras>>>,
     mut reads: ResMut<FieldReads>,
 ) {
     let time = frame.as_ref().map_or(0.0, |f| f.time());
@@ -137,14 +133,11 @@ fn extract_reads(
     reads.time = time;
     reads.cameras.clear();
     reads.fields.clear();
-    reads.shared = None;
+    reads.drawn = None;
     if cameras.is_empty() {
         return;
     }
-    reads.shared = drawn
-        .as_ref()
-        .zip(field_cameras.as_ref())
-        .map(|(d, c)| (d.buffer.id(), c.buffer.id()));
+    reads.drawn = drawn.as_ref().map(|d| d.buffer.id());
     reads.cameras = cameras
         .iter()
         .map(|(camera, reader)| (MainEntity::from(camera), reader.buffer.id(), reader.words))
@@ -191,10 +184,9 @@ fn prepare_reads(
             queue.write_buffer(&buffer.buffer, 0, &header);
         }
     }
-    let (Some(pipeline), Some(drawn), Some(cameras), Some(args)) = (
+    let (Some(pipeline), Some(drawn), Some(args)) = (
         pipeline,
-        reads.shared.and_then(|(d, _)| buffers.get(d)),
-        reads.shared.and_then(|(_, c)| buffers.get(c)),
+        reads.drawn.and_then(|d| buffers.get(d)),
         draws.args(),
     ) else {
         return;
@@ -207,7 +199,7 @@ fn prepare_reads(
     }
     let layout = pipeline_cache.get_bind_group_layout(&pipeline.layout);
     for (camera, out, words) in &reads.cameras {
-        let (Some((row, eye)), Some(out)) = (draws.camera_row(*camera), buffers.get(*out)) else {
+        let (Some(row), Some(out)) = (draws.camera_row(*camera), buffers.get(*out)) else {
             continue;
         };
         for field in &reads.fields {
@@ -230,14 +222,7 @@ fn prepare_reads(
                 (bits >> 32) as u32,
                 near.len() as u32,
                 far.len() as u32,
-                eye.x.to_bits(),
-                eye.y.to_bits(),
-                eye.z.to_bits(),
                 field.entries.len() as u32,
-                0,
-                0,
-                0,
-                0,
             ];
             list.extend(near);
             list.extend(far);
@@ -254,7 +239,6 @@ fn prepare_reads(
                 entry(104, &ground.buffer),
                 entry(107, &slots.buffer),
                 entry(108, &instances.buffer),
-                entry(110, &cameras.buffer),
                 entry(111, &drawn.buffer),
                 entry(115, args),
                 entry(116, &list),

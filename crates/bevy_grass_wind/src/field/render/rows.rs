@@ -82,11 +82,11 @@ pub(super) type ViewItem<'a> = (
 );
 
 /// The cull's rows this frame: each camera's (its view entity and its row for the
-/// shader), each camera's main-world entity and position in the same order, and the row
-/// each shadow map draws.
+/// shader), each camera's main-world entity in the same order, and the row each shadow
+/// map draws.
 pub(super) struct CameraRows {
     pub rows: Vec<(Entity, [Vec4; 7])>,
-    pub cameras: Vec<(MainEntity, Vec3)>,
+    pub cameras: Vec<MainEntity>,
     pub shadows: Vec<(Entity, u32)>,
 }
 
@@ -145,10 +145,7 @@ pub(super) fn camera_rows<'a>(
             .zip(&reach)
             .map(|((entity, _, eye, frustum), reach)| (*entity, view_row(frustum, *eye, *reach)))
             .collect(),
-        cameras: cameras
-            .iter()
-            .map(|(_, main, eye, _)| (*main, *eye))
-            .collect(),
+        cameras: cameras.iter().map(|(_, main, ..)| *main).collect(),
         shadows: shadow_rows,
     })
 }
