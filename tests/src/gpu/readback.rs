@@ -162,16 +162,15 @@ impl Gpu {
         let chunks = world.get::<FieldChunks>(field).expect("a built field");
         let slots = world.get::<FieldSlots>(field).expect("the field's slots");
         let chunk = chunks.entities()[0];
-        let material = world
-            .get::<MeshMaterial3d<FieldMaterial>>(chunk)
-            .expect("a chunk's material");
-        assert_eq!(
-            material.0, layout.material,
-            "chunks draw with the field's material"
+        // A chunk has a mesh but no material of Bevy's: the field queues its items.
+        assert!(
+            world.get::<Mesh3d>(chunk).is_some()
+                && world.get::<MeshMaterial3d<FieldMaterial>>(chunk).is_none(),
+            "a chunk is queued by the field, not by Bevy's material queue"
         );
         let material = world
             .resource::<Assets<FieldMaterial>>()
-            .get(&material.0)
+            .get(&layout.material)
             .expect("the field's material");
         let ext = &material.extension;
         // The material binds the field's slots and poses.

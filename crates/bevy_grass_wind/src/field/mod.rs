@@ -69,7 +69,10 @@ pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
 pub use query::{FieldBladeRef, GrassFields};
 pub use readback::{DrawnBlade, DrawnBlades, MAX_DRAWN_READ_WORDS, ReadDrawnBlades};
-pub use render::{DrawField, DrawFieldChunk, DrawFieldDepthOnly, DrawFieldPrepass, FieldDraws};
+pub use render::{
+    DrawField, DrawFieldChunk, DrawFieldPrepass, FieldDraws, FieldItems, FieldMainPipeline,
+    SetFieldMaterialBindGroup,
+};
 pub use slots::{FieldPassSettings, FieldSlots, INSTANCE_HEAD_BYTES, NO_SLOT, instance_bytes};
 pub use stream::{FieldStats, FieldStream, FieldsUnsupported, MAX_UNFADED_CHUNKS, UNFADED_RANGE};
 #[cfg(feature = "presets")]

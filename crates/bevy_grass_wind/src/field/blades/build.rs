@@ -437,8 +437,9 @@ pub(crate) fn spawn_chunk(
             FieldChunkCell(cell),
             FieldLevel(level),
             FieldChunkBlades(blades),
+            // No `MeshMaterial3d`: the field queues the chunk's phase items itself, with
+            // its material (`render::phase`).
             Mesh3d(mesh),
-            MeshMaterial3d(layout.material.clone()),
             // A slot is given while the chunk is in view (`assign_slots`).
             MeshTag(NO_SLOT),
             Aabb::from_min_max(min, max),

@@ -6,6 +6,8 @@
 //!   view once a frame, from each chunk's local origin;
 //! - `cull`: the field cull, a compute pass that keeps each camera's blades, compacted,
 //!   with one indirect draw a chunk;
+//! - `phase`: the field's own phase items, queued into each view's phases with
+//!   pipelines specialised from Bevy's mesh and prepass keys;
 //! - `draw`: the render commands that draw a chunk from the cull's indirect draws;
 //! - `read`: the drawn blades' readback, for the cameras with `ReadDrawnBlades`;
 //! - `rows`: the cameras the cull keeps blades for, and the shadow maps that draw them.
@@ -14,6 +16,7 @@ mod cull;
 mod draw;
 mod draws;
 mod pass;
+mod phase;
 mod read;
 mod records;
 mod rows;
@@ -24,8 +27,9 @@ use bevy::render::render_resource::{
 };
 use bevy::shader::ShaderDefVal;
 
-pub use draw::{DrawField, DrawFieldChunk, DrawFieldDepthOnly, DrawFieldPrepass};
+pub use draw::{DrawField, DrawFieldChunk, DrawFieldPrepass, SetFieldMaterialBindGroup};
 pub use draws::FieldDraws;
+pub use phase::{FieldItems, FieldMainPipeline};
 
 /// Queues the compute pipeline `label` of the fields' render world: `entry` of the
 /// shader `shader`, its one bind group laid out as `layout` (bound at 0, as the field's
@@ -58,5 +62,6 @@ pub(crate) fn build(app: &mut App) {
     pass::build(app);
     cull::build(app);
     draw::build(app);
+    phase::build(app);
     read::build(app);
 }
