@@ -1,17 +1,22 @@
 //! The field draws through phase items of its own, read from the render world's phases:
 //! every chunk a view sees (and only those) is queued by the field into that view's
-//! `Opaque3d`, prepass and shadow phases, once, with the field's draws; no chunk is in a
+//! `Opaque3d`, prepass and shadow phases (its deferred prepass instead of the main pass
+//! and the prepass when the field renders deferred), once, with the field's draws; no chunk is in a
 //! bin of Bevy's material draws; and the field material Bevy prepared keeps Bevy's own
-//! draw functions (nothing swaps them). A second frame queues the same items again, not
+//! draw functions (nothing swaps them). Every pipeline the items name is made: the
+//! field's shaders compile for each pass. A second frame queues the same items again, not
 //! twice. A field whose shadows are off is in no shadow phase.
 
 use super::*;
 use bevy::core_pipeline::core_3d::Opaque3d;
-use bevy::core_pipeline::prepass::{DepthPrepass, MotionVectorPrepass, Opaque3dPrepass};
+use bevy::core_pipeline::deferred::Opaque3dDeferred;
+use bevy::core_pipeline::prepass::{
+    DeferredPrepass, DepthPrepass, MotionVectorPrepass, Opaque3dPrepass,
+};
 use bevy::mesh::MeshTag;
 use bevy::pbr::{
-    DrawMaterial, DrawPrepass, MainPassOpaqueDrawFunction, PreparedMaterial, Shadow,
-    ShadowsDrawFunction,
+    DefaultOpaqueRendererMethod, DrawMaterial, DrawPrepass, MainPassOpaqueDrawFunction,
+    PreparedMaterial, Shadow, ShadowsDrawFunction,
 };
 use bevy::render::RenderApp;
 use bevy::render::camera::ExtractedCamera;
@@ -19,6 +24,7 @@ use bevy::render::erased_render_asset::ErasedRenderAssets;
 use bevy::render::render_phase::{
     BinnedPhaseItem, BinnedRenderPhase, DrawFunctionId, DrawFunctions, ViewBinnedRenderPhases,
 };
+use bevy::render::render_resource::{CachedPipelineState, CachedRenderPipelineId, PipelineCache};
 use bevy::render::sync_world::MainEntity;
 use bevy::render::view::{
     ExtractedView, RenderShadowMapVisibleEntities, RenderVisibleEntities, RetainedViewEntity,
@@ -65,6 +71,66 @@ fn of_chunks<P: BinnedPhaseItem>(
         .collect()
 }
 
+/// The pipelines of the bins of `phases` that hold any of `chunks`.
+fn pipelines_of<P: BinnedPhaseItem>(
+    phases: &ViewBinnedRenderPhases<P>,
+    chunks: &BTreeSet<MainEntity>,
+    pipeline: impl Fn(&P::BatchSetKey) -> CachedRenderPipelineId,
+) -> Vec<CachedRenderPipelineId> {
+    phases
+        .values()
+        .flat_map(|phase| phase.unbatchable_meshes.iter())
+        .filter(|(_, bin)| bin.entities.keys().any(|e| chunks.contains(e)))
+        .map(|((set, _), _)| pipeline(set))
+        .collect()
+}
+
+/// Runs frames until every pipeline the field's items are drawn with is made (the
+/// field's shaders compile for each pass: main, prepass, deferred, shadow); returns
+/// how many there are. Fails on a pipeline that fails.
+fn await_pipelines(app: &mut App, field: Entity) -> usize {
+    for _ in 0..200 {
+        let chunks = slotted(app, field);
+        let render = app.sub_app(RenderApp).world();
+        let mut ids = pipelines_of(
+            render.resource::<ViewBinnedRenderPhases<Opaque3d>>(),
+            &chunks,
+            |k| k.pipeline,
+        );
+        ids.extend(pipelines_of(
+            render.resource::<ViewBinnedRenderPhases<Opaque3dPrepass>>(),
+            &chunks,
+            |k| k.pipeline,
+        ));
+        ids.extend(pipelines_of(
+            render.resource::<ViewBinnedRenderPhases<Opaque3dDeferred>>(),
+            &chunks,
+            |k| k.pipeline,
+        ));
+        ids.extend(pipelines_of(
+            render.resource::<ViewBinnedRenderPhases<Shadow>>(),
+            &chunks,
+            |k| k.pipeline,
+        ));
+        ids.sort_by_key(|id| id.id());
+        ids.dedup();
+        let cache = render.resource::<PipelineCache>();
+        let mut made = 0;
+        for &id in &ids {
+            match cache.get_render_pipeline_state(id) {
+                CachedPipelineState::Ok(_) => made += 1,
+                CachedPipelineState::Err(e) => panic!("a field pipeline failed: {e}"),
+                _ => {}
+            }
+        }
+        if !ids.is_empty() && made == ids.len() {
+            return made;
+        }
+        app.update();
+    }
+    panic!("the field's pipelines were not made in 200 frames");
+}
+
 /// The meshes a view's visible entities list.
 fn meshes_of(visible: &RenderVisibleEntities) -> BTreeSet<MainEntity> {
     visible
@@ -83,9 +149,10 @@ fn slotted(app: &mut App, field: Entity) -> BTreeSet<MainEntity> {
         .collect()
 }
 
-/// Checks one frame's phases of the app with `shadows`; returns how many items each of
-/// the camera's main pass, its prepass and its cascades' shadow maps hold.
-fn check_phases(app: &mut App, field: Entity, shadows: FieldShadows) -> [usize; 3] {
+/// Checks one frame's phases of the app with `shadows` (the field drawn `deferred` or
+/// not); returns how many items each of the camera's lit pass (its main pass, or its
+/// deferred prepass), its prepass and its cascades' shadow maps hold.
+fn check_phases(app: &mut App, field: Entity, shadows: FieldShadows, deferred: bool) -> [usize; 3] {
     let chunks = slotted(app, field);
     assert!(!chunks.is_empty(), "the field has chunks in view");
     let material = app
@@ -129,11 +196,16 @@ fn check_phases(app: &mut App, field: Entity, shadows: FieldShadows) -> [usize; 
         chunks.iter().all(|c| items.contains(*c)),
         "the render world knows every chunk the field draws"
     );
+    let main_draw = render
+        .resource::<DrawFunctions<Opaque3d>>()
+        .read()
+        .id::<DrawField>();
+    let deferred_draw = render
+        .resource::<DrawFunctions<Opaque3dDeferred>>()
+        .read()
+        .id::<DrawFieldPrepass>();
     let ours = [
-        render
-            .resource::<DrawFunctions<Opaque3d>>()
-            .read()
-            .id::<DrawField>(),
+        if deferred { deferred_draw } else { main_draw },
         render
             .resource::<DrawFunctions<Opaque3dPrepass>>()
             .read()
@@ -173,24 +245,35 @@ fn check_phases(app: &mut App, field: Entity, shadows: FieldShadows) -> [usize; 
         let expected: BTreeSet<MainEntity> = seen.intersection(&chunks).copied().collect();
         let mut phases: Vec<(usize, BTreeMap<MainEntity, Vec<DrawFunctionId>>)> = Vec::new();
         if *is_camera {
-            phases.push((
-                0,
-                of_chunks(
-                    render.resource::<ViewBinnedRenderPhases<Opaque3d>>(),
+            let main = of_chunks(
+                render.resource::<ViewBinnedRenderPhases<Opaque3d>>(),
+                *view,
+                &chunks,
+                |k| k.draw_function,
+            );
+            let prepass = of_chunks(
+                render.resource::<ViewBinnedRenderPhases<Opaque3dPrepass>>(),
+                *view,
+                &chunks,
+                |k| k.draw_function,
+            );
+            if deferred {
+                // A deferred field is drawn in the deferred prepass alone.
+                assert!(
+                    main.is_empty() && prepass.is_empty(),
+                    "a deferred field's chunks in the main pass or the forward prepass"
+                );
+                let lit = of_chunks(
+                    render.resource::<ViewBinnedRenderPhases<Opaque3dDeferred>>(),
                     *view,
                     &chunks,
                     |k| k.draw_function,
-                ),
-            ));
-            phases.push((
-                1,
-                of_chunks(
-                    render.resource::<ViewBinnedRenderPhases<Opaque3dPrepass>>(),
-                    *view,
-                    &chunks,
-                    |k| k.draw_function,
-                ),
-            ));
+                );
+                phases.push((0, lit));
+            } else {
+                phases.push((0, main));
+                phases.push((1, prepass));
+            }
         } else if let Some(shadow) = render
             .resource::<ViewBinnedRenderPhases<Shadow>>()
             .get(view)
@@ -230,16 +313,25 @@ fn the_field_queues_its_own_phase_items_and_leaves_bevy_s_material_draws_alone()
     if !vulkan_driver() {
         return not_run(test, NO_DRIVER);
     }
-    for shadows in [FieldShadows::Full, FieldShadows::Off] {
+    for (shadows, deferred) in [
+        (FieldShadows::Full, false),
+        (FieldShadows::Off, false),
+        (FieldShadows::Full, true),
+    ] {
         let (mut app, camera, field) = app_with(FieldPassSettings::default(), Some(shadows));
-        app.world_mut()
-            .entity_mut(camera)
-            .insert((DepthPrepass, MotionVectorPrepass));
+        let mut camera = app.world_mut().entity_mut(camera);
+        camera.insert((DepthPrepass, MotionVectorPrepass));
+        if deferred {
+            camera.insert((DeferredPrepass, Msaa::Off));
+            app.insert_resource(DefaultOpaqueRendererMethod::deferred());
+        }
         kept_and_counts(&mut app);
-        let first = check_phases(&mut app, field, shadows);
+        let pipelines = await_pipelines(&mut app, field);
+        let first = check_phases(&mut app, field, shadows, deferred);
         app.update();
-        let second = check_phases(&mut app, field, shadows);
-        assert!(first[0] > 4 && first[1] == first[0], "{first:?}");
+        let second = check_phases(&mut app, field, shadows, deferred);
+        assert!(first[0] > 4, "{first:?}");
+        assert_eq!(first[1], if deferred { 0 } else { first[0] }, "{first:?}");
         if shadows == FieldShadows::Full {
             assert!(first[2] > 0, "the cascades draw the field: {first:?}");
         }
@@ -248,9 +340,13 @@ fn the_field_queues_its_own_phase_items_and_leaves_bevy_s_material_draws_alone()
             "a still camera's items are queued once again"
         );
         eprintln!(
-            "{test}: shadows {shadows:?}: {} chunk items in the main pass, {} in the \
+            "{test}: shadows {shadows:?}{}: {pipelines} pipelines made; {} chunk items in the {} pass, {} in the \
              prepass, {} in the cascades' shadow maps, all the field's own",
-            first[0], first[1], first[2]
+            if deferred { ", deferred" } else { "" },
+            first[0],
+            if deferred { "deferred" } else { "main" },
+            first[1],
+            first[2]
         );
     }
 }

@@ -1,4 +1,5 @@
-// The fragment shader of a GPU grass field's chunks in the main pass: the standard
+// The fragment shader of a GPU grass field's chunks in the main pass (and, for a field
+// drawn deferred, in the deferred prepass, which writes the G-buffer): the standard
 // material's lighting (its uniform, `apply_pbr_lighting`), with the ambient light held
 // back towards the root (FieldLight::root_ambient; the ribbon's place along the blade is
 // its uv.y) and the sun let through the blade (FieldLight::translucency). The rounded
@@ -7,12 +8,22 @@
 #import bevy_pbr::{
     pbr_bindings,
     pbr_functions,
-    pbr_functions::{alpha_discard, apply_pbr_lighting, main_pass_post_lighting_processing},
+    pbr_functions::alpha_discard,
     pbr_types,
     mesh_types,
-    forward_io::{VertexOutput, FragmentOutput},
     mesh_view_bindings::{lights, view},
 }
+#ifdef PREPASS_PIPELINE
+#import bevy_pbr::{
+    prepass_io::{VertexOutput, FragmentOutput},
+    pbr_deferred_functions::deferred_output,
+}
+#else
+#import bevy_pbr::{
+    forward_io::{VertexOutput, FragmentOutput},
+    pbr_functions::{apply_pbr_lighting, main_pass_post_lighting_processing},
+}
+#endif
 #ifdef SCREEN_SPACE_AMBIENT_OCCLUSION
 #import bevy_pbr::mesh_view_bindings::screen_space_ambient_occlusion_texture
 #import bevy_pbr::ssao_utils::ssao_multibounce
@@ -54,6 +65,11 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
 #ifdef VERTEX_UVS_A
     pbr_input.diffuse_occlusion *= mix(field_data.params.root_ambient, 1.0, in.uv.y);
 #endif
+#ifdef PREPASS_PIPELINE
+    // Deferred: Bevy's deferred lighting lights the G-buffer (without the sun through
+    // the blade).
+    return deferred_output(in, pbr_input);
+#else
     var out: FragmentOutput;
     if (pbr_input.material.flags & pbr_types::STANDARD_MATERIAL_FLAGS_UNLIT_BIT) == 0u {
         out.color = apply_pbr_lighting(pbr_input);
@@ -74,4 +90,5 @@ fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> Fragment
     }
     out.color = main_pass_post_lighting_processing(pbr_input, out.color);
     return out;
+#endif
 }

@@ -195,4 +195,8 @@ impl MaterialExtension for GrassFieldMaterial {
     fn deferred_vertex_shader() -> ShaderRef {
         FIELD_SHADER_PATH.into()
     }
+
+    fn deferred_fragment_shader() -> ShaderRef {
+        FIELD_FRAGMENT_SHADER_PATH.into()
+    }
 }
