@@ -5,7 +5,7 @@ use avian3d::prelude::*;
 use bevy::prelude::*;
 use bevy_grass_wind::avian::{ColliderTrampler, footprint_radius};
 use bevy_grass_wind::prelude::*;
-use bevy_grass_wind::trample::{GrassTrampler, TrampleMap};
+use bevy_grass_wind::trample::{FootprintShape, GrassTrampler, TrampleMap, TramplerShape};
 
 /// A headless app with the plugin and avian's physics, and static ground whose top is
 /// the plane y = 0.
@@ -74,8 +74,8 @@ fn a_rolling_ball_tramples_a_trail_as_wide_as_itself() {
     );
 }
 
-/// A collider wider than 128 m is refused (a radius past 64 m), not clamped to 64 m: it
-/// tramples nothing, where a clamped one would have stamped a 64 m disc.
+/// A collider wider than 128 m is refused (its print past 64 m), not clamped to 64 m: it
+/// tramples nothing, where a clamped one would have stamped a 64 m box.
 #[test]
 fn a_collider_wider_than_a_trampler_may_be_tramples_nothing() {
     let mut app = grass_wind_tests::headless_app(
@@ -95,8 +95,14 @@ fn a_collider_wider_than_a_trampler_may_be_tramples_nothing() {
         app.update();
     }
     let world = app.world();
-    let trampler = world.get::<GrassTrampler>(wide).expect("required");
-    assert!((trampler.radius - 65.0).abs() < 0.1, "{trampler:?}");
+    // Its print's core, 64.75 m by 9.75 m across its half, is past the limit.
+    let shape = world.get::<TramplerShape>(wide).expect("required").0;
+    match shape {
+        FootprintShape::Rect { half_extents, .. } => {
+            assert!((half_extents.x - 64.75).abs() < 0.01, "{shape:?}")
+        }
+        other => panic!("{other:?}"),
+    }
     assert!(
         world.resource::<TrampleMap>().is_empty(),
         "refused: nothing trampled"
@@ -146,7 +152,8 @@ fn a_body_above_its_max_height_tramples_nothing_until_it_comes_down() {
     let trampler = world
         .get::<GrassTrampler>(body)
         .expect("back on the ground");
-    assert!((trampler.radius - 0.5).abs() < 0.05, "{trampler:?}");
+    // A box's footprint: its rectangle, falling to nothing over the last 0.25 m.
+    assert!((trampler.radius - 0.25).abs() < 1e-4, "{trampler:?}");
     let map = world.resource::<TrampleMap>();
     assert!(!map.is_empty(), "on the ground: trampled");
     assert_ne!(map.trample_at(Vec3::new(3.3, 0.0, 0.0)), Vec2::ZERO);
@@ -155,4 +162,25 @@ fn a_body_above_its_max_height_tramples_nothing_until_it_comes_down() {
         Vec2::ZERO,
         "no line from where it flew"
     );
+}
+
+/// A box turned about +Y tramples its own rectangle: every cell inside its outline, up
+/// to its edges, and none beyond them.
+#[test]
+fn a_turned_box_tramples_its_rectangle_up_to_its_edges_and_not_beyond() {
+    let mut app = app_on_ground();
+    let yaw = 0.5;
+    app.world_mut().spawn((
+        RigidBody::Kinematic,
+        Collider::cuboid(2.0, 1.0, 1.2),
+        ColliderTrampler::default(),
+        Transform::from_xyz(3.0, 0.5, -1.0).with_rotation(Quat::from_rotation_y(yaw)),
+    ));
+    for _ in 0..10 {
+        app.update();
+    }
+    let map = app.world().resource::<TrampleMap>();
+    let (trampled, edge) =
+        crate::bodies::check_box_print(map, Vec2::new(3.0, -1.0), Vec2::new(1.0, 0.6), yaw, 0.25);
+    eprintln!("avian: a turned 2 × 1.2 m box tramples {trampled} cells, {edge} along its edges");
 }

@@ -51,6 +51,14 @@ mod styles;
 #[path = "../../crates/bevy_grass_wind/examples/terrain.rs"]
 mod terrain;
 
+#[allow(dead_code)]
+#[path = "../../crates/bevy_grass_wind/examples/bodies_avian.rs"]
+mod bodies_avian;
+
+#[allow(dead_code)]
+#[path = "../../crates/bevy_grass_wind/examples/bodies_rapier.rs"]
+mod bodies_rapier;
+
 /// Updates until the app asks to exit; the seconds of `Time` it ran.
 fn run_to_exit(app: &mut App, most: u32) -> f64 {
     for _ in 0..most {
@@ -280,6 +288,14 @@ fn the_windowed_examples_draw_grass_offscreen() {
         ("trample", green_share(trample::TrampleExample, 15.0, None)),
         ("terrain", green_share(terrain::TerrainExample, 15.0, None)),
         (
+            "bodies_avian",
+            green_share(bodies_avian::AvianBodiesExample, 15.0, None),
+        ),
+        (
+            "bodies_rapier",
+            green_share(bodies_rapier::RapierBodiesExample, 15.0, None),
+        ),
+        (
             "styles",
             green_share(styles::StylesExample, 15.0, Some(&styles::assets())),
         ),
@@ -480,4 +496,70 @@ fn the_terrain_examples_blades_stand_on_its_terrain() {
          rim, {rim:.4} m)",
         blades.len()
     );
+}
+
+/// Runs a bodies example's plugin without a renderer for two seconds; returns the
+/// trample map's cells trampled along the ball's line (z = −1.5) and the crate's
+/// (z = 1.5), as the share of points of each line's first 2 m that are trampled.
+fn bodies_trails(example: impl Plugin) -> (f32, f32) {
+    crate::common::init_pools();
+    let mut app = App::new();
+    app.add_plugins(
+        windowless_plugins().set(bevy::render::RenderPlugin {
+            render_creation: bevy::render::settings::WgpuSettings {
+                backends: None,
+                ..default()
+            }
+            .into(),
+            ..default()
+        }),
+    )
+    .add_plugins(example)
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
+        16,
+    )));
+    app.finish();
+    app.cleanup();
+    for _ in 0..120 {
+        app.update();
+    }
+    let map = app
+        .world()
+        .resource::<bevy_grass_wind::trample::TrampleMap>();
+    let share = |z: f32| {
+        let points = (0..20).map(|i| bodies_avian::START + 0.5 + i as f32 * 0.1);
+        // The cell under each point: its depth (on a footprint's centre line the
+        // pushes either side cancel in a⃗).
+        let h = map.cells().params().cell_size;
+        let cell = |v: f32| (v / h).floor() as i32;
+        points
+            .filter(|&x| {
+                map.cells()
+                    .cell(cell(x), cell(z))
+                    .is_some_and(|c| c.depth > 0.0)
+            })
+            .count() as f32
+            / 20.0
+    };
+    (share(-1.5), share(1.5))
+}
+
+/// Both bodies examples' ball and crate trample their lines through the grass, with
+/// either engine.
+#[test]
+fn the_bodies_examples_ball_and_crate_trample_their_lines() {
+    for (name, (ball, crate_)) in [
+        (
+            "bodies_avian",
+            bodies_trails(bodies_avian::AvianBodiesExample),
+        ),
+        (
+            "bodies_rapier",
+            bodies_trails(bodies_rapier::RapierBodiesExample),
+        ),
+    ] {
+        println!("{name}: the ball's line {ball:.2} trampled, the crate's {crate_:.2}");
+        assert!(ball > 0.9, "{name}: the ball's line {ball}");
+        assert!(crate_ > 0.9, "{name}: the crate's line {crate_}");
+    }
 }

@@ -1,7 +1,9 @@
 //! Tramplers from physics (feature `avian`): a [`ColliderTrampler`] on an `avian3d`
-//! [`Collider`] makes its footprint trample, the disc as wide as the collider's world
-//! bounding box across X and Z (its shape where it stands, not the box physics widens by
-//! its speed), swept from where it was last tick like any [`GrassTrampler`].
+//! [`Collider`] makes its footprint trample in the collider's shape, turned with the
+//! body ([`body_footprint`]): a ball's disc, a capsule's axis laid on the ground, a box's
+//! rectangle (trampled up to its edges and not beyond them); any other shape the disc
+//! as wide as its world box across X and Z. It is swept from where it was last tick like
+//! any [`GrassTrampler`]'s.
 //!
 //! ```no_run
 //! use avian3d::prelude::*;
@@ -28,14 +30,12 @@ use avian3d::collider_tree::ColliderTrees;
 use avian3d::prelude::{Collider, ColliderAabb, SimpleCollider, SpatialQuery, SpatialQueryFilter};
 use bevy::prelude::*;
 
-use crate::trample::GrassTrampler;
+use crate::trample::{BodyFootprint, BodyShape, GrassTrampler, TramplerShape, body_footprint};
 
-/// Makes a collider trample: each tick its [`GrassTrampler`]'s radius is set to half the
-/// larger side of its [`Collider`]'s world box across X and Z, at its `GlobalTransform`,
-/// and its strength to `strength`. A collider wider than 128 m (a radius past
-/// [`MAX_RADIUS`](grass_wind::trample::MAX_RADIUS)) is refused as any such trampler is:
-/// it tramples nothing, said once. A collider whose box is empty or not finite keeps the
-/// radius it had.
+/// Makes a collider trample: each tick its [`GrassTrampler`]'s radius and its
+/// [`TramplerShape`] are set from its [`Collider`]'s shape at its `GlobalTransform`
+/// ([`body_footprint`]), and its strength to `strength`. A footprint past 64 m is
+/// refused as any such trampler is: it tramples nothing, said once.
 ///
 /// With [`max_height`](Self::max_height), a body whose lowest point is higher than that
 /// above the ground (the nearest other collider straight below it) does not trample: its
@@ -43,13 +43,16 @@ use crate::trample::GrassTrampler;
 /// comes down, so it stamps from where it lands, with no line from where it left.
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug)]
-#[require(GrassTrampler)]
+#[require(GrassTrampler, TramplerShape)]
 pub struct ColliderTrampler {
     /// How deep it tramples, in (0, 1] (default 1).
     pub strength: f32,
     /// How high above the ground its lowest point may be and still trample, in world
     /// units; `None` (the default): at any height.
     pub max_height: Option<f32>,
+    /// Over how much of a box's width, in from its outline, the trample falls to
+    /// nothing (default 0.25 m; at most half the box's narrower side).
+    pub falloff: f32,
 }
 
 impl Default for ColliderTrampler {
@@ -57,25 +60,68 @@ impl Default for ColliderTrampler {
         Self {
             strength: 1.0,
             max_height: None,
+            falloff: 0.25,
         }
     }
 }
 
+/// The shape of `collider` at `translation` and `rotation`, as [`body_footprint`] reads
+/// it: a ball, a capsule or a box as themselves, any other by its world box.
+pub fn collider_shape(collider: &Collider, translation: Vec3, rotation: Quat) -> BodyShape {
+    let shape = collider.shape_scaled();
+    if let Some(ball) = shape.as_ball() {
+        return BodyShape::Ball {
+            radius: ball.radius,
+        };
+    }
+    if let Some(capsule) = shape.as_capsule() {
+        return BodyShape::Capsule {
+            a: capsule.segment.a,
+            b: capsule.segment.b,
+            radius: capsule.radius,
+        };
+    }
+    if let Some(cuboid) = shape.as_cuboid() {
+        return BodyShape::Cuboid {
+            half_extents: cuboid.half_extents,
+        };
+    }
+    let aabb = collider.aabb(translation, rotation);
+    BodyShape::Bound {
+        half_size: footprint_radius(&aabb).map_or(Vec2::ZERO, |_| (aabb.max - aabb.min).xz() * 0.5),
+        below: translation.y - aabb.min.y,
+    }
+}
+
+/// A collider trampler's footprint where it is.
+fn footprint_of(
+    settings: &ColliderTrampler,
+    collider: &Collider,
+    at: &GlobalTransform,
+) -> BodyFootprint {
+    let (_, rotation, translation) = at.to_scale_rotation_translation();
+    body_footprint(
+        collider_shape(collider, translation, rotation),
+        rotation,
+        settings.falloff,
+    )
+}
+
 /// Whether a collider trampler with a [`max_height`](ColliderTrampler::max_height) is in
-/// the air: its lowest point (its world box's) more than that above the nearest other
-/// collider straight below it, or none within that distance. A height that is not
-/// finite, or under 0, counts as no limit.
+/// the air: its lowest point more than that above the nearest other collider straight
+/// below it, or none within that distance. A height that is not finite, or under 0,
+/// counts as no limit.
 fn airborne(
     spatial: &SpatialQuery,
     entity: Entity,
-    aabb: &ColliderAabb,
     center: Vec3,
+    below: f32,
     max_height: f32,
 ) -> bool {
-    if !(max_height.is_finite() && max_height >= 0.0 && aabb.min.y.is_finite()) {
+    if !(max_height.is_finite() && max_height >= 0.0) {
         return false;
     }
-    let from = Vec3::new(center.x, aabb.min.y, center.z);
+    let from = Vec3::new(center.x, center.y - below, center.z);
     if !from.is_finite() {
         return false;
     }
@@ -99,26 +145,26 @@ pub(crate) fn ground_collider_tramplers(
     )>,
 ) {
     for (entity, settings, collider, at, tramples) in &tramplers {
-        let Some(max_height) = settings.max_height else {
-            if !tramples {
-                commands.entity(entity).insert(GrassTrampler {
-                    strength: settings.strength,
-                    ..default()
-                });
-            }
-            continue;
-        };
-        let (_, rotation, translation) = at.to_scale_rotation_translation();
-        let aabb = collider.aabb(translation, rotation);
-        let up = airborne(&spatial, entity, &aabb, translation, max_height);
+        let footprint = footprint_of(settings, collider, at);
+        let up = settings.max_height.is_some_and(|max_height| {
+            airborne(
+                &spatial,
+                entity,
+                at.translation(),
+                footprint.below,
+                max_height,
+            )
+        });
         if up && tramples {
             commands.entity(entity).remove::<GrassTrampler>();
         } else if !up && !tramples {
-            let radius = footprint_radius(&aabb).unwrap_or(GrassTrampler::default().radius);
-            commands.entity(entity).insert(GrassTrampler {
-                radius,
-                strength: settings.strength,
-            });
+            commands.entity(entity).insert((
+                GrassTrampler {
+                    radius: footprint.radius,
+                    strength: settings.strength,
+                },
+                TramplerShape(footprint.shape),
+            ));
         }
     }
 }
@@ -132,19 +178,23 @@ pub fn footprint_radius(aabb: &ColliderAabb) -> Option<f32> {
     (radius.is_finite() && radius > 0.0).then_some(radius)
 }
 
-/// Sizes each collider trampler's footprint from its collider's box.
+/// Sizes and shapes each collider trampler's footprint from its collider.
 pub(crate) fn size_collider_tramplers(
     mut tramplers: Query<(
         &ColliderTrampler,
         &Collider,
         &GlobalTransform,
         &mut GrassTrampler,
+        &mut TramplerShape,
     )>,
 ) {
-    for (settings, collider, at, mut trampler) in &mut tramplers {
-        let (_, rotation, translation) = at.to_scale_rotation_translation();
-        let aabb = collider.aabb(translation, rotation);
-        let radius = footprint_radius(&aabb).unwrap_or(trampler.radius);
+    for (settings, collider, at, mut trampler, mut shape) in &mut tramplers {
+        let footprint = footprint_of(settings, collider, at);
+        let radius = if footprint.radius.is_finite() && footprint.radius > 0.0 {
+            footprint.radius
+        } else {
+            trampler.radius
+        };
         let wanted = GrassTrampler {
             radius,
             strength: settings.strength,
@@ -152,9 +202,11 @@ pub(crate) fn size_collider_tramplers(
         if *trampler != wanted {
             *trampler = wanted;
         }
+        if shape.0 != footprint.shape {
+            shape.0 = footprint.shape;
+        }
     }
 }
-
 /// Registers the component and adds the system before the stamps of the tick.
 pub(crate) fn build(app: &mut App, schedule: bevy::ecs::schedule::InternedScheduleLabel) {
     app.register_type::<ColliderTrampler>().add_systems(

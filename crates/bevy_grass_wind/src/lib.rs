@@ -68,7 +68,8 @@
 //! |---|---|
 //! | `render` (default) | [`field`]: GPU fields of any size; [`patch`]: blades drawn as ribbons in patch meshes, lit by Bevy's PBR; [`shader`]: the model in WGSL |
 //! | `presets` (default) | [`presets`]: [`presets::GrassPreset`] files (RON) as Bevy assets; with `render`, field styles ([`field::FieldStyle`]) |
-//! | `avian` | [`avian`]: an avian3d collider with a `ColliderTrampler` tramples the grass |
+//! | `avian` | [`avian`]: an avian3d collider with a `ColliderTrampler` tramples the grass in its shape |
+//! | `rapier` | [`rapier`]: the same for a bevy_rapier3d collider |
 //!
 //! # Modules
 //!
@@ -94,6 +95,8 @@ mod pose;
 mod poses;
 #[cfg(feature = "presets")]
 pub mod presets;
+#[cfg(feature = "rapier")]
+pub mod rapier;
 mod schedule;
 mod settings;
 #[cfg(feature = "render")]

@@ -112,6 +112,8 @@ impl Plugin for GrassWindPlugin {
             );
         #[cfg(feature = "avian")]
         crate::avian::build(app, self.schedule);
+        #[cfg(feature = "rapier")]
+        crate::rapier::build(app, self.schedule);
         #[cfg(feature = "render")]
         if self.fields && app.is_plugin_added::<bevy::pbr::PbrPlugin>() {
             app.add_plugins(crate::field::GrassFieldPlugin);

@@ -42,9 +42,12 @@ use grass_wind::trample::{
 
 use crate::frame::WindFrame;
 
+pub mod body;
 pub mod file;
 
+pub use body::{BodyFootprint, BodyShape, TramplerShape, body_footprint};
 pub use file::TrampleLoadError;
+pub use grass_wind::trample::FootprintShape;
 
 /// Tramples the grass under its entity: each tick, the disc of `radius` it swept since
 /// the last tick, at depth up to `strength` (docs/model.md's ρ and q).
@@ -245,6 +248,7 @@ type Tramplers<'w, 's> = Query<
         &'static mut TrampleTrail,
         Option<&'static GrassTrampler>,
         Option<&'static GrassCutter>,
+        Option<&'static TramplerShape>,
     ),
     Or<(With<GrassTrampler>, With<GrassCutter>)>,
 >;
@@ -296,7 +300,7 @@ pub(crate) fn stamp_tramplers(
     map.time = t;
     map.ticked = true;
     let h = map.cells.params().cell_size;
-    for (entity, transform, mut trail, trampler, cutter) in &mut tramplers {
+    for (entity, transform, mut trail, trampler, cutter, shape) in &mut tramplers {
         let here = transform.translation();
         let here = Vec2::new(here.x, here.z);
         if !here.is_finite() {
@@ -309,11 +313,16 @@ pub(crate) fn stamp_tramplers(
         let from = trail.0.unwrap_or(here);
         trail.0 = Some(here);
         if let Some(trampler) = trampler {
-            match check_trampler(trampler.radius, trampler.strength) {
+            let shape = shape.map_or(FootprintShape::Point, |s| s.0);
+            match check_trampler(trampler.radius, trampler.strength).and(shape.check()) {
                 Ok(()) => {
-                    let report = map
-                        .cells
-                        .stamp(from, here, trampler.radius, trampler.strength, t);
+                    let report = map.cells.stamp_shape(
+                        (from, here),
+                        shape,
+                        trampler.radius,
+                        trampler.strength,
+                        t,
+                    );
                     let what = || format!("GrassTrampler on {entity}");
                     report_stamp(
                         &mut reported,

@@ -11,7 +11,7 @@ use super::{CellHasher, TrampleCell, TrampleParams, check_cutter, check_trampler
 use crate::error::ModelError;
 use crate::wind::smooth;
 
-use super::{MAX_RADIUS, MAX_SWEEP};
+use super::shape::{FootprintShape, footprint};
 
 /// The most changes a log holds before it gives up naming them and says that every
 /// cell may have changed.
@@ -284,79 +284,6 @@ impl TrampleCells {
         freed
     }
 
-    /// The cells a swept disc from `from` to `to` (ground X, Z) of `radius` covers, with
-    /// the distance δ of each center from the segment and the unit vector from the
-    /// segment's nearest point to the center. Work is bounded by [`MAX_STAMP_CELLS`]: a
-    /// sweep past it stamps only the disc where it ends, and a disc past it nothing.
-    fn footprint(
-        cell_size: f32,
-        from: Vec2,
-        to: Vec2,
-        radius: f32,
-        mut visit: impl FnMut((i32, i32), f64, Vec2),
-    ) -> StampReport {
-        let mut report = StampReport::default();
-        let (mut a, b) = (from.as_dvec2(), to.as_dvec2());
-        if !(a.is_finite() && b.is_finite() && radius > 0.0 && radius <= MAX_RADIUS) {
-            return report;
-        }
-        if a.distance(b) > f64::from(MAX_SWEEP) {
-            a = b;
-            report.teleported = true;
-        }
-        let h = f64::from(cell_size);
-        let rho = f64::from(radius);
-        // The footprint's box of cells, from `a` to `b`.
-        let cells_of = |a: glam::DVec2| {
-            let (lo, hi) = (a.min(b) - rho, a.max(b) + rho);
-            let (i0, i1) = ((lo.x / h - 0.5).ceil(), (hi.x / h - 0.5).floor());
-            let (k0, k1) = ((lo.y / h - 0.5).ceil(), (hi.y / h - 0.5).floor());
-            let count = (i1 - i0 + 1.0).max(0.0) * (k1 - k0 + 1.0).max(0.0);
-            ([i0, i1, k0, k1], count)
-        };
-        let (mut bounds, mut count) = cells_of(a);
-        if count > MAX_STAMP_CELLS as f64 {
-            report.over_budget = count.min(usize::MAX as f64) as usize;
-            (a, (bounds, count)) = (b, cells_of(b));
-            if count > MAX_STAMP_CELLS as f64 {
-                report.refused = true;
-                return report;
-            }
-        }
-        let motion = b - a;
-        let [i0, i1, k0, k1] = bounds;
-        if !(i0.abs() < 2e9 && i1.abs() < 2e9 && k0.abs() < 2e9 && k1.abs() < 2e9) {
-            return report;
-        }
-        let length_squared = motion.length_squared();
-        for i in i0 as i32..=i1 as i32 {
-            for k in k0 as i32..=k1 as i32 {
-                report.cells += 1;
-                let center = glam::DVec2::new((f64::from(i) + 0.5) * h, (f64::from(k) + 0.5) * h);
-                let s = if length_squared > 0.0 {
-                    ((center - a).dot(motion) / length_squared).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                let nearest = a + motion * s;
-                let offset = center - nearest;
-                let delta = offset.length();
-                if delta >= rho {
-                    continue;
-                }
-                let direction = if delta > 0.0 {
-                    offset / delta
-                } else if length_squared > 0.0 {
-                    motion / length_squared.sqrt()
-                } else {
-                    glam::DVec2::X
-                };
-                visit((i, k), delta / rho, direction.as_vec2());
-            }
-        }
-        report
-    }
-
     /// A trampler of `radius` and `strength` that moved on the ground from `from` (its
     /// position last tick; `to` on its first) to `to` (X, Z), stamping at time `t`:
     /// every cell at distance δ < ρ of the segment whose trample T(t) is below
@@ -370,35 +297,56 @@ impl TrampleCells {
         strength: f32,
         t: f64,
     ) -> StampReport {
-        if check_trampler(radius, strength).is_err() || !t.is_finite() {
+        self.stamp_shape((from, to), FootprintShape::Point, radius, strength, t)
+    }
+
+    /// [`stamp`](Self::stamp) with a footprint of any `shape`: δ is each cell's distance
+    /// from the shape's core swept from `from` to `to` ([`FootprintShape`]). A point's is
+    /// the model's disc. A shape that is out of range stamps nothing (check it with
+    /// [`FootprintShape::check`]).
+    pub fn stamp_shape(
+        &mut self,
+        (from, to): (Vec2, Vec2),
+        shape: FootprintShape,
+        radius: f32,
+        strength: f32,
+        t: f64,
+    ) -> StampReport {
+        if check_trampler(radius, strength).is_err() || shape.check().is_err() || !t.is_finite() {
             return StampReport::default();
         }
         let params = self.params;
         let (cells, bounds, log) = (&mut self.cells, &mut self.bounds, &mut self.log);
         let bits = |e: Vec2| (e.x.to_bits(), e.y.to_bits());
         let mut dropped = 0;
-        let mut report = Self::footprint(params.cell_size, from, to, radius, |key, share, e| {
-            let f = f64::from(strength) * (1.0 - smooth(share));
-            let stored = cells.get(&key);
-            let current = stored.map_or(0.0, |c| c.trample(t, &params));
-            if f > current && stored.is_none() && cells.len() >= MAX_MAP_CELLS {
-                dropped += 1;
-            } else if f > current {
-                *bounds = cover(*bounds, key);
-                note(log, key);
-                let cell = cells.entry(key).or_default();
-                cell.depth = f;
-                cell.direction = e;
-                cell.stamped = t;
-            } else if let Some(cell) = cells.get_mut(&key) {
-                // Two footprints as deep in one tick: the direction with the smaller
-                // bits wins, so the order tramplers stamp in does not matter.
-                if f == current && cell.stamped == t && bits(e) < bits(cell.direction) {
-                    cell.direction = e;
+        let mut report = footprint(
+            params.cell_size,
+            (from, to),
+            shape,
+            radius,
+            |key, share, e| {
+                let f = f64::from(strength) * (1.0 - smooth(share));
+                let stored = cells.get(&key);
+                let current = stored.map_or(0.0, |c| c.trample(t, &params));
+                if f > current && stored.is_none() && cells.len() >= MAX_MAP_CELLS {
+                    dropped += 1;
+                } else if f > current {
+                    *bounds = cover(*bounds, key);
                     note(log, key);
+                    let cell = cells.entry(key).or_default();
+                    cell.depth = f;
+                    cell.direction = e;
+                    cell.stamped = t;
+                } else if let Some(cell) = cells.get_mut(&key) {
+                    // Two footprints as deep in one tick: the direction with the smaller
+                    // bits wins, so the order tramplers stamp in does not matter.
+                    if f == current && cell.stamped == t && bits(e) < bits(cell.direction) {
+                        cell.direction = e;
+                        note(log, key);
+                    }
                 }
-            }
-        });
+            },
+        );
         report.dropped = dropped;
         self.reach = reach_of(self.bounds, params.cell_size);
         report
@@ -415,19 +363,25 @@ impl TrampleCells {
         let params = self.params;
         let (cells, bounds, log) = (&mut self.cells, &mut self.bounds, &mut self.log);
         let mut dropped = 0;
-        let mut report = Self::footprint(params.cell_size, from, to, radius, |key, _, _| {
-            let stored = cells.get(&key);
-            let current = stored.map_or(1.0, |c| c.height_share(t, &params));
-            if f64::from(keep) < current && stored.is_none() && cells.len() >= MAX_MAP_CELLS {
-                dropped += 1;
-            } else if f64::from(keep) < current {
-                *bounds = cover(*bounds, key);
-                note(log, key);
-                let cell = cells.entry(key).or_default();
-                cell.keep = keep;
-                cell.cut = t;
-            }
-        });
+        let mut report = footprint(
+            params.cell_size,
+            (from, to),
+            FootprintShape::Point,
+            radius,
+            |key, _, _| {
+                let stored = cells.get(&key);
+                let current = stored.map_or(1.0, |c| c.height_share(t, &params));
+                if f64::from(keep) < current && stored.is_none() && cells.len() >= MAX_MAP_CELLS {
+                    dropped += 1;
+                } else if f64::from(keep) < current {
+                    *bounds = cover(*bounds, key);
+                    note(log, key);
+                    let cell = cells.entry(key).or_default();
+                    cell.keep = keep;
+                    cell.cut = t;
+                }
+            },
+        );
         report.dropped = dropped;
         self.reach = reach_of(self.bounds, params.cell_size);
         report

@@ -18,10 +18,12 @@ use glam::Vec2;
 
 mod cells;
 pub mod gpu;
+mod shape;
 
 pub use cells::{
     CHANGE_LOG_LIMIT, CellChanges, MAX_MAP_CELLS, MAX_STAMP_CELLS, StampReport, TrampleCells,
 };
+pub use shape::FootprintShape;
 
 use crate::check::positive_finite;
 use crate::error::ModelError;
