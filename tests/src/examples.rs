@@ -52,6 +52,10 @@ mod styles;
 mod terrain;
 
 #[allow(dead_code)]
+#[path = "../../crates/bevy_grass_wind/examples/edits.rs"]
+mod edits;
+
+#[allow(dead_code)]
 #[path = "../../crates/bevy_grass_wind/examples/bodies_avian.rs"]
 mod bodies_avian;
 
@@ -287,6 +291,7 @@ fn the_windowed_examples_draw_grass_offscreen() {
         ),
         ("trample", green_share(trample::TrampleExample, 15.0, None)),
         ("terrain", green_share(terrain::TerrainExample, 15.0, None)),
+        ("edits", green_share(edits::EditsExample, 15.0, None)),
         (
             "bodies_avian",
             green_share(bodies_avian::AvianBodiesExample, 15.0, None),
@@ -562,4 +567,86 @@ fn the_bodies_examples_ball_and_crate_trample_their_lines() {
         assert!(ball > 0.9, "{name}: the ball's line {ball}");
         assert!(crate_ > 0.9, "{name}: the crate's line {crate_}");
     }
+}
+
+/// The `edits` example's edits hold on the CPU as its comments say, a mask cell (0.25 m)
+/// in from each brush's rim: no blade on the building's pad (but on the path painted back across its corner), the lawn's blades
+/// at a fifth of their height (to the mask's 1/255), and their own height elsewhere.
+#[test]
+fn the_edits_examples_pad_is_bare_and_its_lawn_mown() {
+    use bevy_grass_wind::field::{FieldLayout, GrassField};
+    crate::common::init_pools();
+    let mut app = App::new();
+    app.add_plugins(
+        windowless_plugins().set(bevy::render::RenderPlugin {
+            render_creation: bevy::render::settings::WgpuSettings {
+                backends: None,
+                ..default()
+            }
+            .into(),
+            ..default()
+        }),
+    )
+    .add_plugins(edits::EditsExample)
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
+        16,
+    )));
+    app.finish();
+    app.cleanup();
+    for _ in 0..5 {
+        app.update();
+    }
+    let world = app.world_mut();
+    let (layout, field) = world
+        .query_filtered::<(&FieldLayout, &GrassField), With<edits::Meadow>>()
+        .single(world)
+        .expect("the meadow");
+    let spec = &layout.spec;
+    let _ = field;
+    let inside = |(c, h): (Vec3, Vec2), p: Vec3, by: f32| {
+        (p.x - c.x).abs() < h.x - by && (p.z - c.z).abs() < h.y - by
+    };
+    let path = edits::PAD.0 + Vec3::new(-2.6, 0.0, 2.0);
+    let (mut on_pad, mut mown, mut tall) = (0, 0, 0);
+    let (cx, cz) = spec.grid();
+    for z in 0..cz {
+        for x in 0..cx {
+            // The same chunk unedited: each blade's height before the edits.
+            let plain = spec.chunk(
+                (x, z),
+                layout.center,
+                &bevy_grass_wind::grass_wind::scatter::Ground::Flat,
+            );
+            let before: std::collections::HashMap<u32, f32> = plain
+                .indices
+                .iter()
+                .zip(&plain.blades)
+                .map(|(i, b)| (*i, b.height))
+                .collect();
+            let chunk = layout.chunk((x, z));
+            for (index, blade) in chunk.indices.iter().zip(&chunk.blades) {
+                let (root, height) = (blade.root, blade.height);
+                let was = before[index];
+                // A cell in from the pad's rim and from the path's.
+                if inside(edits::PAD, root, 0.3) && (root - path).xz().length() > 1.5 {
+                    on_pad += 1;
+                }
+                // A cell in from the lawn's rim (the mask's cells are 0.25 m), each
+                // blade at a fifth of its height (the mask keeps shares in 1/255ths).
+                if inside(edits::LAWN, root, 0.3) {
+                    assert!(
+                        (height / was - 0.2).abs() <= 1.0 / 255.0,
+                        "a lawn blade {height} of {was}"
+                    );
+                    mown += 1;
+                } else if !inside(edits::PAD, root, -1.5) && !inside(edits::LAWN, root, -0.5) {
+                    assert_eq!(height, was, "an unedited blade at {root}");
+                    tall += 1;
+                }
+            }
+        }
+    }
+    println!("edits: {on_pad} blades on the pad, {mown} mown, {tall} at full height");
+    assert_eq!(on_pad, 0, "blades on the building's pad");
+    assert!(mown > 100 && tall > 100, "{mown} mown, {tall} tall");
 }
