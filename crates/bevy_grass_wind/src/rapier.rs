@@ -211,11 +211,15 @@ pub(crate) fn size_collider_tramplers(
 
 /// Registers the component and adds the systems before the stamps of the tick.
 pub(crate) fn build(app: &mut App, schedule: bevy::ecs::schedule::InternedScheduleLabel) {
-    app.register_type::<ColliderTrampler>().add_systems(
-        schedule,
-        (ground_collider_tramplers, size_collider_tramplers)
-            .chain()
-            .in_set(crate::GrassWindSystems::Winds)
-            .before(crate::trample::stamp_tramplers),
-    );
+    let systems = (ground_collider_tramplers, size_collider_tramplers)
+        .chain()
+        // Only where there is one: an app without them asks Rapier for nothing.
+        .run_if(any_with_component::<ColliderTrampler>)
+        .in_set(crate::GrassWindSystems::Winds)
+        .before(crate::trample::stamp_tramplers);
+    // With both engines, one after the other: they write the same components.
+    #[cfg(feature = "avian")]
+    let systems = systems.after(crate::avian::size_collider_tramplers);
+    app.register_type::<ColliderTrampler>()
+        .add_systems(schedule, systems);
 }

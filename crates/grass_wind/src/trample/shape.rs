@@ -102,60 +102,110 @@ impl FootprintShape {
         }
     }
 
-    /// The core's corners about the trampler (one, two or four), turned.
-    fn corners(&self) -> Vec<DVec2> {
+    /// The core's corners about the trampler (one, two or four, the rest zero), turned,
+    /// and how many there are.
+    fn corners(&self) -> ([DVec2; 4], usize) {
         let turn = |yaw: f32, u: f64, v: f64| {
             let (s, c) = f64::from(yaw).sin_cos();
             DVec2::new(u * c + v * s, -u * s + v * c)
         };
         match *self {
-            Self::Point => vec![DVec2::ZERO],
+            Self::Point => ([DVec2::ZERO; 4], 1),
             Self::Segment { half_length, yaw } => {
                 let l = f64::from(half_length);
-                vec![turn(yaw, -l, 0.0), turn(yaw, l, 0.0)]
+                (
+                    [
+                        turn(yaw, -l, 0.0),
+                        turn(yaw, l, 0.0),
+                        DVec2::ZERO,
+                        DVec2::ZERO,
+                    ],
+                    2,
+                )
             }
             Self::Rect { half_extents, yaw } => {
                 let (x, z) = (f64::from(half_extents.x), f64::from(half_extents.y));
-                vec![
-                    turn(yaw, -x, -z),
-                    turn(yaw, x, -z),
-                    turn(yaw, x, z),
-                    turn(yaw, -x, z),
-                ]
+                (
+                    [
+                        turn(yaw, -x, -z),
+                        turn(yaw, x, -z),
+                        turn(yaw, x, z),
+                        turn(yaw, -x, z),
+                    ],
+                    4,
+                )
             }
         }
     }
 }
 
-/// The convex hull of `points`, counter-clockwise, without repeated or collinear points
-/// (one point, or two for a segment).
-fn hull(mut points: Vec<DVec2>) -> Vec<DVec2> {
-    points.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
-    points.dedup();
+/// The most points a swept core's hull has: its four corners where it was and where it
+/// is.
+const MOST: usize = 8;
+
+/// A convex polygon of at most [`MOST`] points, counter-clockwise, kept on the stack (a
+/// stamp allocates nothing).
+#[derive(Clone, Copy, Debug)]
+struct Hull {
+    points: [DVec2; 2 * MOST],
+    len: usize,
+}
+
+impl Hull {
+    fn as_slice(&self) -> &[DVec2] {
+        &self.points[..self.len]
+    }
+}
+
+/// The convex hull of `points` (at most [`MOST`]), counter-clockwise, without repeated
+/// or collinear points (one point, or two for a segment).
+fn hull(input: &[DVec2]) -> Hull {
+    let mut points = [DVec2::ZERO; MOST];
+    let n = input.len().min(MOST);
+    points[..n].copy_from_slice(&input[..n]);
+    let points = &mut points[..n];
+    points.sort_unstable_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+    let mut unique = 0;
+    for i in 0..n {
+        if unique == 0 || points[i] != points[unique - 1] {
+            points[unique] = points[i];
+            unique += 1;
+        }
+    }
+    let points = &points[..unique];
+    let mut out = Hull {
+        points: [DVec2::ZERO; 2 * MOST],
+        len: 0,
+    };
     if points.len() < 3 {
-        return points;
+        out.points[..points.len()].copy_from_slice(points);
+        out.len = points.len();
+        return out;
     }
     let cross = |o: DVec2, a: DVec2, b: DVec2| (a - o).perp_dot(b - o);
-    let mut out: Vec<DVec2> = Vec::with_capacity(points.len() * 2);
     for pass in 0..2 {
-        let start = out.len();
-        let ordered: Box<dyn Iterator<Item = &DVec2>> = if pass == 0 {
-            Box::new(points.iter())
-        } else {
-            Box::new(points.iter().rev())
-        };
-        for &p in ordered {
-            while out.len() >= start + 2 && cross(out[out.len() - 2], out[out.len() - 1], p) <= 0.0
+        let start = out.len;
+        for j in 0..points.len() {
+            let p = if pass == 0 {
+                points[j]
+            } else {
+                points[points.len() - 1 - j]
+            };
+            while out.len >= start + 2
+                && cross(out.points[out.len - 2], out.points[out.len - 1], p) <= 0.0
             {
-                out.pop();
+                out.len -= 1;
             }
-            out.push(p);
+            out.points[out.len] = p;
+            out.len += 1;
         }
-        out.pop();
+        out.len -= 1;
     }
-    if out.len() < 2 {
+    if out.len < 2 {
         // All points on one line: its two ends.
-        return vec![points[0], points[points.len() - 1]];
+        out.points[0] = points[0];
+        out.points[1] = points[points.len() - 1];
+        out.len = 2;
     }
     out
 }
@@ -217,11 +267,12 @@ pub(super) fn footprint(
     }
     let h = f64::from(cell_size);
     let rho = f64::from(radius);
-    let corners = shape.corners();
+    let (corners, count) = shape.corners();
+    let corners = &corners[..count];
     // The footprint's box of cells, from `a` to `b`.
     let cells_of = |a: DVec2| {
         let (mut lo, mut hi) = (a.min(b), a.max(b));
-        for c in &corners {
+        for c in corners {
             lo = lo.min(a.min(b) + *c);
             hi = hi.max(a.max(b) + *c);
         }
@@ -248,17 +299,23 @@ pub(super) fn footprint(
     let length_squared = motion.length_squared();
     // The swept core: the hull of the core where it was and where it is.
     let swept = match shape {
-        FootprintShape::Point => Vec::new(),
-        _ => hull(corners.iter().flat_map(|c| [a + *c, b + *c]).collect()),
+        FootprintShape::Point => None,
+        _ => {
+            let mut ends = [DVec2::ZERO; MOST];
+            for (i, c) in corners.iter().enumerate() {
+                ends[2 * i] = a + *c;
+                ends[2 * i + 1] = b + *c;
+            }
+            Some(hull(&ends[..2 * corners.len()]))
+        }
     };
     for i in i0 as i32..=i1 as i32 {
         for k in k0 as i32..=k1 as i32 {
             report.cells += 1;
             let center = DVec2::new((f64::from(i) + 0.5) * h, (f64::from(k) + 0.5) * h);
-            let nearest = if swept.is_empty() {
-                nearest_on(a, b, center)
-            } else {
-                nearest_in(&swept, center)
+            let nearest = match &swept {
+                None => nearest_on(a, b, center),
+                Some(hull) => nearest_in(hull.as_slice(), center),
             };
             let offset = center - nearest;
             let delta = offset.length();
@@ -293,27 +350,26 @@ mod tests {
             (1.0, 0.0),
         ]
         .map(|(x, y)| DVec2::new(x, y));
-        let h = hull(square.to_vec());
+        let h = hull(&square);
+        let h = h.as_slice();
         assert_eq!(h.len(), 4, "{h:?}");
         for i in 0..4 {
             let (a, b, c) = (h[i], h[(i + 1) % 4], h[(i + 2) % 4]);
             assert!((b - a).perp_dot(c - b) > 0.0, "turns left: {h:?}");
         }
-        let line = hull(vec![DVec2::ZERO, DVec2::X, DVec2::new(3.0, 0.0)]);
-        assert_eq!(line, vec![DVec2::ZERO, DVec2::new(3.0, 0.0)]);
+        let line = hull(&[DVec2::ZERO, DVec2::X, DVec2::new(3.0, 0.0)]);
+        assert_eq!(line.as_slice(), &[DVec2::ZERO, DVec2::new(3.0, 0.0)]);
     }
 
     #[test]
     fn the_nearest_point_of_a_polygon_is_the_point_inside_and_on_an_edge_outside() {
-        let h = hull(
-            [(0.0, 0.0), (2.0, 0.0), (2.0, 1.0), (0.0, 1.0)]
-                .map(|(x, y)| DVec2::new(x, y))
-                .to_vec(),
-        );
+        let h =
+            hull(&[(0.0, 0.0), (2.0, 0.0), (2.0, 1.0), (0.0, 1.0)].map(|(x, y)| DVec2::new(x, y)));
+        let h = h.as_slice();
         let inside = DVec2::new(1.5, 0.5);
-        assert_eq!(nearest_in(&h, inside), inside);
-        assert_eq!(nearest_in(&h, DVec2::new(1.0, 3.0)), DVec2::new(1.0, 1.0));
-        assert_eq!(nearest_in(&h, DVec2::new(4.0, -1.0)), DVec2::new(2.0, 0.0));
+        assert_eq!(nearest_in(h, inside), inside);
+        assert_eq!(nearest_in(h, DVec2::new(1.0, 3.0)), DVec2::new(1.0, 1.0));
+        assert_eq!(nearest_in(h, DVec2::new(4.0, -1.0)), DVec2::new(2.0, 0.0));
     }
 
     #[test]
@@ -323,7 +379,8 @@ mod tests {
             half_extents: Vec2::new(2.0, 1.0),
             yaw: std::f32::consts::FRAC_PI_2,
         }
-        .corners();
+        .corners()
+        .0;
         let far = c.iter().map(|p| p.y).fold(f64::MAX, f64::min);
         assert!((far + 2.0).abs() < 1e-6, "{c:?}");
         assert!(c.iter().all(|p| p.x.abs() <= 1.0 + 1e-6), "{c:?}");
