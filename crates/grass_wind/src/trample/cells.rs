@@ -62,7 +62,8 @@ pub const MAX_MAP_CELLS: usize = 1 << 21;
 pub struct StampReport {
     /// Cells looked at (never more than [`MAX_STAMP_CELLS`]).
     pub cells: usize,
-    /// The move was longer than [`MAX_SWEEP`]: only the disc at its end was stamped.
+    /// The move was longer than [`MAX_SWEEP`](super::MAX_SWEEP): only the footprint at
+    /// its end was stamped.
     pub teleported: bool,
     /// The swept footprint's cells when they passed [`MAX_STAMP_CELLS`] (else 0): only
     /// the disc at the move's end was stamped, or nothing if `refused`.
