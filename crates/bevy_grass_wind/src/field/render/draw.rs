@@ -29,7 +29,7 @@ use bevy::render::render_phase::{
 };
 
 use super::draws::FieldDraws;
-use super::phase::FieldItems;
+use super::items::FieldItems;
 use crate::field::material::FieldMaterial;
 
 /// The last command of a field chunk's draw: as many instances of its level's blade

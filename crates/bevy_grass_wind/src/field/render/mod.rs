@@ -8,6 +8,8 @@
 //!   with one indirect draw a chunk;
 //! - `phase`: the field's own phase items, queued into each view's phases with
 //!   pipelines specialised from Bevy's mesh and prepass keys;
+//! - `items`: what the phase items are made from: the chunks drawn this frame and
+//!   their pipelines;
 //! - `draw`: the render commands that draw a chunk from the cull's indirect draws;
 //! - `read`: the drawn blades' readback, for the cameras with `ReadDrawnBlades`;
 //! - `rows`: the cameras the cull keeps blades for, and the shadow maps that draw them.
@@ -15,6 +17,7 @@
 mod cull;
 mod draw;
 mod draws;
+mod items;
 mod pass;
 mod phase;
 mod read;
@@ -29,7 +32,7 @@ use bevy::shader::ShaderDefVal;
 
 pub use draw::{DrawField, DrawFieldChunk, DrawFieldPrepass, SetFieldMaterialBindGroup};
 pub use draws::FieldDraws;
-pub use phase::{FieldItems, FieldMainPipeline};
+pub use items::{FieldItems, FieldMainPipeline};
 
 /// Queues the compute pipeline `label` of the fields' render world: `entry` of the
 /// shader `shader`, its one bind group laid out as `layout` (bound at 0, as the field's

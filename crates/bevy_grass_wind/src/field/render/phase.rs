@@ -8,117 +8,36 @@
 //! group layout and the standard material's specialisation. `draw`'s commands draw each
 //! item from the field cull's indirect draws. No prepared material is changed.
 
-use std::sync::Arc;
-
 use bevy::core_pipeline::core_3d::{Opaque3d, Opaque3dBatchSetKey, Opaque3dBinKey};
 use bevy::core_pipeline::deferred::Opaque3dDeferred;
 use bevy::core_pipeline::prepass::{
     Opaque3dPrepass, OpaqueNoLightmap3dBatchSetKey, OpaqueNoLightmap3dBinKey,
 };
 use bevy::material::OpaqueRendererMethod;
-use bevy::material::key::{ErasedMaterialPipelineKey, ErasedMeshPipelineKey};
-use bevy::material::{MaterialProperties, RenderPhaseType};
-use bevy::mesh::{MeshTag, MeshVertexBufferLayoutRef};
+use bevy::material::RenderPhaseType;
 use bevy::pbr::{
-    LightEntity, LightKeyCache, MATERIAL_BIND_GROUP_INDEX, MaterialFragmentShader,
-    MaterialPipeline, MaterialVertexShader, MeshPipelineKey, PreparedMaterial, PrepassPipeline,
-    PrepassPipelineSpecializer, RenderMeshInstanceFlags, RenderMeshInstances, Shadow,
-    ShadowBatchSetKey, ShadowBinKey, ViewKeyCache, ViewKeyPrepassCache, alpha_mode_pipeline_key,
-    queue_material_meshes, queue_prepass_material_meshes, queue_shadows,
+    LightEntity, LightKeyCache, MaterialPipeline, MeshPipelineKey, PrepassPipeline,
+    PrepassPipelineSpecializer, RenderMeshInstanceFlags, Shadow, ShadowBatchSetKey, ShadowBinKey,
+    ViewKeyCache, ViewKeyPrepassCache, alpha_mode_pipeline_key, queue_material_meshes,
+    queue_prepass_material_meshes, queue_shadows,
 };
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
-use bevy::render::erased_render_asset::ErasedRenderAssets;
-use bevy::render::mesh::RenderMesh;
-use bevy::render::mesh::allocator::{MeshAllocator, MeshSlabs};
-use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_phase::{
     BinnedPhaseItem, BinnedRenderPhaseType, DrawFunctions, InputUniformIndex,
     ViewBinnedRenderPhases,
 };
-use bevy::render::render_resource::{
-    CachedRenderPipelineId, PipelineCache, RenderPipelineDescriptor, SpecializedMeshPipeline,
-    SpecializedMeshPipelineError, SpecializedMeshPipelines,
-};
-use bevy::render::sync_world::{MainEntity, MainEntityHashMap};
+use bevy::render::render_resource::SpecializedMeshPipelines;
+use bevy::render::sync_world::MainEntity;
 use bevy::render::view::{
     ExtractedView, RenderShadowMapVisibleEntities, RenderVisibleEntities, RetainedViewEntity,
 };
-use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderSystems};
-use bevy::shader::ShaderDefVal;
+use bevy::render::{ExtractSchedule, Render, RenderApp, RenderSystems};
 
 use super::draw::{DrawField, DrawFieldPrepass};
-use crate::field::build::FieldChunkOf;
-use crate::field::layout::FieldLayout;
-use crate::field::material::FieldMaterial;
-use crate::field::slots::NO_SLOT;
-
-/// The chunk entities the fields draw this frame (those with a slot), each with its
-/// field's material, as extracted: what the queues look for in a view's visible meshes,
-/// and what [`SetFieldMaterialBindGroup`](super::draw::SetFieldMaterialBindGroup) binds.
-#[derive(Resource, Default)]
-pub struct FieldItems {
-    pub(super) chunks: MainEntityHashMap<AssetId<FieldMaterial>>,
-}
-
-impl FieldItems {
-    /// Whether `chunk` (a main-world entity) is queued by the fields this frame.
-    pub fn contains(&self, chunk: MainEntity) -> bool {
-        self.chunks.contains_key(&chunk)
-    }
-}
-
-/// The main pass's pipeline of a field's chunks, as Bevy's material pipeline makes a
-/// material's: Bevy's mesh pipeline for the view's and the mesh's keys, with the field
-/// material's shaders and bind group layout, then its own specialisation (the standard
-/// material's: double-sided, unlit, ...).
-pub struct FieldMainPipeline {
-    material: MaterialPipeline,
-    properties: Arc<MaterialProperties>,
-}
-
-impl SpecializedMeshPipeline for FieldMainPipeline {
-    type Key = ErasedMaterialPipelineKey;
-
-    fn specialize(
-        &self,
-        key: Self::Key,
-        layout: &MeshVertexBufferLayoutRef,
-    ) -> Result<RenderPipelineDescriptor, SpecializedMeshPipelineError> {
-        let mesh_key: MeshPipelineKey = key.mesh_key.downcast();
-        let mut descriptor = self.material.mesh_pipeline.specialize(mesh_key, layout)?;
-        descriptor.label = Some("grass field".into());
-        let group = ShaderDefVal::UInt(
-            "MATERIAL_BIND_GROUP".into(),
-            MATERIAL_BIND_GROUP_INDEX as u32,
-        );
-        descriptor.vertex.shader_defs.push(group.clone());
-        if let Some(shader) = self.properties.get_shader(MaterialVertexShader) {
-            descriptor.vertex.shader = shader;
-        }
-        if let Some(fragment) = descriptor.fragment.as_mut() {
-            fragment.shader_defs.push(group);
-            if let Some(shader) = self.properties.get_shader(MaterialFragmentShader) {
-                fragment.shader = shader;
-            }
-        }
-        if let Some(material_layout) = self.properties.material_layout.clone() {
-            descriptor
-                .layout
-                .insert(MATERIAL_BIND_GROUP_INDEX, material_layout);
-        }
-        if let Some(specialize) = self.properties.user_specialize {
-            specialize(&self.material, &mut descriptor, layout, key)?;
-        }
-        if self.properties.bindless {
-            descriptor.vertex.shader_defs.push("BINDLESS".into());
-            if let Some(fragment) = descriptor.fragment.as_mut() {
-                fragment.shader_defs.push("BINDLESS".into());
-            }
-        }
-        Ok(descriptor)
-    }
-}
+use super::items::{
+    ChunkData, FieldItems, FieldMainPipeline, Found, extract_items, pipeline_key, prepass_pipeline,
+};
 
 /// Adds the fields' phase items to the render world, where there is one.
 pub(crate) fn build(app: &mut App) {
@@ -138,100 +57,6 @@ pub(crate) fn build(app: &mut App) {
             )
                 .in_set(RenderSystems::QueueMeshes),
         );
-}
-
-fn extract_items(
-    chunks: Extract<Query<(Entity, &FieldChunkOf, &MeshTag)>>,
-    fields: Extract<Query<&FieldLayout>>,
-    mut items: ResMut<FieldItems>,
-) {
-    items.chunks.clear();
-    for (entity, of, tag) in &chunks {
-        if tag.0 == NO_SLOT {
-            continue;
-        }
-        if let Ok(layout) = fields.get(of.0) {
-            items.chunks.insert(entity.into(), layout.material.id());
-        }
-    }
-}
-
-/// A chunk in view, as its items need it.
-struct Chunk<'a> {
-    properties: &'a Arc<MaterialProperties>,
-    /// Its material's bind group (`MaterialBindGroupIndex`).
-    group: u32,
-    mesh: &'a RenderMesh,
-    mesh_id: AssetId<Mesh>,
-    slabs: MeshSlabs,
-    uniform: InputUniformIndex,
-    flags: RenderMeshInstanceFlags,
-    layers: Option<bevy::camera::visibility::RenderLayers>,
-}
-
-/// What the queues read of the render world to make a chunk's items.
-#[derive(bevy::ecs::system::SystemParam)]
-struct ChunkData<'w> {
-    items: Res<'w, FieldItems>,
-    materials: Res<'w, ErasedRenderAssets<PreparedMaterial>>,
-    instances: Res<'w, RenderMeshInstances>,
-    meshes: Res<'w, RenderAssets<RenderMesh>>,
-    allocator: Res<'w, MeshAllocator>,
-    cache: Res<'w, PipelineCache>,
-}
-
-impl ChunkData<'_> {
-    /// The chunk `entity`, if it is a field's drawn this frame and its material and mesh
-    /// are ready.
-    fn chunk(&self, entity: MainEntity) -> Option<Chunk<'_>> {
-        let material = self.items.chunks.get(&entity)?;
-        let material = self.materials.get(*material)?;
-        let instance = self.instances.render_mesh_queue_data(entity)?;
-        let mesh_id = instance.mesh_asset_id();
-        Some(Chunk {
-            properties: &material.properties,
-            group: material.binding.group.0,
-            mesh: self.meshes.get(mesh_id)?,
-            mesh_id,
-            slabs: self.allocator.mesh_slabs(&mesh_id)?,
-            uniform: instance.current_uniform_index,
-            flags: instance.flags(),
-            layers: instance.render_layers.clone(),
-        })
-    }
-}
-
-/// The pipeline key of a chunk for `mesh_key`.
-fn pipeline_key(chunk: &Chunk, mesh_key: MeshPipelineKey) -> ErasedMaterialPipelineKey {
-    ErasedMaterialPipelineKey {
-        type_id: std::any::TypeId::of::<FieldMaterial>(),
-        mesh_key: ErasedMeshPipelineKey::new(mesh_key),
-        material_key: chunk.properties.material_key.clone(),
-    }
-}
-
-/// The prepass pipeline (prepass, deferred prepass, shadow map) of `chunk` for the
-/// view key `view_key`: Bevy's prepass pipeline with the field material's properties.
-/// The field's vertex shader always reads the material's buffers.
-fn prepass_pipeline(
-    data: &ChunkData,
-    pipelines: &mut SpecializedMeshPipelines<PrepassPipelineSpecializer>,
-    prepass: &PrepassPipeline,
-    chunk: &Chunk,
-    view_key: MeshPipelineKey,
-) -> Option<CachedRenderPipelineId> {
-    let mesh_key = view_key
-        | MeshPipelineKey::from_bits_retain(chunk.mesh.key_bits.bits())
-        | MeshPipelineKey::PREPASS_READS_MATERIAL;
-    let specializer = PrepassPipelineSpecializer {
-        pipeline: prepass.clone(),
-        properties: chunk.properties.clone(),
-    };
-    let key = pipeline_key(chunk, mesh_key);
-    pipelines
-        .specialize(&data.cache, &specializer, key, &chunk.mesh.layout)
-        .inspect_err(|e| error!("a grass field's prepass pipeline: {e}"))
-        .ok()
 }
 
 /// Requeues this frame's items of a view's phase: takes out those queued last frame and
@@ -281,6 +106,7 @@ fn queue_main(
             continue;
         };
         let mut items = Vec::new();
+        let mut found = Found::default();
         for (_, &entity) in visible
             .get::<Mesh3d>()
             .into_iter()
@@ -293,19 +119,24 @@ fn queue_main(
             if props.render_method == OpaqueRendererMethod::Deferred && deferred.contains_key(&id) {
                 continue;
             }
-            let mesh_key = *view_key
-                | MeshPipelineKey::from_bits_retain(chunk.mesh.key_bits.bits())
-                | props.mesh_pipeline_key_bits.downcast::<MeshPipelineKey>()
-                | alpha_mode_pipeline_key(props.alpha_mode, msaa);
-            let specializer = FieldMainPipeline {
-                material: material.clone(),
-                properties: props.clone(),
-            };
-            let key = pipeline_key(&chunk, mesh_key);
-            let Ok(pipeline) = pipelines
-                .specialize(&data.cache, &specializer, key, &chunk.mesh.layout)
-                .inspect_err(|e| error!("a grass field's pipeline: {e}"))
-            else {
+            let found = found
+                .entry((chunk.material, chunk.mesh_id))
+                .or_insert_with(|| {
+                    let mesh_key = *view_key
+                        | MeshPipelineKey::from_bits_retain(chunk.mesh.key_bits.bits())
+                        | props.mesh_pipeline_key_bits.downcast::<MeshPipelineKey>()
+                        | alpha_mode_pipeline_key(props.alpha_mode, msaa);
+                    let specializer = FieldMainPipeline {
+                        material: material.clone(),
+                        properties: props.clone(),
+                    };
+                    let key = pipeline_key(&chunk, mesh_key);
+                    pipelines
+                        .specialize(&data.cache, &specializer, key, &chunk.mesh.layout)
+                        .inspect_err(|e| error!("a grass field's pipeline: {e}"))
+                        .ok()
+                });
+            let Some(pipeline) = *found else {
                 continue;
             };
             let batch_set = Opaque3dBatchSetKey {
@@ -356,6 +187,7 @@ fn queue_prepass(
         };
         let has_deferred = deferred_phases.contains_key(&id);
         let mut items = [Vec::new(), Vec::new()];
+        let mut found = Found::default();
         for (_, &entity) in visible
             .get::<Mesh3d>()
             .into_iter()
@@ -374,7 +206,9 @@ fn queue_prepass(
             if deferred {
                 key |= MeshPipelineKey::DEFERRED_PREPASS;
             }
-            let Some(pipeline) = prepass_pipeline(&data, &mut pipelines, &prepass, &chunk, key)
+            let Some(pipeline) = *found
+                .entry((chunk.material, chunk.mesh_id))
+                .or_insert_with(|| prepass_pipeline(&data, &mut pipelines, &prepass, &chunk, key))
             else {
                 continue;
             };
@@ -459,6 +293,7 @@ fn queue_field_shadows(
             continue;
         };
         let mut items = Vec::new();
+        let mut found = Found::default();
         let seen = shadow_visible(&visible, light, view).and_then(|v| v.get::<Mesh3d>());
         for (_, &entity) in seen.into_iter().flat_map(|v| v.iter_visible()) {
             let Some(chunk) = data.chunk(entity) else {
@@ -471,7 +306,11 @@ fn queue_field_shadows(
                 continue;
             }
             let Some(pipeline) =
-                prepass_pipeline(&data, &mut pipelines, &prepass, &chunk, *light_key)
+                *found
+                    .entry((chunk.material, chunk.mesh_id))
+                    .or_insert_with(|| {
+                        prepass_pipeline(&data, &mut pipelines, &prepass, &chunk, *light_key)
+                    })
             else {
                 continue;
             };
