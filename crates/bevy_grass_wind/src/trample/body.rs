@@ -12,7 +12,8 @@ use grass_wind::trample::FootprintShape;
 /// the trampler's radius ρ of it. Without one a trampler's footprint is the model's
 /// disc. A shape out of range (a length not finite, under 0 or past 64 m, a yaw not
 /// finite) stamps nothing, said once.
-#[derive(Component, Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Component, Reflect, Clone, Copy, Debug, Default, PartialEq)]
+#[reflect(Component, Default, Debug)]
 pub struct TramplerShape(pub FootprintShape);
 
 /// A body's shape as a physics engine gives it, in the body's own frame (its scale

@@ -435,6 +435,7 @@ pub(crate) fn build(app: &mut App) {
     app.add_observer(forget_trail::<GrassTrampler>)
         .add_observer(forget_trail::<GrassCutter>);
     app.register_type::<GrassTrampler>()
+        .register_type::<TramplerShape>()
         .register_type::<GrassCutter>()
         .register_type::<TrampleTrail>()
         .register_type::<TrampleSettings>()

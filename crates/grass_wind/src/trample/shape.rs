@@ -18,6 +18,8 @@ use crate::error::ModelError;
 /// is turned by `yaw` radians about +Y as Bevy turns a body: its local X is the ground
 /// direction (cos yaw, −sin yaw).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "bevy_reflect", derive(bevy_reflect::Reflect))]
+#[cfg_attr(feature = "bevy_reflect", reflect(Debug, PartialEq))]
 pub enum FootprintShape {
     /// A point: the footprint is a disc of radius ρ, the model's.
     #[default]
