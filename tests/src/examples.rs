@@ -270,6 +270,30 @@ fn green_share(example: impl Plugin, density: f32, assets: Option<&str>) -> (f32
     (share.max(green(&later)), changed)
 }
 
+/// An app of a windowed example's plugin on Bevy's plugins without a renderer (no GPU
+/// backend), 16 ms a frame: its main world alone.
+fn example_without_renderer(example: impl Plugin) -> App {
+    crate::common::init_pools();
+    let mut app = App::new();
+    app.add_plugins(
+        windowless_plugins().set(bevy::render::RenderPlugin {
+            render_creation: bevy::render::settings::WgpuSettings {
+                backends: None,
+                ..default()
+            }
+            .into(),
+            ..default()
+        }),
+    )
+    .add_plugins(example)
+    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
+        16,
+    )));
+    app.finish();
+    app.cleanup();
+    app
+}
+
 #[test]
 fn the_windowed_examples_draw_grass_offscreen() {
     if !vulkan_driver() {
@@ -320,24 +344,7 @@ fn the_windowed_examples_draw_grass_offscreen() {
 
 #[test]
 fn the_trample_examples_walker_lays_the_grass_it_crossed() {
-    crate::common::init_pools();
-    let mut app = App::new();
-    app.add_plugins(
-        windowless_plugins().set(bevy::render::RenderPlugin {
-            render_creation: bevy::render::settings::WgpuSettings {
-                backends: None,
-                ..default()
-            }
-            .into(),
-            ..default()
-        }),
-    )
-    .add_plugins(trample::TrampleExample)
-    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
-        16,
-    )));
-    app.finish();
-    app.cleanup();
+    let mut app = example_without_renderer(trample::TrampleExample);
     for _ in 0..120 {
         app.update();
     }
@@ -507,24 +514,7 @@ fn the_terrain_examples_blades_stand_on_its_terrain() {
 /// trample map's cells trampled along the ball's line (z = −1.5) and the crate's
 /// (z = 1.5), as the share of points of each line's first 2 m that are trampled.
 fn bodies_trails(example: impl Plugin) -> (f32, f32) {
-    crate::common::init_pools();
-    let mut app = App::new();
-    app.add_plugins(
-        windowless_plugins().set(bevy::render::RenderPlugin {
-            render_creation: bevy::render::settings::WgpuSettings {
-                backends: None,
-                ..default()
-            }
-            .into(),
-            ..default()
-        }),
-    )
-    .add_plugins(example)
-    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
-        16,
-    )));
-    app.finish();
-    app.cleanup();
+    let mut app = example_without_renderer(example);
     for _ in 0..120 {
         app.update();
     }
@@ -575,24 +565,7 @@ fn the_bodies_examples_ball_and_crate_trample_their_lines() {
 #[test]
 fn the_edits_examples_pad_is_bare_and_its_lawn_mown() {
     use bevy_grass_wind::field::{FieldLayout, GrassField};
-    crate::common::init_pools();
-    let mut app = App::new();
-    app.add_plugins(
-        windowless_plugins().set(bevy::render::RenderPlugin {
-            render_creation: bevy::render::settings::WgpuSettings {
-                backends: None,
-                ..default()
-            }
-            .into(),
-            ..default()
-        }),
-    )
-    .add_plugins(edits::EditsExample)
-    .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
-        16,
-    )));
-    app.finish();
-    app.cleanup();
+    let mut app = example_without_renderer(edits::EditsExample);
     for _ in 0..5 {
         app.update();
     }

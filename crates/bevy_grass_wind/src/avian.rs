@@ -158,13 +158,9 @@ pub(crate) fn ground_collider_tramplers(
         if up && tramples {
             commands.entity(entity).remove::<GrassTrampler>();
         } else if !up && !tramples {
-            commands.entity(entity).insert((
-                GrassTrampler {
-                    radius: footprint.radius,
-                    strength: settings.strength,
-                },
-                TramplerShape(footprint.shape),
-            ));
+            commands
+                .entity(entity)
+                .insert(footprint.trampler(settings.strength));
         }
     }
 }
@@ -189,22 +185,7 @@ pub(crate) fn size_collider_tramplers(
     )>,
 ) {
     for (settings, collider, at, mut trampler, mut shape) in &mut tramplers {
-        let footprint = footprint_of(settings, collider, at);
-        let radius = if footprint.radius.is_finite() && footprint.radius > 0.0 {
-            footprint.radius
-        } else {
-            trampler.radius
-        };
-        let wanted = GrassTrampler {
-            radius,
-            strength: settings.strength,
-        };
-        if *trampler != wanted {
-            *trampler = wanted;
-        }
-        if shape.0 != footprint.shape {
-            shape.0 = footprint.shape;
-        }
+        footprint_of(settings, collider, at).apply(settings.strength, &mut trampler, &mut shape);
     }
 }
 /// Registers the component and adds the system before the stamps of the tick.

@@ -61,6 +61,43 @@ pub struct BodyFootprint {
     pub below: f32,
 }
 
+impl BodyFootprint {
+    /// The trampler and its shape that stamp this footprint at `strength`: what a
+    /// collider trampler is given when it comes down.
+    pub fn trampler(&self, strength: f32) -> (super::GrassTrampler, TramplerShape) {
+        (
+            super::GrassTrampler {
+                radius: self.radius,
+                strength,
+            },
+            TramplerShape(self.shape),
+        )
+    }
+
+    /// Sets `trampler` and `shape` to this footprint at `strength`, each only where it
+    /// differs (so change detection sees real changes). A radius that is not finite or
+    /// not above 0 (a shape with no size) leaves the trampler's radius as it was.
+    pub fn apply(
+        &self,
+        strength: f32,
+        trampler: &mut Mut<super::GrassTrampler>,
+        shape: &mut Mut<TramplerShape>,
+    ) {
+        let radius = if self.radius.is_finite() && self.radius > 0.0 {
+            self.radius
+        } else {
+            trampler.radius
+        };
+        let wanted = super::GrassTrampler { radius, strength };
+        if **trampler != wanted {
+            **trampler = wanted;
+        }
+        if shape.0 != self.shape {
+            shape.0 = self.shape;
+        }
+    }
+}
+
 /// The yaw of a ground direction (X, Z) as [`FootprintShape`] turns: its local X is
 /// (cos yaw, −sin yaw).
 fn yaw_of(d: Vec2) -> f32 {
