@@ -11,11 +11,8 @@ use super::{CellHasher, TrampleCell, TrampleParams, check_cutter, check_trampler
 use crate::error::ModelError;
 use crate::wind::smooth;
 
+use super::log::{CellChanges, ChangeLog, Logs, note};
 use super::shape::{FootprintShape, footprint};
-
-/// The most changes a log holds before it gives up naming them and says that every
-/// cell may have changed.
-pub const CHANGE_LOG_LIMIT: usize = 1 << 20;
 
 type Cells = HashMap<(i32, i32), TrampleCell, BuildHasherDefault<CellHasher>>;
 
@@ -74,41 +71,6 @@ pub struct StampReport {
     pub dropped: usize,
 }
 
-/// The cells that changed since the log was last taken ([`TrampleCells::take_changes`]):
-/// what a copy of the map kept elsewhere (the GPU's) must write again.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
-pub struct CellChanges {
-    /// Cells stamped, cut, forgotten or put back, in the order of the changes; a cell
-    /// changed twice is named twice.
-    pub cells: Vec<(i32, i32)>,
-    /// Any cell may have changed (the map was cleared or loaded, or the log outgrew
-    /// [`CHANGE_LOG_LIMIT`]): a copy is rebuilt from [`TrampleCells::cells`] instead.
-    pub all: bool,
-}
-
-impl CellChanges {
-    fn push(&mut self, key: (i32, i32)) {
-        if self.all {
-            return;
-        }
-        if self.cells.len() >= CHANGE_LOG_LIMIT {
-            self.everything();
-        } else {
-            self.cells.push(key);
-        }
-    }
-
-    fn everything(&mut self) {
-        self.all = true;
-        self.cells = Vec::new();
-    }
-
-    /// Whether nothing changed.
-    pub fn is_empty(&self) -> bool {
-        !self.all && self.cells.is_empty()
-    }
-}
-
 /// The trample map: cells keyed by (i, k), cell (i, k) centerd at ((i + ½)h, (k + ½)h).
 /// A cell is stored only while it differs from untouched grass.
 #[derive(Debug, Clone, Default)]
@@ -120,16 +82,8 @@ pub struct TrampleCells {
     /// The ground (X, Z) that `bounds` reaches, a cell wider on each side, in `f32`: a
     /// blade outside it is answered without any division (min X, min Z, max X, max Z).
     reach: [f32; 4],
-    /// The changes since they were last taken, while someone keeps a copy.
-    log: Option<CellChanges>,
-}
-
-/// Names `key` in the log, if there is one.
-#[inline]
-fn note(log: &mut Option<CellChanges>, key: (i32, i32)) {
-    if let Some(log) = log {
-        log.push(key);
-    }
+    /// The changes since they were last taken, for each copy kept elsewhere.
+    log: Logs,
 }
 
 impl TrampleCells {
@@ -144,7 +98,7 @@ impl TrampleCells {
             cells: Cells::default(),
             bounds: None,
             reach: NOWHERE,
-            log: None,
+            log: Logs::default(),
         })
     }
 
@@ -182,33 +136,41 @@ impl TrampleCells {
         self.cells.clear();
         self.bounds = None;
         self.reach = NOWHERE;
-        if let Some(log) = &mut self.log {
-            log.everything();
-        }
+        self.log.everything();
     }
 
     /// Starts (or with `false` stops) logging which cells change, for a copy of the map
-    /// kept elsewhere; a new log says that every cell changed. Off by default, and then
-    /// free.
+    /// kept elsewhere (the GPU's: [`ChangeLog::Gpu`]); a new log says that every cell
+    /// changed. Off by default, and then free.
     pub fn log_changes(&mut self, on: bool) {
-        self.log = on.then(|| CellChanges {
-            cells: Vec::new(),
-            all: true,
-        });
+        self.log_changes_for(ChangeLog::Gpu, on);
     }
 
-    /// Whether changes are logged.
+    /// Starts (or with `false` stops) the log `which`: each copy of the map kept
+    /// elsewhere (the GPU's, a network replica's) takes its own changes.
+    pub fn log_changes_for(&mut self, which: ChangeLog, on: bool) {
+        self.log.set(which, on);
+    }
+
+    /// Whether the log `which` is kept.
+    pub fn logs_changes_for(&self, which: ChangeLog) -> bool {
+        self.log.is_on(which)
+    }
+
+    /// Whether the GPU's changes are logged.
     pub fn logs_changes(&self) -> bool {
-        self.log.is_some()
+        self.log.is_on(ChangeLog::Gpu)
     }
 
-    /// The changes since the last call (or since logging started), leaving the log
+    /// The GPU's changes since the last call (or since logging started), leaving its log
     /// empty; nothing when changes are not logged.
     pub fn take_changes(&mut self) -> CellChanges {
-        match &mut self.log {
-            Some(log) => std::mem::take(log),
-            None => CellChanges::default(),
-        }
+        self.take_changes_for(ChangeLog::Gpu)
+    }
+
+    /// The changes of log `which` since it was last taken, leaving it empty.
+    pub fn take_changes_for(&mut self, which: ChangeLog) -> CellChanges {
+        self.log.take(which)
     }
 
     /// The cell (i, k), if stored.
@@ -238,9 +200,7 @@ impl TrampleCells {
             cell.stamped += by;
             cell.cut += by;
         }
-        if let Some(log) = &mut self.log {
-            log.everything();
-        }
+        self.log.everything();
     }
 
     /// Puts cells back (from [`cells`](Self::cells) of a saved map), replacing any stored
@@ -263,6 +223,38 @@ impl TrampleCells {
             }
         }
         self.reach = reach_of(self.bounds, self.params.cell_size);
+    }
+
+    /// Sets each cell named to the value given, or forgets it for `None`: a replica
+    /// following another map's changes. A value out of range, or a new cell once the
+    /// map holds [`MAX_MAP_CELLS`], leaves that cell as it was; how many were left so.
+    pub fn set_cells(
+        &mut self,
+        cells: impl IntoIterator<Item = ((i32, i32), Option<TrampleCell>)>,
+    ) -> usize {
+        let mut left = 0;
+        let mut removed = false;
+        for (key, cell) in cells {
+            match cell {
+                Some(cell) => {
+                    self.insert_cells([(key, cell)]);
+                    if self.cells.get(&key) != Some(&cell) {
+                        left += 1;
+                    }
+                }
+                None => {
+                    if self.cells.remove(&key).is_some() {
+                        note(&mut self.log, key);
+                        removed = true;
+                    }
+                }
+            }
+        }
+        if removed {
+            self.bounds = self.cells.keys().fold(None, |b, &key| cover(b, key));
+            self.reach = reach_of(self.bounds, self.params.cell_size);
+        }
+        left
     }
 
     /// Forgets the cells that are back to untouched grass at `t`; how many.

@@ -18,11 +18,11 @@ use glam::Vec2;
 
 mod cells;
 pub mod gpu;
+mod log;
 mod shape;
 
-pub use cells::{
-    CHANGE_LOG_LIMIT, CellChanges, MAX_MAP_CELLS, MAX_STAMP_CELLS, StampReport, TrampleCells,
-};
+pub use cells::{MAX_MAP_CELLS, MAX_STAMP_CELLS, StampReport, TrampleCells};
+pub use log::{CHANGE_LOG_LIMIT, CellChanges, ChangeLog};
 pub use shape::FootprintShape;
 
 use crate::check::positive_finite;
@@ -595,5 +595,43 @@ mod tests {
         map.log_changes(false);
         map.stamp(Vec2::ZERO, Vec2::ZERO, 0.4, 1.0, 2e3);
         assert!(map.take_changes().is_empty());
+    }
+
+    #[test]
+    fn a_replica_keeps_its_own_log_and_follows_by_set_cells() {
+        let mut map = TrampleCells::new(TrampleParams::default()).unwrap();
+        map.log_changes(true);
+        map.log_changes_for(ChangeLog::Replica, true);
+        let _ = (map.take_changes(), map.take_changes_for(ChangeLog::Replica));
+        map.stamp(Vec2::ZERO, Vec2::new(1.0, 0.0), 0.4, 1.0, 0.5);
+        // Each log names the change, and taking one leaves the other.
+        let gpu = map.take_changes();
+        assert!(!gpu.cells.is_empty());
+        assert_eq!(map.take_changes_for(ChangeLog::Replica), gpu);
+        // A replica set from the changed cells' values equals the map.
+        let mut replica = TrampleCells::new(TrampleParams::default()).unwrap();
+        let set = |m: &TrampleCells, keys: &[(i32, i32)]| {
+            keys.iter()
+                .map(|&(i, k)| ((i, k), m.cell(i, k).copied()))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(replica.set_cells(set(&map, &gpu.cells)), 0);
+        assert_eq!(replica.cells(), map.cells());
+        // Forgotten cells are forgotten in the replica too, and answer as untouched.
+        map.sweep(1e3);
+        let gone = map.take_changes_for(ChangeLog::Replica);
+        assert_eq!(replica.set_cells(set(&map, &gone.cells)), 0);
+        assert!(replica.is_empty());
+        assert_eq!(
+            replica.trample_at(Vec3::new(0.5, 0.0, 0.0), 1e3),
+            Vec3::ZERO
+        );
+        // A value out of range is left out, and counted.
+        let bad = TrampleCell {
+            depth: 2.0,
+            ..TrampleCell::default()
+        };
+        assert_eq!(replica.set_cells([((0, 0), Some(bad))]), 1);
+        assert!(replica.is_empty());
     }
 }
