@@ -63,6 +63,10 @@ mod bodies_avian;
 #[path = "../../crates/bevy_grass_wind/examples/bodies_rapier.rs"]
 mod bodies_rapier;
 
+#[allow(dead_code)]
+#[path = "../../crates/bevy_grass_wind/examples/multiplayer.rs"]
+mod multiplayer;
+
 /// Updates until the app asks to exit; the seconds of `Time` it ran.
 fn run_to_exit(app: &mut App, most: u32) -> f64 {
     for _ in 0..most {
@@ -622,4 +626,68 @@ fn the_edits_examples_pad_is_bare_and_its_lawn_mown() {
     println!("edits: {on_pad} blades on the pad, {mown} mown, {tall} at full height");
     assert_eq!(on_pad, 0, "blades on the building's pad");
     assert!(mown > 100 && tall > 100, "{mown} mown, {tall} tall");
+}
+
+/// The multiplayer example headless, over UDP on localhost: a server to tick 90, a client
+/// from the start and one that joins a second later. Both clients take tick 90 and say
+/// the same last line as the server, its map's hash.
+#[test]
+fn the_multiplayer_examples_server_and_clients_end_on_the_same_line() {
+    use std::time::Instant;
+    let port = std::net::UdpSocket::bind((std::net::Ipv4Addr::LOCALHOST, 0))
+        .and_then(|s| s.local_addr())
+        .expect("a free port")
+        .port();
+    let side = |server| {
+        let args = multiplayer::Args {
+            server,
+            headless: true,
+            ticks: Some(90),
+            port,
+        };
+        let mut app = App::new();
+        app.add_plugins((
+            MinimalPlugins,
+            bevy::state::app::StatesPlugin,
+            TransformPlugin,
+            multiplayer::Multiplayer(args),
+        ));
+        app.finish();
+        app.cleanup();
+        app
+    };
+    let line = |app: &App| app.world().resource::<multiplayer::LastLine>().0.clone();
+    let mut server = side(true);
+    let mut clients = vec![side(false)];
+    let start = Instant::now();
+    loop {
+        server.update();
+        for c in &mut clients {
+            c.update();
+        }
+        if clients.len() == 1 && start.elapsed() > Duration::from_secs(1) {
+            clients.push(side(false));
+        }
+        if clients.len() == 2 && clients.iter().all(|c| line(c).is_some()) {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the clients did not end"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let said = line(&server).expect("the server's last line");
+    assert!(
+        said.starts_with("tick 90 map ") && said.len() == "tick 90 map ".len() + 16,
+        "{said}"
+    );
+    let map = server
+        .world()
+        .resource::<bevy_grass_wind::trample::TrampleMap>();
+    assert!(map.len() > 20, "the walkers trampled {} cells", map.len());
+    for c in &clients {
+        assert_eq!(line(c).as_deref(), Some(said.as_str()));
+    }
+    assert_eq!(multiplayer::fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
 }

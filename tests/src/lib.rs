@@ -27,6 +27,8 @@ pub mod docs {
     pub struct Performance;
     #[doc = include_str!("../../docs/determinism.md")]
     pub struct Determinism;
+    #[doc = include_str!("../../docs/multiplayer.md")]
+    pub struct Multiplayer;
     #[doc = include_str!("../../docs/testing.md")]
     pub struct Testing;
     #[doc = include_str!("../../docs/cli.md")]

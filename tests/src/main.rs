@@ -18,6 +18,7 @@ mod gpu_trample;
 mod hardening;
 mod inspector;
 mod meshes;
+mod net;
 mod oracle_cases;
 mod panel;
 mod panel_style;

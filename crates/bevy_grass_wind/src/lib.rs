@@ -59,6 +59,7 @@
 //! | [`patch::GrassPatchPlugin`] | `render` | [`patch::GrassPatch`] meshes of CPU-posed blades |
 //! | [`field::GrassFieldPlugin`] | `render` | [`field::GrassField`]s of GPU-drawn blades (added by [`GrassWindPlugin`] where the app has Bevy's PBR) |
 //! | [`presets::GrassPresetPlugin`] | `presets` | RON presets as assets, applied when loaded or changed |
+//! | `net::GrassServerPlugin`, `net::GrassClientPlugin` | `replicon` | a server's grass shared with its clients, bit for bit |
 //!
 //! The other plugins run in the schedule given to [`GrassWindPlugin`].
 //!
@@ -70,6 +71,7 @@
 //! | `presets` (default) | [`presets`]: [`presets::GrassPreset`] files (RON) as Bevy assets; with `render`, field styles ([`field::FieldStyle`]) |
 //! | `avian` | [`avian`]: an avian3d collider with a `ColliderTrampler` tramples the grass in its shape |
 //! | `rapier` | [`rapier`]: the same for a bevy_rapier3d collider |
+//! | `replicon` | [`net`]: a server's clock, winds, trample map and edits shared with its clients through bevy_replicon |
 //!
 //! # Modules
 //!
@@ -88,6 +90,8 @@ pub mod field;
 mod frame;
 #[doc(hidden)]
 pub mod headless;
+#[cfg(feature = "replicon")]
+pub mod net;
 #[cfg(feature = "render")]
 pub mod patch;
 mod plugin;

@@ -164,9 +164,33 @@ type Editable<'w, 's> = Query<
     ),
 >;
 
+/// Set on a network client, whose masks follow its server's: the edits sent here are
+/// not applied (they are the server's to make), and the first is warned of.
+#[derive(Resource, Debug, Default)]
+pub(crate) struct RemoteEdits {
+    pub(crate) warned: bool,
+}
+
 /// Applies the tick's [`GrassEdit`]s, in the order they were sent; a bad one is warned
 /// of, naming it, and changes nothing.
-pub(crate) fn apply_grass_edits(mut messages: MessageReader<GrassEdit>, mut fields: Editable) {
+pub(crate) fn apply_grass_edits(
+    mut messages: MessageReader<GrassEdit>,
+    mut fields: Editable,
+    remote: Option<ResMut<RemoteEdits>>,
+) {
+    if let Some(mut remote) = remote {
+        for edit in messages.read() {
+            if !remote.warned {
+                warn!(
+                    "GrassEdit of {}: this app's masks follow its server's, so edits sent here \
+                     are not applied (send them on the server)",
+                    edit.field
+                );
+                remote.warned = true;
+            }
+        }
+        return;
+    }
     for edit in messages.read() {
         if let Err(why) = apply_to(&mut fields, edit) {
             warn!("{why}");

@@ -59,6 +59,8 @@ pub use component::{
     FieldCurve, FieldDryness, FieldHeightmap, FieldLod, FieldShadows, GrassField, HeightFn,
 };
 pub use drawn::{COUNTS_EVERY, DRAWN_BYTES, FieldDrawn, MAX_FIELD_VIEWS};
+#[cfg(feature = "replicon")]
+pub(crate) use edits::RemoteEdits;
 pub use edits::{EditAction, GrassBrush, GrassEdit, GrassFieldEdits, apply_edit};
 pub use grass_wind::scatter::BladeId;
 pub use ground::{

@@ -149,6 +149,9 @@ pub struct TrampleMap {
     ticked: bool,
     /// A map loaded before the first tick: its times move on by the first tick's time.
     shift_at_first_tick: bool,
+    /// The map is another's copy (a network client's, following its server): the
+    /// tramplers here stamp nothing and no cell is forgotten here.
+    pub(crate) remote: bool,
 }
 
 impl TrampleMap {
@@ -267,6 +270,18 @@ pub(crate) fn stamp_tramplers(
     // last trampler has gone.
     if !reported.entities.is_empty() {
         reported.entities.retain(|e, _| tramplers.contains(*e));
+    }
+    if map.remote {
+        // A client's map is the server's: its own tramplers are told once.
+        for (entity, ..) in &tramplers {
+            reported.once(entity, || {
+                format!(
+                    "GrassTrampler or GrassCutter on {entity}: this app's trample map follows \
+                     its server's, so it stamps nothing here (put it on the server's entity)"
+                )
+            });
+        }
+        return;
     }
     if tramplers.is_empty() && map.is_empty() && !settings.is_changed() {
         // Nothing to do: the map is not marked changed, so no pose is redone.
