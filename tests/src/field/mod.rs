@@ -6,6 +6,7 @@ mod anchors;
 mod edits;
 mod images;
 mod levels;
+mod mesh;
 mod reports;
 
 use std::time::Duration;

@@ -139,7 +139,7 @@ fn app_at(at: Vec3, t: f64, density: f32) -> (App, Entity, Entity) {
 /// Steps the clock by 1/20 s a frame until the camera holds a readback with blades
 /// (the pipelines are built by then) posed at least `frames` frames after the first
 /// such, with a previous pose of its own after `not_before`; that readback.
-fn read_after(
+pub(super) fn read_after(
     app: &mut App,
     camera: Entity,
     t: &mut f64,
@@ -191,7 +191,7 @@ fn oracle_offsets(
 
 /// What the CPU says `camera` keeps of `field` (its chunks with slots), and the ids of
 /// the blades `drawn` holds.
-fn cpu_and_drawn(
+pub(super) fn cpu_and_drawn(
     app: &mut App,
     camera: Entity,
     field: Entity,

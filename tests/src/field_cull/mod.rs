@@ -17,6 +17,7 @@
 mod cameras;
 mod drawn;
 mod edits;
+mod mesh;
 mod phases;
 mod room;
 mod shadows;

@@ -45,7 +45,7 @@ mod streaming;
 // The modules by their own names, as the field's other modules (and its render world)
 // reach them: the spec and look, the blades made on the CPU, what follows the cameras,
 // the CPU's answers.
-use blades::{buffer, build, layout};
+use blades::{baked, buffer, build, layout};
 use queries::{anchor, query, readback};
 #[cfg(feature = "presets")]
 use spec::style;
@@ -57,6 +57,7 @@ pub use build::{FieldChunkBlades, FieldChunkCell, FieldChunkOf, FieldChunks, Fie
 pub use cameras::{FieldCamera, FieldCameras, MAX_FIELD_CAMERAS};
 pub use component::{
     FieldCurve, FieldDryness, FieldHeightmap, FieldLod, FieldShadows, GrassField, HeightFn,
+    MeshGround,
 };
 pub use drawn::{COUNTS_EVERY, DRAWN_BYTES, FieldDrawn, MAX_FIELD_VIEWS};
 #[cfg(feature = "replicon")]

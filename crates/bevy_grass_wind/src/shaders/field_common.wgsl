@@ -82,6 +82,13 @@ struct FieldParams {
     edit_slots: u32,
     edit_probes: u32,
     edit_inv_cell: f32,
+    // The ground mesh's lookup grid (GroundMesh): its lowest corner, its cells (0 × 0
+    // for none), where its floats and its triangles start, 1 / its cell's side.
+    mesh_lo: vec2<f32>,
+    mesh_size: vec2<u32>,
+    mesh_offset: u32,
+    mesh_triangles: u32,
+    mesh_inv_cell: f32,
 }
 
 // The field's settings, then its ground's heights above the center (ground_size, 0 × 0
@@ -327,6 +334,50 @@ fn edit_at(p: vec2<f32>) -> vec2<f32> {
     return vec2<f32>(0.0, 1.0);
 }
 
+// GroundMesh::at: the height and upward normal of the highest triangle under `p`
+// (relative to the center), with the CPU's arithmetic on the CPU's numbers; `found` 0
+// where no triangle is.
+struct MeshGround {
+    height: f32,
+    normal: vec3<f32>,
+    found: u32,
+}
+
+// grass_wind::scatter::EDGE_SLACK.
+const EDGE_SLACK: f32 = 1e-5;
+
+fn mesh_ground(p: vec2<f32>) -> MeshGround {
+    var out: MeshGround;
+    out.found = 0u;
+    let size = field_data.params.mesh_size;
+    let at = floor((p - field_data.params.mesh_lo) * field_data.params.mesh_inv_cell);
+    if !(at.x >= 0.0 && at.y >= 0.0 && at.x < f32(size.x) && at.y < f32(size.y)) {
+        return out;
+    }
+    let base = field_data.params.mesh_offset;
+    let cell = base + (u32(at.y) * size.x + u32(at.x)) * 2u;
+    let start = u32(field_data.ground[cell]);
+    let count = u32(field_data.ground[cell + 1u]);
+    let list = base + size.x * size.y * 2u + start;
+    for (var k = 0u; k < count; k++) {
+        let f = field_data.params.mesh_triangles + u32(field_data.ground[list + k]) * 13u;
+        let dx = p.x - field_data.ground[f];
+        let dz = p.y - field_data.ground[f + 2u];
+        let inv = field_data.ground[f + 12u];
+        let u = (dx * field_data.ground[f + 8u] - field_data.ground[f + 6u] * dz) * inv;
+        let v = (field_data.ground[f + 3u] * dz - dx * field_data.ground[f + 5u]) * inv;
+        if u >= -EDGE_SLACK && v >= -EDGE_SLACK && u + v <= 1.0 + EDGE_SLACK {
+            let y = field_data.ground[f + 1u] + u * field_data.ground[f + 4u] + v * field_data.ground[f + 7u];
+            if out.found == 0u || y > out.height {
+                out.found = 1u;
+                out.height = y;
+                out.normal = vec3<f32>(field_data.ground[f + 9u], field_data.ground[f + 10u], field_data.ground[f + 11u]);
+            }
+        }
+    }
+    return out;
+}
+
 fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
     var made: MadeBlade;
     made.exists = 0u;
@@ -378,7 +429,16 @@ fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
     }
     var y = 0.0;
     var up = vec3<f32>(0.0, 1.0, 0.0);
-    if field_data.params.ground_size.x > 0u {
+    if field_data.params.mesh_size.x > 0u {
+        let ground = mesh_ground(p);
+        if ground.found == 0u {
+            return made;
+        }
+        y = ground.height;
+        if field_data.params.follow_normal != 0u {
+            up = ground.normal;
+        }
+    } else if field_data.params.ground_size.x > 0u {
         let step = field_data.params.normal_step;
         y = ground_height(p);
         let dx = ground_height(p + vec2<f32>(step, 0.0)) - ground_height(p - vec2<f32>(step, 0.0));

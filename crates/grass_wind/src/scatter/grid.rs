@@ -3,6 +3,7 @@
 use glam::{Vec2, Vec3};
 
 use crate::error::ModelError;
+use crate::scatter::GroundMesh;
 
 /// The ground a field stands on.
 pub enum Ground<'a> {
@@ -10,14 +11,18 @@ pub enum Ground<'a> {
     Flat,
     /// Heights above the field's center at ground positions (X, Z) relative to it.
     Heights(&'a dyn Fn(Vec2) -> f32),
+    /// Triangles: where none is under a point, no blade stands there.
+    Mesh(&'a GroundMesh),
 }
 
 impl Ground<'_> {
-    /// The height and unit normal at `p` (relative to the field's center); the normal from
-    /// central differences over `step`.
-    pub(crate) fn at(&self, p: Vec2, step: f32) -> (f32, Vec3) {
-        match self {
+    /// The height and unit normal at `p` (relative to the field's center), `None` where
+    /// there is no ground; a height function's normal from central differences over
+    /// `step`, a mesh's its triangle's.
+    pub(crate) fn at(&self, p: Vec2, step: f32) -> Option<(f32, Vec3)> {
+        Some(match self {
             Ground::Flat => (0.0, Vec3::Y),
+            Ground::Mesh(mesh) => return mesh.at(p),
             Ground::Heights(h) => {
                 let y = h(p);
                 let dx = h(p + Vec2::X * step) - h(p - Vec2::X * step);
@@ -26,7 +31,7 @@ impl Ground<'_> {
                 let y = if y.is_finite() { y } else { 0.0 };
                 (y, if normal.y > 0.0 { normal } else { Vec3::Y })
             }
-        }
+        })
     }
 }
 

@@ -32,6 +32,7 @@ mod clumps;
 mod edited;
 mod edits;
 mod grid;
+mod ground_mesh;
 mod nearest;
 pub mod seed;
 mod variation;
@@ -46,6 +47,10 @@ pub use edits::{
     EditReport, EditShape, MAX_EDIT_CELLS, MAX_EDIT_REACH, MAX_EDIT_TILES, tile_hash,
 };
 pub use grid::{GRID_LIMIT, Grid, Ground};
+pub use ground_mesh::{
+    EDGE_SLACK, GroundMesh, MAX_CELL_TRIANGLES, MAX_GROUND_MESH_CELLS, MAX_GROUND_MESH_ENTRIES,
+    MAX_GROUND_TRIANGLES, TRIANGLE_FLOATS,
+};
 pub use variation::{BARE_EDGE, FieldVariation, VariationAt, noise};
 
 /// [`FieldVariation`] under its former name ("patch" now means only a mesh of CPU
@@ -360,7 +365,7 @@ impl FieldSpec {
             return None;
         }
         let pick = |r: &Range<f32>, c: u32| r.start + (r.end - r.start) * unit(c);
-        let (y, normal) = ground.at(p, self.normal_step());
+        let (y, normal) = ground.at(p, self.normal_step())?;
         let (tall, wide, dark) = patch.map_or((1.0, 1.0, 1.0), |p| (p.height, p.width, p.shade));
         Some(FieldBlade {
             root: center + Vec3::new(p.x, y, p.y),

@@ -1,6 +1,7 @@
 //! A field's buffer, as the shaders read it at binding 104: its settings, its grids,
 //! its lasting edits' mask.
 
+use bevy::math::{UVec2, Vec2};
 use bevy::render::render_resource::ShaderType;
 
 use crate::field::layout::FieldLayout;
@@ -17,11 +18,26 @@ pub(crate) fn ground_bytes(params: &FieldParams, layout: &FieldLayout) -> (Field
         .edits
         .as_ref()
         .map_or((Vec::new(), 0, 0), |m| m.gpu_floats());
+    let mesh = layout.mesh.as_ref().map_or(Vec::new(), |m| m.gpu_floats());
+    let mesh_offset = grids + mask.len();
+    let (mesh_size, mesh_lo, mesh_inv_cell, mesh_triangles) =
+        layout
+            .mesh
+            .as_ref()
+            .map_or((UVec2::ZERO, Vec2::ZERO, 0.0, 0), |m| {
+                let start = mesh_offset + m.gpu_triangle_start();
+                (m.grid_size().into(), m.grid_origin(), m.inv_cell(), start)
+            });
     let params = FieldParams {
         edit_offset: grids as u32,
         edit_slots: slots,
         edit_probes: probes,
         edit_inv_cell: layout.edits.as_ref().map_or(0.0, |m| m.inv_cell()),
+        mesh_lo,
+        mesh_size,
+        mesh_offset: mesh_offset as u32,
+        mesh_triangles: mesh_triangles as u32,
+        mesh_inv_cell,
         ..*params
     };
     let mut head = bevy::render::render_resource::encase::StorageBuffer::new(Vec::<u8>::new());
@@ -36,9 +52,10 @@ pub(crate) fn ground_bytes(params: &FieldParams, layout: &FieldLayout) -> (Field
         floats
             .flat_map(|g| g.values())
             .chain(&mask)
+            .chain(&mesh)
             .flat_map(|v| v.to_le_bytes()),
     );
-    bytes.resize(buffer_len(grids + mask.len()), 0);
+    bytes.resize(buffer_len(grids + mask.len() + mesh.len()), 0);
     (params, bytes)
 }
 

@@ -15,8 +15,9 @@ use bevy::render::batching::NoAutomaticBatching;
 use bevy::render::storage::ShaderBuffer;
 use std::sync::Arc;
 
-use grass_wind::scatter::{EditMask, Grid, seed};
+use grass_wind::scatter::{EditMask, Grid, GroundMesh, seed};
 
+use crate::field::baked::{bake_mesh_ground, image_grid};
 use crate::field::buffer::{buffer_len, ground_bytes};
 use crate::field::component::{FieldDryness, FieldLod, FieldShadows, GrassField};
 use crate::field::edits::GrassFieldEdits;
@@ -46,39 +47,6 @@ impl FieldChunks {
     pub fn entities(&self) -> &[Entity] {
         &self.0
     }
-}
-
-/// A field's images read into grids, or why one could not be.
-fn image_grid(images: &Assets<Image>, handle: &Handle<Image>) -> Result<Option<Grid>, String> {
-    let Some(image) = images.get(handle) else {
-        return Ok(None);
-    };
-    let size = image.size();
-    if image.data.is_none() {
-        return Err(format!(
-            "image {:?} keeps no pixels in the main world (load it with \
-             RenderAssetUsages::MAIN_WORLD)",
-            handle.path()
-        ));
-    }
-    let srgb = image.texture_descriptor.format.is_srgb();
-    let mut values = Vec::with_capacity((size.x * size.y) as usize);
-    for y in 0..size.y {
-        for x in 0..size.x {
-            let color = image
-                .get_color_at(x, y)
-                .map_err(|e| format!("image {:?}: {e}", handle.path()))?;
-            // The stored value, whatever the colour space.
-            values.push(if srgb {
-                color.to_srgba().red
-            } else {
-                color.to_linear().red
-            });
-        }
-    }
-    Grid::new(size.x, size.y, values)
-        .map(Some)
-        .map_err(|e| format!("image {:?}: {e}", handle.path()))
 }
 
 /// What [`build_fields`] remembers between ticks.
@@ -116,10 +84,14 @@ type Fields<'w, 's> = Query<
 
 /// The assets a field is built into.
 #[derive(SystemParam)]
-pub(crate) struct FieldAssets<'w> {
+pub(crate) struct FieldAssets<'w, 's> {
     buffers: ResMut<'w, Assets<ShaderBuffer>>,
     materials: ResMut<'w, Assets<FieldMaterial>>,
     images: Res<'w, Assets<Image>>,
+    meshes: Res<'w, Assets<Mesh>>,
+    mesh_events: MessageReader<'w, 's, AssetEvent<Mesh>>,
+    /// Where the entities that place ground meshes are.
+    placers: Query<'w, 's, Ref<'static, GlobalTransform>>,
 }
 
 /// Builds every field that is new or changed, whose entity moved, or whose images loaded
@@ -139,6 +111,16 @@ pub(crate) fn build_fields(
             _ => None,
         })
         .collect();
+    let changed_meshes: HashSet<AssetId<Mesh>> = assets
+        .mesh_events
+        .read()
+        .filter_map(|e| match e {
+            AssetEvent::LoadedWithDependencies { id }
+            | AssetEvent::Modified { id }
+            | AssetEvent::Added { id } => Some(*id),
+            _ => None,
+        })
+        .collect();
     for f in failed.read() {
         state.failed.insert(f.id, f.error.to_string());
     }
@@ -148,7 +130,13 @@ pub(crate) fn build_fields(
             || transform.is_changed()
             || state.waiting.contains(&entity)
             || uses(field.heightmap.as_ref().map(|h| &h.image))
-            || uses(field.density_map.as_ref());
+            || uses(field.density_map.as_ref())
+            || field.mesh_ground.as_ref().is_some_and(|g| {
+                changed_meshes.contains(&g.mesh.id())
+                    || g.placed_by
+                        .and_then(|e| assets.placers.get(e).ok())
+                        .is_some_and(|t| t.is_changed())
+            });
         if !dirty {
             continue;
         }
@@ -180,6 +168,23 @@ pub(crate) fn build_fields(
                 ),
             }
         }
+        let (mut mesh, mut mesh_fault) = (None, false);
+        if let Some(ground) = &field.mesh_ground {
+            let placed = ground.placed_by.map(|e| (e, assets.placers.get(e).ok()));
+            match bake_mesh_ground(&assets.meshes, ground, placed, transform.translation()) {
+                Ok(Some(ground)) => mesh = Some(ground),
+                Ok(None) => wait = true,
+                Err(e) => {
+                    mesh_fault = true;
+                    state.report(
+                        entity,
+                        format!(
+                            "GrassField on {entity}: its ground mesh: {e}; built on flat ground"
+                        ),
+                    );
+                }
+            }
+        }
         if wait {
             state.waiting.insert(entity);
             continue;
@@ -191,7 +196,12 @@ pub(crate) fn build_fields(
         }
         let [heightmap, density] = grids;
         let edits = edits.and_then(|e| e.shared());
-        let mut layout = field_layout(&field, transform.translation(), (heightmap, density), edits);
+        let mut layout = field_layout(
+            &field,
+            transform.translation(),
+            (heightmap, density, mesh),
+            edits,
+        );
         if let Err(e) = field.spec.validate() {
             state.report(
                 entity,
@@ -227,7 +237,9 @@ pub(crate) fn build_fields(
                      plants or light of its own"
                 ),
             );
-        } else {
+        } else if !mesh_fault {
+            // Said once: a mesh that stays bad is not said again when the field is built
+            // again.
             state.reported.remove(&entity);
         }
         let shadows = shadows.ok().flatten();
@@ -266,7 +278,7 @@ pub(crate) fn build_fields(
 fn field_layout(
     field: &GrassField,
     center: Vec3,
-    (heightmap, density): (Option<Grid>, Option<Grid>),
+    (heightmap, density, mesh): (Option<Grid>, Option<Grid>, Option<GroundMesh>),
     edits: Option<Arc<EditMask>>,
 ) -> FieldLayout {
     let center = if center.is_finite() {
@@ -281,6 +293,8 @@ fn field_layout(
         .as_ref()
         .map_or(0.0, |h| if h.height.is_finite() { h.height } else { 0.0 });
     let heights = match (heightmap, &field.heights) {
+        // A mesh is the ground instead.
+        _ if mesh.is_some() => None,
         (Some(grid), _) => Some(grid.scaled(map_height)),
         (None, Some(heights)) => {
             let spacing = spec.chunk_size * HEIGHT_FN_SPACING;
@@ -292,11 +306,13 @@ fn field_layout(
     };
     let floats = heights.as_ref().map_or(0, |g| g.values().len())
         + density.as_ref().map_or(0, |g| g.values().len())
-        + edits.as_ref().map_or(0, |m| m.gpu_len());
+        + edits.as_ref().map_or(0, |m| m.gpu_len())
+        + mesh.as_ref().map_or(0, |m| m.gpu_len());
     FieldLayout {
         spec: spec.clone(),
         center,
         heights: heights.map(Arc::new),
+        mesh: mesh.map(Arc::new),
         density: density.map(Arc::new),
         edits,
         material: Handle::default(),
@@ -377,6 +393,11 @@ fn field_material(
         edit_slots: 0,
         edit_probes: 0,
         edit_inv_cell: 0.0,
+        mesh_lo: Vec2::ZERO,
+        mesh_size: UVec2::ZERO,
+        mesh_offset: 0,
+        mesh_triangles: 0,
+        mesh_inv_cell: 0.0,
     };
     let (params, bytes) = ground_bytes(&params, layout);
     let ground = assets

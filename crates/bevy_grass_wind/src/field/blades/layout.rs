@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use bevy::prelude::*;
 use grass_wind::gpu::FieldBlade;
-use grass_wind::scatter::{BladeId, EditMask, FieldChunk, FieldSpec, Grid, Ground};
+use grass_wind::scatter::{BladeId, EditMask, FieldChunk, FieldSpec, Grid, Ground, GroundMesh};
 
 use crate::field::material::FieldMaterial;
 
@@ -21,6 +21,9 @@ pub struct FieldLayout {
     /// The ground's heights above the center, from the heightmap or the height function
     /// (sampled, [`HEIGHT_FN_SPACING`]); `None` for flat ground.
     pub heights: Option<Arc<Grid>>,
+    /// The ground's triangles, from the field's [`MeshGround`](crate::field::MeshGround),
+    /// relative to the center; used instead of `heights` when set.
+    pub mesh: Option<Arc<GroundMesh>>,
     /// The density scale from the density map, if any.
     pub density: Option<Arc<Grid>>,
     /// The field's lasting edits ([`GrassFieldEdits`](crate::field::GrassFieldEdits)),
@@ -50,9 +53,10 @@ impl FieldLayout {
             .heights
             .as_deref()
             .map(|g| move |p: Vec2| g.at(half, p));
-        let ground = match &heights {
-            Some(h) => Ground::Heights(h),
-            None => Ground::Flat,
+        let ground = match (&self.mesh, &heights) {
+            (Some(mesh), _) => Ground::Mesh(mesh),
+            (None, Some(h)) => Ground::Heights(h),
+            (None, None) => Ground::Flat,
         };
         let density = |p: Vec2| self.density.as_deref().map_or(1.0, |g| g.at(half, p));
         f(&ground, &density)
@@ -123,10 +127,11 @@ impl FieldLayout {
     /// A box that holds every blade the chunk at `cell` may have, bent by any wind.
     pub fn chunk_box(&self, cell: (u32, u32)) -> (Vec3, Vec3) {
         let (lo, hi) = self.spec.chunk_rect(cell);
-        let range = self
-            .heights
-            .as_deref()
-            .map_or((0.0, 0.0), |g| g.range_over(self.spec.half_extents, lo, hi));
+        let range = match (&self.mesh, &self.heights) {
+            (Some(mesh), _) => mesh.range_over(lo, hi),
+            (None, Some(g)) => g.range_over(self.spec.half_extents, lo, hi),
+            (None, None) => (0.0, 0.0),
+        };
         self.spec.chunk_box(cell, self.center, range)
     }
 

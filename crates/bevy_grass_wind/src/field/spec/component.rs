@@ -44,6 +44,13 @@ pub struct GrassField {
     /// [`heights`](Self::heights) when set. The field is built once the image is loaded,
     /// and again when it changes.
     pub heightmap: Option<FieldHeightmap>,
+    /// Ground made of a mesh's triangles, used instead of [`heights`](Self::heights) and
+    /// [`heightmap`](Self::heightmap) when set: each blade stands on the highest triangle
+    /// under it (along its normal when `spec.follow_normal` is set), and where the mesh
+    /// covers no ground no blade stands. Baked once into a lookup grid that the shader and
+    /// the CPU both read ([`GroundMesh`](grass_wind::scatter::GroundMesh)), when the mesh
+    /// loads or changes, when its entity moves, or when the field is built again.
+    pub mesh_ground: Option<MeshGround>,
     /// Scales the density by an image laid over the rectangle (its first channel, 0 no
     /// blades, 1 the full density), as [`FieldSpec::chunks_with`] says: painting it
     /// darker removes blades there and moves no other. Built once loaded, and again when
@@ -166,6 +173,7 @@ impl Default for GrassField {
             tip_width: 0.1,
             heights: None,
             heightmap: None,
+            mesh_ground: None,
             density_map: None,
             lod: None,
             roughness: 0.8,
@@ -204,6 +212,13 @@ impl GrassField {
         self
     }
 
+    /// The field standing on `mesh`, placed in the world by `placed_by`'s transform (the
+    /// entity that draws it), as [`mesh_ground`](Self::mesh_ground) says.
+    pub fn on_mesh(mut self, mesh: Handle<Mesh>, placed_by: Option<Entity>) -> Self {
+        self.mesh_ground = Some(MeshGround { mesh, placed_by });
+        self
+    }
+
     /// The field with `density` blades a square unit.
     pub fn with_density(mut self, density: f32) -> Self {
         self.spec.density = density;
@@ -235,6 +250,25 @@ impl GrassField {
             _ => Ok(Some(lod)),
         }
     }
+}
+
+/// Ground made of a mesh, for a [`GrassField`] to stand on
+/// ([`GrassField::mesh_ground`]).
+///
+/// The mesh must be a triangle list ([`PrimitiveTopology::TriangleList`], indexed or not)
+/// that keeps its positions in the main world (`RenderAssetUsages::MAIN_WORLD`, the
+/// default for a mesh made in code or loaded). A mesh that is not is reported once and
+/// the field is built on flat ground. It takes at most
+/// [`MAX_GROUND_TRIANGLES`](grass_wind::scatter::MAX_GROUND_TRIANGLES) triangles.
+///
+/// [`PrimitiveTopology::TriangleList`]: bevy::mesh::PrimitiveTopology::TriangleList
+#[derive(Clone, Debug, PartialEq, Reflect)]
+pub struct MeshGround {
+    /// The mesh.
+    pub mesh: Handle<Mesh>,
+    /// The entity whose `GlobalTransform` places the mesh in the world (the one that
+    /// draws it); `None`: the mesh's positions are world positions.
+    pub placed_by: Option<Entity>,
 }
 
 /// A heightmap: an image laid over a field's rectangle (column 0 at −X, row 0 at −Z),

@@ -134,7 +134,8 @@ impl MaterialExtension for FieldGround {
 /// the field's rectangle raised by the heights its blades stand on (its heightmap or
 /// height function, as the field reads them), drawn with a [`FieldGroundMaterial`] of
 /// this soil color that follows the field ([`FieldGroundOf`]). Made again whenever the
-/// field is built again. An entity of its own, placed where the field is.
+/// field is built again. An entity of its own, placed where the field is. A field on a
+/// mesh ([`GrassField::mesh_ground`]) has none: its mesh is its ground.
 #[derive(Component, Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Component, Default, Debug, PartialEq, Clone)]
 pub struct FieldSoil {
@@ -222,6 +223,9 @@ pub(crate) fn make_field_soils(
         }
     }
     for (entity, field, layout, soil) in &fields {
+        if layout.mesh.is_some() {
+            continue;
+        }
         let quads = layout
             .heights
             .as_ref()

@@ -177,6 +177,19 @@ pub struct FieldParams {
     pub edit_probes: u32,
     /// One over its cell size.
     pub edit_inv_cell: f32,
+    /// The field's ground mesh's lookup grid ([`GroundMesh`]): its lowest corner,
+    /// relative to the center.
+    ///
+    /// [`GroundMesh`]: grass_wind::scatter::GroundMesh
+    pub mesh_lo: Vec2,
+    /// Its cells along X and Z (0 × 0: no mesh).
+    pub mesh_size: UVec2,
+    /// Where its floats start in the ground (`GroundMesh::gpu_floats`).
+    pub mesh_offset: u32,
+    /// Where its triangles start in the ground.
+    pub mesh_triangles: u32,
+    /// One over its cell's side.
+    pub mesh_inv_cell: f32,
 }
 
 impl MaterialExtension for GrassFieldMaterial {

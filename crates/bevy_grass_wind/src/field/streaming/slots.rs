@@ -367,6 +367,7 @@ mod tests {
             },
             center: Vec3::ZERO,
             heights: None,
+            mesh: None,
             density: None,
             edits: None,
             material: Handle::default(),
