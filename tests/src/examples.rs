@@ -56,6 +56,10 @@ mod terrain;
 mod edits;
 
 #[allow(dead_code)]
+#[path = "../../crates/bevy_grass_wind/examples/mesh_ground.rs"]
+mod mesh_ground;
+
+#[allow(dead_code)]
 #[path = "../../crates/bevy_grass_wind/examples/bodies_avian.rs"]
 mod bodies_avian;
 
@@ -321,6 +325,10 @@ fn the_windowed_examples_draw_grass_offscreen() {
         ("terrain", green_share(terrain::TerrainExample, 15.0, None)),
         ("edits", green_share(edits::EditsExample, 15.0, None)),
         (
+            "mesh_ground",
+            green_share(mesh_ground::MeshGroundExample, 40.0, None),
+        ),
+        (
             "bodies_avian",
             green_share(bodies_avian::AvianBodiesExample, 15.0, None),
         ),
@@ -514,6 +522,68 @@ fn the_terrain_examples_blades_stand_on_its_terrain() {
     );
 }
 
+#[test]
+fn the_mesh_ground_examples_blades_stand_on_its_meadow_and_its_boulder() {
+    use bevy_grass_wind::field::FieldLayout;
+    let mut app = example_without_renderer(mesh_ground::MeshGroundExample);
+    for _ in 0..3 {
+        app.update();
+    }
+    let world = app.world_mut();
+    let mut fields = world.query::<(&GrassField, &FieldLayout)>();
+    let fields: Vec<(GrassField, FieldLayout)> = fields
+        .iter(world)
+        .map(|(f, l)| (f.clone(), l.clone()))
+        .collect();
+    assert_eq!(fields.len(), 2, "the meadow's field and the boulder's");
+    let (mut meadow, mut boulder) = (0, 0);
+    for (field, layout) in &fields {
+        assert!(layout.mesh.is_some(), "built on its mesh");
+        let blades = layout.blades();
+        let flat = FieldLayout {
+            mesh: None,
+            ..layout.clone()
+        };
+        if field.spec.half_extents.x < 5.0 {
+            // On the boulder's top: the unit sphere in its frame, within the chord's sag.
+            let to_local = mesh_ground::boulder_place().compute_affine().inverse();
+            for (_, b) in &blades {
+                let p = to_local.transform_point3(b.root);
+                assert!(
+                    (p.length() - 1.0).abs() < 0.01 && p.y > -0.01,
+                    "{p}: root {}",
+                    b.root
+                );
+                // Along the rock's normal: outward.
+                let out = (p / mesh_ground::boulder_place().scale).normalize();
+                assert!(b.up.dot(out) > 0.95, "up {} at {p}", b.up);
+            }
+            boulder = blades.len();
+        } else {
+            // On the meadow, within its mesh's square, at its height (the triangles
+            // between its corners' heights, within their sag).
+            let to_local = mesh_ground::meadow_place().compute_affine().inverse();
+            let half = mesh_ground::MEADOW_HALF + 1e-3;
+            for (_, b) in &blades {
+                let p = to_local.transform_point3(b.root);
+                assert!(p.x.abs() <= half && p.z.abs() <= half, "{p} off the mesh");
+                let want = mesh_ground::meadow_height(p.x, p.z);
+                assert!((p.y - want).abs() < 0.01, "{p}: the meadow is at {want}");
+            }
+            meadow = blades.len();
+            // The rectangle past the mesh's rim has no grass: a flat field there would.
+            assert!(
+                flat.blades().len() > blades.len() * 3 / 2,
+                "{} of {}",
+                blades.len(),
+                flat.blades().len()
+            );
+        }
+    }
+    assert!(meadow > 20_000 && boulder > 5_000, "{meadow}, {boulder}");
+    println!("mesh_ground: {meadow} blades on the meadow's mesh, {boulder} on the boulder");
+}
+
 /// Runs a bodies example's plugin without a renderer for two seconds; returns the
 /// trample map's cells trampled along the ball's line (z = −1.5) and the crate's
 /// (z = 1.5), as the share of points of each line's first 2 m that are trampled.
@@ -690,4 +760,33 @@ fn the_multiplayer_examples_server_and_clients_end_on_the_same_line() {
         assert_eq!(line(c).as_deref(), Some(said.as_str()));
     }
     assert_eq!(multiplayer::fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
+}
+
+#[test]
+fn zz_temporary_picture() {
+    let mut app = App::new();
+    app.add_plugins(windowless_plugins())
+        .add_plugins(mesh_ground::MeshGroundExample)
+        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
+            16,
+        )));
+    let target = grass_wind_tests::render_target(app.world_mut(), 1280, 720);
+    app.finish();
+    app.cleanup();
+    app.update();
+    let world = app.world_mut();
+    let cameras: Vec<Entity> = world
+        .query_filtered::<Entity, With<Camera3d>>()
+        .iter(world)
+        .collect();
+    world
+        .entity_mut(cameras[0])
+        .insert(RenderTarget::Image(target.clone().into()));
+    let mut n = 0;
+    let data = first_screenshot(&mut app, &target, 400, 20, |data| {
+        n += 1;
+        (n >= 6).then(|| data.to_vec())
+    })
+    .expect("a picture");
+    std::fs::write("/tmp/mesh_ground.rgba", data).expect("written");
 }

@@ -8,6 +8,7 @@ mod images;
 mod levels;
 mod mesh;
 mod reports;
+mod turned;
 
 use std::time::Duration;
 

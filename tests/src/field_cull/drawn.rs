@@ -84,6 +84,11 @@ fn walk(app: &mut App, walkers: &mut [Walker], model: &mut oracle::TrampleOracle
 /// A sloped 12 × 12 field at `at` of `density` blades a m² with a level of detail and a fade, a camera with
 /// `ReadDrawnBlades` looking across it from one side, and the winds.
 fn app_at(at: Vec3, t: f64, density: f32) -> (App, Entity, Entity) {
+    app_turned(at, t, density, 0.0)
+}
+
+/// [`app_at`] with the field turned by `yaw` radians about +Y.
+fn app_turned(at: Vec3, t: f64, density: f32, yaw: f32) -> (App, Entity, Entity) {
     let mut app = render_app(t);
     // Cuts last the whole test.
     app.insert_resource(TrampleSettings {
@@ -128,7 +133,7 @@ fn app_at(at: Vec3, t: f64, density: f32) -> (App, Entity, Entity) {
                 fade_distance: 2.0,
                 ..GrassField::default()
             },
-            Transform::from_translation(at),
+            Transform::from_translation(at).with_rotation(Quat::from_rotation_y(yaw)),
         ))
         .id();
     app.finish();
@@ -219,15 +224,18 @@ fn a_camera_reads_back_the_blades_it_drew_as_the_cpu_keeps_and_poses_them() {
     if !vulkan_driver() {
         return not_run(test, NO_DRIVER);
     }
-    for at in [
-        Vec3::new(1.0, 0.0, -1.0),
-        Vec3::new(3_800.0, 12.0, 1_300.0),
-        Vec3::new(-15_500.0, -4.0, 4_000.0),
+    // Beside the origin, far from it, and beside it turned by 30° (its drawn set and
+    // poses the CPU's, its blades turned with it).
+    for (at, yaw) in [
+        (Vec3::new(1.0, 0.0, -1.0), 0.0),
+        (Vec3::new(3_800.0, 12.0, 1_300.0), 0.0),
+        (Vec3::new(-15_500.0, -4.0, 4_000.0), 0.0),
+        (Vec3::new(1.0, 0.0, -1.0), 30f32.to_radians()),
     ] {
         let models: Vec<oracle::ModelWind> = winds(at).into_iter().map(|w| w.2).collect();
         let mut trample = oracle::TrampleOracle::new(0.25, 3.0, 200.0);
         let mut t = 3.0;
-        let (mut app, camera, field) = app_at(at, t, 24.0);
+        let (mut app, camera, field) = app_turned(at, t, 24.0, yaw);
         // The walkers cross the field for 1.5 s, then leave it; the readback comes after.
         let mut walkers = walkers(&mut app, at);
         for _ in 0..30 {
@@ -243,6 +251,7 @@ fn a_camera_reads_back_the_blades_it_drew_as_the_cpu_keeps_and_poses_them() {
         let world = app.world_mut();
         let layout = world.get::<FieldLayout>(field).expect("built").clone();
         let spec = world.get::<GrassField>(field).expect("a field").clone();
+        assert_eq!(layout.is_turned(), yaw != 0.0);
         // Same blades: the CPU's, but for those within a hair of the frustum's edge.
         assert!(drawn.blades.iter().all(|b| b.field == field));
         assert_eq!(gpu.len(), drawn.blades.len(), "each blade read once");
@@ -330,10 +339,12 @@ fn a_camera_reads_back_the_blades_it_drew_as_the_cpu_keeps_and_poses_them() {
         );
         assert!(touched > 20, "{touched} of {n} trampled or cut");
         eprintln!(
-            "{test}: field at {at}: {n} blades drawn ({far_drawn} far, {touched} trampled or \
+            "{test}: field at {at} turned {:.0}°: {n} blades drawn ({far_drawn} far, {touched} trampled or \
              cut), the CPU's own ({edges} at an edge on one side only); worst joint \
              {worst:e} · H at t = {} and {}",
-            drawn.time, drawn.previous_time
+            yaw.to_degrees(),
+            drawn.time,
+            drawn.previous_time
         );
     }
 }

@@ -11,7 +11,7 @@ use grass_wind::scatter::{EditFileError, EditMask, EditOp, EditShape};
 
 use crate::field::buffer::ground_bytes;
 use crate::field::component::GrassField;
-use crate::field::layout::FieldLayout;
+use crate::field::layout::{FieldLayout, frame_scale, frame_yaw};
 use crate::field::material::FieldMaterial;
 use crate::field::slots::FieldSlots;
 
@@ -120,26 +120,33 @@ impl GrassFieldEdits {
 
 /// The brush in the field's own coordinates (relative to its center), or what is wrong
 /// with it.
-fn local_shape(brush: &GrassBrush, center: Vec3) -> Result<EditShape, String> {
+fn local_shape(brush: &GrassBrush, (center, basis): (Vec3, Mat3)) -> Result<EditShape, String> {
     let (GrassBrush::Circle { center: c, .. } | GrassBrush::Rect { center: c, .. }) = *brush;
     if !c.is_finite() {
         return Err(format!("its center {c} is not finite"));
     }
-    let c = Vec2::new(c.x - center.x, c.z - center.z);
+    // Into the field's own frame: a turned field's mask turns with it, a scaled field's
+    // cells are as much larger (an uneven scale is taken at its mean along X and Z).
+    let c = if basis == Mat3::IDENTITY {
+        Vec2::new(c.x - center.x, c.z - center.z)
+    } else {
+        (basis.inverse() * (c - center)).xz()
+    };
+    let (scale, turn) = (frame_scale(basis), frame_yaw(basis));
     Ok(match *brush {
         GrassBrush::Circle {
             radius, falloff, ..
         } => EditShape::Circle {
             center: c,
-            radius,
-            falloff,
+            radius: radius / scale,
+            falloff: falloff / scale,
         },
         GrassBrush::Rect {
             half_extents, yaw, ..
         } => EditShape::Rect {
             center: c,
-            half_extents,
-            yaw,
+            half_extents: half_extents / scale,
+            yaw: yaw - turn,
         },
     })
 }
@@ -222,8 +229,14 @@ fn apply_to(fields: &mut Editable, edit: &GrassEdit) -> Result<bool, String> {
             edit.field
         ));
     };
-    let center = layout.map_or(transform.translation(), |l| l.center);
-    let shape = local_shape(&edit.brush, center).map_err(|why| {
+    let frame = layout.map_or_else(
+        || {
+            let (center, basis, _) = FieldLayout::frame_of(transform);
+            (center, basis)
+        },
+        |l| (l.center, l.basis),
+    );
+    let shape = local_shape(&edit.brush, frame).map_err(|why| {
         format!(
             "GrassEdit of {} ({:?}): {why}; the field's edits are as they were",
             edit.field, edit.brush

@@ -89,6 +89,12 @@ struct FieldParams {
     mesh_offset: u32,
     mesh_triangles: u32,
     mesh_inv_cell: f32,
+    // FieldLayout::is_turned, yaw, basis and normal_basis: a turned or scaled field's
+    // blades are placed in the world through them.
+    turned: u32,
+    yaw_turn: f32,
+    basis: mat3x3<f32>,
+    normal_basis: mat3x3<f32>,
 }
 
 // The field's settings, then its ground's heights above the center (ground_size, 0 × 0
@@ -450,9 +456,17 @@ fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
     }
     // The X axis only orients the ribbon and the bend of a blade without wind (which
     // stands straight whatever it is), so WGSL's sine and cosine are good enough here.
-    let yaw = seed_unit(key, 3u) * TAU;
+    var yaw = seed_unit(key, 3u) * TAU;
+    let local = vec3<f32>(p.x, y, p.y);
+    var root = field_data.params.center + local;
+    // FieldLayout::placed: a turned or scaled field's blade in the world.
+    if field_data.params.turned != 0u {
+        root = field_data.params.center + field_data.params.basis * local;
+        up = normalize(field_data.params.normal_basis * up);
+        yaw += field_data.params.yaw_turn;
+    }
     made.blade = FieldBlade(
-        field_data.params.center + vec3<f32>(p.x, y, p.y),
+        root,
         up,
         arc_from_y(vec3<f32>(cos(yaw), 0.0, -sin(yaw)), up),
         pick(field_data.params.height, key, 4u) * tall * edit.y,

@@ -10,13 +10,13 @@ use grass_wind::scatter::{Grid, GroundMesh, MAX_GROUND_TRIANGLES};
 use crate::field::component::MeshGround;
 
 /// `ground`'s triangles placed in the world by `placed` (the placing entity and its
-/// transform, if it has one; none for world positions), relative to the field's
-/// `center`: `Ok(None)` while the mesh is not loaded, or why it cannot be ground.
+/// transform, if it has one; none for world positions), then into the field's own frame
+/// by `to_field`: `Ok(None)` while the mesh is not loaded, or why it cannot be ground.
 pub(crate) fn bake_mesh_ground(
     meshes: &Assets<Mesh>,
     ground: &MeshGround,
     placed: Option<(Entity, Option<Ref<GlobalTransform>>)>,
-    center: Vec3,
+    to_field: Affine3A,
 ) -> Result<Option<GroundMesh>, String> {
     let placed = match placed {
         Some((entity, None)) => {
@@ -70,7 +70,7 @@ pub(crate) fn bake_mesh_ground(
     let to_world = placed.map_or(Affine3A::IDENTITY, |t| t.affine());
     let world: Vec<Vec3> = positions
         .iter()
-        .map(|&p| to_world.transform_point3(Vec3::from(p)) - center)
+        .map(|&p| to_field.transform_point3(to_world.transform_point3(Vec3::from(p))))
         .collect();
     let mut triangles = Vec::with_capacity(indices.len() / 3);
     for (n, t) in indices.chunks_exact(3).enumerate() {

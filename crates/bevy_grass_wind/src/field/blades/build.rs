@@ -8,6 +8,7 @@ use bevy::camera::primitives::Aabb;
 use bevy::camera::visibility::NoAutoAabb;
 use bevy::ecs::system::SystemParam;
 use bevy::light::NotShadowCaster;
+use bevy::math::Affine3A;
 use bevy::mesh::MeshTag;
 use bevy::platform::collections::{HashMap, HashSet};
 use bevy::prelude::*;
@@ -168,10 +169,15 @@ pub(crate) fn build_fields(
                 ),
             }
         }
-        let (mut mesh, mut mesh_fault) = (None, false);
+        let (center, basis, unplaced) = FieldLayout::frame_of(&transform);
+        let (mut mesh, mut mesh_fault) = (None, unplaced.is_some());
+        if let Some(why) = unplaced {
+            state.report(entity, format!("GrassField on {entity}: {why}"));
+        }
         if let Some(ground) = &field.mesh_ground {
             let placed = ground.placed_by.map(|e| (e, assets.placers.get(e).ok()));
-            match bake_mesh_ground(&assets.meshes, ground, placed, transform.translation()) {
+            let to_field = Affine3A::from_mat3_translation(basis, center).inverse();
+            match bake_mesh_ground(&assets.meshes, ground, placed, to_field) {
                 Ok(Some(ground)) => mesh = Some(ground),
                 Ok(None) => wait = true,
                 Err(e) => {
@@ -196,12 +202,7 @@ pub(crate) fn build_fields(
         }
         let [heightmap, density] = grids;
         let edits = edits.and_then(|e| e.shared());
-        let mut layout = field_layout(
-            &field,
-            transform.translation(),
-            (heightmap, density, mesh),
-            edits,
-        );
+        let mut layout = field_layout(&field, (center, basis), (heightmap, density, mesh), edits);
         if let Err(e) = field.spec.validate() {
             state.report(
                 entity,
@@ -277,15 +278,10 @@ pub(crate) fn build_fields(
 /// scale from its density map.
 fn field_layout(
     field: &GrassField,
-    center: Vec3,
+    (center, basis): (Vec3, Mat3),
     (heightmap, density, mesh): (Option<Grid>, Option<Grid>, Option<GroundMesh>),
     edits: Option<Arc<EditMask>>,
 ) -> FieldLayout {
-    let center = if center.is_finite() {
-        center
-    } else {
-        Vec3::ZERO
-    };
     let spec = &field.spec;
     let half = spec.half_extents;
     let map_height = field
@@ -311,6 +307,7 @@ fn field_layout(
     FieldLayout {
         spec: spec.clone(),
         center,
+        basis,
         heights: heights.map(Arc::new),
         mesh: mesh.map(Arc::new),
         density: density.map(Arc::new),
@@ -398,6 +395,10 @@ fn field_material(
         mesh_offset: 0,
         mesh_triangles: 0,
         mesh_inv_cell: 0.0,
+        turned: u32::from(layout.is_turned()),
+        yaw_turn: layout.yaw(),
+        basis: layout.basis,
+        normal_basis: layout.normal_basis(),
     };
     let (params, bytes) = ground_bytes(&params, layout);
     let ground = assets

@@ -2,6 +2,7 @@
 
 use std::sync::Arc;
 
+use bevy::math::Vec3Swizzles;
 use bevy::prelude::*;
 use grass_wind::gpu::FieldBlade;
 use grass_wind::scatter::{BladeId, EditMask, FieldChunk, FieldSpec, Grid, Ground, GroundMesh};
@@ -18,6 +19,10 @@ pub struct FieldLayout {
     pub spec: FieldSpec,
     /// Where the field's center is (its entity's translation when built).
     pub center: Vec3,
+    /// The field's rotation and scale (its entity's, when built): a point `p` of the
+    /// field's own frame (X and Z along its ground, Y up, relative to its center) stands
+    /// at `center + basis · p`. The identity for a field neither turned nor scaled.
+    pub basis: Mat3,
     /// The ground's heights above the center, from the heightmap or the height function
     /// (sampled, [`HEIGHT_FN_SPACING`]); `None` for flat ground.
     pub heights: Option<Arc<Grid>>,
@@ -45,7 +50,113 @@ pub const HEIGHT_FN_SPACING: f32 = 1.0 / 32.0;
 /// The most samples along a side of a height function's grid.
 pub const MAX_GROUND_SAMPLES: u32 = 2048;
 
+/// How far `basis` turns a field about +Y ([`FieldLayout::yaw`]); 0 for the identity.
+pub(crate) fn frame_yaw(basis: Mat3) -> f32 {
+    if basis == Mat3::IDENTITY {
+        0.0
+    } else {
+        (-basis.x_axis.z).atan2(basis.x_axis.x)
+    }
+}
+
+/// The mean scale of `basis` along a field's X and Z ([`FieldLayout::ground_scale`]).
+pub(crate) fn frame_scale(basis: Mat3) -> f32 {
+    if basis == Mat3::IDENTITY {
+        1.0
+    } else {
+        0.5 * (basis.x_axis.length() + basis.z_axis.length())
+    }
+}
+
 impl FieldLayout {
+    /// The center and basis the transform `at` of a field's entity gives it: its
+    /// translation (the origin if not finite), and its rotation and scale; or, with why,
+    /// the identity for a rotation and scale that are not finite or cannot be undone (a
+    /// scale of 0).
+    pub fn frame_of(at: &GlobalTransform) -> (Vec3, Mat3, Option<String>) {
+        let center = at.translation();
+        let center = if center.is_finite() {
+            center
+        } else {
+            Vec3::ZERO
+        };
+        let basis = Mat3::from(at.affine().matrix3);
+        let det = basis.determinant();
+        if basis.is_finite() && det.abs() > 1e-12 {
+            (center, basis, None)
+        } else {
+            let why = format!(
+                "its transform's rotation and scale cannot place a field (determinant {det},                  which must be finite and not 0); built neither turned nor scaled"
+            );
+            (center, Mat3::IDENTITY, Some(why))
+        }
+    }
+
+    /// Whether the field is turned or scaled: its [`basis`](Self::basis) is not the
+    /// identity.
+    pub fn is_turned(&self) -> bool {
+        self.basis != Mat3::IDENTITY
+    }
+
+    /// The center the blades are made about: the field's own when it is not turned,
+    /// else its frame's origin (and [`placed`](Self::placed) puts them in the world).
+    fn made_about(&self) -> Vec3 {
+        if self.is_turned() {
+            Vec3::ZERO
+        } else {
+            self.center
+        }
+    }
+
+    /// A point of the field's own frame (relative to its center) in the world.
+    pub fn to_world(&self, local: Vec3) -> Vec3 {
+        if self.is_turned() {
+            self.center + self.basis * local
+        } else {
+            self.center + local
+        }
+    }
+
+    /// A world point in the field's own frame.
+    pub fn to_local(&self, world: Vec3) -> Vec3 {
+        let d = world - self.center;
+        if self.is_turned() {
+            self.basis.inverse() * d
+        } else {
+            d
+        }
+    }
+
+    /// How far the field is turned about +Y: the angle from the world's X axis to the
+    /// field's own, in radians (each blade's yaw is its own plus this).
+    pub fn yaw(&self) -> f32 {
+        frame_yaw(self.basis)
+    }
+
+    /// What turns a normal of the field's own frame into the world: the inverse
+    /// transpose of the basis.
+    pub fn normal_basis(&self) -> Mat3 {
+        self.basis.inverse().transpose()
+    }
+
+    /// The mean of the field's scale along its own X and Z: how much longer a length on
+    /// its ground is in the world.
+    pub fn ground_scale(&self) -> f32 {
+        frame_scale(self.basis)
+    }
+
+    /// A blade made about [`made_about`](Self::made_about), in the world: its root
+    /// through the basis, its up through the normal basis, its yaw turned by the field's.
+    /// The shader does the same, in the same order.
+    fn placed(&self, mut blade: FieldBlade) -> FieldBlade {
+        if self.is_turned() {
+            blade.root = self.center + self.basis * blade.root;
+            blade.up = (self.normal_basis() * blade.up).normalize_or(Vec3::Y);
+            blade.yaw += self.yaw();
+        }
+        blade
+    }
+
     /// Runs `f` with the field's ground and density scale.
     fn with_ground<R>(&self, f: impl FnOnce(&Ground, &dyn Fn(Vec2) -> f32) -> R) -> R {
         let half = self.spec.half_extents;
@@ -67,29 +178,32 @@ impl FieldLayout {
         if !self.valid {
             return None;
         }
+        let about = self.made_about();
         self.with_ground(|ground, density| match &self.edits {
-            Some(edits) => self
-                .spec
-                .blade_edited(id, self.center, ground, density, edits),
-            None => self.spec.blade(id, self.center, ground, density),
+            Some(edits) => self.spec.blade_edited(id, about, ground, density, edits),
+            None => self.spec.blade(id, about, ground, density),
         })
+        .map(|b| self.placed(b))
     }
 
     /// The chunk at `cell`, with its blades.
     pub fn chunk(&self, cell: (u32, u32)) -> FieldChunk {
-        self.with_ground(|ground, density| {
-            let mut chunk = match &self.edits {
-                Some(edits) => self
-                    .spec
-                    .chunk_edited(cell, self.center, ground, density, edits),
-                None => self.spec.chunk_with(cell, self.center, ground, density),
-            };
-            if !self.valid {
-                chunk.blades.clear();
-                chunk.indices.clear();
+        let about = self.made_about();
+        let mut chunk = self.with_ground(|ground, density| match &self.edits {
+            Some(edits) => self.spec.chunk_edited(cell, about, ground, density, edits),
+            None => self.spec.chunk_with(cell, about, ground, density),
+        });
+        if !self.valid {
+            chunk.blades.clear();
+            chunk.indices.clear();
+        }
+        if self.is_turned() {
+            for blade in &mut chunk.blades {
+                *blade = self.placed(*blade);
             }
-            chunk
-        })
+            (chunk.min, chunk.max) = self.world_box(chunk.min, chunk.max);
+        }
+        chunk
     }
 
     /// Every blade of the field with its id, chunk by chunk: made one by one, so for a
@@ -115,13 +229,33 @@ impl FieldLayout {
         if !self.valid {
             return None;
         }
-        let p = Vec2::new(point.x - self.center.x, point.z - self.center.z);
+        let p = self.to_local(point).xz();
+        let about = self.made_about();
         self.with_ground(|ground, density| match &self.edits {
-            Some(edits) => self
-                .spec
-                .nearest_edited(p, self.center, ground, density, edits),
-            None => self.spec.nearest(p, self.center, ground, density),
+            Some(edits) => self.spec.nearest_edited(p, about, ground, density, edits),
+            None => self.spec.nearest(p, about, ground, density),
         })
+        .map(|(id, b)| (id, self.placed(b)))
+    }
+
+    /// The world box that holds a box of the field's own frame (about its frame's
+    /// origin, as [`made_about`](Self::made_about) makes it): the box of its eight
+    /// corners placed.
+    fn world_box(&self, min: Vec3, max: Vec3) -> (Vec3, Vec3) {
+        let mut out = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+        for k in 0..8 {
+            let corner = Vec3::new(
+                if k & 1 == 0 { min.x } else { max.x },
+                if k & 2 == 0 { min.y } else { max.y },
+                if k & 4 == 0 { min.z } else { max.z },
+            );
+            let at = self.to_world(corner);
+            out = (out.0.min(at), out.1.max(at));
+        }
+        // Blades keep their size whatever the field's scale: room for the tallest bent
+        // any way in the world, however the frame shrank the box's own.
+        let tall = Vec3::splat(self.spec.tallest());
+        (out.0 - tall, out.1 + tall)
     }
 
     /// A box that holds every blade the chunk at `cell` may have, bent by any wind.
@@ -132,7 +266,12 @@ impl FieldLayout {
             (None, Some(g)) => g.range_over(self.spec.half_extents, lo, hi),
             (None, None) => (0.0, 0.0),
         };
-        self.spec.chunk_box(cell, self.center, range)
+        let (min, max) = self.spec.chunk_box(cell, self.made_about(), range);
+        if self.is_turned() {
+            self.world_box(min, max)
+        } else {
+            (min, max)
+        }
     }
 
     /// A chunk's number, its mesh tag: X + Z × columns.

@@ -47,13 +47,14 @@ fn view_row(frustum: &Frustum, eye: Vec3, reach: f32) -> [Vec4; 7] {
     row
 }
 
-/// The center of chunk number `chunk` of `layout`, at the height of the field's center.
+/// The center of chunk number `chunk` of `layout`, at the height of the field's center,
+/// in the world.
 pub(super) fn chunk_center(layout: &FieldLayout, chunk: u32) -> Vec3 {
     let spec = &layout.spec;
     let columns = spec.grid().0.max(1);
     let cell = Vec2::new((chunk % columns) as f32, (chunk / columns) as f32);
     let middle = -spec.half_extents + (cell + 0.5) * spec.chunk_size;
-    layout.center + Vec3::new(middle.x, 0.0, middle.y)
+    layout.to_world(Vec3::new(middle.x, 0.0, middle.y))
 }
 
 /// For each of `eyes`, the places of `centers` nearest first (ties in order): the order

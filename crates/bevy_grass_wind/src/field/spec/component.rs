@@ -10,10 +10,15 @@ use grass_wind::scatter::FieldSpec;
 use crate::field::variety::{FieldHues, FieldLight, FieldPlants};
 use crate::frame::WindCover;
 
-/// A field of grass drawn by the GPU: a rectangle around its entity's position (its
-/// translation at the time the field is built; rotation and scale are not used), filled
-/// with blades as [`spec`](Self::spec) says. Changing it, or moving the entity, builds the
+/// A field of grass drawn by the GPU: a rectangle on the ground of its entity's frame,
+/// placed by the entity's whole transform at the time the field is built, filled with
+/// blades as [`spec`](Self::spec) says. Changing it, or moving the entity, builds the
 /// field again.
+///
+/// A turned field's rectangle, ground, chunks, culling, edits and queries turn with it;
+/// a scaled one's are as much larger (its ground's heights too), while its blades keep
+/// the sizes its spec draws (so a field scaled by 2 has a quarter of the blades a square
+/// metre). A blade's yaw turns with the field.
 ///
 /// Its entity carries a [`WindCover`] of the rectangle, kept by the field plugin, so the
 /// wind tables of each tick cover every blade the field draws.
@@ -437,9 +442,10 @@ type FieldMoved = Or<(
     Added<WindCover>,
 )>;
 
-/// Keeps each field's [`WindCover`] on its rectangle, where the field is built (its
-/// entity's translation, as [`GrassField`] says): the ground whose felt times the wind
-/// tables cover.
+/// Keeps each field's [`WindCover`] on its rectangle, where the field is built (placed
+/// by its entity's transform, as [`GrassField`] says; the box of its corners, and of its
+/// corners raised as far as the rectangle is wide, for a tilted field): the ground whose
+/// felt times the wind tables cover.
 pub(crate) fn cover_fields(
     mut fields: Query<(&GrassField, &GlobalTransform, &mut WindCover), FieldMoved>,
 ) {
@@ -452,10 +458,26 @@ pub(crate) fn cover_fields(
         };
         let half = field.spec.half_extents;
         let half = Vec3::new(half.x, 0.0, half.y);
-        let new = if half.is_finite() && half.cmpge(Vec3::ZERO).all() {
+        let (_, basis, _) = crate::field::FieldLayout::frame_of(transform);
+        let new = if !(half.is_finite() && half.cmpge(Vec3::ZERO).all()) {
+            WindCover::default()
+        } else if basis == Mat3::IDENTITY {
             WindCover::new(center - half, center + half)
         } else {
-            WindCover::default()
+            // Heights may lift the ground, and a tilted basis moves what it lifts
+            // sideways: up to the rectangle's size either way.
+            let lift = half.length();
+            let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+            for k in 0..8 {
+                let corner = Vec3::new(
+                    if k & 1 == 0 { -half.x } else { half.x },
+                    if k & 2 == 0 { -lift } else { lift },
+                    if k & 4 == 0 { -half.z } else { half.z },
+                );
+                let at = center + basis * corner;
+                (lo, hi) = (lo.min(at), hi.max(at));
+            }
+            WindCover::new(lo, hi)
         };
         cover.set_if_neq(new);
     }

@@ -243,7 +243,12 @@ pub(crate) fn make_field_soils(
             Mesh3d(meshes.add(layout.ground_mesh(quads))),
             MeshMaterial3d(materials.add(material)),
             FieldGroundOf(entity),
-            Transform::from_translation(layout.center),
+            // Placed, turned and scaled as the field's blades are.
+            if layout.is_turned() {
+                Transform::from_matrix(Mat4::from_mat3_translation(layout.basis, layout.center))
+            } else {
+                Transform::from_translation(layout.center)
+            },
         ));
     }
 }

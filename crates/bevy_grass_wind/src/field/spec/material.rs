@@ -190,6 +190,16 @@ pub struct FieldParams {
     pub mesh_triangles: u32,
     /// One over its cell's side.
     pub mesh_inv_cell: f32,
+    /// Whether the field is turned or scaled (`FieldLayout::is_turned`): its blades'
+    /// roots go through `basis`, their ups through `normal_basis`, and their yaws turn by
+    /// `yaw_turn`.
+    pub turned: u32,
+    /// How far the field is turned about +Y (`FieldLayout::yaw`).
+    pub yaw_turn: f32,
+    /// The field's rotation and scale (`FieldLayout::basis`).
+    pub basis: Mat3,
+    /// Its inverse transpose (`FieldLayout::normal_basis`).
+    pub normal_basis: Mat3,
 }
 
 impl MaterialExtension for GrassFieldMaterial {

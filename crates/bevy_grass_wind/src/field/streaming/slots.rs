@@ -366,6 +366,7 @@ mod tests {
                 ..FieldSpec::default()
             },
             center: Vec3::ZERO,
+            basis: Mat3::IDENTITY,
             heights: None,
             mesh: None,
             density: None,

@@ -114,11 +114,16 @@ fn cells_near(
         }
         return cells;
     };
-    let center = Vec2::new(layout.center.x, layout.center.z);
+    // In the field's own frame: a turned field's chunks turn with it, and a scaled
+    // field's are as much larger.
+    let shrink = layout.ground_scale().max(1e-6);
     // A camera of lower detail (`FieldCamera`) draws within as much less.
     for &(eye, detail) in eyes {
-        let reach = range * detail + spec.tallest() + spec.chunk_size;
-        let at = eye - center + spec.half_extents;
+        let reach = (range * detail + spec.tallest()) / shrink + spec.chunk_size;
+        let eye = layout
+            .to_local(Vec3::new(eye.x, layout.center.y, eye.y))
+            .xz();
+        let at = eye + spec.half_extents;
         let lo = ((at - reach) / spec.chunk_size).floor().max(Vec2::ZERO);
         let hi = ((at + reach) / spec.chunk_size).floor();
         if !(lo.is_finite() && hi.is_finite()) || hi.x < 0.0 || hi.y < 0.0 {
@@ -128,8 +133,8 @@ fn cells_near(
         for z in lo.y as u32..=hi.y as u32 {
             for x in lo.x as u32..=hi.x as u32 {
                 let (a, b) = spec.chunk_rect((x, z));
-                let nearest = (eye - center).clamp(a, b);
-                if nearest.distance(eye - center) <= reach {
+                let nearest = eye.clamp(a, b);
+                if nearest.distance(eye) <= reach {
                     cells.insert((x, z));
                 }
             }
