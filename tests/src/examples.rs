@@ -278,6 +278,13 @@ fn green_share(example: impl Plugin, density: f32, assets: Option<&str>) -> (f32
     (share.max(green(&later)), changed)
 }
 
+/// A UDP port on localhost that was free a moment ago.
+fn free_udp_port() -> u16 {
+    std::net::UdpSocket::bind((std::net::Ipv4Addr::LOCALHOST, 0))
+        .and_then(|s| s.local_addr())
+        .map_or(5000, |a| a.port())
+}
+
 /// An app of a windowed example's plugin on Bevy's plugins without a renderer (no GPU
 /// backend), 16 ms a frame: its main world alone.
 fn example_without_renderer(example: impl Plugin) -> App {
@@ -339,6 +346,20 @@ fn the_windowed_examples_draw_grass_offscreen() {
         (
             "styles",
             green_share(styles::StylesExample, 15.0, Some(&styles::assets())),
+        ),
+        // The multiplayer example's server with its window (its own walkers walk).
+        (
+            "multiplayer server",
+            green_share(
+                multiplayer::Multiplayer(multiplayer::Args {
+                    server: true,
+                    headless: false,
+                    ticks: None,
+                    port: free_udp_port(),
+                }),
+                15.0,
+                None,
+            ),
         ),
     ] {
         let (share, changed) = share;
@@ -704,10 +725,7 @@ fn the_edits_examples_pad_is_bare_and_its_lawn_mown() {
 #[test]
 fn the_multiplayer_examples_server_and_clients_end_on_the_same_line() {
     use std::time::Instant;
-    let port = std::net::UdpSocket::bind((std::net::Ipv4Addr::LOCALHOST, 0))
-        .and_then(|s| s.local_addr())
-        .expect("a free port")
-        .port();
+    let port = free_udp_port();
     let side = |server| {
         let args = multiplayer::Args {
             server,
@@ -760,33 +778,4 @@ fn the_multiplayer_examples_server_and_clients_end_on_the_same_line() {
         assert_eq!(line(c).as_deref(), Some(said.as_str()));
     }
     assert_eq!(multiplayer::fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
-}
-
-#[test]
-fn zz_temporary_picture() {
-    let mut app = App::new();
-    app.add_plugins(windowless_plugins())
-        .add_plugins(mesh_ground::MeshGroundExample)
-        .insert_resource(TimeUpdateStrategy::ManualDuration(Duration::from_millis(
-            16,
-        )));
-    let target = grass_wind_tests::render_target(app.world_mut(), 1280, 720);
-    app.finish();
-    app.cleanup();
-    app.update();
-    let world = app.world_mut();
-    let cameras: Vec<Entity> = world
-        .query_filtered::<Entity, With<Camera3d>>()
-        .iter(world)
-        .collect();
-    world
-        .entity_mut(cameras[0])
-        .insert(RenderTarget::Image(target.clone().into()));
-    let mut n = 0;
-    let data = first_screenshot(&mut app, &target, 400, 20, |data| {
-        n += 1;
-        (n >= 6).then(|| data.to_vec())
-    })
-    .expect("a picture");
-    std::fs::write("/tmp/mesh_ground.rgba", data).expect("written");
 }

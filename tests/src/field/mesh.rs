@@ -100,7 +100,9 @@ fn a_field_waits_for_its_mesh_and_follows_it_and_its_entity() {
     for _ in 0..3 {
         app.update();
     }
-    assert!(heights(&app, field).iter().all(|&y| (y - 2.5).abs() < 1e-5));
+    let raised = heights(&app, field);
+    assert_eq!(raised.len(), on.len());
+    assert!(raised.iter().all(|&y| (y - 2.5).abs() < 1e-5), "{raised:?}");
     // Its entity moves: the blades follow.
     app.world_mut()
         .get_mut::<Transform>(ground)
@@ -110,7 +112,12 @@ fn a_field_waits_for_its_mesh_and_follows_it_and_its_entity() {
     for _ in 0..3 {
         app.update();
     }
-    assert!(heights(&app, field).iter().all(|&y| (y - 1.0).abs() < 1e-5));
+    let lowered = heights(&app, field);
+    assert_eq!(lowered.len(), on.len());
+    assert!(
+        lowered.iter().all(|&y| (y - 1.0).abs() < 1e-5),
+        "{lowered:?}"
+    );
 }
 
 #[test]
@@ -140,6 +147,15 @@ fn a_mesh_that_cannot_be_ground_is_reported_once_and_the_field_built_flat() {
         })
         .collect();
     for _ in 0..5 {
+        app.update();
+    }
+    // Built again (moved), a field whose mesh is still bad is not reported again.
+    for &field in &fields {
+        app.world_mut()
+            .entity_mut(field)
+            .insert(Transform::from_xyz(0.5, 0.0, 0.0));
+    }
+    for _ in 0..3 {
         app.update();
     }
     let logged = warnings.logged();

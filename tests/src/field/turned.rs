@@ -99,10 +99,8 @@ fn a_turned_or_scaled_fields_blades_are_its_unturned_ones_carried_through_its_tr
             let theirs = plain
                 .nearest(Vec3::new(back.x, q.y, back.z))
                 .map(|(id, _)| id);
-            if scale == Vec3::ONE {
-                assert_eq!(mine, theirs, "nearest {q}");
-            }
             assert!(mine.is_some());
+            assert_eq!(mine, theirs, "nearest {q}");
         }
         app.world_mut().despawn(entity);
     }
@@ -230,19 +228,36 @@ fn a_turned_fields_chunks_stream_round_a_camera_in_its_own_frame() {
         "{} chunks",
         chunks.len()
     );
-    // Every chunk streamed is within the draw range of the camera, in the world.
+    // Every chunk streamed is within the draw range of the camera (8 m, the fade's end)
+    // and a chunk of it, in the world; every chunk the range reaches is streamed.
     let eye = Vec2::new(20.0, 10.0);
-    for chunk in chunks {
-        let cell = app
-            .world()
-            .get::<FieldChunkCell>(chunk)
-            .expect("a chunk's cell")
-            .0;
-        let (lo, hi) = layout.chunk_box(cell);
-        let nearest = eye.clamp(lo.xz(), hi.xz());
-        assert!(
-            nearest.distance(eye) < 8.0 + 4.0 * 1.5,
-            "chunk {cell:?} ({lo}..{hi}) far from the camera"
-        );
+    let cells: Vec<(u32, u32)> = chunks
+        .iter()
+        .map(|&c| {
+            app.world()
+                .get::<FieldChunkCell>(c)
+                .expect("a chunk's cell")
+                .0
+        })
+        .collect();
+    let (cx, cz) = layout.spec.grid();
+    for z in 0..cz {
+        for x in 0..cx {
+            // The chunk's own rectangle's box, in the world: its box less the room for
+            // its blades.
+            let (lo, hi) = layout.chunk_box((x, z));
+            let tall = Vec2::splat(2.0 * layout.spec.tallest());
+            let (lo, hi) = (lo.xz() + tall, hi.xz() - tall);
+            let d = eye.clamp(lo, hi).distance(eye);
+            let streamed = cells.contains(&(x, z));
+            assert!(
+                !streamed || d < 8.0 + 2.0 * 4.0,
+                "chunk {x}, {z} streamed {d} m away"
+            );
+            assert!(
+                streamed || d > 8.0,
+                "chunk {x}, {z} {d} m away not streamed"
+            );
+        }
     }
 }

@@ -84,11 +84,16 @@ fn walk(app: &mut App, walkers: &mut [Walker], model: &mut oracle::TrampleOracle
 /// A sloped 12 × 12 field at `at` of `density` blades a m² with a level of detail and a fade, a camera with
 /// `ReadDrawnBlades` looking across it from one side, and the winds.
 fn app_at(at: Vec3, t: f64, density: f32) -> (App, Entity, Entity) {
-    app_turned(at, t, density, 0.0)
+    app_turned(at, t, density, (Quat::IDENTITY, Vec3::ONE))
 }
 
-/// [`app_at`] with the field turned by `yaw` radians about +Y.
-fn app_turned(at: Vec3, t: f64, density: f32, yaw: f32) -> (App, Entity, Entity) {
+/// [`app_at`] with the field's entity turned by `turn` and scaled by `scale`.
+fn app_turned(
+    at: Vec3,
+    t: f64,
+    density: f32,
+    (turn, scale): (Quat, Vec3),
+) -> (App, Entity, Entity) {
     let mut app = render_app(t);
     // Cuts last the whole test.
     app.insert_resource(TrampleSettings {
@@ -133,7 +138,9 @@ fn app_turned(at: Vec3, t: f64, density: f32, yaw: f32) -> (App, Entity, Entity)
                 fade_distance: 2.0,
                 ..GrassField::default()
             },
-            Transform::from_translation(at).with_rotation(Quat::from_rotation_y(yaw)),
+            Transform::from_translation(at)
+                .with_rotation(turn)
+                .with_scale(scale),
         ))
         .id();
     app.finish();
@@ -224,18 +231,26 @@ fn a_camera_reads_back_the_blades_it_drew_as_the_cpu_keeps_and_poses_them() {
     if !vulkan_driver() {
         return not_run(test, NO_DRIVER);
     }
-    // Beside the origin, far from it, and beside it turned by 30° (its drawn set and
-    // poses the CPU's, its blades turned with it).
-    for (at, yaw) in [
-        (Vec3::new(1.0, 0.0, -1.0), 0.0),
-        (Vec3::new(3_800.0, 12.0, 1_300.0), 0.0),
-        (Vec3::new(-15_500.0, -4.0, 4_000.0), 0.0),
-        (Vec3::new(1.0, 0.0, -1.0), 30f32.to_radians()),
+    // Beside the origin, far from it, and beside it turned by 30° about +Y, then also
+    // tilted by 8° and scaled unevenly (so that the normals' transform is not the
+    // points'): the drawn set and poses the CPU's, its blades turned with it.
+    let plain = (Quat::IDENTITY, Vec3::ONE);
+    let yaw = Quat::from_rotation_y(30f32.to_radians());
+    let tilted = (
+        Quat::from_euler(EulerRot::YXZ, 30f32.to_radians(), 8f32.to_radians(), 0.0),
+        Vec3::new(1.3, 1.0, 0.85),
+    );
+    for (at, turn) in [
+        (Vec3::new(1.0, 0.0, -1.0), plain),
+        (Vec3::new(3_800.0, 12.0, 1_300.0), plain),
+        (Vec3::new(-15_500.0, -4.0, 4_000.0), plain),
+        (Vec3::new(1.0, 0.0, -1.0), (yaw, Vec3::ONE)),
+        (Vec3::new(1.0, 0.0, -1.0), tilted),
     ] {
         let models: Vec<oracle::ModelWind> = winds(at).into_iter().map(|w| w.2).collect();
         let mut trample = oracle::TrampleOracle::new(0.25, 3.0, 200.0);
         let mut t = 3.0;
-        let (mut app, camera, field) = app_turned(at, t, 24.0, yaw);
+        let (mut app, camera, field) = app_turned(at, t, 24.0, turn);
         // The walkers cross the field for 1.5 s, then leave it; the readback comes after.
         let mut walkers = walkers(&mut app, at);
         for _ in 0..30 {
@@ -251,7 +266,7 @@ fn a_camera_reads_back_the_blades_it_drew_as_the_cpu_keeps_and_poses_them() {
         let world = app.world_mut();
         let layout = world.get::<FieldLayout>(field).expect("built").clone();
         let spec = world.get::<GrassField>(field).expect("a field").clone();
-        assert_eq!(layout.is_turned(), yaw != 0.0);
+        assert_eq!(layout.is_turned(), turn != plain);
         // Same blades: the CPU's, but for those within a hair of the frustum's edge.
         assert!(drawn.blades.iter().all(|b| b.field == field));
         assert_eq!(gpu.len(), drawn.blades.len(), "each blade read once");
@@ -339,10 +354,11 @@ fn a_camera_reads_back_the_blades_it_drew_as_the_cpu_keeps_and_poses_them() {
         );
         assert!(touched > 20, "{touched} of {n} trampled or cut");
         eprintln!(
-            "{test}: field at {at} turned {:.0}°: {n} blades drawn ({far_drawn} far, {touched} trampled or \
+            "{test}: field at {at} turned {:?} scaled {}: {n} blades drawn ({far_drawn} far, {touched} trampled or \
              cut), the CPU's own ({edges} at an edge on one side only); worst joint \
              {worst:e} · H at t = {} and {}",
-            yaw.to_degrees(),
+            turn.0.to_euler(EulerRot::YXZ),
+            turn.1,
             drawn.time,
             drawn.previous_time
         );

@@ -79,7 +79,15 @@ fn ground_at(
     (x, z): (f64, f64),
     slack: f64,
 ) -> Option<(f64, [f64; 3])> {
-    let mut best: Option<(f64, [f64; 3])> = None;
+    under(triangles, (x, z), slack)
+        .into_iter()
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+}
+
+/// The height and upward unit normal of each triangle under (x, z), as [`ground_at`]
+/// takes them.
+fn under(triangles: &[[[f64; 3]; 3]], (x, z): (f64, f64), slack: f64) -> Vec<(f64, [f64; 3])> {
+    let mut all = Vec::new();
     for [a, b, c] in triangles {
         let (e1, e2) = ([b[0] - a[0], b[2] - a[2]], [c[0] - a[0], c[2] - a[2]]);
         let det = e1[0] * e2[1] - e2[0] * e1[1];
@@ -101,11 +109,9 @@ fn ground_at(
         ];
         let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt() * n[1].signum();
         n = n.map(|v| v / len);
-        if best.is_none_or(|(h, _)| y > h) {
-            best = Some((y, n));
-        }
+        all.push((y, n));
     }
-    best
+    all
 }
 
 #[test]
@@ -214,19 +220,26 @@ fn a_field_on_a_mesh_stands_every_drawn_root_on_its_triangles() {
             b.id,
             b.root.y
         );
-        // Along the triangle's normal: the CPU's up, and the GPU's (its straight tip).
+        // Along the triangle's normal: the CPU's up, and the GPU's (its straight tip). A
+        // root on an edge stands on either triangle that meets there (the first in the
+        // mesh's order, both sides alike): its up is the normal of one of them.
         let tip = b.joints.last().expect("a tip").normalize().as_dvec3();
         let up = blade.up.as_dvec3();
-        let n = bevy::math::DVec3::from(n);
-        worst_up = worst_up.max((tip - n).length());
+        let normals: Vec<bevy::math::DVec3> = under(&triangles, (x, z), 1e-4)
+            .into_iter()
+            .map(|(_, n)| n.into())
+            .collect();
+        let off = |v: bevy::math::DVec3| {
+            normals
+                .iter()
+                .map(|n| (v - *n).length())
+                .fold(f64::INFINITY, f64::min)
+        };
+        worst_up = worst_up.max(off(tip));
+        assert!(off(up) < 1e-5, "blade {:?}: up {up}, normal {n:?}", b.id);
         assert!(
-            (up - n).length() < 1e-5,
-            "blade {:?}: up {up}, normal {n}",
-            b.id
-        );
-        assert!(
-            (tip - n).length() < 1e-3,
-            "blade {:?}: drawn along {tip}, normal {n}",
+            off(tip) < 1e-3,
+            "blade {:?}: drawn along {tip}, normal {n:?}",
             b.id
         );
     }

@@ -134,9 +134,14 @@ pub(crate) fn check_masks(update: &GrassUpdate) -> Result<(), String> {
     Ok(())
 }
 
-/// Masks and edits for fields this client does not have yet, in the order they came.
+/// The most masks and edits that wait for fields a client does not have yet: past them,
+/// those that come are dropped, with one warning.
+pub const MAX_PENDING_EDITS: usize = 1 << 16;
+
+/// Masks and edits for fields this client does not have yet, in the order they came;
+/// whether the warning that some were dropped was given.
 #[derive(Resource, Default)]
-pub(crate) struct Pending(Vec<(u32, Item)>);
+pub(crate) struct Pending(Vec<(u32, Item)>, bool);
 
 enum Item {
     Mask(Vec<u8>),
@@ -169,7 +174,16 @@ pub(crate) fn take_fields(world: &mut World, update: &GrassUpdate) {
                     // A mask replaces whatever waited for its field.
                     pending.0.retain(|(i, _)| *i != id);
                 }
-                pending.0.push((id, item));
+                if pending.0.len() < MAX_PENDING_EDITS {
+                    pending.0.push((id, item));
+                } else if !pending.1 {
+                    pending.1 = true;
+                    warn!(
+                        "{MAX_PENDING_EDITS} masks and edits wait for fields this client does \
+                         not have (the first for GrassNetId({})); later ones are dropped",
+                        pending.0[0].0
+                    );
+                }
             }
         }
     }
@@ -207,5 +221,9 @@ pub(crate) fn apply_pending(world: &mut World) {
             _ => left.push((id, item)),
         }
     }
-    world.resource_mut::<Pending>().0 = left;
+    let mut pending = world.resource_mut::<Pending>();
+    if left.is_empty() {
+        pending.1 = false;
+    }
+    pending.0 = left;
 }

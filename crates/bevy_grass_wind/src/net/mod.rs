@@ -50,6 +50,8 @@ use bevy::prelude::*;
 use bevy_replicon::prelude::*;
 
 pub use client::GrassReplica;
+#[cfg(feature = "render")]
+pub use fields::MAX_PENDING_EDITS;
 pub use server::GrassNetStats;
 pub use wire::{
     CellValue, GrassUpdate, NET_CELL_BYTES, NetAction, NetBrush, NetCell, NetEdit, NetMask,

@@ -349,8 +349,9 @@ struct MeshGround {
     found: u32,
 }
 
-// grass_wind::scatter::EDGE_SLACK.
+// grass_wind::scatter::EDGE_SLACK and STACK_GAP.
 const EDGE_SLACK: f32 = 1e-5;
+const STACK_GAP: f32 = 1e-4;
 
 fn mesh_ground(p: vec2<f32>) -> MeshGround {
     var out: MeshGround;
@@ -374,7 +375,7 @@ fn mesh_ground(p: vec2<f32>) -> MeshGround {
         let v = (field_data.ground[f + 3u] * dz - dx * field_data.ground[f + 5u]) * inv;
         if u >= -EDGE_SLACK && v >= -EDGE_SLACK && u + v <= 1.0 + EDGE_SLACK {
             let y = field_data.ground[f + 1u] + u * field_data.ground[f + 4u] + v * field_data.ground[f + 7u];
-            if out.found == 0u || y > out.height {
+            if out.found == 0u || y > out.height + STACK_GAP {
                 out.found = 1u;
                 out.height = y;
                 out.normal = vec3<f32>(field_data.ground[f + 9u], field_data.ground[f + 10u], field_data.ground[f + 11u]);

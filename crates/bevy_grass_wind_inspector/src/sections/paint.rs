@@ -4,7 +4,7 @@
 
 use bevy::prelude::*;
 use bevy_egui::egui;
-use bevy_grass_wind::field::{GrassField, apply_edit};
+use bevy_grass_wind::field::{FieldLayout, GrassField, apply_edit};
 
 use crate::paint_tool::{PaintAction, PaintCursor};
 use crate::state::InspectorState;
@@ -42,11 +42,16 @@ pub(crate) fn paint(world: &mut World, state: &mut InspectorState) {
     if !tool.on {
         return;
     }
-    let mut q = world.query::<(Entity, &GrassField, &GlobalTransform)>();
+    let mut q = world.query::<(Entity, &GrassField, &GlobalTransform, Option<&FieldLayout>)>();
     let fields: Vec<(Entity, bool)> = q
         .iter(world)
-        .map(|(e, f, t)| {
-            let d = (Vec2::new(at.x, at.z) - t.translation().xz()).abs();
+        .map(|(e, f, t, layout)| {
+            // In the field's own frame, once it is built (a turned field's rectangle
+            // turns with it).
+            let d = match layout {
+                Some(layout) => layout.to_local(at).xz().abs(),
+                None => (Vec2::new(at.x, at.z) - t.translation().xz()).abs(),
+            };
             (e, d.cmple(f.spec.half_extents).all())
         })
         .collect();

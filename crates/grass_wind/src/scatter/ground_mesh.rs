@@ -6,7 +6,7 @@ use glam::{Vec2, Vec3, Vec3Swizzles};
 use crate::error::ModelError;
 
 /// The most triangles a [`GroundMesh`] takes.
-pub const MAX_GROUND_TRIANGLES: usize = 1 << 20;
+pub const MAX_GROUND_TRIANGLES: usize = 1 << 19;
 
 /// The most cells along a side of a [`GroundMesh`]'s lookup grid.
 pub const MAX_GROUND_MESH_CELLS: u32 = 1024;
@@ -17,12 +17,18 @@ pub const MAX_CELL_TRIANGLES: usize = 1024;
 
 /// The most entries a [`GroundMesh`]'s lookup grid holds in all (its triangles listed
 /// once for each cell their box overlaps).
-pub const MAX_GROUND_MESH_ENTRIES: usize = 1 << 23;
+pub const MAX_GROUND_MESH_ENTRIES: usize = 1 << 22;
 
 /// How far outside a triangle, in its barycentric coordinates, a point still stands on
 /// it, so that a point on an edge shared by two triangles is on both, whichever way the
 /// last bit of either side's arithmetic rounds.
 pub const EDGE_SLACK: f32 = 1e-5;
+
+/// How much higher than the triangles before it in its cell's list a triangle under a
+/// point must be to stand the point on it: two triangles that meet at an edge give a
+/// point on it the same height but for the last bits, and the first in the list keeps
+/// it, on the CPU and the GPU alike.
+pub const STACK_GAP: f32 = 1e-4;
 
 /// Floats a triangle takes in [`GroundMesh::gpu_floats`]: its first corner `a`, its
 /// edges `b - a` and `c - a`, its upward unit normal and the inverse of its area's
@@ -31,7 +37,8 @@ pub const TRIANGLE_FLOATS: usize = 13;
 
 /// Ground made of triangles, relative to a field's center (X, Z on the ground, Y up): a
 /// point stands on the highest triangle under it that is not upright (seen from above it
-/// covers some ground), at the height of that triangle's plane, along its upward normal.
+/// covers some ground), at the height of that triangle's plane, along its upward normal;
+/// of triangles within [`STACK_GAP`] of each other there, on the first in the list.
 /// Ground no triangle covers has no height ([`at`](Self::at) gives `None`), so no blade
 /// stands there.
 ///
@@ -91,7 +98,11 @@ impl GroundMesh {
             let normal = e1.cross(e2);
             let normal = if normal.y < 0.0 { -normal } else { normal };
             let normal = normal.normalize_or_zero();
-            if !(det.abs() > f32::EPSILON * e1.length() * e2.length()) || !(normal.y > 0.0) {
+            if !det.is_finite()
+                || det.abs() <= f32::EPSILON * e1.length() * e2.length()
+                || normal.y <= 0.0
+                || !normal.is_finite()
+            {
                 continue;
             }
             floats.extend_from_slice(&[a.x, a.y, a.z, e1.x, e1.y, e1.z, e2.x, e2.y, e2.z]);
@@ -187,7 +198,8 @@ impl GroundMesh {
     }
 
     /// The height and upward unit normal of the ground at `p` (relative to the field's
-    /// center): of the highest triangle under `p`; `None` where no triangle is.
+    /// center): of the highest triangle under `p` (the first of those within
+    /// [`STACK_GAP`]); `None` where no triangle is.
     pub fn at(&self, p: Vec2) -> Option<(f32, Vec3)> {
         let at = ((p - self.lo) * self.inv_cell).floor();
         if !(at.x >= 0.0 && at.y >= 0.0 && at.x < self.size.0 as f32 && at.y < self.size.1 as f32) {
@@ -198,7 +210,7 @@ impl GroundMesh {
         for &t in &self.list[start as usize..(start + count) as usize] {
             let f = &self.triangles[t as usize * TRIANGLE_FLOATS..][..TRIANGLE_FLOATS];
             if let Some(y) = height_on(f, p)
-                && best.is_none_or(|(b, _)| y > b)
+                && best.is_none_or(|(b, _)| y > b + STACK_GAP)
             {
                 best = Some((y, Vec3::new(f[9], f[10], f[11])));
             }

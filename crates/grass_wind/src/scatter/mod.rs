@@ -49,7 +49,7 @@ pub use edits::{
 pub use grid::{GRID_LIMIT, Grid, Ground};
 pub use ground_mesh::{
     EDGE_SLACK, GroundMesh, MAX_CELL_TRIANGLES, MAX_GROUND_MESH_CELLS, MAX_GROUND_MESH_ENTRIES,
-    MAX_GROUND_TRIANGLES, TRIANGLE_FLOATS,
+    MAX_GROUND_TRIANGLES, STACK_GAP, TRIANGLE_FLOATS,
 };
 pub use variation::{BARE_EDGE, FieldVariation, VariationAt, noise};
 

@@ -86,7 +86,8 @@ impl FieldLayout {
             (center, basis, None)
         } else {
             let why = format!(
-                "its transform's rotation and scale cannot place a field (determinant {det},                  which must be finite and not 0); built neither turned nor scaled"
+                "its transform's rotation and scale cannot place a field (determinant {det}, \
+                 which must be finite and not 0); built neither turned nor scaled"
             );
             (center, Mat3::IDENTITY, Some(why))
         }
@@ -258,9 +259,28 @@ impl FieldLayout {
         (out.0 - tall, out.1 + tall)
     }
 
+    /// The lowest and highest height of the field's ground above its center, in its
+    /// own frame (0 for flat ground); `None` for a ground whose range is not finite.
+    pub fn height_range(&self) -> Option<(f32, f32)> {
+        let range = match (&self.mesh, &self.heights) {
+            (Some(mesh), _) => mesh.y_range(),
+            (None, Some(g)) => g
+                .values()
+                .iter()
+                .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &v| {
+                    (a.min(v), b.max(v))
+                }),
+            (None, None) => (0.0, 0.0),
+        };
+        (range.0.is_finite() && range.1.is_finite()).then_some(range)
+    }
+
     /// A box that holds every blade the chunk at `cell` may have, bent by any wind.
     pub fn chunk_box(&self, cell: (u32, u32)) -> (Vec3, Vec3) {
         let (lo, hi) = self.spec.chunk_rect(cell);
+        // Clumps may pull a blade past its chunk's rectangle, onto higher ground.
+        let shift = Vec2::splat(self.spec.clump_shift());
+        let (lo, hi) = (lo - shift, hi + shift);
         let range = match (&self.mesh, &self.heights) {
             (Some(mesh), _) => mesh.range_over(lo, hi),
             (None, Some(g)) => g.range_over(self.spec.half_extents, lo, hi),

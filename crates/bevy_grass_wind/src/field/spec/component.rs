@@ -439,17 +439,26 @@ impl PartialEq for HeightFn {
 type FieldMoved = Or<(
     Changed<GrassField>,
     Changed<GlobalTransform>,
+    Changed<crate::field::FieldLayout>,
     Added<WindCover>,
 )>;
 
 /// Keeps each field's [`WindCover`] on its rectangle, where the field is built (placed
-/// by its entity's transform, as [`GrassField`] says; the box of its corners, and of its
-/// corners raised as far as the rectangle is wide, for a tilted field): the ground whose
-/// felt times the wind tables cover.
+/// by its entity's transform, as [`GrassField`] says; for a turned field, the box of the
+/// rectangle's corners at its ground's lowest and highest, as its layout has them once
+/// built): the ground whose felt times the wind tables cover.
 pub(crate) fn cover_fields(
-    mut fields: Query<(&GrassField, &GlobalTransform, &mut WindCover), FieldMoved>,
+    mut fields: Query<
+        (
+            &GrassField,
+            &GlobalTransform,
+            Option<&crate::field::FieldLayout>,
+            &mut WindCover,
+        ),
+        FieldMoved,
+    >,
 ) {
-    for (field, transform, mut cover) in &mut fields {
+    for (field, transform, layout, mut cover) in &mut fields {
         let center = transform.translation();
         let center = if center.is_finite() {
             center
@@ -464,14 +473,16 @@ pub(crate) fn cover_fields(
         } else if basis == Mat3::IDENTITY {
             WindCover::new(center - half, center + half)
         } else {
-            // Heights may lift the ground, and a tilted basis moves what it lifts
-            // sideways: up to the rectangle's size either way.
-            let lift = half.length();
+            // Heights lift the ground, and a tilted basis moves what it lifts sideways:
+            // the ground's range once built, else the rectangle's size either way.
+            let (low, high) = layout
+                .and_then(|l| l.height_range())
+                .unwrap_or((-half.length(), half.length()));
             let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
             for k in 0..8 {
                 let corner = Vec3::new(
                     if k & 1 == 0 { -half.x } else { half.x },
-                    if k & 2 == 0 { -lift } else { lift },
+                    if k & 2 == 0 { low } else { high },
                     if k & 4 == 0 { -half.z } else { half.z },
                 );
                 let at = center + basis * corner;

@@ -24,7 +24,7 @@ pub const UNFADED_RANGE: f32 = 250.0;
 pub struct FieldStream {
     chunks: HashMap<(u32, u32), Vec<Entity>>,
     /// The cameras' ground positions the chunks were chosen for; `None` before the first.
-    eyes: Option<Vec<(Vec2, f32)>>,
+    eyes: Option<Vec<(Vec3, f32)>>,
     reported: bool,
 }
 
@@ -100,7 +100,7 @@ fn draw_range(field: &GrassField) -> Option<f32> {
 /// with no range.
 fn cells_near(
     layout: &FieldLayout,
-    eyes: &[(Vec2, f32)],
+    eyes: &[(Vec3, f32)],
     range: Option<f32>,
 ) -> HashSet<(u32, u32)> {
     let spec = &layout.spec;
@@ -114,15 +114,18 @@ fn cells_near(
         }
         return cells;
     };
-    // In the field's own frame: a turned field's chunks turn with it, and a scaled
-    // field's are as much larger.
-    let shrink = layout.ground_scale().max(1e-6);
+    // In the field's own frame: a turned or tilted field's chunks turn with it, and a
+    // scaled field's are as much larger (the reach taken along its least scaled axis).
+    let shrink = if layout.is_turned() {
+        let b = layout.basis;
+        b.x_axis.length().min(b.z_axis.length()).max(1e-6)
+    } else {
+        1.0
+    };
     // A camera of lower detail (`FieldCamera`) draws within as much less.
     for &(eye, detail) in eyes {
         let reach = (range * detail + spec.tallest()) / shrink + spec.chunk_size;
-        let eye = layout
-            .to_local(Vec3::new(eye.x, layout.center.y, eye.y))
-            .xz();
+        let eye = layout.to_local(eye).xz();
         let at = eye + spec.half_extents;
         let lo = ((at - reach) / spec.chunk_size).floor().max(Vec2::ZERO);
         let hi = ((at + reach) / spec.chunk_size).floor();
@@ -173,11 +176,11 @@ pub(crate) fn stream_chunks(
         drawn_bytes: stats.drawn_bytes,
         ..FieldStats::default()
     };
-    let eyes: Vec<(Vec2, f32)> = cameras
+    let eyes: Vec<(Vec3, f32)> = cameras
         .iter()
         .filter(|(_, camera, t)| camera.is_active && t.translation().is_finite())
         // Each camera's detail as the shaders last had it (`FieldCamera`).
-        .map(|(entity, _, t)| (t.translation().xz(), details.detail_of(entity)))
+        .map(|(entity, _, t)| (t.translation(), details.detail_of(entity)))
         .collect();
     for (entity, field, layout, stream) in &mut fields {
         let mut fresh = FieldStream::default();
@@ -222,7 +225,7 @@ pub(crate) fn stream_chunks(
 fn stream_field(
     commands: &mut Commands,
     (entity, field, layout, stream): (Entity, &GrassField, &FieldLayout, &mut FieldStream),
-    eyes: &[(Vec2, f32)],
+    eyes: &[(Vec3, f32)],
     (field_meshes, meshes): (&mut FieldMeshes, &mut Assets<Mesh>),
 ) {
     if !layout.valid {
