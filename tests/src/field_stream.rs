@@ -63,10 +63,10 @@ fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
             .get::<FieldLayout>(field)
             .expect("built")
             .clone();
-        // Nothing per blade is kept: the field's GPU memory is its settings (368 bytes as
-        // WGSL lays them out, the edits' place last) and one float of flat ground,
-        // rounded up to 16 bytes.
-        assert_eq!(layout.gpu_bytes, 384);
+        // Nothing per blade is kept: the field's GPU memory is its settings (512 bytes as
+        // WGSL lays them out, the ground mesh's place and the basis last) and one float
+        // of flat ground, rounded up to 16 bytes.
+        assert_eq!(layout.gpu_bytes, 528);
         assert!(!found.is_empty());
         // Every chunk a blade within the fade's end (50 m) could be drawn from is there,
         // and none far past it.
@@ -98,13 +98,13 @@ fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
     let first = check(&mut app, Vec3::new(100.0, 2.0, -300.0));
     assert!(first < 400, "{first} chunks spawned");
     // The stats count them: 9,000 draws a chunk (250 a m², 6 m chunks), and the GPU
-    // memory is the settings and ground (384 bytes) and one mesh of one ribbon of 7
+    // memory is the settings and ground (528 bytes) and one mesh of one ribbon of 7
     // joints, drawn for each kept blade (2 vertices a joint of 36 bytes: place, colour
     // and place on the ribbon; 6 indices of 4 bytes a segment), whatever the field's size.
     let stats = app.world().resource::<FieldStats>().clone();
     assert_eq!((stats.fields, stats.chunks), (1, first));
     assert_eq!(stats.blade_draws, first as u64 * 9_000);
-    assert_eq!(stats.gpu_bytes, 384 + 14 * 36 + 36 * 4);
+    assert_eq!(stats.gpu_bytes, 528 + 14 * 36 + 36 * 4);
     // The field pass's slots: 128 MiB over 9,000 instances of 144 bytes (103 slots), a
     // u32 each and their instances. An instance of 6 segments: 18 words of head, then
     // the joints now and the frame before, 6 × 3 halves (9 words) each.
