@@ -2,7 +2,6 @@
 
 use bevy::ecs::message::MessageCursor;
 use bevy::prelude::*;
-use grass_wind::trample::TrampleParams;
 
 use super::wire::{GrassUpdate, NetWind};
 use crate::settings::GrassClock;
@@ -56,16 +55,13 @@ pub(crate) fn take(world: &mut World, update: GrassUpdate) {
     }
     if let Some(s) = update.settings {
         let settings = TrampleSettings::from(s);
-        let params = TrampleParams {
-            cell_size: s.cell_size,
-            recovery: f64::from(s.recovery),
-            flatten: s.flatten,
-            regrow: f64::from(s.regrow),
-        };
+        // Checked with the update.
+        let params = settings.params();
         world.insert_resource(settings);
         let mut map = world.get_resource_or_init::<TrampleMap>();
-        if *map.cells().params() != params {
-            // Checked with the update.
+        if let Ok(params) = params
+            && *map.cells().params() != params
+        {
             let _ = map.cells.set_params(params);
         }
     }

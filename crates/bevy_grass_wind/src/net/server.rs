@@ -107,12 +107,7 @@ pub(crate) fn send_grass(
     let params = *map.cells().params();
     let settings_changed = sent.params != Some(params);
     sent.params = Some(params);
-    let settings = NetSettings::from(TrampleSettings {
-        cell_size: params.cell_size,
-        recovery: params.recovery as f32,
-        flatten: params.flatten,
-        regrow: params.regrow as f32,
-    });
+    let settings = NetSettings::from(TrampleSettings::from(params));
     let edits = fields.edits();
     let masks = if clients.iter().any(|(_, c)| c.snapshot || changes.all) {
         fields.masks()

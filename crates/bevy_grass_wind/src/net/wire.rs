@@ -3,7 +3,7 @@
 
 use bevy::prelude::*;
 use grass_wind::WindModel;
-use grass_wind::trample::{MAX_MAP_CELLS, TrampleCell, TrampleParams};
+use grass_wind::trample::{MAX_MAP_CELLS, TrampleCell};
 use serde::{Deserialize, Serialize};
 
 use crate::trample::TrampleSettings;
@@ -275,15 +275,8 @@ impl GrassUpdate {
             ));
         }
         if let Some(s) = self.settings {
-            let s = TrampleSettings::from(s);
-            let params = TrampleParams {
-                cell_size: s.cell_size,
-                recovery: f64::from(s.recovery),
-                flatten: s.flatten,
-                regrow: f64::from(s.regrow),
-            };
-            params
-                .validate()
+            TrampleSettings::from(s)
+                .params()
                 .map_err(|e| format!("the trample settings: {e}"))?;
         }
         for (n, wind) in self.winds.iter().flatten().enumerate() {

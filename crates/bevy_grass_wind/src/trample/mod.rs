@@ -115,7 +115,13 @@ pub struct TrampleSettings {
 
 impl Default for TrampleSettings {
     fn default() -> Self {
-        let p = TrampleParams::default();
+        TrampleParams::default().into()
+    }
+}
+
+impl From<TrampleParams> for TrampleSettings {
+    /// The settings of the model's parameters (its times in f32).
+    fn from(p: TrampleParams) -> Self {
         Self {
             cell_size: p.cell_size,
             recovery: p.recovery as f32,

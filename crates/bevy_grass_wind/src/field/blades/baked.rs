@@ -67,18 +67,19 @@ pub(crate) fn bake_mesh_ground(
             indices.len() / 3
         ));
     }
-    let to_world = placed.map_or(Affine3A::IDENTITY, |t| t.affine());
-    let world: Vec<Vec3> = positions
+    // The mesh's own frame to the world, then to the field's.
+    let to_field = to_field * placed.map_or(Affine3A::IDENTITY, |t| t.affine());
+    let corners: Vec<Vec3> = positions
         .iter()
-        .map(|&p| to_field.transform_point3(to_world.transform_point3(Vec3::from(p))))
+        .map(|&p| to_field.transform_point3(Vec3::from(p)))
         .collect();
     let mut triangles = Vec::with_capacity(indices.len() / 3);
     for (n, t) in indices.chunks_exact(3).enumerate() {
         let corner = |i: u32| {
-            world.get(i as usize).copied().ok_or_else(|| {
+            corners.get(i as usize).copied().ok_or_else(|| {
                 format!(
                     "{name}'s triangle {n} names vertex {i}, past its {} vertices",
-                    world.len()
+                    corners.len()
                 )
             })
         };

@@ -59,10 +59,14 @@ pub(crate) struct BuildState {
     waiting: HashSet<Entity>,
     /// Images that failed to load, and why.
     failed: HashMap<AssetId<Image>, String>,
+    /// Whether the field being built has a fault this time: if not, its last one is
+    /// forgotten, so it is said again should it come back.
+    faulted: bool,
 }
 
 impl BuildState {
     fn report(&mut self, entity: Entity, message: String) {
+        self.faulted = true;
         if self.reported.get(&entity) != Some(&message) {
             warn!("{message}");
             self.reported.insert(entity, message);
@@ -142,6 +146,7 @@ pub(crate) fn build_fields(
             continue;
         }
         state.waiting.remove(&entity);
+        state.faulted = false;
         // The images, once loaded; a failed one is reported and left out.
         let mut grids = [None, None];
         let mut wait = false;
@@ -170,7 +175,7 @@ pub(crate) fn build_fields(
             }
         }
         let (center, basis, unplaced) = FieldLayout::frame_of(&transform);
-        let (mut mesh, mut mesh_fault) = (None, unplaced.is_some());
+        let mut mesh = None;
         if let Some(why) = unplaced {
             state.report(entity, format!("GrassField on {entity}: {why}"));
         }
@@ -180,15 +185,10 @@ pub(crate) fn build_fields(
             match bake_mesh_ground(&assets.meshes, ground, placed, to_field) {
                 Ok(Some(ground)) => mesh = Some(ground),
                 Ok(None) => wait = true,
-                Err(e) => {
-                    mesh_fault = true;
-                    state.report(
-                        entity,
-                        format!(
-                            "GrassField on {entity}: its ground mesh: {e}; built on flat ground"
-                        ),
-                    );
-                }
+                Err(e) => state.report(
+                    entity,
+                    format!("GrassField on {entity}: its ground mesh: {e}; built on flat ground"),
+                ),
             }
         }
         if wait {
@@ -238,9 +238,9 @@ pub(crate) fn build_fields(
                      plants or light of its own"
                 ),
             );
-        } else if !mesh_fault {
-            // Said once: a mesh that stays bad is not said again when the field is built
-            // again.
+        } else if !state.faulted {
+            // Said once: a fault that stays (a bad mesh or image) is not said again
+            // when the field is built again.
             state.reported.remove(&entity);
         }
         let shadows = shadows.ok().flatten();

@@ -50,6 +50,22 @@ pub const HEIGHT_FN_SPACING: f32 = 1.0 / 32.0;
 /// The most samples along a side of a height function's grid.
 pub const MAX_GROUND_SAMPLES: u32 = 2048;
 
+/// The world box of the box `min`..`max` of a field's own frame placed at `center` by
+/// `basis`: the box of its eight corners.
+pub(crate) fn placed_box(center: Vec3, basis: Mat3, min: Vec3, max: Vec3) -> (Vec3, Vec3) {
+    let mut out = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
+    for k in 0..8 {
+        let corner = Vec3::new(
+            if k & 1 == 0 { min.x } else { max.x },
+            if k & 2 == 0 { min.y } else { max.y },
+            if k & 4 == 0 { min.z } else { max.z },
+        );
+        let at = center + basis * corner;
+        out = (out.0.min(at), out.1.max(at));
+    }
+    out
+}
+
 /// How far `basis` turns a field about +Y ([`FieldLayout::yaw`]); 0 for the identity.
 pub(crate) fn frame_yaw(basis: Mat3) -> f32 {
     if basis == Mat3::IDENTITY {
@@ -149,13 +165,23 @@ impl FieldLayout {
     /// A blade made about [`made_about`](Self::made_about), in the world: its root
     /// through the basis, its up through the normal basis, its yaw turned by the field's.
     /// The shader does the same, in the same order.
-    fn placed(&self, mut blade: FieldBlade) -> FieldBlade {
-        if self.is_turned() {
-            blade.root = self.center + self.basis * blade.root;
-            blade.up = (self.normal_basis() * blade.up).normalize_or(Vec3::Y);
-            blade.yaw += self.yaw();
+    fn placed(&self, blade: FieldBlade) -> FieldBlade {
+        self.placer()(blade)
+    }
+
+    /// [`placed`](Self::placed) for many blades: the normal basis and the yaw found
+    /// once.
+    fn placer(&self) -> impl Fn(FieldBlade) -> FieldBlade {
+        let turned = self.is_turned().then(|| (self.normal_basis(), self.yaw()));
+        let (center, basis) = (self.center, self.basis);
+        move |mut blade| {
+            if let Some((normal, yaw)) = turned {
+                blade.root = center + basis * blade.root;
+                blade.up = (normal * blade.up).normalize_or(Vec3::Y);
+                blade.yaw += yaw;
+            }
+            blade
         }
-        blade
     }
 
     /// Runs `f` with the field's ground and density scale.
@@ -199,8 +225,9 @@ impl FieldLayout {
             chunk.indices.clear();
         }
         if self.is_turned() {
+            let place = self.placer();
             for blade in &mut chunk.blades {
-                *blade = self.placed(*blade);
+                *blade = place(*blade);
             }
             (chunk.min, chunk.max) = self.world_box(chunk.min, chunk.max);
         }
@@ -243,16 +270,7 @@ impl FieldLayout {
     /// origin, as [`made_about`](Self::made_about) makes it): the box of its eight
     /// corners placed.
     fn world_box(&self, min: Vec3, max: Vec3) -> (Vec3, Vec3) {
-        let mut out = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-        for k in 0..8 {
-            let corner = Vec3::new(
-                if k & 1 == 0 { min.x } else { max.x },
-                if k & 2 == 0 { min.y } else { max.y },
-                if k & 4 == 0 { min.z } else { max.z },
-            );
-            let at = self.to_world(corner);
-            out = (out.0.min(at), out.1.max(at));
-        }
+        let out = placed_box(self.center, self.basis, min, max);
         // Blades keep their size whatever the field's scale: room for the tallest bent
         // any way in the world, however the frame shrank the box's own.
         let tall = Vec3::splat(self.spec.tallest());

@@ -478,16 +478,12 @@ pub(crate) fn cover_fields(
             let (low, high) = layout
                 .and_then(|l| l.height_range())
                 .unwrap_or((-half.length(), half.length()));
-            let (mut lo, mut hi) = (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY));
-            for k in 0..8 {
-                let corner = Vec3::new(
-                    if k & 1 == 0 { -half.x } else { half.x },
-                    if k & 2 == 0 { low } else { high },
-                    if k & 4 == 0 { -half.z } else { half.z },
-                );
-                let at = center + basis * corner;
-                (lo, hi) = (lo.min(at), hi.max(at));
-            }
+            let (lo, hi) = crate::field::layout::placed_box(
+                center,
+                basis,
+                Vec3::new(-half.x, low, -half.z),
+                Vec3::new(half.x, high, half.z),
+            );
             WindCover::new(lo, hi)
         };
         cover.set_if_neq(new);
