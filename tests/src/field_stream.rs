@@ -105,12 +105,12 @@ fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
     assert_eq!((stats.fields, stats.chunks), (1, first));
     assert_eq!(stats.blade_draws, first as u64 * 9_000);
     assert_eq!(stats.gpu_bytes, 528 + 14 * 36 + 36 * 4);
-    // The field pass's slots: 128 MiB over 9,000 instances of 144 bytes (103 slots), a
-    // u32 each and their instances. An instance of 6 segments: 18 words of head, then
-    // the joints now and the frame before, 6 × 3 halves (9 words) each.
-    let instance = 4 * (18 + 2 * 9);
+    // The field pass's slots: 128 MiB over 9,000 instances of 64 bytes (233 slots), a
+    // u32 each and their instances. An instance of 6 segments: 7 words of head, then
+    // the joints, 6 × 3 halves (9 words); no camera needs the previous pose.
+    let instance = 4 * (7 + 9);
     let slots = (128u64 << 20) / (9_000 * instance);
-    assert_eq!(slots, 103);
+    assert_eq!(slots, 233);
     assert_eq!(stats.instance_bytes, slots * 4 + slots * 9_000 * instance);
     // The chunks in the camera's view have a slot each, their mesh tag, and the field
     // pass poses those and no other.
@@ -226,7 +226,7 @@ fn chunks_in_view_beyond_the_instance_budget_are_left_out_farthest_first() {
     let mut app = app(1.0);
     // Room for the poses of 5 chunks of 9,000 blades.
     app.insert_resource(FieldPassSettings {
-        max_instance_bytes: 5 * 9_000 * instance_bytes(FieldSpec::default().segments),
+        max_instance_bytes: 5 * 9_000 * instance_bytes(FieldSpec::default().segments, false),
         ..default()
     });
     let field = app

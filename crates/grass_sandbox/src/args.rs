@@ -54,6 +54,14 @@ pub struct Args {
     /// queries (the grass field pass's among them), else the CPU's time recording it.
     #[arg(long, requires = "screenshot")]
     pub gpu_times: bool,
+    /// With `--screenshot`, print as the last line on stdout what the field drew a frame
+    /// over the counted frames: `stats {"pixels":P,"frames":K,"instance_bytes":B,
+    /// "posed":N,"kept":N,"main":{"vertices":V,"fragments":F},"shadow":{"vertices":V,
+    /// "fragments":F},"frame_ms":T}` (vertices from the cull's own indirect draws,
+    /// fragments from the render diagnostics' pipeline statistics where the driver has
+    /// them; the shadow maps draw depth alone and have no fragment stage, 0).
+    #[arg(long, requires = "screenshot")]
+    pub stats: bool,
     /// Apply this preset (RON, as in `assets/presets/`) at start.
     #[arg(long, value_name = "FILE")]
     pub preset: Option<PathBuf>,

@@ -194,14 +194,18 @@ fn main() -> ExitCode {
         app.add_systems(Startup, |mut time: ResMut<Time<Virtual>>| time.pause());
     }
     if let Some(path) = args.screenshot {
-        if args.gpu_times {
+        if args.gpu_times || args.stats {
             app.add_plugins(bevy::render::diagnostic::RenderDiagnosticsPlugin);
+        }
+        if args.stats {
+            app.insert_resource(bevy_grass_wind::field::FieldFrameStats::default());
         }
         app.add_plugins(ScreenshotPlugin {
             path,
             frames: args.frames,
             paused: args.paused,
             gpu_times: args.gpu_times,
+            stats: args.stats,
         });
     }
     if let Some(recorder) = recorder {

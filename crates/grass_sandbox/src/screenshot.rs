@@ -15,7 +15,9 @@ use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
 use bevy::render::{Render, RenderApp, RenderSystems};
 use bevy::time::TimeUpdateStrategy;
 
-use crate::camera::OffscreenTarget;
+use bevy_grass_wind::field::{FieldFrameStats, FieldLayout, FieldStats, instance_bytes};
+
+use crate::camera::{MainCamera, OffscreenTarget};
 use crate::rgba::Rgba;
 
 /// Takes the screenshot to `path` after `frames` frames.
@@ -26,6 +28,8 @@ pub struct ScreenshotPlugin {
     pub paused: bool,
     /// Print the render diagnostics' averages with the frame time (`--gpu-times`).
     pub gpu_times: bool,
+    /// Print the `stats` line last (`--stats`).
+    pub stats: bool,
 }
 
 impl Plugin for ScreenshotPlugin {
@@ -46,6 +50,7 @@ impl Plugin for ScreenshotPlugin {
             warming: 0,
             paused: self.paused,
             gpu_times: self.gpu_times,
+            stats: self.stats.then(FrameCounts::default),
         })
         .add_systems(Last, take_screenshot);
     }
@@ -66,6 +71,20 @@ struct ScreenshotPlan {
     warming: u32,
     paused: bool,
     gpu_times: bool,
+    /// What `--stats` counts, where it is asked for.
+    stats: Option<FrameCounts>,
+}
+
+/// What `--stats` counts over the frames after the pipelines were ready: the field's
+/// draws when they began (the render world's sums, which lag a few frames), the blades
+/// posed a frame, and the frame time.
+#[derive(Default)]
+struct FrameCounts {
+    start: Option<FieldFrameStats>,
+    posed: u64,
+    frames: u64,
+    frame_ms: f64,
+    instance_bytes: u64,
 }
 
 const PENDING: u8 = 0;
@@ -170,6 +189,7 @@ pub(crate) fn warming(
 }
 
 /// After `frames` frames, capture the camera's view and exit once it is written.
+#[allow(clippy::too_many_arguments)]
 fn take_screenshot(
     mut commands: Commands,
     mut plan: ResMut<ScreenshotPlan>,
@@ -178,6 +198,7 @@ fn take_screenshot(
     target: Option<Res<OffscreenTarget>>,
     diagnostics: Option<Res<DiagnosticsStore>>,
     mut exit: MessageWriter<AppExit>,
+    field: (Option<Res<FieldFrameStats>>, Res<FieldStats>, StatsView),
 ) {
     let paused = plan.paused;
     if plan.frame == 0 && warming(&mut plan.warming, &ready, &mut time, paused) {
@@ -185,6 +206,16 @@ fn take_screenshot(
     }
     if plan.frame == 0 {
         plan.started = Some(std::time::Instant::now());
+    }
+    let (drawn, field_stats, view) = field;
+    let taken = plan.taken;
+    if let Some(counts) = plan.stats.as_mut()
+        && !taken
+    {
+        counts.start.get_or_insert(drawn.as_deref().copied().unwrap_or_default());
+        counts.posed += field_stats.posed_blades;
+        counts.frames += 1;
+        counts.instance_bytes = view.instance_bytes();
     }
     plan.frame += 1;
     if !plan.taken && plan.frame >= plan.frames {
@@ -210,11 +241,14 @@ fn take_screenshot(
         if let Some(started) = plan.started {
             let seconds = started.elapsed().as_secs_f64();
             let frames = plan.frames.saturating_sub(1).max(1);
+            let frame_ms = seconds * 1e3 / f64::from(frames);
             println!(
-                "rendered {} frames in {seconds:.2} s after the pipelines were ready: {:.0} ms a frame",
+                "rendered {} frames in {seconds:.2} s after the pipelines were ready: {frame_ms:.0} ms a frame",
                 plan.frames,
-                seconds * 1e3 / f64::from(frames)
             );
+            if let Some(counts) = plan.stats.as_mut() {
+                counts.frame_ms = frame_ms;
+            }
         }
         if plan.gpu_times {
             print_render_times(diagnostics.as_deref());
@@ -223,6 +257,15 @@ fn take_screenshot(
         plan.waited += 1;
         match plan.saved.load(Ordering::Acquire) {
             WRITTEN => {
+                if let Some(counts) = &plan.stats {
+                    let line = stats_line(
+                        counts,
+                        drawn.as_deref().copied().unwrap_or_default(),
+                        diagnostics.as_deref(),
+                        view.pixels(),
+                    );
+                    println!("{line}");
+                }
                 exit.write(AppExit::Success);
             }
             FAILED => {
@@ -235,6 +278,65 @@ fn take_screenshot(
             exit.write(AppExit::from_code(3));
         }
     }
+}
+
+/// What `--stats` reads of the world besides the counts: the main camera's target and
+/// the field's instance size.
+#[derive(bevy::ecs::system::SystemParam)]
+struct StatsView<'w, 's> {
+    cameras: Query<'w, 's, &'static Camera, With<MainCamera>>,
+    fields: Query<'w, 's, &'static FieldLayout>,
+}
+
+impl StatsView<'_, '_> {
+    /// The main camera's pixels.
+    fn pixels(&self) -> u64 {
+        self.cameras
+            .iter()
+            .filter_map(Camera::physical_target_size)
+            .map(|s| u64::from(s.x) * u64::from(s.y))
+            .next()
+            .unwrap_or(0)
+    }
+
+    /// The bytes of a blade's instance in the (first) field, at its segments.
+    fn instance_bytes(&self) -> u64 {
+        self.fields
+            .iter()
+            .next()
+            .map_or(0, |l| instance_bytes(l.spec.segments, l.previous))
+    }
+}
+
+/// The `--stats` line: each figure a mean a frame over the frames counted.
+fn stats_line(
+    counts: &FrameCounts,
+    now: FieldFrameStats,
+    diagnostics: Option<&DiagnosticsStore>,
+    pixels: u64,
+) -> String {
+    let start = counts.start.unwrap_or_default();
+    let frames = now.frames.saturating_sub(start.frames);
+    let mean = |a: u64, b: u64| a.saturating_sub(b).checked_div(frames).unwrap_or(0);
+    let fragments = diagnostics
+        .and_then(|d| {
+            d.iter()
+                .find(|d| d.path().as_str() == "render/main_opaque_pass_3d/fragment_shader_invocations")
+        })
+        .and_then(|d| d.average())
+        .unwrap_or(0.0);
+    let posed = counts.posed / counts.frames.max(1);
+    format!(
+        "stats {{\"pixels\":{pixels},\"frames\":{frames},\"instance_bytes\":{},\"posed\":{posed},\
+         \"kept\":{},\"main\":{{\"vertices\":{},\"fragments\":{:.0}}},\"shadow\":{{\"vertices\":{},\
+         \"fragments\":0}},\"frame_ms\":{:.1}}}",
+        counts.instance_bytes,
+        mean(now.kept, start.kept),
+        mean(now.main_vertices, start.main_vertices),
+        fragments,
+        mean(now.shadow_vertices, start.shadow_vertices),
+        counts.frame_ms
+    )
 }
 
 /// Prints each render diagnostic's average (`--gpu-times`): the passes' GPU times where
@@ -290,6 +392,39 @@ mod tests {
         let left: Vec<_> = std::fs::read_dir(&dir).expect("a folder").collect();
         assert_eq!(left.len(), 1, "no temporary file left: {left:?}");
         let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
+    fn the_stats_line_gives_each_figure_as_a_mean_a_frame_over_the_frames_counted() {
+        let counts = FrameCounts {
+            start: Some(FieldFrameStats {
+                frames: 3,
+                kept: 300,
+                main_vertices: 4_200,
+                shadow_vertices: 1_000,
+            }),
+            posed: 5 * 1_000,
+            frames: 5,
+            frame_ms: 12.34,
+            instance_bytes: 64,
+        };
+        // Four frames arrived since the count began: 100 kept, 1,400 and 250 vertices a
+        // frame.
+        let now = FieldFrameStats {
+            frames: 7,
+            kept: 700,
+            main_vertices: 9_800,
+            shadow_vertices: 2_000,
+        };
+        assert_eq!(
+            stats_line(&counts, now, None, 1280 * 720),
+            "stats {\"pixels\":921600,\"frames\":4,\"instance_bytes\":64,\"posed\":1000,\
+             \"kept\":100,\"main\":{\"vertices\":1400,\"fragments\":0},\"shadow\":\
+             {\"vertices\":250,\"fragments\":0},\"frame_ms\":12.3}"
+        );
+        // No frame arrived: zeros, not a division by zero.
+        let line = stats_line(&counts, counts.start.expect("set"), None, 0);
+        assert!(line.contains("\"frames\":0") && line.contains("\"kept\":0"), "{line}");
     }
 
     #[test]

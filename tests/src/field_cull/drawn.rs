@@ -94,7 +94,16 @@ fn app_turned(
     density: f32,
     (turn, scale): (Quat, Vec3),
 ) -> (App, Entity, Entity) {
-    let mut app = render_app(t);
+    app_turned_in(render_app(t), at, density, (turn, scale))
+}
+
+/// [`app_turned`] in `app` (an app with the real renderer).
+fn app_turned_in(
+    mut app: App,
+    at: Vec3,
+    density: f32,
+    (turn, scale): (Quat, Vec3),
+) -> (App, Entity, Entity) {
     // Cuts last the whole test.
     app.insert_resource(TrampleSettings {
         regrow: 200.0,
@@ -415,6 +424,116 @@ fn a_camera_that_draws_more_than_its_first_room_holds_reads_them_all_once_it_has
     );
     eprintln!(
         "{test}: {} blades read back in {words} words, the CPU's own ({edges} at an edge)",
+        drawn.blades.len()
+    );
+}
+
+#[test]
+fn with_webgpus_default_limits_a_camera_reads_back_the_blades_the_cpu_keeps_and_poses() {
+    let test = "field_cull::drawn::with_webgpus_default_limits_a_camera_reads_back_the_blades_\
+                the_cpu_keeps_and_poses";
+    if !vulkan_driver() {
+        return not_run(test, NO_DRIVER);
+    }
+    use bevy::render::renderer::RenderDevice;
+    use bevy::render::settings::{WgpuLimits, WgpuSettings};
+    use bevy_grass_wind::field::FieldsUnsupported;
+    // A device held to WebGPU's default limits: 8 storage buffers a shader stage, 128 MiB
+    // a storage binding.
+    let settings = WgpuSettings {
+        constrained_limits: Some(WgpuLimits::default()),
+        ..default()
+    };
+    let at = Vec3::new(1.0, 0.0, -1.0);
+    let mut t = 3.0;
+    let (mut app, camera, field) = app_turned_in(
+        render_app_with(t, settings),
+        at,
+        24.0,
+        (Quat::IDENTITY, Vec3::ONE),
+    );
+    // A sun, so that the shadow maps' pipelines are made under the same limits.
+    app.world_mut().spawn((
+        DirectionalLight {
+            shadow_maps_enabled: true,
+            ..default()
+        },
+        Transform::from_xyz(3.0, 10.0, 2.0).looking_at(Vec3::ZERO, Vec3::Y),
+    ));
+    let limits = app.world().resource::<RenderDevice>().limits();
+    assert_eq!(limits.max_storage_buffers_per_shader_stage, 8);
+    assert_eq!(limits.max_storage_buffer_binding_size, 128 << 20);
+    assert!(
+        app.world().get_resource::<FieldsUnsupported>().is_none(),
+        "the fields draw within WebGPU's defaults"
+    );
+    let models: Vec<oracle::ModelWind> = winds(at).into_iter().map(|w| w.2).collect();
+    let trample = oracle::TrampleOracle::new(0.25, 3.0, 200.0);
+    let drawn = read_after(&mut app, camera, &mut t, 2, 0.0);
+    // What the CPU keeps: the blades in view, and those whose shadows the sun throws
+    // into it (each blade's bound swept along the sun, as far as its shadow falls).
+    let (cpu, gpu) = {
+        let world = app.world_mut();
+        let layout = world.get::<FieldLayout>(field).expect("built").clone();
+        let spec = world.get::<GrassField>(field).expect("a field").clone();
+        let slots = world.get::<FieldSlots>(field).expect("slots").clone();
+        let (eye, planes) = camera_planes(world, camera);
+        let cells: Vec<(u32, u32)> = slots_in_use(&layout, &slots).values().copied().collect();
+        let sun = (Vec3::ZERO - Vec3::new(3.0, 10.0, 2.0)).normalize();
+        let along = 1.25 / sun.y.abs();
+        let cpu = oracle_thrown(
+            &layout,
+            &spec,
+            &cells,
+            (eye, &planes),
+            (0.0, Some((sun, along))),
+        );
+        let gpu: BTreeSet<Key> = drawn
+            .blades
+            .iter()
+            .map(|b| (b.id.cell.0, b.id.cell.1, b.id.index))
+            .collect();
+        (cpu, gpu)
+    };
+    let (missing, extra, _) = differences(&cpu, &gpu);
+    assert!(
+        missing.is_empty() && extra.is_empty(),
+        "{} blades the CPU keeps were not drawn, {} drawn that it does not keep",
+        missing.len(),
+        extra.len()
+    );
+    assert!(cpu.kept.len() > 500, "{} kept", cpu.kept.len());
+    let world = app.world_mut();
+    let segments = world
+        .get::<FieldLayout>(field)
+        .expect("built")
+        .spec
+        .segments;
+    let ids: Vec<BladeId> = drawn.blades.iter().map(|b| b.id).collect();
+    let answers = world
+        .run_system_once(move |fields: GrassFields| {
+            ids.iter()
+                .map(|&id| fields.blade(field, id).map(|b| b.data))
+                .collect::<Vec<_>>()
+        })
+        .expect("GrassFields runs");
+    let mut worst = 0.0f32;
+    for (b, answer) in drawn.blades.iter().zip(answers) {
+        let blade = answer.unwrap_or_else(|| panic!("GrassFields knows {:?}", b.id));
+        assert!((b.root - blade.root).length() <= 1e-6 * blade.root.length() + 1e-5);
+        if b.joints.len() != segments as usize + 1 {
+            continue;
+        }
+        let (now, _) = oracle_offsets(&models, &trample, &blade, segments, drawn.time);
+        for (got, want) in b.joints.iter().zip(&now) {
+            let error = (*got - *want).length() / blade.height;
+            worst = worst.max(error);
+            assert!(error <= 1e-4, "blade {:?}: {error:e} · H", b.id);
+        }
+    }
+    eprintln!(
+        "{test}: {} blades drawn and read back within WebGPU's default limits, the CPU's set, \
+         worst joint {worst:e} · H",
         drawn.blades.len()
     );
 }

@@ -17,10 +17,12 @@
 mod cameras;
 mod drawn;
 mod edits;
+mod limits;
 mod mesh;
 mod phases;
 mod room;
 mod shadows;
+mod steady;
 
 use std::collections::BTreeSet;
 use std::sync::{Arc, Mutex};
@@ -51,9 +53,18 @@ fn app(settings: FieldPassSettings) -> (App, Entity, Entity) {
 /// frame. The render world stays in the app (not on a thread of its own), so the tests
 /// can read what the render world's systems made.
 pub(crate) fn render_app(t: f64) -> App {
+    render_app_with(t, bevy::render::settings::WgpuSettings::default())
+}
+
+/// [`render_app`] on a device made with `settings` (its limits, say).
+pub(crate) fn render_app_with(t: f64, settings: bevy::render::settings::WgpuSettings) -> App {
     let mut app = App::new();
     app.add_plugins(
         grass_wind_tests::windowless_plugins()
+            .set(bevy::render::RenderPlugin {
+                render_creation: settings.into(),
+                ..default()
+            })
             .disable::<bevy::render::pipelined_rendering::PipelinedRenderingPlugin>(),
     )
     .add_plugins((GrassWindPlugin::default(), GrassFieldPlugin))
@@ -178,6 +189,19 @@ fn oracle(
     planes: &[Vec4],
     reach: f32,
 ) -> Oracle {
+    oracle_thrown(layout, spec, cells, (eye, planes), (reach, None))
+}
+
+/// [`oracle`] with a caster's sphere widened by `reach` of its height every way and, where
+/// there is a sun, swept along its direction by its share of the blade's height (the
+/// cull's capsule: a half-space is met where either end of it is).
+fn oracle_thrown(
+    layout: &FieldLayout,
+    spec: &GrassField,
+    cells: &[(u32, u32)],
+    (eye, planes): (Vec3, &[Vec4]),
+    (reach, sun): (f32, Option<(Vec3, f32)>),
+) -> Oracle {
     use bevy_grass_wind::grass_wind::scatter::{channel, seed};
     let range = spec.shadows.range().expect("a valid shadow range");
     let casts_at_all = spec.shadows != FieldShadows::Off;
@@ -187,7 +211,12 @@ fn oracle(
         out_of_view: 0,
         thinned: 0,
     };
-    let inside = |c: Vec3, r: f32| planes.iter().all(|p| p.dot(c.extend(1.0)) + r > 0.0);
+    let (light, along) = sun.unwrap_or((Vec3::ZERO, 0.0));
+    let inside = |c: Vec3, r: f32, a: f32| {
+        planes
+            .iter()
+            .all(|p| p.dot(c.extend(1.0)) + r + a * p.truncate().dot(light).max(0.0) > 0.0)
+    };
     for &cell in cells {
         for index in 0..layout.spec.blades_per_chunk() {
             let id = BladeId { cell, index };
@@ -208,13 +237,15 @@ fn oracle(
                 continue;
             };
             let mut radius = blade.height + blade.width * scale.max(1.0);
+            let mut swept = 0.0;
             if casts {
                 radius += reach * blade.height;
+                swept = along * blade.height;
             }
             let key = (cell.0, cell.1, index);
-            let is_in = inside(blade.root, radius);
-            if is_in != inside(blade.root, radius * 0.999)
-                || is_in != inside(blade.root, radius * 1.001)
+            let is_in = inside(blade.root, radius, swept);
+            if is_in != inside(blade.root, radius * 0.999, swept * 0.999)
+                || is_in != inside(blade.root, radius * 1.001, swept * 1.001)
             {
                 o.edge.insert(key);
             }

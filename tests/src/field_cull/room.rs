@@ -7,11 +7,11 @@
 use super::*;
 use bevy::render::RenderApp;
 use bevy::render::renderer::{RenderDevice, RenderQueue};
-use bevy_grass_wind::field::FieldDraws;
+use bevy_grass_wind::field::{FieldDraws, SLOT_DRAWS};
 
 /// The cull's indirect draws of the last frame (five words a draw), read from the render
 /// world.
-fn read_args(app: &mut App) -> Vec<u32> {
+pub(super) fn read_args(app: &mut App) -> Vec<u32> {
     let render = app.sub_app_mut(RenderApp).world_mut();
     let device = render.resource::<RenderDevice>().wgpu_device().clone();
     let queue = render.resource::<RenderQueue>().clone();
@@ -84,7 +84,7 @@ fn a_views_room_goes_to_its_nearest_chunks_and_holds_still() {
     let mut drawn_units = std::collections::HashMap::new();
     for (&slot, &cell) in &of_slot {
         for level in 0..2u32 {
-            let a = ((slot * 2 + level) * 5) as usize;
+            let a = ((slot * SLOT_DRAWS + level) * 5) as usize;
             let (count, first) = (args[a + 1], args[a + 4]);
             if count == 0 {
                 continue;
@@ -159,7 +159,7 @@ fn a_views_room_goes_to_its_nearest_chunks_and_holds_still() {
     assert_eq!(set(&kept2), set(&kept), "the same blades on a later frame");
     for &slot in of_slot.keys() {
         for level in 0..2u32 {
-            let a = ((slot * 2 + level) * 5) as usize;
+            let a = ((slot * SLOT_DRAWS + level) * 5) as usize;
             assert_eq!(
                 args2[a..a + 5],
                 args[a..a + 5],

@@ -75,7 +75,7 @@ fn a_felt_time_beyond_the_table_is_held_alike_on_the_cpu_and_the_gpu() {
     // A wave of 1 mm/s over a field 80 m long: 80,000 s of felt time, 100,000 steps of
     // 0.8 s and 533,334 of 0.15 s, more than a table holds. The short layer weighs
     // most, so a wrong lookup past its table's edge shows.
-    let mut app = crate::field::windless_app(500.0, ());
+    let mut app = crate::gpu::shader_app(500.0);
     app.world_mut().spawn(
         Wind::default()
             .with_wave_speed(0.001)

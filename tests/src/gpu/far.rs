@@ -75,7 +75,7 @@ fn a_field_16_km_from_the_origin_is_drawn_as_exactly_as_one_beside_it() {
         Vec3::new(-15_500.0, -4.0, 4_000.0),
     ] {
         for t in [1.25, 86_400.0] {
-            let mut app = crate::field::windless_app(t, ());
+            let mut app = crate::gpu::shader_app(t);
             app.world_mut().spawn(wind.clone());
             let entity = app
                 .world_mut()

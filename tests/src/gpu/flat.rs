@@ -15,7 +15,7 @@ fn the_gpu_makes_the_cpus_blades_bit_for_bit_on_flat_ground() {
     else {
         return;
     };
-    let mut app = crate::field::windless_app(2.0, ());
+    let mut app = crate::gpu::shader_app(2.0);
     app.world_mut().spawn(Wind::default());
     // A stripe pattern of density, which thins the field by each blade's own draw.
     let stripes = app

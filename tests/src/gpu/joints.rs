@@ -5,8 +5,10 @@ use bevy::prelude::*;
 use bevy_grass_wind::field::{BladeId, FieldLayout, GrassField};
 use bevy_grass_wind::prelude::*;
 
-use super::{FrameBytes, Gpu, field_app, oracle_joints, same_blade, winds};
+use super::{FrameBytes, Gpu, field_app, field_app_in, oracle_joints, same_blade, winds};
 use crate::common::oracle;
+use bevy::core_pipeline::prepass::MotionVectorPrepass;
+use bevy_grass_wind::field::{FieldSlots, instance_bytes};
 
 #[test]
 fn every_drawn_joint_is_the_model_with_no_cpu_blade_anywhere() {
@@ -153,4 +155,89 @@ fn the_previous_pose_is_the_previous_frames_and_each_blade_is_posed_once() {
             gpu.adapter
         );
     }
+}
+
+/// The bytes of a blade's instance in `field`'s slots, from the GPU memory they take.
+fn instance_size(app: &App, field: Entity) -> u64 {
+    let world = app.world();
+    let layout = world.get::<FieldLayout>(field).expect("built");
+    let slots = world.get::<FieldSlots>(field).expect("the field's slots");
+    let per_chunk = layout.spec.blades_per_chunk();
+    let capacity = u64::from(slots.capacity());
+    (slots.gpu_bytes(per_chunk) - 4 * capacity) / (capacity * u64::from(per_chunk))
+}
+
+#[test]
+fn without_motion_vectors_an_instance_keeps_one_pose_and_it_is_the_models() {
+    let Some(gpu) = Gpu::for_test(
+        "gpu::joints::without_motion_vectors_an_instance_keeps_one_pose_and_it_is_the_models",
+    ) else {
+        return;
+    };
+    let models: Vec<oracle::ModelWind> = winds().into_iter().map(|(_, _, w)| w).collect();
+    let (then, now) = (1.0, 1.25);
+    // No camera asks for motion vectors or reads its blades back.
+    let (mut app, fields) = field_app_in(crate::field::windless_app(then, ()));
+    let before = FrameBytes::of(&app);
+    *app.world_mut().resource_mut::<GrassClock>() = GrassClock::Manual(now);
+    app.update();
+    let after = FrameBytes::of(&app);
+    let (mut worst, mut blades) = (0.0f32, 0);
+    for &field in &fields {
+        let world = app.world();
+        let spec = world.get::<GrassField>(field).expect("a field");
+        let (segments, curve) = (spec.spec.segments, spec.curve);
+        let layout = world.get::<FieldLayout>(field).expect("built");
+        assert!(!layout.previous, "no view needs the previous pose");
+        // The buffer holds one pose a blade: the head and N joints of three halves.
+        let words = (3 * u64::from(segments)).div_ceil(2);
+        assert_eq!(instance_size(&app, field), 28 + 4 * words);
+        assert_eq!(instance_size(&app, field), instance_bytes(segments, false));
+        let data = layout.blades();
+        let two = gpu.field_frames(&app, field, &[before.clone(), after.clone()]);
+        assert_eq!(
+            two.ids(),
+            data.iter().map(|(id, _)| *id).collect::<Vec<BladeId>>(),
+            "the GPU's blades are the CPU's"
+        );
+        for (id, blade) in &data {
+            let want = oracle_joints(&models, blade, segments, curve, now);
+            let got = two.joints(*id).expect("drawn");
+            for i in 0..=segments as usize {
+                let error = (got[i] - want[i]).length() / blade.height;
+                worst = worst.max(error);
+                assert!(
+                    error <= 1e-4,
+                    "blade {id:?} joint {i}: drawn {}, model {}, {error:e} · H",
+                    got[i],
+                    want[i]
+                );
+            }
+            // No previous pose is kept: a motion vector is 0, the pose is drawn as now.
+            assert_eq!(two.previous(*id), two.joints(*id), "blade {id:?}");
+        }
+        blades += data.len();
+    }
+    assert!(blades > 500, "{blades} blades");
+    // A camera with a motion-vector prepass: every field is built again with room for
+    // the previous pose.
+    app.world_mut()
+        .spawn((Camera3d::default(), MotionVectorPrepass));
+    app.update();
+    for &field in &fields {
+        let world = app.world();
+        let layout = world.get::<FieldLayout>(field).expect("built");
+        assert!(layout.previous, "a view needs the previous pose");
+        assert_eq!(
+            instance_size(&app, field),
+            instance_bytes(layout.spec.segments, true)
+        );
+    }
+    eprintln!(
+        "one pose a blade: worst joint {worst:e} · H over {blades} blades on {}; 6 segments \
+         take {} bytes an instance, {} with the previous pose",
+        gpu.adapter,
+        instance_bytes(6, false),
+        instance_bytes(6, true)
+    );
 }

@@ -27,7 +27,7 @@ mod thinning;
 
 use crate::common::oracle;
 use bevy::prelude::*;
-use bevy_grass_wind::field::{FieldCurve, GrassField, HeightFn};
+use bevy_grass_wind::field::{FieldCurve, FieldPassSettings, GrassField, HeightFn};
 use bevy_grass_wind::grass_wind::gpu::FieldBlade;
 use bevy_grass_wind::grass_wind::scatter::{FieldClumps, FieldSpec, FieldVariation};
 use bevy_grass_wind::prelude::*;
@@ -166,9 +166,21 @@ pub(crate) fn small_field(seed: u64, segments: u32) -> GrassField {
     }
 }
 
+/// The app the shader tests read the field's own buffers from, at `t`: the instances keep
+/// the previous frame's pose (`FieldPassSettings::keep_previous`), which the tests read,
+/// although no camera asks for motion vectors.
+pub(crate) fn shader_app(t: f64) -> App {
+    let mut app = crate::field::windless_app(t, ());
+    app.insert_resource(FieldPassSettings {
+        keep_previous: true,
+        ..default()
+    });
+    app
+}
+
 /// `fields` under the default wind, 30 units apart along X, built at t = 1.
 pub(crate) fn row_app(fields: Vec<GrassField>) -> (App, Vec<Entity>) {
-    let mut app = crate::field::windless_app(1.0, ());
+    let mut app = crate::gpu::shader_app(1.0);
     app.world_mut().spawn(Wind::default());
     let fields = fields
         .into_iter()
@@ -186,7 +198,11 @@ pub(crate) fn row_app(fields: Vec<GrassField>) -> (App, Vec<Entity>) {
 
 /// The test's fields under its winds, built at `t`, with no CPU blade but the anchors.
 fn field_app(t: f64) -> (App, Vec<Entity>) {
-    let mut app = crate::field::windless_app(t, ());
+    field_app_in(crate::gpu::shader_app(t))
+}
+
+/// [`field_app`] in `app`.
+fn field_app_in(mut app: App) -> (App, Vec<Entity>) {
     for (wind, at, _) in winds() {
         app.world_mut()
             .spawn((wind, Transform::from_translation(at)));

@@ -213,7 +213,7 @@ impl Gpu {
         let cameras = self.buffer("cameras", &camera_bytes, storage);
         let instances = self.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("instances"),
-            size: (count.max(1) as u64) * instance_bytes(layout.spec.segments),
+            size: (count.max(1) as u64) * instance_bytes(layout.spec.segments, layout.previous),
             usage: storage,
             mapped_at_creation: false,
         });

@@ -138,7 +138,7 @@ fn a_density_of_extreme_floats_keeps_the_same_blades_on_the_gpu_and_the_cpu() {
         TextureFormat::R32Float,
         RenderAssetUsages::all(),
     );
-    let mut app = crate::field::windless_app(2.0, ());
+    let mut app = crate::gpu::shader_app(2.0);
     app.world_mut().spawn(Wind::default());
     let map = app.world_mut().resource_mut::<Assets<Image>>().add(image);
     let field = app

@@ -136,7 +136,7 @@ fn field(seed: u64, segments: u32, curve: FieldCurve) -> GrassField {
 
 /// Two fields, 90 m apart, a camera above each; the test's winds; walkers and a cutter.
 fn scene(t: f64) -> (App, Vec<Entity>, Vec<Walker>) {
-    let mut app = crate::field::windless_app(t, ());
+    let mut app = crate::gpu::shader_app(t);
     // Cuts last the whole test, rebase included.
     app.insert_resource(TrampleSettings {
         regrow: 200.0,

@@ -6,7 +6,7 @@ use super::*;
 /// Mean and largest bytes a tick uploads for the trample map with `walkers` tramplers of
 /// `radius` walking at `speed` m/s about one camera, over `ticks` ticks.
 fn upload_per_tick(walkers: usize, radius: f32, speed: f32, ticks: u32) -> (f64, usize, usize) {
-    let mut app = crate::field::windless_app(0.0, ());
+    let mut app = crate::gpu::shader_app(0.0);
     app.world_mut()
         .spawn((Camera3d::default(), Transform::from_xyz(0.0, 3.0, 0.0)));
     let side = (walkers as f32).sqrt().ceil() as usize;
@@ -74,7 +74,7 @@ fn a_tick_uploads_only_the_cells_that_changed() {
 
 #[test]
 fn window_settings_out_of_range_are_refused_and_the_copy_kept() {
-    let mut app = crate::field::windless_app(0.0, ());
+    let mut app = crate::gpu::shader_app(0.0);
     app.world_mut()
         .spawn((Camera3d::default(), Transform::default()));
     app.world_mut().spawn((

@@ -45,14 +45,15 @@ mod streaming;
 // The modules by their own names, as the field's other modules (and its render world)
 // reach them: the spec and look, the blades made on the CPU, what follows the cameras,
 // the CPU's answers.
-use blades::{baked, buffer, build, layout};
+use blades::{baked, buffer, build, layout, params};
 use queries::{anchor, query, readback};
 #[cfg(feature = "presets")]
 use spec::style;
 use spec::{component, ground, material, mesh, thin, variety};
-use streaming::{cameras, drawn, slots, stream, support, trample, winds};
+use streaming::{cameras, drawn, previous, slots, stream, support, trample, winds};
 
 pub use anchor::FieldBladeAnchor;
+pub use baked::MAX_IMAGE_SAMPLES;
 pub use build::{FieldChunkBlades, FieldChunkCell, FieldChunkOf, FieldChunks, FieldLevel};
 pub use cameras::{FieldCamera, FieldCameras, MAX_FIELD_CAMERAS};
 pub use component::{
@@ -73,13 +74,14 @@ pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
 pub use query::{FieldBladeRef, GrassFields};
 pub use readback::{DrawnBlade, DrawnBlades, MAX_DRAWN_READ_WORDS, ReadDrawnBlades};
 pub use render::{
-    DrawField, DrawFieldChunk, DrawFieldPrepass, FieldDraws, FieldItems, FieldMainPipeline,
-    SetFieldMaterialBindGroup,
+    DrawField, DrawFieldChunk, DrawFieldPrepass, FieldDraws, FieldFrameStats, FieldGpuObjects,
+    FieldItems, FieldMainPipeline, SLOT_DRAWS, SetFieldMaterialBindGroup,
 };
 pub use slots::{FieldPassSettings, FieldSlots, INSTANCE_HEAD_BYTES, NO_SLOT, instance_bytes};
 pub use stream::{FieldStats, FieldStream, FieldsUnsupported, MAX_UNFADED_CHUNKS, UNFADED_RANGE};
 #[cfg(feature = "presets")]
 pub use style::{FieldStyle, FieldStyleError, FieldStyleLoader, GrassFieldStyle, StyleHues};
+pub use support::DEFAULT_BINDING_BYTES;
 pub use thin::SHRINK;
 pub use trample::{FieldTrample, FieldTrampleSettings};
 pub use variety::{

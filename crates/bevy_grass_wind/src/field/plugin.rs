@@ -19,6 +19,7 @@ use super::ground::{
 };
 use super::material::{FieldMaterial, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
+use super::previous::{KeepPrevious, track_previous};
 use super::readback::follow_drawn_readers;
 use super::slots::{FieldPassSettings, assign_slots};
 use super::stream::{FieldStats, FieldsUnsupported, stream_chunks};
@@ -98,6 +99,7 @@ impl Plugin for GrassFieldPlugin {
         let schedule = GrassWindSchedule::of(app);
         app.init_resource::<FieldWinds>()
             .init_resource::<FieldTrample>()
+            .init_resource::<KeepPrevious>()
             .register_type::<FieldBladeAnchor>()
             .configure_sets(
                 schedule,
@@ -131,6 +133,7 @@ impl Plugin for GrassFieldPlugin {
                 schedule,
                 (
                     apply_grass_edits,
+                    track_previous,
                     build_fields,
                     upload_field_edits,
                     make_field_soils,

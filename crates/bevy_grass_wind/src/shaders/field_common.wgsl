@@ -93,6 +93,8 @@ struct FieldParams {
     // blades are placed in the world through them.
     turned: u32,
     yaw_turn: f32,
+    // 1 where the instances keep the previous frame's pose (FieldLayout::previous).
+    previous: u32,
     basis: mat3x3<f32>,
     normal_basis: mat3x3<f32>,
 }
@@ -112,29 +114,113 @@ struct FieldData {
 // One blade's instance, made, posed and laid out by the field pass once a frame for each
 // blade of a chunk in view, in `instance_words()` words
 // (bevy_grass_wind::field::instance_bytes): every pass that draws the blade, and the
-// cull, read it and make nothing. Words 0 to 2: the root; 3: the height H (0: no blade
-// there); 4 to 6: the X axis; 7 to 9: the up axis; 10: the width; 11: the shade; 12: the
-// draw its level of detail and fade go by; 13: its shadow's; 14: its plant (bits 0 and
-// 1) and whether it is dead (bit 2); 15: how far the colour patches turn it; 16: its
-// twist's draw; 17: the share of its height a cut leaves, now (low half) and the frame
-// before (high half), as pack2x16unorm has them. Then the joints 1 to N relative to the
-// root, over H, three snorm16s a joint (pack2x16snorm's halves, in order), this frame's,
-// then the previous frame's (the same where the blade was not posed the frame before),
-// each from a word of its own.
-const INSTANCE_HEAD: u32 = 18u;
+// cull, read it. What the seed gives for a few hashes is not kept but made again where
+// it is read: the blade's key (`slot_key`, from its chunk and index), and from the key
+// its plant, whether it is dead, its yaw and the draws its width, shade, level of detail,
+// fade, shadow and twist go by. Words 0 to 2: the root; 3: the height H (0: no blade
+// there); 4: its up axis, octahedral (`oct_encode`); 5: the patches' width and shade
+// noise at its place (2n - 1 of FieldPatches, 0 for none; pack2x16snorm); 6: the colour
+// patches' noise there (0 for none) and the share of H a cut leaves (pack2x16unorm).
+// Then the joints 1 to N relative to the root, over H, three snorm16s a joint
+// (pack2x16snorm's halves, in order), from a word of their own. Where some view needs
+// the previous frame's pose (`params.previous`: a motion-vector prepass, a camera that
+// reads its blades back), the frame before's joints follow in the same form, then its
+// share (an f32).
+const INSTANCE_HEAD: u32 = 7u;
 
 // The words one region of joints takes: three halves a joint of N.
 fn joint_words() -> u32 {
     return (3u * field_data.params.segments + 1u) / 2u;
 }
 
+// Whether the instances keep the previous frame's pose.
+fn keeps_previous() -> bool {
+    return field_data.params.previous != 0u;
+}
+
 // The words of one blade's instance.
 fn instance_words() -> u32 {
-    return INSTANCE_HEAD + 2u * joint_words();
+    if keeps_previous() {
+        return INSTANCE_HEAD + 2u * joint_words() + 1u;
+    }
+    return INSTANCE_HEAD + joint_words();
 }
 
 fn instance_vec3(at: u32) -> vec3<f32> {
     return vec3<f32>(bitcast<f32>(field_instances[at]), bitcast<f32>(field_instances[at + 1u]), bitcast<f32>(field_instances[at + 2u]));
+}
+
+// A unit vector in one word: its octahedral map, two snorm16s.
+fn oct_encode(n: vec3<f32>) -> u32 {
+    let p = n.xz / (abs(n.x) + abs(n.y) + abs(n.z));
+    var q = p;
+    if n.y < 0.0 {
+        q = (vec2<f32>(1.0) - abs(p.yx)) * select(vec2<f32>(-1.0), vec2<f32>(1.0), p >= vec2<f32>(0.0));
+    }
+    return pack2x16snorm(q);
+}
+
+// The unit vector `oct_encode` put in `word`.
+fn oct_decode(word: u32) -> vec3<f32> {
+    let q = unpack2x16snorm(word);
+    var n = vec3<f32>(q.x, 1.0 - abs(q.x) - abs(q.y), q.y);
+    let t = max(-n.y, 0.0);
+    n.x += select(t, -t, n.x >= 0.0);
+    n.z += select(t, -t, n.z >= 0.0);
+    return normalize(n);
+}
+
+// What the instance at `at` of the blade keyed `key` says of it besides its pose.
+struct InstanceBlade {
+    root: vec3<f32>,
+    height: f32,
+    key: u32,
+    up: vec3<f32>,
+    // The patches' width and shade noise (2n - 1), the colour patches' noise, and the
+    // share of H a cut leaves.
+    noise: vec4<f32>,
+}
+
+// Whether every blade of the field stands along +Y: not turned, and not following a
+// ground's normal (it follows none, or its ground is flat: no heights, no mesh). Its up
+// axis is then +Y exactly, as make_blade makes it, and its X axis its yaw's, with
+// nothing to decode or turn.
+fn field_upright() -> bool {
+    let flat = field_data.params.ground_size.x == 0u && field_data.params.mesh_size.x == 0u;
+    return field_data.params.turned == 0u && (field_data.params.follow_normal == 0u || flat);
+}
+
+fn instance_blade(at: u32, key: u32) -> InstanceBlade {
+    var out: InstanceBlade;
+    out.root = instance_vec3(at);
+    out.height = bitcast<f32>(field_instances[at + 3u]);
+    out.key = key;
+    if field_upright() {
+        out.up = vec3<f32>(0.0, 1.0, 0.0);
+    } else {
+        out.up = oct_decode(field_instances[at + 4u]);
+    }
+    out.noise = vec4<f32>(unpack2x16snorm(field_instances[at + 5u]), unpack2x16unorm(field_instances[at + 6u]));
+    return out;
+}
+
+// The width of the blade keyed `key` whose patches' width noise is `n`: make_blade's.
+fn instance_width(key: u32, n: f32) -> f32 {
+    return pick(field_data.params.width, key, 5u) * (1.0 + field_data.params.patch_width * n);
+}
+
+// The X axis of the blade keyed `key` standing along `up`: make_blade's.
+fn instance_x_axis(key: u32, up: vec3<f32>) -> vec3<f32> {
+    var yaw = seed_unit(key, 3u) * TAU;
+    if field_data.params.turned != 0u {
+        yaw += field_data.params.yaw_turn;
+    }
+    let flat = vec3<f32>(cos(yaw), 0.0, -sin(yaw));
+    // arc_from_y turns nothing about +Y.
+    if field_upright() {
+        return flat;
+    }
+    return arc_from_y(flat, up);
 }
 
 // Half `q` of the joints' region starting at word `at`.
@@ -249,6 +335,8 @@ struct MadeBlade {
     key: u32,
     // Where it stands on the ground, relative to the field's center.
     place: vec2<f32>,
+    // The patches' width and shade noise at its place (2n - 1; 0 without patches).
+    patches: vec2<f32>,
 }
 
 // grass_wind::scatter::noise: value noise keyed `key` at `q` (in lattice units).
@@ -385,11 +473,40 @@ fn mesh_ground(p: vec2<f32>) -> MeshGround {
     return out;
 }
 
+// The seed of the chunk at `cell`, which its blades' keys are made from (`blade_key`).
+fn cell_seed(cell: vec2<u32>) -> u32 {
+    let chunk = seed_hash(cell.y ^ seed_hash(cell.x ^ seed_hash(field_data.params.field_key)));
+    return seed_hash(chunk ^ 0x68e31da4u);
+}
+
+// The key of blade `index` of the chunk at `cell`: every draw of the blade is made from it.
+fn blade_key(cell: vec2<u32>, index: u32) -> u32 {
+    return seed_hash(index ^ cell_seed(cell));
+}
+
+// The seed of chunk number `chunk` (`cell_seed`): once a chunk, the key of each of its
+// blades is then one hash (`seed_hash(index ^ seed)`).
+fn chunk_seed(chunk: u32) -> u32 {
+    let columns = max(field_data.params.columns, 1u);
+    let row = chunk / columns;
+    return cell_seed(vec2<u32>(chunk - row * columns, row));
+}
+
+// The key of blade `index` of chunk number `chunk`.
+fn chunk_key(chunk: u32, index: u32) -> u32 {
+    return seed_hash(index ^ chunk_seed(chunk));
+}
+
+// The key of blade `index` of the chunk in slot `slot`.
+fn slot_key(slot: u32, index: u32) -> u32 {
+    return chunk_key(field_slots[slot], index);
+}
+
 fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
     var made: MadeBlade;
     made.exists = 0u;
-    let chunk = seed_hash(cell.y ^ seed_hash(cell.x ^ seed_hash(field_data.params.field_key)));
-    let key = seed_hash(index ^ seed_hash(chunk ^ 0x68e31da4u));
+    made.patches = vec2<f32>(0.0);
+    let key = blade_key(cell, index);
     made.key = key;
     let c = field_data.params.strata;
     let s = index % (c * c);
@@ -419,9 +536,11 @@ fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
         let q = p / field_data.params.patch_size;
         let k = field_data.params.field_key;
         let n = 2.0 * patch_noise(seed_hash(k ^ 0x1b873593u), q) - 1.0;
+        let m = 2.0 * patch_noise(seed_hash(k ^ 0x2f1bc7a1u), q) - 1.0;
+        made.patches = vec2<f32>(n, m);
         tall = 1.0 + field_data.params.patch_height * n;
         wide = 1.0 + field_data.params.patch_width * n;
-        dark = 1.0 + field_data.params.patch_shade * (2.0 * patch_noise(seed_hash(k ^ 0x2f1bc7a1u), q) - 1.0);
+        dark = 1.0 + field_data.params.patch_shade * m;
         keep *= clamp((patch_noise(seed_hash(k ^ 0x6a09e667u), q) - field_data.params.patch_bare) / 0.1, 0.0, 1.0);
     }
     // As the CPU: a blade is kept only where its draw is below the scale, so a scale
@@ -595,6 +714,12 @@ fn field_casts_shadow(d: f32, u: f32) -> bool {
     return d < field_data.params.shadow_start + (field_data.params.shadow_end - field_data.params.shadow_start) * u;
 }
 
+// Whether the field's shadows thin out by each blade's own draw (FieldShadows::Near):
+// else a blade casts by its distance alone, and its draw need not be made.
+fn shadows_thin_out() -> bool {
+    return field_data.params.shadow_end > field_data.params.shadow_start;
+}
+
 // A point of a blade's ribbon: the joint's offset from the root, and the unit direction
 // along the blade there.
 struct Spine {
@@ -613,7 +738,7 @@ fn pose_bend(blade: FieldBlade, bend: vec4<f32>) -> TrampleBend {
 // direction of the segments on either side of it (read, not summed: O(1)).
 fn stored_spine(at: u32, region: u32, h: f32, up: vec3<f32>, joint: u32) -> Spine {
     let n = field_data.params.segments;
-    let first = at + INSTANCE_HEAD + region * joint_words();
+    let first = at + INSTANCE_HEAD + select(0u, region, keeps_previous()) * joint_words();
     let here = stored_joint(first, joint, h);
     var along = vec3<f32>(0.0);
     if joint > 0u {
@@ -662,11 +787,11 @@ fn field_half_width(plant: u32, width: f32, s: f32) -> f32 {
     return width * 0.5 * (1.0 - s * (1.0 - field_data.params.tip_width));
 }
 
-// How far the colour patches turn the made blade `made` towards their colour (0 to
-// `hue_amount`).
-fn field_turn(made: MadeBlade) -> f32 {
+// The colour patches' noise at the made blade `made` (0 to 1; 0 for none): they turn it
+// towards their colour by `hue_amount` times it.
+fn field_hue_noise(made: MadeBlade) -> f32 {
     if field_data.params.hue_size > 0.0 {
-        return field_data.params.hue_amount * patch_noise(seed_hash(field_data.params.field_key ^ 0x3c6ef372u), made.place / field_data.params.hue_size);
+        return patch_noise(seed_hash(field_data.params.field_key ^ 0x3c6ef372u), made.place / field_data.params.hue_size);
     }
     return 0.0;
 }
@@ -730,7 +855,7 @@ fn ribbon_across(x_axis: vec3<f32>, along: vec3<f32>, twist: f32) -> vec3<f32> {
 // `eye` (the camera's position, which the blade's level, thinning and fade are measured
 // from, over the camera's detail), laid out from the blade's instance alone: no blade is
 // made and no joint summed here. Its previous position is laid out only where `previous`
-// is true (the motion vector prepass).
+// is true (the motion vector prepass) and the instances keep it.
 fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> FieldVertex {
     var out: FieldVertex;
     out.exists = 0u;
@@ -744,51 +869,53 @@ fn field_vertex(slot: u32, place: vec3<f32>, previous: bool, eye: vec3<f32>) -> 
     if !(h > 0.0) {
         return out;
     }
+    let key = slot_key(slot, index);
     let d = distance(eye, instance_vec3(at)) / camera_detail(eye);
-    let scale = field_blade_scale_at(d, u32(place.z), index, bitcast<f32>(field_instances[at + 12u]));
+    let scale = field_blade_scale_at(d, u32(place.z), index, seed_unit(key, 10u));
     if scale <= 0.0 {
         return out;
     }
-    out = lay_out(at, place, previous, scale, true);
+    out = lay_out(at, key, place, previous, scale, true);
     out.distance = d;
+    out.shadow = seed_unit(key, 9u);
     out.casts = field_casts_shadow(d, out.shadow);
     return out;
 }
 
-// The vertex at `place` of the blade whose instance starts at `at`, drawn at `scale` of
-// its width (as the cull measured it for the view's camera); its previous position where
-// `previous` is true, and its normal, colour and place on the ribbon where `look` is
-// (the main pass and a normal prepass; a depth-only pass or a shadow map needs only
-// the position).
-fn lay_out(at: u32, place: vec3<f32>, previous: bool, scale: f32, look: bool) -> FieldVertex {
+// The vertex at `place` of the blade keyed `key` whose instance starts at `at`, drawn at
+// `scale` of its width (as the cull measured it for the view's camera); its previous
+// position where `previous` is true and the instances keep it (else the same as now),
+// and its normal, colour and place on the ribbon where `look` is (the main pass and a
+// normal prepass; a depth-only pass or a shadow map needs only the position).
+fn lay_out(at: u32, key: u32, place: vec3<f32>, previous: bool, scale: f32, look: bool) -> FieldVertex {
     var out: FieldVertex;
     out.exists = 1u;
     out.scale = scale;
-    let h = bitcast<f32>(field_instances[at + 3u]);
-    let root = instance_vec3(at);
-    let x_axis = instance_vec3(at + 4u);
-    let up = instance_vec3(at + 7u);
-    let plant = field_instances[at + 14u] & 3u;
+    let blade = instance_blade(at, key);
+    let h = blade.height;
+    let root = blade.root;
+    let up = blade.up;
+    let x_axis = instance_x_axis(key, up);
+    let plant = field_plant(key);
     let k = u32(place.y);
     let joint = k / 2u;
     let side = f32(k % 2u) * 2.0 - 1.0;
     let s = f32(joint) / f32(field_data.params.segments);
-    let half = scale * field_half_width(plant, bitcast<f32>(field_instances[at + 10u]), s);
+    let half = scale * field_half_width(plant, instance_width(key, blade.noise.x), s);
     var twist = 0.0;
     if field_data.params.twist != 0.0 {
-        twist = field_data.params.twist * (2.0 * bitcast<f32>(field_instances[at + 16u]) - 1.0) * s;
+        twist = field_data.params.twist * (2.0 * seed_unit(key, 12u) - 1.0) * s;
     }
-    let shares = unpack2x16unorm(field_instances[at + 17u]);
-    let now = ribbon_spine(at, 0u, h, up, plant, shares.x, joint);
+    let now = ribbon_spine(at, 0u, h, up, plant, blade.noise.w, joint);
     let across = ribbon_across(x_axis, now.along, twist);
     out.offset = now.offset + across * (side * half);
     out.position = root + out.offset;
     out.previous_offset = out.offset;
     out.previous = out.position;
     out.root = root;
-    out.shadow = bitcast<f32>(field_instances[at + 13u]);
-    if previous {
-        let then = ribbon_spine(at, 1u, h, up, plant, shares.y, joint);
+    if previous && keeps_previous() {
+        let share_then = bitcast<f32>(field_instances[at + INSTANCE_HEAD + 2u * joint_words()]);
+        let then = ribbon_spine(at, 1u, h, up, plant, share_then, joint);
         out.previous_offset = then.offset + ribbon_across(x_axis, then.along, twist) * (side * half);
         out.previous = root + out.previous_offset;
     }
@@ -798,10 +925,9 @@ fn lay_out(at: u32, place: vec3<f32>, previous: bool, scale: f32, look: bool) ->
         let flat = cross(across, now.along);
         out.normal = normalize(flat * cos(field_data.params.rounding) + across * (side * sin(field_data.params.rounding)));
         out.uv = vec2<f32>(side * 0.5 + 0.5, s);
-        let look_bits = field_instances[at + 14u];
-        let shade = bitcast<f32>(field_instances[at + 11u]);
-        let turn = bitcast<f32>(field_instances[at + 15u]);
-        out.color = field_color(plant, (look_bits & 4u) != 0u, turn, s) * vec4<f32>(vec3<f32>(shade), 1.0);
+        let shade = pick(field_data.params.shade, key, 8u) * (1.0 + field_data.params.patch_shade * blade.noise.y);
+        let turn = field_data.params.hue_amount * blade.noise.z;
+        out.color = field_color(plant, field_dead(key), turn, s) * vec4<f32>(vec3<f32>(shade), 1.0);
     }
     return out;
 }
@@ -814,7 +940,9 @@ fn kept_vertex(kept: u32, place: vec3<f32>, previous: bool, look: bool) -> Field
     let bits = field_drawn[2u * kept + 1u];
     let at = blade * instance_words();
     let per_chunk = max(field_data.params.per_chunk, 1u);
-    var out = lay_out(at, vec3<f32>(f32(blade % per_chunk), place.y, place.z), previous, bitcast<f32>(bits & 0x7fffffffu), look);
+    let slot = blade / per_chunk;
+    let index = blade - slot * per_chunk;
+    var out = lay_out(at, slot_key(slot, index), vec3<f32>(f32(index), place.y, place.z), previous, bitcast<f32>(bits & 0x7fffffffu), look);
     out.casts = (bits & 0x80000000u) == 0u;
     return out;
 }

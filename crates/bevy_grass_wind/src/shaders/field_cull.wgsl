@@ -9,36 +9,72 @@
 // farther one draw nothing, and their blades are counted as left out), so the same
 // chunks are drawn frame after frame for a still camera; `write` writes the kept blades
 // into their ranges, and `place` each draw (an indexed indirect draw: one blade's ribbon,
-// an instance a kept blade) to `cull_args`. The camera's shadow maps draw the same
-// draws: what a shadow shows is what the camera keeps, and no shadow map culls on its
-// own. The vertex shader finds its blade there by its instance index.
+// an instance a kept blade) to `cull_args`. Each range holds its casters first, and the
+// camera's shadow maps draw those alone, from draws of their own: what a shadow shows is
+// what the camera keeps, no shadow map culls on its own, and no blade that casts no
+// shadow is laid out in one. The vertex shader finds its blade there by its instance
+// index.
+// Seven storage buffers in its one stage (WebGPU's default limit is 8): the field's
+// ground and instances, the kept blades, the list (with the views and their order), the
+// counters, the draws and the chunks' counts.
 #import bevy_grass_wind::field::{
-    field_data, field_slots, field_drawn, field_instances, camera_detail, field_blade_scale_at,
-    field_casts_shadow, instance_words, instance_vec3
+    field_data, field_drawn, field_instances, field_blade_scale_at, field_casts_shadow,
+    instance_words, instance_vec3, instance_width, chunk_seed, seed_hash, seed_unit,
+    shadows_thin_out
 }
 
 // A camera: its frustum's six half-spaces (normal, d: inside where normal · p + d > 0),
 // and the point its blades are measured from (its position), w: how far a shadow cast
-// into its view may fall from the blade that casts it, in the blade's heights.
+// into its view may fall every way from the blade that casts it, in the blade's heights;
+// the direction its sun shines along, w: how far along it a blade's shadow may fall, in
+// its heights (0: no sun, the shadows fall every way); and the detail it draws the
+// fields at (FieldCameras::detail_at).
 struct CullView {
     planes: array<vec4<f32>, 6>,
     eye: vec4<f32>,
+    light: vec4<f32>,
+    detail: f32,
 }
+
+// The vec4s a view takes in the list.
+const VIEW_WORDS: u32 = 9u;
 
 // What to cull: the views (x), the instances a view may draw (y), the field's first draw
 // among a view's (z) and the draws a view has (w); the near and the far ribbon's mesh
 // (index count, first index, base vertex; then, for the near one, 1 where the field casts
-// shadows, and for the far one, how many chunks); each chunk's slot, number, blades (its
-// first ones), and a word the cull does not read.
+// shadows, and for the far one, how many chunks); where the views and their order start
+// among `words` (in vec4s); then each chunk's slot, number, blades (its first ones), and
+// a word the cull does not read; then each view (VIEW_WORDS vec4s: its planes, its eye,
+// its sun, its detail); then, for each view, the chunks (their places among the entries) nearest
+// first, four a vec4.
 struct CullList {
     header: vec4<u32>,
     near: vec4<u32>,
     far: vec4<u32>,
-    entries: array<vec4<u32>>,
+    at: vec4<u32>,
+    words: array<vec4<u32>>,
 }
 
-@group(0) @binding(112) var<storage, read> cull_views: array<CullView>;
 @group(0) @binding(113) var<storage, read> cull_list: CullList;
+
+// View `v` of the list.
+fn cull_view(v: u32) -> CullView {
+    var view: CullView;
+    let first = cull_list.at.x + VIEW_WORDS * v;
+    for (var i = 0u; i < 6u; i++) {
+        view.planes[i] = bitcast<vec4<f32>>(cull_list.words[first + i]);
+    }
+    view.eye = bitcast<vec4<f32>>(cull_list.words[first + 6u]);
+    view.light = bitcast<vec4<f32>>(cull_list.words[first + 7u]);
+    view.detail = bitcast<f32>(cull_list.words[first + 8u].x);
+    return view;
+}
+
+// The chunk `rank`th nearest view `v` (its place among the entries).
+fn cull_order(v: u32, rank: u32) -> u32 {
+    let i = v * chunk_count() + rank;
+    return cull_list.words[cull_list.at.y + i / 4u][i % 4u];
+}
 // The instances each view asked for this frame (some may not have fitted), then, after
 // the last view's, those that found no room, then the instances each view has placed.
 @group(0) @binding(114) var<storage, read_write> cull_counts: array<atomic<u32>>;
@@ -47,19 +83,27 @@ struct CullList {
 @group(0) @binding(115) var<storage, read_write> cull_args: array<u32>;
 
 // Each chunk's kept blades of each level for each view, then the first of its range
-// (NONE: none), four words a chunk a view: (view × chunks + chunk) × 4 + level, + 2.
+// (NONE: none), then how many of them cast shadows: WANTED words a chunk a view,
+// (view × chunks + chunk) × WANTED + level, + 2, + 4.
 @group(0) @binding(116) var<storage, read_write> cull_wanted: array<u32>;
-// For each view, the chunks (their places among the entries) nearest first.
-@group(0) @binding(117) var<storage, read> cull_order: array<u32>;
+const WANTED: u32 = 8u;
+
+// The draws a slot has in a view's row: its near and far level for the camera, then the
+// same for its shadow maps (the casters alone, the first blades of each range).
+const SLOT_DRAWS: u32 = 4u;
 
 // The counters' word of the instances that found no room
 // (bevy_grass_wind::field::MAX_FIELD_VIEWS); the views' placed instances follow it.
 const OVERFLOW: u32 = 16u;
 const NONE: u32 = 0xffffffffu;
 
-var<workgroup> kept: array<atomic<u32>, 2>;
-var<workgroup> cursor: array<atomic<u32>, 2>;
+var<workgroup> kept: array<atomic<u32>, 4>;
+var<workgroup> cursor: array<atomic<u32>, 4>;
 var<workgroup> first: array<u32, 2>;
+// The room `place` gave the chunk's level: `write` never passes it, whatever `count` said.
+var<workgroup> room: array<u32, 2>;
+// How many of the room's blades cast shadows: they take its first places.
+var<workgroup> casters: array<u32, 2>;
 
 // How camera `view` draws a blade: at which level (0 near, 1 far, 2 not drawn), at what
 // share of its width, and whether its shadow is drawn.
@@ -69,8 +113,9 @@ struct Kept {
     casts: bool,
 }
 
-// How camera `view` draws blade `index` of the chunk in slot `slot`.
-fn level_of(view: CullView, slot: u32, index: u32) -> Kept {
+// How camera `view` draws blade `index` of the chunk in slot `slot`, whose seed is
+// `seed` (chunk_seed: made once a chunk, not a blade).
+fn level_of(view: CullView, slot: u32, seed: u32, index: u32) -> Kept {
     var none: Kept;
     none.level = 2u;
     let at = (slot * field_data.params.per_chunk + index) * instance_words();
@@ -79,10 +124,10 @@ fn level_of(view: CullView, slot: u32, index: u32) -> Kept {
         return none;
     }
     let root = instance_vec3(at);
-    let width = bitcast<f32>(field_instances[at + 10u]);
-    let u = bitcast<f32>(field_instances[at + 12u]);
+    let key = seed_hash(index ^ seed);
+    let u = seed_unit(key, 10u);
     let eye = view.eye.xyz;
-    let d = distance(eye, root) / camera_detail(eye);
+    let d = distance(eye, root) / view.detail;
     var level = 0u;
     var scale = field_blade_scale_at(d, 0u, index, u);
     if scale <= 0.0 {
@@ -92,18 +137,26 @@ fn level_of(view: CullView, slot: u32, index: u32) -> Kept {
             return none;
         }
     }
-    let casts = field_casts_shadow(d, bitcast<f32>(field_instances[at + 13u]));
+    var casts = d < field_data.params.shadow_start;
+    if shadows_thin_out() {
+        casts = field_casts_shadow(d, seed_unit(key, 9u));
+    }
+    let width = instance_width(key, unpack2x16snorm(field_instances[at + 5u]).x);
     // However the blade bends, its ribbon is within its height of its root, and half
     // its width (widened by the scale) across.
     var radius = height + width * max(scale, 1.0);
     // A blade whose shadow the camera's shadow maps draw: as far again as its shadow
-    // may fall.
+    // may fall, along the sun (the bound swept along it: a capsule, each half-space
+    // met where either end of it is) or every way.
+    var along = 0.0;
     if cull_list.near.w != 0u && casts {
         radius += view.eye.w * height;
+        along = view.light.w * height;
     }
     let center = vec4<f32>(root, 1.0);
     for (var i = 0u; i < 6u; i++) {
-        if dot(view.planes[i], center) + radius <= 0.0 {
+        let plane = view.planes[i];
+        if dot(plane, center) + radius + along * max(dot(plane.xyz, view.light.xyz), 0.0) <= 0.0 {
             return none;
         }
     }
@@ -115,79 +168,145 @@ fn chunk_count() -> u32 {
     return cull_list.far.w;
 }
 
-// The blades of the chunk of entry `e` to cull: none where its slot holds another chunk.
+// The blades of the chunk of entry `e` to cull.
 fn chunk_blades(e: u32) -> u32 {
-    let entry = cull_list.entries[e];
-    return select(entry.z, 0u, field_slots[entry.x] != entry.y);
+    return cull_list.words[e].z;
 }
 
 @compute @workgroup_size(64)
 fn count(@builtin(local_invocation_index) lane: u32, @builtin(workgroup_id) group: vec3<u32>) {
     let e = group.x;
     let v = group.y;
-    let view = cull_views[v];
-    let slot = cull_list.entries[e].x;
+    let view = cull_view(v);
+    let slot = cull_list.words[e].x;
+    let seed = chunk_seed(cull_list.words[e].y);
     let blades = chunk_blades(e);
-    if lane < 2u {
+    if lane < 4u {
         atomicStore(&kept[lane], 0u);
     }
     workgroupBarrier();
     for (var i = lane; i < blades; i += 64u) {
-        let level = level_of(view, slot, i).level;
-        if level < 2u {
-            atomicAdd(&kept[level], 1u);
+        let blade = level_of(view, slot, seed, i);
+        if blade.level < 2u {
+            atomicAdd(&kept[blade.level], 1u);
+            if blade.casts {
+                atomicAdd(&kept[2u + blade.level], 1u);
+            }
         }
     }
     workgroupBarrier();
+    let at = (v * chunk_count() + e) * WANTED;
     if lane < 2u {
         let wanted = atomicLoad(&kept[lane]);
-        cull_wanted[(v * chunk_count() + e) * 4u + lane] = wanted;
+        cull_wanted[at + lane] = wanted;
+        cull_wanted[at + 4u + lane] = atomicLoad(&kept[2u + lane]);
         atomicAdd(&cull_counts[v], wanted);
     }
 }
 
-// One invocation a view: the chunks' ranges, nearest first, after the instances earlier
-// fields placed; and every chunk's draws.
-@compute @workgroup_size(1)
-fn place(@builtin(workgroup_id) group: vec3<u32>) {
+// The invocations of a workgroup of `place`.
+const PLACE_GROUP: u32 = 256u;
+// A count past every room (saturating sums stop here, so none wraps).
+const SATURATED: u32 = 0x7fffffffu;
+
+var<workgroup> scan: array<u32, 256>;
+var<workgroup> place_chunks: u32;
+var<workgroup> carry: u32;
+var<workgroup> placed: atomic<u32>;
+var<workgroup> left_out: atomic<u32>;
+
+fn saturating_add(a: u32, b: u32) -> u32 {
+    return min(a + b, SATURATED);
+}
+
+// One workgroup a view: the chunks' ranges, nearest first, after the instances earlier
+// fields placed, as a prefix sum over the chunks' levels in that order (256 at a time);
+// and every chunk's draws. A level fits where the levels before it and it fit the
+// view's room: as the levels' counts only add up, those that fit are the first ones,
+// and from the first that does not, none is placed (so a still camera's chunks keep
+// their ranges). A draw that draws nothing (its mesh has no index) takes no room.
+@compute @workgroup_size(256)
+fn place(@builtin(local_invocation_index) lane: u32, @builtin(workgroup_id) group: vec3<u32>) {
     let v = group.x;
-    let n = chunk_count();
+    if lane == 0u {
+        place_chunks = chunk_count();
+        carry = 0u;
+        atomicStore(&placed, 0u);
+        atomicStore(&left_out, 0u);
+    }
+    let n = workgroupUniformLoad(&place_chunks);
     let capacity = cull_list.header.y;
-    var used = atomicLoad(&cull_counts[OVERFLOW + 1u + v]);
-    var full = false;
-    var left_out = 0u;
-    for (var rank = 0u; rank < n; rank++) {
-        let e = cull_order[v * n + rank];
-        let slot = cull_list.entries[e].x;
-        for (var level = 0u; level < 2u; level++) {
-            let at = (v * n + e) * 4u;
-            let wanted = cull_wanted[at + level];
+    let used = min(atomicLoad(&cull_counts[OVERFLOW + 1u + v]), capacity);
+    let room = capacity - used;
+    let items = 2u * n;
+    for (var start = 0u; start < items; start += PLACE_GROUP) {
+        let i = start + lane;
+        var wanted = 0u;
+        var at = 0u;
+        var slot = 0u;
+        let level = i % 2u;
+        var mesh = cull_list.near;
+        if level == 1u {
+            mesh = cull_list.far;
+        }
+        if i < items {
+            let e = cull_order(v, i / 2u);
+            slot = cull_list.words[e].x;
+            at = (v * n + e) * WANTED;
+            wanted = select(0u, min(cull_wanted[at + level], SATURATED), mesh.x > 0u);
+        }
+        scan[lane] = wanted;
+        workgroupBarrier();
+        for (var step = 1u; step < PLACE_GROUP; step *= 2u) {
+            var add = 0u;
+            if lane >= step {
+                add = scan[lane - step];
+            }
+            workgroupBarrier();
+            scan[lane] = saturating_add(scan[lane], add);
+            workgroupBarrier();
+        }
+        // The levels before this one, nearest first.
+        let before = saturating_add(carry, scan[lane] - wanted);
+        if i < items {
             var base = NONE;
             if wanted > 0u {
-                if !full && used + wanted <= capacity {
-                    base = v * capacity + used;
-                    used += wanted;
+                if before <= room && wanted <= room - before {
+                    base = v * capacity + used + before;
+                    atomicAdd(&placed, wanted);
                 } else {
-                    full = true;
-                    left_out += wanted;
+                    atomicAdd(&left_out, wanted);
                 }
             }
+            cull_wanted[at + level] = wanted;
             cull_wanted[at + 2u + level] = base;
-            var mesh = cull_list.near;
-            if level == 1u {
-                mesh = cull_list.far;
+            // The casters, at most the blades placed, lead the range: the shadow maps'
+            // draw is its first ones.
+            let casts = min(cull_wanted[at + 4u + level], wanted);
+            cull_wanted[at + 4u + level] = casts;
+            let a = ((v * cull_list.header.w) + cull_list.header.z + slot * SLOT_DRAWS + level) * 5u;
+            let counts = vec2<u32>(wanted, casts);
+            for (var k = 0u; k < 2u; k++) {
+                let d = a + k * 10u;
+                cull_args[d] = mesh.x;
+                cull_args[d + 1u] = select(counts[k], 0u, base == NONE);
+                cull_args[d + 2u] = mesh.y;
+                cull_args[d + 3u] = mesh.z;
+                cull_args[d + 4u] = select(base, 0u, base == NONE);
             }
-            let a = ((v * cull_list.header.w) + cull_list.header.z + slot * 2u + level) * 5u;
-            cull_args[a] = mesh.x;
-            cull_args[a + 1u] = select(wanted, 0u, base == NONE);
-            cull_args[a + 2u] = mesh.y;
-            cull_args[a + 3u] = mesh.z;
-            cull_args[a + 4u] = select(base, 0u, base == NONE);
         }
+        workgroupBarrier();
+        if lane == 0u {
+            carry = saturating_add(carry, scan[PLACE_GROUP - 1u]);
+        }
+        workgroupBarrier();
     }
-    atomicStore(&cull_counts[OVERFLOW + 1u + v], used);
-    if left_out > 0u {
-        atomicAdd(&cull_counts[OVERFLOW], left_out);
+    if lane == 0u {
+        atomicStore(&cull_counts[OVERFLOW + 1u + v], used + atomicLoad(&placed));
+        let left = atomicLoad(&left_out);
+        if left > 0u {
+            atomicAdd(&cull_counts[OVERFLOW], left);
+        }
     }
 }
 
@@ -195,13 +314,18 @@ fn place(@builtin(workgroup_id) group: vec3<u32>) {
 fn write(@builtin(local_invocation_index) lane: u32, @builtin(workgroup_id) group: vec3<u32>) {
     let e = group.x;
     let v = group.y;
-    let view = cull_views[v];
-    let slot = cull_list.entries[e].x;
+    let view = cull_view(v);
+    let slot = cull_list.words[e].x;
+    let seed = chunk_seed(cull_list.words[e].y);
     let blades = chunk_blades(e);
-    let at = (v * chunk_count() + e) * 4u;
-    if lane < 2u {
+    let at = (v * chunk_count() + e) * WANTED;
+    if lane < 4u {
         atomicStore(&cursor[lane], 0u);
+    }
+    if lane < 2u {
         first[lane] = cull_wanted[at + 2u + lane];
+        room[lane] = select(cull_wanted[at + lane], 0u, first[lane] == NONE);
+        casters[lane] = min(cull_wanted[at + 4u + lane], room[lane]);
     }
     workgroupBarrier();
     if first[0] == NONE && first[1] == NONE {
@@ -209,12 +333,29 @@ fn write(@builtin(local_invocation_index) lane: u32, @builtin(workgroup_id) grou
     }
     let per_chunk = field_data.params.per_chunk;
     for (var i = lane; i < blades; i += 64u) {
-        let blade = level_of(view, slot, i);
+        let blade = level_of(view, slot, seed, i);
         let level = blade.level;
         if level < 2u && first[level] != NONE {
-            let k = first[level] + atomicAdd(&cursor[level], 1u);
-            field_drawn[2u * k] = slot * per_chunk + i;
-            field_drawn[2u * k + 1u] = bitcast<u32>(blade.scale) | select(0x80000000u, 0u, blade.casts);
+            // Casters from the range's start, the others from its end: within the room
+            // placed for the level, whatever `count` said (a blade past it is not
+            // written), and the casters within their own share.
+            var place = NONE;
+            if blade.casts {
+                let c = atomicAdd(&cursor[level], 1u);
+                if c < casters[level] {
+                    place = c;
+                }
+            } else {
+                let c = atomicAdd(&cursor[2u + level], 1u);
+                if c < room[level] - casters[level] {
+                    place = room[level] - 1u - c;
+                }
+            }
+            if place != NONE {
+                let k = first[level] + place;
+                field_drawn[2u * k] = slot * per_chunk + i;
+                field_drawn[2u * k + 1u] = bitcast<u32>(blade.scale) | select(0x80000000u, 0u, blade.casts);
+            }
         }
     }
 }

@@ -1,11 +1,11 @@
 // The field pass: once a frame, before anything is drawn, each blade of each chunk in
 // view of a camera is made from the seed, posed by the model and laid out, joint by
 // joint, into its instance (field_common.wgsl's instance layout), with the joints it had
-// the frame before; the cull and every pass that draws the blade read it there and make
-// nothing.
+// the frame before where some view needs them; the cull and every pass that draws the
+// blade read it there.
 #import bevy_grass_wind::field::{
-    make_blade, blade_pose, pose_bend, field_data, field_instances, field_plant, field_dead,
-    field_turn, seed_unit, instance_words, joint_words, INSTANCE_HEAD
+    make_blade, blade_pose, pose_bend, field_data, field_instances, field_hue_noise,
+    instance_words, joint_words, keeps_previous, oct_encode, INSTANCE_HEAD
 }
 #import bevy_grass_wind::model::{grass_layer_base, influence_coefficient, trampled_offset}
 
@@ -54,28 +54,21 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
     let words = joint_words();
     let now = at + INSTANCE_HEAD;
     let then = now + words;
+    let previous = keeps_previous();
     // The frame before's joints and share, where the blade was posed there then: this
     // frame's would-be previous pose is the one it was drawn at.
-    var share_then = pose.share;
-    let before = index < entry.w && bitcast<f32>(field_instances[at + 3u]) == blade.height;
+    let before = previous && index < entry.w && bitcast<f32>(field_instances[at + 3u]) == blade.height;
     if before {
-        share_then = unpack2x16unorm(field_instances[at + 17u]).x;
+        field_instances[then + words] = bitcast<u32>(unpack2x16unorm(field_instances[at + 6u]).y);
         for (var w = 0u; w < words; w++) {
             field_instances[then + w] = field_instances[now + w];
         }
     }
     put_vec3(at, blade.root);
     field_instances[at + 3u] = bitcast<u32>(blade.height);
-    put_vec3(at + 4u, blade.x_axis);
-    put_vec3(at + 7u, blade.up);
-    field_instances[at + 10u] = bitcast<u32>(blade.width);
-    field_instances[at + 11u] = bitcast<u32>(blade.shade);
-    field_instances[at + 12u] = bitcast<u32>(seed_unit(made.key, 10u));
-    field_instances[at + 13u] = bitcast<u32>(seed_unit(made.key, 9u));
-    field_instances[at + 14u] = field_plant(made.key) | select(0u, 4u, field_dead(made.key));
-    field_instances[at + 15u] = bitcast<u32>(field_turn(made));
-    field_instances[at + 16u] = bitcast<u32>(seed_unit(made.key, 12u));
-    field_instances[at + 17u] = pack2x16unorm(vec2<f32>(pose.share, share_then));
+    field_instances[at + 4u] = oct_encode(blade.up);
+    field_instances[at + 5u] = pack2x16snorm(made.patches);
+    field_instances[at + 6u] = pack2x16unorm(vec2<f32>(field_hue_noise(made), pose.share));
     // The joints from the root, as the CPU sums them, over the height: three halves a
     // joint.
     let lean = pose_bend(blade, pose.bend);
@@ -99,7 +92,8 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
         field_instances[now + q / 2u] = pack2x16snorm(vec2<f32>(halves[0], 0.0));
     }
     // Not posed the frame before: the previous pose is this one.
-    if !before {
+    if previous && !before {
+        field_instances[then + words] = bitcast<u32>(pose.share);
         for (var w = 0u; w < words; w++) {
             field_instances[then + w] = field_instances[now + w];
         }

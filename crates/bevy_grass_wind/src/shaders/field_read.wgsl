@@ -13,7 +13,8 @@
 // entry's slot.
 @group(0) @binding(116) var<storage, read> read_list: array<u32>;
 
-// The cull's draws (field_cull.wgsl): five words a draw, a row of draws a view.
+// The cull's draws (field_cull.wgsl): five words a draw, four a slot (its levels for
+// the camera, then for its shadow maps), a row of draws a view.
 @group(0) @binding(115) var<storage, read> cull_args: array<u32>;
 
 // What is read back: the words used (or asked for), the blades that found no room, six
@@ -44,7 +45,7 @@ fn main(@builtin(local_invocation_index) lane: u32, @builtin(workgroup_id) group
     }
     let level = group.y;
     let slot = read_list[9u + read_list[6] + read_list[7] + group.x];
-    let a = (read_list[0] * read_list[2] + read_list[1] + slot * 2u + level) * 5u;
+    let a = (read_list[0] * read_list[2] + read_list[1] + slot * 4u + level) * 5u;
     let count = cull_args[a + 1u];
     let first = cull_args[a + 4u];
     let n = read_list[6u + level];

@@ -90,6 +90,11 @@ pub(crate) fn bake_mesh_ground(
         .map_err(|e| format!("{name}: {e}"))
 }
 
+/// The most samples (pixels) a field's heightmap or density map may have: 4096 × 4096,
+/// 64 MiB as the floats the GPU reads. A larger image is refused before a pixel is read
+/// (the field is built without it, and this is said once).
+pub const MAX_IMAGE_SAMPLES: u64 = 1 << 24;
+
 /// A field's images read into grids, or why one could not be.
 pub(crate) fn image_grid(
     images: &Assets<Image>,
@@ -99,6 +104,15 @@ pub(crate) fn image_grid(
         return Ok(None);
     };
     let size = image.size();
+    let samples = u64::from(size.x) * u64::from(size.y);
+    if samples > MAX_IMAGE_SAMPLES {
+        return Err(format!(
+            "image {:?} is {} × {} = {samples} samples, past MAX_IMAGE_SAMPLES ({MAX_IMAGE_SAMPLES})",
+            handle.path(),
+            size.x,
+            size.y
+        ));
+    }
     if image.data.is_none() {
         return Err(format!(
             "image {:?} keeps no pixels in the main world (load it with \
@@ -107,7 +121,7 @@ pub(crate) fn image_grid(
         ));
     }
     let srgb = image.texture_descriptor.format.is_srgb();
-    let mut values = Vec::with_capacity((size.x * size.y) as usize);
+    let mut values = Vec::with_capacity(samples as usize);
     for y in 0..size.y {
         for x in 0..size.x {
             let color = image

@@ -13,18 +13,22 @@ use bevy::mesh::MeshTag;
 use bevy::platform::collections::{HashMap, HashSet};
 use bevy::prelude::*;
 use bevy::render::batching::NoAutomaticBatching;
+use bevy::render::renderer::RenderDevice;
 use bevy::render::storage::ShaderBuffer;
 use std::sync::Arc;
 
-use grass_wind::scatter::{EditMask, Grid, GroundMesh, seed};
+use grass_wind::scatter::{EditMask, Grid, GroundMesh};
 
 use crate::field::baked::{bake_mesh_ground, image_grid};
 use crate::field::buffer::{buffer_len, ground_bytes};
 use crate::field::component::{FieldDryness, FieldLod, FieldShadows, GrassField};
 use crate::field::edits::GrassFieldEdits;
 use crate::field::layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
-use crate::field::material::{FieldMaterial, FieldParams, GrassFieldMaterial};
+use crate::field::material::{FieldMaterial, GrassFieldMaterial};
 use crate::field::mesh::FieldMeshes;
+use crate::field::params::field_params;
+use crate::field::previous::KeepPrevious;
+use crate::field::support::binding_limit;
 use crate::field::thin::Fades;
 use crate::field::variety::{FieldLight, FieldPlants};
 
@@ -97,6 +101,10 @@ pub(crate) struct FieldAssets<'w, 's> {
     mesh_events: MessageReader<'w, 's, AssetEvent<Mesh>>,
     /// Where the entities that place ground meshes are.
     placers: Query<'w, 's, Ref<'static, GlobalTransform>>,
+    /// Whether some view needs the blades' previous pose.
+    previous: Res<'w, KeepPrevious>,
+    /// The device, whose storage binding limit the ground is held to.
+    device: Option<Res<'w, RenderDevice>>,
 }
 
 /// Builds every field that is new or changed, whose entity moved, or whose images loaded
@@ -129,9 +137,13 @@ pub(crate) fn build_fields(
     for f in failed.read() {
         state.failed.insert(f.id, f.error.to_string());
     }
+    // Every field is built again when whether some view needs the previous pose changes:
+    // its instances take room for it only then.
+    let (previous, previous_changed) = (assets.previous.0, assets.previous.is_changed());
     for (entity, field, transform, old_chunks, edits) in &fields {
         let uses = |h: Option<&Handle<Image>>| h.is_some_and(|h| changed.contains(&h.id()));
-        let dirty = field.is_changed()
+        let dirty = previous_changed
+            || field.is_changed()
             || transform.is_changed()
             || state.waiting.contains(&entity)
             || uses(field.heightmap.as_ref().map(|h| &h.image))
@@ -203,6 +215,42 @@ pub(crate) fn build_fields(
         let [heightmap, density] = grids;
         let edits = edits.and_then(|e| e.shared());
         let mut layout = field_layout(&field, (center, basis), (heightmap, density, mesh), edits);
+        layout.previous = previous;
+        // The ground is one storage binding: past the device's limit, the density map
+        // goes, then the ground's shape; each said.
+        let limit = binding_limit(assets.device.as_deref());
+        for what in ["density map", "heightmap or ground mesh"] {
+            if layout.gpu_bytes as u64 <= limit {
+                break;
+            }
+            let bytes = layout.gpu_bytes;
+            if layout.density.is_some() {
+                layout.density = None;
+            } else {
+                (layout.heights, layout.mesh) = (None, None);
+            }
+            layout.gpu_bytes = ground_len(&layout);
+            state.report(
+                entity,
+                format!(
+                    "GrassField on {entity}: its ground would take {bytes} bytes, past the \
+                     adapter's storage binding limit of {limit} bytes; built without its {what}"
+                ),
+            );
+        }
+        if layout.gpu_bytes as u64 > limit {
+            state.report(
+                entity,
+                format!(
+                    "GrassField on {entity}: its edits take {} bytes, past the adapter's \
+                     storage binding limit of {limit} bytes; it is not drawn",
+                    layout.gpu_bytes
+                ),
+            );
+            layout.valid = false;
+            commands.entity(entity).insert(layout);
+            continue;
+        }
         if let Err(e) = field.spec.validate() {
             state.report(
                 entity,
@@ -300,11 +348,7 @@ fn field_layout(
         }
         (None, None) => None,
     };
-    let floats = heights.as_ref().map_or(0, |g| g.values().len())
-        + density.as_ref().map_or(0, |g| g.values().len())
-        + edits.as_ref().map_or(0, |m| m.gpu_len())
-        + mesh.as_ref().map_or(0, |m| m.gpu_len());
-    FieldLayout {
+    let mut layout = FieldLayout {
         spec: spec.clone(),
         center,
         basis,
@@ -313,9 +357,21 @@ fn field_layout(
         density: density.map(Arc::new),
         edits,
         material: Handle::default(),
-        gpu_bytes: buffer_len(floats),
+        gpu_bytes: 0,
         valid: spec.validate().is_ok(),
-    }
+        previous: false,
+    };
+    layout.gpu_bytes = ground_len(&layout);
+    layout
+}
+
+/// The bytes of `layout`'s ground buffer: its settings, heights, density, edits and mesh.
+fn ground_len(layout: &FieldLayout) -> usize {
+    let floats = layout.heights.as_ref().map_or(0, |g| g.values().len())
+        + layout.density.as_ref().map_or(0, |g| g.values().len())
+        + layout.edits.as_ref().map_or(0, |m| m.gpu_len())
+        + layout.mesh.as_ref().map_or(0, |m| m.gpu_len());
+    buffer_len(floats)
 }
 
 /// Uploads the ground and makes the material that every chunk of the field is drawn
@@ -326,80 +382,7 @@ fn field_material(
     (shadows, dry): (Option<(f32, f32)>, FieldDryness),
     assets: &mut FieldAssets,
 ) -> Handle<FieldMaterial> {
-    let fades = Fades::of(field);
-    let spec = &field.spec;
-    let size = |g: &Option<Arc<Grid>>| g.as_deref().map_or(UVec2::ZERO, |g| g.size().into());
-    let range = |r: &core::ops::Range<f32>| Vec2::new(r.start, r.end);
-    let params = FieldParams {
-        root_color: field.root_color.to_linear().to_vec4(),
-        tip_color: field.tip_color.to_linear().to_vec4(),
-        center: layout.center,
-        segments: spec.segments,
-        half_extents: spec.half_extents,
-        chunk_size: spec.chunk_size,
-        columns: spec.grid().0,
-        per_chunk: spec.blades_per_chunk(),
-        strata: spec.strata(),
-        field_key: seed::field_key(spec.seed),
-        follow_normal: u32::from(spec.follow_normal),
-        height: range(&spec.height),
-        width: range(&spec.width),
-        stiffness: range(&spec.stiffness),
-        exponent: range(&spec.exponent),
-        shade: range(&spec.shade),
-        normal_step: spec.normal_step(),
-        curve: field.curve.index(),
-        ground_size: size(&layout.heights),
-        density_size: size(&layout.density),
-        tip_width: field.tip_width,
-        lod: u32::from(fades.lod.is_some()),
-        lod_start: fades.lod.map_or(f32::MAX, |l| l.0),
-        lod_end: fades.lod.map_or(f32::MAX, |l| l.1),
-        fade_start: fades.fade.map_or(f32::MAX, |f| f.0),
-        fade_end: fades.fade.map_or(f32::MAX, |f| f.1),
-        shadow_start: shadows.map_or(f32::MAX, |s| s.0),
-        shadow_end: shadows.map_or(f32::MAX, |s| s.1),
-        far_blades: fades.far_blades,
-        dry_color: dry.color.to_linear().to_vec4(),
-        dry_tips: dry.tips,
-        dead: dry.dead,
-        patch_size: spec.variation.map_or(0.0, |p| p.size),
-        patch_height: spec.variation.map_or(0.0, |p| p.height),
-        patch_shade: spec.variation.map_or(0.0, |p| p.shade),
-        patch_bare: spec.variation.map_or(0.0, |p| p.bare),
-        patch_width: spec.variation.map_or(0.0, |p| p.width),
-        clump_size: spec.clumps.map_or(0.0, |c| c.size),
-        clump_pull: spec.clumps.map_or(0.0, |c| c.pull),
-        twist: field.twist,
-        hue_color: field
-            .hues
-            .map_or(Vec4::ZERO, |h| h.color.to_linear().to_vec4()),
-        hue_size: field.hues.map_or(0.0, |h| h.size),
-        hue_amount: field.hues.map_or(0.0, |h| h.amount),
-        hue_grass: field.hues.map_or(0.0, |h| h.grass),
-        flowers: field.plants.flowers,
-        seed_heads: field.plants.seed_heads,
-        flower_color: field.plants.flower_color.to_linear().to_vec4(),
-        seed_color: field.plants.seed_color.to_linear().to_vec4(),
-        flower_size: field.plants.flower_size,
-        rounding: field.light.rounding,
-        root_ambient: field.light.root_ambient,
-        translucency: field.light.translucency,
-        // Set by `ground_bytes`, from the layout's edits.
-        edit_offset: 0,
-        edit_slots: 0,
-        edit_probes: 0,
-        edit_inv_cell: 0.0,
-        mesh_lo: Vec2::ZERO,
-        mesh_size: UVec2::ZERO,
-        mesh_offset: 0,
-        mesh_triangles: 0,
-        mesh_inv_cell: 0.0,
-        turned: u32::from(layout.is_turned()),
-        yaw_turn: layout.yaw(),
-        basis: layout.basis,
-        normal_basis: layout.normal_basis(),
-    };
+    let params = field_params(field, layout, (shadows, dry));
     let (params, bytes) = ground_bytes(&params, layout);
     let ground = assets
         .buffers

@@ -41,6 +41,12 @@ pub struct FieldLayout {
     pub gpu_bytes: usize,
     /// Whether the spec is valid (else the field has no blade).
     pub valid: bool,
+    /// Whether the blades' instances keep the previous frame's pose as well as this
+    /// frame's: while some camera has a motion-vector prepass or reads its drawn blades
+    /// back ([`ReadDrawnBlades`](crate::field::ReadDrawnBlades)), or
+    /// [`FieldPassSettings::keep_previous`](crate::field::FieldPassSettings::keep_previous)
+    /// asks for it. The fields are built again when this changes.
+    pub previous: bool,
 }
 
 /// The spacing, in chunks, of the grid a height function is sampled on for the GPU (the

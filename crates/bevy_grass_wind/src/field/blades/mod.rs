@@ -5,3 +5,4 @@ pub(super) mod baked;
 pub(super) mod buffer;
 pub(super) mod build;
 pub(super) mod layout;
+pub(super) mod params;

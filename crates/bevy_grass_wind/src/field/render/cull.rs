@@ -18,16 +18,16 @@ use bevy::render::render_resource::binding_types::{
     storage_buffer_read_only_sized, storage_buffer_sized,
 };
 use bevy::render::render_resource::{
-    BindGroupEntry, BindGroupLayoutDescriptor, BindGroupLayoutEntries, Buffer, BufferDescriptor,
-    BufferInitDescriptor, BufferUsages, CachedComputePipelineId, ComputePass, PipelineCache,
-    ShaderStages,
+    BindGroupEntry, BindGroupLayoutDescriptor, BindGroupLayoutEntries, Buffer, BufferUsages,
+    CachedComputePipelineId, ComputePass, PipelineCache, ShaderStages,
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 use bevy::render::storage::{GpuShaderBuffer, ShaderBuffer};
 use bevy::render::sync_world::MainEntity;
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
 
-use super::draws::{ARGS_BYTES, FieldDraws};
+use super::draws::{ARGS_BYTES, FieldDraws, SLOT_DRAWS};
+use super::kept::FieldGpuObjects;
 use super::queue_field_compute;
 use super::rows::{CameraRows, ViewItem, camera_rows, chunk_center, nearest_first};
 use crate::field::build::{FieldChunkOf, FieldLevel};
@@ -36,6 +36,7 @@ use crate::field::component::{FieldShadows, GrassField};
 use crate::field::drawn::{COUNTER_WORDS, FieldDrawn};
 use crate::field::layout::FieldLayout;
 use crate::field::slots::{FieldSlots, NO_SLOT};
+use crate::field::support::binding_limit;
 use crate::shader::FIELD_CULL_SHADER_PATH;
 
 /// The field cull's pipelines, made at start-up: its steps `count`, `place` and
@@ -49,7 +50,6 @@ pub(crate) struct FieldCullPipeline {
 /// One field, as extracted for the cull.
 struct CullField {
     ground: AssetId<ShaderBuffer>,
-    slots: AssetId<ShaderBuffer>,
     instances: AssetId<ShaderBuffer>,
     capacity: u32,
     draws: Vec<[u32; 4]>,
@@ -68,7 +68,8 @@ struct FieldCullWork {
     /// Each chunk entity in view of any: its field, slot and level.
     chunks: Vec<(MainEntity, Entity, u32, u32)>,
     drawn: Option<(AssetId<ShaderBuffer>, AssetId<ShaderBuffer>, u32, u32)>,
-    cameras: Option<AssetId<ShaderBuffer>>,
+    /// The cameras of lower detail ([`FieldCameras::cameras`]).
+    details: Vec<(Vec3, f32)>,
 }
 
 /// Adds the field cull to the render world, where there is one.
@@ -79,6 +80,7 @@ pub(crate) fn build(app: &mut App) {
     render_app
         .init_resource::<FieldCullWork>()
         .init_resource::<FieldDraws>()
+        .init_resource::<FieldGpuObjects>()
         .add_systems(RenderStartup, init_pipeline)
         .add_systems(ExtractSchedule, extract_cull)
         .add_systems(
@@ -106,18 +108,16 @@ fn init_pipeline(
         "grass field cull",
         &BindGroupLayoutEntries::with_indices(
             ShaderStages::COMPUTE,
+            // Seven storage buffers: within WebGPU's default of 8 a stage
+            // (`CULL_STORAGE_BUFFERS`).
             (
                 (104, read()),
-                (107, read()),
                 (108, read()),
-                (110, read()),
                 (111, write()),
-                (112, read()),
                 (113, read()),
                 (114, write()),
                 (115, write()),
                 (116, write()),
-                (117, read()),
             ),
         ),
     );
@@ -153,7 +153,9 @@ fn extract_cull(
     work.drawn = drawn
         .as_ref()
         .map(|d| (d.buffer.id(), d.counts.id(), d.instances_per_view, d.views));
-    work.cameras = cameras.as_ref().map(|c| c.buffer.id());
+    work.details = cameras
+        .as_ref()
+        .map_or_else(Vec::new, |c| c.cameras.clone());
     let mut of_field: HashMap<Entity, CullField> = fields
         .iter()
         .filter(|(_, slots, ..)| !slots.draws.is_empty())
@@ -162,7 +164,6 @@ fn extract_cull(
                 entity,
                 CullField {
                     ground: slots.ground.id(),
-                    slots: slots.slots.id(),
                     instances: slots.instances.id(),
                     capacity: slots.capacity(),
                     draws: slots.draws.clone(),
@@ -202,6 +203,7 @@ fn prepare_cull(
     buffers: Res<RenderAssets<GpuShaderBuffer>>,
     device: Res<RenderDevice>,
     queue: Res<RenderQueue>,
+    mut made: ResMut<FieldGpuObjects>,
 ) {
     let draws = &mut *draws;
     draws.views.clear();
@@ -211,68 +213,89 @@ fn prepare_cull(
     draws.bases.clear();
     draws.rows = 0;
     let Some((_, counts, per_view, room)) = work.drawn else {
+        draws.kept.sweep();
         return;
     };
-    if work.fields.is_empty() {
-        return;
-    }
+    let rows = (!work.fields.is_empty())
+        .then(|| camera_rows(views.iter(), room))
+        .flatten();
     let Some(CameraRows {
         rows,
         cameras,
         shadows,
-    }) = camera_rows(views.iter(), room)
+    }) = rows
     else {
+        draws.kept.sweep();
         return;
     };
     for (i, main) in cameras.iter().enumerate() {
         draws.cameras.insert(*main, i as u32);
     }
     for (entity, row) in shadows {
-        draws.views.insert(entity, row);
+        draws.views.insert(entity, (row, true));
     }
     draws.rows = rows.len() as u32;
-    let mut words: Vec<u8> = Vec::with_capacity(rows.len() * 112);
+    // Each view's nine vec4s: its planes, its eye, its sun, its detail.
+    let mut view_words: Vec<u32> = Vec::with_capacity(rows.len() * 36);
     for (i, (entity, row)) in rows.iter().enumerate() {
-        draws.views.insert(*entity, i as u32);
+        draws.views.insert(*entity, (i as u32, false));
         for v in row {
-            for x in v.to_array() {
-                words.extend(x.to_le_bytes());
-            }
+            view_words.extend(v.to_array().map(f32::to_bits));
         }
+        let eye = row[6].truncate();
+        let detail = work
+            .details
+            .iter()
+            .find(|(at, _)| *at == eye)
+            .map_or(1.0, |(_, d)| *d);
+        view_words.extend([detail.to_bits(), 0, 0, 0]);
     }
-    draws.views_buffer = Some(device.create_buffer_with_data(&BufferInitDescriptor {
-        label: Some("grass field cull views"),
-        contents: &words,
-        usage: BufferUsages::STORAGE,
-    }));
-    // Each field's draws start where the previous field's end.
+    // Each field's draws start where the previous field's end; the draws' buffer is
+    // held to the device's storage binding limit: a field past it is not culled (and
+    // draws nothing), said once.
+    let limit = binding_limit(Some(&device));
     let mut bases = HashMap::new();
     let mut stride = 0u32;
     for (entity, field) in &work.fields {
+        let wide = u64::from(stride + SLOT_DRAWS * field.capacity) * rows.len() as u64 * ARGS_BYTES;
+        if wide > limit {
+            if draws.reported.insert(*entity) {
+                warn!(
+                    "GrassField on {entity}: the fields' draws would take {wide} bytes, past \
+                     the adapter's storage binding limit of {limit} bytes; it is not drawn"
+                );
+            }
+            continue;
+        }
         bases.insert(*entity, stride);
-        stride += 2 * field.capacity;
+        stride += SLOT_DRAWS * field.capacity;
     }
     draws.stride = stride;
     draws.bases.clone_from(&bases);
     let size = u64::from(stride) * rows.len() as u64 * ARGS_BYTES;
-    if draws.args.as_ref().is_none_or(|b| b.size() < size) {
-        draws.args = Some(device.create_buffer(&BufferDescriptor {
-            label: Some("grass field draws"),
-            size: size.next_power_of_two(),
-            usage: BufferUsages::STORAGE | BufferUsages::INDIRECT | BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        }));
-    }
+    draws.args.sized(
+        &device,
+        "grass field draws",
+        size,
+        BufferUsages::STORAGE | BufferUsages::INDIRECT | BufferUsages::COPY_SRC,
+        &mut made,
+    );
     for &(chunk, field, slot, level) in &work.chunks {
         if let Some(base) = bases.get(&field) {
-            draws.chunks.insert(chunk, (base + slot * 2 + level, field));
+            draws
+                .chunks
+                .insert(chunk, (base + slot * SLOT_DRAWS + level, field));
         }
     }
     // The counters start each frame at 0.
     if let Some(counts) = buffers.get(counts) {
         queue.write_buffer(&counts.buffer, 0, &[0; 4 * COUNTER_WORDS]);
     }
+    let eyes: Vec<Vec3> = rows.iter().map(|(_, row)| row[6].truncate()).collect();
     for (i, (entity, field)) in work.fields.iter().enumerate() {
+        let Some(&base) = bases.get(entity) else {
+            continue;
+        };
         let mesh = |level: usize| -> [u32; 4] {
             let Some(id) = field.meshes[level] else {
                 return [0, 0, 0, u32::from(field.casts && level == 0)];
@@ -291,42 +314,41 @@ fn prepare_cull(
             }
         };
         let count = field.draws.len().min(65_535);
-        let header = [rows.len() as u32, per_view, bases[entity], stride];
-        let mut list: Vec<u32> = Vec::with_capacity(12 + count * 4);
+        let order = nearest_first(&field.centers[..count], &eyes);
+        // In vec4s: the head (4), the entries, the views, the order.
+        let views_at = 4 + count;
+        let order_at = views_at + view_words.len() / 4;
+        let header = [rows.len() as u32, per_view, base, stride];
+        let mut list: Vec<u32> = Vec::with_capacity(4 * order_at + order.len() + 4);
         list.extend(header);
         list.extend(mesh(0));
         let far = mesh(1);
         list.extend([far[0], far[1], far[2], count as u32]);
+        list.extend([(views_at - 4) as u32, (order_at - 4) as u32, 0, 0]);
         for draw in &field.draws[..count] {
             list.extend(draw);
         }
-        let list = device.create_buffer_with_data(&BufferInitDescriptor {
-            label: Some("grass field cull list"),
-            contents: &list
-                .iter()
-                .flat_map(|w| w.to_le_bytes())
-                .collect::<Vec<u8>>(),
-            usage: BufferUsages::STORAGE,
-        });
-        let eyes: Vec<Vec3> = rows.iter().map(|(_, row)| row[6].truncate()).collect();
-        let order = nearest_first(&field.centers[..count], &eyes);
-        let order = device.create_buffer_with_data(&BufferInitDescriptor {
-            label: Some("grass field cull order"),
-            contents: &order
-                .iter()
-                .chain(std::iter::once(&0))
-                .flat_map(|w| w.to_le_bytes())
-                .collect::<Vec<u8>>(),
-            usage: BufferUsages::STORAGE,
-        });
-        let wanted = device.create_buffer(&BufferDescriptor {
-            label: Some("grass field cull wanted"),
-            size: 16 * (count.max(1) * rows.len()) as u64,
-            usage: BufferUsages::STORAGE,
-            mapped_at_creation: false,
-        });
-        draws.pending.push((i, [list, order, wanted]));
+        list.extend(&view_words);
+        list.extend(&order);
+        list.resize(list.len().next_multiple_of(4), 0);
+        let bytes: Vec<u8> = list.iter().flat_map(|w| w.to_le_bytes()).collect();
+        let kept = draws.kept.of(*entity);
+        kept.list.write(
+            (&device, &queue),
+            "grass field cull list",
+            &bytes,
+            &mut made,
+        );
+        kept.wanted.sized(
+            &device,
+            "grass field cull wanted",
+            32 * (count.max(1) * rows.len()) as u64,
+            BufferUsages::STORAGE,
+            &mut made,
+        );
+        draws.pending.push(i);
     }
+    draws.kept.sweep();
 }
 
 fn bind_cull(
@@ -336,6 +358,7 @@ fn bind_cull(
     pipeline_cache: Res<PipelineCache>,
     buffers: Res<RenderAssets<GpuShaderBuffer>>,
     device: Res<RenderDevice>,
+    mut made: ResMut<FieldGpuObjects>,
 ) {
     let draws = &mut *draws;
     draws.ready.clear();
@@ -344,9 +367,9 @@ fn bind_cull(
         draws,
         &work,
         pipeline.as_deref(),
-        &pipeline_cache,
-        &buffers,
+        (&pipeline_cache, &buffers),
         &device,
+        &mut made,
     );
     // A chunk whose field's cull does not run this frame has no draw: its old one is
     // last frame's.
@@ -359,13 +382,11 @@ fn bind_fields(
     draws: &mut FieldDraws,
     work: &FieldCullWork,
     pipeline: Option<&FieldCullPipeline>,
-    pipeline_cache: &PipelineCache,
-    buffers: &RenderAssets<GpuShaderBuffer>,
+    (pipeline_cache, buffers): (&PipelineCache, &RenderAssets<GpuShaderBuffer>),
     device: &RenderDevice,
+    made: &mut FieldGpuObjects,
 ) {
-    let (Some(pipeline), Some((drawn, counts, _, _)), Some(cameras)) =
-        (pipeline, work.drawn, work.cameras)
-    else {
+    let (Some(pipeline), Some((drawn, counts, _, _))) = (pipeline, work.drawn) else {
         return;
     };
     if pipeline
@@ -375,41 +396,40 @@ fn bind_fields(
     {
         return;
     }
-    let (Some(drawn), Some(counts), Some(cameras), Some(views), Some(args)) = (
+    let (Some(drawn), Some(counts), Some(args)) = (
         buffers.get(drawn),
         buffers.get(counts),
-        buffers.get(cameras),
-        draws.views_buffer.as_ref(),
-        draws.args.as_ref(),
+        draws.args.get().cloned(),
     ) else {
         return;
     };
     let layout = pipeline_cache.get_bind_group_layout(&pipeline.layout);
     let rows = draws.rows;
     let (mut ready, mut culled) = (Vec::new(), Vec::new());
-    for (i, [list, order, wanted]) in &draws.pending {
-        let (entity, field) = &work.fields[*i];
-        let (Some(ground), Some(slots), Some(instances)) = (
-            buffers.get(field.ground),
-            buffers.get(field.slots),
-            buffers.get(field.instances),
-        ) else {
+    for &i in &draws.pending {
+        let (entity, field) = &work.fields[i];
+        let (Some(ground), Some(instances)) =
+            (buffers.get(field.ground), buffers.get(field.instances))
+        else {
+            continue;
+        };
+        let kept = draws.kept.of(*entity);
+        let (Some(list), Some(wanted)) = (kept.list.get().cloned(), kept.wanted.get().cloned())
+        else {
             continue;
         };
         let entries = [
-            entry(104, &ground.buffer),
-            entry(107, &slots.buffer),
-            entry(108, &instances.buffer),
-            entry(110, &cameras.buffer),
-            entry(111, &drawn.buffer),
-            entry(112, views),
-            entry(113, list),
-            entry(114, &counts.buffer),
-            entry(115, args),
-            entry(116, wanted),
-            entry(117, order),
+            (104, &ground.buffer),
+            (108, &instances.buffer),
+            (111, &drawn.buffer),
+            (113, &list),
+            (114, &counts.buffer),
+            (115, &args),
+            (116, &wanted),
         ];
-        let bind_group = device.create_bind_group("grass field cull", &layout, &entries);
+        let bind_group = kept
+            .bind
+            .get(device, "grass field cull", &layout, &entries, made);
         ready.push((bind_group, [field.draws.len().min(65_535) as u32, rows]));
         culled.push(*entity);
     }

@@ -29,6 +29,7 @@ use bevy::render::sync_world::{MainEntity, MainEntityHashMap};
 use bevy::shader::ShaderDefVal;
 
 use crate::field::build::FieldChunkOf;
+use crate::field::component::GrassField;
 use crate::field::layout::FieldLayout;
 use crate::field::material::FieldMaterial;
 use crate::field::slots::NO_SLOT;
@@ -39,6 +40,9 @@ use crate::field::slots::NO_SLOT;
 #[derive(Resource, Default)]
 pub struct FieldItems {
     pub(super) chunks: MainEntityHashMap<AssetId<FieldMaterial>>,
+    /// The distance a chunk's field casts shadows to, where it has one
+    /// ([`FieldShadows::Near`](crate::field::FieldShadows::Near)): a cascade that starts past it draws none of the chunk.
+    pub(super) shadow_ends: MainEntityHashMap<f32>,
 }
 
 impl FieldItems {
@@ -102,16 +106,20 @@ impl SpecializedMeshPipeline for FieldMainPipeline {
 
 pub(super) fn extract_items(
     chunks: Extract<Query<(Entity, &FieldChunkOf, &MeshTag)>>,
-    fields: Extract<Query<&FieldLayout>>,
+    fields: Extract<Query<(&FieldLayout, &GrassField)>>,
     mut items: ResMut<FieldItems>,
 ) {
     items.chunks.clear();
+    items.shadow_ends.clear();
     for (entity, of, tag) in &chunks {
         if tag.0 == NO_SLOT {
             continue;
         }
-        if let Ok(layout) = fields.get(of.0) {
+        if let Ok((layout, field)) = fields.get(of.0) {
             items.chunks.insert(entity.into(), layout.material.id());
+            if let Ok(Some((_, end))) = field.shadows.range() {
+                items.shadow_ends.insert(entity.into(), end);
+            }
         }
     }
 }

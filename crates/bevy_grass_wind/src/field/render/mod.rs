@@ -12,17 +12,21 @@
 //!   their pipelines;
 //! - `draw`: the render commands that draw a chunk from the cull's indirect draws;
 //! - `read`: the drawn blades' readback, for the cameras with `ReadDrawnBlades`;
+//! - `kept`: the buffers and bind groups those passes keep from frame to frame;
+//! - `stats`: what the fields drew each frame, from the cull's draws, on request;
 //! - `rows`: the cameras the cull keeps blades for, and the shadow maps that draw them.
 
 mod cull;
 mod draw;
 mod draws;
 mod items;
+mod kept;
 mod pass;
 mod phase;
 mod read;
 mod records;
 mod rows;
+mod stats;
 
 use bevy::prelude::*;
 use bevy::render::render_resource::{
@@ -31,8 +35,10 @@ use bevy::render::render_resource::{
 use bevy::shader::ShaderDefVal;
 
 pub use draw::{DrawField, DrawFieldChunk, DrawFieldPrepass, SetFieldMaterialBindGroup};
-pub use draws::FieldDraws;
+pub use draws::{FieldDraws, SLOT_DRAWS};
 pub use items::{FieldItems, FieldMainPipeline};
+pub use kept::FieldGpuObjects;
+pub use stats::FieldFrameStats;
 
 /// Queues the compute pipeline `label` of the fields' render world: `entry` of the
 /// shader `shader`, its one bind group laid out as `layout` (bound at 0, as the field's
@@ -67,4 +73,5 @@ pub(crate) fn build(app: &mut App) {
     draw::build(app);
     phase::build(app);
     read::build(app);
+    stats::build(app);
 }

@@ -14,8 +14,8 @@ use bevy::render::render_resource::binding_types::{
     storage_buffer_read_only_sized, storage_buffer_sized,
 };
 use bevy::render::render_resource::{
-    BindGroup, BindGroupLayoutDescriptor, BindGroupLayoutEntries, BufferInitDescriptor,
-    BufferUsages, CachedComputePipelineId, ComputePassDescriptor, PipelineCache, ShaderStages,
+    BindGroup, BindGroupLayoutDescriptor, BindGroupLayoutEntries, CachedComputePipelineId,
+    ComputePassDescriptor, PipelineCache, ShaderStages,
 };
 use bevy::render::renderer::{
     RenderAdapter, RenderDevice, RenderGraph, RenderGraphSystems, RenderQueue,
@@ -23,12 +23,14 @@ use bevy::render::renderer::{
 use bevy::render::storage::{GpuShaderBuffer, ShaderBuffer};
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
 
-use super::cull::{FieldCullPipeline, dispatch_cull, entry};
+use super::cull::{FieldCullPipeline, dispatch_cull};
 use super::draws::FieldDraws;
+use super::kept::{FieldGpuObjects, KeptBindGroup, KeptBuffer, KeptFor};
 use super::queue_field_compute;
 use super::read::{FieldReadPipeline, FieldReads, dispatch_reads, has_reads};
 use crate::field::layout::FieldLayout;
 use crate::field::slots::FieldSlots;
+use crate::field::support::binding_limit;
 use crate::field::trample::FieldTrample;
 use crate::field::winds::FieldWinds;
 use crate::shader::FIELD_PASS_SHADER_PATH;
@@ -48,6 +50,7 @@ struct FieldPassPipeline {
 
 /// One field's work this frame, as extracted.
 struct FieldWork {
+    entity: Entity,
     ground: AssetId<ShaderBuffer>,
     instances: AssetId<ShaderBuffer>,
     /// Slot, chunk number, blades, blades posed there the frame before.
@@ -72,6 +75,18 @@ struct FieldPasses {
     frame: u32,
     /// Bind groups and dispatch sizes, made in `PrepareBindGroups`.
     ready: Vec<(BindGroup, [u32; 2])>,
+    /// The winds, their hashes and their count, written in place each frame.
+    shared: [KeptBuffer; 3],
+    /// Each field's list and layers, and its bind group, kept while it is posed.
+    kept: KeptFor<Entity, PassKept>,
+}
+
+/// One field's field-pass buffers, kept from frame to frame.
+#[derive(Default)]
+struct PassKept {
+    list: KeptBuffer,
+    layers: KeptBuffer,
+    bind: KeptBindGroup,
 }
 
 /// Adds the field pass to the render world, where there is one.
@@ -89,10 +104,15 @@ pub(crate) fn build(app: &mut App) {
         )
         .add_systems(
             RenderGraph,
-            run_passes
-                .in_set(RenderGraphSystems::Begin)
-                // Within the diagnostics' frame, where they are recorded.
-                .after(begin_diagnostics_frame),
+            (
+                run_passes
+                    .in_set(RenderGraphSystems::Begin)
+                    // Within the diagnostics' frame, where they are recorded.
+                    .after(begin_diagnostics_frame),
+                super::stats::copy_frame_stats
+                    .in_set(RenderGraphSystems::Begin)
+                    .after(run_passes),
+            ),
         );
 }
 
@@ -135,10 +155,12 @@ fn init_pipeline(
 }
 
 fn extract_passes(
-    fields: Extract<Query<(&FieldSlots, &FieldLayout)>>,
+    fields: Extract<Query<(Entity, &FieldSlots, &FieldLayout)>>,
     winds: Extract<Option<Res<FieldWinds>>>,
     trample: Extract<Option<Res<FieldTrample>>>,
     mut passes: ResMut<FieldPasses>,
+    device: Res<RenderDevice>,
+    mut reported: Local<bool>,
 ) {
     passes.frame = passes.frame.wrapping_add(1).max(1);
     passes.trample = trample.as_ref().map(|t| t.buffer.id());
@@ -149,12 +171,31 @@ fn extract_passes(
     };
     passes.winds = Some(winds.frame_bytes().clone());
     passes.layers = winds.layer_count();
+    // The layers bound are the frame's and each chunk's own: 32 bytes a layer, held to
+    // the device's storage binding limit (the chunks past it are not posed; said once).
+    let limit = binding_limit(Some(&device));
+    let layer_bytes = 32 * u64::from(passes.layers.max(1));
+    let fit = usize::try_from((limit / layer_bytes).saturating_sub(1)).unwrap_or(usize::MAX);
+    let most = MAX_ENTRIES.min(fit);
     passes.fields = fields
         .iter()
-        .filter(|(slots, _)| !slots.draws.is_empty())
-        .map(|(slots, layout)| {
-            let draws: Vec<[u32; 4]> = slots.draws.iter().take(MAX_ENTRIES).copied().collect();
+        .filter(|(_, slots, _)| !slots.draws.is_empty())
+        .map(|(entity, slots, layout)| {
+            if slots.draws.len() > most && !*reported {
+                *reported = true;
+                warn!(
+                    "GrassField on {entity}: {} chunks to pose with {} wind layers take {} \
+                     bytes of layers, past the adapter's storage binding limit of {limit} \
+                     bytes: {} are posed",
+                    slots.draws.len(),
+                    passes.layers,
+                    layer_bytes * (slots.draws.len() as u64 + 1),
+                    most
+                );
+            }
+            let draws: Vec<[u32; 4]> = slots.draws.iter().take(most).copied().collect();
             FieldWork {
+                entity,
                 ground: slots.ground.id(),
                 instances: slots.instances.id(),
                 layers: winds.local_layer_bytes(layout, draws.iter().map(|d| d[1])),
@@ -169,7 +210,8 @@ fn prepare_passes(
     pipeline: Option<Res<FieldPassPipeline>>,
     pipeline_cache: Res<PipelineCache>,
     buffers: Res<RenderAssets<GpuShaderBuffer>>,
-    device: Res<RenderDevice>,
+    (device, queue): (Res<RenderDevice>, Res<RenderQueue>),
+    mut made: ResMut<FieldGpuObjects>,
 ) {
     let passes = &mut *passes;
     passes.ready.clear();
@@ -178,27 +220,33 @@ fn prepare_passes(
         passes.winds.as_ref(),
         passes.trample.and_then(|id| buffers.get(id)),
     ) else {
+        passes.kept.sweep();
         return;
     };
     if passes.fields.is_empty() {
+        passes.kept.sweep();
         return;
     }
-    // The frame's winds, hashes and count, once for every field; a binding is never
-    // empty (a wind is 80 bytes, the count 16).
-    let buffer = |label: &'static str, bytes: &[u8], least: usize| {
+    let gpu = (&*device, &*queue);
+    // The frame's winds, hashes and count, once for every field, written in place; a
+    // binding is never empty (a wind is 80 bytes, the count 16).
+    let padded = |bytes: &[u8], least: usize| {
         let mut contents = bytes.to_vec();
         contents.resize(contents.len().max(least), 0);
-        device.create_buffer_with_data(&BufferInitDescriptor {
-            label: Some(label),
-            contents: &contents,
-            usage: BufferUsages::STORAGE,
-        })
+        contents
     };
-    let shared = [
-        buffer("grass field pass winds", &winds[0], 80),
-        buffer("grass field pass hashes", &winds[1], 16),
-        buffer("grass field pass wind count", &winds[2], 16),
+    let labels = [
+        ("grass field pass winds", 80),
+        ("grass field pass hashes", 16),
+        ("grass field pass wind count", 16),
     ];
+    let mut shared = Vec::with_capacity(3);
+    for ((kept, (label, least)), bytes) in passes.shared.iter_mut().zip(labels).zip(winds) {
+        shared.push(
+            kept.write(gpu, label, &padded(bytes, least), &mut made)
+                .clone(),
+        );
+    }
     let layout = pipeline_cache.get_bind_group_layout(&pipeline.layout);
     for work in &passes.fields {
         let (Some(ground), Some(instances)) =
@@ -218,27 +266,38 @@ fn prepare_passes(
                 list.extend(word.to_le_bytes());
             }
         }
-        let list = device.create_buffer_with_data(&BufferInitDescriptor {
-            label: Some("grass field pass list"),
-            contents: &list,
-            usage: BufferUsages::STORAGE,
-        });
-        let layers = buffer("grass field pass layers", &work.layers, 32);
+        let kept = passes.kept.of(work.entity);
+        let list = kept
+            .list
+            .write(gpu, "grass field pass list", &list, &mut made)
+            .clone();
+        let layers = kept
+            .layers
+            .write(
+                gpu,
+                "grass field pass layers",
+                &padded(&work.layers, 32),
+                &mut made,
+            )
+            .clone();
         let entries = [
-            entry(100, &shared[0]),
-            entry(101, &layers),
-            entry(102, &shared[1]),
-            entry(103, &shared[2]),
-            entry(104, &ground.buffer),
-            entry(106, &trample.buffer),
-            entry(108, &instances.buffer),
-            entry(109, &list),
+            (100, &shared[0]),
+            (101, &layers),
+            (102, &shared[1]),
+            (103, &shared[2]),
+            (104, &ground.buffer),
+            (106, &trample.buffer),
+            (108, &instances.buffer),
+            (109, &list),
         ];
-        let bind_group = device.create_bind_group("grass field pass", &layout, &entries);
+        let bind_group = kept
+            .bind
+            .get(&device, "grass field pass", &layout, &entries, &mut made);
         passes
             .ready
             .push((bind_group, [widest.div_ceil(WORKGROUP), count as u32]));
     }
+    passes.kept.sweep();
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -13,13 +13,14 @@ use bevy::core_pipeline::deferred::Opaque3dDeferred;
 use bevy::core_pipeline::prepass::{
     Opaque3dPrepass, OpaqueNoLightmap3dBatchSetKey, OpaqueNoLightmap3dBinKey,
 };
+use bevy::light::CascadeShadowConfig;
 use bevy::material::OpaqueRendererMethod;
 use bevy::material::RenderPhaseType;
 use bevy::pbr::{
-    LightEntity, LightKeyCache, MaterialPipeline, MeshPipelineKey, PrepassPipeline,
-    PrepassPipelineSpecializer, RenderMeshInstanceFlags, Shadow, ShadowBatchSetKey, ShadowBinKey,
-    ViewKeyCache, ViewKeyPrepassCache, alpha_mode_pipeline_key, queue_material_meshes,
-    queue_prepass_material_meshes, queue_shadows,
+    ExtractedDirectionalLight, LightEntity, LightKeyCache, MaterialPipeline, MeshPipelineKey,
+    PrepassPipeline, PrepassPipelineSpecializer, RenderMeshInstanceFlags, Shadow,
+    ShadowBatchSetKey, ShadowBinKey, ViewKeyCache, ViewKeyPrepassCache, alpha_mode_pipeline_key,
+    queue_material_meshes, queue_prepass_material_meshes, queue_shadows,
 };
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
@@ -266,8 +267,19 @@ fn shadow_visible<'a>(
     visible.get(*light_entity).ok()?.subviews.get(&key)
 }
 
+/// How far from its camera cascade `index` of a sun shadowed by `config` starts: 0 for
+/// the first, else the overlap's share short of the one before's end (as Bevy's
+/// cascades are built).
+fn cascade_start(config: &CascadeShadowConfig, index: usize) -> f32 {
+    match index.checked_sub(1).and_then(|i| config.bounds.get(i)) {
+        Some(end) => (1.0 - config.overlap_proportion) * end,
+        None => 0.0,
+    }
+}
+
 /// Queues the shadow-casting chunks each shadow map's view meets into its `Shadow`
-/// phase. The shadow map draws its camera's blades (`rows`), so nothing is culled here
+/// phase; a sun's cascade that starts past where a field's shadows end
+/// ([`FieldShadows::Near`](crate::field::FieldShadows::Near)) gets none of its chunks. The shadow map draws its camera's blades (`rows`), so nothing is culled here
 /// beyond the chunk's box.
 #[allow(clippy::too_many_arguments)]
 fn queue_field_shadows(
@@ -282,6 +294,7 @@ fn queue_field_shadows(
         &bevy::camera::visibility::RenderLayers,
     )>,
     visible: Query<&RenderShadowMapVisibleEntities>,
+    suns: Query<&ExtractedDirectionalLight>,
     light_keys: Res<LightKeyCache>,
     mut queued: Local<HashMap<RetainedViewEntity, Vec<MainEntity>>>,
 ) {
@@ -292,10 +305,29 @@ fn queue_field_shadows(
         let (Some(phase), Some(light_key)) = (phases.get_mut(&id), light_keys.get(&id)) else {
             continue;
         };
+        // Where a sun's cascade starts, as far from the camera as Bevy's cascades put
+        // it: a field whose shadows end before it draws none of its chunks there.
+        let starts = match light {
+            LightEntity::Directional {
+                light_entity,
+                cascade_index,
+            } => suns.get(*light_entity).ok().map_or(0.0, |sun| {
+                cascade_start(&sun.cascade_shadow_config, *cascade_index)
+            }),
+            _ => 0.0,
+        };
         let mut items = Vec::new();
         let mut found = Found::default();
         let seen = shadow_visible(&visible, light, view).and_then(|v| v.get::<Mesh3d>());
         for (_, &entity) in seen.into_iter().flat_map(|v| v.iter_visible()) {
+            if data
+                .items
+                .shadow_ends
+                .get(&entity)
+                .is_some_and(|end| starts >= *end)
+            {
+                continue;
+            }
             let Some(chunk) = data.chunk(entity) else {
                 continue;
             };

@@ -12,16 +12,16 @@ use bevy::render::render_resource::binding_types::{
     storage_buffer_read_only_sized, storage_buffer_sized,
 };
 use bevy::render::render_resource::{
-    BindGroup, BindGroupLayoutDescriptor, BindGroupLayoutEntries, BufferInitDescriptor,
-    BufferUsages, CachedComputePipelineId, ComputePass, PipelineCache, ShaderStages,
+    BindGroup, BindGroupLayoutDescriptor, BindGroupLayoutEntries, CachedComputePipelineId,
+    ComputePass, PipelineCache, ShaderStages,
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
 use bevy::render::storage::{GpuShaderBuffer, ShaderBuffer};
 use bevy::render::sync_world::MainEntity;
 use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
 
-use super::cull::entry;
 use super::draws::FieldDraws;
+use super::kept::{FieldGpuObjects, KeptBindGroup, KeptBuffer, KeptFor};
 use super::queue_field_compute;
 use crate::field::build::level_joints;
 use crate::field::component::GrassField;
@@ -64,6 +64,15 @@ pub(crate) struct FieldReads {
     previous: f64,
     /// Bind groups and dispatch sizes (entries, levels), made in `PrepareBindGroups`.
     ready: Vec<(BindGroup, [u32; 2])>,
+    /// Each camera and field's list and bind group, kept while the camera reads.
+    kept: KeptFor<(MainEntity, Entity), ReadKept>,
+}
+
+/// One camera and field's readback buffers, kept from frame to frame.
+#[derive(Default)]
+struct ReadKept {
+    list: KeptBuffer,
+    bind: KeptBindGroup,
 }
 
 /// Adds the readback to the render world, where there is one.
@@ -163,12 +172,13 @@ fn prepare_reads(
     pipeline: Option<Res<FieldReadPipeline>>,
     pipeline_cache: Res<PipelineCache>,
     buffers: Res<RenderAssets<GpuShaderBuffer>>,
-    device: Res<RenderDevice>,
-    queue: Res<RenderQueue>,
+    (device, queue): (Res<RenderDevice>, Res<RenderQueue>),
+    mut made: ResMut<FieldGpuObjects>,
 ) {
     let reads = &mut *reads;
     reads.ready.clear();
     if reads.cameras.is_empty() {
+        reads.kept.sweep();
         return;
     }
     // Each asking camera's header: no record yet, and the frame's times.
@@ -189,12 +199,14 @@ fn prepare_reads(
         reads.drawn.and_then(|d| buffers.get(d)),
         draws.args(),
     ) else {
+        reads.kept.sweep();
         return;
     };
     if pipeline_cache
         .get_compute_pipeline(pipeline.pipeline)
         .is_none()
     {
+        reads.kept.sweep();
         return;
     }
     let layout = pipeline_cache.get_bind_group_layout(&pipeline.layout);
@@ -227,30 +239,40 @@ fn prepare_reads(
             list.extend(near);
             list.extend(far);
             list.extend(&field.entries);
-            let list = device.create_buffer_with_data(&BufferInitDescriptor {
-                label: Some("grass field readback list"),
-                contents: &list
-                    .iter()
-                    .flat_map(|w| w.to_le_bytes())
-                    .collect::<Vec<u8>>(),
-                usage: BufferUsages::STORAGE,
-            });
+            let bytes: Vec<u8> = list.iter().flat_map(|w| w.to_le_bytes()).collect();
+            let kept = reads.kept.of((*camera, field.entity));
+            let list = kept
+                .list
+                .write(
+                    (&device, &queue),
+                    "grass field readback list",
+                    &bytes,
+                    &mut made,
+                )
+                .clone();
             let entries = [
-                entry(104, &ground.buffer),
-                entry(107, &slots.buffer),
-                entry(108, &instances.buffer),
-                entry(111, &drawn.buffer),
-                entry(115, args),
-                entry(116, &list),
-                entry(117, &out.buffer),
+                (104, &ground.buffer),
+                (107, &slots.buffer),
+                (108, &instances.buffer),
+                (111, &drawn.buffer),
+                (115, args),
+                (116, &list),
+                (117, &out.buffer),
             ];
-            let bind_group = device.create_bind_group("grass field readback", &layout, &entries);
+            let bind_group = kept.bind.get(
+                &device,
+                "grass field readback",
+                &layout,
+                &entries,
+                &mut made,
+            );
             let levels = if far.is_empty() { 1 } else { 2 };
             reads
                 .ready
                 .push((bind_group, [field.entries.len() as u32, levels]));
         }
     }
+    reads.kept.sweep();
 }
 
 /// Runs the readback in `pass`, after the cull, where its pipeline is ready.

@@ -35,15 +35,62 @@ pub fn shadow_reach(direction: Vec3) -> f32 {
     (1.25 * run / fall).min(MAX_SHADOW_REACH)
 }
 
+/// The shadows a camera's lights throw, as the cull widens a caster's bound for them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Throw {
+    /// No light throws a shadow into the view.
+    None,
+    /// One sun, shining along the unit direction: a blade's shadow runs from its root
+    /// along it, at most this many of the blade's heights (its run over its fall and a
+    /// quarter more, held to [`MAX_SHADOW_REACH`] across the ground).
+    Along(Vec3, f32),
+    /// Other lights, or several: as far as this many heights every way.
+    Around(f32),
+}
+
+impl Throw {
+    /// The throw of one more light: a sun along `direction`, else a point or spot light.
+    fn and(self, sun: Option<Vec3>) -> Self {
+        let around = |t: Throw| match t {
+            Throw::None => 0.0,
+            Throw::Along(d, _) => shadow_reach(d),
+            Throw::Around(r) => r,
+        };
+        match (self, sun) {
+            (Throw::None, Some(d)) => {
+                let run = d.xz().length();
+                let reach = shadow_reach(d);
+                if !(run.is_finite() && d.is_normalized()) {
+                    return Throw::Around(reach);
+                }
+                // The run across the ground is `reach` heights: the path along the light
+                // is that over the light's share across it.
+                Throw::Along(d, if run > 0.0 { reach / run } else { 0.0 })
+            }
+            (Throw::Along(a, k), Some(d)) if a == d => Throw::Along(a, k),
+            (t, Some(d)) => Throw::Around(around(t).max(shadow_reach(d))),
+            (t, None) => Throw::Around(around(t).max(POINT_SHADOW_REACH)),
+        }
+    }
+}
+
 /// A camera's row for the shader: its frustum's half-spaces (the far one left out, as
-/// Bevy's visibility leaves it out), its position, and how far its lights throw shadows.
-fn view_row(frustum: &Frustum, eye: Vec3, reach: f32) -> [Vec4; 7] {
-    let mut row = [Vec4::ZERO; 7];
+/// Bevy's visibility leaves it out), its position and how far shadows may fall every way
+/// (`w`), and the sun's direction and how far along it (`w`, 0 for none: then the
+/// shadows fall every way).
+fn view_row(frustum: &Frustum, eye: Vec3, throw: Throw) -> [Vec4; 8] {
+    let mut row = [Vec4::ZERO; 8];
     for (i, half) in frustum.half_spaces.iter().enumerate() {
         row[i] = half.normal_d();
     }
     row[5] = Vec4::new(0.0, 0.0, 0.0, f32::MAX);
-    row[6] = eye.extend(reach);
+    let (around, along) = match throw {
+        Throw::None => (0.0, Vec4::ZERO),
+        Throw::Along(d, k) => (0.0, d.extend(k)),
+        Throw::Around(r) => (r, Vec4::ZERO),
+    };
+    row[6] = eye.extend(around);
+    row[7] = along;
     row
 }
 
@@ -86,7 +133,7 @@ pub(super) type ViewItem<'a> = (
 /// shader), each camera's main-world entity in the same order, and the row each shadow
 /// map draws.
 pub(super) struct CameraRows {
-    pub rows: Vec<(Entity, [Vec4; 7])>,
+    pub rows: Vec<(Entity, [Vec4; 8])>,
     pub cameras: Vec<MainEntity>,
     pub shadows: Vec<(Entity, u32)>,
 }
@@ -123,7 +170,7 @@ pub(super) fn camera_rows<'a>(
     if cameras.is_empty() {
         return None;
     }
-    let mut reach = vec![0.0f32; cameras.len()];
+    let mut reach = vec![Throw::None; cameras.len()];
     let mut shadow_rows = Vec::with_capacity(shadows.len());
     for (entity, of, direction) in shadows {
         let row = match of {
@@ -133,11 +180,7 @@ pub(super) fn camera_rows<'a>(
         let Some(row) = row else {
             continue;
         };
-        let throw = match of {
-            Some(_) => shadow_reach(direction),
-            None => POINT_SHADOW_REACH,
-        };
-        reach[row] = reach[row].max(throw);
+        reach[row] = reach[row].and(of.map(|_| direction));
         shadow_rows.push((entity, row as u32));
     }
     Some(CameraRows {

@@ -23,25 +23,28 @@ pub struct GrassFieldMaterial {
     /// out), then its ground: its heights above the center, then its density scale, as
     /// `f32`s ([`FieldParams::ground_size`], [`FieldParams::density_size`]); one 0 when
     /// it has neither.
-    #[storage(104, read_only)]
+    // Visible to the stages that read it, so that the field's draws count against each
+    // stage's storage buffers only what it binds (WebGPU's default is 8 a stage): the
+    // vertex shader reads five, the fragment shader this one.
+    #[storage(104, read_only, visibility(vertex, fragment))]
     pub ground: Handle<ShaderBuffer>,
     /// The field's settings, as written at the head of [`ground`](Self::ground).
     pub params: FieldParams,
     /// The chunk number in each slot, a `u32` each (`u32::MAX`: none): a chunk's mesh tag
     /// is its slot ([`FieldSlots`](crate::field::FieldSlots)).
-    #[storage(107, read_only)]
+    #[storage(107, read_only, visibility(vertex))]
     pub slots: Handle<ShaderBuffer>,
     /// The blades' instances, [`instance_bytes`](crate::field::instance_bytes) each,
     /// [`FieldParams::per_chunk`] a slot, written by the field pass each frame.
-    #[storage(108, read_only)]
+    #[storage(108, read_only, visibility(vertex))]
     pub instances: Handle<ShaderBuffer>,
     /// The cameras that draw the fields at less than full detail
     /// ([`FieldCameras`](crate::field::FieldCameras)), shared by every field.
-    #[storage(110, read_only)]
+    #[storage(110, read_only, visibility(vertex))]
     pub cameras: Handle<ShaderBuffer>,
     /// The blades each view draws this frame, kept by the field cull
     /// ([`FieldDrawn`](crate::field::FieldDrawn)), shared by every field.
-    #[storage(111, read_only)]
+    #[storage(111, read_only, visibility(vertex))]
     pub drawn: Handle<ShaderBuffer>,
 }
 
@@ -196,6 +199,9 @@ pub struct FieldParams {
     pub turned: u32,
     /// How far the field is turned about +Y (`FieldLayout::yaw`).
     pub yaw_turn: f32,
+    /// 1 where the blades' instances keep the previous frame's pose as well
+    /// ([`FieldLayout::previous`](crate::field::FieldLayout::previous)).
+    pub previous: u32,
     /// The field's rotation and scale (`FieldLayout::basis`).
     pub basis: Mat3,
     /// Its inverse transpose (`FieldLayout::normal_basis`).

@@ -6,34 +6,44 @@
 use bevy::asset::RenderAssetUsages;
 use bevy::camera::visibility::ViewVisibility;
 use bevy::mesh::MeshTag;
-use bevy::platform::collections::HashMap;
+use bevy::platform::collections::{HashMap, HashSet};
 use bevy::prelude::*;
+use bevy::render::renderer::RenderDevice;
 use bevy::render::storage::ShaderBuffer;
 
 use crate::field::build::{FieldChunkBlades, FieldChunkCell, FieldChunkOf};
 use crate::field::layout::FieldLayout;
 use crate::field::material::FieldMaterial;
 use crate::field::stream::FieldStats;
+use crate::field::support::binding_limit;
 
 pub use crate::field::build::NO_SLOT;
 
-/// The bytes of a blade's instance before its joints: its root, height, X and up axes,
-/// width and shade (`f32`s), the draws its level of detail and its shadow go by
-/// (`f32`s), its plant and whether it is dead (bits), its colour patches' turn and its
-/// twist's draw (`f32`s), and the share of its height a cut leaves now and the frame
-/// before (two 16-bit fractions).
-pub const INSTANCE_HEAD_BYTES: u64 = 72;
+/// The bytes of a blade's instance before its joints: its root and height (`f32`s), its
+/// up axis (two 16-bit fractions, octahedral), the patches' width and shade noise at its
+/// place, the colour patches' noise there and the share of its height a cut leaves (four
+/// 16-bit fractions). The rest of what a blade is (its plant, whether it is dead, its yaw,
+/// the draws its width, shade, level of detail, fade, shadow and twist go by) is made
+/// again from its key where it is read: a few hashes, not bytes.
+pub const INSTANCE_HEAD_BYTES: u64 = 28;
 
 /// The bytes of one blade's instance in a field of `segments` segments, which the field
 /// pass makes, poses and lays out once a frame for each blade of a chunk in view, and
 /// which the cull and every pass that draws the blade only read:
 /// [`INSTANCE_HEAD_BYTES`], then its joints relative to its root over its height (three
-/// 16-bit signed fractions a joint, good to 1.5e-5 of the height), this frame's and the
-/// frame before's (each from a word of its own): 144 bytes at 6 segments, 112 at 3.
-/// Whether a blade was posed the frame before is the CPU's to say (the slot held the
-/// same chunk), so the instance names no chunk or frame.
-pub fn instance_bytes(segments: u32) -> u64 {
-    INSTANCE_HEAD_BYTES + 2 * 4 * (3 * u64::from(segments)).div_ceil(2)
+/// 16-bit signed fractions a joint, good to 1.5e-5 of the height, from a word of their
+/// own). Where `previous` (some view needs motion vectors or reads its blades back:
+/// [`FieldLayout::previous`]), the frame before's joints follow in the same form, then
+/// its share (4 bytes). Without the previous pose: 36 bytes at 1 segment, 64 at 6, 124
+/// at 16; with it, 48, 104 and 224. Whether a blade was posed the frame before is the
+/// CPU's to say (the slot held the same chunk), so the instance names no chunk or frame.
+pub fn instance_bytes(segments: u32, previous: bool) -> u64 {
+    let joints = 4 * (3 * u64::from(segments)).div_ceil(2);
+    if previous {
+        INSTANCE_HEAD_BYTES + 2 * joints + 4
+    } else {
+        INSTANCE_HEAD_BYTES + joints
+    }
 }
 
 /// How much GPU memory the field pass may take. Read each frame; a field made while a
@@ -59,6 +69,11 @@ pub struct FieldPassSettings {
     /// draws the blades of the camera it serves (a point or spot light's, the first
     /// camera's). Default 4. A camera past them draws no field.
     pub views: u32,
+    /// Keep the blades' previous pose in their instances whether or not a view needs it
+    /// (a motion-vector prepass or [`ReadDrawnBlades`](crate::field::ReadDrawnBlades)
+    /// keeps it anyway): for a game's own shader that reads it. Default `false`: an
+    /// instance is [`instance_bytes`]`(segments, false)`.
+    pub keep_previous: bool,
 }
 
 impl Default for FieldPassSettings {
@@ -67,6 +82,7 @@ impl Default for FieldPassSettings {
             max_instance_bytes: 128 << 20,
             instances_per_view: 1 << 19,
             views: 4,
+            keep_previous: false,
         }
     }
 }
@@ -98,14 +114,41 @@ pub struct FieldSlots {
     reported: bool,
 }
 
+/// How many slots a field of `per_chunk` blades a chunk of `instance` bytes each, of
+/// `chunks` chunks, has room for within `budget` bytes and the device's binding `limit`:
+/// at most 65,535 and its chunks; and why fewer than the budget asks for, if so. `None`
+/// where not even one chunk's instances fit one binding.
+fn slot_room(
+    (per_chunk, instance, chunks): (u64, u64, u64),
+    budget: u64,
+    limit: u64,
+) -> (Option<u32>, Option<String>) {
+    let chunk = per_chunk * instance;
+    if chunk > limit {
+        return (
+            None,
+            Some(format!(
+                "one chunk's instances take {chunk} bytes ({per_chunk} blades of {instance}), \
+                 past the adapter's storage binding limit of {limit} bytes; it is not drawn"
+            )),
+        );
+    }
+    let why = (budget > limit).then(|| {
+        format!(
+            "FieldPassSettings::max_instance_bytes is {budget}, past the adapter's storage \
+             binding limit of {limit} bytes; its instances are held to the limit"
+        )
+    });
+    let capacity = (budget.min(limit) / chunk)
+        .clamp(1, 65_535)
+        .min(chunks.max(1));
+    (Some(capacity as u32), why)
+}
+
 impl FieldSlots {
-    fn new(layout: &FieldLayout, settings: &FieldPassSettings, assets: &mut SlotAssets) -> Self {
+    fn new(layout: &FieldLayout, capacity: u32, assets: &mut SlotAssets) -> Self {
         let per_chunk = u64::from(layout.spec.blades_per_chunk().max(1));
-        let (cx, cz) = layout.spec.grid();
-        let instance = instance_bytes(layout.spec.segments);
-        let capacity = (settings.max_instance_bytes / (per_chunk * instance))
-            .clamp(1, 65_535)
-            .min(u64::from(cx) * u64::from(cz)) as u32;
+        let instance = instance_bytes(layout.spec.segments, layout.previous);
         let map = vec![NO_SLOT; capacity as usize];
         let slots = assets.buffers.add(ShaderBuffer::new(
             &words(&map),
@@ -168,6 +211,8 @@ pub(crate) struct SlotAssets<'w> {
     buffers: ResMut<'w, Assets<ShaderBuffer>>,
     materials: ResMut<'w, Assets<FieldMaterial>>,
     cameras: Res<'w, crate::field::cameras::FieldCameras>,
+    /// The device, whose storage binding limit the instances are held to.
+    device: Option<Res<'w, RenderDevice>>,
 }
 
 /// Gives each chunk in view (of a camera or a shadow, as Bevy's visibility says this
@@ -187,6 +232,7 @@ pub(crate) fn assign_slots(
     settings: Option<Res<FieldPassSettings>>,
     mut stats: ResMut<FieldStats>,
     mut assets: SlotAssets,
+    mut reported: Local<HashSet<(Entity, String)>>,
 ) {
     let (mut posed, mut unposed, mut bytes) = (0, 0, 0);
     let settings = settings.map(|s| *s).unwrap_or_default();
@@ -216,7 +262,28 @@ pub(crate) fn assign_slots(
         let mut fresh = None;
         let slots = match slots {
             Some(slots) if !layout.is_changed() => slots.into_inner(),
-            _ => fresh.insert(FieldSlots::new(&layout, &settings, &mut assets)),
+            _ => {
+                let (cx, cz) = layout.spec.grid();
+                let shape = (
+                    u64::from(layout.spec.blades_per_chunk().max(1)),
+                    instance_bytes(layout.spec.segments, layout.previous),
+                    u64::from(cx) * u64::from(cz),
+                );
+                let limit = binding_limit(assets.device.as_deref());
+                let (room, why) = slot_room(shape, settings.max_instance_bytes, limit);
+                if let Some(why) = why
+                    && reported.insert((entity, why.clone()))
+                {
+                    warn!("GrassField on {entity}: {why}");
+                }
+                let Some(capacity) = room else {
+                    if slots.is_some() {
+                        commands.entity(entity).remove::<FieldSlots>();
+                    }
+                    continue;
+                };
+                fresh.insert(FieldSlots::new(&layout, capacity, &mut assets))
+            }
         };
         let cells = in_view.remove(&entity).unwrap_or_default();
         let changed = update_slots(slots, &layout, &cells, &eyes);
@@ -339,23 +406,64 @@ mod tests {
             free: (0..capacity).rev().collect(),
             draws: Vec::new(),
             overflow: 0,
-            instance: instance_bytes(6),
+            instance: instance_bytes(6, false),
             reported: false,
         }
     }
 
     #[test]
-    fn an_instance_holds_its_head_and_two_poses_of_three_halves_a_joint() {
-        // 18 words of head; each pose N joints of three 16-bit halves, in whole words.
-        for (segments, words) in [
-            (1, 18 + 2 * 2),
-            (3, 18 + 2 * 5),
-            (6, 18 + 2 * 9),
-            (7, 18 + 2 * 11),
-        ] {
-            assert_eq!(instance_bytes(segments), 4 * words, "{segments} segments");
+    fn slots_are_held_to_the_binding_limit_and_a_chunk_past_it_is_named() {
+        let mib = 1u64 << 20;
+        // 9,000 blades of 64 bytes: 576,000 bytes a chunk.
+        let shape = (9_000, 64, 1_000);
+        assert_eq!(slot_room(shape, 128 * mib, 128 * mib), (Some(233), None));
+        // A budget past the limit is held to it, and said.
+        let (room, why) = slot_room(shape, 1 << 40, 128 * mib);
+        assert_eq!(room, Some(233));
+        let why = why.expect("said");
+        assert!(
+            why.contains("1099511627776") && why.contains("134217728"),
+            "{why}"
+        );
+        // At most the field's chunks, and 65,535.
+        assert_eq!(slot_room((1, 64, 10), 1 << 40, 1 << 40).0, Some(10));
+        assert_eq!(
+            slot_room((1, 64, 1 << 30), 1 << 40, 1 << 40).0,
+            Some(65_535)
+        );
+        // One chunk past the limit: none, named with its bytes and the limit.
+        let (room, why) = slot_room((262_144, 1_024, 4), 128 * mib, 128 * mib);
+        assert_eq!(room, None);
+        let why = why.expect("said");
+        assert!(
+            why.contains("268435456") && why.contains("134217728"),
+            "{why}"
+        );
+    }
+
+    #[test]
+    fn an_instance_holds_its_head_and_one_pose_or_two_of_three_halves_a_joint() {
+        // 7 words of head; each pose N joints of three 16-bit halves, in whole words; the
+        // previous pose's share one word more.
+        for (segments, words) in [(1, 2), (3, 5), (6, 9), (7, 11), (16, 24)] {
+            assert_eq!(
+                instance_bytes(segments, false),
+                4 * (7 + words),
+                "{segments} segments"
+            );
+            assert_eq!(
+                instance_bytes(segments, true),
+                4 * (7 + 2 * words + 1),
+                "{segments} segments, with the previous pose"
+            );
         }
-        assert_eq!(instance_bytes(6), 144);
+        // As light as the issue asks at the sandbox's 6 segments: at most 64 bytes.
+        assert_eq!(instance_bytes(6, false), 64);
+        assert_eq!(
+            [1, 16].map(|n| instance_bytes(n, false)),
+            [36, 124],
+            "the figures the docs give"
+        );
     }
 
     fn layout() -> FieldLayout {
@@ -374,6 +482,7 @@ mod tests {
             material: Handle::default(),
             gpu_bytes: 0,
             valid: true,
+            previous: false,
         }
     }
 

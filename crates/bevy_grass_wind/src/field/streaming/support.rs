@@ -3,8 +3,26 @@
 use bevy::render::render_resource::{DownlevelFlags, WgpuFeatures};
 use bevy::render::renderer::{RenderAdapter, RenderDevice};
 
-/// The storage buffers the field pass binds in its one stage.
+/// The storage buffers the field's passes bind in one stage, at most: the field pass
+/// binds 8, the cull and the readback 7 each, a draw 5 in its vertex stage and 1 in its
+/// fragment stage. WebGPU's default limit is 8.
 const PASS_STORAGE_BUFFERS: u32 = 8;
+
+/// The largest storage binding a device without one in hand is taken to allow: WebGPU's
+/// default `max_storage_buffer_binding_size`, 128 MiB.
+pub const DEFAULT_BINDING_BYTES: u64 = 128 << 20;
+
+/// The most bytes one storage binding of `device` may hold (the least of its storage
+/// binding and buffer limits); [`DEFAULT_BINDING_BYTES`] without a device. Every field
+/// buffer whose size comes from input is held against it before it is made.
+pub(crate) fn binding_limit(device: Option<&RenderDevice>) -> u64 {
+    device.map_or(DEFAULT_BINDING_BYTES, |d| {
+        let limits = d.limits();
+        limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size)
+    })
+}
 
 /// Why `adapter` cannot run the field pass, if it cannot.
 pub(crate) fn unsupported(adapter: &RenderAdapter, device: &RenderDevice) -> Option<String> {
