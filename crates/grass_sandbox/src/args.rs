@@ -62,6 +62,12 @@ pub struct Args {
     /// them; the shadow maps draw depth alone and have no fragment stage, 0).
     #[arg(long, requires = "screenshot")]
     pub stats: bool,
+    /// The window's size, or the offscreen image's, as WIDTHxHEIGHT (16 to 8192 each).
+    #[arg(long, value_name = "WxH", default_value = "1280x720", value_parser = parse_resolution)]
+    pub resolution: (u32, u32),
+    /// The main camera's multisampling: 1 (none), 2, 4 (Bevy's default) or 8.
+    #[arg(long, value_name = "N", default_value = "4", value_parser = parse_msaa)]
+    pub msaa: u32,
     /// Apply this preset (RON, as in `assets/presets/`) at start.
     #[arg(long, value_name = "FILE")]
     pub preset: Option<PathBuf>,
@@ -81,6 +87,22 @@ pub struct Args {
     /// drawing the fields at half their detail (`FieldCamera { detail: 0.5 }`).
     #[arg(long)]
     pub minimap: bool,
+}
+
+/// `WIDTHxHEIGHT`, each 16 to 8192.
+fn parse_resolution(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("{s:?}: give WIDTHxHEIGHT, each 16 to 8192 (1920x1080, say)");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let side = |v: &str| v.parse::<u32>().ok().filter(|v| (16..=8192).contains(v));
+    Ok((side(w).ok_or_else(bad)?, side(h).ok_or_else(bad)?))
+}
+
+/// 1, 2, 4 or 8 samples.
+fn parse_msaa(s: &str) -> Result<u32, String> {
+    match s.parse::<u32>() {
+        Ok(n @ (1 | 2 | 4 | 8)) => Ok(n),
+        _ => Err(format!("{s:?}: give 1 (no multisampling), 2, 4 or 8")),
+    }
 }
 
 /// Whether `s` is a style's name: 1 to 64 letters, digits, `_` and `-`.

@@ -7,11 +7,6 @@ use bevy::prelude::*;
 use bevy::render::render_resource::TextureFormat;
 use bevy_egui::input::EguiWantsInput;
 
-/// The size of the window, and of the offscreen image.
-pub const WIDTH: u32 = 1280;
-/// See [`WIDTH`].
-pub const HEIGHT: u32 = 720;
-
 /// Spawns the orbiting camera; `offscreen` renders it to an image ([`OffscreenTarget`]);
 /// `walk` (m/s) moves its focus on by itself, the way it faces; `minimap` adds a
 /// [`Minimap`] in the top right corner.
@@ -19,11 +14,15 @@ pub struct CameraPlugin {
     pub offscreen: bool,
     pub walk: f32,
     pub minimap: bool,
+    /// The offscreen image's size (`--resolution`).
+    pub size: (u32, u32),
+    /// The main camera's samples (`--msaa`: 1, 2, 4 or 8).
+    pub msaa: u32,
 }
 
 impl Plugin for CameraPlugin {
     fn build(&self, app: &mut App) {
-        let (offscreen, minimap) = (self.offscreen, self.minimap);
+        let (offscreen, minimap, size, msaa) = (self.offscreen, self.minimap, self.size, self.msaa);
         app.init_resource::<OrbitCamera>()
             .add_systems(
                 Startup,
@@ -31,12 +30,13 @@ impl Plugin for CameraPlugin {
                       orbit: Res<OrbitCamera>,
                       images: ResMut<Assets<Image>>,
                       windows: Query<&Window>| {
-                    let target = spawn_camera(&mut commands, &orbit, images, offscreen);
+                    let target =
+                        spawn_camera(&mut commands, &orbit, images, (offscreen, size, msaa));
                     if minimap {
                         let width = windows
                             .iter()
                             .next()
-                            .map_or(WIDTH, |w| w.resolution.physical_width());
+                            .map_or(size.0, |w| w.resolution.physical_width());
                         spawn_minimap(&mut commands, &orbit, target, width);
                     }
                 },
@@ -98,18 +98,25 @@ impl OrbitCamera {
 #[derive(Component)]
 pub struct MainCamera;
 
-/// The main camera; the image it renders to, when offscreen.
+/// The main camera with `msaa` samples; the image of `size` it renders to, when
+/// offscreen.
 fn spawn_camera(
     commands: &mut Commands,
     orbit: &OrbitCamera,
     mut images: ResMut<Assets<Image>>,
-    offscreen: bool,
+    (offscreen, size, msaa): (bool, (u32, u32), u32),
 ) -> Option<Handle<Image>> {
-    let mut camera = commands.spawn((Camera3d::default(), orbit.transform(), MainCamera));
+    let samples = match msaa {
+        1 => Msaa::Off,
+        2 => Msaa::Sample2,
+        8 => Msaa::Sample8,
+        _ => Msaa::Sample4,
+    };
+    let mut camera = commands.spawn((Camera3d::default(), orbit.transform(), MainCamera, samples));
     if offscreen {
         let image = Image::new_target_texture(
-            WIDTH,
-            HEIGHT,
+            size.0,
+            size.1,
             TextureFormat::Rgba8Unorm,
             Some(TextureFormat::Rgba8UnormSrgb),
         );

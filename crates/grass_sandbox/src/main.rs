@@ -38,7 +38,7 @@ use bevy_grass_wind_inspector::GrassWindInspectorPlugin;
 use clap::Parser;
 
 use args::{Args, has_display, has_vulkan_driver, presets_dir, style_names, styles_dir};
-use camera::{CameraPlugin, HEIGHT, WIDTH};
+use camera::CameraPlugin;
 use gusts::GustsPlugin;
 use hud::HudPlugin;
 use scene::ScenePlugin;
@@ -139,7 +139,7 @@ fn main() -> ExitCode {
         app.add_plugins(DefaultPlugins.set(assets).set(WindowPlugin {
             primary_window: Some(Window {
                 title: "grass-sandbox: grass in the wind".into(),
-                resolution: (WIDTH, HEIGHT).into(),
+                resolution: args.resolution.into(),
                 ..default()
             }),
             ..default()
@@ -165,6 +165,8 @@ fn main() -> ExitCode {
                 offscreen,
                 walk: args.walk,
                 minimap: args.minimap,
+                size: args.resolution,
+                msaa: args.msaa,
             },
             scene_size(&args, style),
             GustsPlugin,

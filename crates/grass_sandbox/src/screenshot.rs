@@ -212,7 +212,9 @@ fn take_screenshot(
     if let Some(counts) = plan.stats.as_mut()
         && !taken
     {
-        counts.start.get_or_insert(drawn.as_deref().copied().unwrap_or_default());
+        counts
+            .start
+            .get_or_insert(drawn.as_deref().copied().unwrap_or_default());
         counts.posed += field_stats.posed_blades;
         counts.frames += 1;
         counts.instance_bytes = view.instance_bytes();
@@ -320,8 +322,9 @@ fn stats_line(
     let mean = |a: u64, b: u64| a.saturating_sub(b).checked_div(frames).unwrap_or(0);
     let fragments = diagnostics
         .and_then(|d| {
-            d.iter()
-                .find(|d| d.path().as_str() == "render/main_opaque_pass_3d/fragment_shader_invocations")
+            d.iter().find(|d| {
+                d.path().as_str() == "render/main_opaque_pass_3d/fragment_shader_invocations"
+            })
         })
         .and_then(|d| d.average())
         .unwrap_or(0.0);
@@ -424,7 +427,10 @@ mod tests {
         );
         // No frame arrived: zeros, not a division by zero.
         let line = stats_line(&counts, counts.start.expect("set"), None, 0);
-        assert!(line.contains("\"frames\":0") && line.contains("\"kept\":0"), "{line}");
+        assert!(
+            line.contains("\"frames\":0") && line.contains("\"kept\":0"),
+            "{line}"
+        );
     }
 
     #[test]

@@ -318,8 +318,13 @@ fn bad_flags_exit_2_with_one_line() {
         &["--blades", "-1"][..],
         &["--frames", "0"],
         &["--start-time", "nan"],
-        // Render times are printed with a screenshot's frame time.
+        // Render times and the stats line are printed with a screenshot's frame time.
         &["--gpu-times"],
+        &["--stats"],
+        // A size is WIDTHxHEIGHT within 16 to 8192; multisampling 1, 2, 4 or 8.
+        &["--resolution", "0x720"],
+        &["--resolution", "1280"],
+        &["--msaa", "3"],
         // A recording is not a screenshot, nor a grid of styles one style.
         &["--record", "x", "--screenshot", "y.png"],
         &["--style-grid", "g.png", "--style", "wheat"],
@@ -338,4 +343,66 @@ fn bad_flags_exit_2_with_one_line() {
             assert!(err.contains("wheat") && err.contains("meadow"), "{err}");
         }
     }
+}
+
+/// The number after `"key":` in `line` (the first such key).
+fn figure(line: &str, key: &str) -> f64 {
+    let at = line
+        .find(&format!("\"{key}\":"))
+        .unwrap_or_else(|| panic!("no {key} in {line}"));
+    let rest = &line[at + key.len() + 3..];
+    let end = rest
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .unwrap_or(rest.len());
+    rest[..end]
+        .parse()
+        .unwrap_or_else(|_| panic!("{key} in {line}"))
+}
+
+#[test]
+fn stats_prints_what_the_field_drew_a_frame_as_its_last_line() {
+    if !vulkan_driver() {
+        return not_run("stats render test", NO_DRIVER);
+    }
+    let (path, output) = screenshot(
+        "stats.png",
+        "3.7",
+        false,
+        &["--stats", "--resolution", "320x180", "--msaa", "1"],
+    );
+    assert_ran(&output, &path, "--stats");
+    let out = String::from_utf8_lossy(&output.stdout);
+    let line = out.trim_end().lines().last().expect("a last line");
+    assert!(line.starts_with("stats {\"pixels\":"), "{out}");
+    // The contract's keys, in its order.
+    let keys = [
+        "\"pixels\":",
+        "\"frames\":",
+        "\"instance_bytes\":",
+        "\"posed\":",
+        "\"kept\":",
+        "\"main\":{\"vertices\":",
+        "\"fragments\":",
+        "\"shadow\":{\"vertices\":",
+        "\"fragments\":",
+        "\"frame_ms\":",
+    ];
+    let mut from = 0;
+    for key in keys {
+        let at = line[from..]
+            .find(key)
+            .unwrap_or_else(|| panic!("{key} in {line}"));
+        from += at + key.len();
+    }
+    assert!(line.ends_with('}'), "{line}");
+    assert_eq!(figure(line, "pixels"), 320.0 * 180.0, "{line}");
+    // The meadow's 6 segments: a 64-byte instance (no view needs the previous pose).
+    assert_eq!(figure(line, "instance_bytes"), 64.0, "{line}");
+    assert!(figure(line, "frames") >= 1.0, "{line}");
+    let (posed, kept) = (figure(line, "posed"), figure(line, "kept"));
+    assert!(kept > 1000.0 && posed >= kept, "{line}");
+    let main = figure(line, "vertices");
+    // Each kept blade is at least a far ribbon of 2 joints (4 vertices).
+    assert!(main >= 4.0 * 1000.0, "{line}");
+    assert!(figure(line, "frame_ms") > 0.0, "{line}");
 }

@@ -225,3 +225,66 @@ fn a_shadow_map_draws_the_casters_alone_and_a_cascade_past_near_draws_none() {
          the cascades hold {per_cascade:?} of the field's chunks"
     );
 }
+
+#[test]
+fn a_chunk_only_a_shadow_map_sees_is_not_posed() {
+    let test = "field_cull::shadows::a_chunk_only_a_shadow_map_sees_is_not_posed";
+    if !vulkan_driver() {
+        return not_run(test, NO_DRIVER);
+    }
+    use bevy::camera::primitives::Aabb;
+    use bevy::camera::visibility::ViewVisibility;
+    use bevy::mesh::MeshTag;
+    let (mut app, camera, field) = app_with(FieldPassSettings::default(), Some(FieldShadows::Full));
+    let (_, counts) = kept_and_counts(&mut app);
+    assert!(counts[0] > 0, "{counts:?}");
+    let world = app.world_mut();
+    let (_, planes) = camera_planes(world, camera);
+    // The camera's view widened every way by as far as the sun throws a shadow (a
+    // chunk's box is widened by that many of its heights across the ground).
+    let reach = sun_reach();
+    let mut q = world.query::<(
+        &FieldChunkOf,
+        &ViewVisibility,
+        &Aabb,
+        &GlobalTransform,
+        &MeshTag,
+    )>();
+    let (mut visible, mut slotted, mut only_shadows) = (0, 0, 0);
+    for (of, seen, aabb, place, tag) in q.iter(world) {
+        if of.0 != field || !seen.get() {
+            continue;
+        }
+        visible += 1;
+        let center = place.transform_point(Vec3::from(aabb.center));
+        let half = Vec3::from(aabb.half_extents);
+        let across = reach * 2.0 * half.y;
+        let wide = half + Vec3::new(across, 0.0, across);
+        // The box's reach along each plane's normal (a turned chunk's box is no wider:
+        // the field is not turned here).
+        let meets = planes.iter().all(|p| {
+            let n = p.truncate();
+            n.dot(center) + p.w + n.abs().dot(wide) > 0.0
+        });
+        let has_slot = tag.0 != u32::MAX;
+        if has_slot {
+            slotted += 1;
+            assert!(
+                meets,
+                "a chunk with a slot is met by the camera's widened view"
+            );
+        } else {
+            only_shadows += 1;
+            assert!(!meets, "a chunk the camera's widened view meets has a slot");
+        }
+    }
+    assert!(slotted > 4, "{slotted} chunks posed");
+    assert!(
+        only_shadows > 0,
+        "the sun's cascades see chunks the camera does not: {visible} visible, {slotted} posed"
+    );
+    eprintln!(
+        "{test}: {visible} chunks in view of some view, {slotted} posed, {only_shadows} seen by \
+         a shadow map alone and not posed"
+    );
+}

@@ -15,6 +15,7 @@ use bevy_grass_wind::field::{
     instance_bytes,
 };
 use bevy_grass_wind::grass_wind::gpu::FieldBlade;
+use bevy_grass_wind::grass_wind::scatter::seed;
 use bevy_grass_wind::shader::FIELD_PASS_WGSL;
 use naga_oil::compose::ShaderDefValue;
 use wgpu::util::DeviceExt;
@@ -207,7 +208,14 @@ impl Gpu {
         let count = (chunk_count * per_chunk) as usize;
         let storage = wgpu::BufferUsages::STORAGE;
         // Every chunk in the slot of its own number, every blade of it posed.
-        let slot_map: Vec<u8> = (0..chunk_count).flat_map(|c| c.to_le_bytes()).collect();
+        // Then each slot's chunk seed, as the plugin's slot map has them.
+        let field_key = seed::field_key(layout.spec.seed);
+        let seeds = (0..chunk_count)
+            .map(|c| seed::chunk_seed(seed::chunk_key(field_key, (c % cx, c / cx))));
+        let slot_map: Vec<u8> = (0..chunk_count)
+            .chain(seeds)
+            .flat_map(|c| c.to_le_bytes())
+            .collect();
         let slot_buffer = self.buffer("slots", &slot_map, storage);
         let ground = self.buffer("ground", &ground_bytes, storage);
         let cameras = self.buffer("cameras", &camera_bytes, storage);

@@ -50,7 +50,7 @@ use queries::{anchor, query, readback};
 #[cfg(feature = "presets")]
 use spec::style;
 use spec::{component, ground, material, mesh, thin, variety};
-use streaming::{cameras, drawn, previous, slots, stream, support, trample, winds};
+use streaming::{cameras, drawn, previous, reach, slots, stream, support, trample, winds};
 
 pub use anchor::FieldBladeAnchor;
 pub use baked::MAX_IMAGE_SAMPLES;

@@ -239,7 +239,8 @@ fn stored_joint(at: u32, j: u32, h: f32) -> vec3<f32> {
     return h * vec3<f32>(joint_half(at, q), joint_half(at, q + 1u), joint_half(at, q + 2u));
 }
 
-// The chunk number in each slot (u32 max: none).
+// The chunk number in each slot (u32 max: none), then each slot's chunk seed
+// (grass_wind::scatter::seed::chunk_seed, 0 for none).
 @group(#{MATERIAL_BIND_GROUP}) @binding(107) var<storage, read> field_slots: array<u32>;
 // The instances, per_chunk a slot, blade by blade, instance_words() words each.
 #ifdef FIELD_PASS
@@ -497,9 +498,10 @@ fn chunk_key(chunk: u32, index: u32) -> u32 {
     return seed_hash(index ^ chunk_seed(chunk));
 }
 
-// The key of blade `index` of the chunk in slot `slot`.
+// The key of blade `index` of the chunk in slot `slot`: one hash of the chunk's seed,
+// which the slot map keeps after the slots' chunk numbers.
 fn slot_key(slot: u32, index: u32) -> u32 {
-    return chunk_key(field_slots[slot], index);
+    return seed_hash(index ^ field_slots[arrayLength(&field_slots) / 2u + slot]);
 }
 
 fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {

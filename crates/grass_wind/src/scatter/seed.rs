@@ -23,9 +23,15 @@ pub const fn chunk_key(field: u32, cell: (u32, u32)) -> u32 {
     hash(cell.1 ^ hash(cell.0 ^ hash(field)))
 }
 
+/// The seed of the chunk whose key is `chunk`: its blades' keys are one hash of it
+/// each ([`blade_key`]), so the GPU keeps it beside the chunk's slot.
+pub const fn chunk_seed(chunk: u32) -> u32 {
+    hash(chunk ^ 0x68E3_1DA4)
+}
+
 /// The key of blade `index` of the chunk whose key is `chunk`.
 pub const fn blade_key(chunk: u32, index: u32) -> u32 {
-    hash(index ^ hash(chunk ^ 0x68E3_1DA4))
+    hash(index ^ chunk_seed(chunk))
 }
 
 /// Draw `channel` of the blade whose key is `blade`.

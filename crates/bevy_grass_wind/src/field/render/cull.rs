@@ -2,7 +2,7 @@
 //! pass keeps, for each camera and each chunk in view of any, the blades that camera
 //! draws: those that exist, that the camera's fade and level of detail keep, and whose
 //! bound is in the camera's frustum, widened for the blades that cast shadows by as far
-//! as the camera's lights may throw them (`rows::shadow_reach`). It writes them, compacted,
+//! as the camera's lights may throw them (`reach::shadow_reach`). It writes them, compacted,
 //! into the camera's share of [`FieldDrawn`](crate::field::FieldDrawn), and each chunk's
 //! indirect draw for the camera (one blade's ribbon, an instance a kept blade) into the
 //! draws' buffer, which `draw`'s render command draws from. A shadow map draws the draws

@@ -10,30 +10,7 @@ use bevy::render::view::ExtractedView;
 
 use crate::field::drawn::MAX_FIELD_VIEWS;
 use crate::field::layout::FieldLayout;
-
-/// How far, in a blade's heights, a shadow a point or spot light casts into a camera's
-/// view may fall from the blade that casts it: blades that far out of the view are kept
-/// for the camera's shadow maps.
-pub const POINT_SHADOW_REACH: f32 = 2.0;
-
-/// The most [`shadow_reach`] gives: a light this low (under about 7° above the horizon)
-/// throws shadows longer than the cull keeps blades for.
-pub const MAX_SHADOW_REACH: f32 = 8.0;
-
-/// How far, in a blade's heights, a directional light shining along `direction` throws a
-/// blade's shadow on level ground (its run over its fall), with a quarter more for
-/// sloped ground, at most [`MAX_SHADOW_REACH`].
-pub fn shadow_reach(direction: Vec3) -> f32 {
-    let run = direction.xz().length();
-    let fall = direction.y.abs();
-    if !(run.is_finite() && fall.is_finite()) {
-        return MAX_SHADOW_REACH;
-    }
-    if run <= 0.0 {
-        return 0.0;
-    }
-    (1.25 * run / fall).min(MAX_SHADOW_REACH)
-}
+use crate::field::reach::{POINT_SHADOW_REACH, shadow_reach};
 
 /// The shadows a camera's lights throw, as the cull widens a caster's bound for them.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,7 +19,7 @@ pub(super) enum Throw {
     None,
     /// One sun, shining along the unit direction: a blade's shadow runs from its root
     /// along it, at most this many of the blade's heights (its run over its fall and a
-    /// quarter more, held to [`MAX_SHADOW_REACH`] across the ground).
+    /// quarter more, held to [`MAX_SHADOW_REACH`](crate::field::reach::MAX_SHADOW_REACH) across the ground).
     Along(Vec3, f32),
     /// Other lights, or several: as far as this many heights every way.
     Around(f32),
@@ -197,6 +174,7 @@ pub(super) fn camera_rows<'a>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::field::reach::MAX_SHADOW_REACH;
 
     #[test]
     fn a_sun_throws_a_shadow_its_run_over_its_fall_and_a_quarter_more() {

@@ -182,9 +182,9 @@ pub(super) fn copy_frame_stats(
     queue.submit([encoder.finish()]);
     let mapped = Arc::new(AtomicBool::new(false));
     let flag = mapped.clone();
-    buffer
-        .slice(..size)
-        .map_async(MapMode::Read, move |r| flag.store(r.is_ok(), Ordering::Release));
+    buffer.slice(..size).map_async(MapMode::Read, move |r| {
+        flag.store(r.is_ok(), Ordering::Release)
+    });
     readback.flight.push(InFlight {
         buffer,
         size,
@@ -211,15 +211,16 @@ fn sum_arrived(readback: &mut FrameStatsReadback, device: &RenderDevice) {
             let bytes = copy.buffer.slice(..copy.size).get_mapped_range();
             let word = |at: u64| -> u64 {
                 let at = at as usize;
-                bytes
-                    .get(at..at + 4)
-                    .map_or(0, |w| u64::from(u32::from_le_bytes([w[0], w[1], w[2], w[3]])))
+                bytes.get(at..at + 4).map_or(0, |w| {
+                    u64::from(u32::from_le_bytes([w[0], w[1], w[2], w[3]]))
+                })
             };
             // A draw's vertices: its index count (word 0) times its instances (word 1).
             let vertices = |offsets: &[u64]| -> u64 {
                 offsets.iter().map(|&at| word(at) * word(at + 4)).sum()
             };
-            let instances = |offsets: &[u64]| -> u64 { offsets.iter().map(|&at| word(at + 4)).sum() };
+            let instances =
+                |offsets: &[u64]| -> u64 { offsets.iter().map(|&at| word(at + 4)).sum() };
             if let Ok(mut sums) = readback.sums.lock() {
                 sums.frames += 1;
                 sums.main_vertices += vertices(&copy.main);

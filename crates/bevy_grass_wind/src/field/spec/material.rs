@@ -30,8 +30,8 @@ pub struct GrassFieldMaterial {
     pub ground: Handle<ShaderBuffer>,
     /// The field's settings, as written at the head of [`ground`](Self::ground).
     pub params: FieldParams,
-    /// The chunk number in each slot, a `u32` each (`u32::MAX`: none): a chunk's mesh tag
-    /// is its slot ([`FieldSlots`](crate::field::FieldSlots)).
+    /// The chunk number in each slot, a `u32` each (`u32::MAX`: none), then each slot's
+    /// chunk seed: a chunk's mesh tag is its slot ([`FieldSlots`](crate::field::FieldSlots)).
     #[storage(107, read_only, visibility(vertex))]
     pub slots: Handle<ShaderBuffer>,
     /// The blades' instances, [`instance_bytes`](crate::field::instance_bytes) each,

@@ -6,6 +6,7 @@
 pub(super) mod cameras;
 pub(super) mod drawn;
 pub(super) mod previous;
+pub(super) mod reach;
 pub(super) mod slots;
 pub(super) mod stream;
 pub(super) mod support;

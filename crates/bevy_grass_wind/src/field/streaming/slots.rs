@@ -4,6 +4,7 @@
 //! chunks in view, and those alone, into their slots.
 
 use bevy::asset::RenderAssetUsages;
+use bevy::camera::primitives::Aabb;
 use bevy::camera::visibility::ViewVisibility;
 use bevy::mesh::MeshTag;
 use bevy::platform::collections::{HashMap, HashSet};
@@ -11,9 +12,12 @@ use bevy::prelude::*;
 use bevy::render::renderer::RenderDevice;
 use bevy::render::storage::ShaderBuffer;
 
+use grass_wind::scatter::seed;
+
 use crate::field::build::{FieldChunkBlades, FieldChunkCell, FieldChunkOf};
 use crate::field::layout::FieldLayout;
 use crate::field::material::FieldMaterial;
+use crate::field::reach::CameraReach;
 use crate::field::stream::FieldStats;
 use crate::field::support::binding_limit;
 
@@ -91,7 +95,8 @@ impl Default for FieldPassSettings {
 /// field pass poses this frame.
 #[derive(Component, Debug, Clone)]
 pub struct FieldSlots {
-    /// The chunk number in each slot, `u32` each ([`NO_SLOT`]: none), bound at 107.
+    /// The chunk number in each slot, `u32` each ([`NO_SLOT`]: none), then each slot's
+    /// chunk seed (`grass_wind::scatter::seed::chunk_seed`, 0 for none), bound at 107.
     pub slots: Handle<ShaderBuffer>,
     /// The instances, [`instance_bytes`] each, blades a chunk × slots, bound at 108; only the
     /// GPU writes them.
@@ -151,7 +156,7 @@ impl FieldSlots {
         let instance = instance_bytes(layout.spec.segments, layout.previous);
         let map = vec![NO_SLOT; capacity as usize];
         let slots = assets.buffers.add(ShaderBuffer::new(
-            &words(&map),
+            &words(&map, layout),
             RenderAssetUsages::default(),
         ));
         let instances = assets.buffers.add(ShaderBuffer::with_size(
@@ -202,8 +207,24 @@ impl FieldSlots {
     }
 }
 
-fn words(map: &[u32]) -> Vec<u8> {
-    map.iter().flat_map(|w| w.to_le_bytes()).collect()
+/// The slot map as the shaders read it: the chunk number in each slot, then each slot's
+/// chunk seed (`seed::chunk_seed`, 0 for an empty slot), so that a vertex makes its
+/// blade's key with one hash.
+fn words(map: &[u32], layout: &FieldLayout) -> Vec<u8> {
+    let columns = layout.spec.grid().0.max(1);
+    let field = seed::field_key(layout.spec.seed);
+    let seeds = map.iter().map(|&chunk| {
+        if chunk == NO_SLOT {
+            0
+        } else {
+            seed::chunk_seed(seed::chunk_key(field, (chunk % columns, chunk / columns)))
+        }
+    });
+    map.iter()
+        .copied()
+        .chain(seeds)
+        .flat_map(u32::to_le_bytes)
+        .collect()
 }
 
 #[derive(bevy::ecs::system::SystemParam)]
@@ -225,10 +246,13 @@ pub(crate) fn assign_slots(
         &FieldChunkOf,
         &FieldChunkCell,
         &FieldChunkBlades,
-        &ViewVisibility,
+        (&ViewVisibility, Option<&Aabb>, &GlobalTransform),
         &mut MeshTag,
     )>,
-    cameras: Query<(&Camera, &GlobalTransform), With<Camera3d>>,
+    (cameras, reach): (
+        Query<(&Camera, &GlobalTransform), With<Camera3d>>,
+        CameraReach,
+    ),
     settings: Option<Res<FieldPassSettings>>,
     mut stats: ResMut<FieldStats>,
     mut assets: SlotAssets,
@@ -241,10 +265,14 @@ pub(crate) fn assign_slots(
         .filter(|(camera, _)| camera.is_active)
         .map(|(_, t)| t.translation())
         .collect();
-    // The cells in view of each field, with the blades drawn there.
+    // The cells in view of each field, with the blades drawn there: in view of some view
+    // (as Bevy's visibility says), and met by some camera's view widened for its lights'
+    // shadows (a shadow map draws its camera's blades alone: a chunk only a shadow map
+    // sees would draw nothing, and is not posed).
+    let throw = reach.reach();
     let mut in_view: HashMap<Entity, HashMap<(u32, u32), u32>> = HashMap::new();
-    for (of, cell, blades, visible, _) in &chunks {
-        if visible.get() {
+    for (of, cell, blades, (visible, aabb, place), _) in &chunks {
+        if visible.get() && aabb.is_none_or(|aabb| reach.sees(aabb, place, throw)) {
             let cells = in_view.entry(of.0).or_default();
             let count = cells.entry(cell.0).or_insert(0);
             *count = (*count).max(blades.0);
@@ -300,7 +328,7 @@ pub(crate) fn assign_slots(
             slots.reported = true;
         }
         if changed && let Some(mut buffer) = assets.buffers.get_mut(&slots.slots) {
-            buffer.data = Some(words(&slots.map));
+            buffer.data = Some(words(&slots.map, &layout));
         }
         posed += slots.posed();
         unposed += u64::from(slots.overflow);
