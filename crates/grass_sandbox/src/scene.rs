@@ -4,8 +4,8 @@
 use bevy::light::CascadeShadowConfigBuilder;
 use bevy::prelude::*;
 use bevy_grass_wind::field::{
-    FieldGround, FieldGroundMaterial, FieldGroundOf, FieldLod, FieldPassSettings, FieldStyle,
-    GrassField, GrassFieldStyle,
+    FieldGround, FieldGroundMaterial, FieldGroundOf, FieldLod, FieldPassSettings, FieldShadows,
+    FieldStyle, GrassField, GrassFieldStyle,
 };
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::patch::{BladeLook, GrassPatch, Scatter};
@@ -130,6 +130,9 @@ pub fn setup_scene(
         }),
         fade_start: Some(60.0),
         fade_distance: 20.0,
+        // The blades within 8 m cast shadows (thinning out from 6 m): the sun's first two
+        // cascades draw them, and its farther two none.
+        shadows: FieldShadows::Near(8.0),
         ..default()
     };
     // Dressed in its style from the first frame, and again as the style's file changes.

@@ -85,7 +85,14 @@ struct FrameCounts {
     frames: u64,
     frame_ms: f64,
     instance_bytes: u64,
+    /// The main opaque pass's fragment shader invocations, summed over the counted
+    /// frames that had a measurement (the render diagnostics' latest each frame).
+    fragments: f64,
+    fragment_frames: u64,
 }
+
+/// The render diagnostics' path of the main opaque pass's fragment invocations.
+const MAIN_FRAGMENTS: &str = "render/main_opaque_pass_3d/fragment_shader_invocations";
 
 const PENDING: u8 = 0;
 const WRITTEN: u8 = 1;
@@ -217,6 +224,14 @@ fn take_screenshot(
             .get_or_insert(drawn.as_deref().copied().unwrap_or_default());
         counts.posed += field_stats.posed_blades;
         counts.frames += 1;
+        if let Some(fragments) = diagnostics
+            .as_deref()
+            .and_then(|d| d.iter().find(|d| d.path().as_str() == MAIN_FRAGMENTS))
+            .and_then(|d| d.value())
+        {
+            counts.fragments += fragments;
+            counts.fragment_frames += 1;
+        }
         counts.instance_bytes = view.instance_bytes();
     }
     plan.frame += 1;
@@ -263,7 +278,6 @@ fn take_screenshot(
                     let line = stats_line(
                         counts,
                         drawn.as_deref().copied().unwrap_or_default(),
-                        diagnostics.as_deref(),
                         view.pixels(),
                     );
                     println!("{line}");
@@ -311,23 +325,11 @@ impl StatsView<'_, '_> {
 }
 
 /// The `--stats` line: each figure a mean a frame over the frames counted.
-fn stats_line(
-    counts: &FrameCounts,
-    now: FieldFrameStats,
-    diagnostics: Option<&DiagnosticsStore>,
-    pixels: u64,
-) -> String {
+fn stats_line(counts: &FrameCounts, now: FieldFrameStats, pixels: u64) -> String {
     let start = counts.start.unwrap_or_default();
     let frames = now.frames.saturating_sub(start.frames);
     let mean = |a: u64, b: u64| a.saturating_sub(b).checked_div(frames).unwrap_or(0);
-    let fragments = diagnostics
-        .and_then(|d| {
-            d.iter().find(|d| {
-                d.path().as_str() == "render/main_opaque_pass_3d/fragment_shader_invocations"
-            })
-        })
-        .and_then(|d| d.average())
-        .unwrap_or(0.0);
+    let fragments = counts.fragments / counts.fragment_frames.max(1) as f64;
     let posed = counts.posed / counts.frames.max(1);
     format!(
         "stats {{\"pixels\":{pixels},\"frames\":{frames},\"instance_bytes\":{},\"posed\":{posed},\
@@ -410,6 +412,8 @@ mod tests {
             frames: 5,
             frame_ms: 12.34,
             instance_bytes: 64,
+            fragments: 3.0 * 2_000_000.25,
+            fragment_frames: 3,
         };
         // Four frames arrived since the count began: 100 kept, 1,400 and 250 vertices a
         // frame.
@@ -420,13 +424,13 @@ mod tests {
             shadow_vertices: 2_000,
         };
         assert_eq!(
-            stats_line(&counts, now, None, 1280 * 720),
+            stats_line(&counts, now, 1280 * 720),
             "stats {\"pixels\":921600,\"frames\":4,\"instance_bytes\":64,\"posed\":1000,\
-             \"kept\":100,\"main\":{\"vertices\":1400,\"fragments\":0},\"shadow\":\
+             \"kept\":100,\"main\":{\"vertices\":1400,\"fragments\":2000000},\"shadow\":\
              {\"vertices\":250,\"fragments\":0},\"frame_ms\":12.3}"
         );
         // No frame arrived: zeros, not a division by zero.
-        let line = stats_line(&counts, counts.start.expect("set"), None, 0);
+        let line = stats_line(&counts, counts.start.expect("set"), 0);
         assert!(
             line.contains("\"frames\":0") && line.contains("\"kept\":0"),
             "{line}"

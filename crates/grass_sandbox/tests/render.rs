@@ -405,4 +405,6 @@ fn stats_prints_what_the_field_drew_a_frame_as_its_last_line() {
     // Each kept blade is at least a far ribbon of 2 joints (4 vertices).
     assert!(main >= 4.0 * 1000.0, "{line}");
     assert!(figure(line, "frame_ms") > 0.0, "{line}");
+    // The software driver has pipeline statistics: the main pass's fragments are counted.
+    assert!(figure(line, "fragments") > 0.0, "{line}");
 }

@@ -142,7 +142,7 @@ fn a_shadow_map_draws_the_casters_alone_and_a_cascade_past_near_draws_none() {
     let (_, counts) = kept_and_counts(&mut app);
     assert!(counts[0] > 0, "{counts:?}");
     let drawn = app.world().resource::<FieldDrawn>().clone();
-    let words = read_words(&mut app, &[drawn.buffer.clone()]).remove(0);
+    let words = read_words(&mut app, std::slice::from_ref(&drawn.buffer)).remove(0);
     let args = super::room::read_args(&mut app);
     let world = app.world_mut();
     let layout = world.get::<FieldLayout>(field).expect("built").clone();

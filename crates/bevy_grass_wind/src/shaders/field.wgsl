@@ -36,8 +36,10 @@ fn vertex(vertex: Vertex) -> VertexOutput {
     out.position = position_world_to_clip(v.position);
     var drawn = v.exists != 0u;
 #ifdef PREPASS_PIPELINE
-    // A shadow view (its LOD origin is the camera it serves, not its own position): a
-    // blade past the field's shadow range casts none.
+    // A shadow view (its LOD origin is the camera it serves, not its own position) draws
+    // its camera's casters alone (field_cull.wgsl puts them first in each range, and the
+    // shadow draws count only them): this only guards a blade past the field's shadow
+    // range.
     if any(view.world_position != view.lod_view_world_position) && !v.casts {
         drawn = false;
     }

@@ -5,10 +5,11 @@
 //! as the camera's lights may throw them (`reach::shadow_reach`). It writes them, compacted,
 //! into the camera's share of [`FieldDrawn`](crate::field::FieldDrawn), and each chunk's
 //! indirect draw for the camera (one blade's ribbon, an instance a kept blade) into the
-//! draws' buffer, which `draw`'s render command draws from. A shadow map draws the draws
-//! of the camera it serves: it culls nothing of its own, so the cull's work does not grow
-//! with the cascades, and a shadow shows what the camera's LOD and fade keep. Its GPU time
-//! is "grass field cull" in Bevy's render diagnostics.
+//! draws' buffer, which `draw`'s render command draws from. Each range holds its casters
+//! first, and a shadow map draws those of the camera it serves, from draws of its own: it
+//! culls nothing of its own, so the cull's work does not grow with the cascades, a shadow
+//! shows what the camera's LOD and fade keep, and no blade that casts none is laid out
+//! in it. Its GPU time is "grass field cull" in Bevy's render diagnostics.
 
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;

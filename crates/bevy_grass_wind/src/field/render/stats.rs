@@ -34,8 +34,8 @@ pub struct FieldFrameStats {
     /// The blades the cull kept for the cameras (their main views' draws), summed.
     pub kept: u64,
     /// The field's vertex invocations in the cameras' main opaque passes: each drawn
-    /// chunk item's index count times its instance count, as the cull's indirect draws
-    /// hold them, summed.
+    /// chunk item's vertices (its ribbon's, from the index count of its indirect draw)
+    /// times its instance count, as the cull's indirect draws hold them, summed.
     pub main_vertices: u64,
     /// The same, summed over every shadow view.
     pub shadow_vertices: u64,
@@ -195,6 +195,16 @@ pub(super) fn copy_frame_stats(
     });
 }
 
+/// The vertices of a blade's ribbon drawn with `indices` indices: six indices a segment,
+/// two vertices a joint (none for no index).
+fn ribbon_vertices(indices: u64) -> u64 {
+    if indices == 0 {
+        0
+    } else {
+        2 * (indices / 6 + 1)
+    }
+}
+
 /// Sums the copies that have arrived into the shared sums, and frees their buffers.
 fn sum_arrived(readback: &mut FrameStatsReadback, device: &RenderDevice) {
     if readback.flight.is_empty() {
@@ -215,9 +225,14 @@ fn sum_arrived(readback: &mut FrameStatsReadback, device: &RenderDevice) {
                     u64::from(u32::from_le_bytes([w[0], w[1], w[2], w[3]]))
                 })
             };
-            // A draw's vertices: its index count (word 0) times its instances (word 1).
+            // A draw's vertices: its mesh's (one blade's ribbon, two vertices a joint and
+            // six indices a segment: from its index count, word 0) times its instances
+            // (word 1).
             let vertices = |offsets: &[u64]| -> u64 {
-                offsets.iter().map(|&at| word(at) * word(at + 4)).sum()
+                offsets
+                    .iter()
+                    .map(|&at| ribbon_vertices(word(at)) * word(at + 4))
+                    .sum()
             };
             let instances =
                 |offsets: &[u64]| -> u64 { offsets.iter().map(|&at| word(at + 4)).sum() };
@@ -232,4 +247,15 @@ fn sum_arrived(readback: &mut FrameStatsReadback, device: &RenderDevice) {
         readback.free.push(copy.buffer);
     }
     readback.flight = left;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ribbon_vertices;
+
+    #[test]
+    fn a_ribbon_of_n_segments_is_two_vertices_a_joint() {
+        // 6 segments: 36 indices over 14 vertices; 3 segments: 18 over 8; 1: 6 over 4.
+        assert_eq!([36, 18, 6, 0].map(ribbon_vertices), [14, 8, 4, 0]);
+    }
 }

@@ -14,16 +14,21 @@ use crate::field::slots::FieldPassSettings;
 #[derive(Resource, Default, Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct KeepPrevious(pub bool);
 
+/// The cameras that need the previous pose.
+type MotionCameras<'w, 's> = Query<
+    'w,
+    's,
+    (),
+    (
+        With<Camera>,
+        Or<(With<MotionVectorPrepass>, With<ReadDrawnBlades>)>,
+    ),
+>;
+
 /// Sets [`KeepPrevious`] from the cameras and the settings, marking it changed only when
 /// it changes. Before the fields are built.
 pub(crate) fn track_previous(
-    motion: Query<
-        (),
-        (
-            With<Camera>,
-            Or<(With<MotionVectorPrepass>, With<ReadDrawnBlades>)>,
-        ),
-    >,
+    motion: MotionCameras,
     settings: Option<Res<FieldPassSettings>>,
     mut keep: ResMut<KeepPrevious>,
 ) {

@@ -236,26 +236,29 @@ pub(crate) struct SlotAssets<'w> {
     device: Option<Res<'w, RenderDevice>>,
 }
 
+/// A chunk as the slots read it: its field, cell and blades, whether it is in view (and
+/// its box and place, to test against the cameras), and its mesh tag.
+type SlotChunk<'a> = (
+    &'a FieldChunkOf,
+    &'a FieldChunkCell,
+    &'a FieldChunkBlades,
+    (&'a ViewVisibility, Option<&'a Aabb>, &'a GlobalTransform),
+    &'a mut MeshTag,
+);
+
 /// Gives each chunk in view (of a camera or a shadow, as Bevy's visibility says this
 /// frame) a slot and its mesh tag, frees the slots of those gone from view, and lists
 /// what the field pass poses. After Bevy's visibility, before extraction.
 pub(crate) fn assign_slots(
     mut commands: Commands,
     mut fields: Query<(Entity, Ref<FieldLayout>, Option<&mut FieldSlots>)>,
-    mut chunks: Query<(
-        &FieldChunkOf,
-        &FieldChunkCell,
-        &FieldChunkBlades,
-        (&ViewVisibility, Option<&Aabb>, &GlobalTransform),
-        &mut MeshTag,
-    )>,
+    mut chunks: Query<SlotChunk>,
     (cameras, reach): (
         Query<(&Camera, &GlobalTransform), With<Camera3d>>,
         CameraReach,
     ),
     settings: Option<Res<FieldPassSettings>>,
-    mut stats: ResMut<FieldStats>,
-    mut assets: SlotAssets,
+    (mut stats, mut assets): (ResMut<FieldStats>, SlotAssets),
     mut reported: Local<HashSet<(Entity, String)>>,
 ) {
     let (mut posed, mut unposed, mut bytes) = (0, 0, 0);
