@@ -218,19 +218,45 @@ pub(super) fn cpu_and_drawn(
     field: Entity,
     drawn: &DrawnBlades,
 ) -> (Oracle, BTreeSet<Key>) {
+    cpu_and_drawn_thrown(app, (camera, field), drawn, None)
+}
+
+/// [`cpu_and_drawn`] with the casters' bounds swept along `sun` (its direction, and how
+/// far along it in a blade's heights), as the cull sweeps them.
+fn cpu_and_drawn_thrown(
+    app: &mut App,
+    (camera, field): (Entity, Entity),
+    drawn: &DrawnBlades,
+    sun: Option<(Vec3, f32)>,
+) -> (Oracle, BTreeSet<Key>) {
     let world = app.world_mut();
     let layout = world.get::<FieldLayout>(field).expect("built").clone();
     let spec = world.get::<GrassField>(field).expect("a field").clone();
     let slots = world.get::<FieldSlots>(field).expect("slots").clone();
     let (eye, planes) = camera_planes(world, camera);
     let cells: Vec<(u32, u32)> = slots_in_use(&layout, &slots).values().copied().collect();
-    let cpu = oracle(&layout, &spec, &cells, eye, &planes, 0.0);
+    let cpu = oracle_thrown(&layout, &spec, &cells, (eye, &planes), (0.0, sun));
     let gpu = drawn
         .blades
         .iter()
         .map(|b| (b.id.cell.0, b.id.cell.1, b.id.index))
         .collect();
     (cpu, gpu)
+}
+
+/// What `GrassFields` answers for each of `ids` of `field`: the blade the CPU makes.
+pub(super) fn answers_of(
+    world: &mut World,
+    field: Entity,
+    ids: Vec<BladeId>,
+) -> Vec<Option<bevy_grass_wind::grass_wind::gpu::FieldBlade>> {
+    world
+        .run_system_once(move |fields: GrassFields| {
+            ids.iter()
+                .map(|&id| fields.blade(field, id).map(|b| b.data))
+                .collect::<Vec<_>>()
+        })
+        .expect("GrassFields runs")
 }
 
 #[test]
@@ -293,13 +319,7 @@ fn a_camera_reads_back_the_blades_it_drew_as_the_cpu_keeps_and_poses_them() {
         // Same place and pose: each blade where GrassFields puts it, its joints (of its
         // level) the oracle's now and at the previous frame's time.
         let ids: Vec<BladeId> = drawn.blades.iter().map(|b| b.id).collect();
-        let answers = world
-            .run_system_once(move |fields: GrassFields| {
-                ids.iter()
-                    .map(|&id| fields.blade(field, id).map(|b| b.data))
-                    .collect::<Vec<_>>()
-            })
-            .expect("GrassFields runs");
+        let answers = answers_of(world, field, ids);
         let segments = layout.spec.segments;
         let far: Vec<u32> = spec.lod.expect("a LOD").far_joints(segments);
         let (mut worst, mut far_drawn, mut bent, mut moved, mut touched) = (0.0f32, 0, 0, 0, 0);
@@ -472,29 +492,13 @@ fn with_webgpus_default_limits_a_camera_reads_back_the_blades_the_cpu_keeps_and_
     let drawn = read_after(&mut app, camera, &mut t, 2, 0.0);
     // What the CPU keeps: the blades in view, and those whose shadows the sun throws
     // into it (each blade's bound swept along the sun, as far as its shadow falls).
-    let (cpu, gpu) = {
-        let world = app.world_mut();
-        let layout = world.get::<FieldLayout>(field).expect("built").clone();
-        let spec = world.get::<GrassField>(field).expect("a field").clone();
-        let slots = world.get::<FieldSlots>(field).expect("slots").clone();
-        let (eye, planes) = camera_planes(world, camera);
-        let cells: Vec<(u32, u32)> = slots_in_use(&layout, &slots).values().copied().collect();
-        let sun = (Vec3::ZERO - Vec3::new(3.0, 10.0, 2.0)).normalize();
-        let along = 1.25 / sun.y.abs();
-        let cpu = oracle_thrown(
-            &layout,
-            &spec,
-            &cells,
-            (eye, &planes),
-            (0.0, Some((sun, along))),
-        );
-        let gpu: BTreeSet<Key> = drawn
-            .blades
-            .iter()
-            .map(|b| (b.id.cell.0, b.id.cell.1, b.id.index))
-            .collect();
-        (cpu, gpu)
-    };
+    let sun = (Vec3::ZERO - Vec3::new(3.0, 10.0, 2.0)).normalize();
+    let (cpu, gpu) = cpu_and_drawn_thrown(
+        &mut app,
+        (camera, field),
+        &drawn,
+        Some((sun, 1.25 / sun.y.abs())),
+    );
     let (missing, extra, _) = differences(&cpu, &gpu);
     assert!(
         missing.is_empty() && extra.is_empty(),
@@ -510,13 +514,7 @@ fn with_webgpus_default_limits_a_camera_reads_back_the_blades_the_cpu_keeps_and_
         .spec
         .segments;
     let ids: Vec<BladeId> = drawn.blades.iter().map(|b| b.id).collect();
-    let answers = world
-        .run_system_once(move |fields: GrassFields| {
-            ids.iter()
-                .map(|&id| fields.blade(field, id).map(|b| b.data))
-                .collect::<Vec<_>>()
-        })
-        .expect("GrassFields runs");
+    let answers = answers_of(world, field, ids);
     let mut worst = 0.0f32;
     for (b, answer) in drawn.blades.iter().zip(answers) {
         let blade = answer.unwrap_or_else(|| panic!("GrassFields knows {:?}", b.id));

@@ -5,12 +5,11 @@
 //! stands where the mesh is not; and the drawn set and roots are the CPU's
 //! (`GrassFields`), blade for blade.
 
-use bevy::ecs::system::RunSystemOnce;
 use bevy::mesh::{Indices, PrimitiveTopology};
 
 use super::drawn::{cpu_and_drawn, read_after};
 use super::*;
-use bevy_grass_wind::field::{GrassFields, ReadDrawnBlades};
+use bevy_grass_wind::field::ReadDrawnBlades;
 
 /// Quads along each side of the test's mesh.
 const QUADS: usize = 20;
@@ -192,13 +191,7 @@ fn a_field_on_a_mesh_stands_every_drawn_root_on_its_triangles() {
     let triangles = world_triangles(at);
     let ids: Vec<BladeId> = drawn.blades.iter().map(|b| b.id).collect();
     let world = app.world_mut();
-    let answers = world
-        .run_system_once(move |fields: GrassFields| {
-            ids.iter()
-                .map(|&id| fields.blade(field, id).map(|b| b.data))
-                .collect::<Vec<_>>()
-        })
-        .expect("GrassFields runs");
+    let answers = super::drawn::answers_of(world, field, ids);
     let (mut worst_y, mut worst_up) = (0.0f64, 0.0f64);
     for (b, answer) in drawn.blades.iter().zip(answers) {
         let blade = answer.unwrap_or_else(|| panic!("GrassFields knows {:?}", b.id));
