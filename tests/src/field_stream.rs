@@ -106,12 +106,17 @@ fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
     assert_eq!(stats.blade_draws, first as u64 * 9_000);
     assert_eq!(stats.gpu_bytes, 528 + 14 * 36 + 36 * 4);
     // The field pass's slots: 128 MiB over 9,000 instances of 64 bytes (233 slots), a
-    // u32 each and their instances. An instance of 6 segments: 7 words of head, then
-    // the joints, 6 × 3 halves (9 words); no camera needs the previous pose.
+    // u32 each, their instances and their marks (two bits a blade: 563 words a slot).
+    // An instance of 6 segments: 7 words of head, then the joints, 6 × 3 halves (9
+    // words); no camera needs the previous pose.
     let instance = 4 * (7 + 9);
     let slots = (128u64 << 20) / (9_000 * instance);
     assert_eq!(slots, 233);
-    assert_eq!(stats.instance_bytes, slots * 4 + slots * 9_000 * instance);
+    let marks = 4 * 9_000u64.div_ceil(16);
+    assert_eq!(
+        stats.instance_bytes,
+        slots * 4 + slots * 9_000 * instance + slots * marks
+    );
     // The chunks in the camera's view have a slot each, their mesh tag, and the field
     // pass poses those and no other.
     let world = app.world_mut();

@@ -9,9 +9,9 @@
 //! ```
 //!
 //! The winds are storage buffers at bindings 100 (`array<GpuWind>`), 101
-//! (`array<GpuLayer>`), 102 (`array<f32>`, the hashes) and 103 (a `vec4<u32>` whose `x`
-//! is the number of winds) of the material's bind group, or of the group the shader def
-//! [`WIND_GROUP_DEF`] names.
+//! (`array<GpuLayer>`) and 102 (`array<f32>`, the hashes), and a uniform buffer at 103 (a
+//! `vec4<u32>` whose `x` is the number of winds), of the material's bind group, or of the
+//! group the shader def [`WIND_GROUP_DEF`] names.
 
 /// The WGSL source of `bevy_grass_wind::model`.
 pub const MODEL_WGSL: &str = include_str!("shaders/model.wgsl");

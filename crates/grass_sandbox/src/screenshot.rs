@@ -15,7 +15,7 @@ use bevy::render::view::screenshot::{Screenshot, ScreenshotCaptured};
 use bevy::render::{Render, RenderApp, RenderSystems};
 use bevy::time::TimeUpdateStrategy;
 
-use bevy_grass_wind::field::{FieldFrameStats, FieldLayout, FieldStats, instance_bytes};
+use bevy_grass_wind::field::{FieldFrameStats, FieldLayout, instance_bytes};
 
 use crate::camera::{MainCamera, OffscreenTarget};
 use crate::rgba::Rgba;
@@ -76,13 +76,11 @@ struct ScreenshotPlan {
 }
 
 /// What `--stats` counts over the frames after the pipelines were ready: the field's
-/// draws when they began (the render world's sums, which lag a few frames), the blades
-/// posed a frame, and the frame time.
+/// draws when they began (the render world's sums, which lag a few frames; the blades
+/// posed and kept among them), and the frame time.
 #[derive(Default)]
 struct FrameCounts {
     start: Option<FieldFrameStats>,
-    posed: u64,
-    frames: u64,
     frame_ms: f64,
     instance_bytes: u64,
     /// The main opaque pass's fragment shader invocations, summed over the counted
@@ -205,7 +203,7 @@ fn take_screenshot(
     target: Option<Res<OffscreenTarget>>,
     diagnostics: Option<Res<DiagnosticsStore>>,
     mut exit: MessageWriter<AppExit>,
-    field: (Option<Res<FieldFrameStats>>, Res<FieldStats>, StatsView),
+    field: (Option<Res<FieldFrameStats>>, StatsView),
 ) {
     let paused = plan.paused;
     if plan.frame == 0 && warming(&mut plan.warming, &ready, &mut time, paused) {
@@ -214,7 +212,7 @@ fn take_screenshot(
     if plan.frame == 0 {
         plan.started = Some(std::time::Instant::now());
     }
-    let (drawn, field_stats, view) = field;
+    let (drawn, view) = field;
     let taken = plan.taken;
     if let Some(counts) = plan.stats.as_mut()
         && !taken
@@ -222,8 +220,6 @@ fn take_screenshot(
         counts
             .start
             .get_or_insert(drawn.as_deref().copied().unwrap_or_default());
-        counts.posed += field_stats.posed_blades;
-        counts.frames += 1;
         if let Some(fragments) = diagnostics
             .as_deref()
             .and_then(|d| d.iter().find(|d| d.path().as_str() == MAIN_FRAGMENTS))
@@ -330,12 +326,12 @@ fn stats_line(counts: &FrameCounts, now: FieldFrameStats, pixels: u64) -> String
     let frames = now.frames.saturating_sub(start.frames);
     let mean = |a: u64, b: u64| a.saturating_sub(b).checked_div(frames).unwrap_or(0);
     let fragments = counts.fragments / counts.fragment_frames.max(1) as f64;
-    let posed = counts.posed / counts.frames.max(1);
     format!(
-        "stats {{\"pixels\":{pixels},\"frames\":{frames},\"instance_bytes\":{},\"posed\":{posed},\
+        "stats {{\"pixels\":{pixels},\"frames\":{frames},\"instance_bytes\":{},\"posed\":{},\
          \"kept\":{},\"main\":{{\"vertices\":{},\"fragments\":{:.0}}},\"shadow\":{{\"vertices\":{},\
          \"fragments\":0}},\"frame_ms\":{:.1}}}",
         counts.instance_bytes,
+        mean(now.posed, start.posed),
         mean(now.kept, start.kept),
         mean(now.main_vertices, start.main_vertices),
         fragments,
@@ -405,11 +401,11 @@ mod tests {
             start: Some(FieldFrameStats {
                 frames: 3,
                 kept: 300,
+                posed: 3_000,
                 main_vertices: 4_200,
                 shadow_vertices: 1_000,
             }),
-            posed: 5 * 1_000,
-            frames: 5,
+
             frame_ms: 12.34,
             instance_bytes: 64,
             fragments: 3.0 * 2_000_000.25,
@@ -420,6 +416,7 @@ mod tests {
         let now = FieldFrameStats {
             frames: 7,
             kept: 700,
+            posed: 7_000,
             main_vertices: 9_800,
             shadow_vertices: 2_000,
         };

@@ -15,8 +15,9 @@ fn the_blades_kept_for_a_camera_are_those_the_cpu_says_it_sees() {
     let (kept, counts) = kept_and_counts(&mut app);
     let (kept, counts) = (&kept, &counts);
     let drawn = app.world().resource::<FieldDrawn>().clone();
-    // Asked for and left out, then placed, each a view.
-    assert_eq!(counts.len(), 2 * MAX_FIELD_VIEWS as usize + 1);
+    // Asked for and left out, then placed, each a view, then those to pose and those
+    // read.
+    assert_eq!(counts.len(), 2 * MAX_FIELD_VIEWS as usize + 3);
     assert_eq!(
         counts[MAX_FIELD_VIEWS as usize + 1],
         counts[0],
@@ -140,9 +141,29 @@ fn two_cameras_each_keep_the_blades_the_cpu_says_they_see() {
     }
     matched.sort_unstable();
     assert_eq!(matched, [0, 1], "each camera once");
+    // Each camera rejected by their boxes the chunks out of its view before reading a
+    // blade of them (and, as above, lost no blade it keeps): the cull read fewer blades
+    // than the two cameras' chunks hold.
+    let world = app.world_mut();
+    let mut q = world.query::<(
+        &bevy_grass_wind::field::FieldChunkBlades,
+        &bevy::mesh::MeshTag,
+        &bevy_grass_wind::field::FieldLevel,
+    )>();
+    let listed: u64 = q
+        .iter(world)
+        .filter(|(_, tag, level)| level.0 == 0 && of_slot.contains_key(&tag.0))
+        .map(|(blades, ..)| u64::from(blades.0))
+        .sum();
+    let read = u64::from(counts[2 * MAX_FIELD_VIEWS as usize + 2]);
+    assert!(
+        read >= u64::from(counts[0] + counts[1]) && read < 2 * listed,
+        "the cull read {read} blades for the two cameras, of {listed} in the listed chunks"
+    );
     eprintln!(
         "{test}: the cameras keep {} and {} blades, {overlap} of them the same, each the \
-         CPU's own",
+         CPU's own; the cull read {read} blades for them, of 2 × {listed} without the \
+         chunks' boxes",
         cpu[0].kept.len(),
         cpu[1].kept.len()
     );

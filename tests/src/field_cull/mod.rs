@@ -20,6 +20,7 @@ mod edits;
 mod limits;
 mod mesh;
 mod phases;
+mod posed;
 mod room;
 mod shadows;
 mod steady;

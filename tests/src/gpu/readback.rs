@@ -245,7 +245,7 @@ impl Gpu {
             let shared: Vec<wgpu::Buffer> = bytes
                 .0
                 .iter()
-                .map(|b| self.buffer("frame", b, storage))
+                .map(|b| self.buffer("frame", b, storage | wgpu::BufferUsages::UNIFORM))
                 .collect();
             let list = self.buffer("pass list", &list, storage);
             // The frame's layers, then each chunk's from its center, as the plugin's

@@ -13,10 +13,12 @@
 // camera's shadow maps draw those alone, from draws of their own: what a shadow shows is
 // what the camera keeps, no shadow map culls on its own, and no blade that casts no
 // shadow is laid out in one. The vertex shader finds its blade there by its instance
-// index.
-// Seven storage buffers in its one stage (WebGPU's default limit is 8): the field's
+// index. `write` marks each blade it keeps (KEPT in `field_marks`): the field pass's
+// `pose`, after the cull, poses those alone (each once, however many views keep it),
+// and the counters count them.
+// Eight storage buffers in its one stage (WebGPU's default limit is 8): the field's
 // ground and instances, the kept blades, the list (with the views and their order), the
-// counters, the draws and the chunks' counts.
+// counters, the draws, the chunks' counts and the blades' marks.
 #import bevy_grass_wind::field::{
     field_data, field_drawn, field_instances, field_blade_scale_at, field_casts_shadow,
     instance_words, instance_vec3, instance_width, chunk_seed, seed_hash, seed_unit,
@@ -45,8 +47,9 @@ const VIEW_WORDS: u32 = 9u;
 // shadows, and for the far one, how many chunks); where the views and their order start
 // among `words` (in vec4s); then each chunk's slot, number, blades (its first ones), and
 // a word the cull does not read; then each view (VIEW_WORDS vec4s: its planes, its eye,
-// its sun, its detail); then, for each view, the chunks (their places among the entries) nearest
-// first, four a vec4.
+// its sun, its detail); then, for each view, the chunks (their places among the entries,
+// REJECTED set on those out of its view) nearest first, four a vec4. `count` and `write`
+// take a view's chunks in that order.
 struct CullList {
     header: vec4<u32>,
     near: vec4<u32>,
@@ -70,11 +73,14 @@ fn cull_view(v: u32) -> CullView {
     return view;
 }
 
-// The chunk `rank`th nearest view `v` (its place among the entries).
+// The chunk `rank`th nearest view `v` (its place among the entries, with REJECTED set
+// where its box is out of the view's frustum widened for its casters: none of its blades
+// is read for the view).
 fn cull_order(v: u32, rank: u32) -> u32 {
     let i = v * chunk_count() + rank;
     return cull_list.words[cull_list.at.y + i / 4u][i % 4u];
 }
+const REJECTED: u32 = 0x80000000u;
 // The instances each view asked for this frame (some may not have fitted), then, after
 // the last view's, those that found no room, then the instances each view has placed.
 @group(0) @binding(114) var<storage, read_write> cull_counts: array<atomic<u32>>;
@@ -95,7 +101,20 @@ const SLOT_DRAWS: u32 = 4u;
 // The counters' word of the instances that found no room
 // (bevy_grass_wind::field::MAX_FIELD_VIEWS); the views' placed instances follow it.
 const OVERFLOW: u32 = 16u;
+// The counters' word of the blades kept by any view (each once): those the field pass
+// poses (bevy_grass_wind::field::drawn::POSED_WORD).
+const POSED: u32 = 33u;
+// The counters' word of the blades `count` read, over every view (those of the chunks
+// no view rejected by its box; bevy_grass_wind::field::drawn::TESTED_WORD).
+const TESTED: u32 = 34u;
 const NONE: u32 = 0xffffffffu;
+
+// The blades' marks (field_pass.wgsl): two bits a blade, sixteen blades a word, a slot's
+// blades from a word of their own; bit 0 of a blade's two, KEPT, is set here on each
+// blade a view keeps.
+@group(0) @binding(118) var<storage, read_write> field_marks: array<atomic<u32>>;
+// The blades this workgroup marked first this frame.
+var<workgroup> marked: atomic<u32>;
 
 var<workgroup> kept: array<atomic<u32>, 4>;
 var<workgroup> cursor: array<atomic<u32>, 4>;
@@ -175,12 +194,17 @@ fn chunk_blades(e: u32) -> u32 {
 
 @compute @workgroup_size(64)
 fn count(@builtin(local_invocation_index) lane: u32, @builtin(workgroup_id) group: vec3<u32>) {
-    let e = group.x;
     let v = group.y;
+    let ranked = cull_order(v, group.x);
+    let e = ranked & ~REJECTED;
     let view = cull_view(v);
     let slot = cull_list.words[e].x;
     let seed = chunk_seed(cull_list.words[e].y);
-    let blades = chunk_blades(e);
+    // A chunk rejected by its box: none of its blades is read, and it keeps none.
+    let blades = select(chunk_blades(e), 0u, (ranked & REJECTED) != 0u);
+    if lane == 0u {
+        atomicAdd(&cull_counts[TESTED], blades);
+    }
     if lane < 4u {
         atomicStore(&kept[lane], 0u);
     }
@@ -250,7 +274,7 @@ fn place(@builtin(local_invocation_index) lane: u32, @builtin(workgroup_id) grou
             mesh = cull_list.far;
         }
         if i < items {
-            let e = cull_order(v, i / 2u);
+            let e = cull_order(v, i / 2u) & ~REJECTED;
             slot = cull_list.words[e].x;
             at = (v * n + e) * WANTED;
             wanted = select(0u, min(cull_wanted[at + level], SATURATED), mesh.x > 0u);
@@ -312,8 +336,8 @@ fn place(@builtin(local_invocation_index) lane: u32, @builtin(workgroup_id) grou
 
 @compute @workgroup_size(64)
 fn write(@builtin(local_invocation_index) lane: u32, @builtin(workgroup_id) group: vec3<u32>) {
-    let e = group.x;
     let v = group.y;
+    let e = cull_order(v, group.x) & ~REJECTED;
     let view = cull_view(v);
     let slot = cull_list.words[e].x;
     let seed = chunk_seed(cull_list.words[e].y);
@@ -322,40 +346,56 @@ fn write(@builtin(local_invocation_index) lane: u32, @builtin(workgroup_id) grou
     if lane < 4u {
         atomicStore(&cursor[lane], 0u);
     }
+    if lane == 0u {
+        atomicStore(&marked, 0u);
+    }
     if lane < 2u {
         first[lane] = cull_wanted[at + 2u + lane];
         room[lane] = select(cull_wanted[at + lane], 0u, first[lane] == NONE);
         casters[lane] = min(cull_wanted[at + 4u + lane], room[lane]);
     }
     workgroupBarrier();
-    if first[0] == NONE && first[1] == NONE {
-        return;
-    }
     let per_chunk = field_data.params.per_chunk;
-    for (var i = lane; i < blades; i += 64u) {
-        let blade = level_of(view, slot, seed, i);
-        let level = blade.level;
-        if level < 2u && first[level] != NONE {
-            // Casters from the range's start, the others from its end: within the room
-            // placed for the level, whatever `count` said (a blade past it is not
-            // written), and the casters within their own share.
-            var place = NONE;
-            if blade.casts {
-                let c = atomicAdd(&cursor[level], 1u);
-                if c < casters[level] {
-                    place = c;
+    let marks = slot * ((per_chunk + 15u) / 16u);
+    if first[0] != NONE || first[1] != NONE {
+        for (var i = lane; i < blades; i += 64u) {
+            let blade = level_of(view, slot, seed, i);
+            let level = blade.level;
+            if level < 2u && first[level] != NONE {
+                // Casters from the range's start, the others from its end: within the
+                // room placed for the level, whatever `count` said (a blade past it is
+                // not written), and the casters within their own share.
+                var place = NONE;
+                if blade.casts {
+                    let c = atomicAdd(&cursor[level], 1u);
+                    if c < casters[level] {
+                        place = c;
+                    }
+                } else {
+                    let c = atomicAdd(&cursor[2u + level], 1u);
+                    if c < room[level] - casters[level] {
+                        place = room[level] - 1u - c;
+                    }
                 }
-            } else {
-                let c = atomicAdd(&cursor[2u + level], 1u);
-                if c < room[level] - casters[level] {
-                    place = room[level] - 1u - c;
+                if place != NONE {
+                    let k = first[level] + place;
+                    field_drawn[2u * k] = slot * per_chunk + i;
+                    field_drawn[2u * k + 1u] = bitcast<u32>(blade.scale) | select(0x80000000u, 0u, blade.casts);
+                    // Kept: to be posed (once, whichever view marks it first).
+                    let bit = 1u << (2u * (i % 16u));
+                    let was = atomicOr(&field_marks[marks + i / 16u], bit);
+                    if (was & bit) == 0u {
+                        atomicAdd(&marked, 1u);
+                    }
                 }
             }
-            if place != NONE {
-                let k = first[level] + place;
-                field_drawn[2u * k] = slot * per_chunk + i;
-                field_drawn[2u * k + 1u] = bitcast<u32>(blade.scale) | select(0x80000000u, 0u, blade.casts);
-            }
+        }
+    }
+    workgroupBarrier();
+    if lane == 0u {
+        let n = atomicLoad(&marked);
+        if n > 0u {
+            atomicAdd(&cull_counts[POSED], n);
         }
     }
 }

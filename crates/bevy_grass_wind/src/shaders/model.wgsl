@@ -100,14 +100,14 @@ const REGION_SPHERE: u32 = 1u;
 @group(#{GRASS_WIND_GROUP}) @binding(101) var<storage, read> grass_layers: array<GpuLayer>;
 @group(#{GRASS_WIND_GROUP}) @binding(102) var<storage, read> grass_hashes: array<f32>;
 // x: how many winds of `grass_winds` are in use.
-@group(#{GRASS_WIND_GROUP}) @binding(103) var<storage, read> grass_wind_count: vec4<u32>;
+@group(#{GRASS_WIND_GROUP}) @binding(103) var<uniform> grass_wind_count: vec4<u32>;
 @group(#{GRASS_WIND_GROUP}) @binding(106) var<storage, read> trample: TrampleBuffer;
 #else
 @group(#{MATERIAL_BIND_GROUP}) @binding(106) var<storage, read> trample: TrampleBuffer;
 @group(#{MATERIAL_BIND_GROUP}) @binding(100) var<storage, read> grass_winds: array<GpuWind>;
 @group(#{MATERIAL_BIND_GROUP}) @binding(101) var<storage, read> grass_layers: array<GpuLayer>;
 @group(#{MATERIAL_BIND_GROUP}) @binding(102) var<storage, read> grass_hashes: array<f32>;
-@group(#{MATERIAL_BIND_GROUP}) @binding(103) var<storage, read> grass_wind_count: vec4<u32>;
+@group(#{MATERIAL_BIND_GROUP}) @binding(103) var<uniform> grass_wind_count: vec4<u32>;
 #endif
 
 // sin θ and cos θ for θ ∈ [−π/4, π/4]: batch's Horner forms of the Taylor series.

@@ -11,6 +11,7 @@
 //! shows what the camera's LOD and fade keep, and no blade that casts none is laid out
 //! in it. Its GPU time is "grass field cull" in Bevy's render diagnostics.
 
+use bevy::camera::primitives::Aabb;
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 use bevy::render::mesh::allocator::MeshAllocator;
@@ -30,7 +31,9 @@ use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, R
 use super::draws::{ARGS_BYTES, FieldDraws, SLOT_DRAWS};
 use super::kept::FieldGpuObjects;
 use super::queue_field_compute;
-use super::rows::{CameraRows, ViewItem, camera_rows, chunk_center, nearest_first};
+use super::rows::{
+    CameraRows, REJECTED, ViewItem, box_outside, camera_rows, chunk_center, nearest_first,
+};
 use crate::field::build::{FieldChunkOf, FieldLevel};
 use crate::field::cameras::FieldCameras;
 use crate::field::component::{FieldShadows, GrassField};
@@ -38,6 +41,7 @@ use crate::field::drawn::{COUNTER_WORDS, FieldDrawn};
 use crate::field::layout::FieldLayout;
 use crate::field::slots::{FieldSlots, NO_SLOT};
 use crate::field::support::binding_limit;
+use crate::field::thin::Fades;
 use crate::shader::FIELD_CULL_SHADER_PATH;
 
 /// The field cull's pipelines, made at start-up: its steps `count`, `place` and
@@ -52,6 +56,8 @@ pub(crate) struct FieldCullPipeline {
 struct CullField {
     ground: AssetId<ShaderBuffer>,
     instances: AssetId<ShaderBuffer>,
+    /// The blades' marks, which the cull sets on the blades it keeps.
+    marks: AssetId<ShaderBuffer>,
     capacity: u32,
     draws: Vec<[u32; 4]>,
     /// The near and the far level's mesh (one blade's ribbon each).
@@ -60,6 +66,11 @@ struct CullField {
     casts: bool,
     /// The center of each chunk of `draws`, which the cull places nearest first.
     centers: Vec<Vec3>,
+    /// Each slot's chunk box in the world (center, half extents), from its entity's.
+    boxes: HashMap<u32, (Vec3, Vec3)>,
+    /// The most a blade's ribbon reaches across from its spine (half its widest width,
+    /// widened as much as its level may widen it).
+    widest: f32,
 }
 
 /// What the field cull works on this frame, as extracted.
@@ -109,7 +120,7 @@ fn init_pipeline(
         "grass field cull",
         &BindGroupLayoutEntries::with_indices(
             ShaderStages::COMPUTE,
-            // Seven storage buffers: within WebGPU's default of 8 a stage
+            // Eight storage buffers: within WebGPU's default of 8 a stage
             // (`CULL_STORAGE_BUFFERS`).
             (
                 (104, read()),
@@ -119,6 +130,7 @@ fn init_pipeline(
                 (114, write()),
                 (115, write()),
                 (116, write()),
+                (118, write()),
             ),
         ),
     );
@@ -142,6 +154,8 @@ type CullChunk<'a> = (
     &'a bevy::mesh::MeshTag,
     &'a FieldLevel,
     &'a Mesh3d,
+    &'a Aabb,
+    &'a GlobalTransform,
 );
 
 fn extract_cull(
@@ -166,6 +180,7 @@ fn extract_cull(
                 CullField {
                     ground: slots.ground.id(),
                     instances: slots.instances.id(),
+                    marks: slots.marks.id(),
                     capacity: slots.capacity(),
                     draws: slots.draws.clone(),
                     meshes: [None, None],
@@ -175,12 +190,14 @@ fn extract_cull(
                         .iter()
                         .map(|d| chunk_center(layout, d[1]))
                         .collect(),
+                    boxes: HashMap::new(),
+                    widest: widest_reach(field, layout),
                 },
             )
         })
         .collect();
     work.chunks.clear();
-    for (entity, of, tag, level, mesh) in &chunks {
+    for (entity, of, tag, level, mesh, aabb, at) in &chunks {
         let Some(field) = of_field.get_mut(&of.0) else {
             continue;
         };
@@ -188,11 +205,45 @@ fn extract_cull(
             continue;
         }
         field.meshes[level.0 as usize] = Some(mesh.0.id());
+        field
+            .boxes
+            .entry(tag.0)
+            .or_insert_with(|| world_box(aabb, at));
         work.chunks
             .push((MainEntity::from(entity), of.0, tag.0, level.0));
     }
     work.fields = of_field.drain().collect();
     work.fields.sort_by_key(|(entity, _)| *entity);
+}
+
+/// A chunk entity's box in the world: its center, and its half extents along the
+/// world's axes.
+fn world_box(aabb: &Aabb, at: &GlobalTransform) -> (Vec3, Vec3) {
+    let affine = at.affine();
+    let center = affine.transform_point3a(aabb.center);
+    let m = affine.matrix3;
+    let h = aabb.half_extents;
+    let half = m.x_axis.abs() * h.x + m.y_axis.abs() * h.y + m.z_axis.abs() * h.z;
+    (center.into(), half.into())
+}
+
+/// How far a blade's ribbon of `field` may reach across from its spine, at most: half
+/// its widest width (patches widen a blade by up to their share) times the most its
+/// level widens it (a chunk's blades over those its far level draws).
+fn widest_reach(field: &GrassField, layout: &FieldLayout) -> f32 {
+    let fades = Fades::of(field);
+    let widen = if fades.lod.is_some() && fades.far_blades > 0 {
+        fades.per_chunk as f32 / fades.far_blades as f32
+    } else {
+        1.0
+    };
+    let patches = layout
+        .spec
+        .variation
+        .as_ref()
+        .map_or(0.0, |v| v.width.abs());
+    let widest = layout.spec.width.start.max(layout.spec.width.end).max(0.0);
+    widest * (1.0 + patches) * widen.max(1.0)
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -289,8 +340,9 @@ fn prepare_cull(
         }
     }
     // The counters start each frame at 0.
-    if let Some(counts) = buffers.get(counts) {
-        queue.write_buffer(&counts.buffer, 0, &[0; 4 * COUNTER_WORDS]);
+    draws.counts = buffers.get(counts).map(|c| c.buffer.clone());
+    if let Some(counts) = &draws.counts {
+        queue.write_buffer(counts, 0, &[0; 4 * COUNTER_WORDS]);
     }
     let eyes: Vec<Vec3> = rows.iter().map(|(_, row)| row[6].truncate()).collect();
     for (i, (entity, field)) in work.fields.iter().enumerate() {
@@ -315,7 +367,22 @@ fn prepare_cull(
             }
         };
         let count = field.draws.len().min(65_535);
-        let order = nearest_first(&field.centers[..count], &eyes);
+        let mut order = nearest_first(&field.centers[..count], &eyes);
+        // A chunk whose box a view's frustum (widened for its casters) does not meet is
+        // rejected for that view before any of its blades is read: its place in the
+        // view's order has its top bit set.
+        for (v, (_, row)) in rows.iter().enumerate() {
+            for e in &mut order[v * count..(v + 1) * count] {
+                let slot = field.draws[*e as usize][0];
+                if let Some(&(center, half)) = field.boxes.get(&slot) {
+                    let tallest = 2.0 * half.y;
+                    let radius = tallest + field.widest;
+                    if box_outside(row, (center, half), radius, field.casts.then_some(tallest)) {
+                        *e |= REJECTED;
+                    }
+                }
+            }
+        }
         // In vec4s: the head (4), the entries, the views, the order.
         let views_at = 4 + count;
         let order_at = views_at + view_words.len() / 4;
@@ -409,9 +476,11 @@ fn bind_fields(
     let (mut ready, mut culled) = (Vec::new(), Vec::new());
     for &i in &draws.pending {
         let (entity, field) = &work.fields[i];
-        let (Some(ground), Some(instances)) =
-            (buffers.get(field.ground), buffers.get(field.instances))
-        else {
+        let (Some(ground), Some(instances), Some(marks)) = (
+            buffers.get(field.ground),
+            buffers.get(field.instances),
+            buffers.get(field.marks),
+        ) else {
             continue;
         };
         let kept = draws.kept.of(*entity);
@@ -427,6 +496,7 @@ fn bind_fields(
             (114, &counts.buffer),
             (115, &args),
             (116, &wanted),
+            (118, &marks.buffer),
         ];
         let bind_group = kept
             .bind

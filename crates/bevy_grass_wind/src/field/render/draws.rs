@@ -55,6 +55,9 @@ pub struct FieldDraws {
     pub(super) cameras: HashMap<MainEntity, u32>,
     /// Each field's first draw in a row.
     pub(super) bases: HashMap<Entity, u32>,
+    /// The cull's counters this frame (`FieldDrawn::counts`), whose word
+    /// [`POSED_WORD`](crate::field::drawn::POSED_WORD) the frame's stats copy.
+    pub(super) counts: Option<Buffer>,
 }
 
 impl FieldDraws {

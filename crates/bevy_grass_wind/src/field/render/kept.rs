@@ -39,13 +39,18 @@ impl KeptBuffer {
         bytes: &[u8],
         made: &mut FieldGpuObjects,
     ) -> &Buffer {
-        let buffer = self.sized(
-            device,
-            label,
-            bytes.len() as u64,
-            BufferUsages::STORAGE,
-            made,
-        );
+        self.write_as((device, queue), (label, BufferUsages::STORAGE), bytes, made)
+    }
+
+    /// [`write`](Self::write), the buffer made with `usage` (a uniform, say).
+    pub(crate) fn write_as(
+        &mut self,
+        (device, queue): (&RenderDevice, &RenderQueue),
+        (label, usage): (&'static str, BufferUsages),
+        bytes: &[u8],
+        made: &mut FieldGpuObjects,
+    ) -> &Buffer {
+        let buffer = self.sized(device, label, bytes.len() as u64, usage, made);
         if !bytes.is_empty() {
             queue.write_buffer(buffer, 0, bytes);
         }

@@ -1,8 +1,12 @@
 //! The field pass, in the render world: once a frame, before any view is drawn, a compute
-//! pass poses the blades of every chunk in view ([`FieldSlots`]) by the model (the
-//! winds, the waves, the regions, the trample map), once a blade, into the field's
-//! instances. Every pass that draws the blade (main, prepass, each shadow view) then only
-//! lays out its ribbon. Its GPU time is in Bevy's render diagnostics as "grass field
+//! pass lays out the head (root, height, up) of each blade of every chunk in view
+//! ([`FieldSlots`]) into the field's instances; the field cull keeps, for each camera,
+//! the blades it draws, and marks them; then the pass poses the marked blades by the
+//! model (the winds, the waves, the regions, the trample map), once a blade however many
+//! cameras keep it. A blade no camera keeps is not posed
+//! ([`FieldPassSettings::pose_unkept`](crate::field::FieldPassSettings::pose_unkept)
+//! poses every one). Every pass that draws the blade (main, prepass, each shadow view)
+//! then only lays out its ribbon. Its GPU time is in Bevy's render diagnostics as "grass field
 //! pass" where the adapter has timestamp queries. On an adapter with no compute shaders
 //! (WebGL2) the field plugin says so once at start-up and spawns no chunk (the resource
 //! `FieldsUnsupported`); CPU blades still draw.
@@ -11,11 +15,12 @@ use bevy::prelude::*;
 use bevy::render::diagnostic::{DiagnosticsRecorder, RecordDiagnostics, begin_diagnostics_frame};
 use bevy::render::render_asset::RenderAssets;
 use bevy::render::render_resource::binding_types::{
-    storage_buffer_read_only_sized, storage_buffer_sized,
+    storage_buffer_read_only_sized, storage_buffer_sized, uniform_buffer_sized,
 };
 use bevy::render::render_resource::{
-    BindGroup, BindGroupLayoutDescriptor, BindGroupLayoutEntries, CachedComputePipelineId,
-    ComputePassDescriptor, PipelineCache, ShaderStages,
+    BindGroup, BindGroupLayoutDescriptor, BindGroupLayoutEntries, BufferUsages,
+    CachedComputePipelineId, CommandEncoder, ComputePassDescriptor, ComputePipeline, PipelineCache,
+    ShaderStages,
 };
 use bevy::render::renderer::{
     RenderAdapter, RenderDevice, RenderGraph, RenderGraphSystems, RenderQueue,
@@ -29,7 +34,7 @@ use super::kept::{FieldGpuObjects, KeptBindGroup, KeptBuffer, KeptFor};
 use super::queue_field_compute;
 use super::read::{FieldReadPipeline, FieldReads, dispatch_reads, has_reads};
 use crate::field::layout::FieldLayout;
-use crate::field::slots::FieldSlots;
+use crate::field::slots::{FieldPassSettings, FieldSlots};
 use crate::field::support::binding_limit;
 use crate::field::trample::FieldTrample;
 use crate::field::winds::FieldWinds;
@@ -41,11 +46,12 @@ const WORKGROUP: u32 = 64;
 /// The most chunks one field's pass poses a frame (a dispatch's rows).
 const MAX_ENTRIES: usize = 65_535;
 
-/// The pipeline of the field pass, made at start-up.
+/// The pipelines of the field pass, made at start-up: `main` (every blade laid out and
+/// posed), `head` (before the cull) and `pose` (after it, the kept blades).
 #[derive(Resource)]
 struct FieldPassPipeline {
     layout: BindGroupLayoutDescriptor,
-    pipeline: CachedComputePipelineId,
+    pipelines: [CachedComputePipelineId; 3],
 }
 
 /// One field's work this frame, as extracted.
@@ -53,7 +59,8 @@ struct FieldWork {
     entity: Entity,
     ground: AssetId<ShaderBuffer>,
     instances: AssetId<ShaderBuffer>,
-    /// Slot, chunk number, blades, blades posed there the frame before.
+    marks: AssetId<ShaderBuffer>,
+    /// Slot, chunk number, blades, blades there the frame before.
     draws: Vec<[u32; 4]>,
     /// The layers the pass binds for these chunks: the frame's, then each chunk's from
     /// its local origin ([`FieldWinds::local_layer_bytes`]).
@@ -73,6 +80,8 @@ struct FieldPasses {
     layers: u32,
     fields: Vec<FieldWork>,
     frame: u32,
+    /// Every blade posed, kept or not ([`FieldPassSettings::pose_unkept`]).
+    pose_unkept: bool,
     /// Bind groups and dispatch sizes, made in `PrepareBindGroups`.
     ready: Vec<(BindGroup, [u32; 2])>,
     /// The winds, their hashes and their count, written in place each frame.
@@ -136,33 +145,41 @@ fn init_pipeline(
                 (100, read()),
                 (101, read()),
                 (102, read()),
-                (103, read()),
+                // The count is a uniform: with the marks, the pass binds WebGPU's
+                // default of 8 storage buffers a stage.
+                (103, uniform_buffer_sized(false, None)),
                 (104, read()),
                 (106, read()),
                 (108, storage_buffer_sized(false, None)),
                 (109, read()),
+                (118, storage_buffer_sized(false, None)),
             ),
         ),
     );
-    let pipeline = queue_field_compute(
-        &pipeline_cache,
-        asset_server.load(FIELD_PASS_SHADER_PATH),
-        "grass field pass".into(),
-        &layout,
-        ("FIELD_PASS", "main"),
-    );
-    commands.insert_resource(FieldPassPipeline { layout, pipeline });
+    let shader = asset_server.load(FIELD_PASS_SHADER_PATH);
+    let pipelines = ["main", "head", "pose"].map(|step| {
+        queue_field_compute(
+            &pipeline_cache,
+            shader.clone(),
+            format!("grass field pass ({step})"),
+            &layout,
+            ("FIELD_PASS", step),
+        )
+    });
+    commands.insert_resource(FieldPassPipeline { layout, pipelines });
 }
 
 fn extract_passes(
     fields: Extract<Query<(Entity, &FieldSlots, &FieldLayout)>>,
     winds: Extract<Option<Res<FieldWinds>>>,
     trample: Extract<Option<Res<FieldTrample>>>,
+    settings: Extract<Option<Res<FieldPassSettings>>>,
     mut passes: ResMut<FieldPasses>,
     device: Res<RenderDevice>,
     mut reported: Local<bool>,
 ) {
     passes.frame = passes.frame.wrapping_add(1).max(1);
+    passes.pose_unkept = settings.as_ref().is_some_and(|s| s.pose_unkept);
     passes.trample = trample.as_ref().map(|t| t.buffer.id());
     let Some(winds) = winds.as_deref() else {
         passes.winds = None;
@@ -198,6 +215,7 @@ fn extract_passes(
                 entity,
                 ground: slots.ground.id(),
                 instances: slots.instances.id(),
+                marks: slots.marks.id(),
                 layers: winds.local_layer_bytes(layout, draws.iter().map(|d| d[1])),
                 draws,
             }
@@ -240,18 +258,27 @@ fn prepare_passes(
         ("grass field pass hashes", 16),
         ("grass field pass wind count", 16),
     ];
+    let usages = [
+        BufferUsages::STORAGE,
+        BufferUsages::STORAGE,
+        BufferUsages::UNIFORM,
+    ];
     let mut shared = Vec::with_capacity(3);
-    for ((kept, (label, least)), bytes) in passes.shared.iter_mut().zip(labels).zip(winds) {
+    for (((kept, (label, least)), bytes), usage) in
+        passes.shared.iter_mut().zip(labels).zip(winds).zip(usages)
+    {
         shared.push(
-            kept.write(gpu, label, &padded(bytes, least), &mut made)
+            kept.write_as(gpu, (label, usage), &padded(bytes, least), &mut made)
                 .clone(),
         );
     }
     let layout = pipeline_cache.get_bind_group_layout(&pipeline.layout);
     for work in &passes.fields {
-        let (Some(ground), Some(instances)) =
-            (buffers.get(work.ground), buffers.get(work.instances))
-        else {
+        let (Some(ground), Some(instances), Some(marks)) = (
+            buffers.get(work.ground),
+            buffers.get(work.instances),
+            buffers.get(work.marks),
+        ) else {
             continue;
         };
         let count = work.draws.len();
@@ -289,6 +316,7 @@ fn prepare_passes(
             (106, &trample.buffer),
             (108, &instances.buffer),
             (109, &list),
+            (118, &marks.buffer),
         ];
         let bind_group = kept
             .bind
@@ -315,28 +343,27 @@ fn run_passes(
     if passes.ready.is_empty() {
         return;
     }
-    let Some(compute) = pipeline.and_then(|p| pipeline_cache.get_compute_pipeline(p.pipeline))
+    let Some(pipeline) = pipeline else {
+        return;
+    };
+    let [Some(main), Some(head), Some(pose)] = pipeline
+        .pipelines
+        .map(|p| pipeline_cache.get_compute_pipeline(p))
     else {
         return;
+    };
+    // Every blade posed before the cull, or the heads before it and the kept blades
+    // after it.
+    let (before, after) = if passes.pose_unkept {
+        (main, None)
+    } else {
+        (head, Some(pose))
     };
     let mut encoder = device.create_command_encoder(&Default::default());
     let span = diagnostics
         .as_ref()
         .map(|d| d.time_span(&mut encoder, "grass field pass"));
-    {
-        let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
-            label: Some("grass field pass"),
-            timestamp_writes: None,
-        });
-        pass.set_pipeline(compute);
-        for (bind_group, [x, y]) in &passes.ready {
-            if *x == 0 || *y == 0 {
-                continue;
-            }
-            pass.set_bind_group(0, bind_group, &[]);
-            pass.dispatch_workgroups(*x, *y, 1);
-        }
-    }
+    dispatch_pass(&mut encoder, &passes.ready, before);
     if let Some(span) = span {
         span.end(&mut encoder);
     }
@@ -352,6 +379,15 @@ fn run_passes(
     }
     if let Some(span) = span {
         span.end(&mut encoder);
+    }
+    if let Some(pose) = after {
+        let span = diagnostics
+            .as_ref()
+            .map(|d| d.time_span(&mut encoder, "grass field pose"));
+        dispatch_pass(&mut encoder, &passes.ready, pose);
+        if let Some(span) = span {
+            span.end(&mut encoder);
+        }
     }
     let (reads, read_pipeline) = reads;
     if has_reads(&reads) {
@@ -370,4 +406,24 @@ fn run_passes(
         }
     }
     queue.submit([encoder.finish()]);
+}
+
+/// One step of the field pass over every field's chunks, in a compute pass of its own.
+fn dispatch_pass(
+    encoder: &mut CommandEncoder,
+    ready: &[(BindGroup, [u32; 2])],
+    pipeline: &ComputePipeline,
+) {
+    let mut pass = encoder.begin_compute_pass(&ComputePassDescriptor {
+        label: Some("grass field pass"),
+        timestamp_writes: None,
+    });
+    pass.set_pipeline(pipeline);
+    for (bind_group, [x, y]) in ready {
+        if *x == 0 || *y == 0 {
+            continue;
+        }
+        pass.set_bind_group(0, bind_group, &[]);
+        pass.dispatch_workgroups(*x, *y, 1);
+    }
 }

@@ -81,6 +81,32 @@ pub(super) fn chunk_center(layout: &FieldLayout, chunk: u32) -> Vec3 {
     layout.to_world(Vec3::new(middle.x, 0.0, middle.y))
 }
 
+/// The bit of a chunk's place in a view's order that rejects it for the view.
+pub(super) const REJECTED: u32 = 1 << 31;
+
+/// Whether the world box `(center, half)` (half its extents) is outside the view of
+/// `row` for every blade it may hold, as the cull tests a blade: each blade's sphere
+/// about its root (in the box) of at most `radius`, and where `casts` (the tallest
+/// blade's height), that sphere widened for its shadow by the row's throw every way and
+/// swept along its sun. A box meeting some half-space only within rounding is kept.
+pub(super) fn box_outside(
+    row: &[Vec4; 8],
+    (center, half): (Vec3, Vec3),
+    radius: f32,
+    casts: Option<f32>,
+) -> bool {
+    let (around, light) = (row[6].w, row[7]);
+    row[..6].iter().any(|plane| {
+        let n = plane.truncate();
+        let mut reach = n.abs().dot(half) + radius;
+        if let Some(height) = casts {
+            reach += around * height + light.w * height * n.dot(light.truncate()).max(0.0);
+        }
+        let inside = n.dot(center) + plane.w + reach;
+        inside + 1e-3 * (1.0 + reach + center.abs().max_element()) <= 0.0
+    })
+}
+
 /// For each of `eyes`, the places of `centers` nearest first (ties in order): the order
 /// the cull gives chunks their room in.
 pub(super) fn nearest_first(centers: &[Vec3], eyes: &[Vec3]) -> Vec<u32> {
@@ -189,6 +215,73 @@ mod tests {
         );
         // A low sun is held at the most.
         assert_eq!(shadow_reach(Vec3::new(20.0, -1.0, 0.0)), MAX_SHADOW_REACH);
+    }
+
+    /// A row looking down -Z from the origin: its side planes at 45°, no far plane.
+    fn row_down_z(throw: Throw) -> [Vec4; 8] {
+        let s = std::f32::consts::FRAC_1_SQRT_2;
+        let mut row = [Vec4::ZERO; 8];
+        row[0] = Vec4::new(s, 0.0, -s, 0.0);
+        row[1] = Vec4::new(-s, 0.0, -s, 0.0);
+        row[2] = Vec4::new(0.0, s, -s, 0.0);
+        row[3] = Vec4::new(0.0, -s, -s, 0.0);
+        // Near plane at 0.1.
+        row[4] = Vec4::new(0.0, 0.0, -1.0, -0.1);
+        row[5] = Vec4::new(0.0, 0.0, 0.0, f32::MAX);
+        let (around, along) = match throw {
+            Throw::None => (0.0, Vec4::ZERO),
+            Throw::Along(d, k) => (0.0, d.extend(k)),
+            Throw::Around(r) => (r, Vec4::ZERO),
+        };
+        row[6] = Vec3::ZERO.extend(around);
+        row[7] = along;
+        row
+    }
+
+    #[test]
+    fn a_box_is_rejected_only_where_no_blade_it_holds_could_be_kept() {
+        let row = row_down_z(Throw::None);
+        let half = Vec3::new(1.0, 0.5, 1.0);
+        // In front: kept. Behind the eye: rejected.
+        assert!(!box_outside(
+            &row,
+            (Vec3::new(0.0, 0.0, -10.0), half),
+            0.5,
+            None
+        ));
+        assert!(box_outside(
+            &row,
+            (Vec3::new(0.0, 0.0, 10.0), half),
+            0.5,
+            None
+        ));
+        // Beside the view, 10 m out to the right at 5 m ahead: the right plane's
+        // distance is (10 - 5)·s ≈ 3.54 past it.
+        let beside = Vec3::new(10.0, 0.0, -5.0);
+        assert!(box_outside(&row, (beside, half), 0.5, None));
+        // A sphere of 3 more reaches into the view: kept.
+        assert!(!box_outside(&row, (beside, half), 3.5, None));
+        // A blade's point test, as the cull's: no sphere about a root of the box is in the
+        // view where the box is rejected.
+        for x in [-0.9f32, 0.0, 0.9] {
+            for z in [-0.9f32, 0.0, 0.9] {
+                let root = beside + Vec3::new(x, 0.0, z);
+                let kept = row[..6]
+                    .iter()
+                    .all(|p| p.truncate().dot(root) + p.w + 0.5 > 0.0);
+                assert!(!kept, "{root}");
+            }
+        }
+        // Shadows thrown 3 heights every way, of blades 1 m tall: kept.
+        let around = row_down_z(Throw::Around(3.0));
+        assert!(!box_outside(&around, (beside, half), 0.5, Some(1.0)));
+        assert!(box_outside(&around, (beside, half), 0.5, None));
+        // A sun shining along -X sweeps the shadows from the right into the view: kept;
+        // along +X, away from it: rejected.
+        let into = row_down_z(Throw::Along(Vec3::NEG_X, 6.0));
+        assert!(!box_outside(&into, (beside, half), 0.5, Some(1.0)));
+        let away = row_down_z(Throw::Along(Vec3::X, 6.0));
+        assert!(box_outside(&away, (beside, half), 0.5, Some(1.0)));
     }
 
     #[test]

@@ -1,8 +1,8 @@
 //! What the fields drew each frame, counted from the cull's own indirect draws: for each
 //! frame, while the main world holds a [`FieldFrameStats`], the render world copies the
 //! draws back and sums, over the chunk items each kind of pass drew, their vertex counts
-//! times their instance counts (the vertex invocations no driver can blur), and the
-//! blades the cull kept for the cameras. The sums reach the main world a few frames
+//! times their instance counts (the vertex invocations no driver can blur), the blades
+//! the cull kept for the cameras, and those the field pass posed. The sums reach the main world a few frames
 //! later, as the copies are mapped.
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -22,6 +22,7 @@ use bevy::render::{Extract, ExtractSchedule, RenderApp};
 
 use super::draws::{ARGS_BYTES, FieldDraws};
 use super::kept::FieldGpuObjects;
+use crate::field::drawn::POSED_WORD;
 
 /// The fields' draws summed over the frames counted, in the main world: insert it (as
 /// `FieldFrameStats::default()`) to have the render world count each frame, and read it
@@ -33,6 +34,9 @@ pub struct FieldFrameStats {
     pub frames: u64,
     /// The blades the cull kept for the cameras (their main views' draws), summed.
     pub kept: u64,
+    /// The blades the field pass posed by the model (those kept by any camera, each once
+    /// however many keep it), summed, from the cull's own counter.
+    pub posed: u64,
     /// The field's vertex invocations in the cameras' main opaque passes: each drawn
     /// chunk item's vertices (its ribbon's, from the index count of its indirect draw)
     /// times its instance count, as the cull's indirect draws hold them, summed.
@@ -164,14 +168,16 @@ pub(super) fn copy_frame_stats(
             }
         }
     }
+    // The draws, then the cull's count of the blades it marked to be posed.
     let size = args.size();
-    let buffer = match readback.free.iter().position(|b| b.size() >= size) {
+    let whole = size + 4;
+    let buffer = match readback.free.iter().position(|b| b.size() >= whole) {
         Some(i) => readback.free.swap_remove(i),
         None => {
             made.buffers += 1;
             device.create_buffer(&BufferDescriptor {
                 label: Some("grass field draws readback"),
-                size: size.next_power_of_two(),
+                size: whole.next_power_of_two(),
                 usage: BufferUsages::MAP_READ | BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             })
@@ -179,15 +185,18 @@ pub(super) fn copy_frame_stats(
     };
     let mut encoder = device.create_command_encoder(&Default::default());
     encoder.copy_buffer_to_buffer(args, 0, &buffer, 0, size);
+    if let Some(counts) = &draws.counts {
+        encoder.copy_buffer_to_buffer(counts, 4 * POSED_WORD as u64, &buffer, size, 4);
+    }
     queue.submit([encoder.finish()]);
     let mapped = Arc::new(AtomicBool::new(false));
     let flag = mapped.clone();
-    buffer.slice(..size).map_async(MapMode::Read, move |r| {
+    buffer.slice(..whole).map_async(MapMode::Read, move |r| {
         flag.store(r.is_ok(), Ordering::Release)
     });
     readback.flight.push(InFlight {
         buffer,
-        size,
+        size: whole,
         mapped,
         main: offsets(main_items),
         shadow: offsets(shadow_items),
@@ -241,6 +250,7 @@ fn sum_arrived(readback: &mut FrameStatsReadback, device: &RenderDevice) {
                 sums.main_vertices += vertices(&copy.main);
                 sums.shadow_vertices += vertices(&copy.shadow);
                 sums.kept += instances(&copy.kept);
+                sums.posed += word(copy.size - 4);
             }
         }
         copy.buffer.unmap();

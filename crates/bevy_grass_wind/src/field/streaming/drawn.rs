@@ -23,9 +23,14 @@ use crate::field::stream::FieldStats;
 pub const MAX_FIELD_VIEWS: u32 = 16;
 
 /// The words of the field cull's counters: the instances each of the
-/// [`MAX_FIELD_VIEWS`] views asked for, those that found no room, then the instances each
-/// view placed (the room it has used, which each field's cull goes on from).
-pub(crate) const COUNTER_WORDS: usize = 2 * MAX_FIELD_VIEWS as usize + 1;
+/// [`MAX_FIELD_VIEWS`] views asked for, those that found no room, the instances each
+/// view placed (the room it has used, which each field's cull goes on from), the blades
+/// kept by any view (each once: those the field pass poses), then the blades the cull
+/// read over every view (those of the chunks whose boxes the view did not reject).
+pub(crate) const COUNTER_WORDS: usize = 2 * MAX_FIELD_VIEWS as usize + 3;
+
+/// The counters' word of the blades kept by any view this frame.
+pub(crate) const POSED_WORD: usize = 2 * MAX_FIELD_VIEWS as usize + 1;
 
 /// Frames between two readbacks of the field cull's counters ([`FieldStats`]).
 pub const COUNTS_EVERY: u32 = 30;

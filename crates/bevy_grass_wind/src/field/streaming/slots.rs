@@ -78,6 +78,12 @@ pub struct FieldPassSettings {
     /// keeps it anyway): for a game's own shader that reads it. Default `false`: an
     /// instance is [`instance_bytes`]`(segments, false)`.
     pub keep_previous: bool,
+    /// Pose every blade of every chunk in view, whether or not a camera keeps it: for a
+    /// game's own shader that reads the instances of blades no camera draws. Default
+    /// `false`: the field pass lays out every such blade's head (its root, height and
+    /// up, which the cull reads), and poses by the model only the blades the cull kept
+    /// for some camera (each once, however many keep it).
+    pub pose_unkept: bool,
 }
 
 impl Default for FieldPassSettings {
@@ -87,6 +93,7 @@ impl Default for FieldPassSettings {
             instances_per_view: 1 << 19,
             views: 4,
             keep_previous: false,
+            pose_unkept: false,
         }
     }
 }
@@ -103,6 +110,10 @@ pub struct FieldSlots {
     pub instances: Handle<ShaderBuffer>,
     /// The field's ground and settings (the material's binding 104).
     pub(crate) ground: Handle<ShaderBuffer>,
+    /// Two bits a blade, [`MARKS_PER_WORD`] blades a `u32`, [`mark_words`] words a slot
+    /// (binding 118): kept this frame by some camera (set by the cull, cleared by the
+    /// field pass before it), and posed the frame before (the field pass's).
+    pub(crate) marks: Handle<ShaderBuffer>,
     of_cell: HashMap<(u32, u32), u32>,
     map: Vec<u32>,
     free: Vec<u32>,
@@ -117,6 +128,14 @@ pub struct FieldSlots {
     /// The bytes of one blade's instance ([`instance_bytes`]).
     instance: u64,
     reported: bool,
+}
+
+/// The blades one `u32` of a field's marks holds (two bits each: kept, posed).
+pub(crate) const MARKS_PER_WORD: u32 = 16;
+
+/// The words of marks a slot of `per_chunk` blades takes.
+pub(crate) fn mark_words(per_chunk: u32) -> u32 {
+    per_chunk.div_ceil(MARKS_PER_WORD)
 }
 
 /// How many slots a field of `per_chunk` blades a chunk of `instance` bytes each, of
@@ -163,6 +182,10 @@ impl FieldSlots {
             (u64::from(capacity) * per_chunk * instance) as usize,
             RenderAssetUsages::RENDER_WORLD,
         ));
+        let marks = assets.buffers.add(ShaderBuffer::with_size(
+            (u64::from(capacity) * u64::from(mark_words(per_chunk as u32)) * 4).max(16) as usize,
+            RenderAssetUsages::RENDER_WORLD,
+        ));
         let mut ground = Handle::default();
         if let Some(mut material) = assets.materials.get_mut(&layout.material) {
             material.extension.slots = slots.clone();
@@ -174,6 +197,7 @@ impl FieldSlots {
             slots,
             instances,
             ground,
+            marks,
             of_cell: HashMap::new(),
             posed_before: vec![0; map.len()],
             map,
@@ -195,13 +219,17 @@ impl FieldSlots {
         self.of_cell.get(&cell).copied()
     }
 
-    /// The bytes of GPU memory the slots and the poses take.
+    /// The bytes of GPU memory the slots, the poses and their marks take.
     pub fn gpu_bytes(&self, per_chunk: u32) -> u64 {
         let slots = u64::from(self.capacity());
-        slots * 4 + slots * u64::from(per_chunk.max(1)) * self.instance
+        let per_chunk = per_chunk.max(1);
+        slots * 4
+            + slots * u64::from(per_chunk) * self.instance
+            + slots * u64::from(mark_words(per_chunk)) * 4
     }
 
-    /// The blades posed this frame.
+    /// The blades of the chunks in view this frame, whose heads the field pass lays out
+    /// (it poses those of them a camera keeps).
     pub fn posed(&self) -> u64 {
         self.draws.iter().map(|d| u64::from(d[2])).sum()
     }
@@ -431,6 +459,7 @@ mod tests {
             slots: Handle::default(),
             instances: Handle::default(),
             ground: Handle::default(),
+            marks: Handle::default(),
             of_cell: HashMap::new(),
             map: vec![NO_SLOT; capacity as usize],
             posed_before: vec![0; capacity as usize],

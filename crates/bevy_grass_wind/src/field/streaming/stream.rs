@@ -64,13 +64,17 @@ pub struct FieldStats {
     /// [`instance_bytes`](Self::instance_bytes); the winds and the trample map, shared by
     /// every field, are in neither.
     pub gpu_bytes: u64,
-    /// Blades the field pass posed last frame: those of the chunks in view of a camera
-    /// or a shadow (each posed once, however many passes draw it).
+    /// Blades of the chunks in view of a camera last frame, whose heads the field pass
+    /// laid out (each once, however many passes draw it); it posed those of them a
+    /// camera kept ([`FieldFrameStats::posed`](crate::field::FieldFrameStats::posed)
+    /// counts them), or all of them with
+    /// [`FieldPassSettings::pose_unkept`](crate::field::FieldPassSettings::pose_unkept).
     pub posed_blades: u64,
     /// Chunks in view last frame that found no slot and were not drawn
     /// ([`FieldPassSettings`](crate::field::FieldPassSettings)).
     pub unposed_chunks: u64,
-    /// GPU memory of the fields' slots and instances (the field pass's poses), in bytes.
+    /// GPU memory of the fields' slots, instances (the field pass's poses) and their
+    /// marks (two bits a blade), in bytes.
     pub instance_bytes: u64,
     /// Blades drawn, over every camera (its shadow maps draw the same ones and are not
     /// counted again), as the field cull's counters said when last read back (every

@@ -3,9 +3,9 @@
 use bevy::render::render_resource::{DownlevelFlags, WgpuFeatures};
 use bevy::render::renderer::{RenderAdapter, RenderDevice};
 
-/// The storage buffers the field's passes bind in one stage, at most: the field pass
-/// binds 8, the cull and the readback 7 each, a draw 5 in its vertex stage and 1 in its
-/// fragment stage. WebGPU's default limit is 8.
+/// The storage buffers the field's passes bind in one stage, at most: the field pass and
+/// the cull bind 8 each (the winds' count is a uniform), the readback 7, a draw 5 in its
+/// vertex stage and 1 in its fragment stage. WebGPU's default limit is 8.
 const PASS_STORAGE_BUFFERS: u32 = 8;
 
 /// The largest storage binding a device without one in hand is taken to allow: WebGPU's
