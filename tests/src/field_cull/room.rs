@@ -184,3 +184,86 @@ fn a_views_room_goes_to_its_nearest_chunks_and_holds_still() {
         ranges.len()
     );
 }
+
+#[test]
+fn write_keeps_within_the_room_place_gave_when_count_reserves_less() {
+    let test = "field_cull::room::write_keeps_within_the_room_place_gave_when_count_reserves_less";
+    if !vulkan_driver() {
+        return not_run(test, NO_DRIVER);
+    }
+    // A test build of the cull: `count` reserves half of each chunk level's kept blades,
+    // which `write` then finds twice as many of as it has room for.
+    let (mut app, camera, field) = app(FieldPassSettings::default());
+    app.sub_app_mut(RenderApp)
+        .insert_resource(bevy_grass_wind::field::FieldCullUndercount);
+    let (_, counts, args) = frame(&mut app);
+    let drawn = app.world().resource::<FieldDrawn>().clone();
+    let words = read_words(&mut app, std::slice::from_ref(&drawn.buffer)).remove(0);
+    let per_view = drawn.instances_per_view as usize;
+    let world = app.world_mut();
+    let layout = world.get::<FieldLayout>(field).expect("built").clone();
+    let spec = world.get::<GrassField>(field).expect("a field").clone();
+    let slots = world.get::<FieldSlots>(field).expect("slots").clone();
+    let per_chunk = layout.spec.blades_per_chunk();
+    let of_slot = slots_in_use(&layout, &slots);
+    let (eye, planes) = camera_planes(world, camera);
+    // What the camera keeps of each chunk's level, by the CPU's rules.
+    let cells: Vec<(u32, u32)> = of_slot.values().copied().collect();
+    let cpu = oracle(&layout, &spec, &cells, eye, &planes, 0.0);
+    let mut wanted = std::collections::HashMap::new();
+    for &(x, z, index) in &cpu.kept {
+        let id = BladeId {
+            cell: (x, z),
+            index,
+        };
+        let d = layout.blade(id).expect("a blade").root.distance(eye);
+        let level = (0..2u32)
+            .find(|&l| spec.blade_scale(id, l, d) > 0.0)
+            .expect("kept");
+        *wanted.entry(((x, z), level)).or_insert(0u32) += 1;
+    }
+    // Each range is half what its chunk's level keeps, holds blades of that chunk alone,
+    // each once; no range overlaps another; nothing is written outside them.
+    let mut inside = vec![false; per_view];
+    let mut ranges = 0;
+    for (&slot, &cell) in &of_slot {
+        for level in 0..2u32 {
+            let a = ((slot * SLOT_DRAWS + level) * 5) as usize;
+            let (count, first) = (args[a + 1] as usize, args[a + 4] as usize);
+            let kept = wanted.get(&(cell, level)).copied().unwrap_or(0);
+            assert_eq!(
+                count as u32,
+                kept / 2,
+                "chunk {cell:?} level {level}: half its {kept}"
+            );
+            let mut seen = std::collections::BTreeSet::new();
+            for k in first..first + count {
+                assert!(!inside[k], "ranges overlap at {k}");
+                inside[k] = true;
+                let place = words[2 * k];
+                assert_eq!(place / per_chunk, slot, "a blade of its chunk's range");
+                assert!(seen.insert(place), "blade {place} written twice");
+                assert_ne!(words[2 * k + 1], 0, "every place of the range is written");
+            }
+            ranges += usize::from(count > 0);
+        }
+    }
+    let written_outside = (0..per_view)
+        .filter(|&k| !inside[k] && (words[2 * k] != 0 || words[2 * k + 1] != 0))
+        .count();
+    assert_eq!(
+        written_outside, 0,
+        "no kept blade is written outside the ranges"
+    );
+    let placed = counts[MAX_FIELD_VIEWS as usize + 1] as usize;
+    assert_eq!(inside.iter().filter(|&&i| i).count(), placed);
+    assert!(
+        ranges > 5 && placed > 500,
+        "{ranges} ranges, {placed} placed"
+    );
+    eprintln!(
+        "{test}: {placed} blades written into {ranges} ranges of half what the CPU keeps \
+         ({} kept), none outside them",
+        cpu.kept.len()
+    );
+}

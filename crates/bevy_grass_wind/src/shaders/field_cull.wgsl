@@ -221,9 +221,16 @@ fn count(@builtin(local_invocation_index) lane: u32, @builtin(workgroup_id) grou
     workgroupBarrier();
     let at = (v * chunk_count() + e) * WANTED;
     if lane < 2u {
-        let wanted = atomicLoad(&kept[lane]);
+        var wanted = atomicLoad(&kept[lane]);
+        var casts = atomicLoad(&kept[2u + lane]);
+#ifdef CULL_UNDERCOUNT
+        // A test build (FieldCullUndercount): `count` reserves half the blades it
+        // counted, and `write` must stay within that room.
+        wanted = wanted / 2u;
+        casts = casts / 2u;
+#endif
         cull_wanted[at + lane] = wanted;
-        cull_wanted[at + 4u + lane] = atomicLoad(&kept[2u + lane]);
+        cull_wanted[at + 4u + lane] = casts;
         atomicAdd(&cull_counts[v], wanted);
     }
 }

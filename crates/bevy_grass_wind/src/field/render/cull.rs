@@ -11,7 +11,6 @@
 //! shows what the camera's LOD and fade keep, and no blade that casts none is laid out
 //! in it. Its GPU time is "grass field cull" in Bevy's render diagnostics.
 
-use bevy::camera::primitives::Aabb;
 use bevy::platform::collections::HashMap;
 use bevy::prelude::*;
 use bevy::render::mesh::allocator::MeshAllocator;
@@ -24,24 +23,16 @@ use bevy::render::render_resource::{
     CachedComputePipelineId, ComputePass, PipelineCache, ShaderStages,
 };
 use bevy::render::renderer::{RenderDevice, RenderQueue};
-use bevy::render::storage::{GpuShaderBuffer, ShaderBuffer};
-use bevy::render::sync_world::MainEntity;
-use bevy::render::{Extract, ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
+use bevy::render::storage::GpuShaderBuffer;
+use bevy::render::{ExtractSchedule, Render, RenderApp, RenderStartup, RenderSystems};
 
+use super::cull_work::{FieldCullWork, extract_cull};
 use super::draws::{ARGS_BYTES, FieldDraws, SLOT_DRAWS};
 use super::kept::FieldGpuObjects;
-use super::queue_field_compute;
-use super::rows::{
-    CameraRows, REJECTED, ViewItem, box_outside, camera_rows, chunk_center, nearest_first,
-};
-use crate::field::build::{FieldChunkOf, FieldLevel};
-use crate::field::cameras::FieldCameras;
-use crate::field::component::{FieldShadows, GrassField};
-use crate::field::drawn::{COUNTER_WORDS, FieldDrawn};
-use crate::field::layout::FieldLayout;
-use crate::field::slots::{FieldSlots, NO_SLOT};
+use super::queue_field_compute_with;
+use super::rows::{CameraRows, REJECTED, ViewItem, box_outside, camera_rows, nearest_first};
+use crate::field::drawn::COUNTER_WORDS;
 use crate::field::support::binding_limit;
-use crate::field::thin::Fades;
 use crate::shader::FIELD_CULL_SHADER_PATH;
 
 /// The field cull's pipelines, made at start-up: its steps `count`, `place` and
@@ -50,38 +41,6 @@ use crate::shader::FIELD_CULL_SHADER_PATH;
 pub(crate) struct FieldCullPipeline {
     layout: BindGroupLayoutDescriptor,
     pipelines: [CachedComputePipelineId; 3],
-}
-
-/// One field, as extracted for the cull.
-struct CullField {
-    ground: AssetId<ShaderBuffer>,
-    instances: AssetId<ShaderBuffer>,
-    /// The blades' marks, which the cull sets on the blades it keeps.
-    marks: AssetId<ShaderBuffer>,
-    capacity: u32,
-    draws: Vec<[u32; 4]>,
-    /// The near and the far level's mesh (one blade's ribbon each).
-    meshes: [Option<AssetId<Mesh>>; 2],
-    /// Whether its blades cast shadows (its [`FieldShadows`] is not `Off`).
-    casts: bool,
-    /// The center of each chunk of `draws`, which the cull places nearest first.
-    centers: Vec<Vec3>,
-    /// Each slot's chunk box in the world (center, half extents), from its entity's.
-    boxes: HashMap<u32, (Vec3, Vec3)>,
-    /// The most a blade's ribbon reaches across from its spine (half its widest width,
-    /// widened as much as its level may widen it).
-    widest: f32,
-}
-
-/// What the field cull works on this frame, as extracted.
-#[derive(Resource, Default)]
-struct FieldCullWork {
-    fields: Vec<(Entity, CullField)>,
-    /// Each chunk entity in view of any: its field, slot and level.
-    chunks: Vec<(MainEntity, Entity, u32, u32)>,
-    drawn: Option<(AssetId<ShaderBuffer>, AssetId<ShaderBuffer>, u32, u32)>,
-    /// The cameras of lower detail ([`FieldCameras::cameras`]).
-    details: Vec<(Vec3, f32)>,
 }
 
 /// Adds the field cull to the render world, where there is one.
@@ -104,12 +63,20 @@ pub(crate) fn build(app: &mut App) {
         );
 }
 
+/// A test build of the cull, in the render world (inserted there before the first
+/// frame): its `count` reserves half the blades it counts, so that a test sees `write`
+/// keep within the room `place` gave, whatever `count` said. Not for games.
+#[doc(hidden)]
+#[derive(Resource, Clone, Copy, Debug, Default)]
+pub struct FieldCullUndercount;
+
 fn init_pipeline(
     mut commands: Commands,
     asset_server: Res<AssetServer>,
     pipeline_cache: Res<PipelineCache>,
     adapter: Res<bevy::render::renderer::RenderAdapter>,
     device: Res<RenderDevice>,
+    undercount: Option<Res<FieldCullUndercount>>,
 ) {
     if crate::field::support::unsupported(&adapter, &device).is_some() {
         return;
@@ -135,115 +102,21 @@ fn init_pipeline(
         ),
     );
     let shader = asset_server.load(FIELD_CULL_SHADER_PATH);
+    let undercount: &[&'static str] = if undercount.is_some() {
+        &["FIELD_CULL", "CULL_UNDERCOUNT"]
+    } else {
+        &["FIELD_CULL"]
+    };
     let pipelines = ["count", "place", "write"].map(|step| {
-        queue_field_compute(
+        queue_field_compute_with(
             &pipeline_cache,
             shader.clone(),
             format!("grass field cull ({step})"),
             &layout,
-            ("FIELD_CULL", step),
+            (undercount, step),
         )
     });
     commands.insert_resource(FieldCullPipeline { layout, pipelines });
-}
-
-/// A chunk entity as the cull reads it: its field, slot, level and mesh.
-type CullChunk<'a> = (
-    Entity,
-    &'a FieldChunkOf,
-    &'a bevy::mesh::MeshTag,
-    &'a FieldLevel,
-    &'a Mesh3d,
-    &'a Aabb,
-    &'a GlobalTransform,
-);
-
-fn extract_cull(
-    fields: Extract<Query<(Entity, &FieldSlots, &GrassField, &FieldLayout)>>,
-    chunks: Extract<Query<CullChunk>>,
-    drawn: Extract<Option<Res<FieldDrawn>>>,
-    cameras: Extract<Option<Res<FieldCameras>>>,
-    mut work: ResMut<FieldCullWork>,
-) {
-    work.drawn = drawn
-        .as_ref()
-        .map(|d| (d.buffer.id(), d.counts.id(), d.instances_per_view, d.views));
-    work.details = cameras
-        .as_ref()
-        .map_or_else(Vec::new, |c| c.cameras.clone());
-    let mut of_field: HashMap<Entity, CullField> = fields
-        .iter()
-        .filter(|(_, slots, ..)| !slots.draws.is_empty())
-        .map(|(entity, slots, field, layout)| {
-            (
-                entity,
-                CullField {
-                    ground: slots.ground.id(),
-                    instances: slots.instances.id(),
-                    marks: slots.marks.id(),
-                    capacity: slots.capacity(),
-                    draws: slots.draws.clone(),
-                    meshes: [None, None],
-                    casts: field.shadows != FieldShadows::Off,
-                    centers: slots
-                        .draws
-                        .iter()
-                        .map(|d| chunk_center(layout, d[1]))
-                        .collect(),
-                    boxes: HashMap::new(),
-                    widest: widest_reach(field, layout),
-                },
-            )
-        })
-        .collect();
-    work.chunks.clear();
-    for (entity, of, tag, level, mesh, aabb, at) in &chunks {
-        let Some(field) = of_field.get_mut(&of.0) else {
-            continue;
-        };
-        if tag.0 == NO_SLOT || level.0 > 1 {
-            continue;
-        }
-        field.meshes[level.0 as usize] = Some(mesh.0.id());
-        field
-            .boxes
-            .entry(tag.0)
-            .or_insert_with(|| world_box(aabb, at));
-        work.chunks
-            .push((MainEntity::from(entity), of.0, tag.0, level.0));
-    }
-    work.fields = of_field.drain().collect();
-    work.fields.sort_by_key(|(entity, _)| *entity);
-}
-
-/// A chunk entity's box in the world: its center, and its half extents along the
-/// world's axes.
-fn world_box(aabb: &Aabb, at: &GlobalTransform) -> (Vec3, Vec3) {
-    let affine = at.affine();
-    let center = affine.transform_point3a(aabb.center);
-    let m = affine.matrix3;
-    let h = aabb.half_extents;
-    let half = m.x_axis.abs() * h.x + m.y_axis.abs() * h.y + m.z_axis.abs() * h.z;
-    (center.into(), half.into())
-}
-
-/// How far a blade's ribbon of `field` may reach across from its spine, at most: half
-/// its widest width (patches widen a blade by up to their share) times the most its
-/// level widens it (a chunk's blades over those its far level draws).
-fn widest_reach(field: &GrassField, layout: &FieldLayout) -> f32 {
-    let fades = Fades::of(field);
-    let widen = if fades.lod.is_some() && fades.far_blades > 0 {
-        fades.per_chunk as f32 / fades.far_blades as f32
-    } else {
-        1.0
-    };
-    let patches = layout
-        .spec
-        .variation
-        .as_ref()
-        .map_or(0.0, |v| v.width.abs());
-    let widest = layout.spec.width.start.max(layout.spec.width.end).max(0.0);
-    widest * (1.0 + patches) * widen.max(1.0)
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -2,10 +2,11 @@
 //! sub-app and meets the main world only at extraction.
 //!
 //! - `records`: the trample map's changed cells, written into the GPU buffer in place;
-//! - `pass`: the field pass, a compute pass that poses every blade of every chunk in
-//!   view once a frame, from each chunk's local origin;
+//! - `pass`: the field pass, a compute pass that lays out every blade of every chunk in
+//!   view once a frame and, after the cull, poses the kept ones, from each chunk's local
+//!   origin;
 //! - `cull`: the field cull, a compute pass that keeps each camera's blades, compacted,
-//!   with one indirect draw a chunk;
+//!   with one indirect draw a chunk (`cull_work`: what it works on, as extracted);
 //! - `phase`: the field's own phase items, queued into each view's phases with
 //!   pipelines specialised from Bevy's mesh and prepass keys;
 //! - `items`: what the phase items are made from: the chunks drawn this frame and
@@ -17,6 +18,7 @@
 //! - `rows`: the cameras the cull keeps blades for, and the shadow maps that draw them.
 
 mod cull;
+mod cull_work;
 mod draw;
 mod draws;
 mod items;
@@ -34,6 +36,7 @@ use bevy::render::render_resource::{
 };
 use bevy::shader::ShaderDefVal;
 
+pub use cull::FieldCullUndercount;
 pub use draw::{DrawField, DrawFieldChunk, DrawFieldPrepass, SetFieldMaterialBindGroup};
 pub use draws::{FieldDraws, SLOT_DRAWS};
 pub use items::{FieldItems, FieldMainPipeline};
@@ -50,15 +53,27 @@ fn queue_field_compute(
     layout: &BindGroupLayoutDescriptor,
     (def, entry): (&'static str, &'static str),
 ) -> CachedComputePipelineId {
+    queue_field_compute_with(cache, shader, label, layout, (&[def], entry))
+}
+
+/// [`queue_field_compute`] with each of `defs` set.
+fn queue_field_compute_with(
+    cache: &PipelineCache,
+    shader: Handle<Shader>,
+    label: String,
+    layout: &BindGroupLayoutDescriptor,
+    (defs, entry): (&[&'static str], &'static str),
+) -> CachedComputePipelineId {
+    let mut shader_defs = vec![
+        ShaderDefVal::UInt("MATERIAL_BIND_GROUP".into(), 0),
+        ShaderDefVal::UInt("GRASS_WIND_GROUP".into(), 0),
+    ];
+    shader_defs.extend(defs.iter().map(|&def| def.into()));
     cache.queue_compute_pipeline(ComputePipelineDescriptor {
         label: Some(label.into()),
         layout: vec![layout.clone()],
         shader,
-        shader_defs: vec![
-            ShaderDefVal::UInt("MATERIAL_BIND_GROUP".into(), 0),
-            ShaderDefVal::UInt("GRASS_WIND_GROUP".into(), 0),
-            def.into(),
-        ],
+        shader_defs,
         entry_point: Some(entry.into()),
         ..default()
     })
