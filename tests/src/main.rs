@@ -1,6 +1,7 @@
 //! Integration tests across the crates, in one binary: headless apps of the plugin.
 
 mod alloc;
+mod api_map;
 mod avian;
 mod bad_input;
 mod beside_inspector;

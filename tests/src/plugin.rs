@@ -453,3 +453,76 @@ fn the_plugin_runs_in_the_schedule_it_is_given() {
     );
     assert_joints(pose(&app, blade).joints(), &want, 1e-5, "posed in Update");
 }
+
+#[test]
+fn the_plugin_added_before_the_renderer_says_once_what_to_do() {
+    let test = "plugin::the_plugin_added_before_the_renderer_says_once_what_to_do";
+    if !crate::common::render_env::vulkan_driver() {
+        return crate::common::render_env::not_run(test, crate::common::render_env::NO_DRIVER);
+    }
+    let said = |before: bool, plugin: GrassWindPlugin| -> Vec<String> {
+        let mut app = App::new();
+        if before {
+            app.add_plugins(plugin.clone());
+        }
+        app.add_plugins(grass_wind_tests::windowless_plugins());
+        if !before {
+            app.add_plugins(plugin);
+        }
+        let (warnings, _guard) = crate::bad_input::Warnings::capture(&mut app);
+        app.finish();
+        app.cleanup();
+        app.update();
+        let logged = warnings.logged();
+        logged
+            .into_iter()
+            .filter(|w| w.contains("GrassWindPlugin was added before"))
+            .collect()
+    };
+    let wrong = said(true, GrassWindPlugin::default());
+    assert_eq!(wrong.len(), 1, "{wrong:?}");
+    assert!(
+        wrong[0].contains("add DefaultPlugins before GrassWindPlugin")
+            && wrong[0].contains("GrassFieldPlugin"),
+        "{}",
+        wrong[0]
+    );
+    assert_eq!(
+        wrong[0].trim_matches('"'),
+        bevy_grass_wind::FIELDS_AFTER_RENDERER
+    );
+    assert!(said(false, GrassWindPlugin::default()).is_empty());
+    assert!(said(true, GrassWindPlugin::default().without_fields()).is_empty());
+}
+
+#[test]
+fn the_readback_and_edit_types_are_reflected_and_registered() {
+    use bevy_grass_wind::field::{
+        DrawnBlade, DrawnBlades, EditAction, GrassBrush, GrassEdit, GrassFieldEdits,
+        ReadDrawnBlades,
+    };
+    use std::any::TypeId;
+    let app = crate::field::windless_app(0.0, ());
+    let registry = app.world().resource::<AppTypeRegistry>().read();
+    let types = [
+        ("ReadDrawnBlades", TypeId::of::<ReadDrawnBlades>()),
+        ("DrawnBlades", TypeId::of::<DrawnBlades>()),
+        ("DrawnBlade", TypeId::of::<DrawnBlade>()),
+        ("GrassFieldEdits", TypeId::of::<GrassFieldEdits>()),
+        ("GrassEdit", TypeId::of::<GrassEdit>()),
+        ("GrassBrush", TypeId::of::<GrassBrush>()),
+        ("EditAction", TypeId::of::<EditAction>()),
+    ];
+    for (name, id) in types {
+        assert!(registry.get(id).is_some(), "{name} is not registered");
+    }
+    // The components reflect as components, as an inspector reads them.
+    for (name, id) in &types[..2] {
+        assert!(
+            registry
+                .get_type_data::<bevy::ecs::reflect::ReflectComponent>(*id)
+                .is_some(),
+            "{name} reflects no component"
+        );
+    }
+}

@@ -8,7 +8,7 @@
 
 use bevy::prelude::*;
 use bevy_grass_wind::field::BladeId;
-use bevy_grass_wind::grass_wind::scatter::FieldSpec;
+use bevy_grass_wind::field::FieldSpec;
 use bevy_grass_wind::patch::{BladeLook, GrassPatch, GrassPatchPlugin, InPatch};
 use bevy_grass_wind::prelude::*;
 

@@ -7,7 +7,7 @@
 //! ```
 
 use bevy::prelude::*;
-use bevy_grass_wind::grass_wind::scatter::FieldSpec;
+use bevy_grass_wind::field::FieldSpec;
 use bevy_grass_wind::prelude::*;
 
 fn main() {

@@ -112,7 +112,7 @@ pub use attachments::{BladeAttachment, BladeAttachments};
 pub use blade::Blade;
 pub use frame::{WindCover, WindFrame};
 pub use grass_wind::{self, Influence, NoiseLayer, RegionShape, WindModel, WindNoise, WindRegion};
-pub use plugin::GrassWindPlugin;
+pub use plugin::{FIELDS_AFTER_RENDERER, GrassWindPlugin};
 pub use pose::{BladeFault, BladePose};
 pub use schedule::{GrassWindSchedule, GrassWindSystems};
 pub use settings::{GrassClock, GrassWindSettings, Solver, UnknownSolver};

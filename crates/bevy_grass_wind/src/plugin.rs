@@ -23,7 +23,8 @@ use crate::wind::Wind;
 /// With the `render` feature, in an app that already has Bevy's PBR plugin (add
 /// `DefaultPlugins` first), it adds [`GrassFieldPlugin`](crate::field::GrassFieldPlugin)
 /// too, so [`GrassField`](crate::field::GrassField)s draw;
-/// [`without_fields`](Self::without_fields) leaves it out.
+/// [`without_fields`](Self::without_fields) leaves it out. Added before Bevy's PBR
+/// plugin, it says so once at start-up ([`FIELDS_AFTER_RENDERER`]).
 #[derive(Debug, Clone)]
 pub struct GrassWindPlugin {
     schedule: InternedScheduleLabel,
@@ -119,4 +120,25 @@ impl Plugin for GrassWindPlugin {
             app.add_plugins(crate::field::GrassFieldPlugin);
         }
     }
+
+    fn finish(&self, app: &mut App) {
+        // Added before Bevy's renderer, the plugin could not add the fields' plugin: said
+        // once, with what to do, rather than a field that silently draws nothing.
+        #[cfg(feature = "render")]
+        if self.fields
+            && app.is_plugin_added::<bevy::pbr::PbrPlugin>()
+            && !app.is_plugin_added::<crate::field::GrassFieldPlugin>()
+        {
+            warn!("{}", FIELDS_AFTER_RENDERER);
+        }
+        #[cfg(not(feature = "render"))]
+        let _ = app;
+    }
 }
+
+/// What [`GrassWindPlugin`] says once where it was added before Bevy's `PbrPlugin` (as
+/// part of `DefaultPlugins`) and so could not add the fields' plugin.
+pub const FIELDS_AFTER_RENDERER: &str = "GrassWindPlugin was added before Bevy's PbrPlugin \
+    (DefaultPlugins), so it could not add GrassFieldPlugin, and no GrassField will draw: add \
+    DefaultPlugins before GrassWindPlugin, or add GrassFieldPlugin after them \
+    (GrassWindPlugin::default().without_fields() silences this)";

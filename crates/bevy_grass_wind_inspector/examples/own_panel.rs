@@ -8,7 +8,7 @@
 
 use bevy::prelude::*;
 use bevy_egui::{EguiContext, EguiPlugin, EguiPrimaryContextPass, PrimaryEguiContext, egui};
-use bevy_grass_wind::grass_wind::scatter::FieldSpec;
+use bevy_grass_wind::field::FieldSpec;
 use bevy_grass_wind::prelude::*;
 use bevy_grass_wind_inspector::{InspectorState, panel_ui};
 

@@ -9,8 +9,8 @@
 
 use bevy::prelude::*;
 use bevy_egui::EguiPlugin;
+use bevy_grass_wind::field::FieldSpec;
 use bevy_grass_wind::field::{GrassField, GrassFieldPlugin};
-use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::prelude::*;
 use bevy_grass_wind_inspector::GrassWindInspectorPlugin;
 use bevy_inspector_egui::quick::WorldInspectorPlugin;

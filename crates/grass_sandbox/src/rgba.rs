@@ -49,7 +49,19 @@ impl Rgba {
         let mut reader = decoder.read_info().map_err(|e| named(&e))?;
         let mut buf = vec![0; reader.output_buffer_size().unwrap_or(0)];
         let info = reader.next_frame(&mut buf).map_err(|e| named(&e))?;
-        let pixels = (info.width * info.height) as usize;
+        // In usize: a u32 product of a large image's sides would wrap.
+        let pixels = info.width as usize * info.height as usize;
+        let channels = match info.color_type {
+            png::ColorType::Rgba => 4,
+            png::ColorType::Rgb => 3,
+            other => return Err(named(&format!("a {other:?} PNG: RGB or RGBA expected"))),
+        };
+        if pixels.checked_mul(channels).is_none_or(|n| n > buf.len()) {
+            return Err(named(&format!(
+                "a {} × {} PNG whose pixels its frame does not hold",
+                info.width, info.height
+            )));
+        }
         let data = match info.color_type {
             png::ColorType::Rgba => buf[..pixels * 4].to_vec(),
             png::ColorType::Rgb => buf[..pixels * 3]

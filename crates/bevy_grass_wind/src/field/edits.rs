@@ -16,7 +16,8 @@ use crate::field::material::FieldMaterial;
 use crate::field::slots::FieldSlots;
 
 /// A lasting change to a field's grass, sent as a Bevy message.
-#[derive(Message, Clone, Debug)]
+#[derive(Message, Reflect, Clone, Debug, PartialEq)]
+#[reflect(Debug, PartialEq)]
 pub struct GrassEdit {
     /// The field entity.
     pub field: Entity,
@@ -27,7 +28,8 @@ pub struct GrassEdit {
 }
 
 /// Where an edit acts, in world X, Z.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Debug, PartialEq)]
 pub enum GrassBrush {
     /// A disc on the ground (world X, Z of `center`), full strength within
     /// `radius - falloff` and fading to none at `radius`.
@@ -51,7 +53,8 @@ pub enum GrassBrush {
 }
 
 /// What an edit does under its brush.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Reflect, Clone, Copy, Debug, PartialEq)]
+#[reflect(Debug, PartialEq)]
 pub enum EditAction {
     /// No blade stands where the brush is at full strength; thinned where it fades.
     Clear,
@@ -70,8 +73,12 @@ pub enum EditAction {
 /// order they are sent; the same edits in the same order give the same mask, bit for
 /// bit. The field's blades (on the GPU and in [`GrassFields`](crate::field::GrassFields))
 /// follow it from the tick the edit is read.
-#[derive(Component, Clone, Debug, Default)]
+#[derive(Component, Reflect, Clone, Debug, Default)]
+#[reflect(Component, Default, Debug)]
 pub struct GrassFieldEdits {
+    /// The mask, shared with the field's layout; reflected as an opaque value (read it
+    /// with [`mask`](Self::mask)).
+    #[reflect(ignore)]
     mask: Arc<EditMask>,
 }
 
@@ -205,6 +212,50 @@ pub(crate) fn apply_grass_edits(
     }
 }
 
+/// Why [`apply_edit`] refused an edit (nothing changed); its message names the field and
+/// the value.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GrassEditError {
+    /// The world has no field to edit (no field plugin).
+    #[error("GrassEdit: the world has no fields to edit")]
+    NoFields,
+    /// The edit's entity is no [`GrassField`].
+    #[error("GrassEdit of {0}: that entity is no GrassField; the edit is dropped")]
+    NotAField(Entity),
+    /// The brush cannot be placed (a center that is not finite, say).
+    #[error("GrassEdit of {field} ({brush:?}): {why}; the field's edits are as they were")]
+    Brush {
+        /// The field.
+        field: Entity,
+        /// The brush.
+        brush: GrassBrush,
+        /// What is wrong with it.
+        why: String,
+    },
+    /// The brush or the action is out of range, or the mask would pass its bounds.
+    #[error(
+        "GrassEdit of {field} ({brush:?}, {action:?}): {error}; the field's edits are as they were"
+    )]
+    Refused {
+        /// The field.
+        field: Entity,
+        /// The brush.
+        brush: GrassBrush,
+        /// The action.
+        action: EditAction,
+        /// The model's reason.
+        error: grass_wind::ModelError,
+    },
+    /// The field's edit cell cannot make a mask.
+    #[error("GrassEdit of {field}: the field's {error}; the edit is dropped")]
+    Cell {
+        /// The field.
+        field: Entity,
+        /// The model's reason.
+        error: grass_wind::ModelError,
+    },
+}
+
 /// Applies `edit` now, as the plugin applies a [`GrassEdit`] message (a tool that edits
 /// in the same frame, such as the tuning panel's Paint tool, uses it): whether the mask
 /// changed, or why the edit was refused, in which case nothing changed. The blades follow
@@ -212,22 +263,19 @@ pub(crate) fn apply_grass_edits(
 ///
 /// # Errors
 /// A bad brush or action, or an entity that is no field: the message names it.
-pub fn apply_edit(world: &mut World, edit: &GrassEdit) -> Result<bool, String> {
+pub fn apply_edit(world: &mut World, edit: &GrassEdit) -> Result<bool, GrassEditError> {
     let mut state = bevy::ecs::system::SystemState::<Editable>::new(world);
     let Ok(mut fields) = state.get_mut(world) else {
-        return Err("GrassEdit: the world has no fields to edit".into());
+        return Err(GrassEditError::NoFields);
     };
     let changed = apply_to(&mut fields, edit);
     state.apply(world);
     changed
 }
 
-fn apply_to(fields: &mut Editable, edit: &GrassEdit) -> Result<bool, String> {
+fn apply_to(fields: &mut Editable, edit: &GrassEdit) -> Result<bool, GrassEditError> {
     let Ok((field, layout, transform, mut edits)) = fields.get_mut(edit.field) else {
-        return Err(format!(
-            "GrassEdit of {}: that entity is no GrassField; the edit is dropped",
-            edit.field
-        ));
+        return Err(GrassEditError::NotAField(edit.field));
     };
     let frame = layout.map_or_else(
         || {
@@ -236,18 +284,17 @@ fn apply_to(fields: &mut Editable, edit: &GrassEdit) -> Result<bool, String> {
         },
         |l| (l.center, l.basis),
     );
-    let shape = local_shape(&edit.brush, frame).map_err(|why| {
-        format!(
-            "GrassEdit of {} ({:?}): {why}; the field's edits are as they were",
-            edit.field, edit.brush
-        )
+    let shape = local_shape(&edit.brush, frame).map_err(|why| GrassEditError::Brush {
+        field: edit.field,
+        brush: edit.brush,
+        why,
     })?;
     let op = op_of(edit.action);
-    let refused = |e: grass_wind::ModelError| {
-        format!(
-            "GrassEdit of {} ({:?}, {:?}): {e}; the field's edits are as they were",
-            edit.field, edit.brush, edit.action
-        )
+    let refused = |error: grass_wind::ModelError| GrassEditError::Refused {
+        field: edit.field,
+        brush: edit.brush,
+        action: edit.action,
+        error,
     };
     // A bad brush or action is refused before the mask is copied.
     shape
@@ -256,11 +303,9 @@ fn apply_to(fields: &mut Editable, edit: &GrassEdit) -> Result<bool, String> {
         .map_err(refused)?;
     let mut mask = EditMask::clone(&edits.mask);
     if mask.is_empty() && mask.cell() != field.edit_cell {
-        mask = EditMask::new(field.edit_cell).map_err(|e| {
-            format!(
-                "GrassEdit of {}: the field's {e}; the edit is dropped",
-                edit.field
-            )
+        mask = EditMask::new(field.edit_cell).map_err(|error| GrassEditError::Cell {
+            field: edit.field,
+            error,
         })?;
     }
     let report = mask.apply(&shape, &op).map_err(refused)?;

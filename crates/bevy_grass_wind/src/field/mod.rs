@@ -63,8 +63,8 @@ pub use component::{
 pub use drawn::{COUNTS_EVERY, DRAWN_BYTES, FieldDrawn, MAX_FIELD_VIEWS};
 #[cfg(feature = "replicon")]
 pub(crate) use edits::RemoteEdits;
-pub use edits::{EditAction, GrassBrush, GrassEdit, GrassFieldEdits, apply_edit};
-pub use grass_wind::scatter::BladeId;
+pub use edits::{EditAction, GrassBrush, GrassEdit, GrassEditError, GrassFieldEdits, apply_edit};
+pub use grass_wind::scatter::{BladeId, FieldClumps, FieldSpec, FieldVariation};
 pub use ground::{
     FieldGround, FieldGroundMaterial, FieldGroundOf, FieldGroundSettings, FieldSoil, MAX_SOIL_QUADS,
 };
@@ -73,6 +73,8 @@ pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
 pub use query::{FieldBladeRef, GrassFields};
 pub use readback::{DrawnBlade, DrawnBlades, MAX_DRAWN_READ_WORDS, ReadDrawnBlades};
+#[doc(hidden)]
+pub use render::FieldCullUndercount;
 pub use render::{
     DrawField, DrawFieldChunk, DrawFieldPrepass, FieldDraws, FieldFrameStats, FieldGpuObjects,
     FieldItems, FieldMainPipeline, SLOT_DRAWS, SetFieldMaterialBindGroup,

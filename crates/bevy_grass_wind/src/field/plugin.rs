@@ -12,7 +12,9 @@ use super::build::build_fields;
 use super::cameras::{FieldCamera, FieldCameras, cull_chunks_for_detail, upload_field_cameras};
 use super::component::{GrassField, cover_fields};
 use super::drawn::{read_field_counts, size_field_drawn};
-use super::edits::{GrassEdit, apply_grass_edits, upload_field_edits};
+use super::edits::{
+    EditAction, GrassBrush, GrassEdit, GrassFieldEdits, apply_grass_edits, upload_field_edits,
+};
 use super::ground::{
     FieldGround, FieldGroundMaterial, FieldGroundOf, FieldSoil, follow_field_grounds,
     make_field_soils,
@@ -20,7 +22,7 @@ use super::ground::{
 use super::material::{FieldMaterial, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
 use super::previous::{KeepPrevious, track_previous};
-use super::readback::follow_drawn_readers;
+use super::readback::{DrawnBlades, ReadDrawnBlades, follow_drawn_readers};
 use super::slots::{FieldPassSettings, assign_slots};
 use super::stream::{FieldStats, FieldsUnsupported, stream_chunks};
 use super::trample::{FieldTrample, FieldTrampleSettings, upload_trample};
@@ -60,6 +62,12 @@ impl Plugin for GrassFieldPlugin {
             .register_type::<FieldGroundOf>()
             .register_type::<FieldSoil>()
             .add_message::<GrassEdit>()
+            .register_type::<GrassEdit>()
+            .register_type::<GrassBrush>()
+            .register_type::<EditAction>()
+            .register_type::<GrassFieldEdits>()
+            .register_type::<ReadDrawnBlades>()
+            .register_type::<DrawnBlades>()
             .register_type::<GrassFieldMaterial>()
             .register_type::<GrassField>()
             .register_type::<FieldTrampleSettings>()

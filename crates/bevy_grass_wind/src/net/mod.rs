@@ -79,7 +79,7 @@ pub struct GrassClientFocus(pub Entity);
 #[reflect(Resource, Default, Debug, PartialEq)]
 pub struct GrassNetBudget {
     /// Bytes of cells a client gets a tick, counted at [`NET_CELL_BYTES`] a cell
-    /// (default 8 KiB: 186 cells).
+    /// (default 8 KiB: 174 cells of 47 bytes).
     pub bytes_per_tick: usize,
     /// Bytes of cells a tick while a client takes a snapshot (default 1 MiB); a larger
     /// map's snapshot is spread over the ticks that follow.
@@ -158,6 +158,7 @@ impl Plugin for GrassServerPlugin {
             .init_resource::<GrassNetStats>()
             .init_resource::<GrassNetPaused>()
             .register_type::<GrassNetBudget>()
+            .register_type::<GrassNetPaused>()
             .add_observer(server::client_authorized);
         let send = server::send_grass
             .after(GrassWindSystems::Winds)

@@ -197,9 +197,13 @@ fn nearest(
     let mut keys: Vec<(i32, i32)> = dirty.iter().copied().collect();
     if keys.len() > n {
         let at = focus.map(|f| (f / h).floor()).filter(|f| f.is_finite());
+        // The focus's cell, held to i64 (a focus far past the cells saturates there), and
+        // each cell's squared distance from it in u128, which no i32 cell and i64 focus
+        // can overflow: (2⁶³ + 2³¹)² · 2 < 2¹²⁸.
         let (fi, fk) = at.map_or((0, 0), |f| (f.x as i64, f.y as i64));
         let far = |&(i, k): &(i32, i32)| {
-            let (di, dk) = (i64::from(i) - fi, i64::from(k) - fk);
+            let di = u128::from((i64::from(i)).abs_diff(fi));
+            let dk = u128::from((i64::from(k)).abs_diff(fk));
             (if at.is_some() { di * di + dk * dk } else { 0 }, (i, k))
         };
         keys.select_nth_unstable_by_key(n, far);
@@ -209,4 +213,34 @@ fn nearest(
         dirty.remove(key);
     }
     keys
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_nearest_cells_are_found_whatever_the_distance_of_the_focus() {
+        let cells = [(i32::MIN, i32::MIN), (i32::MAX, i32::MAX), (0, 0), (5, -3)];
+        for focus in [
+            Vec2::ZERO,
+            Vec2::splat(7.6e8),
+            Vec2::splat(-3.0e38),
+            Vec2::new(f32::MAX, f32::MIN),
+        ] {
+            let mut dirty: HashSet<(i32, i32)> = cells.iter().copied().collect();
+            let near = nearest(&mut dirty, Some(focus), 0.5, 2);
+            assert_eq!(near.len(), 2, "{focus}");
+            assert_eq!(dirty.len(), 2, "the rest stay owed");
+        }
+        // Beside the origin: the two cells at the origin's side.
+        let mut dirty: HashSet<(i32, i32)> = cells.iter().copied().collect();
+        let mut near = nearest(&mut dirty, Some(Vec2::new(1.0, -1.0)), 0.5, 2);
+        near.sort_unstable();
+        assert_eq!(near, [(0, 0), (5, -3)]);
+        // Far out along +X and +Z: the cell at the far corner first.
+        let mut dirty: HashSet<(i32, i32)> = cells.iter().copied().collect();
+        let near = nearest(&mut dirty, Some(Vec2::splat(1.0e30)), 0.5, 1);
+        assert_eq!(near, [(i32::MAX, i32::MAX)]);
+    }
 }

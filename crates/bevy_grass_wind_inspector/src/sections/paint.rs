@@ -59,6 +59,6 @@ pub(crate) fn paint(world: &mut World, state: &mut InspectorState) {
         return;
     };
     if let Err(why) = apply_edit(world, &tool.edit(field, at)) {
-        state.status = Some(why);
+        state.status = Some(why.to_string());
     }
 }

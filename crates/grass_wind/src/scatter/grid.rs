@@ -157,7 +157,7 @@ impl Grid {
     pub fn sampled(half_extents: Vec2, width: u32, height: u32, f: &dyn Fn(Vec2) -> f32) -> Self {
         let (width, height) = (width.max(1), height.max(1));
         let cell = 2.0 * half_extents / Vec2::new(width as f32, height as f32);
-        let mut values = Vec::with_capacity((width * height) as usize);
+        let mut values = Vec::with_capacity(width as usize * height as usize);
         for z in 0..height {
             for x in 0..width {
                 let p = -half_extents + (Vec2::new(x as f32, z as f32) + 0.5) * cell;

@@ -13,11 +13,13 @@ use bevy::render::storage::ShaderBuffer;
 use grass_wind::scatter::BladeId;
 
 /// On a camera: read back the blades its main view drew, each frame it is present.
-#[derive(Component, Clone, Copy, Debug, Default)]
+#[derive(Component, Reflect, Clone, Copy, Debug, Default)]
+#[reflect(Component, Default, Debug)]
 pub struct ReadDrawnBlades;
 
 /// Put on (and replaced on) the same camera entity when a readback arrives.
-#[derive(Component, Clone, Debug, Default)]
+#[derive(Component, Reflect, Clone, Debug, Default)]
+#[reflect(Component, Default, Debug)]
 pub struct DrawnBlades {
     /// The `GrassClock` time the blades were posed at, in seconds.
     pub time: f64,
@@ -28,7 +30,8 @@ pub struct DrawnBlades {
 }
 
 /// One blade a camera drew, as the GPU laid it out.
-#[derive(Clone, Debug)]
+#[derive(Reflect, Clone, Debug)]
+#[reflect(Debug)]
 pub struct DrawnBlade {
     /// The field it belongs to.
     pub field: Entity,

@@ -298,8 +298,9 @@ pub struct FieldHeightmap {
 /// level takes over blade by blade, each blade the far level draws switching at its own
 /// distance (so exactly one level draws it), while the others shrink away one by one; the
 /// survivors widen as they go, to 1 / `blades` of their width past the band, so the field
-/// keeps its cover ([`GrassField::blade_scale`]). The vertex shader decides this for each
-/// blade; no fragment is discarded.
+/// keeps its cover ([`GrassField::blade_scale`]). The field cull decides this for each
+/// blade, for each camera (its level and the share of its width it is drawn at, which
+/// the vertex shader draws it by); no fragment is discarded.
 #[derive(Clone, Copy, Debug, PartialEq, Reflect)]
 pub struct FieldLod {
     /// The distance from the camera to a blade's root where the far level starts.
