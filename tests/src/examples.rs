@@ -71,6 +71,14 @@ mod bodies_rapier;
 #[path = "../../crates/bevy_grass_wind/examples/multiplayer.rs"]
 mod multiplayer;
 
+#[allow(dead_code)]
+#[path = "../../crates/bevy_grass_wind_inspector/examples/own_panel.rs"]
+mod own_panel;
+
+#[allow(dead_code)]
+#[path = "../../crates/grass_sandbox/examples/beside_world_inspector.rs"]
+mod beside_world_inspector;
+
 /// Updates until the app asks to exit; the seconds of `Time` it ran.
 fn run_to_exit(app: &mut App, most: u32) -> f64 {
     for _ in 0..most {
@@ -212,7 +220,23 @@ const HEIGHT: u32 = 180;
 /// into an image. The share of pixels that are grass green, in the first picture that
 /// shows any, and how many pixels a picture 20 frames later (a third of a second of
 /// wind) has changed: a field the wind moves is not a still picture.
-fn green_share(example: impl Plugin, density: f32, assets: Option<&str>) -> (f32, usize) {
+fn green_share<M>(
+    example: impl bevy::app::Plugins<M>,
+    density: f32,
+    assets: Option<&str>,
+) -> (f32, usize) {
+    green_share_with(example, density, assets, false)
+}
+
+/// [`green_share`]; where `without_egui_context`, bevy_egui makes no context on the
+/// example's camera (an egui drawn over an image target covers it here), so the example's
+/// plugins run, their egui systems finding no context, and its grass is what is drawn.
+fn green_share_with<M>(
+    example: impl bevy::app::Plugins<M>,
+    density: f32,
+    assets: Option<&str>,
+    without_egui_context: bool,
+) -> (f32, usize) {
     let mut app = App::new();
     let plugins = windowless_plugins();
     let plugins = match assets {
@@ -238,6 +262,12 @@ fn green_share(example: impl Plugin, density: f32, assets: Option<&str>) -> (f32
                 }
             },
         );
+    if without_egui_context {
+        app.insert_resource(bevy_egui::EguiGlobalSettings {
+            auto_create_primary_context: false,
+            ..default()
+        });
+    }
     let target = grass_wind_tests::render_target(app.world_mut(), WIDTH, HEIGHT);
     app.finish();
     app.cleanup();
@@ -778,4 +808,46 @@ fn the_multiplayer_examples_server_and_clients_end_on_the_same_line() {
         assert_eq!(line(c).as_deref(), Some(said.as_str()));
     }
     assert_eq!(multiplayer::fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
+}
+
+#[test]
+fn the_panel_examples_draw_grass_offscreen_under_their_panels() {
+    let test = "examples::the_panel_examples_draw_grass_offscreen_under_their_panels";
+    if !vulkan_driver() {
+        return not_run(test, NO_DRIVER);
+    }
+    // Their panels are drawn and driven by the panel tests (`panel`, `beside_inspector`);
+    // here the examples' own apps run offscreen and draw their moving grass.
+    for (name, (share, changed)) in [
+        // The panel inside the game's own egui window, over the example's field.
+        (
+            "own_panel",
+            green_share_with(
+                (bevy_egui::EguiPlugin::default(), own_panel::OwnPanelExample),
+                15.0,
+                None,
+                true,
+            ),
+        ),
+        // This crate's panel beside the world inspector, one egui for both.
+        (
+            "beside_world_inspector",
+            green_share_with(
+                beside_world_inspector::BesideWorldInspectorExample,
+                60.0,
+                None,
+                true,
+            ),
+        ),
+    ] {
+        println!(
+            "{name}: {:.1}% of the picture is grass; {changed} pixels changed 20 frames on",
+            share * 100.0
+        );
+        assert!(share > 0.02, "{name}: {:.2}% grass", share * 100.0);
+        assert!(
+            changed > 50,
+            "{name}: the wind moves the grass ({changed} pixels)"
+        );
+    }
 }

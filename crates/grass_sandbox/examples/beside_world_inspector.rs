@@ -24,18 +24,29 @@ fn main() {
             }),
             ..default()
         }))
-        .add_plugins(EguiPlugin::default())
-        .add_plugins(WorldInspectorPlugin::new())
-        .add_plugins((
-            GrassWindPlugin::default(),
-            GrassFieldPlugin,
-            GrassWindInspectorPlugin::default(),
-        ))
-        .add_systems(Startup, setup)
+        .add_plugins(BesideWorldInspectorExample)
         .run();
 }
 
-fn setup(
+/// The example's plugins and systems, for an app that has Bevy's renderer: one
+/// `EguiPlugin`, the world inspector, the grass plugins and this crate's panel.
+pub struct BesideWorldInspectorExample;
+
+impl Plugin for BesideWorldInspectorExample {
+    fn build(&self, app: &mut App) {
+        app.add_plugins(EguiPlugin::default())
+            .add_plugins(WorldInspectorPlugin::new())
+            .add_plugins((
+                GrassWindPlugin::default(),
+                GrassFieldPlugin,
+                GrassWindInspectorPlugin::default(),
+            ))
+            .add_systems(Startup, setup);
+    }
+}
+
+/// The camera, the sun, a ground, the wind, a small field and one CPU blade.
+pub fn setup(
     mut commands: Commands,
     mut meshes: ResMut<Assets<Mesh>>,
     mut materials: ResMut<Assets<StandardMaterial>>,
