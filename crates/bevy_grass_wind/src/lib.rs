@@ -118,19 +118,6 @@ pub use schedule::{GrassWindSchedule, GrassWindSystems};
 pub use settings::{GrassClock, GrassWindSettings, Solver, UnknownSolver};
 pub use wind::Wind;
 
-/// The patch module under its former name.
-#[cfg(feature = "render")]
-#[deprecated(
-    since = "0.1.0",
-    note = "renamed `patch`: it draws `GrassPatch` meshes"
-)]
-pub mod render {
-    pub use crate::patch::{
-        BladeLook, GrassPatch, GrassPatchPlugin as GrassRenderPlugin,
-        GrassPatchSystems as GrassRenderSystems, InPatch, PatchBlades, Scatter,
-    };
-}
-
 /// The types a game uses: `use bevy_grass_wind::prelude::*;`.
 pub mod prelude {
     #[cfg(feature = "render")]

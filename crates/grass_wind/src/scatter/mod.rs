@@ -53,14 +53,6 @@ pub use ground_mesh::{
 };
 pub use variation::{BARE_EDGE, FieldVariation, VariationAt, noise};
 
-/// [`FieldVariation`] under its former name ("patch" now means only a mesh of CPU
-/// blades).
-#[deprecated(since = "0.1.0", note = "renamed `FieldVariation`")]
-pub type FieldPatches = FieldVariation;
-/// [`VariationAt`] under its former name.
-#[deprecated(since = "0.1.0", note = "renamed `VariationAt`")]
-pub type PatchAt = VariationAt;
-
 use crate::check::{
     check_exponent, check_height, check_segments, check_stiffness, positive_finite,
 };

@@ -43,7 +43,6 @@ pub struct FieldStyle {
     /// The material's roughness, in [0, 1].
     pub roughness: f32,
     /// Patches of taller, darker or bare grass across the field; `None` for none.
-    #[serde(alias = "patches")]
     pub variation: Option<FieldVariation>,
     /// The colour of dry grass, sRGB ([`FieldDryness`]).
     pub dry_color: (f32, f32, f32),
