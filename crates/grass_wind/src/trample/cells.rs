@@ -3,18 +3,17 @@
 //! elsewhere (the GPU's).
 
 use std::collections::HashMap;
-use std::hash::BuildHasherDefault;
 
 use glam::{Vec2, Vec3};
 
-use super::{CellHasher, TrampleCell, TrampleParams, check_cutter, check_trampler};
+use super::{CellState, TrampleCell, TrampleParams, check_cutter, check_trampler};
 use crate::error::ModelError;
 use crate::wind::smooth;
 
 use super::log::{CellChanges, ChangeLog, Logs, note};
 use super::shape::{FootprintShape, footprint};
 
-type Cells = HashMap<(i32, i32), TrampleCell, BuildHasherDefault<CellHasher>>;
+type Cells = HashMap<(i32, i32), TrampleCell, CellState>;
 
 /// The lowest and highest (i, k) of a set of cells.
 type Bounds = Option<((i32, i32), (i32, i32))>;

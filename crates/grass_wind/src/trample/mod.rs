@@ -195,26 +195,63 @@ impl TrampleCell {
     }
 }
 
-/// A hasher for cell coordinates: the same on every machine and every run.
-#[derive(Default)]
+/// The hashers of one map's cells: keyed by a random key made with the map (from the
+/// standard library's `RandomState`), so that no set of cell keys, crafted in a saved
+/// file or sent by a server, can be made to collide in the map's table without knowing
+/// it. What the map holds and every answer it gives do not depend on the key; only the
+/// order of [`TrampleCells::iter`] does, which is documented as no set order.
+#[derive(Clone, Debug)]
+pub struct CellState {
+    key: u64,
+}
+
+impl CellState {
+    /// A state of a new random key.
+    pub fn new() -> Self {
+        use std::hash::BuildHasher;
+        let key = std::collections::hash_map::RandomState::new().hash_one(0x5eed_u64);
+        Self { key }
+    }
+}
+
+impl Default for CellState {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl std::hash::BuildHasher for CellState {
+    type Hasher = CellHasher;
+
+    fn build_hasher(&self) -> CellHasher {
+        CellHasher(self.key)
+    }
+}
+
+/// splitmix64's finalizer: a bijection of `u64` whose every output bit depends on every
+/// input bit.
+fn mix(mut x: u64) -> u64 {
+    x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    x ^ (x >> 31)
+}
+
+/// A hasher for cell coordinates, started from its map's key ([`CellState`]).
 pub struct CellHasher(u64);
 
 impl Hasher for CellHasher {
     fn finish(&self) -> u64 {
-        let mut x = self.0;
-        x ^= x >> 33;
-        x = x.wrapping_mul(0xff51_afd7_ed55_8ccd);
-        x ^ (x >> 33)
+        mix(self.0)
     }
 
     fn write(&mut self, bytes: &[u8]) {
         for &b in bytes {
-            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+            self.0 = mix(self.0.rotate_left(8) ^ u64::from(b));
         }
     }
 
     fn write_i32(&mut self, i: i32) {
-        self.0 = (self.0.rotate_left(32) ^ u64::from(i as u32)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+        self.0 = mix(self.0.rotate_left(32) ^ u64::from(i as u32));
     }
 }
 
@@ -633,5 +670,26 @@ mod tests {
         };
         assert_eq!(replica.set_cells([((0, 0), Some(bad))]), 1);
         assert!(replica.is_empty());
+    }
+
+    #[test]
+    fn each_map_keys_its_cell_hasher_afresh_and_answers_alike() {
+        use std::hash::BuildHasher;
+        let (a, b) = (CellState::new(), CellState::new());
+        // Two maps' keys differ (2⁻⁶⁴ odds against), so a key set crafted against one
+        // hasher is spread by another.
+        let same = (0..64)
+            .filter(|&i| a.hash_one((i, -i)) == b.hash_one((i, -i)))
+            .count();
+        assert_eq!(same, 0);
+        // Each is a bijection of its cell: no two cells of a block share a hash.
+        let hashes: std::collections::HashSet<u64> = (-50..50)
+            .flat_map(|i| (-50..50).map(move |k| (i, k)))
+            .map(|cell| a.hash_one(cell))
+            .collect();
+        assert_eq!(hashes.len(), 100 * 100);
+        // And the maps hold and answer the same, whatever their keys.
+        let (one, two) = (walked(), walked());
+        assert_eq!(one.cells(), two.cells());
     }
 }
