@@ -29,7 +29,8 @@ use bevy::render::sync_world::MainEntity;
 use bevy::render::view::{
     ExtractedView, RenderShadowMapVisibleEntities, RenderVisibleEntities, RetainedViewEntity,
 };
-use bevy_grass_wind::field::{DrawField, DrawFieldPrepass, FieldChunkOf, FieldItems};
+use bevy_grass_wind::field::FieldChunkOf;
+use bevy_grass_wind::field::render_world::{DrawField, DrawFieldPrepass, FieldItems};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// Every entity in a phase's bins (batchable, unbatchable and non-mesh ones), with the

@@ -7,7 +7,7 @@
 use super::*;
 use bevy::render::RenderApp;
 use bevy::render::renderer::{RenderDevice, RenderQueue};
-use bevy_grass_wind::field::{FieldDraws, SLOT_DRAWS};
+use bevy_grass_wind::field::render_world::{FieldDraws, SLOT_DRAWS};
 
 /// The cull's indirect draws of the last frame (five words a draw), read from the render
 /// world.
@@ -195,7 +195,7 @@ fn write_keeps_within_the_room_place_gave_when_count_reserves_less() {
     // which `write` then finds twice as many of as it has room for.
     let (mut app, camera, field) = app(FieldPassSettings::default());
     app.sub_app_mut(RenderApp)
-        .insert_resource(bevy_grass_wind::field::FieldCullUndercount);
+        .insert_resource(bevy_grass_wind::field::render_world::FieldCullUndercount);
     let (_, counts, args) = frame(&mut app);
     let drawn = app.world().resource::<FieldDrawn>().clone();
     let words = read_words(&mut app, std::slice::from_ref(&drawn.buffer)).remove(0);

@@ -8,7 +8,8 @@ use bevy::render::RenderApp;
 use bevy::render::camera::ExtractedCamera;
 use bevy::render::sync_world::MainEntity;
 use bevy::render::view::ExtractedView;
-use bevy_grass_wind::field::{FieldChunkOf, FieldDraws, SLOT_DRAWS};
+use bevy_grass_wind::field::FieldChunkOf;
+use bevy_grass_wind::field::render_world::{FieldDraws, SLOT_DRAWS};
 
 /// How far the test's sun (at (3, 10, 2), looking at the origin) throws a blade's shadow,
 /// in the blade's heights, with the quarter more the cull keeps for sloped ground: its

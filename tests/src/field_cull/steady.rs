@@ -5,11 +5,10 @@
 
 use bevy::prelude::*;
 use bevy::render::RenderApp;
-use bevy_grass_wind::field::{
-    DrawnBlades, FieldGpuObjects, FieldPassSettings, FieldShadows, ReadDrawnBlades,
-};
+use bevy_grass_wind::field::{DrawnBlades, FieldPassSettings, FieldShadows, ReadDrawnBlades};
 
 use crate::common::render_env::{NO_DRIVER, not_run, vulkan_driver};
+use bevy_grass_wind::field::render_world::FieldGpuObjects;
 
 fn made(app: &App) -> FieldGpuObjects {
     *app.sub_app(RenderApp).world().resource::<FieldGpuObjects>()

@@ -12,7 +12,7 @@
 //! shadows may fall into it, kept by its fade and level of detail), compacted
 //! ([`FieldDrawn`]), and each chunk is drawn for the camera and for each of its shadow
 //! maps by one indirect draw of as many instances of one blade's ribbon
-//! ([`DrawFieldChunk`]). A camera with [`ReadDrawnBlades`] gets what it drew back as
+//! (the field's own render command). A camera with [`ReadDrawnBlades`] gets what it drew back as
 //! [`DrawnBlades`]. Only the chunks within the
 //! field's draw range of a camera are spawned ([`FieldStream`]). Each frame the CPU uploads only the winds, a few KiB
 //! whatever the number of blades, and the trample map's cells that changed near each
@@ -73,21 +73,24 @@ pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};
 pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
 pub use query::{FieldBladeRef, GrassFields};
 pub use readback::{DrawnBlade, DrawnBlades, MAX_DRAWN_READ_WORDS, ReadDrawnBlades};
+pub use render::FieldFrameStats;
+
+/// The fields' render-world types, for the crate's own tests and tools: not part of the
+/// API (they change with the renderer).
 #[doc(hidden)]
-pub use render::FieldCullUndercount;
-pub use render::{
-    DrawField, DrawFieldChunk, DrawFieldPrepass, FieldDraws, FieldFrameStats, FieldGpuObjects,
-    FieldItems, FieldMainPipeline, SLOT_DRAWS, SetFieldMaterialBindGroup,
-};
+pub mod render_world {
+    pub use super::render::{
+        DrawField, DrawFieldChunk, DrawFieldPrepass, FieldCullUndercount, FieldDraws,
+        FieldGpuObjects, FieldItems, FieldMainPipeline, SLOT_DRAWS, SetFieldMaterialBindGroup,
+    };
+}
 pub use slots::{FieldPassSettings, FieldSlots, INSTANCE_HEAD_BYTES, NO_SLOT, instance_bytes};
 pub use stream::{FieldStats, FieldStream, FieldsUnsupported, MAX_UNFADED_CHUNKS, UNFADED_RANGE};
 #[cfg(feature = "presets")]
 pub use style::{FieldStyle, FieldStyleError, FieldStyleLoader, GrassFieldStyle, StyleHues};
 pub use support::DEFAULT_BINDING_BYTES;
-pub use thin::SHRINK;
 pub use trample::{FieldTrample, FieldTrampleSettings};
 pub use variety::{
-    EAR_START, EAR_WIDTH, FieldHues, FieldLight, FieldPlant, FieldPlants, HUE_SALT, PLANT_CHANNEL,
-    STEM_WIDTH, TWIST_CHANNEL,
+    EAR_START, EAR_WIDTH, FieldHues, FieldLight, FieldPlant, FieldPlants, STEM_WIDTH,
 };
 pub use winds::FieldWinds;

@@ -663,7 +663,7 @@ struct FieldVertex {
 }
 
 // The share of a band's progress over which a blade shrinks from its full width to
-// nothing (bevy_grass_wind::field::SHRINK).
+// nothing (the thin module's SHRINK).
 const SHRINK: f32 = 0.25;
 
 // How far `d` is into the band from `start` to `end`: 0 before it, 1 past it.

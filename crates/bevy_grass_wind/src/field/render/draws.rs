@@ -27,7 +27,7 @@ pub(super) struct CullKept {
 }
 
 /// The draws the field cull makes this frame, in the render world, which
-/// [`DrawFieldChunk`](crate::field::DrawFieldChunk) reads: the draws' buffer, each view's row in
+/// [`DrawFieldChunk`](super::draw::DrawFieldChunk) reads: the draws' buffer, each view's row in
 /// it, and each chunk entity's draw in a row.
 #[derive(Resource, Default)]
 pub struct FieldDraws {
