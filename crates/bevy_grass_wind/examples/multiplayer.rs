@@ -483,7 +483,8 @@ fn window_scene(mut commands: Commands) {
         Transform::from_xyz(4.0, 10.0, 6.0).looking_at(Vec3::ZERO, Vec3::Y),
     ));
     commands.spawn((
-        GrassField::new(Vec2::splat(HALF)).with_density(120.0),
+        // The full side: the walkers roam ±HALF.
+        GrassField::new(Vec2::splat(2.0 * HALF)).with_density(120.0),
         FieldSoil::default(),
     ));
 }

@@ -31,13 +31,18 @@ impl Rgba {
     /// Writes the frame as a PNG.
     pub fn save_png(&self, path: &Path) -> Result<(), String> {
         let named = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
-        let file = std::fs::File::create(path).map_err(|e| named(&e))?;
-        let mut png = png::Encoder::new(std::io::BufWriter::new(file), self.width, self.height);
+        let bytes = self.png_bytes().map_err(|e| named(&e))?;
+        bevy_grass_wind::presets::write_file_atomically(path, &bytes).map_err(|e| named(&e))
+    }
+
+    /// The image as the bytes of an 8-bit RGBA PNG.
+    pub fn png_bytes(&self) -> Result<Vec<u8>, png::EncodingError> {
+        let mut bytes = Vec::new();
+        let mut png = png::Encoder::new(&mut bytes, self.width, self.height);
         png.set_color(png::ColorType::Rgba);
         png.set_depth(png::BitDepth::Eight);
-        png.write_header()
-            .and_then(|mut w| w.write_image_data(&self.data))
-            .map_err(|e| named(&e))
+        png.write_header()?.write_image_data(&self.data)?;
+        Ok(bytes)
     }
 
     /// Reads a PNG (any 8-bit colour type, as RGBA).

@@ -127,21 +127,11 @@ pub fn check_path(path: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// Writes `frame` as a PNG at `path` through a temporary file beside it, renamed over
-/// `path` once written: a write that fails leaves what was at `path` as it was.
+/// Writes `frame` as a PNG at `path` through a temporary file beside it, flushed to disk
+/// and renamed over `path` once written (`write_file_atomically`): a write that fails
+/// leaves what was at `path` as it was.
 pub fn write_png_over(path: &Path, frame: &Rgba) -> Result<(), String> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let temporary = path.with_file_name(format!(".{name}.{}.tmp", std::process::id()));
-    let written = frame.save_png(&temporary).and_then(|()| {
-        std::fs::rename(&temporary, path).map_err(|e| format!("{}: {e}", path.display()))
-    });
-    if written.is_err() {
-        let _ = std::fs::remove_file(&temporary);
-    }
-    written
+    frame.save_png(path)
 }
 
 /// Set by the render world once no pipeline has been waiting to compile for a few

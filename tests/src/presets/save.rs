@@ -37,19 +37,21 @@ fn saving_is_atomic_and_refuses_names_that_are_not_plain() {
         assert_ne!(std::fs::metadata(&path).expect("metadata").ino(), old_inode);
         assert_eq!(GrassPreset::load_file(&path).expect("reads back"), gusty);
         std::fs::remove_file(&link).expect("the link removed");
-        // The temporary path blocked (a folder stands there): the save fails, and the
-        // preset that was there survives whole.
-        let before = std::fs::read_to_string(&path).expect("the text");
-        let blocked = dir.join(format!(".mine.ron.{}.tmp", std::process::id()));
-        std::fs::create_dir(&blocked).expect("a folder at the temporary path");
-        assert!(matches!(
-            calm.save(&dir, "mine"),
-            Err(PresetError::Io { .. })
-        ));
-        assert_eq!(std::fs::read_to_string(&path).expect("the text"), before);
-        assert_eq!(GrassPreset::load_file(&path).expect("reads back"), gusty);
-        std::fs::remove_dir(&blocked).expect("unblocked");
-        calm.save(&dir, "mine").expect("saved once unblocked");
+        // A link planted where a guessable temporary name would be (the process id's)
+        // points at a file of someone else's: the save neither opens nor follows it.
+        let victim = dir.join("victim");
+        std::fs::write(&victim, "not a preset").expect("written");
+        let planted = dir.join(format!(".mine.ron.{}.tmp", std::process::id()));
+        std::os::unix::fs::symlink(&victim, &planted).expect("a link");
+        calm.save(&dir, "mine")
+            .expect("saved beside the planted link");
+        assert_eq!(
+            std::fs::read_to_string(&victim).expect("the victim"),
+            "not a preset"
+        );
+        assert_eq!(GrassPreset::load_file(&path).expect("reads back"), calm);
+        std::fs::remove_file(&planted).expect("the link removed");
+        std::fs::remove_file(&victim).expect("the victim removed");
     }
     // A write that fails (the target is a folder) leaves what was there and no
     // temporary file.

@@ -12,7 +12,6 @@
 //! use stay as they were.
 
 use std::cell::RefCell;
-use std::io;
 use std::path::{Path, PathBuf};
 
 use bevy::prelude::*;
@@ -24,10 +23,12 @@ use crate::wind::Wind;
 
 mod asset;
 mod error;
+mod write;
 
 pub(crate) use asset::read_asset;
 pub use asset::{ActivePreset, GrassPresetLoader, GrassPresetPlugin};
 pub use error::PresetError;
+pub use write::write_file_atomically;
 
 /// A look for the grass: the global winds and the blades' settings.
 #[derive(Asset, TypePath, Serialize, Deserialize, Clone, Debug, PartialEq)]
@@ -247,34 +248,15 @@ impl GrassPreset {
             .unwrap_or_else(|e| format!("// cannot write this preset: {e}\n"))
     }
 
-    /// Writes the preset to `path` atomically: into a temporary file beside it, flushed
-    /// to disk, then renamed over `path`. A crash or a full disk part-way leaves the old
-    /// file whole (and at worst the temporary one, which is removed on an error).
+    /// Writes the preset to `path` atomically ([`write_file_atomically`]): a crash or a
+    /// full disk part-way leaves the old file whole, and no file or link already beside
+    /// it is opened.
     pub fn save_file(&self, path: impl AsRef<Path>) -> Result<(), PresetError> {
-        use std::io::Write as _;
         let path = path.as_ref();
-        let fail = |source| PresetError::Io {
+        write_file_atomically(path, self.to_ron().as_bytes()).map_err(|source| PresetError::Io {
             file: path.display().to_string(),
             source,
-        };
-        let name = path
-            .file_name()
-            .ok_or_else(|| fail(io::Error::new(io::ErrorKind::InvalidInput, "no file name")))?;
-        let mut temp_name = std::ffi::OsString::from(".");
-        temp_name.push(name);
-        temp_name.push(format!(".{}.tmp", std::process::id()));
-        let temp = path.with_file_name(temp_name);
-        let written = (|| {
-            let mut file = std::fs::File::create(&temp)?;
-            file.write_all(self.to_ron().as_bytes())?;
-            file.sync_all()?;
-            std::fs::rename(&temp, path)
-        })();
-        if let Err(e) = written {
-            let _ = std::fs::remove_file(&temp);
-            return Err(fail(e));
-        }
-        Ok(())
+        })
     }
 
     /// Checks what the field-by-field checks while reading cannot: each wind as a whole
