@@ -96,3 +96,25 @@ fn errors_keep_their_cause() {
         .expect("a ModelError");
     assert_eq!(model.field, "winds[0].direction");
 }
+
+#[test]
+fn a_preset_of_more_winds_than_max_preset_winds_is_refused_at_the_first_too_many() {
+    use bevy_grass_wind::presets::MAX_PRESET_WINDS;
+    let wind = "(direction: (1.0, 0.0, 0.0), strength: 1.0, mean: 0.5, noise: (layers: \
+                [(weight: 1.0, step: 1.0)]), wave_speed: 0.0, region: None)";
+    let preset = |n: usize| format!("(winds: [{}], blades: ())", vec![wind; n].join(", "));
+    let most = GrassPreset::from_ron(&preset(MAX_PRESET_WINDS), "most.ron").expect("at the bound");
+    assert_eq!(most.winds.len(), MAX_PRESET_WINDS);
+    // One more, and 870k more: refused, naming the bound, and the big one costs no more
+    // than reading up to it and the text.
+    for n in [MAX_PRESET_WINDS + 1, 870_000] {
+        let text = preset(n);
+        match GrassPreset::from_ron(&text, "many.ron") {
+            Err(PresetError::Invalid { source, .. }) => {
+                assert_eq!(source.field, "winds");
+                assert!(source.limit.contains("MAX_PRESET_WINDS"), "{source}");
+            }
+            other => panic!("{n} winds: {other:?}"),
+        }
+    }
+}

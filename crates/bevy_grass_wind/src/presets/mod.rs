@@ -116,6 +116,18 @@ fn winds<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<WindModel>, D::Error> {
         ) -> Result<Self::Value, A::Error> {
             let mut winds = Vec::new();
             while let Some(wind) = seq.next_element::<WindModel>()? {
+                // Each wind is an entity the preset spawns: a list past the bound is
+                // refused at its first wind too many, before it is read further.
+                if winds.len() == MAX_PRESET_WINDS {
+                    let e = ModelError::new(
+                        "winds",
+                        format!("more than {MAX_PRESET_WINDS}"),
+                        format!("at most MAX_PRESET_WINDS = {MAX_PRESET_WINDS} winds a preset"),
+                    );
+                    let message = e.to_string();
+                    WIND_FAULT.with(|f| *f.borrow_mut() = Some(e));
+                    return Err(A::Error::custom(message));
+                }
                 if let Err(e) = wind.validate() {
                     let e = e.within(&format!("winds[{}]", winds.len()));
                     let message = e.to_string();
@@ -129,6 +141,11 @@ fn winds<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<WindModel>, D::Error> {
     }
     d.deserialize_seq(Winds)
 }
+
+/// The most global winds a preset holds (each one an entity it spawns): a preset with
+/// more is refused when read, naming the bound: as many as a frame draws
+/// (`grass_wind::gpu::MAX_WINDS`).
+pub const MAX_PRESET_WINDS: usize = 16;
 
 /// The longest preset name [`GrassPreset::save`] takes.
 pub const MAX_PRESET_NAME: usize = 100;
