@@ -163,13 +163,11 @@ fn areas(root: &str, src: &Path, out: &mut BTreeMap<String, BTreeSet<String>>) {
     out.insert(root.to_string(), top.names);
     while let Some((path, dir, m)) = todo.pop() {
         for name in &m.files {
-            let sub = dir.join(name);
-            let file = if sub.join("mod.rs").exists() {
-                sub.join("mod.rs")
-            } else {
-                dir.join(format!("{name}.rs"))
-            };
-            todo.push((format!("{path}::{name}"), sub, module(&lines_of(&file))));
+            todo.push((
+                format!("{path}::{name}"),
+                dir.join(name),
+                file_module(&dir, name),
+            ));
         }
         for (name, body) in &m.inline {
             todo.push((format!("{path}::{name}"), dir.join(name), module(body)));
@@ -178,12 +176,13 @@ fn areas(root: &str, src: &Path, out: &mut BTreeMap<String, BTreeSet<String>>) {
     }
 }
 
-fn file_module(src: &Path, name: &str) -> Module {
-    let dir = src.join(name).join("mod.rs");
-    let file = if dir.exists() {
-        dir
+/// Module `name` of the folder `dir`: its `name/mod.rs`, else its `name.rs`.
+fn file_module(dir: &Path, name: &str) -> Module {
+    let nested = dir.join(name).join("mod.rs");
+    let file = if nested.exists() {
+        nested
     } else {
-        src.join(format!("{name}.rs"))
+        dir.join(format!("{name}.rs"))
     };
     module(&lines_of(&file))
 }

@@ -392,17 +392,21 @@ fn the_windowed_examples_draw_grass_offscreen() {
             ),
         ),
     ] {
-        let (share, changed) = share;
-        println!(
-            "{name}: {:.1}% of the picture is grass; {changed} pixels changed 20 frames on",
-            share * 100.0
-        );
-        assert!(share > 0.02, "{name}: {:.2}% grass", share * 100.0);
-        assert!(
-            changed > 50,
-            "{name}: a still picture ({changed} pixels changed)"
-        );
+        shows_moving_grass(name, share);
     }
+}
+
+/// An example's [`green_share`]: some grass, and the wind moving it.
+fn shows_moving_grass(name: &str, (share, changed): (f32, usize)) {
+    println!(
+        "{name}: {:.1}% of the picture is grass; {changed} pixels changed 20 frames on",
+        share * 100.0
+    );
+    assert!(share > 0.02, "{name}: {:.2}% grass", share * 100.0);
+    assert!(
+        changed > 50,
+        "{name}: a still picture ({changed} pixels changed)"
+    );
 }
 
 #[test]
@@ -818,7 +822,7 @@ fn the_panel_examples_draw_grass_offscreen_under_their_panels() {
     }
     // Their panels are drawn and driven by the panel tests (`panel`, `beside_inspector`);
     // here the examples' own apps run offscreen and draw their moving grass.
-    for (name, (share, changed)) in [
+    for (name, share) in [
         // The panel inside the game's own egui window, over the example's field.
         (
             "own_panel",
@@ -840,14 +844,6 @@ fn the_panel_examples_draw_grass_offscreen_under_their_panels() {
             ),
         ),
     ] {
-        println!(
-            "{name}: {:.1}% of the picture is grass; {changed} pixels changed 20 frames on",
-            share * 100.0
-        );
-        assert!(share > 0.02, "{name}: {:.2}% grass", share * 100.0);
-        assert!(
-            changed > 50,
-            "{name}: the wind moves the grass ({changed} pixels)"
-        );
+        shows_moving_grass(name, share);
     }
 }

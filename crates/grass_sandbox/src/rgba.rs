@@ -28,7 +28,8 @@ impl Rgba {
         })
     }
 
-    /// Writes the frame as a PNG.
+    /// Writes the frame as a PNG at `path`, atomically (`write_file_atomically`): a write
+    /// that fails leaves what was at `path` as it was.
     pub fn save_png(&self, path: &Path) -> Result<(), String> {
         let named = |e: &dyn std::fmt::Display| format!("{}: {e}", path.display());
         let bytes = self.png_bytes().map_err(|e| named(&e))?;

@@ -127,13 +127,6 @@ pub fn check_path(path: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// Writes `frame` as a PNG at `path` through a temporary file beside it, flushed to disk
-/// and renamed over `path` once written (`write_file_atomically`): a write that fails
-/// leaves what was at `path` as it was.
-pub fn write_png_over(path: &Path, frame: &Rgba) -> Result<(), String> {
-    frame.save_png(path)
-}
-
 /// Set by the render world once no pipeline has been waiting to compile for a few
 /// frames.
 #[derive(Resource, Clone, Default)]
@@ -231,7 +224,7 @@ fn take_screenshot(
             .spawn(shot)
             .observe(move |captured: On<ScreenshotCaptured>| {
                 let written =
-                    Rgba::of_image(&captured.image).and_then(|frame| write_png_over(&path, &frame));
+                    Rgba::of_image(&captured.image).and_then(|frame| frame.save_png(&path));
                 match written {
                     Ok(()) => saved.store(WRITTEN, Ordering::Release),
                     Err(e) => {
@@ -366,7 +359,7 @@ mod tests {
             height: 2,
             data: vec![200; 4 * 2 * 4],
         };
-        write_png_over(&path, &good).expect("written");
+        good.save_png(&path).expect("written");
         assert_eq!(Rgba::load_png(&path).expect("read"), good);
         // A frame whose pixels are short of its size cannot be encoded.
         let bad = Rgba {
@@ -374,7 +367,7 @@ mod tests {
             height: 2,
             data: vec![7; 5],
         };
-        assert!(write_png_over(&path, &bad).is_err());
+        assert!(bad.save_png(&path).is_err());
         assert_eq!(
             Rgba::load_png(&path).expect("kept"),
             good,

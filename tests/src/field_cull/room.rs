@@ -44,6 +44,29 @@ pub(super) fn read_args(app: &mut App) -> Vec<u32> {
     words
 }
 
+/// How many blades the CPU's rules keep of each chunk's level (by cell and level), for a
+/// camera at `eye`.
+fn kept_by_level(
+    layout: &FieldLayout,
+    spec: &GrassField,
+    cpu: &Oracle,
+    eye: Vec3,
+) -> std::collections::HashMap<((u32, u32), u32), u32> {
+    let mut wanted = std::collections::HashMap::new();
+    for &(x, z, index) in &cpu.kept {
+        let id = BladeId {
+            cell: (x, z),
+            index,
+        };
+        let d = layout.blade(id).expect("a blade").root.distance(eye);
+        let level = (0..2u32)
+            .find(|&l| spec.blade_scale(id, l, d) > 0.0)
+            .expect("kept");
+        *wanted.entry(((x, z), level)).or_insert(0u32) += 1;
+    }
+    wanted
+}
+
 /// What one frame of the cull left: the kept blades, the counters, the draws.
 fn frame(app: &mut App) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
     let (kept, counts) = kept_and_counts(app);
@@ -111,18 +134,7 @@ fn a_views_room_goes_to_its_nearest_chunks_and_holds_still() {
     let cells: Vec<(u32, u32)> = of_slot.values().copied().collect();
     let cpu = oracle(&layout, &spec, &cells, eye, &planes, 0.0);
     assert!(cpu.edge.is_empty(), "no blade at the frustum's edge here");
-    let mut wanted = std::collections::HashMap::new();
-    for &(x, z, index) in &cpu.kept {
-        let id = BladeId {
-            cell: (x, z),
-            index,
-        };
-        let d = layout.blade(id).expect("a blade").root.distance(eye);
-        let level = (0..2)
-            .find(|&l| spec.blade_scale(id, l, d) > 0.0)
-            .expect("kept");
-        *wanted.entry(((x, z), level)).or_insert(0u32) += 1;
-    }
+    let wanted = kept_by_level(&layout, &spec, &cpu, eye);
     let center = |cell: (u32, u32)| {
         let s = &layout.spec;
         let m = -s.half_extents + (Vec2::new(cell.0 as f32, cell.1 as f32) + 0.5) * s.chunk_size;
@@ -210,18 +222,7 @@ fn write_keeps_within_the_room_place_gave_when_count_reserves_less() {
     // What the camera keeps of each chunk's level, by the CPU's rules.
     let cells: Vec<(u32, u32)> = of_slot.values().copied().collect();
     let cpu = oracle(&layout, &spec, &cells, eye, &planes, 0.0);
-    let mut wanted = std::collections::HashMap::new();
-    for &(x, z, index) in &cpu.kept {
-        let id = BladeId {
-            cell: (x, z),
-            index,
-        };
-        let d = layout.blade(id).expect("a blade").root.distance(eye);
-        let level = (0..2u32)
-            .find(|&l| spec.blade_scale(id, l, d) > 0.0)
-            .expect("kept");
-        *wanted.entry(((x, z), level)).or_insert(0u32) += 1;
-    }
+    let wanted = kept_by_level(&layout, &spec, &cpu, eye);
     // Each range is half what its chunk's level keeps, holds blades of that chunk alone,
     // each once; no range overlaps another; nothing is written outside them.
     let mut inside = vec![false; per_view];
