@@ -19,7 +19,7 @@ use grass_wind::{WindModel, WindRegion, WindSet};
 /// The sandbox's meadow density, over a square of side `side`.
 fn spec(side: f32) -> FieldSpec {
     FieldSpec {
-        half_extents: Vec2::splat(side * 0.5),
+        half_size: Vec2::splat(side * 0.5),
         density: 250.0,
         chunk_size: 6.0,
         ..FieldSpec::default()
@@ -69,7 +69,7 @@ fn field(c: &mut Criterion) {
     });
     // The per-frame upload of a field: the winds alone, whatever its size.
     let mut set = WindSet::default();
-    let half = spec.half_extents;
+    let half = spec.half_size;
     let t = 86_400.0;
     let waves = WindModel::default().with_wave_speed(6.0);
     let range = waves.resolve(Vec3::ZERO).expect("a wind").felt_time_range(
@@ -79,7 +79,7 @@ fn field(c: &mut Criterion) {
     );
     set.push(&waves, Vec3::ZERO, range).expect("a wind");
     set.push(
-        &WindModel::default().with_region(WindRegion::sphere(1.0, 0.5).radial()),
+        &WindModel::default().with_region(WindRegion::sphere(1.0, 0.5).with_radial(true)),
         Vec3::new(1.0, 0.0, 1.0),
         (t, t),
     )

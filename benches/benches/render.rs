@@ -25,7 +25,7 @@ fn field_app(blades: usize, meshes: bool) -> App {
     let scatter = Scatter {
         count: blades,
         segments: 8..=8,
-        half_extents: Vec2::splat((blades as f32).sqrt() * 0.05),
+        half_size: Vec2::splat((blades as f32).sqrt() * 0.05),
         ..Scatter::default()
     };
     let mut commands = app.world_mut().commands();

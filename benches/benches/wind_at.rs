@@ -23,7 +23,7 @@ fn wind_at(c: &mut Criterion) {
             "waves_and_radial",
             vec![
                 Wind::default().with_wave_speed(5.0),
-                Wind::steady(1.0).with_region(WindRegion::sphere(8.0, 2.0).radial()),
+                Wind::steady(1.0).with_region(WindRegion::sphere(8.0, 2.0).with_radial(true)),
             ],
         ),
     ];

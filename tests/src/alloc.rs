@@ -156,7 +156,7 @@ fn a_running_tick_allocates_nothing() {
     let mut app = grass_app();
     app.world_mut().spawn(Wind::default().with_wave_speed(4.0));
     app.world_mut().spawn((
-        Wind::steady(0.6).with_region(WindRegion::sphere(5.0, 1.0).radial()),
+        Wind::steady(0.6).with_region(WindRegion::sphere(5.0, 1.0).with_radial(true)),
         Transform::from_xyz(2.0, 0.0, 1.0),
     ));
     // Fewer blades than one task takes, so the poses are written on this thread.
@@ -304,13 +304,13 @@ fn soak(ticks: usize) {
     };
     app.world_mut().spawn(waves);
     app.world_mut().spawn((
-        Wind::steady(0.8).with_region(WindRegion::sphere(4.0, 1.5).radial()),
+        Wind::steady(0.8).with_region(WindRegion::sphere(4.0, 1.5).with_radial(true)),
         Transform::from_xyz(2.0, 0.0, 1.0),
     ));
     app.world_mut().spawn((
         Wind::steady(0.5)
             .with_direction(Vec3::new(0.0, 0.0, 1.0))
-            .with_region(WindRegion::cuboid(Vec3::new(3.0, 2.0, 3.0), 1.0)),
+            .with_region(WindRegion::cuboid(Vec3::new(6.0, 4.0, 6.0), 1.0)),
         Transform::from_xyz(-4.0, 0.0, -2.0),
     ));
     spawn_blades(
@@ -381,7 +381,7 @@ fn allocations_per_tick_at(blades: u32, attachments: u32) -> f64 {
     let mut app = grass_app();
     app.world_mut().spawn(Wind::default().with_wave_speed(4.0));
     app.world_mut().spawn((
-        Wind::steady(0.6).with_region(WindRegion::sphere(5.0, 1.0).radial()),
+        Wind::steady(0.6).with_region(WindRegion::sphere(5.0, 1.0).with_radial(true)),
         Transform::from_xyz(2.0, 0.0, 1.0),
     ));
     spawn_blades(

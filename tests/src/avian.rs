@@ -98,8 +98,8 @@ fn a_collider_wider_than_a_trampler_may_be_tramples_nothing() {
     // Its print's core, 64.75 m by 9.75 m across its half, is past the limit.
     let shape = world.get::<TramplerShape>(wide).expect("required").0;
     match shape {
-        FootprintShape::Rect { half_extents, .. } => {
-            assert!((half_extents.x - 64.75).abs() < 0.01, "{shape:?}")
+        FootprintShape::Rect { half_size, .. } => {
+            assert!((half_size.x - 64.75).abs() < 0.01, "{shape:?}")
         }
         other => panic!("{other:?}"),
     }

@@ -79,6 +79,20 @@ mod own_panel;
 #[path = "../../crates/grass_sandbox/examples/beside_world_inspector.rs"]
 mod beside_world_inspector;
 
+// The README's first field: the `first_field` crate's main.rs, which is the README's
+// snippet byte for byte (checked below).
+#[allow(dead_code)]
+mod first_field {
+    include!("../first_field/src/main.rs");
+
+    /// What the snippet's `main` adds to `app` beside Bevy's plugins: the plugin and its
+    /// `setup`.
+    pub(super) fn readme(app: &mut App) {
+        app.add_plugins(GrassWindPlugin::default())
+            .add_systems(Startup, setup);
+    }
+}
+
 /// Updates until the app asks to exit; the seconds of `Time` it ran.
 fn run_to_exit(app: &mut App, most: u32) -> f64 {
     for _ in 0..most {
@@ -237,6 +251,36 @@ fn green_share_with<M>(
     assets: Option<&str>,
     without_egui_context: bool,
 ) -> (f32, usize) {
+    let Some((first, later)) = pictures(example, density, assets, without_egui_context) else {
+        return (0.0, 0);
+    };
+    let changed = first
+        .chunks_exact(4)
+        .zip(later.chunks_exact(4))
+        .filter(|(a, b)| a != b)
+        .count();
+    // The first picture may be drawn while pipelines are still being made (a chunk or
+    // two of grass): the later one is the whole field.
+    (green(&first).max(green(&later)), changed)
+}
+
+/// The share of a picture's pixels that are grass green.
+fn green(data: &[u8]) -> f32 {
+    let green = data
+        .chunks_exact(4)
+        .filter(|px| px[1] > px[0] + 10 && px[1] > px[2] + 10)
+        .count();
+    green as f32 / (WIDTH * HEIGHT) as f32
+}
+
+/// [`green_share_with`]'s two pictures (RGBA): the first that shows any grass, and one 20
+/// frames later; `None` where none showed grass.
+fn pictures<M>(
+    example: impl bevy::app::Plugins<M>,
+    density: f32,
+    assets: Option<&str>,
+    without_egui_context: bool,
+) -> Option<(Vec<u8>, Vec<u8>)> {
     let mut app = App::new();
     let plugins = windowless_plugins();
     let plugins = match assets {
@@ -283,29 +327,12 @@ fn green_share_with<M>(
         .entity_mut(cameras[0])
         .insert(RenderTarget::Image(target.clone().into()));
 
-    let green = |data: &[u8]| {
-        let green = data
-            .chunks_exact(4)
-            .filter(|px| px[1] > px[0] + 10 && px[1] > px[2] + 10)
-            .count();
-        green as f32 / (WIDTH * HEIGHT) as f32
-    };
-    let Some((share, first)) = first_screenshot(&mut app, &target, 300, 15, |data| {
-        let share = green(data);
-        (share > 0.0).then(|| (share, data.to_vec()))
-    }) else {
-        return (0.0, 0);
-    };
+    let first = first_screenshot(&mut app, &target, 300, 15, |data| {
+        (green(data) > 0.0).then(|| data.to_vec())
+    })?;
     let later =
         first_screenshot(&mut app, &target, 40, 20, |data| Some(data.to_vec())).unwrap_or_default();
-    let changed = first
-        .chunks_exact(4)
-        .zip(later.chunks_exact(4))
-        .filter(|(a, b)| a != b)
-        .count();
-    // The first picture may be drawn while pipelines are still being made (a chunk or
-    // two of grass): the later one is the whole field.
-    (share.max(green(&later)), changed)
+    Some((first, later))
 }
 
 /// A UDP port on localhost that was free a moment ago.
@@ -512,12 +539,12 @@ fn the_styles_example_steps_through_the_shipped_styles() {
 /// The `terrain` example's blades stand on its terrain: each root's height is the
 /// terrain's at the root (the noise's formula, evaluated here), to within what sampling
 /// the height function on its grid (1/32 of a chunk) can lose on hills of this size
-/// (away from the rim, where the grid's last row is clamped), and `GrassFields` answers
+/// (away from the rim, where the grid's last row is clamped), and `FieldBlades` answers
 /// the same roots.
 #[test]
 fn the_terrain_examples_blades_stand_on_its_terrain() {
     use bevy::ecs::system::RunSystemOnce;
-    use bevy_grass_wind::field::{FieldLayout, GrassFields};
+    use bevy_grass_wind::field::{FieldBlades, FieldLayout};
     let mut app = crate::field::windless_app(1.0, ());
     let field = app.world_mut().spawn(terrain::field()).id();
     app.update();
@@ -560,12 +587,12 @@ fn the_terrain_examples_blades_stand_on_its_terrain() {
         .collect();
     let answers = app
         .world_mut()
-        .run_system_once(move |fields: GrassFields| {
+        .run_system_once(move |fields: FieldBlades| {
             ids.iter()
                 .map(|(id, root)| (fields.blade(field, *id).expect("a blade").data.root, *root))
                 .collect::<Vec<_>>()
         })
-        .expect("GrassFields runs");
+        .expect("FieldBlades runs");
     for (answer, root) in answers {
         assert_eq!(answer, root);
     }
@@ -599,7 +626,7 @@ fn the_mesh_ground_examples_blades_stand_on_its_meadow_and_its_boulder() {
             mesh: None,
             ..layout.clone()
         };
-        if field.spec.half_extents.x < 5.0 {
+        if field.spec.half_size.x < 5.0 {
             // On the boulder's top: the unit sphere in its frame, within the chord's sag.
             let to_local = mesh_ground::boulder_place().compute_affine().inverse();
             for (_, b) in &blades {
@@ -846,4 +873,74 @@ fn the_panel_examples_draw_grass_offscreen_under_their_panels() {
     ] {
         shows_moving_grass(name, share);
     }
+}
+
+/// The README's first snippet (its first `rust` block), as the README gives it.
+fn readme_first_snippet() -> &'static str {
+    let readme = include_str!("../../README.md");
+    let start = readme
+        .find("```rust")
+        .expect("the README has a Rust snippet");
+    let body = &readme[start..];
+    let body = &body[body.find('\n').expect("a fence line") + 1..];
+    &body[..body.find("```").expect("the snippet ends")]
+}
+
+/// The mean brightness (the mean of R, G and B, 0 to 255) of a picture's lower half: the
+/// meadow, under the horizon of the README's camera.
+fn ground_brightness(data: &[u8]) -> f32 {
+    let lower = &data[data.len() / 2..];
+    let sum: u64 = lower
+        .chunks_exact(4)
+        .map(|px| u64::from(px[0]) + u64::from(px[1]) + u64::from(px[2]))
+        .sum();
+    sum as f32 / (3 * lower.len() / 4) as f32
+}
+
+#[test]
+fn the_readmes_first_field_is_a_crate_of_its_own_that_draws_a_lit_meadow() {
+    // Pasted: the crate's main.rs is the README's snippet, byte for byte.
+    assert_eq!(
+        readme_first_snippet(),
+        include_str!("../first_field/src/main.rs"),
+        "tests/first_field/src/main.rs is not the README's first snippet"
+    );
+    if !vulkan_driver() {
+        not_run(
+            "the_readmes_first_field_is_a_crate_of_its_own_that_draws_a_lit_meadow",
+            NO_DRIVER,
+        );
+        return;
+    }
+    // Its `main` without the window: the same plugins, its `setup`, drawn offscreen.
+    let (first, later) =
+        pictures(first_field::readme, f32::MAX, None, false).expect("the meadow draws");
+    let share = green(&first).max(green(&later));
+    let changed = first
+        .chunks_exact(4)
+        .zip(later.chunks_exact(4))
+        .filter(|(a, b)| a != b)
+        .count();
+    shows_moving_grass("README's first field", (share, changed));
+    // Lit by its sun: the same scene with the sun taken away is darker.
+    let sunless = |app: &mut App| {
+        first_field::readme(app);
+        app.add_systems(
+            PostStartup,
+            |mut commands: Commands, suns: Query<Entity, With<DirectionalLight>>| {
+                for sun in &suns {
+                    commands.entity(sun).despawn();
+                }
+            },
+        );
+    };
+    let (_, dark) = pictures(sunless, f32::MAX, None, false).expect("the sunless meadow draws");
+    let (lit, unlit) = (ground_brightness(&later), ground_brightness(&dark));
+    println!(
+        "README's first field: the meadow's brightness {lit:.1} lit, {unlit:.1} without its sun"
+    );
+    assert!(
+        lit > 1.25 * unlit + 5.0,
+        "the sun lights the meadow: {lit:.1} against {unlit:.1} without it"
+    );
 }

@@ -14,8 +14,8 @@ use bevy::camera::RenderTarget;
 use bevy::prelude::*;
 use bevy::time::TimeUpdateStrategy;
 use bevy_grass_wind::field::{
-    BladeId, EditAction, FieldCurve, FieldLayout, GrassBrush, GrassEdit, GrassField,
-    GrassFieldPlugin, GrassFields,
+    BladeId, EditAction, FieldBlades, FieldCurve, FieldLayout, GrassBrush, GrassEdit, GrassField,
+    GrassFieldPlugin,
 };
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::prelude::*;
@@ -27,7 +27,7 @@ const SIZE: u32 = 512;
 fn one_blade(seed: u64, curve: FieldCurve) -> GrassField {
     GrassField {
         spec: FieldSpec {
-            half_extents: Vec2::splat(0.05),
+            half_size: Vec2::splat(0.05),
             density: 100.0,
             chunk_size: 0.1,
             seed,
@@ -104,7 +104,7 @@ fn cpu_root_and_tip(app: &mut App) -> (Vec2, Vec2, f32) {
     };
     let pose = world
         .run_system_cached_with(
-            |In((field, index)): In<(Entity, BladeId)>, fields: GrassFields| {
+            |In((field, index)): In<(Entity, BladeId)>, fields: FieldBlades| {
                 let blade = fields.blade(field, index).expect("the blade");
                 let yaw_across = (blade.transform.rotation() * Vec3::X).x.abs();
                 (fields.pose(&blade), yaw_across)
@@ -226,7 +226,7 @@ fn the_drawn_tip_is_where_the_cpu_puts_it() {
 #[test]
 fn the_ground_takes_the_fields_colour_far_off() {
     use bevy::core_pipeline::tonemapping::Tonemapping;
-    use bevy_grass_wind::field::{FieldGround, FieldGroundMaterial};
+    use bevy_grass_wind::field::{FieldGroundExtension, FieldGroundMaterial};
     let test = "field_render::the_ground_takes_the_fields_colour_far_off";
     if !vulkan_driver() {
         return not_run(test, NO_DRIVER);
@@ -235,7 +235,7 @@ fn the_ground_takes_the_fields_colour_far_off() {
     // units off; the camera 2 units up, looking down the field.
     let field = GrassField {
         spec: FieldSpec {
-            half_extents: Vec2::splat(60.0),
+            half_size: Vec2::splat(60.0),
             shade: 1.0..1.0,
             ..FieldSpec::default()
         },
@@ -246,10 +246,10 @@ fn the_ground_takes_the_fields_colour_far_off() {
         lod: None,
         ..GrassField::default()
     };
-    let ground = FieldGround {
-        settings: bevy_grass_wind::field::FieldGroundSettings {
+    let ground = FieldGroundExtension {
+        settings: bevy_grass_wind::field::FieldGroundUniform {
             near: 5.0,
-            ..FieldGround::for_field(&field, Vec3::ZERO).settings
+            ..FieldGroundExtension::for_field(&field, Vec3::ZERO).settings
         },
     };
     assert_eq!(ground.settings.far, 30.0, "to the fade's end");

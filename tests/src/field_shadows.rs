@@ -8,7 +8,9 @@
 
 use bevy::light::NotShadowCaster;
 use bevy::prelude::*;
-use bevy_grass_wind::field::{FieldChunkOf, FieldLayout, FieldMaterial, FieldShadows, GrassField};
+use bevy_grass_wind::field::{
+    FieldChunkOf, FieldLayout, FieldShadows, GrassField, GrassFieldMaterial,
+};
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 
 use crate::common::render_env::{NO_DRIVER, not_run, vulkan_driver};
@@ -18,7 +20,7 @@ fn field(shadows: FieldShadows, x: f32) -> (GrassField, Transform) {
     (
         GrassField {
             spec: FieldSpec {
-                half_extents: Vec2::splat(3.0),
+                half_size: Vec2::splat(3.0),
                 density: 10.0,
                 chunk_size: 2.0,
                 ..FieldSpec::default()
@@ -69,7 +71,7 @@ fn shadows_off_near_and_full_reach_the_chunks_and_the_shader() {
             "{shadows:?}: the field is drawn whatever its shadows"
         );
         let material = world
-            .resource::<Assets<FieldMaterial>>()
+            .resource::<Assets<GrassFieldMaterial>>()
             .get(&layout.material)
             .expect("its material");
         let params = material.extension.params;
@@ -96,7 +98,7 @@ fn strip(shadows: FieldShadows, z: f32) -> (GrassField, Transform) {
     (
         GrassField {
             spec: FieldSpec {
-                half_extents: Vec2::new(30.0, 0.5),
+                half_size: Vec2::new(30.0, 0.5),
                 density: 200.0,
                 chunk_size: 2.0,
                 segments: 3,

@@ -6,8 +6,9 @@ use bevy::camera::primitives::Aabb;
 use bevy::mesh::MeshTag;
 use bevy::prelude::*;
 use bevy_grass_wind::field::{
-    BladeId, FieldChunkBlades, FieldChunkCell, FieldLayout, FieldLevel, FieldPassSettings,
-    FieldSlots, FieldStats, FieldsUnsupported, GrassField, GrassFields, NO_SLOT, instance_bytes,
+    BladeId, FieldBlades, FieldChunkBlades, FieldChunkCell, FieldLayout, FieldLevel,
+    FieldPassSettings, FieldSlots, FieldStats, FieldsUnsupported, GrassField, NO_SLOT,
+    instance_bytes,
 };
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 
@@ -17,7 +18,7 @@ use crate::field::app;
 fn small_field() -> GrassField {
     GrassField {
         spec: FieldSpec {
-            half_extents: Vec2::splat(6.0),
+            half_size: Vec2::splat(6.0),
             density: 20.0,
             chunk_size: 4.0,
             ..FieldSpec::default()
@@ -34,7 +35,7 @@ fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
         .world_mut()
         .spawn(GrassField {
             spec: FieldSpec {
-                half_extents: Vec2::splat(2000.0),
+                half_size: Vec2::splat(2000.0),
                 density: 250.0,
                 chunk_size: 6.0,
                 ..FieldSpec::default()
@@ -187,7 +188,7 @@ fn a_field_of_any_size_spawns_only_the_chunks_near_its_cameras() {
     let blade = layout.blade(id).expect("a blade");
     let (got, near) = world
         .run_system_cached_with(
-            |In((field, id, at)): In<(Entity, BladeId, Vec3)>, fields: GrassFields| {
+            |In((field, id, at)): In<(Entity, BladeId, Vec3)>, fields: FieldBlades| {
                 let by_id = fields.blade(field, id).map(|b| b.data);
                 let near = fields.nearest_blade(at).map(|b| (b.id, b.data));
                 (by_id, near)
@@ -204,7 +205,7 @@ fn a_large_field_with_no_fade_is_drawn_near_its_cameras_and_said_so() {
     let mut app = app(1.0);
     app.world_mut().spawn(GrassField {
         spec: FieldSpec {
-            half_extents: Vec2::splat(1500.0),
+            half_size: Vec2::splat(1500.0),
             density: 10.0,
             chunk_size: 8.0,
             ..FieldSpec::default()
@@ -238,7 +239,7 @@ fn chunks_in_view_beyond_the_instance_budget_are_left_out_farthest_first() {
         .world_mut()
         .spawn(GrassField {
             spec: FieldSpec {
-                half_extents: Vec2::splat(60.0),
+                half_size: Vec2::splat(60.0),
                 density: 250.0,
                 chunk_size: 6.0,
                 ..FieldSpec::default()
@@ -318,7 +319,7 @@ fn where_the_adapter_cannot_run_the_field_pass_no_chunk_is_spawned_and_queries_s
     let found = app
         .world_mut()
         .run_system_cached_with(
-            |In((field, id)): In<(Entity, BladeId)>, fields: GrassFields| {
+            |In((field, id)): In<(Entity, BladeId)>, fields: FieldBlades| {
                 fields.blade(field, id).map(|b| b.id)
             },
             (field, id),
@@ -359,7 +360,7 @@ fn a_camera_of_lower_detail_keeps_fewer_chunks_and_the_far_level_culls_nearer() 
     // A field fading out from 40 to 50 m, its far level from 10 to 12 m.
     app.world_mut().spawn(GrassField {
         spec: FieldSpec {
-            half_extents: Vec2::splat(200.0),
+            half_size: Vec2::splat(200.0),
             density: 2.0,
             chunk_size: 6.0,
             ..FieldSpec::default()

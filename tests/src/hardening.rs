@@ -90,7 +90,7 @@ fn poses_of(
     let mut app = headless_app(1.0 / 60.0, GrassWindPlugin::default());
     app.world_mut().spawn(Wind::default().with_wave_speed(5.0));
     app.world_mut().spawn((
-        Wind::steady(0.7).with_region(WindRegion::sphere(20.0, 5.0).radial()),
+        Wind::steady(0.7).with_region(WindRegion::sphere(20.0, 5.0).with_radial(true)),
         Transform::from_xyz(3.0, 0.0, -4.0),
     ));
     let mut entities = vec![Entity::PLACEHOLDER; blades.len()];

@@ -50,7 +50,7 @@ fn blade_settings_reach_all_a_field_or_the_picked_blade() {
 
     let other = Blade::new(2.0, 3);
     assert_eq!(
-        apply_blade_settings(app.world_mut(), BladeTarget::Field, Some(b[0]), &other),
+        apply_blade_settings(app.world_mut(), BladeTarget::FieldPatch, Some(b[0]), &other),
         2
     );
     for &e in &b {
@@ -201,13 +201,13 @@ fn copy_as_rust_names_every_changed_value_and_copy_as_ron_reads_back() {
     app.world_mut().spawn(gusty.clone());
     app.world_mut().spawn(Wind::default());
     app.world_mut().spawn((
-        Wind::steady(0.9).with_region(WindRegion::sphere(3.5, 1.25).radial()),
+        Wind::steady(0.9).with_region(WindRegion::sphere(3.5, 1.25).with_radial(true)),
         Transform::from_xyz(2.0, 0.0, -1.5),
     ));
     app.world_mut().spawn((
         Wind::steady(0.4)
             .with_direction(Vec3::Z)
-            .with_region(WindRegion::cuboid(Vec3::new(1.5, 3.0, 5.0), 0.5)),
+            .with_region(WindRegion::cuboid(Vec3::new(3.0, 6.0, 10.0), 0.5)),
         Transform::from_xyz(-4.0, 0.0, 2.0).with_rotation(Quat::from_rotation_y(0.5)),
     ));
     app.update();
@@ -225,10 +225,10 @@ fn copy_as_rust_names_every_changed_value_and_copy_as_ron_reads_back() {
         "NoiseLayer::new(-0.3, 0.125)",
         ".with_noise(WindNoise::none())",
         ".with_mean(0.9)",
-        "WindRegion::sphere(3.5, 1.25).radial()",
+        "WindRegion::sphere(3.5, 1.25).with_radial(true)",
         "Transform::from_xyz(2.0, 0.0, -1.5)",
         ".with_direction(Vec3::new(0.0, 0.0, 1.0))",
-        "WindRegion::cuboid(Vec3::new(1.5, 3.0, 5.0), 0.5)",
+        "WindRegion::cuboid(Vec3::new(3.0, 6.0, 10.0), 0.5)",
         "Transform::from_xyz(-4.0, 0.0, 2.0)",
         ".with_mean(0.4)",
         "Blade::new(0.7, 6)",
@@ -268,7 +268,7 @@ fn copy_as_rust_names_every_changed_value_and_copy_as_ron_reads_back() {
         "with_direction",
         "with_region",
         "with_rotation",
-        "radial",
+        "with_radial",
         "with_influence",
     ] {
         assert!(calls.contains(call), "{call} not called in:\n{rust}");
@@ -291,7 +291,7 @@ fn copy_as_rust_names_every_changed_value_and_copy_as_ron_reads_back() {
         "with_noise",
         "with_region",
         "with_rotation",
-        "radial",
+        "with_radial",
         "sphere",
         "cuboid",
         "with_influence",

@@ -200,7 +200,7 @@ fn a_falloff_is_linear_across_its_band_in_spheres_and_boxes() {
         TestWind {
             wind: Wind::steady(0.8)
                 .with_direction(Vec3::new(0.0, 0.0, -1.0))
-                .with_region(WindRegion::cuboid(Vec3::new(3.0, 2.0, 5.0), 1.0)),
+                .with_region(WindRegion::cuboid(Vec3::new(6.0, 4.0, 10.0), 1.0)),
             at: fan,
             model: oracle::ModelWind {
                 direction: [0.0, 0.0, -1.0],
@@ -266,7 +266,7 @@ fn a_radial_wind_pushes_away_from_its_center_by_its_value() {
     let winds = [TestWind {
         wind: Wind::steady(0.9)
             .with_strength(0.5)
-            .with_region(WindRegion::sphere(6.0, 2.0).radial()),
+            .with_region(WindRegion::sphere(6.0, 2.0).with_radial(true)),
         at: center,
         model: oracle::ModelWind {
             mean: 0.9,
@@ -346,7 +346,7 @@ fn tilted_blades_under_waves_and_local_winds_are_the_model() {
             wind: Wind::default()
                 .with_mean(0.4)
                 .with_wave_speed(2.0)
-                .with_region(WindRegion::sphere(5.0, 1.5).radial()),
+                .with_region(WindRegion::sphere(5.0, 1.5).with_radial(true)),
             at: walker,
             model: oracle::ModelWind {
                 mean: 0.4,

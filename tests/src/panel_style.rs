@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use bevy::prelude::*;
-use bevy_grass_wind::field::{FieldStyle, GrassField, GrassFieldStyle};
+use bevy_grass_wind::field::{FieldStyle, FieldStyleHandle, GrassField};
 use egui_kittest::kittest::Queryable;
 
 use crate::panel::{Panel, harness, open, set_slider, slider_box, type_into, undo};
@@ -64,7 +64,7 @@ fn the_field_section_dresses_tunes_and_undoes_a_fields_look() {
     let world = h.state().app.world();
     let kept = world
         .iter_entities()
-        .find_map(|e| e.get::<GrassFieldStyle>().map(|s| s.id()))
+        .find_map(|e| e.get::<FieldStyleHandle>().map(|s| s.id()))
         .expect("the field keeps its style");
     assert_eq!(
         world.resource::<Assets<FieldStyle>>().get(kept),

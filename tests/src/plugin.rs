@@ -272,7 +272,7 @@ fn local_wind_falls_off_toward_its_edge() {
 fn radial_wind_parts_the_grass() {
     let mut app = app();
     app.world_mut().spawn((
-        Wind::steady(1.0).with_region(WindRegion::sphere(5.0, 0.0).radial()),
+        Wind::steady(1.0).with_region(WindRegion::sphere(5.0, 0.0).with_radial(true)),
         Transform::from_xyz(0.0, 0.0, 0.0),
     ));
     let dirs = [Vec3::X, Vec3::NEG_X, Vec3::Z, Vec3::new(-0.6, 0.0, -0.8)];
@@ -303,7 +303,7 @@ fn attachments_follow_the_tip_and_segments() {
     let flower = app.world_mut().spawn(BladeAttachment::tip(blade)).id();
     let mid = app
         .world_mut()
-        .spawn(BladeAttachment::segment(blade, 3).along(0.5))
+        .spawn(BladeAttachment::segment(blade, 3).with_along(0.5))
         .id();
     for _ in 0..30 {
         app.update();

@@ -7,8 +7,8 @@ use std::time::{Duration, Instant};
 
 use bevy::prelude::*;
 use bevy_grass_wind::field::{
-    FieldGround, FieldGroundMaterial, FieldGroundOf, FieldStyle, FieldStyleError, GrassField,
-    GrassFieldStyle,
+    FieldGroundExtension, FieldGroundMaterial, FieldGroundOf, FieldStyle, FieldStyleError,
+    FieldStyleHandle, GrassField,
 };
 
 /// A default field in `style`.
@@ -123,8 +123,11 @@ fn a_field_follows_its_style_on_disk() {
         .load::<FieldStyle>("live.style.ron");
     let mut start = GrassField::default();
     start.spec.seed = 99;
-    start.spec.half_extents = Vec2::splat(3.0);
-    let field = app.world_mut().spawn((start, GrassFieldStyle(handle))).id();
+    start.spec.half_size = Vec2::splat(3.0);
+    let field = app
+        .world_mut()
+        .spawn((start, FieldStyleHandle(handle)))
+        .id();
     // A ground that follows the field.
     let soil = StandardMaterial {
         base_color: Color::srgb(0.2, 0.1, 0.0),
@@ -135,7 +138,7 @@ fn a_field_follows_its_style_on_disk() {
         .resource_mut::<Assets<FieldGroundMaterial>>()
         .add(FieldGroundMaterial {
             base: soil.clone(),
-            extension: FieldGround::for_field(&GrassField::default(), Vec3::ZERO),
+            extension: FieldGroundExtension::for_field(&GrassField::default(), Vec3::ZERO),
         });
     app.world_mut()
         .spawn((MeshMaterial3d(ground.clone()), FieldGroundOf(field)));
@@ -148,7 +151,7 @@ fn a_field_follows_its_style_on_disk() {
         let field = world.get::<GrassField>(field).expect("a field");
         assert_eq!(
             material.extension,
-            FieldGround::for_field(field, Vec3::ZERO),
+            FieldGroundExtension::for_field(field, Vec3::ZERO),
             "{what}: the ground follows the field"
         );
         assert_eq!(
@@ -165,7 +168,7 @@ fn a_field_follows_its_style_on_disk() {
     // The style sets the look and leaves the rest of the field.
     let now = app.world().get::<GrassField>(field).expect("a field");
     assert_eq!(now.spec.seed, 99);
-    assert_eq!(now.spec.half_extents, Vec2::splat(3.0));
+    assert_eq!(now.spec.half_size, Vec2::splat(3.0));
 
     // Changed on disk: the field follows.
     std::fs::write(&live, &lawn).expect("write");
@@ -175,8 +178,8 @@ fn a_field_follows_its_style_on_disk() {
     app.update();
     ground_follows(&app, "lawn");
     assert_ne!(
-        FieldGround::for_field(&styled_field(&wheat_style), Vec3::ZERO),
-        FieldGround::for_field(&styled_field(&lawn_style), Vec3::ZERO),
+        FieldGroundExtension::for_field(&styled_field(&wheat_style), Vec3::ZERO),
+        FieldGroundExtension::for_field(&styled_field(&lawn_style), Vec3::ZERO),
         "the two styles' grounds differ"
     );
 
@@ -226,15 +229,15 @@ fn a_style_is_checked_against_the_field_it_dresses() {
         .add(dense.clone());
     let mut wide = GrassField::default();
     wide.spec.chunk_size = 16.0;
-    wide.spec.half_extents = Vec2::splat(16.0);
+    wide.spec.half_size = Vec2::splat(16.0);
     let before = wide.clone();
     let field = app
         .world_mut()
-        .spawn((wide, GrassFieldStyle(handle.clone())))
+        .spawn((wide, FieldStyleHandle(handle.clone())))
         .id();
     let fits = app
         .world_mut()
-        .spawn((GrassField::default(), GrassFieldStyle(handle)))
+        .spawn((GrassField::default(), FieldStyleHandle(handle)))
         .id();
     for _ in 0..3 {
         app.update();
@@ -302,7 +305,7 @@ fn a_style_the_panel_applies_follows_its_file() {
     apply_field_style(app.world_mut(), field, &live).expect("applied");
     let handle = app
         .world()
-        .get::<GrassFieldStyle>(field)
+        .get::<FieldStyleHandle>(field)
         .expect("the field's style")
         .0
         .clone();

@@ -71,7 +71,7 @@ pub fn setup(
     let field = commands
         .spawn(GrassField {
             spec: FieldSpec {
-                half_extents: Vec2::splat(4.0),
+                half_size: Vec2::splat(4.0),
                 density: 300.0,
                 ..default()
             },

@@ -68,9 +68,9 @@ fn setup(
         MeshMaterial3d(materials.add(Color::srgb(0.75, 0.7, 0.65))),
         Transform::from_translation(PAD.0 + Vec3::Y),
     ));
-    let rect = |(center, half_extents): (Vec3, Vec2), yaw| GrassBrush::Rect {
+    let rect = |(center, half_size): (Vec3, Vec2), yaw| GrassBrush::Rect {
         center,
-        half_extents,
+        half_size,
         yaw,
     };
     edits.write_batch([

@@ -70,7 +70,7 @@ pub fn setup(
     ));
     commands.spawn(GrassField {
         spec: FieldSpec {
-            half_extents: Vec2::splat(8.0),
+            half_size: Vec2::splat(8.0),
             density: 150.0,
             ..default()
         },
@@ -83,7 +83,7 @@ pub fn setup(
         Wind::steady(1.0)
             .with_strength(FAN_STRENGTH)
             .with_direction(Vec3::Z)
-            .with_region(WindRegion::cuboid(Vec3::new(1.5, 2.0, 4.0), 1.0)),
+            .with_region(WindRegion::cuboid(Vec3::new(3.0, 4.0, 8.0), 1.0)),
         Transform::from_xyz(-4.0, 0.0, 0.0),
     ));
 }
@@ -104,7 +104,7 @@ pub fn fire_blast(keys: Res<ButtonInput<KeyCode>>, time: Res<Time>, mut commands
         let a = time.elapsed_secs();
         commands.spawn((
             Blast { age: 0.0 },
-            Wind::steady(1.0).with_region(WindRegion::sphere(0.5, 0.5).radial()),
+            Wind::steady(1.0).with_region(WindRegion::sphere(0.5, 0.5).with_radial(true)),
             Transform::from_xyz(3.0 * a.cos(), 0.0, 3.0 * a.sin()),
         ));
     }
@@ -124,6 +124,6 @@ pub fn blow_blasts(
             continue;
         }
         wind.strength = f64::from(1.0 - share);
-        wind.region = Some(WindRegion::sphere(0.5 + 5.0 * share, 1.0).radial());
+        wind.region = Some(WindRegion::sphere(0.5 + 5.0 * share, 1.0).with_radial(true));
     }
 }

@@ -1,8 +1,8 @@
 //! Fields on meshes: a rolling meadow mesh, turned, with a field larger than it (the
 //! grass stops where the mesh does), and a boulder, a sphere flattened by its entity's
 //! scale, with moss-short grass on its top standing along its normals. Each field names
-//! the mesh and the entity that places it (`GrassField::on_mesh`); the plugin bakes the
-//! mesh's triangles into a lookup grid that the shader and `GrassFields` both read, so
+//! the mesh and the entity that places it (`GrassField::with_mesh_ground`); the plugin bakes the
+//! mesh's triangles into a lookup grid that the shader and `FieldBlades` both read, so
 //! every blade drawn stands on the mesh, and gameplay's blades are the drawn ones.
 //!
 //! ```sh
@@ -123,13 +123,13 @@ fn setup(
     commands.spawn((
         GrassField::new(Vec2::splat(32.0))
             .with_density(110.0)
-            .on_mesh(meadow, Some(meadow_entity)),
+            .with_mesh_ground(meadow, Some(meadow_entity)),
         Transform::default(),
     ));
     // Short, dense grass over the boulder, each blade along the rock's normal.
     let mut moss = GrassField::new(Vec2::splat(6.2))
         .with_density(300.0)
-        .on_mesh(boulder, Some(boulder_entity));
+        .with_mesh_ground(boulder, Some(boulder_entity));
     moss.spec.height = 0.10..0.22;
     moss.spec.width = 0.02..0.035;
     moss.spec.follow_normal = true;

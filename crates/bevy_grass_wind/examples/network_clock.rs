@@ -46,7 +46,7 @@ pub fn client(frame_time: Duration, reverse: bool) -> App {
     world.spawn(Wind::default().with_wave_speed(5.0));
     world.spawn((
         Wind::steady(0.7)
-            .with_region(WindRegion::cuboid(Vec3::new(2.0, 2.0, 1.0), 0.5))
+            .with_region(WindRegion::cuboid(Vec3::new(4.0, 4.0, 2.0), 0.5))
             .with_direction(Vec3::Z),
         Transform::from_xyz(3.0, 0.0, 3.0),
     ));

@@ -79,7 +79,7 @@ pub fn setup(mut commands: Commands) {
     commands.spawn(Wind::default().with_wave_speed(6.0));
     commands.spawn((
         Wind::steady(0.9)
-            .with_region(WindRegion::sphere(6.0, 2.0).radial())
+            .with_region(WindRegion::sphere(6.0, 2.0).with_radial(true))
             .with_strength(0.8),
         Transform::from_xyz(20.0, 0.0, 0.0),
     ));

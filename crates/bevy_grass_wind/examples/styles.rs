@@ -69,7 +69,7 @@ fn setup(mut commands: Commands, server: Res<AssetServer>) {
     // The style sets the blades and their look; the field keeps its size.
     commands.spawn((
         GrassField::new(Vec2::splat(16.0)),
-        GrassFieldStyle(server.load(style(0))),
+        FieldStyleHandle(server.load(style(0))),
         FieldSoil::default(),
     ));
     info!("style: {} (Space for the next)", STYLES[0]);
@@ -79,7 +79,7 @@ fn setup(mut commands: Commands, server: Res<AssetServer>) {
 fn next_style(
     keys: Res<ButtonInput<KeyCode>>,
     server: Res<AssetServer>,
-    mut fields: Query<&mut GrassFieldStyle>,
+    mut fields: Query<&mut FieldStyleHandle>,
     mut at: Local<usize>,
 ) {
     if keys.just_pressed(KeyCode::Space) {

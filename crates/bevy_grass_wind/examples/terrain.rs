@@ -2,7 +2,7 @@
 //! point. Here the terrain is fractal value noise (the way such crates build hills),
 //! and the field reads it through `GrassField::with_heights`, relative to its own
 //! center. The blades, their ground (`FieldSoil`) and every blade the game asks about
-//! (`GrassFields`) stand on the same heights.
+//! (`FieldBlades`) stand on the same heights.
 //!
 //! ```sh
 //! cargo run --release --example terrain

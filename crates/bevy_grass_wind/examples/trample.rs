@@ -68,7 +68,7 @@ pub fn setup(
     let patch = commands.spawn(GrassPatch::default()).id();
     Scatter {
         count: 4_000,
-        half_extents: Vec2::splat(3.0),
+        half_size: Vec2::splat(3.0),
         seed: 3,
         height: 0.35..0.6,
         look: BladeLook {

@@ -54,7 +54,7 @@ impl BladeAttachment {
     }
 
     /// The same attachment, `along` the segment (0 start, 1 end).
-    pub fn along(mut self, along: f32) -> Self {
+    pub fn with_along(mut self, along: f32) -> Self {
         self.along = along;
         self
     }

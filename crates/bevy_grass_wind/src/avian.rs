@@ -65,9 +65,9 @@ impl Default for ColliderTrampler {
     }
 }
 
-/// The shape of `collider` at `translation` and `rotation`, as [`body_footprint`] reads
-/// it: a ball, a capsule or a box as themselves, any other by its world box.
-pub fn collider_shape(collider: &Collider, translation: Vec3, rotation: Quat) -> BodyShape {
+/// The shape of `collider` turned by `rotation`, as [`body_footprint`] reads it: a
+/// ball, a capsule or a box as themselves, any other by the world box of it turned.
+pub fn collider_shape(collider: &Collider, rotation: Quat) -> BodyShape {
     let shape = collider.shape_scaled();
     if let Some(ball) = shape.as_ball() {
         return BodyShape::Ball {
@@ -83,13 +83,13 @@ pub fn collider_shape(collider: &Collider, translation: Vec3, rotation: Quat) ->
     }
     if let Some(cuboid) = shape.as_cuboid() {
         return BodyShape::Cuboid {
-            half_extents: cuboid.half_extents,
+            half_size: cuboid.half_extents,
         };
     }
-    let aabb = collider.aabb(translation, rotation);
+    let aabb = collider.aabb(Vec3::ZERO, rotation);
     BodyShape::Bound {
         half_size: footprint_radius(&aabb).map_or(Vec2::ZERO, |_| (aabb.max - aabb.min).xz() * 0.5),
-        below: translation.y - aabb.min.y,
+        below: -aabb.min.y,
     }
 }
 
@@ -99,9 +99,9 @@ fn footprint_of(
     collider: &Collider,
     at: &GlobalTransform,
 ) -> BodyFootprint {
-    let (_, rotation, translation) = at.to_scale_rotation_translation();
+    let (_, rotation, _) = at.to_scale_rotation_translation();
     body_footprint(
-        collider_shape(collider, translation, rotation),
+        collider_shape(collider, rotation),
         rotation,
         settings.falloff,
     )

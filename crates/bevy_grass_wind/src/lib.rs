@@ -55,10 +55,9 @@
 //!
 //! | plugin | feature | what it adds |
 //! |---|---|---|
-//! | [`GrassWindPlugin`] | | the clock, the wind frame, the poses, attachments |
+//! | [`GrassWindPlugin`] | | the clock, the wind frame, the poses, attachments; with Bevy's `AssetPlugin` and feature `presets`, RON presets as assets ([`presets`]) |
 //! | [`patch::GrassPatchPlugin`] | `render` | [`patch::GrassPatch`] meshes of CPU-posed blades |
 //! | [`field::GrassFieldPlugin`] | `render` | [`field::GrassField`]s of GPU-drawn blades (added by [`GrassWindPlugin`] where the app has Bevy's PBR) |
-//! | [`presets::GrassPresetPlugin`] | `presets` | RON presets as assets, applied when loaded or changed |
 //! | `net::GrassServerPlugin`, `net::GrassClientPlugin` | `replicon` | a server's grass shared with its clients, bit for bit |
 //!
 //! The other plugins run in the schedule given to [`GrassWindPlugin`].
@@ -71,6 +70,7 @@
 //! | `presets` (default) | [`presets`]: [`presets::GrassPreset`] files (RON) as Bevy assets; with `render`, field styles ([`field::FieldStyle`]) |
 //! | `avian` | [`avian`]: an avian3d collider with a `ColliderTrampler` tramples the grass in its shape |
 //! | `rapier` | [`rapier`]: the same for a bevy_rapier3d collider |
+//! | `serde` | `Serialize` and `Deserialize` on the edits ([`field::GrassEdit`], [`field::GrassBrush`], [`field::EditAction`]) |
 //! | `replicon` | [`net`]: a server's clock, winds, trample map and edits shared with its clients through bevy_replicon |
 //!
 //! # Modules
@@ -122,13 +122,14 @@ pub use wind::Wind;
 pub mod prelude {
     #[cfg(feature = "render")]
     pub use crate::field::{
-        DrawnBlade, DrawnBlades, EditAction, FieldBladeAnchor, FieldGround, FieldSoil, GrassBrush,
-        GrassEdit, GrassField, GrassFieldEdits, GrassFieldPlugin, GrassFields, ReadDrawnBlades,
+        DrawnBlade, DrawnBlades, EditAction, FieldBladeAnchor, FieldBlades, FieldGroundExtension,
+        FieldSoil, GrassBrush, GrassEdit, GrassField, GrassFieldEdits, GrassFieldPlugin,
+        ReadDrawnBlades,
     };
     #[cfg(all(feature = "render", feature = "presets"))]
-    pub use crate::field::{FieldStyle, GrassFieldStyle};
+    pub use crate::field::{FieldStyle, FieldStyleHandle};
     #[cfg(feature = "presets")]
-    pub use crate::presets::{GrassPreset, GrassPresetPlugin};
+    pub use crate::presets::GrassPreset;
     pub use crate::trample::{GrassCutter, GrassTrampler, TrampleMap};
     pub use crate::{
         Blade, BladeAttachment, BladePose, GrassClock, GrassWindPlugin, GrassWindSettings,

@@ -131,7 +131,13 @@ impl Plugin for GrassWindPlugin {
         {
             warn!("{}", FIELDS_AFTER_RENDERER);
         }
-        #[cfg(not(feature = "render"))]
+        // Presets load wherever assets do: the loader and `ActivePreset` come with the
+        // plugin, as the styles' loader comes with the fields.
+        #[cfg(feature = "presets")]
+        if app.world().contains_resource::<bevy::asset::AssetServer>() {
+            crate::presets::install(app);
+        }
+        #[cfg(not(any(feature = "render", feature = "presets")))]
         let _ = app;
     }
 }

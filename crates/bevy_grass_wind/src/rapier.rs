@@ -87,7 +87,7 @@ pub fn collider_shape(collider: &Collider, rotation: Quat) -> BodyShape {
     }
     if let Some(cuboid) = collider.as_cuboid() {
         return BodyShape::Cuboid {
-            half_extents: cuboid.half_extents(),
+            half_size: cuboid.half_extents(),
         };
     }
     let local = collider.raw.compute_local_aabb();

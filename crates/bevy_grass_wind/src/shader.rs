@@ -45,7 +45,7 @@ pub const FIELD_FRAGMENT_SHADER_PATH: &str =
     "embedded://bevy_grass_wind/shaders/field_fragment.wgsl";
 
 /// The asset path of the fragment shader of the ground under a field
-/// (`FieldGround`).
+/// (`FieldGroundExtension`).
 pub const FIELD_GROUND_SHADER_PATH: &str = "embedded://bevy_grass_wind/shaders/field_ground.wgsl";
 
 /// The asset path of the field pass's compute shader.

@@ -56,7 +56,7 @@ pub fn setup(mut commands: Commands) {
     commands.spawn((Name::new("meadow wind"), Wind::default()));
     commands.spawn(GrassField {
         spec: FieldSpec {
-            half_extents: Vec2::splat(5.0),
+            half_size: Vec2::splat(5.0),
             density: 200.0,
             ..default()
         },

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use bevy::prelude::*;
-use bevy_grass_wind::field::{FieldStyle, GrassField, GrassFieldStyle};
+use bevy_grass_wind::field::{FieldStyle, FieldStyleHandle, GrassField};
 use bevy_grass_wind::patch::InPatch;
 use bevy_grass_wind::presets::{BladeSettings, GrassPreset, PresetError};
 use bevy_grass_wind::{Blade, GrassClock, Influence, RegionShape, Wind, WindFrame, WindModel};
@@ -16,7 +16,7 @@ pub enum BladeTarget {
     #[default]
     All,
     /// The blades drawn in the same patch as the picked blade.
-    Field,
+    FieldPatch,
     /// The picked blade alone.
     Picked,
 }
@@ -47,7 +47,7 @@ pub fn apply_blade_settings(
     for (entity, mut b, patch) in q.iter_mut(world) {
         let chosen = match target {
             BladeTarget::All => true,
-            BladeTarget::Field => field.is_some() && patch.map(|p| p.0) == field,
+            BladeTarget::FieldPatch => field.is_some() && patch.map(|p| p.0) == field,
             BladeTarget::Picked => Some(entity) == picked,
         };
         if chosen && *b != *blade {
@@ -117,7 +117,7 @@ pub const STYLES_SOURCE: &str = "styles";
 /// Reads the field style file at `path` and dresses the [`GrassField`] on `field` in it
 /// at once, checked against that field ([`FieldStyle::dress`]). Where the app has an
 /// asset source named [`STYLES_SOURCE`] (the sandbox's, over its styles folder), the
-/// entity's [`GrassFieldStyle`] then loads the file by its path there, so the field
+/// entity's [`FieldStyleHandle`] then loads the file by its path there, so the field
 /// follows the file as it changes on disk; elsewhere it holds the style as read. A broken
 /// file, a style that does not suit the field, or an entity with no field changes
 /// nothing.
@@ -142,7 +142,7 @@ pub fn apply_field_style(world: &mut World, field: Entity, path: &Path) -> Resul
             None => return Ok(()),
         },
     };
-    world.entity_mut(field).insert(GrassFieldStyle(handle));
+    world.entity_mut(field).insert(FieldStyleHandle(handle));
     Ok(())
 }
 
@@ -240,12 +240,19 @@ pub fn rust_code(world: &mut World, blade: &Blade) -> String {
                     RegionShape::Sphere { radius } => {
                         format!("WindRegion::sphere({radius:?}, {:?})", region.falloff)
                     }
-                    RegionShape::Box { half_extents: h } => format!(
+                    RegionShape::Box { half_size: h } => format!(
                         "WindRegion::cuboid(Vec3::new({:?}, {:?}, {:?}), {:?})",
-                        h.x, h.y, h.z, region.falloff
+                        2.0 * h.x,
+                        2.0 * h.y,
+                        2.0 * h.z,
+                        region.falloff
                     ),
                 };
-                let radial = if region.radial { ".radial()" } else { "" };
+                let radial = if region.radial {
+                    ".with_radial(true)"
+                } else {
+                    ""
+                };
                 let (t, r) = (at.translation, at.rotation);
                 // A region is turned with its entity: a turned one keeps its rotation.
                 let turned = if r.angle_between(Quat::IDENTITY) > 1e-6 {

@@ -71,7 +71,7 @@ pub fn setup(
         Name::new("meadow"),
         GrassField {
             spec: FieldSpec {
-                half_extents: Vec2::splat(5.0),
+                half_size: Vec2::splat(5.0),
                 density: 200.0,
                 ..default()
             },

@@ -48,7 +48,7 @@ fn setup_walker(mut commands: Commands, orbit: Res<OrbitCamera>) {
     commands.spawn((
         Walker,
         Name::new("walker"),
-        Wind::steady(0.9).with_region(WindRegion::sphere(0.9, 0.5).radial()),
+        Wind::steady(0.9).with_region(WindRegion::sphere(0.9, 0.5).with_radial(true)),
         GrassTrampler {
             radius: 0.35,
             strength: 1.0,
@@ -109,7 +109,7 @@ fn setup_fan(
             Name::new("fan"),
             Wind::steady(0.85)
                 .with_direction(Vec3::Z)
-                .with_region(WindRegion::cuboid(Vec3::new(1.5, 3.0, 5.0), 1.0)),
+                .with_region(WindRegion::cuboid(Vec3::new(3.0, 6.0, 10.0), 1.0)),
             Transform::from_translation(fan_at + Vec3::new(0.0, 0.0, 5.0)),
             Visibility::default(),
         ))
@@ -158,7 +158,7 @@ fn fire_gusts(
         commands.spawn((
             Gust { age: 0.0 },
             Name::new("gust"),
-            Wind::steady(1.0).with_region(WindRegion::sphere(0.5, 0.4).radial()),
+            Wind::steady(1.0).with_region(WindRegion::sphere(0.5, 0.4).with_radial(true)),
             Transform::from_translation(orbit.focus.with_y(0.0)),
             Mesh3d(look.mesh.clone()),
             MeshMaterial3d(look.material.clone()),
@@ -180,7 +180,7 @@ fn grow_gusts(
         }
         let k = gust.age / LIFE;
         let radius = 0.5 + 6.0 * k;
-        wind.region = Some(WindRegion::sphere(radius, radius * 0.6).radial());
+        wind.region = Some(WindRegion::sphere(radius, radius * 0.6).with_radial(true));
         wind.strength = f64::from(1.0 - k * k);
         transform.scale = Vec3::new(radius, 1.0, radius);
     }

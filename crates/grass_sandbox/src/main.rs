@@ -33,7 +33,7 @@ use bevy_egui::EguiPlugin;
 use bevy_grass_wind::field::{FieldStyle, GrassFieldPlugin};
 use bevy_grass_wind::patch::GrassPatchPlugin;
 use bevy_grass_wind::prelude::*;
-use bevy_grass_wind::presets::{ActivePreset, GrassPreset, GrassPresetPlugin};
+use bevy_grass_wind::presets::{ActivePreset, GrassPreset};
 use bevy_grass_wind_inspector::GrassWindInspectorPlugin;
 use clap::Parser;
 
@@ -147,7 +147,6 @@ fn main() -> ExitCode {
     }
     app.add_plugins((
         GrassWindPlugin::default(),
-        GrassPresetPlugin,
         GrassPatchPlugin,
         GrassFieldPlugin,
     ));

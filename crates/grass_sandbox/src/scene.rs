@@ -4,8 +4,8 @@
 use bevy::light::CascadeShadowConfigBuilder;
 use bevy::prelude::*;
 use bevy_grass_wind::field::{
-    FieldGround, FieldGroundMaterial, FieldGroundOf, FieldLod, FieldPassSettings, FieldShadows,
-    FieldStyle, GrassField, GrassFieldStyle,
+    FieldGroundExtension, FieldGroundMaterial, FieldGroundOf, FieldLod, FieldPassSettings,
+    FieldShadows, FieldStyle, FieldStyleHandle, GrassField,
 };
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::patch::{BladeLook, GrassPatch, Scatter};
@@ -102,7 +102,7 @@ pub fn setup_scene(
     let half = sandbox.half;
     let mut meadow = GrassField {
         spec: FieldSpec {
-            half_extents: Vec2::splat(half),
+            half_size: Vec2::splat(half),
             density: if sandbox.blades == 0 {
                 0.0
             } else {
@@ -142,10 +142,10 @@ pub fn setup_scene(
             meadow.spec.density = 0.0;
         }
     }
-    let ground_for = FieldGround::for_field(&meadow, Vec3::ZERO);
+    let ground_for = FieldGroundExtension::for_field(&meadow, Vec3::ZERO);
     let field = if let Some((name, _)) = &sandbox.style {
         let handle = server.load::<FieldStyle>(format!("styles://{name}.style.ron"));
-        commands.spawn((meadow, GrassFieldStyle(handle))).id()
+        commands.spawn((meadow, FieldStyleHandle(handle))).id()
     } else {
         commands.spawn(meadow).id()
     };
@@ -171,7 +171,7 @@ pub fn setup_scene(
     let patch = commands.spawn(GrassPatch::default()).id();
     Scatter {
         count: CPU_BLADES,
-        half_extents: Vec2::splat(1.2),
+        half_size: Vec2::splat(1.2),
         seed: 7,
         height: 0.45..0.9,
         look: BladeLook {

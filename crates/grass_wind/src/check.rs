@@ -144,13 +144,13 @@ pub fn check_radius(radius: f32) -> Result<f32, ModelError> {
 }
 
 /// A box region's half extents: each finite and > 0.
-pub fn check_half_extents(half_extents: Vec3) -> Result<Vec3, ModelError> {
-    if half_extents.is_finite() && half_extents.min_element() > 0.0 {
-        Ok(half_extents)
+pub fn check_half_size(half_size: Vec3) -> Result<Vec3, ModelError> {
+    if half_size.is_finite() && half_size.min_element() > 0.0 {
+        Ok(half_size)
     } else {
         Err(ModelError::new(
-            "region.half_extents",
-            half_extents,
+            "region.half_size",
+            half_size,
             "must be finite and > 0",
         ))
     }

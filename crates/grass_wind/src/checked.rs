@@ -35,8 +35,8 @@ pub(crate) fn radius<'de, D: Deserializer<'de>>(d: D) -> Result<f32, D::Error> {
     checked(d, check::check_radius)
 }
 
-pub(crate) fn half_extents<'de, D: Deserializer<'de>>(d: D) -> Result<glam::Vec3, D::Error> {
-    checked(d, check::check_half_extents)
+pub(crate) fn half_size<'de, D: Deserializer<'de>>(d: D) -> Result<glam::Vec3, D::Error> {
+    checked(d, check::check_half_size)
 }
 
 pub(crate) fn falloff<'de, D: Deserializer<'de>>(d: D) -> Result<f32, D::Error> {

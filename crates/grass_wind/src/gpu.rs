@@ -36,7 +36,7 @@
 
 use glam::{DVec3, Quat, Vec3};
 
-use crate::field::{RegionShape, WindSet};
+use crate::world::{RegionShape, WindSet};
 
 /// The most winds a frame uploads; the rest are left out (and said so by the caller).
 pub const MAX_WINDS: usize = 16;
@@ -147,7 +147,7 @@ impl GpuWinds {
                 Some(r) => {
                     let (kind, extents) = match r.shape {
                         RegionShape::Sphere { radius } => (REGION_SPHERE, [radius, 0.0, 0.0]),
-                        RegionShape::Box { half_extents } => (REGION_BOX, half_extents.to_array()),
+                        RegionShape::Box { half_size } => (REGION_BOX, half_size.to_array()),
                     };
                     (kind, extents, r.falloff, u32::from(r.radial))
                 }
@@ -341,7 +341,7 @@ fn words(out: &mut Vec<u8>, words: &[u32]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::field::{WindModel, WindRegion};
+    use crate::world::{WindModel, WindRegion};
 
     #[test]
     fn packs_each_wind_and_layer_with_small_times() {
@@ -354,7 +354,8 @@ mod tests {
         )
         .expect("a wind");
         set.push(
-            &WindModel::default().with_region(WindRegion::cuboid(Vec3::ONE, 0.5).radial()),
+            &WindModel::default()
+                .with_region(WindRegion::cuboid(Vec3::splat(2.0), 0.5).with_radial(true)),
             Vec3::new(1.0, 0.0, 2.0),
             (t, t),
         )
@@ -406,7 +407,7 @@ mod tests {
 
     #[test]
     fn a_local_origin_keeps_felt_times_exact_16_km_from_the_world_origin() {
-        use crate::field::horizontal;
+        use crate::world::horizontal;
         // Waves of 1 m/s along a direction that f32 cannot hold exactly: at 16 km,
         // (r·d)/(c·Δt) is ~100,000 steps of the 0.15 s layer.
         let model = WindModel::default()

@@ -51,18 +51,18 @@ pub mod check;
 #[cfg(feature = "serde")]
 mod checked;
 pub mod error;
-pub mod field;
 pub mod gpu;
 pub mod pose;
 pub mod scatter;
 pub mod trample;
 pub mod wind;
+pub mod world;
 
 pub use blade::{BladeShape, Influence};
 pub use check::{MAX_SEGMENTS, MIN_STEP, check_segments, check_stiffness};
 pub use error::ModelError;
-pub use field::{RegionShape, ResolvedWind, WindModel, WindRegion, WindSet, combine};
 pub use pose::BendPlane;
 pub use wind::{
     MAX_TABLE_STEPS, NoiseLayer, TableLayerView, WindNoise, WindTable, hash, noise, wind_value,
 };
+pub use world::{RegionShape, ResolvedWind, WindModel, WindRegion, WindSet, combine};

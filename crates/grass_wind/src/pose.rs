@@ -24,7 +24,7 @@ pub struct BendPlane {
 
 impl BendPlane {
     /// The plane of a blade turned by `rotation` under the wind vector `wind` (whose
-    /// length is at most 1, see [`combine`](crate::field::combine)).
+    /// length is at most 1, see [`combine`](crate::world::combine)).
     ///
     /// The part of `wind` along the blade's up axis is dropped; with no wind left the
     /// blade stands straight and `across` is its own X axis.

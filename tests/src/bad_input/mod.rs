@@ -81,7 +81,7 @@ fn scene(app: &mut App) -> Scene {
     let wind = world.spawn(Wind::default().with_wave_speed(4.0)).id();
     let local = world
         .spawn((
-            Wind::steady(0.6).with_region(WindRegion::sphere(3.0, 1.0).radial()),
+            Wind::steady(0.6).with_region(WindRegion::sphere(3.0, 1.0).with_radial(true)),
             Transform::from_xyz(1.0, 0.0, 0.5),
         ))
         .id();
@@ -104,7 +104,7 @@ fn scene(app: &mut App) -> Scene {
     let field = world
         .spawn(GrassField {
             spec: FieldSpec {
-                half_extents: Vec2::splat(2.0),
+                half_size: Vec2::splat(2.0),
                 density: 20.0,
                 chunk_size: 2.0,
                 ..FieldSpec::default()

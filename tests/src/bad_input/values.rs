@@ -87,14 +87,14 @@ pub(super) fn cases() -> Vec<Case> {
             format!("local Wind region radius and falloff = {v}"),
             Box::new(move |w, s| {
                 w.get_mut::<Wind>(s.local).expect("local").region =
-                    Some(WindRegion::sphere(v, v).radial());
+                    Some(WindRegion::sphere(v, v).with_radial(true));
             }),
         ));
         cases.push((
-            format!("local Wind box half extents = {v}"),
+            format!("local Wind box half size = {v}"),
             Box::new(move |w, s| {
                 w.get_mut::<Wind>(s.local).expect("local").region =
-                    Some(WindRegion::cuboid(Vec3::splat(v), 1.0));
+                    Some(WindRegion::cuboid(Vec3::splat(2.0 * v), 1.0));
             }),
         ));
         cases.push((
@@ -153,7 +153,7 @@ pub(super) fn cases() -> Vec<Case> {
                 "density",
                 (|f: &mut FieldSpec, v: f32| f.density = v) as fn(&mut FieldSpec, f32),
             ),
-            ("half_extents", |f, v| f.half_extents = Vec2::splat(v)),
+            ("half_size", |f, v| f.half_size = Vec2::splat(v)),
             ("chunk_size", |f, v| f.chunk_size = v),
             ("height", |f, v| f.height = v..1.0),
             ("width", |f, v| f.width = 0.01..v),
@@ -172,7 +172,7 @@ pub(super) fn cases() -> Vec<Case> {
         }
         for path in [
             "spec.density",
-            "spec.half_extents.x",
+            "spec.half_size.x",
             "spec.chunk_size",
             "tip_width",
         ] {
@@ -249,7 +249,7 @@ pub(super) fn cases() -> Vec<Case> {
         Box::new(|w, s| {
             let scatter = Scatter {
                 count: 20,
-                half_extents: Vec2::NAN,
+                half_size: Vec2::NAN,
                 height: f32::NAN..f32::INFINITY,
                 segments: 0..=0,
                 stiffness: -1.0..f32::NAN,

@@ -25,7 +25,7 @@ fn an_anchor_poses_as_the_drawn_blade_and_carries_attachments() {
     let world = app.world_mut();
     let want = world
         .run_system_cached_with(
-            |In((field, id)): In<(Entity, BladeId)>, fields: GrassFields| {
+            |In((field, id)): In<(Entity, BladeId)>, fields: FieldBlades| {
                 let blade = fields.blade(field, id).expect("blade 17 of chunk (1, 1)");
                 fields.pose(&blade)
             },

@@ -1,5 +1,5 @@
 //! Lasting edits on the CPU, through the running app: `GrassEdit` messages clear, mow
-//! and restore a field's blades as the brushes' formulas say (`GrassFields::blade`,
+//! and restore a field's blades as the brushes' formulas say (`FieldBlades::blade`,
 //! `nearest_blade`, poses, anchors); the same messages give the same mask bit for bit; a
 //! saved mask loads into a new app with the same blades; a bad edit is warned of once,
 //! naming its value, and changes nothing.
@@ -24,7 +24,7 @@ fn brushes() -> Vec<(GrassBrush, EditAction)> {
         (
             GrassBrush::Rect {
                 center: Vec3::new(3.0, 0.0, -1.5),
-                half_extents: Vec2::new(1.5, 0.75),
+                half_size: Vec2::new(1.5, 0.75),
                 yaw: 0.6,
             },
             EditAction::Clear,
@@ -96,12 +96,12 @@ fn strength(brush: &GrassBrush, p: Vec2) -> f32 {
         }
         GrassBrush::Rect {
             center,
-            half_extents,
+            half_size,
             yaw,
         } => {
             let d = Vec3::new(p.x - center.x, 0.0, p.y - center.z);
             let local = Quat::from_rotation_y(-yaw) * d;
-            if local.x.abs() <= half_extents.x && local.z.abs() <= half_extents.y {
+            if local.x.abs() <= half_size.x && local.z.abs() <= half_size.y {
                 1.0
             } else {
                 0.0
@@ -150,11 +150,11 @@ fn all_ids(layout: &FieldLayout) -> Vec<BladeId> {
     ids
 }
 
-/// Every blade of the field as `GrassFields` answers it, by id.
+/// Every blade of the field as `FieldBlades` answers it, by id.
 fn answers(app: &mut App, field: Entity, ids: &[BladeId]) -> Vec<Option<FieldBlade>> {
     app.world_mut()
         .run_system_cached_with(
-            |In((field, ids)): In<(Entity, Vec<BladeId>)>, fields: GrassFields| {
+            |In((field, ids)): In<(Entity, Vec<BladeId>)>, fields: FieldBlades| {
                 ids.iter()
                     .map(|&id| fields.blade(field, id).map(|b| b.data))
                     .collect::<Vec<_>>()
@@ -255,7 +255,7 @@ fn nearest_blade_passes_cleared_grass_by_and_poses_are_mowed() {
     // restore's (which reaches 0.8): the nearest standing blade is at least 0.5 off.
     let (near, pose) = app
         .world_mut()
-        .run_system_cached(|fields: GrassFields| {
+        .run_system_cached(|fields: FieldBlades| {
             let near = fields
                 .nearest_blade(Vec3::new(-3.0, 0.0, 0.5))
                 .expect("a blade");
@@ -356,7 +356,7 @@ fn an_anchor_on_a_cleared_blade_is_reported_once_and_left_and_a_mowed_one_follow
         field,
         brush: GrassBrush::Rect {
             center: low_blade.root,
-            half_extents: Vec2::splat(0.5),
+            half_size: Vec2::splat(0.5),
             yaw: 0.0,
         },
         action: EditAction::Mow { keep: 0.5 },
@@ -458,5 +458,51 @@ fn bad_edits_are_each_warned_of_once_and_change_nothing() {
             .save(),
         before,
         "the mask is as it was"
+    );
+}
+
+#[test]
+fn edits_logged_as_json_and_read_back_give_the_same_mask() {
+    let edits = brushes();
+    let (a, fa) = edited(&edits);
+    // Logged as a game would: each message as JSON, the field as its entity's bits.
+    let log: Vec<String> = edits
+        .iter()
+        .map(|&(brush, action)| {
+            serde_json::to_string(&GrassEdit {
+                field: fa,
+                brush,
+                action,
+            })
+            .expect("an edit writes")
+        })
+        .collect();
+    assert!(
+        log[0].contains("\"Circle\"") && log[0].contains(&fa.to_bits().to_string()),
+        "the brush by name, the field by its bits: {}",
+        log[0]
+    );
+    // Read back and sent again, in another app whose field is the same entity.
+    let (mut b, fb) = edited(&[]);
+    assert_eq!(fa, fb, "the same spawn order, the same entity");
+    for line in &log {
+        let edit: GrassEdit = serde_json::from_str(line).expect("an edit reads");
+        b.world_mut().write_message(edit);
+    }
+    b.update();
+    assert_eq!(
+        a.world().get::<GrassFieldEdits>(fa).expect("edits").save(),
+        b.world().get::<GrassFieldEdits>(fb).expect("edits").save(),
+        "the same edits read from the log, the same mask"
+    );
+    // Bits that name no entity are refused when read, naming them.
+    // (an entity's low 32 bits are its index, never 0).
+    let none = 1u64 << 32;
+    let bad = log[0].replacen(&fa.to_bits().to_string(), &none.to_string(), 1);
+    let err = serde_json::from_str::<GrassEdit>(&bad).expect_err("no entity has these bits");
+    assert!(
+        err.to_string()
+            .contains(&format!("{none} is not an entity")),
+        "{err}"
     );
 }

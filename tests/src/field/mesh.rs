@@ -46,7 +46,7 @@ fn a_field_waits_for_its_mesh_and_follows_it_and_its_entity() {
     let field = app
         .world_mut()
         .spawn((
-            small_field().on_mesh(handle.clone(), Some(ground)),
+            small_field().with_mesh_ground(handle.clone(), Some(ground)),
             Transform::from_xyz(0.0, 0.2, 0.0),
         ))
         .id();
@@ -142,7 +142,7 @@ fn a_mesh_that_cannot_be_ground_is_reported_once_and_the_field_built_flat() {
         .iter()
         .map(|mesh| {
             app.world_mut()
-                .spawn(small_field().on_mesh(mesh.clone(), None))
+                .spawn(small_field().with_mesh_ground(mesh.clone(), None))
                 .id()
         })
         .collect();

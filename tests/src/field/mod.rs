@@ -22,8 +22,8 @@ use bevy::render::render_resource::{Extent3d, TextureDimension, TextureFormat};
 use bevy::render::settings::WgpuSettings;
 use bevy::time::TimeUpdateStrategy;
 use bevy_grass_wind::field::{
-    FieldBladeAnchor, FieldChunkCell, FieldChunkOf, FieldHeightmap, FieldLayout, FieldLevel,
-    FieldLod, GrassField, GrassFieldPlugin, GrassFields, NO_SLOT,
+    FieldBladeAnchor, FieldBlades, FieldChunkCell, FieldChunkOf, FieldHeightmap, FieldLayout,
+    FieldLevel, FieldLod, GrassField, GrassFieldPlugin, NO_SLOT,
 };
 use bevy_grass_wind::grass_wind::gpu::FieldBlade;
 use bevy_grass_wind::grass_wind::scatter::{BladeId, FieldSpec};
@@ -93,7 +93,7 @@ pub(crate) fn windless_app_before<M>(
 fn small_field() -> GrassField {
     GrassField {
         spec: FieldSpec {
-            half_extents: Vec2::new(6.0, 4.0),
+            half_size: Vec2::new(6.0, 4.0),
             density: 30.0,
             chunk_size: 4.0,
             segments: 6,

@@ -20,7 +20,7 @@ fn a_field_the_wind_tables_cannot_hold_is_reported_once() {
         .id();
     app.world_mut().spawn(GrassField {
         spec: FieldSpec {
-            half_extents: Vec2::new(40.0, 1.0),
+            half_size: Vec2::new(40.0, 1.0),
             density: 1.0,
             ..FieldSpec::default()
         },

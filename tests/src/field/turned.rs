@@ -12,7 +12,7 @@ const AT: Vec3 = Vec3::new(3.0, 0.4, -2.0);
 fn field() -> GrassField {
     GrassField {
         spec: FieldSpec {
-            half_extents: Vec2::new(6.0, 4.0),
+            half_size: Vec2::new(6.0, 4.0),
             density: 20.0,
             chunk_size: 2.0,
             seed: 77,
@@ -115,7 +115,7 @@ fn edits_on_a_turned_field_clear_the_blades_under_the_brush_in_the_world() {
     // A rectangle turned by 50° in the world, and a circle.
     let rect = GrassBrush::Rect {
         center: AT + Vec3::new(1.0, 0.0, 0.5),
-        half_extents: Vec2::new(2.0, 0.7),
+        half_size: Vec2::new(2.0, 0.7),
         yaw: 50f32.to_radians(),
     };
     let circle = GrassBrush::Circle {
@@ -188,7 +188,7 @@ fn edits_on_a_turned_field_clear_the_blades_under_the_brush_in_the_world() {
 fn a_turned_fields_chunks_stream_round_a_camera_in_its_own_frame() {
     let mut app = app(1.0);
     let wide = FieldSpec {
-        half_extents: Vec2::splat(40.0),
+        half_size: Vec2::splat(40.0),
         density: 1.0,
         chunk_size: 4.0,
         ..FieldSpec::default()

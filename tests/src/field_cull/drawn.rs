@@ -2,7 +2,7 @@
 //! (on the software driver in CI): the plugin's own passes (the field pass, the cull and
 //! the readback, which lays each blade out by the field's vertex function) give the
 //! camera a `DrawnBlades` that holds exactly the blades the CPU says the camera keeps,
-//! each where `GrassFields::blade` puts it, posed within 1e-4 · H of the oracle crate
+//! each where `FieldBlades::blade` puts it, posed within 1e-4 · H of the oracle crate
 //! (docs/model.md's formulas in f64) now and at the previous frame's time, under waves and
 //! a local wind on sloped ground, trampled and cut, beside the world origin, 4 km and
 //! 16 km out.
@@ -11,7 +11,7 @@ use bevy::ecs::system::RunSystemOnce;
 
 use super::*;
 use crate::common::oracle;
-use bevy_grass_wind::field::{DrawnBlades, GrassFields, HeightFn, ReadDrawnBlades};
+use bevy_grass_wind::field::{DrawnBlades, FieldBlades, HeightFn, ReadDrawnBlades};
 use bevy_grass_wind::trample::TrampleSettings;
 
 use crate::gpu_trample::{Walker, step_walkers};
@@ -36,7 +36,7 @@ fn winds(at: Vec3) -> Vec<(Wind, Vec3, oracle::ModelWind)> {
             },
         ),
         (
-            Wind::steady(0.9).with_region(WindRegion::sphere(4.0, 2.0).radial()),
+            Wind::steady(0.9).with_region(WindRegion::sphere(4.0, 2.0).with_radial(true)),
             local,
             oracle::ModelWind {
                 mean: 0.9,
@@ -129,7 +129,7 @@ fn app_turned_in(
         .spawn((
             GrassField {
                 spec: FieldSpec {
-                    half_extents: Vec2::splat(6.0),
+                    half_size: Vec2::splat(6.0),
                     density,
                     chunk_size: 2.0,
                     seed: 808,
@@ -244,19 +244,19 @@ fn cpu_and_drawn_thrown(
     (cpu, gpu)
 }
 
-/// What `GrassFields` answers for each of `ids` of `field`: the blade the CPU makes.
+/// What `FieldBlades` answers for each of `ids` of `field`: the blade the CPU makes.
 pub(super) fn answers_of(
     world: &mut World,
     field: Entity,
     ids: Vec<BladeId>,
 ) -> Vec<Option<bevy_grass_wind::grass_wind::gpu::FieldBlade>> {
     world
-        .run_system_once(move |fields: GrassFields| {
+        .run_system_once(move |fields: FieldBlades| {
             ids.iter()
                 .map(|&id| fields.blade(field, id).map(|b| b.data))
                 .collect::<Vec<_>>()
         })
-        .expect("GrassFields runs")
+        .expect("FieldBlades runs")
 }
 
 #[test]
@@ -316,7 +316,7 @@ fn a_camera_reads_back_the_blades_it_drew_as_the_cpu_keeps_and_poses_them() {
             extra.iter().take(4).collect::<Vec<_>>()
         );
         assert!(cpu.kept.len() > 500, "{} kept", cpu.kept.len());
-        // Same place and pose: each blade where GrassFields puts it, its joints (of its
+        // Same place and pose: each blade where FieldBlades puts it, its joints (of its
         // level) the oracle's now and at the previous frame's time.
         let ids: Vec<BladeId> = drawn.blades.iter().map(|b| b.id).collect();
         let answers = answers_of(world, field, ids);
@@ -324,7 +324,7 @@ fn a_camera_reads_back_the_blades_it_drew_as_the_cpu_keeps_and_poses_them() {
         let far: Vec<u32> = spec.lod.expect("a LOD").far_joints(segments);
         let (mut worst, mut far_drawn, mut bent, mut moved, mut touched) = (0.0f32, 0, 0, 0, 0);
         for (b, answer) in drawn.blades.iter().zip(answers) {
-            let blade = answer.unwrap_or_else(|| panic!("GrassFields knows {:?}", b.id));
+            let blade = answer.unwrap_or_else(|| panic!("FieldBlades knows {:?}", b.id));
             assert!(
                 (b.root - blade.root).length() <= 1e-6 * blade.root.length() + 1e-5,
                 "blade {:?}: drawn root {}, the CPU's {}",
@@ -517,7 +517,7 @@ fn with_webgpus_default_limits_a_camera_reads_back_the_blades_the_cpu_keeps_and_
     let answers = answers_of(world, field, ids);
     let mut worst = 0.0f32;
     for (b, answer) in drawn.blades.iter().zip(answers) {
-        let blade = answer.unwrap_or_else(|| panic!("GrassFields knows {:?}", b.id));
+        let blade = answer.unwrap_or_else(|| panic!("FieldBlades knows {:?}", b.id));
         assert!((b.root - blade.root).length() <= 1e-6 * blade.root.length() + 1e-5);
         if b.joints.len() != segments as usize + 1 {
             continue;

@@ -24,7 +24,7 @@ fn the_blades_kept_under_edits_are_those_the_cpu_keeps() {
         (
             GrassBrush::Rect {
                 center: Vec3::new(4.0, 0.0, -3.0),
-                half_extents: Vec2::new(2.0, 1.0),
+                half_size: Vec2::new(2.0, 1.0),
                 yaw: 0.6,
             },
             EditAction::Clear,

@@ -37,7 +37,7 @@ fn big_image(w: u32, h: u32, value: u8) -> Image {
 
 fn small(at: f32) -> FieldSpec {
     FieldSpec {
-        half_extents: Vec2::splat(3.0),
+        half_size: Vec2::splat(3.0),
         density: 20.0,
         chunk_size: 2.0,
         seed: at as u64,
@@ -75,7 +75,7 @@ fn fields_past_the_limits_are_said_once_and_the_app_runs_on() {
         .spawn((
             GrassField {
                 spec: FieldSpec {
-                    half_extents: Vec2::splat(100.0),
+                    half_size: Vec2::splat(100.0),
                     density: 100.0,
                     chunk_size: 8.0,
                     seed: 1,

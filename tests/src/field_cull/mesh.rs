@@ -3,7 +3,7 @@
 //! Every blade the camera drew stands on the mesh's triangles, as this test finds them
 //! from the mesh's corners in f64, within 1e-4 m, along the triangle's normal; no blade
 //! stands where the mesh is not; and the drawn set and roots are the CPU's
-//! (`GrassFields`), blade for blade.
+//! (`FieldBlades`), blade for blade.
 
 use bevy::mesh::{Indices, PrimitiveTopology};
 
@@ -160,7 +160,7 @@ fn a_field_on_a_mesh_stands_every_drawn_root_on_its_triangles() {
         .spawn((
             GrassField {
                 spec: FieldSpec {
-                    half_extents: Vec2::splat(6.0),
+                    half_size: Vec2::splat(6.0),
                     density: 30.0,
                     chunk_size: 2.0,
                     seed: 909,
@@ -170,7 +170,7 @@ fn a_field_on_a_mesh_stands_every_drawn_root_on_its_triangles() {
                 },
                 ..GrassField::default()
             }
-            .on_mesh(mesh, Some(ground)),
+            .with_mesh_ground(mesh, Some(ground)),
             Transform::from_translation(at),
         ))
         .id();
@@ -194,7 +194,7 @@ fn a_field_on_a_mesh_stands_every_drawn_root_on_its_triangles() {
     let answers = super::drawn::answers_of(world, field, ids);
     let (mut worst_y, mut worst_up) = (0.0f64, 0.0f64);
     for (b, answer) in drawn.blades.iter().zip(answers) {
-        let blade = answer.unwrap_or_else(|| panic!("GrassFields knows {:?}", b.id));
+        let blade = answer.unwrap_or_else(|| panic!("FieldBlades knows {:?}", b.id));
         assert!(
             (b.root - blade.root).length() <= 1e-5,
             "blade {:?}: drawn root {}, the CPU's {}",

@@ -113,7 +113,7 @@ pub(crate) fn app_with(
         .world_mut()
         .spawn(GrassField {
             spec: FieldSpec {
-                half_extents: Vec2::splat(8.0),
+                half_size: Vec2::splat(8.0),
                 density: 40.0,
                 chunk_size: 2.0,
                 seed: 515,

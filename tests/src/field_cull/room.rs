@@ -137,7 +137,7 @@ fn a_views_room_goes_to_its_nearest_chunks_and_holds_still() {
     let wanted = kept_by_level(&layout, &spec, &cpu, eye);
     let center = |cell: (u32, u32)| {
         let s = &layout.spec;
-        let m = -s.half_extents + (Vec2::new(cell.0 as f32, cell.1 as f32) + 0.5) * s.chunk_size;
+        let m = -s.half_size + (Vec2::new(cell.0 as f32, cell.1 as f32) + 0.5) * s.chunk_size;
         (layout.center + Vec3::new(m.x, 0.0, m.y)).distance(eye)
     };
     let mut nearest_left_out = f32::INFINITY;

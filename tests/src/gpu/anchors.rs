@@ -90,7 +90,7 @@ fn a_felt_time_beyond_the_table_is_held_alike_on_the_cpu_and_the_gpu() {
         .world_mut()
         .spawn(GrassField {
             spec: FieldSpec {
-                half_extents: Vec2::new(40.0, 1.0),
+                half_size: Vec2::new(40.0, 1.0),
                 density: 2.0,
                 segments: 5,
                 chunk_size: 80.0,

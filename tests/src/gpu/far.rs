@@ -48,7 +48,7 @@ fn oracle_offsets(
 fn field() -> GrassField {
     GrassField {
         spec: FieldSpec {
-            half_extents: Vec2::new(6.0, 4.0),
+            half_size: Vec2::new(6.0, 4.0),
             density: 8.0,
             seed: 77,
             segments: 5,

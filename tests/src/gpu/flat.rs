@@ -31,7 +31,7 @@ fn the_gpu_makes_the_cpus_blades_bit_for_bit_on_flat_ground() {
     .map(|(i, (at, density_map))| {
         let field = GrassField {
             spec: FieldSpec {
-                half_extents: Vec2::new(7.0, 5.0),
+                half_size: Vec2::new(7.0, 5.0),
                 density: 40.0,
                 seed: 0xDEAD_BEEF_0000_0000 + i as u64,
                 chunk_size: 4.0,

@@ -54,7 +54,7 @@ pub(crate) fn winds() -> Vec<(Wind, Vec3, oracle::ModelWind)> {
             },
         ),
         (
-            Wind::steady(0.9).with_region(WindRegion::sphere(6.0, 2.5).radial()),
+            Wind::steady(0.9).with_region(WindRegion::sphere(6.0, 2.5).with_radial(true)),
             walker,
             oracle::ModelWind {
                 mean: 0.9,
@@ -72,7 +72,7 @@ pub(crate) fn winds() -> Vec<(Wind, Vec3, oracle::ModelWind)> {
             Wind::steady(0.7)
                 .with_direction(Vec3::Z)
                 .with_strength(0.8)
-                .with_region(WindRegion::cuboid(Vec3::new(8.0, 3.0, 5.0), 1.5)),
+                .with_region(WindRegion::cuboid(Vec3::new(16.0, 6.0, 10.0), 1.5)),
             fan,
             oracle::ModelWind {
                 direction: [0.0, 0.0, 1.0],
@@ -115,7 +115,7 @@ fn fields() -> Vec<(GrassField, Vec3)> {
         .map(|(i, (&place, segments))| {
             let field = GrassField {
                 spec: FieldSpec {
-                    half_extents: Vec2::new(5.0, 4.0),
+                    half_size: Vec2::new(5.0, 4.0),
                     density: 6.0,
                     seed: 100 + i as u64,
                     segments,
@@ -155,7 +155,7 @@ fn fields() -> Vec<(GrassField, Vec3)> {
 pub(crate) fn small_field(seed: u64, segments: u32) -> GrassField {
     GrassField {
         spec: FieldSpec {
-            half_extents: Vec2::new(6.0, 4.0),
+            half_size: Vec2::new(6.0, 4.0),
             density: 30.0,
             seed,
             segments,

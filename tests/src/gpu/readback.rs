@@ -11,8 +11,8 @@ use bevy::prelude::*;
 use bevy::render::render_resource::encase::StorageBuffer;
 use bevy::render::storage::ShaderBuffer;
 use bevy_grass_wind::field::{
-    FieldCameras, FieldChunks, FieldLayout, FieldMaterial, FieldSlots, FieldTrample, FieldWinds,
-    instance_bytes,
+    FieldCameras, FieldChunks, FieldLayout, FieldSlots, FieldTrample, FieldWinds,
+    GrassFieldMaterial, instance_bytes,
 };
 use bevy_grass_wind::grass_wind::gpu::FieldBlade;
 use bevy_grass_wind::grass_wind::scatter::seed;
@@ -166,11 +166,13 @@ impl Gpu {
         // A chunk has a mesh but no material of Bevy's: the field queues its items.
         assert!(
             world.get::<Mesh3d>(chunk).is_some()
-                && world.get::<MeshMaterial3d<FieldMaterial>>(chunk).is_none(),
+                && world
+                    .get::<MeshMaterial3d<GrassFieldMaterial>>(chunk)
+                    .is_none(),
             "a chunk is queued by the field, not by Bevy's material queue"
         );
         let material = world
-            .resource::<Assets<FieldMaterial>>()
+            .resource::<Assets<GrassFieldMaterial>>()
             .get(&layout.material)
             .expect("the field's material");
         let ext = &material.extension;

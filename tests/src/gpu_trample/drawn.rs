@@ -113,7 +113,7 @@ fn every_drawn_joint_of_trampled_and_cut_field_blades_is_the_model() {
         let id = first[k];
         let pose = app
             .world_mut()
-            .run_system_once(move |fields: GrassFields| {
+            .run_system_once(move |fields: FieldBlades| {
                 let blade = fields.blade(field, id).expect("a blade");
                 (fields.pose(&blade).joints().to_vec(), blade.data.height)
             })
@@ -124,7 +124,7 @@ fn every_drawn_joint_of_trampled_and_cut_field_blades_is_the_model() {
             let error = (drawn[i] - *j).length() / h;
             assert!(
                 error <= 1e-4,
-                "GrassFields::pose, blade {id:?}, joint {i}: {error:e} · H"
+                "FieldBlades::pose, blade {id:?}, joint {i}: {error:e} · H"
             );
         }
     }

@@ -4,7 +4,7 @@
 //! and a cutter cross two fields, each under its own camera's window, on sloped ground
 //! under waves and local winds; every drawn joint of every blade is held to the oracle
 //! crate (docs/model.md's Interaction section from its formulas, in f64) within 1e-4 · H,
-//! also after the records' times are rebased. `GrassFields::pose` gives the same.
+//! also after the records' times are rebased. `FieldBlades::pose` gives the same.
 //!
 //! Without a Vulkan driver the readback says it did not run; with
 //! `GRASS_WIND_REQUIRE_RENDER=1` (which `.ci/run` sets) that is a failure. The upload
@@ -16,8 +16,8 @@ mod uploads;
 use bevy::ecs::system::RunSystemOnce;
 use bevy::prelude::*;
 use bevy_grass_wind::field::{
-    BladeId, FieldBladeAnchor, FieldCurve, FieldLayout, FieldTrample, FieldTrampleSettings,
-    GrassField, GrassFields, HeightFn,
+    BladeId, FieldBladeAnchor, FieldBlades, FieldCurve, FieldLayout, FieldTrample,
+    FieldTrampleSettings, GrassField, HeightFn,
 };
 use bevy_grass_wind::grass_wind::scatter::{FieldSpec, Ground};
 use bevy_grass_wind::prelude::*;
@@ -116,7 +116,7 @@ pub(crate) fn step_walkers(
 fn field(seed: u64, segments: u32, curve: FieldCurve) -> GrassField {
     GrassField {
         spec: FieldSpec {
-            half_extents: Vec2::new(3.0, 2.5),
+            half_size: Vec2::new(3.0, 2.5),
             density: 14.0,
             seed,
             segments,

@@ -42,7 +42,7 @@ fn crowd(n: u32, side: f32, wind: bool) -> (App, App) {
             Transform::from_translation(walk.at(0)),
         ));
         if wind {
-            e.insert(Wind::steady(0.9).with_region(WindRegion::sphere(0.9, 0.5).radial()));
+            e.insert(Wind::steady(0.9).with_region(WindRegion::sphere(0.9, 0.5).with_radial(true)));
         }
         if w == 0 {
             e.insert(GrassClientFocus(me));

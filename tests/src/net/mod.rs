@@ -78,7 +78,7 @@ pub(crate) fn app_plus<M>(side: impl Plugin, more: impl bevy::app::Plugins<M>) -
 fn scene(world: &mut World) {
     let field = GrassField {
         spec: FieldSpec {
-            half_extents: Vec2::new(6.0, 6.0),
+            half_size: Vec2::new(6.0, 6.0),
             density: 20.0,
             chunk_size: 4.0,
             segments: 4,
@@ -182,7 +182,7 @@ pub(crate) fn server_tick(server: &mut App, tick: u32) {
             edit(
                 GrassBrush::Rect {
                     center: Vec3::new(2.0, 0.0, -2.0),
-                    half_extents: Vec2::new(1.5, 1.0),
+                    half_size: Vec2::new(1.5, 1.0),
                     yaw: 0.4,
                 },
                 EditAction::Mow { keep: 0.3 },

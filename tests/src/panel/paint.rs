@@ -16,7 +16,7 @@ fn paint_harness() -> Harness<'static, Panel> {
     app.world_mut().spawn(Wind::default());
     app.world_mut().spawn(GrassField {
         spec: FieldSpec {
-            half_extents: Vec2::splat(4.0),
+            half_size: Vec2::splat(4.0),
             density: 40.0,
             chunk_size: 4.0,
             ..FieldSpec::default()

@@ -204,7 +204,7 @@ fn one_blade_a_box_region_and_the_influence_curve_through_the_panel() {
     assert_eq!(
         region.shape,
         RegionShape::Box {
-            half_extents: Vec3::new(4.0, 5.0, 6.0)
+            half_size: Vec3::new(4.0, 5.0, 6.0)
         }
     );
     assert_eq!(region.falloff, 2.5);

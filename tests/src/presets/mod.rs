@@ -11,7 +11,7 @@ use std::path::PathBuf;
 use crate::common::{headless_app, init_pools};
 use bevy::prelude::*;
 use bevy_grass_wind::prelude::*;
-use bevy_grass_wind::presets::{ActivePreset, GrassPreset, GrassPresetPlugin, PresetError};
+use bevy_grass_wind::presets::{ActivePreset, GrassPreset, PresetError};
 
 fn presets_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/presets")
@@ -33,7 +33,6 @@ fn preset_app(dir: &std::path::Path, watch: Option<bool>, file: &str) -> (App, E
             ..default()
         },
         GrassWindPlugin::default(),
-        GrassPresetPlugin,
     ));
     app.finish();
     app.cleanup();

@@ -1,6 +1,6 @@
 //! Lasting edits to a field: [`GrassEdit`] messages clear, mow and restore its grass
 //! under a brush, into the field's own mask ([`GrassFieldEdits`]), which the CPU's
-//! answers ([`GrassFields`](crate::field::GrassFields)) and the GPU's blades both read.
+//! answers ([`FieldBlades`](crate::field::FieldBlades)) and the GPU's blades both read.
 
 use std::sync::Arc;
 
@@ -12,14 +12,20 @@ use grass_wind::scatter::{EditFileError, EditMask, EditOp, EditShape};
 use crate::field::buffer::ground_bytes;
 use crate::field::component::GrassField;
 use crate::field::layout::{FieldLayout, frame_scale, frame_yaw};
-use crate::field::material::FieldMaterial;
+use crate::field::material::GrassFieldMaterial;
 use crate::field::slots::FieldSlots;
 
 /// A lasting change to a field's grass, sent as a Bevy message.
+///
+/// With feature `serde` an edit can be logged or sent: the field is written as its
+/// entity's bits ([`Entity::to_bits`]), which name it in this world only, and a read edit
+/// is checked when it is applied, as any other.
 #[derive(Message, Reflect, Clone, Debug, PartialEq)]
 #[reflect(Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct GrassEdit {
     /// The field entity.
+    #[cfg_attr(feature = "serde", serde(with = "entity_bits"))]
     pub field: Entity,
     /// Where on the ground it acts.
     pub brush: GrassBrush,
@@ -30,6 +36,7 @@ pub struct GrassEdit {
 /// Where an edit acts, in world X, Z.
 #[derive(Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum GrassBrush {
     /// A disc on the ground (world X, Z of `center`), full strength within
     /// `radius - falloff` and fading to none at `radius`.
@@ -46,7 +53,7 @@ pub enum GrassBrush {
         /// Its center (its Y is not used, but must be finite).
         center: Vec3,
         /// Half its size along its own X and Z.
-        half_extents: Vec2,
+        half_size: Vec2,
         /// Its turn about +Y, in radians.
         yaw: f32,
     },
@@ -55,6 +62,7 @@ pub enum GrassBrush {
 /// What an edit does under its brush.
 #[derive(Reflect, Clone, Copy, Debug, PartialEq)]
 #[reflect(Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum EditAction {
     /// No blade stands where the brush is at full strength; thinned where it fades.
     Clear,
@@ -67,11 +75,28 @@ pub enum EditAction {
     },
 }
 
+/// An edit's field as its entity's bits.
+#[cfg(feature = "serde")]
+mod entity_bits {
+    use bevy::prelude::Entity;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer, de::Error};
+
+    pub(super) fn serialize<S: Serializer>(entity: &Entity, s: S) -> Result<S::Ok, S::Error> {
+        entity.to_bits().serialize(s)
+    }
+
+    pub(super) fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Entity, D::Error> {
+        let bits = u64::deserialize(d)?;
+        Entity::try_from_bits(bits)
+            .ok_or_else(|| D::Error::custom(format!("{bits} is not an entity's bits")))
+    }
+}
+
 /// A field's lasting edits: its mask, in cells of the field's
 /// [`edit_cell`](GrassField::edit_cell) (default 0.25 units), held only where an edit
 /// is. On every [`GrassField`], kept by the plugin from the [`GrassEdit`] messages in the
 /// order they are sent; the same edits in the same order give the same mask, bit for
-/// bit. The field's blades (on the GPU and in [`GrassFields`](crate::field::GrassFields))
+/// bit. The field's blades (on the GPU and in [`FieldBlades`](crate::field::FieldBlades))
 /// follow it from the tick the edit is read.
 #[derive(Component, Reflect, Clone, Debug, Default)]
 #[reflect(Component, Default, Debug)]
@@ -148,11 +173,9 @@ fn local_shape(brush: &GrassBrush, (center, basis): (Vec3, Mat3)) -> Result<Edit
             radius: radius / scale,
             falloff: falloff / scale,
         },
-        GrassBrush::Rect {
-            half_extents, yaw, ..
-        } => EditShape::Rect {
+        GrassBrush::Rect { half_size, yaw, .. } => EditShape::Rect {
             center: c,
-            half_extents: half_extents / scale,
+            half_size: half_size / scale,
             yaw: yaw - turn,
         },
     })
@@ -327,7 +350,7 @@ pub(crate) fn upload_field_edits(
         (&GrassFieldEdits, &mut FieldLayout, Option<&mut FieldSlots>),
         Changed<GrassFieldEdits>,
     >,
-    mut materials: ResMut<Assets<FieldMaterial>>,
+    mut materials: ResMut<Assets<GrassFieldMaterial>>,
     mut buffers: ResMut<Assets<ShaderBuffer>>,
 ) {
     for (edits, mut layout, slots) in &mut fields {

@@ -17,7 +17,7 @@
 //! field's draw range of a camera are spawned ([`FieldStream`]). Each frame the CPU uploads only the winds, a few KiB
 //! whatever the number of blades, and the trample map's cells that changed near each
 //! camera ([`FieldTrample`]).
-//! [`GrassFields`] answers where a drawn blade is, with the same numbers the shader used,
+//! [`FieldBlades`] answers where a drawn blade is, with the same numbers the shader used,
 //! and a [`FieldBladeAnchor`] makes a CPU twin of a drawn blade for attachments.
 //!
 //! ```no_run
@@ -66,12 +66,13 @@ pub(crate) use edits::RemoteEdits;
 pub use edits::{EditAction, GrassBrush, GrassEdit, GrassEditError, GrassFieldEdits, apply_edit};
 pub use grass_wind::scatter::{BladeId, FieldClumps, FieldSpec, FieldVariation};
 pub use ground::{
-    FieldGround, FieldGroundMaterial, FieldGroundOf, FieldGroundSettings, FieldSoil, MAX_SOIL_QUADS,
+    FieldGroundExtension, FieldGroundMaterial, FieldGroundOf, FieldGroundUniform, FieldSoil,
+    MAX_SOIL_QUADS,
 };
 pub use layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
-pub use material::{FieldMaterial, FieldParams, GrassFieldMaterial};
+pub use material::{FieldParams, GrassFieldExtension, GrassFieldMaterial};
 pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
-pub use query::{FieldBladeRef, GrassFields};
+pub use query::{FieldBladeRef, FieldBlades};
 pub use readback::{DrawnBlade, DrawnBlades, MAX_DRAWN_READ_WORDS, ReadDrawnBlades};
 pub use render::FieldFrameStats;
 
@@ -87,7 +88,7 @@ pub mod render_world {
 pub use slots::{FieldPassSettings, FieldSlots, INSTANCE_HEAD_BYTES, NO_SLOT, instance_bytes};
 pub use stream::{FieldStats, FieldStream, FieldsUnsupported, MAX_UNFADED_CHUNKS, UNFADED_RANGE};
 #[cfg(feature = "presets")]
-pub use style::{FieldStyle, FieldStyleError, FieldStyleLoader, GrassFieldStyle, StyleHues};
+pub use style::{FieldStyle, FieldStyleError, FieldStyleHandle, FieldStyleLoader, StyleHues};
 pub use support::DEFAULT_BINDING_BYTES;
 pub use trample::{FieldTrample, FieldTrampleSettings};
 pub use variety::{

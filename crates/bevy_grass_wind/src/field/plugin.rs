@@ -16,10 +16,10 @@ use super::edits::{
     EditAction, GrassBrush, GrassEdit, GrassFieldEdits, apply_grass_edits, upload_field_edits,
 };
 use super::ground::{
-    FieldGround, FieldGroundMaterial, FieldGroundOf, FieldSoil, follow_field_grounds,
+    FieldGroundExtension, FieldGroundMaterial, FieldGroundOf, FieldSoil, follow_field_grounds,
     make_field_soils,
 };
-use super::material::{FieldMaterial, GrassFieldMaterial};
+use super::material::{GrassFieldExtension, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
 use super::previous::{KeepPrevious, track_previous};
 use super::readback::{DrawnBlades, ReadDrawnBlades, follow_drawn_readers};
@@ -56,9 +56,9 @@ impl Plugin for GrassFieldPlugin {
         }
         app.init_resource::<FieldPluginAdded>();
         crate::shader::load_field_shaders(app);
-        app.add_plugins(MaterialPlugin::<FieldMaterial>::default())
+        app.add_plugins(MaterialPlugin::<GrassFieldMaterial>::default())
             .add_plugins(MaterialPlugin::<FieldGroundMaterial>::default())
-            .register_type::<FieldGround>()
+            .register_type::<FieldGroundExtension>()
             .register_type::<FieldGroundOf>()
             .register_type::<FieldSoil>()
             .add_message::<GrassEdit>()
@@ -68,7 +68,7 @@ impl Plugin for GrassFieldPlugin {
             .register_type::<GrassFieldEdits>()
             .register_type::<ReadDrawnBlades>()
             .register_type::<DrawnBlades>()
-            .register_type::<GrassFieldMaterial>()
+            .register_type::<GrassFieldExtension>()
             .register_type::<GrassField>()
             .register_type::<FieldTrampleSettings>()
             .register_type::<FieldStats>()

@@ -70,11 +70,11 @@ impl NetEdit {
             },
             GrassBrush::Rect {
                 center,
-                half_extents,
+                half_size,
                 yaw,
             } => NetBrush::Rect {
                 center: center.to_array(),
-                half_extents: half_extents.to_array(),
+                half_size: half_size.to_array(),
                 yaw,
             },
         };
@@ -104,11 +104,11 @@ impl NetEdit {
             },
             NetBrush::Rect {
                 center,
-                half_extents,
+                half_size,
                 yaw,
             } => GrassBrush::Rect {
                 center: Vec3::from(center),
-                half_extents: Vec2::from(half_extents),
+                half_size: Vec2::from(half_size),
                 yaw,
             },
         };

@@ -117,7 +117,7 @@ pub enum NetBrush {
         /// Its center.
         center: [f32; 3],
         /// Its half extents.
-        half_extents: [f32; 2],
+        half_size: [f32; 2],
         /// Its turn about +Y.
         yaw: f32,
     },

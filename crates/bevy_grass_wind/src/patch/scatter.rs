@@ -19,7 +19,7 @@ pub struct Scatter {
     /// How many blades.
     pub count: usize,
     /// Half the rectangle's size along X and Z.
-    pub half_extents: Vec2,
+    pub half_size: Vec2,
     /// The seed: the same seed gives the same blades.
     pub seed: u64,
     /// The range blade heights are drawn from, in world units.
@@ -40,7 +40,7 @@ impl Default for Scatter {
     fn default() -> Self {
         Self {
             count: 1000,
-            half_extents: Vec2::splat(5.0),
+            half_size: Vec2::splat(5.0),
             seed: 1,
             height: 0.4..0.9,
             segments: 5..=8,
@@ -64,8 +64,8 @@ impl Scatter {
         };
         (0..self.count).map(move |_| {
             let mut pick = |r: &Range<f32>| r.start + (r.end - r.start) * next();
-            let x = pick(&(-self.half_extents.x..self.half_extents.x));
-            let z = pick(&(-self.half_extents.y..self.half_extents.y));
+            let x = pick(&(-self.half_size.x..self.half_size.x));
+            let z = pick(&(-self.half_size.y..self.half_size.y));
             let yaw = pick(&(0.0..std::f32::consts::TAU));
             let height = pick(&self.height);
             let stiffness = pick(&self.stiffness).clamp(0.01, 1.0);

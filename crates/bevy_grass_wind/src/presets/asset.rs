@@ -59,23 +59,17 @@ pub struct ActivePreset {
 }
 
 /// Registers the preset asset and its loader, and applies [`ActivePreset`] in the
-/// schedule of [`GrassWindPlugin`](crate::GrassWindPlugin), before its systems.
-pub struct GrassPresetPlugin;
-
-impl Plugin for GrassPresetPlugin {
-    fn build(&self, app: &mut App) {
-        app.init_asset::<GrassPreset>()
-            .init_asset_loader::<GrassPresetLoader>()
-            .init_resource::<ActivePreset>();
-    }
-
-    fn finish(&self, app: &mut App) {
-        let schedule = GrassWindSchedule::of(app);
-        app.add_systems(
+/// schedule of [`GrassWindPlugin`](crate::GrassWindPlugin), before its systems: done by
+/// that plugin when the app has Bevy's `AssetPlugin`.
+pub(crate) fn install(app: &mut App) {
+    let schedule = GrassWindSchedule::of(app);
+    app.init_asset::<GrassPreset>()
+        .init_asset_loader::<GrassPresetLoader>()
+        .init_resource::<ActivePreset>()
+        .add_systems(
             schedule,
             apply_active_preset.before(crate::schedule::GrassWindSystems::Winds),
         );
-    }
 }
 
 /// Applies the active preset when it has loaded or changed, and keeps its load error.

@@ -25,8 +25,9 @@ mod asset;
 mod error;
 mod write;
 
+pub(crate) use asset::install;
 pub(crate) use asset::read_asset;
-pub use asset::{ActivePreset, GrassPresetLoader, GrassPresetPlugin};
+pub use asset::{ActivePreset, GrassPresetLoader};
 pub use error::PresetError;
 pub use write::write_file_atomically;
 

@@ -20,7 +20,7 @@ struct FieldParams {
     tip_color: vec4<f32>,
     center: vec3<f32>,
     segments: u32,
-    half_extents: vec2<f32>,
+    half_size: vec2<f32>,
     chunk_size: f32,
     columns: u32,
     per_chunk: u32,
@@ -82,7 +82,7 @@ struct FieldParams {
     edit_slots: u32,
     edit_probes: u32,
     edit_inv_cell: f32,
-    // The ground mesh's lookup grid (GroundMesh): its lowest corner, its cells (0 × 0
+    // The ground mesh's lookup grid (GroundTriangles): its lowest corner, its cells (0 × 0
     // for none), where its floats and its triangles start, 1 / its cell's side.
     mesh_lo: vec2<f32>,
     mesh_size: vec2<u32>,
@@ -319,7 +319,7 @@ fn grid_sample(offset: u32, size: vec2<u32>, uv: vec2<f32>) -> f32 {
 
 // Grid::at: the value at ground position `p` (relative to the center).
 fn grid_at(offset: u32, size: vec2<u32>, p: vec2<f32>) -> f32 {
-    let half = field_data.params.half_extents;
+    let half = field_data.params.half_size;
     return grid_sample(offset, size, (p + half) / (2.0 * half));
 }
 
@@ -429,7 +429,7 @@ fn edit_at(p: vec2<f32>) -> vec2<f32> {
     return vec2<f32>(0.0, 1.0);
 }
 
-// GroundMesh::at: the height and upward normal of the highest triangle under `p`
+// GroundTriangles::at: the height and upward normal of the highest triangle under `p`
 // (relative to the center), with the CPU's arithmetic on the CPU's numbers; `found` 0
 // where no triangle is.
 struct MeshGround {
@@ -513,16 +513,16 @@ fn make_blade(cell: vec2<u32>, index: u32) -> MadeBlade {
     let c = field_data.params.strata;
     let s = index % (c * c);
     let side = field_data.params.chunk_size / f32(c);
-    let lo = -field_data.params.half_extents + vec2<f32>(cell) * field_data.params.chunk_size;
+    let lo = -field_data.params.half_size + vec2<f32>(cell) * field_data.params.chunk_size;
     let across = vec2<f32>(f32(s % c) + seed_unit(key, 0u), f32(s / c) + seed_unit(key, 1u));
     var p = lo + across * side;
     if field_data.params.clump_size > 0.0 {
         p = clump_place(p);
-        if p.x < -field_data.params.half_extents.x || p.y < -field_data.params.half_extents.y {
+        if p.x < -field_data.params.half_size.x || p.y < -field_data.params.half_size.y {
             return made;
         }
     }
-    if p.x > field_data.params.half_extents.x || p.y > field_data.params.half_extents.y || index >= field_data.params.per_chunk {
+    if p.x > field_data.params.half_size.x || p.y > field_data.params.half_size.y || index >= field_data.params.per_chunk {
         return made;
     }
     made.place = p;

@@ -1,6 +1,6 @@
-// The fragment shader of the ground under a field (bevy_grass_wind::field::FieldGround):
+// The fragment shader of the ground under a field (bevy_grass_wind::field::FieldGroundExtension):
 // the standard material's, its base colour turned to the field's far colour with the
-// distance from the camera inside the field's rectangle (FieldGround::color_at).
+// distance from the camera inside the field's rectangle (FieldGroundExtension::color_at).
 #import bevy_pbr::{
     pbr_fragment::pbr_input_from_standard_material,
     pbr_functions::{alpha_discard, apply_pbr_lighting, main_pass_post_lighting_processing},
@@ -9,7 +9,7 @@
     mesh_view_bindings::view,
 }
 
-struct FieldGround {
+struct FieldGroundExtension {
     far_color: vec4<f32>,
     under_color: vec4<f32>,
     under: f32,
@@ -19,7 +19,7 @@ struct FieldGround {
     max: vec2<f32>,
 }
 
-@group(#{MATERIAL_BIND_GROUP}) @binding(100) var<uniform> ground: FieldGround;
+@group(#{MATERIAL_BIND_GROUP}) @binding(100) var<uniform> ground: FieldGroundExtension;
 
 @fragment
 fn fragment(in: VertexOutput, @builtin(front_facing) is_front: bool) -> FragmentOutput {

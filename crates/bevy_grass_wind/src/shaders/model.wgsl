@@ -1,5 +1,5 @@
 // The blade-and-wind model on the GPU: the same operations, in the same order, as the
-// fast solver of `grass_wind::batch` and the winds of `grass_wind::field`, reading the
+// fast solver of `grass_wind::batch` and the winds of `grass_wind::world`, reading the
 // frame's winds as `grass_wind::gpu::GpuWinds` packs them.
 //
 // The shader never evaluates Hash and never sees the absolute time: each layer carries

@@ -37,7 +37,7 @@ pub enum BodyShape {
     /// A box.
     Cuboid {
         /// Half its sides.
-        half_extents: Vec3,
+        half_size: Vec3,
     },
     /// Any other shape, by the world box it fills.
     Bound {
@@ -135,17 +135,17 @@ pub fn body_footprint(shape: BodyShape, rotation: Quat, falloff: f32) -> BodyFoo
                 below: radius - a.y.min(b.y),
             }
         }
-        BodyShape::Cuboid { half_extents } => {
+        BodyShape::Cuboid { half_size } => {
             let m = Mat3::from_quat(rotation);
-            let below = (m.x_axis * half_extents.x).y.abs()
-                + (m.y_axis * half_extents.y).y.abs()
-                + (m.z_axis * half_extents.z).y.abs();
+            let below = (m.x_axis * half_size.x).y.abs()
+                + (m.y_axis * half_size.y).y.abs()
+                + (m.z_axis * half_size.z).y.abs();
             let (half, yaw) = if m.y_axis.y > 0.996 || m.y_axis.y < -0.996 {
-                (half_extents.xz(), yaw_of(m.x_axis.xz()))
+                (half_size.xz(), yaw_of(m.x_axis.xz()))
             } else {
                 let extent = |row: usize| {
                     (0..3)
-                        .map(|c| (m.col(c)[row] * half_extents[c]).abs())
+                        .map(|c| (m.col(c)[row] * half_size[c]).abs())
                         .sum::<f32>()
                 };
                 (Vec2::new(extent(0), extent(2)), 0.0)
@@ -174,14 +174,14 @@ mod tests {
         let turn = Quat::from_rotation_y(0.4);
         let f = body_footprint(
             BodyShape::Cuboid {
-                half_extents: Vec3::new(1.0, 0.5, 0.6),
+                half_size: Vec3::new(1.0, 0.5, 0.6),
             },
             turn,
             0.25,
         );
         match f.shape {
-            FootprintShape::Rect { half_extents, yaw } => {
-                assert!((half_extents - Vec2::new(0.75, 0.35)).length() < 1e-6);
+            FootprintShape::Rect { half_size, yaw } => {
+                assert!((half_size - Vec2::new(0.75, 0.35)).length() < 1e-6);
                 assert!((yaw - 0.4).abs() < 1e-6, "{yaw}");
             }
             other => panic!("{other:?}"),

@@ -14,7 +14,7 @@ pub(crate) fn show(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorSt
     ui.horizontal(|ui| {
         ui.radio_value(&mut state.target, BladeTarget::All, "every blade")
             .on_hover_text("The values below go to every Blade in the world.");
-        ui.radio_value(&mut state.target, BladeTarget::Field, "picked field")
+        ui.radio_value(&mut state.target, BladeTarget::FieldPatch, "picked patch")
             .on_hover_text("The values below go to the blades of the picked blade's patch.");
         ui.radio_value(&mut state.target, BladeTarget::Picked, "picked blade")
             .on_hover_text("The values below go to the picked blade only.");

@@ -3,7 +3,7 @@
 
 use bevy::prelude::*;
 use bevy_egui::egui;
-use bevy_grass_wind::field::{FieldHues, FieldStyle, GrassField, GrassFieldStyle};
+use bevy_grass_wind::field::{FieldHues, FieldStyle, FieldStyleHandle, GrassField};
 use bevy_grass_wind::grass_wind::scatter::FieldClumps;
 
 use crate::actions::{apply_field_style, style_files};
@@ -30,7 +30,7 @@ pub(crate) fn show(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorSt
         });
     }
     // The style's file where it has one, else its name.
-    let styled = world.get::<GrassFieldStyle>(entity).and_then(|s| {
+    let styled = world.get::<FieldStyleHandle>(entity).and_then(|s| {
         s.0.path().map(|p| p.to_string()).or_else(|| {
             let styles = world.get_resource::<Assets<FieldStyle>>()?;
             Some(styles.get(s.id())?.name.clone())

@@ -52,7 +52,7 @@ pub(crate) fn paint(world: &mut World, state: &mut InspectorState) {
                 Some(layout) => layout.to_local(at).xz().abs(),
                 None => (Vec2::new(at.x, at.z) - t.translation().xz()).abs(),
             };
-            (e, d.cmple(f.spec.half_extents).all())
+            (e, d.cmple(f.spec.half_size).all())
         })
         .collect();
     let Some(field) = fields.iter().find(|(_, under)| *under).map(|(e, _)| *e) else {

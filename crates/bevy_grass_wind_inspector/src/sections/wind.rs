@@ -164,7 +164,7 @@ fn wind_controls(ui: &mut egui::Ui, model: &mut WindModel) {
                 .clicked()
             {
                 region.shape = RegionShape::Box {
-                    half_extents: Vec3::splat(2.0),
+                    half_size: Vec3::splat(2.0),
                 };
             }
         });
@@ -173,13 +173,13 @@ fn wind_controls(ui: &mut egui::Ui, model: &mut WindModel) {
                 ui.add(typed::slider(ui, radius, 0.1..=30.0, "radius"))
                     .on_hover_text("The sphere's radius in units, 0.1 to 30.");
             }
-            RegionShape::Box { half_extents } => {
+            RegionShape::Box { half_size } => {
                 let tip = "Half the box's size along this axis, in units, 0.1 to 30.";
-                ui.add(typed::slider(ui, &mut half_extents.x, 0.1..=30.0, "half x"))
+                ui.add(typed::slider(ui, &mut half_size.x, 0.1..=30.0, "half x"))
                     .on_hover_text(tip);
-                ui.add(typed::slider(ui, &mut half_extents.y, 0.1..=30.0, "half y"))
+                ui.add(typed::slider(ui, &mut half_size.y, 0.1..=30.0, "half y"))
                     .on_hover_text(tip);
-                ui.add(typed::slider(ui, &mut half_extents.z, 0.1..=30.0, "half z"))
+                ui.add(typed::slider(ui, &mut half_size.z, 0.1..=30.0, "half z"))
                     .on_hover_text(tip);
             }
         }

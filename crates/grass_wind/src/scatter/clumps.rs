@@ -131,11 +131,11 @@ impl FieldSpec {
         let mut p = lo + across * side;
         if let Some(clumps) = self.clumps {
             p = clumps.place(seed::field_key(self.seed), p);
-            if p.x < -self.half_extents.x || p.y < -self.half_extents.y {
+            if p.x < -self.half_size.x || p.y < -self.half_size.y {
                 return None;
             }
         }
-        (p.x <= self.half_extents.x && p.y <= self.half_extents.y).then_some(p)
+        (p.x <= self.half_size.x && p.y <= self.half_size.y).then_some(p)
     }
 
     /// The most a blade stands from its stratum: the clumps' [`shift`](FieldClumps::shift),
@@ -259,7 +259,7 @@ mod tests {
     #[test]
     fn clumps_keep_every_blade_in_the_rectangle_and_gather_them() {
         let plain = FieldSpec {
-            half_extents: Vec2::new(3.0, 2.0),
+            half_size: Vec2::new(3.0, 2.0),
             density: 200.0,
             chunk_size: 2.0,
             ..FieldSpec::default()
@@ -277,7 +277,7 @@ mod tests {
             for (k, blade) in chunk.blades.iter().enumerate() {
                 let id = chunk.id(k);
                 let p = Vec2::new(blade.root.x, blade.root.z);
-                assert!(p.abs().cmple(spec.half_extents).all(), "{p}");
+                assert!(p.abs().cmple(spec.half_size).all(), "{p}");
                 assert_eq!(spec.blade_place(id), Some(p));
                 if let Some(before) = plain.blade_place(id) {
                     assert!(before.distance(p) <= spec.clump_shift());

@@ -3,7 +3,7 @@
 use glam::{Vec2, Vec3};
 
 use crate::error::ModelError;
-use crate::scatter::GroundMesh;
+use crate::scatter::GroundTriangles;
 
 /// The ground a field stands on.
 pub enum Ground<'a> {
@@ -12,7 +12,7 @@ pub enum Ground<'a> {
     /// Heights above the field's center at ground positions (X, Z) relative to it.
     Heights(&'a dyn Fn(Vec2) -> f32),
     /// Triangles: where none is under a point, no blade stands there.
-    Mesh(&'a GroundMesh),
+    Mesh(&'a GroundTriangles),
 }
 
 impl Ground<'_> {
@@ -107,12 +107,12 @@ impl Grid {
     }
 
     /// The lowest and highest value [`at`](Self::at) gives over the ground between `lo`
-    /// and `hi` (relative to the center of a rectangle of `half_extents`): the range of
+    /// and `hi` (relative to the center of a rectangle of `half_size`): the range of
     /// the values it reads between there.
-    pub fn range_over(&self, half_extents: Vec2, lo: Vec2, hi: Vec2) -> (f32, f32) {
+    pub fn range_over(&self, half_size: Vec2, lo: Vec2, hi: Vec2) -> (f32, f32) {
         let size = Vec2::new(self.width as f32, self.height as f32);
         let index = |p: Vec2| {
-            let uv = (p + half_extents) / (2.0 * half_extents);
+            let uv = (p + half_size) / (2.0 * half_size);
             let at = (uv * size - 0.5).clamp(Vec2::ZERO, size - 1.0);
             if at.is_finite() {
                 at.floor()
@@ -153,14 +153,14 @@ impl Grid {
     }
 
     /// `f` sampled at the centers of a `width` × `height` grid over a rectangle of
-    /// `half_extents` (a side of 0 counts as 1).
-    pub fn sampled(half_extents: Vec2, width: u32, height: u32, f: &dyn Fn(Vec2) -> f32) -> Self {
+    /// `half_size` (a side of 0 counts as 1).
+    pub fn sampled(half_size: Vec2, width: u32, height: u32, f: &dyn Fn(Vec2) -> f32) -> Self {
         let (width, height) = (width.max(1), height.max(1));
-        let cell = 2.0 * half_extents / Vec2::new(width as f32, height as f32);
+        let cell = 2.0 * half_size / Vec2::new(width as f32, height as f32);
         let mut values = Vec::with_capacity(width as usize * height as usize);
         for z in 0..height {
             for x in 0..width {
-                let p = -half_extents + (Vec2::new(x as f32, z as f32) + 0.5) * cell;
+                let p = -half_size + (Vec2::new(x as f32, z as f32) + 0.5) * cell;
                 let v = f(p);
                 values.push(if v.is_finite() { v } else { 0.0 });
             }
@@ -173,9 +173,9 @@ impl Grid {
     }
 
     /// The value at ground position `p`, relative to the center of a rectangle of
-    /// `half_extents` that the grid covers.
-    pub fn at(&self, half_extents: Vec2, p: Vec2) -> f32 {
-        self.sample((p + half_extents) / (2.0 * half_extents))
+    /// `half_size` that the grid covers.
+    pub fn at(&self, half_size: Vec2, p: Vec2) -> f32 {
+        self.sample((p + half_size) / (2.0 * half_size))
     }
 }
 

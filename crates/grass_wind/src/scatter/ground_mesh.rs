@@ -1,21 +1,21 @@
-//! [`GroundMesh`]: ground made of triangles (a mesh's), baked once into a lookup grid
+//! [`GroundTriangles`]: ground made of triangles (a mesh's), baked once into a lookup grid
 //! that the CPU and the GPU both read, triangle for triangle.
 
 use glam::{Vec2, Vec3, Vec3Swizzles};
 
 use crate::error::ModelError;
 
-/// The most triangles a [`GroundMesh`] takes.
+/// The most triangles a [`GroundTriangles`] takes.
 pub const MAX_GROUND_TRIANGLES: usize = 1 << 19;
 
-/// The most cells along a side of a [`GroundMesh`]'s lookup grid.
+/// The most cells along a side of a [`GroundTriangles`]'s lookup grid.
 pub const MAX_GROUND_MESH_CELLS: u32 = 1024;
 
-/// The most triangles one cell of a [`GroundMesh`]'s lookup grid may list (each blade in
+/// The most triangles one cell of a [`GroundTriangles`]'s lookup grid may list (each blade in
 /// the cell tries them all, on the GPU too).
 pub const MAX_CELL_TRIANGLES: usize = 1024;
 
-/// The most entries a [`GroundMesh`]'s lookup grid holds in all (its triangles listed
+/// The most entries a [`GroundTriangles`]'s lookup grid holds in all (its triangles listed
 /// once for each cell their box overlaps).
 pub const MAX_GROUND_MESH_ENTRIES: usize = 1 << 22;
 
@@ -30,7 +30,7 @@ pub const EDGE_SLACK: f32 = 1e-5;
 /// it, on the CPU and the GPU alike.
 pub const STACK_GAP: f32 = 1e-4;
 
-/// Floats a triangle takes in [`GroundMesh::gpu_floats`]: its first corner `a`, its
+/// Floats a triangle takes in [`GroundTriangles::gpu_floats`]: its first corner `a`, its
 /// edges `b - a` and `c - a`, its upward unit normal and the inverse of its area's
 /// determinant on the ground.
 pub const TRIANGLE_FLOATS: usize = 13;
@@ -47,7 +47,7 @@ pub const TRIANGLE_FLOATS: usize = 13;
 /// shader read exactly the numbers [`gpu_floats`](Self::gpu_floats) gives, with the same
 /// arithmetic, so both put a blade at the same place.
 #[derive(Debug, Clone, PartialEq)]
-pub struct GroundMesh {
+pub struct GroundTriangles {
     /// Each triangle's [`TRIANGLE_FLOATS`] numbers.
     triangles: Vec<f32>,
     /// Per cell, row by row (−Z first), where its list starts in `list` and how long it is.
@@ -64,7 +64,7 @@ pub struct GroundMesh {
     y_range: (f32, f32),
 }
 
-impl GroundMesh {
+impl GroundTriangles {
     /// The ground of `triangles` (corners relative to the field's center). Upright
     /// triangles (no area seen from above) are left out.
     ///
@@ -321,7 +321,7 @@ mod tests {
 
     #[test]
     fn a_point_stands_on_the_plane_of_the_triangle_under_it() {
-        let g = GroundMesh::new(&slope()).expect("two triangles");
+        let g = GroundTriangles::new(&slope()).expect("two triangles");
         assert_eq!(g.triangle_count(), 2);
         for p in [
             Vec2::new(0.3, -1.1),
@@ -359,7 +359,7 @@ mod tests {
             Vec3::new(1.0, 0.0, 0.0),
             Vec3::new(1.0, 5.0, 0.0),
         ]);
-        let g = GroundMesh::new(&t).expect("a shelf and a wall");
+        let g = GroundTriangles::new(&t).expect("a shelf and a wall");
         assert_eq!(g.triangle_count(), 3);
         let (y, n) = g.at(Vec2::new(0.2, 0.2)).expect("under the shelf");
         assert_eq!((y, n), (3.0, Vec3::Y));
@@ -368,13 +368,13 @@ mod tests {
 
     #[test]
     fn bad_meshes_are_refused_with_the_value_and_the_limit() {
-        let e = GroundMesh::new(&[]).expect_err("no triangle");
+        let e = GroundTriangles::new(&[]).expect_err("no triangle");
         assert!(e.limit.contains("at least one"), "{e}");
         let wall = [[Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0)]];
-        assert!(GroundMesh::new(&wall).is_err());
+        assert!(GroundTriangles::new(&wall).is_err());
         let mut nan = slope();
         nan[1][2].y = f32::NAN;
-        let e = GroundMesh::new(&nan).expect_err("a NaN corner");
+        let e = GroundTriangles::new(&nan).expect_err("a NaN corner");
         assert_eq!(e.field, "ground mesh triangle 1");
         // Many triangles over one spot.
         let fan: Vec<[Vec3; 3]> = (0..MAX_CELL_TRIANGLES + 1)
@@ -387,13 +387,13 @@ mod tests {
                 ]
             })
             .collect();
-        let e = GroundMesh::new(&fan).expect_err("a fan of 1025 over one point");
+        let e = GroundTriangles::new(&fan).expect_err("a fan of 1025 over one point");
         assert_eq!(e.field, "ground mesh triangles in one lookup cell");
     }
 
     #[test]
     fn the_gpu_floats_hold_the_cells_lists_and_triangles() {
-        let g = GroundMesh::new(&slope()).expect("two triangles");
+        let g = GroundTriangles::new(&slope()).expect("two triangles");
         let f = g.gpu_floats();
         assert_eq!(f.len(), g.gpu_len());
         let (nx, nz) = g.grid_size();

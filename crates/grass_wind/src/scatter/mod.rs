@@ -16,7 +16,7 @@
 //! use glam::{Vec2, Vec3};
 //! use grass_wind::scatter::{FieldSpec, Ground};
 //!
-//! let spec = FieldSpec { half_extents: Vec2::splat(10.0), density: 50.0, ..FieldSpec::default() };
+//! let spec = FieldSpec { half_size: Vec2::splat(10.0), density: 50.0, ..FieldSpec::default() };
 //! spec.validate()?;
 //! let chunks = spec.chunks(Vec3::ZERO, &Ground::Flat);
 //! let blades: usize = chunks.iter().map(|c| c.blades.len()).sum();
@@ -48,8 +48,8 @@ pub use edits::{
 };
 pub use grid::{GRID_LIMIT, Grid, Ground};
 pub use ground_mesh::{
-    EDGE_SLACK, GroundMesh, MAX_CELL_TRIANGLES, MAX_GROUND_MESH_CELLS, MAX_GROUND_MESH_ENTRIES,
-    MAX_GROUND_TRIANGLES, STACK_GAP, TRIANGLE_FLOATS,
+    EDGE_SLACK, GroundTriangles, MAX_CELL_TRIANGLES, MAX_GROUND_MESH_CELLS,
+    MAX_GROUND_MESH_ENTRIES, MAX_GROUND_TRIANGLES, STACK_GAP, TRIANGLE_FLOATS,
 };
 pub use variation::{BARE_EDGE, FieldVariation, VariationAt, noise};
 
@@ -84,7 +84,7 @@ pub mod channel;
 #[cfg_attr(feature = "bevy_reflect", reflect(Debug, PartialEq))]
 pub struct FieldSpec {
     /// Half the rectangle's size along X and Z, around the field's center.
-    pub half_extents: Vec2,
+    pub half_size: Vec2,
     /// Blades per square unit.
     pub density: f32,
     /// The seed: the same seed gives the same blades.
@@ -115,7 +115,7 @@ pub struct FieldSpec {
 impl Default for FieldSpec {
     fn default() -> Self {
         Self {
-            half_extents: Vec2::splat(20.0),
+            half_size: Vec2::splat(20.0),
             density: 400.0,
             seed: 1,
             segments: 6,
@@ -175,8 +175,8 @@ impl FieldSpec {
     /// Checks every value; the error names the first bad one and its limit.
     pub fn validate(&self) -> Result<(), ModelError> {
         let positive = |field: &str, v: f32| positive_finite(field, f64::from(v));
-        positive("half_extents.x", self.half_extents.x)?;
-        positive("half_extents.y", self.half_extents.y)?;
+        positive("half_size.x", self.half_size.x)?;
+        positive("half_size.y", self.half_size.y)?;
         positive("chunk_size", self.chunk_size)?;
         if !(self.density.is_finite() && self.density >= 0.0) {
             return Err(ModelError::new(
@@ -265,7 +265,7 @@ impl FieldSpec {
     /// Chunks along X and Z (the last of each row and column may be cut short).
     pub fn grid(&self) -> (u32, u32) {
         let cells = |half: f32| (2.0 * half / self.chunk_size).ceil().clamp(1.0, 65_536.0) as u32;
-        (cells(self.half_extents.x), cells(self.half_extents.y))
+        (cells(self.half_size.x), cells(self.half_size.y))
     }
 
     /// Blades in a whole chunk: the density times its area, rounded.
@@ -282,15 +282,15 @@ impl FieldSpec {
 
     /// The chunk at ground position `p` (relative to the center), if inside the field.
     pub fn cell_at(&self, p: Vec2) -> Option<(u32, u32)> {
-        let at = (p + self.half_extents) / self.chunk_size;
+        let at = (p + self.half_size) / self.chunk_size;
         let (cx, cz) = self.grid();
-        (at.is_finite() && at.cmpge(Vec2::ZERO).all() && p.cmple(self.half_extents).all())
+        (at.is_finite() && at.cmpge(Vec2::ZERO).all() && p.cmple(self.half_size).all())
             .then(|| ((at.x as u32).min(cx - 1), (at.y as u32).min(cz - 1)))
     }
 
     /// The −X −Z corner of the chunk at `cell`, relative to the center.
     pub fn chunk_origin(&self, cell: (u32, u32)) -> Vec2 {
-        -self.half_extents + Vec2::new(cell.0 as f32, cell.1 as f32) * self.chunk_size
+        -self.half_size + Vec2::new(cell.0 as f32, cell.1 as f32) * self.chunk_size
     }
 
     /// Blade `id` of the field centerd at `center`: drawn from the seed, on `ground`,
@@ -436,7 +436,7 @@ impl FieldSpec {
     /// The chunk's rectangle within the field (relative to the center): cut at the rim.
     pub fn chunk_rect(&self, cell: (u32, u32)) -> (Vec2, Vec2) {
         let lo = self.chunk_origin(cell);
-        let hi = (lo + Vec2::splat(self.chunk_size)).min(self.half_extents);
+        let hi = (lo + Vec2::splat(self.chunk_size)).min(self.half_size);
         (lo, hi.max(lo))
     }
 
@@ -469,7 +469,7 @@ mod tests {
     #[test]
     fn the_same_seed_gives_the_same_blades_chunk_by_chunk() {
         let spec = FieldSpec {
-            half_extents: Vec2::new(9.0, 5.0),
+            half_size: Vec2::new(9.0, 5.0),
             density: 20.0,
             chunk_size: 4.0,
             ..FieldSpec::default()
@@ -506,7 +506,7 @@ mod tests {
         // Blades stand on the ground, along its normal, inside the rectangle.
         for blade in a.iter().flat_map(|c| &c.blades) {
             let p = Vec2::new(blade.root.x - 1.0, blade.root.z - 3.0);
-            assert!(p.abs().cmple(spec.half_extents).all(), "{p}");
+            assert!(p.abs().cmple(spec.half_size).all(), "{p}");
             assert!((blade.root.y - 2.0 - hills(p)).abs() < 1e-5);
             assert!(blade.up.y > 0.9 && blade.up.is_normalized());
             assert!(spec.height.contains(&blade.height) || blade.height == spec.height.end);
@@ -516,7 +516,7 @@ mod tests {
     #[test]
     fn a_chunks_box_holds_its_blades_under_any_wind() {
         let spec = FieldSpec {
-            half_extents: Vec2::splat(3.0),
+            half_size: Vec2::splat(3.0),
             density: 30.0,
             chunk_size: 3.0,
             segments: 5,
@@ -553,7 +553,7 @@ mod tests {
     #[test]
     fn a_density_scale_removes_blades_where_it_is_low_and_moves_no_other() {
         let spec = FieldSpec {
-            half_extents: Vec2::new(6.0, 4.0),
+            half_size: Vec2::new(6.0, 4.0),
             density: 40.0,
             chunk_size: 4.0,
             ..FieldSpec::default()
@@ -603,7 +603,7 @@ mod tests {
     #[test]
     fn the_nearest_blade_is_the_nearest_of_all_and_found_from_its_strata() {
         let plain = FieldSpec {
-            half_extents: Vec2::new(7.0, 5.0),
+            half_size: Vec2::new(7.0, 5.0),
             density: 60.0,
             chunk_size: 4.0,
             ..FieldSpec::default()
@@ -665,7 +665,7 @@ mod tests {
     #[test]
     fn a_chunks_first_blades_are_spread_over_it_and_its_box_is_known_unmade() {
         let spec = FieldSpec {
-            half_extents: Vec2::splat(8.0),
+            half_size: Vec2::splat(8.0),
             density: 100.0,
             chunk_size: 8.0,
             ..FieldSpec::default()

@@ -53,8 +53,7 @@ impl FieldSpec {
         // The nearest stratum to `p`: a blade of any other ring r + 1 is drawn at least r
         // strata from the point the field holds nearest `p`, and so from `p` too, and
         // stands at most the clumps' shift nearer.
-        let at =
-            ((p.clamp(-self.half_extents, self.half_extents) + self.half_extents) / side).floor();
+        let at = ((p.clamp(-self.half_size, self.half_size) + self.half_size) / side).floor();
         let g0 = (
             (at.x as i64).clamp(0, columns.0 - 1),
             (at.y as i64).clamp(0, columns.1 - 1),

@@ -32,26 +32,26 @@ pub enum FootprintShape {
         /// Its turn about +Y, in radians.
         yaw: f32,
     },
-    /// A rectangle of `half_extents` (local X, local Z): with ρ, a box's print with
+    /// A rectangle of `half_size` (local X, local Z): with ρ, a box's print with
     /// corners rounded by ρ.
     Rect {
         /// Half its sides along its local X and Z.
-        half_extents: Vec2,
+        half_size: Vec2,
         /// Its turn about +Y, in radians.
         yaw: f32,
     },
 }
 
 impl FootprintShape {
-    /// The footprint of a box of `half_extents` (X, Z) turned by `yaw`, whose value falls
+    /// The footprint of a box of `half_size` (X, Z) turned by `yaw`, whose value falls
     /// to nothing at the box's outline over `falloff` (or over the box's half width, if
     /// that is smaller): its shape and its ρ.
-    pub fn of_box(half_extents: Vec2, yaw: f32, falloff: f32) -> (Self, f32) {
-        let rho = falloff.min(half_extents.x).min(half_extents.y);
-        let core = (half_extents - Vec2::splat(rho)).max(Vec2::ZERO);
+    pub fn of_box(half_size: Vec2, yaw: f32, falloff: f32) -> (Self, f32) {
+        let rho = falloff.min(half_size.x).min(half_size.y);
+        let core = (half_size - Vec2::splat(rho)).max(Vec2::ZERO);
         (
             Self::Rect {
-                half_extents: core,
+                half_size: core,
                 yaw,
             },
             rho,
@@ -93,12 +93,9 @@ impl FootprintShape {
                 length("half_length", half_length)?;
                 yaw(y)
             }
-            Self::Rect {
-                half_extents,
-                yaw: y,
-            } => {
-                length("half_extents.x", half_extents.x)?;
-                length("half_extents.y", half_extents.y)?;
+            Self::Rect { half_size, yaw: y } => {
+                length("half_size.x", half_size.x)?;
+                length("half_size.y", half_size.y)?;
                 yaw(y)
             }
         }
@@ -125,8 +122,8 @@ impl FootprintShape {
                     2,
                 )
             }
-            Self::Rect { half_extents, yaw } => {
-                let (x, z) = (f64::from(half_extents.x), f64::from(half_extents.y));
+            Self::Rect { half_size, yaw } => {
+                let (x, z) = (f64::from(half_size.x), f64::from(half_size.y));
                 (
                     [
                         turn(yaw, -x, -z),
@@ -378,7 +375,7 @@ mod tests {
     fn a_turned_box_s_corners_turn_as_bevy_turns_a_body() {
         // A quarter turn about +Y takes local +X to world −Z.
         let c = FootprintShape::Rect {
-            half_extents: Vec2::new(2.0, 1.0),
+            half_size: Vec2::new(2.0, 1.0),
             yaw: std::f32::consts::FRAC_PI_2,
         }
         .corners()
@@ -391,12 +388,12 @@ mod tests {
     #[test]
     fn bad_shapes_are_refused_by_name() {
         let e = FootprintShape::Rect {
-            half_extents: Vec2::new(f32::NAN, 1.0),
+            half_size: Vec2::new(f32::NAN, 1.0),
             yaw: 0.0,
         }
         .check()
         .unwrap_err();
-        assert!(e.to_string().contains("half_extents.x"), "{e}");
+        assert!(e.to_string().contains("half_size.x"), "{e}");
         let e = FootprintShape::Segment {
             half_length: 1.0,
             yaw: f32::INFINITY,

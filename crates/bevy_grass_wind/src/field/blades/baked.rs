@@ -1,11 +1,11 @@
 //! A field's assets baked into what its blades are made from, the same for the CPU and
-//! the shader: its images into grids, its [`MeshGround`] into the [`GroundMesh`] its
+//! the shader: its images into grids, its [`MeshGround`] into the [`GroundTriangles`] its
 //! blades stand on.
 
 use bevy::math::Affine3A;
 use bevy::mesh::{Indices, PrimitiveTopology, VertexAttributeValues};
 use bevy::prelude::*;
-use grass_wind::scatter::{Grid, GroundMesh, MAX_GROUND_TRIANGLES};
+use grass_wind::scatter::{Grid, GroundTriangles, MAX_GROUND_TRIANGLES};
 
 use crate::field::component::MeshGround;
 
@@ -17,7 +17,7 @@ pub(crate) fn bake_mesh_ground(
     ground: &MeshGround,
     placed: Option<(Entity, Option<Ref<GlobalTransform>>)>,
     to_field: Affine3A,
-) -> Result<Option<GroundMesh>, String> {
+) -> Result<Option<GroundTriangles>, String> {
     let placed = match placed {
         Some((entity, None)) => {
             return Err(format!(
@@ -85,7 +85,7 @@ pub(crate) fn bake_mesh_ground(
         };
         triangles.push([corner(t[0])?, corner(t[1])?, corner(t[2])?]);
     }
-    GroundMesh::new(&triangles)
+    GroundTriangles::new(&triangles)
         .map(Some)
         .map_err(|e| format!("{name}: {e}"))
 }

@@ -17,14 +17,14 @@ use bevy::render::renderer::RenderDevice;
 use bevy::render::storage::ShaderBuffer;
 use std::sync::Arc;
 
-use grass_wind::scatter::{EditMask, Grid, GroundMesh};
+use grass_wind::scatter::{EditMask, Grid, GroundTriangles};
 
 use crate::field::baked::{bake_mesh_ground, image_grid};
 use crate::field::buffer::{buffer_len, ground_bytes};
 use crate::field::component::{FieldDryness, FieldLod, FieldShadows, GrassField};
 use crate::field::edits::GrassFieldEdits;
 use crate::field::layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
-use crate::field::material::{FieldMaterial, GrassFieldMaterial};
+use crate::field::material::{GrassFieldExtension, GrassFieldMaterial};
 use crate::field::mesh::FieldMeshes;
 use crate::field::params::field_params;
 use crate::field::previous::KeepPrevious;
@@ -95,7 +95,7 @@ type Fields<'w, 's> = Query<
 #[derive(SystemParam)]
 pub(crate) struct FieldAssets<'w, 's> {
     buffers: ResMut<'w, Assets<ShaderBuffer>>,
-    materials: ResMut<'w, Assets<FieldMaterial>>,
+    materials: ResMut<'w, Assets<GrassFieldMaterial>>,
     images: Res<'w, Assets<Image>>,
     meshes: Res<'w, Assets<Mesh>>,
     mesh_events: MessageReader<'w, 's, AssetEvent<Mesh>>,
@@ -327,11 +327,11 @@ pub(crate) fn build_fields(
 fn field_layout(
     field: &GrassField,
     (center, basis): (Vec3, Mat3),
-    (heightmap, density, mesh): (Option<Grid>, Option<Grid>, Option<GroundMesh>),
+    (heightmap, density, mesh): (Option<Grid>, Option<Grid>, Option<GroundTriangles>),
     edits: Option<Arc<EditMask>>,
 ) -> FieldLayout {
     let spec = &field.spec;
-    let half = spec.half_extents;
+    let half = spec.half_size;
     let map_height = field
         .heightmap
         .as_ref()
@@ -381,13 +381,13 @@ fn field_material(
     layout: &FieldLayout,
     (shadows, dry): (Option<(f32, f32)>, FieldDryness),
     assets: &mut FieldAssets,
-) -> Handle<FieldMaterial> {
+) -> Handle<GrassFieldMaterial> {
     let params = field_params(field, layout, (shadows, dry));
     let (params, bytes) = ground_bytes(&params, layout);
     let ground = assets
         .buffers
         .add(ShaderBuffer::new(&bytes, RenderAssetUsages::RENDER_WORLD));
-    assets.materials.add(FieldMaterial {
+    assets.materials.add(GrassFieldMaterial {
         base: StandardMaterial {
             base_color: Color::WHITE,
             perceptual_roughness: field.roughness,
@@ -396,7 +396,7 @@ fn field_material(
             unlit: !field.lit,
             ..default()
         },
-        extension: GrassFieldMaterial::new(ground, params),
+        extension: GrassFieldExtension::new(ground, params),
     })
 }
 

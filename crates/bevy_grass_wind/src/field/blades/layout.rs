@@ -5,12 +5,14 @@ use std::sync::Arc;
 use bevy::math::Vec3Swizzles;
 use bevy::prelude::*;
 use grass_wind::gpu::FieldBlade;
-use grass_wind::scatter::{BladeId, EditMask, FieldChunk, FieldSpec, Grid, Ground, GroundMesh};
+use grass_wind::scatter::{
+    BladeId, EditMask, FieldChunk, FieldSpec, Grid, Ground, GroundTriangles,
+};
 
-use crate::field::material::FieldMaterial;
+use crate::field::material::GrassFieldMaterial;
 
 /// A built field: what its blades are made from (its spec, center and ground), for
-/// gameplay's questions ([`GrassFields`](crate::field::GrassFields)) and for the chunks that
+/// gameplay's questions ([`FieldBlades`](crate::field::FieldBlades)) and for the chunks that
 /// draw it. No blade is stored: each is made from the seed when asked for, as the GPU
 /// makes it.
 #[derive(Component, Clone, Debug, PartialEq)]
@@ -28,14 +30,14 @@ pub struct FieldLayout {
     pub heights: Option<Arc<Grid>>,
     /// The ground's triangles, from the field's [`MeshGround`](crate::field::MeshGround),
     /// relative to the center; used instead of `heights` when set.
-    pub mesh: Option<Arc<GroundMesh>>,
+    pub mesh: Option<Arc<GroundTriangles>>,
     /// The density scale from the density map, if any.
     pub density: Option<Arc<Grid>>,
     /// The field's lasting edits ([`GrassFieldEdits`](crate::field::GrassFieldEdits)),
     /// if it has any: the blades they clear or mow, the GPU's as the CPU's.
     pub edits: Option<Arc<EditMask>>,
     /// The material every chunk of the field is drawn with.
-    pub material: Handle<FieldMaterial>,
+    pub material: Handle<GrassFieldMaterial>,
     /// The GPU memory the field takes, in bytes: its ground (heights and density),
     /// whatever its size and number of blades.
     pub gpu_bytes: usize,
@@ -192,7 +194,7 @@ impl FieldLayout {
 
     /// Runs `f` with the field's ground and density scale.
     fn with_ground<R>(&self, f: impl FnOnce(&Ground, &dyn Fn(Vec2) -> f32) -> R) -> R {
-        let half = self.spec.half_extents;
+        let half = self.spec.half_size;
         let heights = self
             .heights
             .as_deref()
@@ -307,7 +309,7 @@ impl FieldLayout {
         let (lo, hi) = (lo - shift, hi + shift);
         let range = match (&self.mesh, &self.heights) {
             (Some(mesh), _) => mesh.range_over(lo, hi),
-            (None, Some(g)) => g.range_over(self.spec.half_extents, lo, hi),
+            (None, Some(g)) => g.range_over(self.spec.half_size, lo, hi),
             (None, None) => (0.0, 0.0),
         };
         let (min, max) = self.spec.chunk_box(cell, self.made_about(), range);

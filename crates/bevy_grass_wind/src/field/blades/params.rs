@@ -27,7 +27,7 @@ pub(crate) fn field_params(
         tip_color: field.tip_color.to_linear().to_vec4(),
         center: layout.center,
         segments: spec.segments,
-        half_extents: spec.half_extents,
+        half_size: spec.half_size,
         chunk_size: spec.chunk_size,
         columns: spec.grid().0,
         per_chunk: spec.blades_per_chunk(),

@@ -18,7 +18,7 @@ use crate::field::query::blade_ref;
 /// plugin gives it that blade's [`Blade`] and transform (again whenever the field is
 /// rebuilt), so its [`BladePose`](crate::BladePose) each tick is the pose the shader
 /// draws (within 1e-4 of the blade's height, as
-/// [`GrassFields::pose`](crate::field::GrassFields::pose) is) and a
+/// [`FieldBlades::pose`](crate::field::FieldBlades::pose) is) and a
 /// [`BladeAttachment`](crate::BladeAttachment) on it follows the drawn blade.
 ///
 /// The entity should have no parent (its transform is written in world space). An id
@@ -29,8 +29,8 @@ use crate::field::query::blade_ref;
 /// ```no_run
 /// # use bevy::prelude::*;
 /// # use bevy_grass_wind::prelude::*;
-/// # use bevy_grass_wind::field::{FieldBladeAnchor, GrassFields};
-/// fn flower_on_nearest(mut commands: Commands, fields: GrassFields) {
+/// # use bevy_grass_wind::field::{FieldBladeAnchor, FieldBlades};
+/// fn flower_on_nearest(mut commands: Commands, fields: FieldBlades) {
 ///     let Some(blade) = fields.nearest_blade(Vec3::ZERO) else { return };
 ///     let anchor = commands.spawn(FieldBladeAnchor::new(blade.field, blade.id)).id();
 ///     commands.spawn((BladeAttachment::tip(anchor), Transform::default()));

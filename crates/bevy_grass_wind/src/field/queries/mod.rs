@@ -1,5 +1,5 @@
 //! The CPU's answers about drawn blades: where a field's blade is and how it is posed
-//! ([`GrassFields`](super::GrassFields)), and a CPU twin that follows one
+//! ([`FieldBlades`](super::FieldBlades)), and a CPU twin that follows one
 //! ([`FieldBladeAnchor`](super::FieldBladeAnchor)); and what a camera drew, read back
 //! from the GPU ([`ReadDrawnBlades`](super::ReadDrawnBlades)).
 

@@ -1,4 +1,4 @@
-//! [`GrassFields`]: where a field's drawn blade is, with the numbers the shader used.
+//! [`FieldBlades`]: where a field's drawn blade is, with the numbers the shader used.
 
 use bevy::ecs::system::SystemParam;
 use bevy::prelude::*;
@@ -37,13 +37,13 @@ pub struct FieldBladeRef {
 /// Each answer makes the blades near the question from the field's seed, as the GPU makes
 /// them: nothing is stored, so a field of any size answers as fast.
 #[derive(SystemParam)]
-pub struct GrassFields<'w, 's> {
+pub struct FieldBlades<'w, 's> {
     fields: Query<'w, 's, (Entity, &'static GrassField, &'static FieldLayout)>,
     frame: Res<'w, WindFrame>,
     map: Option<Res<'w, TrampleMap>>,
 }
 
-impl GrassFields<'_, '_> {
+impl FieldBlades<'_, '_> {
     /// Blade `id` of `field`, if the field is built and has it.
     pub fn blade(&self, field: Entity, id: BladeId) -> Option<FieldBladeRef> {
         let (_, spec, layout) = self.fields.get(field).ok()?;

@@ -35,7 +35,7 @@ pub struct DrawnBlades {
 pub struct DrawnBlade {
     /// The field it belongs to.
     pub field: Entity,
-    /// The id `GrassFields::blade` answers.
+    /// The id `FieldBlades::blade` answers.
     pub id: grass_wind::scatter::BladeId,
     /// The root as drawn, in world space.
     pub root: Vec3,

@@ -30,7 +30,7 @@ use bevy::render::render_phase::{
 
 use super::draws::FieldDraws;
 use super::items::FieldItems;
-use crate::field::material::FieldMaterial;
+use crate::field::material::GrassFieldMaterial;
 
 /// The last command of a field chunk's draw: as many instances of its level's blade
 /// ribbon as the field cull kept for the view, from the cull's draws. Skipped where the
@@ -113,7 +113,7 @@ impl<P: PhaseItem, const I: usize> RenderCommand<P> for SetFieldMaterialBindGrou
             return RenderCommandResult::Skip;
         };
         let Some(group) = allocators
-            .get(&TypeId::of::<FieldMaterial>())
+            .get(&TypeId::of::<GrassFieldMaterial>())
             .and_then(|allocator| allocator.get(material.binding.group))
         else {
             return RenderCommandResult::Skip;

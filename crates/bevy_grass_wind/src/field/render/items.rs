@@ -31,7 +31,7 @@ use bevy::shader::ShaderDefVal;
 use crate::field::build::FieldChunkOf;
 use crate::field::component::GrassField;
 use crate::field::layout::FieldLayout;
-use crate::field::material::FieldMaterial;
+use crate::field::material::GrassFieldMaterial;
 use crate::field::slots::NO_SLOT;
 
 /// The chunk entities the fields draw this frame (those with a slot), each with its
@@ -39,7 +39,7 @@ use crate::field::slots::NO_SLOT;
 /// and what [`SetFieldMaterialBindGroup`](super::draw::SetFieldMaterialBindGroup) binds.
 #[derive(Resource, Default)]
 pub struct FieldItems {
-    pub(super) chunks: MainEntityHashMap<AssetId<FieldMaterial>>,
+    pub(super) chunks: MainEntityHashMap<AssetId<GrassFieldMaterial>>,
     /// The distance a chunk's field casts shadows to, where it has one
     /// ([`FieldShadows::Near`](crate::field::FieldShadows::Near)): a cascade that starts past it draws none of the chunk.
     pub(super) shadow_ends: MainEntityHashMap<f32>,
@@ -127,7 +127,7 @@ pub(super) fn extract_items(
 /// A chunk in view, as its items need it.
 pub(super) struct Chunk<'a> {
     /// Its field's material.
-    pub(super) material: AssetId<FieldMaterial>,
+    pub(super) material: AssetId<GrassFieldMaterial>,
     pub(super) properties: &'a Arc<MaterialProperties>,
     /// Its material's bind group (`MaterialBindGroupIndex`).
     pub(super) group: u32,
@@ -175,7 +175,7 @@ impl ChunkData<'_> {
 /// The pipeline key of a chunk for `mesh_key`.
 pub(super) fn pipeline_key(chunk: &Chunk, mesh_key: MeshPipelineKey) -> ErasedMaterialPipelineKey {
     ErasedMaterialPipelineKey {
-        type_id: std::any::TypeId::of::<FieldMaterial>(),
+        type_id: std::any::TypeId::of::<GrassFieldMaterial>(),
         mesh_key: ErasedMeshPipelineKey::new(mesh_key),
         material_key: chunk.properties.material_key.clone(),
     }
@@ -208,4 +208,4 @@ pub(super) fn prepass_pipeline(
 /// The pipelines already found for a view this frame, by field material and mesh: the
 /// chunks of a field share them, so a view specialises once a field and level.
 pub(super) type Found =
-    HashMap<(AssetId<FieldMaterial>, AssetId<Mesh>), Option<CachedRenderPipelineId>>;
+    HashMap<(AssetId<GrassFieldMaterial>, AssetId<Mesh>), Option<CachedRenderPipelineId>>;

@@ -77,7 +77,7 @@ pub(super) fn chunk_center(layout: &FieldLayout, chunk: u32) -> Vec3 {
     let spec = &layout.spec;
     let columns = spec.grid().0.max(1);
     let cell = Vec2::new((chunk % columns) as f32, (chunk / columns) as f32);
-    let middle = -spec.half_extents + (cell + 0.5) * spec.chunk_size;
+    let middle = -spec.half_size + (cell + 0.5) * spec.chunk_size;
     layout.to_world(Vec3::new(middle.x, 0.0, middle.y))
 }
 

@@ -53,7 +53,7 @@ pub struct GrassField {
     /// [`heightmap`](Self::heightmap) when set: each blade stands on the highest triangle
     /// under it (along its normal when `spec.follow_normal` is set), and where the mesh
     /// covers no ground no blade stands. Baked once into a lookup grid that the shader and
-    /// the CPU both read ([`GroundMesh`](grass_wind::scatter::GroundMesh)), when the mesh
+    /// the CPU both read ([`GroundTriangles`](grass_wind::scatter::GroundTriangles)), when the mesh
     /// loads or changes, when its entity moves, or when the field is built again.
     pub mesh_ground: Option<MeshGround>,
     /// Scales the density by an image laid over the rectangle (its first channel, 0 no
@@ -203,7 +203,7 @@ impl GrassField {
     pub fn new(size: Vec2) -> Self {
         Self {
             spec: FieldSpec {
-                half_extents: size / 2.0,
+                half_size: size / 2.0,
                 ..default()
             },
             ..default()
@@ -219,7 +219,7 @@ impl GrassField {
 
     /// The field standing on `mesh`, placed in the world by `placed_by`'s transform (the
     /// entity that draws it), as [`mesh_ground`](Self::mesh_ground) says.
-    pub fn on_mesh(mut self, mesh: Handle<Mesh>, placed_by: Option<Entity>) -> Self {
+    pub fn with_mesh_ground(mut self, mesh: Handle<Mesh>, placed_by: Option<Entity>) -> Self {
         self.mesh_ground = Some(MeshGround { mesh, placed_by });
         self
     }
@@ -466,7 +466,7 @@ pub(crate) fn cover_fields(
         } else {
             Vec3::ZERO
         };
-        let half = field.spec.half_extents;
+        let half = field.spec.half_size;
         let half = Vec3::new(half.x, 0.0, half.y);
         let (_, basis, _) = crate::field::FieldLayout::frame_of(transform);
         let new = if !(half.is_finite() && half.cmpge(Vec3::ZERO).all()) {

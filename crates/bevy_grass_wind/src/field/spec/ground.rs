@@ -13,21 +13,21 @@ use crate::field::layout::FieldLayout;
 use crate::shader::FIELD_GROUND_SHADER_PATH;
 
 /// A ground's material: the standard material (its base colour the soil's), turning to
-/// [`FieldGround`]'s far colour with distance.
-pub type FieldGroundMaterial = ExtendedMaterial<StandardMaterial, FieldGround>;
+/// [`FieldGroundExtension`]'s far colour with distance.
+pub type FieldGroundMaterial = ExtendedMaterial<StandardMaterial, FieldGroundExtension>;
 
 /// What a ground's fragment shader reads: where and how far it turns to the field's
 /// colour ([`color_at`](Self::color_at) says how).
 #[derive(Asset, AsBindGroup, Reflect, Debug, Clone, Copy, PartialEq)]
-pub struct FieldGround {
+pub struct FieldGroundExtension {
     /// The settings, as the shader reads them.
     #[uniform(100)]
-    pub settings: FieldGroundSettings,
+    pub settings: FieldGroundUniform,
 }
 
-/// A [`FieldGround`]'s settings as the shader reads them.
+/// A [`FieldGroundExtension`]'s settings as the shader reads them.
 #[derive(ShaderType, Reflect, Debug, Clone, Copy, PartialEq)]
-pub struct FieldGroundSettings {
+pub struct FieldGroundUniform {
     /// The colour the ground turns to, linear RGBA: the field's, seen from afar.
     pub far_color: Vec4,
     /// The colour of the ground under the blades, linear RGBA, which the rectangle's
@@ -46,7 +46,7 @@ pub struct FieldGroundSettings {
     pub max: Vec2,
 }
 
-impl FieldGround {
+impl FieldGroundExtension {
     /// The ground for `field`, centerd at `center`: its far colour the blades' colour
     /// two thirds of the way up at their mean shade, turning from where the far level
     /// of detail starts (20 units without one) to where the fade ends (40 units on
@@ -65,14 +65,14 @@ impl FieldGround {
             .max(near + 1.0);
         let at = Vec2::new(center.x, center.z);
         Self {
-            settings: FieldGroundSettings {
+            settings: FieldGroundUniform {
                 far_color: color.clamp(Vec4::ZERO, Vec4::ONE),
                 under_color: (root * Vec4::new(0.6, 0.6, 0.6, 1.0)).clamp(Vec4::ZERO, Vec4::ONE),
                 under: 0.5,
                 near,
                 far,
-                min: at - spec.half_extents,
-                max: at + spec.half_extents,
+                min: at - spec.half_size,
+                max: at + spec.half_size,
             },
         }
     }
@@ -94,8 +94,8 @@ impl FieldGround {
     }
 }
 
-/// Keeps the [`FieldGround`] of this entity's `MeshMaterial3d<FieldGroundMaterial>` the
-/// one [`FieldGround::for_field`] makes for the field on the entity named, whenever the
+/// Keeps the [`FieldGroundExtension`] of this entity's `MeshMaterial3d<FieldGroundMaterial>` the
+/// one [`FieldGroundExtension::for_field`] makes for the field on the entity named, whenever the
 /// field changes (a style applied or hot-reloaded, the panel's tuning): the ground's
 /// far colour, its colour under the blades and its distances follow the field's. The
 /// material's base (the soil) is left as it is.
@@ -103,7 +103,7 @@ impl FieldGround {
 #[reflect(Component, Debug, PartialEq)]
 pub struct FieldGroundOf(pub Entity);
 
-/// Gives each [`FieldGroundOf`] ground its field's [`FieldGround`] where it differs.
+/// Gives each [`FieldGroundOf`] ground its field's [`FieldGroundExtension`] where it differs.
 pub(crate) fn follow_field_grounds(
     grounds: Query<(&FieldGroundOf, &MeshMaterial3d<FieldGroundMaterial>)>,
     fields: Query<(&GrassField, &crate::field::layout::FieldLayout)>,
@@ -113,7 +113,7 @@ pub(crate) fn follow_field_grounds(
         let Ok((field, layout)) = fields.get(of.0) else {
             continue;
         };
-        let want = FieldGround::for_field(field, layout.center);
+        let want = FieldGroundExtension::for_field(field, layout.center);
         if materials
             .get(&material.0)
             .is_some_and(|m| m.extension != want)
@@ -124,7 +124,7 @@ pub(crate) fn follow_field_grounds(
     }
 }
 
-impl MaterialExtension for FieldGround {
+impl MaterialExtension for FieldGroundExtension {
     fn fragment_shader() -> ShaderRef {
         FIELD_GROUND_SHADER_PATH.into()
     }
@@ -161,9 +161,9 @@ impl FieldLayout {
     /// A mesh of the field's ground, relative to its center: its rectangle in
     /// `quads` × `quads` quads (1 to [`MAX_SOIL_QUADS`]), each vertex at the height the
     /// field's blades stand on there, with smooth normals.
-    pub fn ground_mesh(&self, quads: u32) -> Mesh {
+    pub fn soil_mesh(&self, quads: u32) -> Mesh {
         let quads = quads.clamp(1, MAX_SOIL_QUADS);
-        let half = self.spec.half_extents;
+        let half = self.spec.half_size;
         let half = if half.is_finite() {
             half.max(Vec2::ZERO)
         } else {
@@ -236,11 +236,11 @@ pub(crate) fn make_field_soils(
                 perceptual_roughness: soil.roughness,
                 ..default()
             },
-            extension: FieldGround::for_field(field, layout.center),
+            extension: FieldGroundExtension::for_field(field, layout.center),
         };
         commands.spawn((
             SoilOf(entity),
-            Mesh3d(meshes.add(layout.ground_mesh(quads))),
+            Mesh3d(meshes.add(layout.soil_mesh(quads))),
             MeshMaterial3d(materials.add(material)),
             FieldGroundOf(entity),
             // Placed, turned and scaled as the field's blades are.

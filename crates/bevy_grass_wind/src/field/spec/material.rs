@@ -12,13 +12,13 @@ use bevy::shader::ShaderRef;
 use crate::shader::{FIELD_FRAGMENT_SHADER_PATH, FIELD_SHADER_PATH};
 
 /// A field's material: the standard material, its vertices from the model.
-pub type FieldMaterial = ExtendedMaterial<StandardMaterial, GrassFieldMaterial>;
+pub type GrassFieldMaterial = ExtendedMaterial<StandardMaterial, GrassFieldExtension>;
 
 /// What the field's vertex shader reads: the field's own ground and settings, from which
 /// it makes the blades, and the poses the field pass made for them this frame (the winds
 /// and the trample map are read by that pass, not here).
 #[derive(Asset, AsBindGroup, Reflect, Debug, Clone)]
-pub struct GrassFieldMaterial {
+pub struct GrassFieldExtension {
     /// The field's settings ([`params`](Self::params), as a storage buffer lays them
     /// out), then its ground: its heights above the center, then its density scale, as
     /// `f32`s ([`FieldParams::ground_size`], [`FieldParams::density_size`]); one 0 when
@@ -48,7 +48,7 @@ pub struct GrassFieldMaterial {
     pub drawn: Handle<ShaderBuffer>,
 }
 
-impl GrassFieldMaterial {
+impl GrassFieldExtension {
     /// A field's material extension from its buffer and settings; its slots, poses and
     /// cameras are given by the field pass's slots when they first see the field, and
     /// the kept blades by the field plugin.
@@ -75,8 +75,8 @@ pub struct FieldParams {
     pub center: Vec3,
     /// Segments per blade.
     pub segments: u32,
-    /// `FieldSpec::half_extents`.
-    pub half_extents: Vec2,
+    /// `FieldSpec::half_size`.
+    pub half_size: Vec2,
     /// `FieldSpec::chunk_size`.
     pub chunk_size: f32,
     /// Chunks along X: a chunk's number (its mesh tag) is X + Z × columns.
@@ -180,14 +180,14 @@ pub struct FieldParams {
     pub edit_probes: u32,
     /// One over its cell size.
     pub edit_inv_cell: f32,
-    /// The field's ground mesh's lookup grid ([`GroundMesh`]): its lowest corner,
+    /// The field's ground mesh's lookup grid ([`GroundTriangles`]): its lowest corner,
     /// relative to the center.
     ///
-    /// [`GroundMesh`]: grass_wind::scatter::GroundMesh
+    /// [`GroundTriangles`]: grass_wind::scatter::GroundTriangles
     pub mesh_lo: Vec2,
     /// Its cells along X and Z (0 × 0: no mesh).
     pub mesh_size: UVec2,
-    /// Where its floats start in the ground (`GroundMesh::gpu_floats`).
+    /// Where its floats start in the ground (`GroundTriangles::gpu_floats`).
     pub mesh_offset: u32,
     /// Where its triangles start in the ground.
     pub mesh_triangles: u32,
@@ -208,7 +208,7 @@ pub struct FieldParams {
     pub normal_basis: Mat3,
 }
 
-impl MaterialExtension for GrassFieldMaterial {
+impl MaterialExtension for GrassFieldExtension {
     fn vertex_shader() -> ShaderRef {
         FIELD_SHADER_PATH.into()
     }

@@ -1,6 +1,6 @@
 //! Field styles (features `render` and `presets`): a field's look as an asset,
 //! [`FieldStyle`], read from RON (`assets/styles/*.style.ron`) and set on a field's entity
-//! with [`GrassFieldStyle`]. The style is applied to the entity's [`GrassField`] when it
+//! with [`FieldStyleHandle`]. The style is applied to the entity's [`GrassField`] when it
 //! loads and again whenever it changes (hot reload with Bevy's `file_watcher`), which
 //! builds the field again. A style that fails to read or check is reported (the log, and
 //! [`FieldStyleError`] on the field) and changes nothing.
@@ -413,7 +413,7 @@ impl GrassField {
 /// again whenever the style changes.
 #[derive(Component, Reflect, Clone, Debug, Default, PartialEq, Deref)]
 #[reflect(Component, Default, Debug, PartialEq, Clone)]
-pub struct GrassFieldStyle(pub Handle<FieldStyle>);
+pub struct FieldStyleHandle(pub Handle<FieldStyle>);
 
 /// Why the field's style could not be applied (its last load error); removed when a
 /// style is applied.
@@ -423,7 +423,7 @@ pub struct FieldStyleError(pub String);
 pub(crate) fn build(app: &mut App) {
     app.init_asset::<FieldStyle>()
         .init_asset_loader::<FieldStyleLoader>()
-        .register_type::<GrassFieldStyle>();
+        .register_type::<FieldStyleHandle>();
 }
 
 /// Applies each field's style when it is set, loads or changes; keeps a load error on
@@ -433,7 +433,7 @@ pub(crate) fn apply_field_styles(
     mut loaded: MessageReader<AssetEvent<FieldStyle>>,
     mut failed: MessageReader<AssetLoadFailedEvent<FieldStyle>>,
     styles: Res<Assets<FieldStyle>>,
-    mut fields: Query<(Entity, Ref<GrassFieldStyle>, &mut GrassField)>,
+    mut fields: Query<(Entity, Ref<FieldStyleHandle>, &mut GrassField)>,
 ) {
     let changed: Vec<AssetId<FieldStyle>> = loaded
         .read()

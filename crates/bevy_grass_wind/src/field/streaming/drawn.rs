@@ -14,7 +14,7 @@ use bevy::prelude::*;
 use bevy::render::gpu_readback::{Readback, ReadbackComplete};
 use bevy::render::storage::ShaderBuffer;
 
-use crate::field::material::FieldMaterial;
+use crate::field::material::GrassFieldMaterial;
 use crate::field::slots::FieldPassSettings;
 use crate::field::stream::FieldStats;
 
@@ -103,7 +103,7 @@ pub(crate) fn size_field_drawn(
     settings: Option<Res<FieldPassSettings>>,
     drawn: Option<ResMut<FieldDrawn>>,
     mut buffers: ResMut<Assets<ShaderBuffer>>,
-    mut materials: ResMut<Assets<FieldMaterial>>,
+    mut materials: ResMut<Assets<GrassFieldMaterial>>,
 ) {
     if drawn.is_none() && materials.is_empty() {
         // No field yet: no memory taken.

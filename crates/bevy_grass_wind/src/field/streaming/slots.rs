@@ -16,7 +16,7 @@ use grass_wind::scatter::seed;
 
 use crate::field::build::{FieldChunkBlades, FieldChunkCell, FieldChunkOf};
 use crate::field::layout::FieldLayout;
-use crate::field::material::FieldMaterial;
+use crate::field::material::GrassFieldMaterial;
 use crate::field::reach::CameraReach;
 use crate::field::stream::FieldStats;
 use crate::field::support::binding_limit;
@@ -258,7 +258,7 @@ fn words(map: &[u32], layout: &FieldLayout) -> Vec<u8> {
 #[derive(bevy::ecs::system::SystemParam)]
 pub(crate) struct SlotAssets<'w> {
     buffers: ResMut<'w, Assets<ShaderBuffer>>,
-    materials: ResMut<'w, Assets<FieldMaterial>>,
+    materials: ResMut<'w, Assets<GrassFieldMaterial>>,
     cameras: Res<'w, crate::field::cameras::FieldCameras>,
     /// The device, whose storage binding limit the instances are held to.
     device: Option<Res<'w, RenderDevice>>,
@@ -529,7 +529,7 @@ mod tests {
     fn layout() -> FieldLayout {
         FieldLayout {
             spec: FieldSpec {
-                half_extents: Vec2::splat(4.0),
+                half_size: Vec2::splat(4.0),
                 chunk_size: 2.0,
                 ..FieldSpec::default()
             },

@@ -43,7 +43,7 @@ impl FieldStream {
 /// Present where the adapter cannot run the field pass (no compute shaders, as on
 /// WebGL2, or fewer than 8 storage buffers a shader stage), with why: no field chunk is
 /// spawned, so nothing is drawn for the fields and nothing fails; their layouts are
-/// still built, so [`GrassFields`](crate::field::GrassFields) and anchors still answer, and CPU
+/// still built, so [`FieldBlades`](crate::field::FieldBlades) and anchors still answer, and CPU
 /// blades still draw.
 #[derive(Resource, Clone, Debug, PartialEq, Eq)]
 pub struct FieldsUnsupported(pub String);
@@ -130,7 +130,7 @@ fn cells_near(
     for &(eye, detail) in eyes {
         let reach = (range * detail + spec.tallest()) / shrink + spec.chunk_size;
         let eye = layout.to_local(eye).xz();
-        let at = eye + spec.half_extents;
+        let at = eye + spec.half_size;
         let lo = ((at - reach) / spec.chunk_size).floor().max(Vec2::ZERO);
         let hi = ((at + reach) / spec.chunk_size).floor();
         if !(lo.is_finite() && hi.is_finite()) || hi.x < 0.0 || hi.y < 0.0 {

@@ -85,7 +85,7 @@ impl FieldWinds {
         let mut layers: Vec<GpuLayer> = self.packed.layers.clone();
         for chunk in chunks {
             let cell = Vec2::new((chunk % columns) as f32, (chunk / columns) as f32);
-            let middle = -spec.half_extents + (cell + 0.5) * spec.chunk_size;
+            let middle = -spec.half_size + (cell + 0.5) * spec.chunk_size;
             let origin = layout.to_world(Vec3::new(middle.x, 0.0, middle.y));
             self.packed.local_layers(origin, &mut layers);
         }

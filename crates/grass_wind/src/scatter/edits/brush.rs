@@ -23,7 +23,7 @@ pub enum EditShape {
         /// Its center.
         center: Vec2,
         /// Half its size along its own X and Z, each over 0.
-        half_extents: Vec2,
+        half_size: Vec2,
         /// Its turn, in radians.
         yaw: f32,
     },
@@ -71,13 +71,10 @@ impl EditShape {
             }
             EditShape::Rect {
                 center,
-                half_extents,
+                half_size,
                 yaw,
             } => {
-                for (name, v) in [
-                    ("half_extents.x", half_extents.x),
-                    ("half_extents.y", half_extents.y),
-                ] {
+                for (name, v) in [("half_size.x", half_size.x), ("half_size.y", half_size.y)] {
                     if !(v.is_finite() && v > 0.0) {
                         return Err(ModelError::new(
                             name,
@@ -104,7 +101,7 @@ impl EditShape {
     pub(crate) fn reach(&self) -> f32 {
         match *self {
             EditShape::Circle { radius, .. } => radius,
-            EditShape::Rect { half_extents, .. } => half_extents.length(),
+            EditShape::Rect { half_size, .. } => half_size.length(),
         }
     }
 
@@ -133,14 +130,14 @@ impl EditShape {
             }
             EditShape::Rect {
                 center,
-                half_extents,
+                half_size,
                 yaw,
             } => {
                 // Into the rectangle's own axes: turned back by −yaw about +Y.
                 let d = p - center;
                 let (s, c) = yaw.sin_cos();
                 let local = Vec2::new(c * d.x - s * d.y, s * d.x + c * d.y);
-                if local.x.abs() <= half_extents.x && local.y.abs() <= half_extents.y {
+                if local.x.abs() <= half_size.x && local.y.abs() <= half_size.y {
                     1.0
                 } else {
                     0.0

@@ -325,7 +325,7 @@ mod tests {
         let mut mask = EditMask::default();
         let rect = EditShape::Rect {
             center: Vec2::new(10.0, -3.0),
-            half_extents: Vec2::new(2.0, 1.0),
+            half_size: Vec2::new(2.0, 1.0),
             yaw: 0.5,
         };
         mask.apply(&rect, &EditOp::Mow { keep: 0.25 }).unwrap();
@@ -408,7 +408,7 @@ mod tests {
         // one would pass 16,384 tiles: refused, the mask as it was.
         let square = |x: f32| EditShape::Rect {
             center: Vec2::new(x, 0.0),
-            half_extents: Vec2::splat(85.0),
+            half_size: Vec2::splat(85.0),
             yaw: 0.0,
         };
         let mut refused = None;

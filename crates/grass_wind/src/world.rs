@@ -10,8 +10,7 @@ use bevy_reflect::std_traits::ReflectDefault;
 use glam::{DVec3, Vec3};
 
 use crate::check::{
-    check_direction, check_falloff, check_half_extents, check_position, check_radius,
-    check_wave_speed,
+    check_direction, check_falloff, check_half_size, check_position, check_radius, check_wave_speed,
 };
 use crate::error::ModelError;
 use crate::wind::{WindNoise, WindTable, validate_mean_strength, wind_value};
@@ -33,9 +32,9 @@ pub enum RegionShape {
         /// Half the size along each axis, each > 0.
         #[cfg_attr(
             feature = "serde",
-            serde(deserialize_with = "crate::checked::half_extents")
+            serde(deserialize_with = "crate::checked::half_size")
         )]
-        half_extents: Vec3,
+        half_size: Vec3,
     },
 }
 
@@ -72,18 +71,22 @@ impl WindRegion {
         }
     }
 
-    /// A box of `half_extents` with a falloff band of `falloff`.
-    pub fn cuboid(half_extents: Vec3, falloff: f32) -> Self {
+    /// A box `size` wide (X), high (Y) and deep (Z), with a falloff band of `falloff`
+    /// (its [`RegionShape::Box`] keeps half of `size`).
+    pub fn cuboid(size: Vec3, falloff: f32) -> Self {
         Self {
-            shape: RegionShape::Box { half_extents },
+            shape: RegionShape::Box {
+                half_size: size / 2.0,
+            },
             falloff,
             radial: false,
         }
     }
 
-    /// The same region blowing away from its center.
-    pub fn radial(mut self) -> Self {
-        self.radial = true;
+    /// The same region, blowing away from its center where `radial`
+    /// ([`radial`](Self::radial)).
+    pub fn with_radial(mut self, radial: bool) -> Self {
+        self.radial = radial;
         self
     }
 
@@ -91,7 +94,7 @@ impl WindRegion {
     pub fn weight(&self, offset: Vec3) -> f32 {
         let depth = match self.shape {
             RegionShape::Sphere { radius } => radius - offset.length(),
-            RegionShape::Box { half_extents } => (half_extents - offset.abs()).min_element(),
+            RegionShape::Box { half_size } => (half_size - offset.abs()).min_element(),
         };
         if depth < 0.0 {
             0.0
@@ -106,7 +109,7 @@ impl WindRegion {
     pub fn validate(&self) -> Result<(), ModelError> {
         match self.shape {
             RegionShape::Sphere { radius } => check_radius(radius).map(drop)?,
-            RegionShape::Box { half_extents } => check_half_extents(half_extents).map(drop)?,
+            RegionShape::Box { half_size } => check_half_size(half_size).map(drop)?,
         }
         check_falloff(self.falloff)?;
         Ok(())
@@ -496,7 +499,7 @@ mod tests {
         assert_eq!(region.weight(Vec3::ZERO), 1.0);
         assert_eq!(region.weight(Vec3::X * 8.0), 0.5);
         assert_eq!(region.weight(Vec3::X * 10.5), 0.0);
-        let hard = WindRegion::cuboid(Vec3::splat(1.0), 0.0);
+        let hard = WindRegion::cuboid(Vec3::splat(2.0), 0.0);
         assert_eq!(hard.weight(Vec3::new(0.9, 0.9, -0.9)), 1.0);
         assert_eq!(hard.weight(Vec3::new(1.1, 0.0, 0.0)), 0.0);
     }
@@ -506,7 +509,7 @@ mod tests {
         let wind = WindModel::default()
             .with_noise(WindNoise::none())
             .with_mean(1.0)
-            .with_region(WindRegion::sphere(5.0, 0.0).radial());
+            .with_region(WindRegion::sphere(5.0, 0.0).with_radial(true));
         let v = wind.vector_at(Vec3::new(1.0, 0.0, 1.0), Vec3::new(1.0, 0.0, 3.0), 0.0);
         assert!((v - Vec3::Z).length() < 1e-6, "{v}");
     }
