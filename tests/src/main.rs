@@ -29,6 +29,7 @@ mod presets;
 mod rapier;
 mod render_env;
 mod styles;
+mod styles_drawn;
 mod systems;
 mod trample;
 mod trample_hold;

@@ -33,13 +33,19 @@ fn styles_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../assets/styles")
 }
 
-const SHIPPED: [&str; 6] = [
+const SHIPPED: [&str; 12] = [
     "meadow",
     "lawn",
     "wheat",
+    "tall_prairie",
     "dry_savanna",
     "wildflowers",
-    "tall_prairie",
+    "clover_lawn",
+    "alpine_meadow",
+    "reeds",
+    "autumn_grass",
+    "moss",
+    "dune_grass",
 ];
 
 #[test]

@@ -10,13 +10,19 @@ use bevy::prelude::*;
 use bevy_grass_wind::prelude::*;
 
 /// The shipped styles, in the order Space steps through them.
-pub const STYLES: [&str; 6] = [
+pub const STYLES: [&str; 12] = [
     "meadow",
     "lawn",
     "wheat",
     "tall_prairie",
     "dry_savanna",
     "wildflowers",
+    "clover_lawn",
+    "alpine_meadow",
+    "reeds",
+    "autumn_grass",
+    "moss",
+    "dune_grass",
 ];
 
 /// The repository's `assets` folder, where the styles are: the nearest `assets/styles`
