@@ -45,6 +45,8 @@ fn setup(
 ) {
     commands.spawn((
         Camera3d::default(),
+        // Ground to the horizon under a sky, fading into the distance fog.
+        FieldHorizon::default(),
         Transform::from_xyz(0.0, 9.5, 8.5).looking_at(Vec3::new(0.0, 0.0, 0.2), Vec3::Y),
     ));
     commands.spawn((

@@ -26,7 +26,12 @@ impl Plugin for FieldExample {
 }
 
 fn setup(mut commands: Commands) {
-    commands.spawn((Camera3d::default(), Transform::from_xyz(0.0, 9.0, 22.0)));
+    commands.spawn((
+        Camera3d::default(),
+        // Ground to the horizon under a sky, fading into the distance fog.
+        FieldHorizon::default(),
+        Transform::from_xyz(0.0, 9.0, 22.0),
+    ));
     commands.spawn((
         DirectionalLight {
             shadow_maps_enabled: true,

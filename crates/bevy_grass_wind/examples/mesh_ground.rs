@@ -87,6 +87,12 @@ fn setup(
 ) {
     commands.spawn((
         Camera3d::default(),
+        // Ground to the horizon under a sky, fading into the distance fog, below the
+        // meadow's lowest corner (1.44 m under its mesh, placed 1 m down).
+        FieldHorizon {
+            ground_height: -2.5,
+            ..default()
+        },
         Transform::from_xyz(-2.0, 9.0, 19.0).looking_at(Vec3::new(0.0, 0.0, -1.0), Vec3::Y),
     ));
     commands.spawn((

@@ -65,6 +65,8 @@ fn style(n: usize) -> String {
 fn setup(mut commands: Commands, server: Res<AssetServer>) {
     commands.spawn((
         Camera3d::default(),
+        // Ground to the horizon under a sky, fading into the distance fog.
+        FieldHorizon::default(),
         Transform::from_xyz(0.0, 2.5, 9.0).looking_at(Vec3::new(0.0, 0.5, 0.0), Vec3::Y),
     ));
     commands.spawn((

@@ -91,6 +91,12 @@ impl Plugin for TerrainExample {
 fn setup(mut commands: Commands) {
     commands.spawn((
         Camera3d::default(),
+        // Ground to the horizon under a sky, fading into the distance fog, below the
+        // lowest valley (the hills' layers add up to at most 3.5 m up or down).
+        FieldHorizon {
+            ground_height: -3.6,
+            ..default()
+        },
         Transform::from_translation(CENTER + Vec3::new(0.0, 10.0, 24.0))
             .looking_at(CENTER, Vec3::Y),
     ));

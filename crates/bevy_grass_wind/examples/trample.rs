@@ -50,6 +50,8 @@ pub fn setup(
 ) {
     commands.spawn((
         Camera3d::default(),
+        // Ground to the horizon under a sky, fading into the distance fog.
+        FieldHorizon::default(),
         Transform::from_xyz(0.0, 5.5, 5.5).looking_at(Vec3::ZERO, Vec3::Y),
     ));
     commands.spawn((

@@ -123,8 +123,8 @@ pub mod prelude {
     #[cfg(feature = "render")]
     pub use crate::field::{
         DrawnBlade, DrawnBlades, EditAction, FieldBladeAnchor, FieldBlades, FieldGroundExtension,
-        FieldSoil, GrassBrush, GrassEdit, GrassField, GrassFieldEdits, GrassFieldPlugin,
-        ReadDrawnBlades,
+        FieldHorizon, FieldQuality, FieldSoil, GrassBrush, GrassEdit, GrassField, GrassFieldEdits,
+        GrassFieldPlugin, ReadDrawnBlades,
     };
     #[cfg(all(feature = "render", feature = "presets"))]
     pub use crate::field::{FieldStyle, FieldStyleHandle};

@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 
+use bevy_grass_wind::field::FieldQuality;
 use clap::Parser;
 
 /// A field of grass in the wind.
@@ -72,10 +73,15 @@ pub struct Args {
     #[arg(long, value_name = "FILE")]
     pub preset: Option<PathBuf>,
     /// Dress the meadow in this field style, from `assets/styles/NAME.style.ron`
-    /// (meadow, lawn, wheat, dry_savanna, wildflowers, tall_prairie), followed on disk as
+    /// (meadow, lawn, wheat, tall_prairie, dry_savanna, wildflowers, clover_lawn,
+    /// alpine_meadow, reeds, autumn_grass, moss, dune_grass), followed on disk as
     /// it changes. The style's density sets how much ground `--blades` covers.
     #[arg(long, value_name = "NAME", value_parser = parse_style)]
     pub style: Option<String>,
+    /// The meadow's quality tier (`FieldQuality`): low, medium, high (its own values) or
+    /// ultra. The panel's Field section switches it.
+    #[arg(long, value_name = "NAME", default_value = "high", value_parser = parse_quality)]
+    pub quality: FieldQuality,
     /// Start with the tuning panel closed.
     #[arg(long)]
     pub no_panel: bool,
@@ -123,6 +129,12 @@ fn parse_style(s: &str) -> Result<String, String> {
             styles_dir().display()
         ))
     }
+}
+
+/// A quality tier by name.
+fn parse_quality(s: &str) -> Result<FieldQuality, String> {
+    FieldQuality::from_name(s)
+        .ok_or_else(|| format!("quality = {s:?} is invalid: give low, medium, high or ultra"))
 }
 
 fn parse_walk(s: &str) -> Result<f32, String> {

@@ -26,7 +26,8 @@ impl Drop for TempDir {
 
 /// The flags a style's own run gets: `--style NAME --screenshot SHOT`, and every flag
 /// given to the grid that shapes the picture (frames, start time, blades or field size,
-/// paused, offscreen, preset, walk, minimap, the panel left out).
+/// quality, resolution, multisampling, paused, offscreen, preset, walk, minimap, the
+/// panel left out).
 pub fn child_args(args: &Args, name: &str, shot: &Path) -> Vec<OsString> {
     let mut out: Vec<OsString> = ["--style", name, "--no-panel", "--screenshot"]
         .iter()
@@ -44,6 +45,12 @@ pub fn child_args(args: &Args, name: &str, shot: &Path) -> Vec<OsString> {
         None => flag("--blades", args.blades.to_string()),
     }
     flag("--walk", args.walk.to_string());
+    flag("--quality", args.quality.name().to_owned());
+    flag(
+        "--resolution",
+        format!("{}x{}", args.resolution.0, args.resolution.1),
+    );
+    flag("--msaa", args.msaa.to_string());
     if let Some(preset) = &args.preset {
         out.push("--preset".into());
         out.push(preset.into());
@@ -147,6 +154,12 @@ mod tests {
                 "--minimap",
                 "--preset",
                 "p.ron",
+                "--quality",
+                "low",
+                "--resolution",
+                "640x360",
+                "--msaa",
+                "1",
             ][..],
             &[
                 "grass-sandbox",
@@ -181,6 +194,10 @@ mod tests {
                 (grid.paused, grid.offscreen, grid.minimap, grid.walk)
             );
             assert_eq!(child.preset, grid.preset);
+            assert_eq!(
+                (child.quality, child.resolution, child.msaa),
+                (grid.quality, grid.resolution, grid.msaa)
+            );
         }
     }
 

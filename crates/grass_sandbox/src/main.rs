@@ -234,11 +234,13 @@ fn scene_size(args: &Args, style: Option<(String, FieldStyle)>) -> ScenePlugin {
             blades: (f64::from(density) * f64::from(side).powi(2)).round() as u64,
             half: side * 0.5,
             style,
+            quality: args.quality,
         },
         None => ScenePlugin {
             blades: args.blades as u64,
             half: scene::field_half_extent(args.blades, density),
             style,
+            quality: args.quality,
         },
     }
 }

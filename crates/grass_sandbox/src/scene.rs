@@ -4,8 +4,8 @@
 use bevy::light::CascadeShadowConfigBuilder;
 use bevy::prelude::*;
 use bevy_grass_wind::field::{
-    FieldGroundExtension, FieldGroundMaterial, FieldGroundOf, FieldLod, FieldPassSettings,
-    FieldShadows, FieldStyle, FieldStyleHandle, GrassField,
+    FieldGroundExtension, FieldGroundMaterial, FieldGroundOf, FieldHorizon, FieldLod,
+    FieldPassSettings, FieldQuality, FieldShadows, FieldStyle, FieldStyleHandle, GrassField,
 };
 use bevy_grass_wind::grass_wind::scatter::FieldSpec;
 use bevy_grass_wind::patch::{BladeLook, GrassPatch, Scatter};
@@ -17,6 +17,8 @@ pub struct ScenePlugin {
     pub half: f32,
     /// The meadow's style (`--style`): its name and its values, read at start.
     pub style: Option<(String, FieldStyle)>,
+    /// The meadow's quality tier (`--quality`).
+    pub quality: FieldQuality,
 }
 
 impl Plugin for ScenePlugin {
@@ -35,8 +37,10 @@ impl Plugin for ScenePlugin {
                 blades: self.blades,
                 half: self.half,
                 style: self.style.clone(),
+                quality: self.quality,
             })
-            .add_systems(Startup, setup_scene);
+            .add_systems(Startup, setup_scene)
+            .add_systems(PostStartup, horizon_for_the_camera);
     }
 }
 
@@ -48,6 +52,8 @@ pub struct Sandbox {
     pub half: f32,
     /// The meadow's style, if one was picked.
     pub style: Option<(String, FieldStyle)>,
+    /// The meadow's quality tier.
+    pub quality: FieldQuality,
 }
 
 /// Blades per unit² of the meadow.
@@ -145,14 +151,17 @@ pub fn setup_scene(
     let ground_for = FieldGroundExtension::for_field(&meadow, Vec3::ZERO);
     let field = if let Some((name, _)) = &sandbox.style {
         let handle = server.load::<FieldStyle>(format!("styles://{name}.style.ron"));
-        commands.spawn((meadow, FieldStyleHandle(handle))).id()
+        commands
+            .spawn((meadow, FieldStyleHandle(handle), sandbox.quality))
+            .id()
     } else {
-        commands.spawn(meadow).id()
+        commands.spawn((meadow, sandbox.quality)).id()
     };
     // Ground, under the whole meadow: soil near the camera, the meadow's colour far off,
     // where its blades thin out and fade (and it follows the meadow's colours as its
-    // style or the panel changes them).
-    let ground = (sandbox.half * 2.0 + 20.0).max(80.0);
+    // style or the panel changes them). Past it, the horizon's ground goes on in the
+    // meadow's far colour (`horizon_for_the_camera`).
+    let ground = sandbox.half * 2.0;
     commands.spawn((
         Mesh3d(meshes.add(Plane3d::default().mesh().size(ground, ground))),
         MeshMaterial3d(grounds.add(FieldGroundMaterial {
@@ -181,4 +190,21 @@ pub fn setup_scene(
         ..default()
     }
     .spawn(&mut commands, patch, Vec3::new(0.8, 0.0, 1.5));
+}
+
+/// Ground to the horizon under a sky for the walker's camera: past the meadow, its far
+/// colour goes on into the distance fog.
+fn horizon_for_the_camera(
+    mut commands: Commands,
+    cameras: Query<Entity, With<crate::camera::MainCamera>>,
+    fields: Query<Entity, With<GrassField>>,
+) {
+    let Some(field) = fields.iter().next() else {
+        return;
+    };
+    for camera in &cameras {
+        commands
+            .entity(camera)
+            .insert(FieldHorizon::of_field(field));
+    }
 }

@@ -239,11 +239,13 @@ fn a_minimap_shows_the_meadow_from_above_in_the_corner() {
         .filter(|&(x, y)| is_green(at(x, y)))
         .count() as f64
         / (side * side) as f64;
-    // Beside it, at the same height, the main view's sky.
-    let sky = (y0..y0 + 40).filter(|&y| is_sky(at(x0 - 30, y))).count();
+    // Beside it, over its top, the main view's sky (the horizon is lower down).
+    let sky = (y0 - 40..y0 + 10)
+        .filter(|&y| is_sky(at(x0 - 30, y)))
+        .count();
     assert!(
-        green > 0.15 && sky > 30,
-        "--minimap: {:.1}% of the minimap green, {sky} of 40 sky pixels beside it",
+        green > 0.15 && sky > 45,
+        "--minimap: {:.1}% of the minimap green, {sky} of 50 sky pixels beside it",
         green * 100.0
     );
 }
@@ -331,6 +333,8 @@ fn bad_flags_exit_2_with_one_line() {
         // A style is a name in the styles folder.
         &["--style", "../presets/calm"],
         &["--style", "no_such_style"],
+        // A quality is one of the four tiers.
+        &["--quality", "epic"],
     ] {
         let output = Command::new(EXE)
             .args(args)
@@ -407,4 +411,114 @@ fn stats_prints_what_the_field_drew_a_frame_as_its_last_line() {
     assert!(figure(line, "frame_ms") > 0.0, "{line}");
     // The software driver has pipeline statistics: the main pass's fragments are counted.
     assert!(figure(line, "fragments") > 0.0, "{line}");
+}
+
+#[test]
+fn each_quality_tier_draws_and_costs_no_more_than_the_tier_above() {
+    if !vulkan_driver() {
+        return not_run("quality tiers render test", NO_DRIVER);
+    }
+    // Ultra first, down to Low: (tier, main vertices, main fragments).
+    let mut tiers: Vec<(&str, f64, f64)> = Vec::new();
+    for tier in ["ultra", "high", "medium", "low"] {
+        let (path, output) = screenshot(
+            &format!("quality_{tier}.png"),
+            "3.7",
+            false,
+            &[
+                "--stats",
+                "--quality",
+                tier,
+                "--resolution",
+                "320x180",
+                "--msaa",
+                "1",
+            ],
+        );
+        assert_ran(&output, &path, tier);
+        let out = String::from_utf8_lossy(&output.stdout);
+        let line = out.trim_end().lines().last().expect("a last line");
+        let (kept, vertices, fragments) = (
+            figure(line, "kept"),
+            figure(line, "vertices"),
+            figure(line, "fragments"),
+        );
+        println!("{tier}: {line}");
+        assert!(kept > 100.0 && fragments > 0.0, "{tier} draws: {line}");
+        tiers.push((tier, vertices, fragments));
+    }
+    for pair in tiers.windows(2) {
+        let ((above, va, fa), (below, vb, fb)) = (pair[0], pair[1]);
+        assert!(
+            vb <= va && fb <= fa,
+            "{below} ({vb} vertices, {fb} fragments) costs more than {above} ({va}, {fa})"
+        );
+    }
+    let (low, high) = (tiers[3], tiers[1]);
+    assert!(
+        low.1 < high.1 && low.2 < high.2,
+        "low costs less than high: {low:?} against {high:?}"
+    );
+}
+
+/// Bare soil: brown, red over green over blue.
+fn is_soil(p: [u8; 3]) -> bool {
+    let [r, g, b] = p.map(i32::from);
+    r > g && g > b && r - b > 25
+}
+
+#[test]
+fn the_meadow_goes_on_to_a_horizon_under_a_sky_with_no_band_of_bare_ground() {
+    if !vulkan_driver() {
+        return not_run("horizon render test", NO_DRIVER);
+    }
+    let (path, output) = screenshot(
+        "horizon.png",
+        "3.7",
+        false,
+        &["--resolution", "640x360", "--msaa", "1"],
+    );
+    assert_ran(&output, &path, "the horizon");
+    let pic = load(&path);
+    let row = |y: usize| &pic.rgb[y * pic.width..(y + 1) * pic.width];
+    let share = |y: usize, f: fn([u8; 3]) -> bool| {
+        row(y).iter().filter(|p| f(**p)).count() as f64 / pic.width as f64
+    };
+    // The share of sky in a row's right quarter (the HUD's box is at the top left).
+    let right = |y: usize| {
+        let r = &row(y)[pic.width * 3 / 4..];
+        r.iter().filter(|p| is_sky(**p)).count() as f64 / r.len() as f64
+    };
+    // Sky above: the top rows are sky (a gradient of blues, unlit, under the HUD's
+    // white text), with no grass or ground in them.
+    for y in 0..pic.height / 20 {
+        assert!(right(y) > 0.6, "row {y} is not sky");
+        assert!(
+            share(y, is_green) + share(y, is_soil) < 0.01,
+            "row {y} has ground in it"
+        );
+    }
+    // The horizon: the first row that is mostly not sky; there is one, and ground below.
+    let horizon = (0..pic.height)
+        .find(|&y| right(y) < 0.5)
+        .expect("a horizon in the picture");
+    assert!(
+        horizon < pic.height * 2 / 3,
+        "the horizon at row {horizon} of {}",
+        pic.height
+    );
+    // Along it and a tenth of the picture below, no band of bare soil where a plane stops:
+    // the ground goes on in the meadow's far colour into the fog.
+    let band = horizon..(horizon + pic.height / 10).min(pic.height);
+    let soil = band.clone().map(|y| share(y, is_soil)).sum::<f64>() / band.len() as f64;
+    println!(
+        "horizon at row {horizon} of {}; {:.2}% bare soil along it",
+        pic.height,
+        soil * 100.0
+    );
+    assert!(
+        soil < 0.02,
+        "{:.1}% of the band along the horizon is bare soil",
+        soil * 100.0
+    );
 }

@@ -4,9 +4,11 @@
 
 mod anchors;
 mod edits;
+mod horizon;
 mod images;
 mod levels;
 mod mesh;
+mod quality;
 mod reports;
 mod turned;
 

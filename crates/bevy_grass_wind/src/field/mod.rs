@@ -47,9 +47,9 @@ mod streaming;
 // the CPU's answers.
 use blades::{baked, buffer, build, layout, params};
 use queries::{anchor, query, readback};
+use spec::{component, ground, horizon, material, mesh, quality, thin, variety};
 #[cfg(feature = "presets")]
-use spec::style;
-use spec::{component, ground, material, mesh, thin, variety};
+use spec::{style, style_apply};
 use streaming::{cameras, drawn, previous, reach, slots, stream, support, trample, winds};
 
 pub use anchor::FieldBladeAnchor;
@@ -69,9 +69,11 @@ pub use ground::{
     FieldGroundExtension, FieldGroundMaterial, FieldGroundOf, FieldGroundUniform, FieldSoil,
     MAX_SOIL_QUADS,
 };
+pub use horizon::FieldHorizon;
 pub use layout::{FieldLayout, HEIGHT_FN_SPACING, MAX_GROUND_SAMPLES};
 pub use material::{FieldParams, GrassFieldExtension, GrassFieldMaterial};
 pub use plugin::{GrassFieldPlugin, GrassFieldSystems};
+pub use quality::{FieldQuality, MEDIUM_SHADOW_DISTANCE, QualityTier};
 pub use query::{FieldBladeRef, FieldBlades};
 pub use readback::{DrawnBlade, DrawnBlades, MAX_DRAWN_READ_WORDS, ReadDrawnBlades};
 pub use render::FieldFrameStats;

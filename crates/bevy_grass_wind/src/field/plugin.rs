@@ -22,6 +22,7 @@ use super::ground::{
 use super::material::{GrassFieldExtension, GrassFieldMaterial};
 use super::mesh::FieldMeshes;
 use super::previous::{KeepPrevious, track_previous};
+use super::quality::FieldQuality;
 use super::readback::{DrawnBlades, ReadDrawnBlades, follow_drawn_readers};
 use super::slots::{FieldPassSettings, assign_slots};
 use super::stream::{FieldStats, FieldsUnsupported, stream_chunks};
@@ -70,6 +71,8 @@ impl Plugin for GrassFieldPlugin {
             .register_type::<DrawnBlades>()
             .register_type::<GrassFieldExtension>()
             .register_type::<GrassField>()
+            .register_type::<FieldQuality>()
+            .register_type::<super::horizon::FieldHorizon>()
             .register_type::<FieldTrampleSettings>()
             .register_type::<FieldStats>()
             .init_resource::<FieldStats>()
@@ -126,7 +129,11 @@ impl Plugin for GrassFieldPlugin {
             .add_systems(
                 PostUpdate,
                 (
-                    (upload_field_cameras, cull_chunks_for_detail)
+                    (
+                        super::quality::apply_camera_quality,
+                        upload_field_cameras,
+                        cull_chunks_for_detail,
+                    )
                         .chain()
                         .after(TransformSystems::Propagate)
                         .before(VisibilitySystems::CheckVisibility),
@@ -135,12 +142,21 @@ impl Plugin for GrassFieldPlugin {
                         .after(VisibilitySystems::MarkNewlyHiddenEntitiesInvisible),
                     read_field_counts,
                     follow_drawn_readers,
+                    (
+                        super::horizon::unfog_lost_horizons,
+                        super::horizon::make_horizons,
+                        super::horizon::drop_lost_horizons,
+                        super::horizon::follow_horizons,
+                    )
+                        .chain()
+                        .before(TransformSystems::Propagate),
                 ),
             )
             .add_systems(
                 schedule,
                 (
                     apply_grass_edits,
+                    super::quality::apply_field_quality,
                     track_previous,
                     build_fields,
                     upload_field_edits,
@@ -159,7 +175,8 @@ impl Plugin for GrassFieldPlugin {
         #[cfg(feature = "presets")]
         app.add_systems(
             schedule,
-            super::style::apply_field_styles
+            super::style_apply::apply_field_styles
+                .before(super::quality::apply_field_quality)
                 .before(build_fields)
                 .in_set(GrassFieldSystems),
         );

@@ -3,7 +3,7 @@
 
 use bevy::prelude::*;
 use bevy_egui::egui;
-use bevy_grass_wind::field::{FieldHues, FieldStyle, FieldStyleHandle, GrassField};
+use bevy_grass_wind::field::{FieldHues, FieldQuality, FieldStyle, FieldStyleHandle, GrassField};
 use bevy_grass_wind::grass_wind::scatter::FieldClumps;
 
 use crate::actions::{apply_field_style, style_files};
@@ -40,6 +40,33 @@ pub(crate) fn show(ui: &mut egui::Ui, world: &mut World, state: &mut InspectorSt
         "style: {}",
         styled.as_deref().unwrap_or("none (its own values)")
     ));
+    // The field's quality tier: its own values are its High one.
+    let quality = world
+        .get::<FieldQuality>(entity)
+        .copied()
+        .unwrap_or_default();
+    ui.horizontal(|ui| {
+        ui.label("quality:");
+        for tier in FieldQuality::ALL {
+            let t = tier.tier();
+            let hover = format!(
+                "FieldQuality::{tier:?}: {:.0}% of the blades, {:.0}% of the segments, the \
+                 distances ×{}, shadows {:?} at most",
+                t.density * 100.0,
+                t.segments * 100.0,
+                t.distance,
+                t.shadows
+            );
+            if ui
+                .selectable_label(tier == quality, format!("quality {}", tier.name()))
+                .on_hover_text(hover)
+                .clicked()
+                && tier != quality
+            {
+                world.entity_mut(entity).insert(tier);
+            }
+        }
+    });
     ui.horizontal_wrapped(|ui| {
         for path in style_files(&state.styles_dir) {
             let name = path

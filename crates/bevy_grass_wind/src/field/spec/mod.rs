@@ -4,10 +4,14 @@
 
 pub(super) mod component;
 pub(super) mod ground;
+pub(super) mod horizon;
 pub(super) mod look;
 pub(super) mod material;
 pub(super) mod mesh;
+pub(super) mod quality;
 #[cfg(feature = "presets")]
 pub(super) mod style;
+#[cfg(feature = "presets")]
+pub(super) mod style_apply;
 pub(super) mod thin;
 pub(super) mod variety;

@@ -5,7 +5,7 @@
 //! builds the field again. A style that fails to read or check is reported (the log, and
 //! [`FieldStyleError`] on the field) and changes nothing.
 
-use bevy::asset::{AssetLoadFailedEvent, AssetLoader, LoadContext, io::Reader};
+use bevy::asset::{AssetLoader, LoadContext, io::Reader};
 use bevy::prelude::*;
 use grass_wind::ModelError;
 use grass_wind::scatter::{FieldClumps, FieldSpec, FieldVariation};
@@ -424,61 +424,6 @@ pub(crate) fn build(app: &mut App) {
     app.init_asset::<FieldStyle>()
         .init_asset_loader::<FieldStyleLoader>()
         .register_type::<FieldStyleHandle>();
-}
-
-/// Applies each field's style when it is set, loads or changes; keeps a load error on
-/// the field and leaves its settings as they were.
-pub(crate) fn apply_field_styles(
-    mut commands: Commands,
-    mut loaded: MessageReader<AssetEvent<FieldStyle>>,
-    mut failed: MessageReader<AssetLoadFailedEvent<FieldStyle>>,
-    styles: Res<Assets<FieldStyle>>,
-    mut fields: Query<(Entity, Ref<FieldStyleHandle>, &mut GrassField)>,
-) {
-    let changed: Vec<AssetId<FieldStyle>> = loaded
-        .read()
-        .filter_map(|e| match e {
-            AssetEvent::LoadedWithDependencies { id } | AssetEvent::Modified { id } => Some(*id),
-            _ => None,
-        })
-        .collect();
-    let failed: Vec<(AssetId<FieldStyle>, String)> =
-        failed.read().map(|f| (f.id, f.error.to_string())).collect();
-    for (entity, style, mut field) in &mut fields {
-        let id = style.0.id();
-        if let Some((_, error)) = failed.iter().rev().find(|(f, _)| *f == id) {
-            warn!("field style not applied, the field's look kept: {error}");
-            commands
-                .entity(entity)
-                .insert(FieldStyleError(error.clone()));
-            continue;
-        }
-        if !(style.is_changed() || changed.contains(&id)) {
-            continue;
-        }
-        let name = style
-            .0
-            .path()
-            .map_or_else(|| "a style".to_owned(), |p| p.to_string());
-        let Some(style) = styles.get(id) else {
-            continue;
-        };
-        // Checked against the field it dresses (its chunks, its rectangle), not the
-        // default one: a style that does not suit it leaves it as it was.
-        match style.dress(&field) {
-            Ok(dressed) => {
-                if dressed != *field {
-                    *field = dressed;
-                }
-                commands.entity(entity).remove::<FieldStyleError>();
-            }
-            Err(e) => {
-                let error = format!("{name}: {e} on this field; its look is kept");
-                warn!("field style not applied on {entity}: {error}");
-                commands.entity(entity).insert(FieldStyleError(error));
-            }
-        }
-    }
 }
 
 #[cfg(test)]
