@@ -5,7 +5,7 @@
 //!   per-tick table of its hashes ([`WindTable`]).
 //! - [`blade`]: the influence curves ([`Influence`]), a blade's shape ([`BladeShape`])
 //!   and the reference solver.
-//! - [`field`]: winds placed in a 3-D world ([`WindModel`]): direction, strength, mean,
+//! - [`world`]: winds placed in a 3-D world ([`WindModel`]): direction, strength, mean,
 //!   spatial waves, local regions; several winds add ([`combine`]).
 //! - [`pose`]: a blade's joints and segment rotations in the world.
 //! - [`check`]: one check per range rule, naming the field and the limit.
