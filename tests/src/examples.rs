@@ -251,17 +251,20 @@ fn green_share_with<M>(
     assets: Option<&str>,
     without_egui_context: bool,
 ) -> (f32, usize) {
-    let Some((first, later)) = pictures(example, density, assets, without_egui_context) else {
-        return (0.0, 0);
-    };
+    pictures(example, density, assets, without_egui_context)
+        .map_or((0.0, 0), |(first, later)| share_and_change(&first, &later))
+}
+
+/// The grass's share of two pictures 20 frames apart, and how many pixels changed
+/// between them. The first picture may be drawn while pipelines are still being made (a
+/// chunk or two of grass): the later one is the whole field.
+fn share_and_change(first: &[u8], later: &[u8]) -> (f32, usize) {
     let changed = first
         .chunks_exact(4)
         .zip(later.chunks_exact(4))
         .filter(|(a, b)| a != b)
         .count();
-    // The first picture may be drawn while pipelines are still being made (a chunk or
-    // two of grass): the later one is the whole field.
-    (green(&first).max(green(&later)), changed)
+    (green(first).max(green(later)), changed)
 }
 
 /// The share of a picture's pixels that are grass green.
@@ -915,13 +918,7 @@ fn the_readmes_first_field_is_a_crate_of_its_own_that_draws_a_lit_meadow() {
     // Its `main` without the window: the same plugins, its `setup`, drawn offscreen.
     let (first, later) =
         pictures(first_field::readme, f32::MAX, None, false).expect("the meadow draws");
-    let share = green(&first).max(green(&later));
-    let changed = first
-        .chunks_exact(4)
-        .zip(later.chunks_exact(4))
-        .filter(|(a, b)| a != b)
-        .count();
-    shows_moving_grass("README's first field", (share, changed));
+    shows_moving_grass("README's first field", share_and_change(&first, &later));
     // Lit by its sun: the same scene with the sun taken away is darker.
     let sunless = |app: &mut App| {
         first_field::readme(app);

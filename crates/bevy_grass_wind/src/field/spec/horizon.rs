@@ -89,8 +89,6 @@ pub(crate) struct HorizonParts {
     sky: Entity,
     ground: Entity,
     ground_material: Handle<StandardMaterial>,
-    /// How far the sky and the ground reach.
-    reach: f32,
 }
 
 /// A horizon's sky or ground: despawned with its camera's horizon.
@@ -206,7 +204,6 @@ pub(crate) fn make_horizons(
             sky,
             ground,
             ground_material,
-            reach,
         });
     }
 }
@@ -227,7 +224,6 @@ pub(crate) fn follow_horizons(
         }
         if let Ok(mut ground) = parts.get_mut(p.ground) {
             ground.translation = Vec3::new(eye.x, horizon.ground_height - 0.02, eye.z);
-            ground.scale = Vec3::splat(p.reach);
         }
         if horizon.ground_of.is_some_and(|f| changed.contains(f)) {
             let want = ground_color(horizon, &fields);
